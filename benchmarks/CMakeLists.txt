@@ -1,0 +1,2 @@
+add_subdirectory(ik)
+add_subdirectory(qp)

@@ -1,0 +1,55 @@
+# Helpers shared by every Reflex target: warnings, sanitizers and the add_* wrappers.
+
+set(REFLEX_WARNING_FLAGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Woverloaded-virtual
+    -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+
+function(reflex_target_defaults target)
+  target_compile_features(${target} PUBLIC cxx_std_17)
+  target_compile_options(${target} PRIVATE ${REFLEX_WARNING_FLAGS})
+  if(REFLEX_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+# reflex_add_library(name SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+# Creates target reflex_<name> with alias reflex::<name>; headers are included as
+# "<folder>/<file>.h" from the repository root.
+function(reflex_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(reflex_${name} ${ARG_SOURCES})
+  add_library(reflex::${name} ALIAS reflex_${name})
+  target_include_directories(reflex_${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(reflex_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  reflex_target_defaults(reflex_${name})
+endfunction()
+
+# reflex_add_executable(name SOURCES ... [DEPS ...])
+function(reflex_add_executable name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+  reflex_target_defaults(${name})
+endfunction()
+
+# reflex_add_test(name SOURCES ... [DEPS ...] [LABELS ...])
+# One GoogleTest executable; each TEST becomes its own ctest case (gtest_discover_tests).
+function(reflex_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE REFLEX_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets")
+  reflex_target_defaults(${name})
+  if(NOT ARG_LABELS)
+    set(ARG_LABELS unit)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+endfunction()
+
+# reflex_add_benchmark(name SOURCES ... [DEPS ...])
+function(reflex_add_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} benchmark::benchmark benchmark::benchmark_main)
+  target_compile_definitions(${name} PRIVATE REFLEX_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets")
+  reflex_target_defaults(${name})
+endfunction()

@@ -1,0 +1,70 @@
+#pragma once
+
+// Small helpers shared by the command-line programs: atomic text output and the error policy
+// (only main() catches; input errors exit 2, runtime failures 3).
+
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+
+#include "ik/errors.h"
+
+namespace reflex::cli {
+
+/// Creates `dir` (and parents) and checks that a file can be written there.
+/// @throws std::exception (reflex::InputError) naming the folder if it cannot be.
+inline void PrepareOutputDir(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) {
+    throw InputError(dir.string() + ": error: cannot create the output folder (" + ec.message() +
+                     "); choose a writable folder with --out");
+  }
+  const std::filesystem::path probe = dir / ".reflex-write-probe";
+  {
+    std::ofstream f(probe);
+    if (!f) {
+      throw InputError(dir.string() +
+                       ": error: the output folder is not writable; choose another with --out");
+    }
+  }
+  std::filesystem::remove(probe, ec);
+}
+
+/// Writes `content` to `path` through `path.tmp` and a rename.
+inline void WriteTextAtomically(const std::filesystem::path& path, const std::string& content) {
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f << content;
+    f.flush();
+    if (!f) throw InputError(path.string() + ": error: cannot write the file");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw InputError(path.string() + ": error: cannot write the file");
+  }
+}
+
+/// Runs `body`, printing "error: …" and returning 2 for input and model errors, 3 otherwise.
+inline int RunMain(const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const ModelError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 3;
+  }
+}
+
+}  // namespace reflex::cli

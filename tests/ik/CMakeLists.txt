@@ -1,0 +1,28 @@
+reflex_add_test(reflex_kinematics_test SOURCES kinematics_test.cc DEPS reflex::ik)
+reflex_add_test(reflex_manipulability_test SOURCES manipulability_test.cc
+  DEPS reflex::ik reflex::world)
+reflex_add_test(reflex_baxter_reference_test SOURCES baxter_reference_test.cc
+  DEPS reflex::ik reflex::world)
+reflex_add_test(reflex_max_manipulability_test SOURCES max_manipulability_test.cc
+  DEPS reflex::ik reflex::world yaml-cpp)
+
+# Orocos KDL with kdl_parser, used only here as an independent implementation to check against.
+# kdl_parser ships a catkin-generated CMake config that drags in ROS packages, so it is found by
+# hand: its header and its library, plus KDL's own CMake config.
+find_package(orocos_kdl REQUIRED)
+find_path(KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp REQUIRED)
+find_library(KDL_PARSER_LIBRARY kdl_parser REQUIRED)
+reflex_add_test(reflex_kdl_crosscheck_test SOURCES kdl_crosscheck_test.cc
+  DEPS reflex::ik reflex::world ${KDL_PARSER_LIBRARY} ${orocos_kdl_LIBRARIES})
+target_include_directories(reflex_kdl_crosscheck_test SYSTEM PRIVATE ${KDL_PARSER_INCLUDE_DIR}
+  ${orocos_kdl_INCLUDE_DIRS})
+
+# The control tick must not allocate: the ik sources are compiled again here with Eigen's
+# runtime malloc guard, which changes Eigen's inline code, so the library built without the macro
+# cannot be reused.
+reflex_add_test(reflex_ik_no_malloc_test
+  SOURCES no_malloc_test.cc ${PROJECT_SOURCE_DIR}/ik/kinematic_chain.cc
+    ${PROJECT_SOURCE_DIR}/ik/manipulability.cc
+  DEPS Eigen3::Eigen reflex::world)
+target_compile_definitions(reflex_ik_no_malloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+target_include_directories(reflex_ik_no_malloc_test PRIVATE ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,217 @@
+// The manipulability index and its exact and finite-difference derivatives.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/SVD>
+
+#include "ik/manipulability.h"
+#include "tests/ik/baxter.h"
+#include "tests/ik/test_chains.h"
+
+namespace reflex::ik {
+namespace {
+
+using testing::Uniform;
+
+Eigen::VectorXd RandomQ(const KinematicChain& chain, std::mt19937_64* rng) {
+  Eigen::VectorXd q(chain.num_joints());
+  for (int i = 0; i < chain.num_joints(); ++i) {
+    q[i] = Uniform(rng, chain.lower_limits()[i], chain.upper_limits()[i]);
+  }
+  return q;
+}
+
+double SvdManipulability(const KinematicChain& chain, const Eigen::VectorXd& q, int begin,
+                         int count) {
+  KinematicsData data = chain.MakeData();
+  Jacobian J;
+  chain.ForwardKinematics(q, &data);
+  chain.TipJacobian(data, &J);
+  const Eigen::MatrixXd Jr = J.middleRows(begin, count);
+  return Eigen::JacobiSVD<Eigen::MatrixXd>(Jr).singularValues().prod();
+}
+
+struct RowCase {
+  ManipulabilityRows rows;
+  int begin;
+  int count;
+};
+const RowCase kRowCases[] = {{ManipulabilityRows::kAll, 0, 6},
+                             {ManipulabilityRows::kTranslation, 0, 3},
+                             {ManipulabilityRows::kRotation, 3, 3}};
+
+class BaxterManipulabilityTest : public ::testing::Test {
+ protected:
+  KinematicChain chain_{testing::BaxterLeftArm()};
+};
+
+TEST_F(BaxterManipulabilityTest, ReferenceValuesOfTheFactsSheet) {
+  // Facts sheet §7: m = 0.00233721 at q = 0 (stretched, near-singular) and 0.0824390 at the
+  // neutral pose; translation rows only: 0.0438836 and 0.241594 (6 significant digits).
+  ManipulabilityEvaluator all(chain_);
+  ManipulabilityEvaluator trans(chain_, {ManipulabilityRows::kTranslation});
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(7);
+  EXPECT_NEAR(all.Value(zero), 0.00233721, 5e-9);
+  EXPECT_NEAR(all.Value(testing::BaxterNeutral()), 0.0824390, 5e-8);
+  EXPECT_NEAR(trans.Value(zero), 0.0438836, 5e-8);
+  EXPECT_NEAR(trans.Value(testing::BaxterNeutral()), 0.241594, 5e-7);
+}
+
+TEST_F(BaxterManipulabilityTest, ValueEqualsProductOfSingularValues) {
+  std::mt19937_64 rng(21);
+  for (const RowCase& rc : kRowCases) {
+    ManipulabilityEvaluator eval(chain_, {rc.rows});
+    for (int trial = 0; trial < 200; ++trial) {
+      const Eigen::VectorXd q = RandomQ(chain_, &rng);
+      const double expected = SvdManipulability(chain_, q, rc.begin, rc.count);
+      EXPECT_NEAR(eval.Value(q), expected, 1e-13 + 1e-11 * expected);
+    }
+  }
+}
+
+TEST_F(BaxterManipulabilityTest, ExactGradientMatchesCentralDifferences) {
+  std::mt19937_64 rng(22);
+  for (const RowCase& rc : kRowCases) {
+    ManipulabilityEvaluator eval(chain_, {rc.rows});
+    for (int trial = 0; trial < 300; ++trial) {
+      const Eigen::VectorXd q = RandomQ(chain_, &rng);
+      JointVector g_exact, g_fd;
+      const double m1 = eval.GradientExact(q, &g_exact);
+      const double m2 = eval.GradientFiniteDifference(q, &g_fd);
+      EXPECT_DOUBLE_EQ(m1, m2);
+      // Central differences with δq = 1e-6: truncation ~δq²·|m'''| and round-off ~ε·m/δq, both
+      // below 1e-9 for m ≤ 0.3 on this arm.
+      EXPECT_LT((g_exact - g_fd).cwiseAbs().maxCoeff(), 2e-9) << q.transpose();
+    }
+  }
+}
+
+TEST_F(BaxterManipulabilityTest, ExactHessianMatchesDifferencesOfTheExactGradient) {
+  std::mt19937_64 rng(23);
+  const double h = 1e-6;
+  for (const RowCase& rc : kRowCases) {
+    ManipulabilityEvaluator eval(chain_, {rc.rows});
+    for (int trial = 0; trial < 100; ++trial) {
+      const Eigen::VectorXd q = RandomQ(chain_, &rng);
+      JointVector g;
+      JointMatrix H;
+      eval.HessianExact(q, &g, &H);
+      EXPECT_LT((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-15);
+      for (int k = 0; k < 7; ++k) {
+        Eigen::VectorXd qp = q, qm = q;
+        qp[k] += h;
+        qm[k] -= h;
+        JointVector gp, gm;
+        eval.GradientExact(qp, &gp);
+        eval.GradientExact(qm, &gm);
+        const JointVector column = (gp - gm) / (2 * h);
+        EXPECT_LT((column - H.col(k)).cwiseAbs().maxCoeff(), 1e-8) << "k " << k;
+      }
+    }
+  }
+}
+
+TEST_F(BaxterManipulabilityTest, PaperFiniteDifferenceHessianAgreesWithExact) {
+  std::mt19937_64 rng(24);
+  ManipulabilityEvaluator eval(chain_);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Eigen::VectorXd q = RandomQ(chain_, &rng);
+    JointVector g;
+    JointMatrix H_exact, H_fd;
+    eval.HessianExact(q, &g, &H_exact);
+    eval.HessianFiniteDifference(q, &H_fd);
+    // Nested differences with δq = 1e-4: truncation ~δq²·|m''''| ≈ 1e-8·O(1), round-off
+    // ~ε·m/δq² ≈ 1e-9.
+    EXPECT_LT((H_exact - H_fd).cwiseAbs().maxCoeff(), 1e-6);
+  }
+}
+
+TEST_F(BaxterManipulabilityTest, DerivativesFromJacobianReuseTheCallersJacobian) {
+  ManipulabilityEvaluator eval(chain_);
+  KinematicsData data = chain_.MakeData();
+  Jacobian J;
+  const Eigen::VectorXd q = testing::BaxterNeutral();
+  chain_.ForwardKinematics(q, &data);
+  chain_.TipJacobian(data, &J);
+  JointVector g1, g2;
+  JointMatrix H1, H2;
+  const double m1 = eval.DerivativesFromJacobian(data, J, &g1, &H1);
+  const double m2 = eval.HessianExact(q, &g2, &H2);
+  EXPECT_EQ(m1, m2);
+  EXPECT_EQ(g1, g2);
+  EXPECT_EQ(H1, H2);
+}
+
+TEST(ManipulabilitySingularTest, ValueIsZeroAndGradientOneSidedAtWristSingularity) {
+  const KinematicChain chain(testing::SphericalWristArm());
+  ManipulabilityEvaluator eval(chain);
+  Eigen::VectorXd q(6);
+  q << 0.3, 0.5, 1.0, 0.4, 0.0, 0.7;  // q5 = 0: axes 4 and 6 coincide.
+  JointVector g;
+  const double m = eval.GradientExact(q, &g);
+  EXPECT_LT(m, 1e-15);
+  ASSERT_TRUE(g.allFinite());
+  const double h = 1e-7;
+  Eigen::VectorXd step = q;
+  double largest = 0.0;
+  for (int k = 0; k < 6; ++k) {
+    step = q;
+    step[k] += h;
+    const double one_sided = (eval.Value(step) - m) / h;
+    largest = std::max(largest, std::abs(one_sided));
+    EXPECT_NEAR(g[k], one_sided, 1e-5 * (1.0 + std::abs(one_sided))) << "k " << k;
+  }
+  // Moving the wrist joint 5 off zero is the direction that leaves the singularity.
+  EXPECT_GT(largest, 1e-3);
+  EXPECT_GT(g[4], 1e-3);
+}
+
+TEST(ManipulabilitySingularTest, GradientStaysCorrectNearTheSingularity) {
+  const KinematicChain chain(testing::SphericalWristArm());
+  ManipulabilityEvaluator eval(chain);
+  for (double q5 : {1e-2, 1e-4, 1e-6}) {
+    Eigen::VectorXd q(6);
+    q << 0.3, 0.5, 1.0, 0.4, q5, 0.7;
+    JointVector g;
+    eval.GradientExact(q, &g);
+    ASSERT_TRUE(g.allFinite());
+    // Central differences with a step well below q5, where m is smooth.
+    const double h = q5 * 1e-3;
+    for (int k = 0; k < 6; ++k) {
+      Eigen::VectorXd qp = q, qm = q;
+      qp[k] += h;
+      qm[k] -= h;
+      const double numeric = (eval.Value(qp) - eval.Value(qm)) / (2 * h);
+      EXPECT_NEAR(g[k], numeric, 1e-6 * (1.0 + std::abs(numeric))) << "q5 " << q5 << " k " << k;
+    }
+  }
+}
+
+TEST(ManipulabilityRandomChainTest, GradientAndHessianOnRandomAxes) {
+  std::mt19937_64 rng(31);
+  for (int trial = 0; trial < 20; ++trial) {
+    const KinematicChain chain(testing::RandomChain(7, 500 + trial));
+    ManipulabilityEvaluator eval(chain);
+    const Eigen::VectorXd q = RandomQ(chain, &rng);
+    JointVector g, g_fd;
+    JointMatrix H, H_fd;
+    eval.HessianExact(q, &g, &H);
+    eval.GradientFiniteDifference(q, &g_fd);
+    eval.HessianFiniteDifference(q, &H_fd);
+    const double scale = 1.0 + H.cwiseAbs().maxCoeff();
+    EXPECT_LT((g - g_fd).cwiseAbs().maxCoeff(), 1e-8 * scale);
+    EXPECT_LT((H - H_fd).cwiseAbs().maxCoeff(), 1e-5 * scale);
+  }
+}
+
+TEST(ManipulabilityFromJacobianTest, FewerJointsThanRowsGivesZero) {
+  Jacobian J(6, 4);
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 4; ++j) J(i, j) = std::sin(1.0 + 3.0 * i + 7.0 * j);
+  }
+  EXPECT_EQ(ManipulabilityFromJacobian(J, ManipulabilityRows::kAll), 0.0);
+  EXPECT_GT(ManipulabilityFromJacobian(J, ManipulabilityRows::kTranslation), 0.0);
+}
+
+}  // namespace
+}  // namespace reflex::ik
