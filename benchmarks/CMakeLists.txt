@@ -1,2 +1,3 @@
 add_subdirectory(ik)
 add_subdirectory(qp)
+add_subdirectory(plant)

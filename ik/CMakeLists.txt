@@ -4,7 +4,10 @@ add_subdirectory(qp)
 
 reflex_add_library(ik
   SOURCES
+    ik_controller.cc
+    joint_limit_damper.cc
     kinematic_chain.cc
     manipulability.cc
     max_manipulability.cc
+    stiffness_profile.cc
   PUBLIC_DEPS Eigen3::Eigen reflex::qp)

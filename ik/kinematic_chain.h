@@ -33,7 +33,7 @@ using Jacobian = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxJoints>;
 /// Workspace of one forward-kinematics evaluation.
 struct KinematicsData {
   int num_joints = 0;
-  std::array<Eigen::Isometry3d, kMaxJoints> X_BJ;  ///< Pose of each joint frame J_i in B.
+  std::array<Eigen::Isometry3d, kMaxJoints> X_BJ;          ///< Pose of each joint frame J_i in B.
   Eigen::Isometry3d X_BT = Eigen::Isometry3d::Identity();  ///< Pose of the tip in B.
   /// Column i: the unit rotation axis of joint i, expressed in B.
   Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints> axis_B;

@@ -192,8 +192,7 @@ double ManipulabilityEvaluator::DerivativesFromJacobian(const KinematicsData& da
     SelectRows(dJ_[k], &Jk);
     (*grad)[k] = W.cwiseProduct(Jk).sum();
     for (int s = 0; s < one_sided_count; ++s) {
-      (*grad)[k] += one_sided_weight[s] *
-                    (one_sided_u[s].transpose() * Jk * null_projector).norm();
+      (*grad)[k] += one_sided_weight[s] * (one_sided_u[s].transpose() * Jk * null_projector).norm();
     }
   }
   if (hessian == nullptr) return m;
@@ -236,8 +235,8 @@ double ManipulabilityEvaluator::DerivativesFromJacobian(const KinematicsData& da
   return m;
 }
 
-double ManipulabilityEvaluator::GradientFiniteDifference(
-    const Eigen::Ref<const Eigen::VectorXd>& q, JointVector* grad) {
+double ManipulabilityEvaluator::GradientFiniteDifference(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                                         JointVector* grad) {
   const int n = chain_.num_joints();
   const double h = options_.gradient_step;
   grad->resize(n);

@@ -51,8 +51,7 @@ class ManipulabilityEvaluator {
   static constexpr double kSingularFloor = 1e-10;
 
   /// @param chain must outlive the evaluator.
-  explicit ManipulabilityEvaluator(const KinematicChain& chain,
-                                   ManipulabilityOptions options = {});
+  explicit ManipulabilityEvaluator(const KinematicChain& chain, ManipulabilityOptions options = {});
 
   const ManipulabilityOptions& options() const { return options_; }
   const KinematicChain& chain() const { return chain_; }
@@ -71,13 +70,12 @@ class ManipulabilityEvaluator {
                       JointMatrix* hessian);
 
   /// m(q) and the paper's nested central-difference Hessian (4·n·n evaluations of m).
-  double HessianFiniteDifference(const Eigen::Ref<const Eigen::VectorXd>& q,
-                                 JointMatrix* hessian);
+  double HessianFiniteDifference(const Eigen::Ref<const Eigen::VectorXd>& q, JointMatrix* hessian);
 
   /// Gradient and Hessian from a Jacobian and its derivatives already computed by the caller
   /// (the controller computes J once per tick). `hessian` may be null.
-  double DerivativesFromJacobian(const KinematicsData& data, const Jacobian& J,
-                                 JointVector* grad, JointMatrix* hessian);
+  double DerivativesFromJacobian(const KinematicsData& data, const Jacobian& J, JointVector* grad,
+                                 JointMatrix* hessian);
 
  private:
   // Selected rows of J (r × n) and of a derivative.

@@ -12,9 +12,9 @@
 namespace reflex::ik {
 
 struct MaxManipulabilityOptions {
-  int starts = 64;             ///< Random starting configurations, uniform within the limits.
-  int max_iterations = 400;    ///< Ascent iterations per start.
-  std::uint64_t seed = 1;      ///< Seed of the deterministic generator (std::mt19937_64).
+  int starts = 64;                ///< Random starting configurations, uniform within the limits.
+  int max_iterations = 400;       ///< Ascent iterations per start.
+  std::uint64_t seed = 1;         ///< Seed of the deterministic generator (std::mt19937_64).
   double step_tolerance = 1e-10;  ///< Stop a start when a step moves q by less than this (rad).
 };
 

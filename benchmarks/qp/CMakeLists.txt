@@ -1,1 +1,5 @@
-# Placeholder; filled in by the QP work.
+# QP solver benchmarks (Reflex's QpSolver cold and warm, ALGLIB as a peer).
+find_package(ALGLIB REQUIRED)
+reflex_add_benchmark(qp_solver_benchmark SOURCES qp_solver_benchmark.cc
+                     DEPS reflex::qp ${ALGLIB_LIB})
+target_include_directories(qp_solver_benchmark SYSTEM PRIVATE ${ALGLIB_INCLUDE_DIRS})

@@ -3,6 +3,8 @@ reflex_add_test(reflex_manipulability_test SOURCES manipulability_test.cc
   DEPS reflex::ik reflex::world)
 reflex_add_test(reflex_baxter_reference_test SOURCES baxter_reference_test.cc
   DEPS reflex::ik reflex::world)
+reflex_add_test(reflex_ik_controller_test SOURCES ik_controller_test.cc
+  DEPS reflex::ik reflex::world)
 reflex_add_test(reflex_max_manipulability_test SOURCES max_manipulability_test.cc
   DEPS reflex::ik reflex::world yaml-cpp)
 
@@ -22,7 +24,11 @@ target_include_directories(reflex_kdl_crosscheck_test SYSTEM PRIVATE ${KDL_PARSE
 # cannot be reused.
 reflex_add_test(reflex_ik_no_malloc_test
   SOURCES no_malloc_test.cc ${PROJECT_SOURCE_DIR}/ik/kinematic_chain.cc
-    ${PROJECT_SOURCE_DIR}/ik/manipulability.cc
+    ${PROJECT_SOURCE_DIR}/ik/manipulability.cc ${PROJECT_SOURCE_DIR}/ik/ik_controller.cc
+    ${PROJECT_SOURCE_DIR}/ik/joint_limit_damper.cc ${PROJECT_SOURCE_DIR}/ik/stiffness_profile.cc
+    ${PROJECT_SOURCE_DIR}/ik/qp/qp_solver.cc
   DEPS Eigen3::Eigen reflex::world)
 target_compile_definitions(reflex_ik_no_malloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+# Eigen's allocation check is an eigen_assert: arm it in Release builds too.
+target_compile_options(reflex_ik_no_malloc_test PRIVATE -UNDEBUG)
 target_include_directories(reflex_ik_no_malloc_test PRIVATE ${PROJECT_SOURCE_DIR})

@@ -8,7 +8,9 @@
 
 namespace reflex::ik::testing {
 
-inline std::string BaxterUrdfPath() { return std::string(REFLEX_ASSET_DIR) + "/baxter/baxter.urdf"; }
+inline std::string BaxterUrdfPath() {
+  return std::string(REFLEX_ASSET_DIR) + "/baxter/baxter.urdf";
+}
 
 inline ChainDescription BaxterLeftArm() {
   return world::LoadChainFromUrdf(BaxterUrdfPath(), "base", "left_hand");

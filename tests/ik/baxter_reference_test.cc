@@ -18,8 +18,7 @@ struct Reference {
 };
 
 void ExpectPose(const Reference& ref) {
-  const KinematicChain chain(
-      world::LoadChainFromUrdf(testing::BaxterUrdfPath(), "base", ref.tip));
+  const KinematicChain chain(world::LoadChainFromUrdf(testing::BaxterUrdfPath(), "base", ref.tip));
   KinematicsData data = chain.MakeData();
   chain.ForwardKinematics(ref.q, &data);
   for (int r = 0; r < 3; ++r) {
@@ -30,28 +29,36 @@ void ExpectPose(const Reference& ref) {
   }
 }
 
-Eigen::Matrix3d Rows(double a, double b, double c, double d, double e, double f, double g,
-                     double h, double i) {
+Eigen::Matrix3d Rows(double a, double b, double c, double d, double e, double f, double g, double h,
+                     double i) {
   Eigen::Matrix3d R;
   R << a, b, c, d, e, f, g, h, i;
   return R;
 }
 
 TEST(BaxterReferenceTest, LeftHandAtZero) {
-  ExpectPose({"left_hand", Eigen::VectorXd::Zero(7), {0.797462, 0.992465, 0.320976},
+  ExpectPose({"left_hand",
+              Eigen::VectorXd::Zero(7),
+              {0.797462, 0.992465, 0.320976},
               Rows(0, -0.707108, 0.707105, 0, 0.707105, 0.707108, -1, 0, 0)});
 }
 
 TEST(BaxterReferenceTest, LeftHandAtNeutral) {
-  ExpectPose({"left_hand", testing::BaxterNeutral(), {0.633928, 0.828931, 0.219351},
-              Rows(-0.702770, -0.707108, 0.0781845, -0.702772, 0.707105, 0.0781848, -0.110570,
-                   0, -0.993868)});
+  ExpectPose({"left_hand",
+              testing::BaxterNeutral(),
+              {0.633928, 0.828931, 0.219351},
+              Rows(-0.702770, -0.707108, 0.0781845, -0.702772, 0.707105, 0.0781848, -0.110570, 0,
+                   -0.993868)});
 }
 
 TEST(BaxterReferenceTest, RightHandMirrorsTheLeftAtBothPoses) {
-  ExpectPose({"right_hand", Eigen::VectorXd::Zero(7), {0.797462, -0.992465, 0.320976},
+  ExpectPose({"right_hand",
+              Eigen::VectorXd::Zero(7),
+              {0.797462, -0.992465, 0.320976},
               Rows(0, 0.707108, 0.707105, 0, 0.707105, -0.707108, -1, 0, 0)});
-  ExpectPose({"right_hand", testing::BaxterNeutral(), {0.633928, -0.828931, 0.219351},
+  ExpectPose({"right_hand",
+              testing::BaxterNeutral(),
+              {0.633928, -0.828931, 0.219351},
               Rows(-0.702770, 0.707108, 0.0781845, 0.702772, 0.707105, -0.0781848, -0.110570, 0,
                    -0.993868)});
 }
@@ -62,11 +69,11 @@ TEST(BaxterReferenceTest, LeftGripperIsTheHandPlusTheFlatUrdfOffset) {
       world::LoadChainFromUrdf(testing::BaxterUrdfPath(), "base", "left_gripper"));
   KinematicsData data = chain.MakeData();
   chain.ForwardKinematics(Eigen::VectorXd::Zero(7), &data);
-  EXPECT_NEAR((data.X_BT.translation() - Eigen::Vector3d(0.815139, 1.010142, 0.320976)).norm(),
-              0.0, 2e-6);
+  EXPECT_NEAR((data.X_BT.translation() - Eigen::Vector3d(0.815139, 1.010142, 0.320976)).norm(), 0.0,
+              2e-6);
   chain.ForwardKinematics(testing::BaxterNeutral(), &data);
-  EXPECT_NEAR((data.X_BT.translation() - Eigen::Vector3d(0.635883, 0.830885, 0.194505)).norm(),
-              0.0, 2e-6);
+  EXPECT_NEAR((data.X_BT.translation() - Eigen::Vector3d(0.635883, 0.830885, 0.194505)).norm(), 0.0,
+              2e-6);
 }
 
 TEST(BaxterReferenceTest, LeftHandJacobianAtNeutral) {

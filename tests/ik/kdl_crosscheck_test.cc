@@ -2,7 +2,6 @@
 // kdl_parser: an independent implementation of both the parsing and the kinematics.
 
 #include <gtest/gtest.h>
-
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/tree.hpp>

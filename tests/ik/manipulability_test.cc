@@ -1,10 +1,10 @@
 // The manipulability index and its exact and finite-difference derivatives.
 
-#include <gtest/gtest.h>
+#include "ik/manipulability.h"
 
 #include <Eigen/SVD>
+#include <gtest/gtest.h>
 
-#include "ik/manipulability.h"
 #include "tests/ik/baxter.h"
 #include "tests/ik/test_chains.h"
 
@@ -69,61 +69,135 @@ TEST_F(BaxterManipulabilityTest, ValueEqualsProductOfSingularValues) {
   }
 }
 
-TEST_F(BaxterManipulabilityTest, ExactGradientMatchesCentralDifferences) {
+// Finite differences lose accuracy near singular configurations: their truncation error grows
+// like (δq/σ_min)², with σ_min the smallest singular value of J. So the exact derivatives are
+// checked against Richardson-extrapolated central differences with a step scaled to σ_min
+// (δq = 1e-3·σ_min: truncation ~1e-12 relative, round-off ~ε·σ_min/δq ≈ 1e-13 relative), and
+// the paper's fixed-step formulas only where J is well conditioned.
+double SmallestSingularValue(const KinematicChain& chain, const Eigen::VectorXd& q, int begin,
+                             int count) {
+  KinematicsData data = chain.MakeData();
+  Jacobian J;
+  chain.ForwardKinematics(q, &data);
+  chain.TipJacobian(data, &J);
+  const Eigen::MatrixXd Jr = J.middleRows(begin, count);
+  const auto s = Eigen::JacobiSVD<Eigen::MatrixXd>(Jr).singularValues();
+  return s[s.size() - 1];
+}
+
+// Richardson extrapolation of central differences of f along e_k.
+template <typename F>
+auto Richardson(const F& f, const Eigen::VectorXd& q, int k, double h) {
+  using Result = decltype(f(q));  // double or JointVector: concrete values, no expressions.
+  Eigen::VectorXd a = q, b = q, c = q, d = q;
+  a[k] += h;
+  b[k] -= h;
+  c[k] += 0.5 * h;
+  d[k] -= 0.5 * h;
+  const Result fa = f(a), fb = f(b), fc = f(c), fd = f(d);
+  const Result coarse = (fa - fb) / (2 * h);
+  const Result fine = (fc - fd) / h;
+  return Result((4.0 * fine - coarse) / 3.0);
+}
+
+TEST_F(BaxterManipulabilityTest, ExactGradientMatchesExtrapolatedDifferences) {
   std::mt19937_64 rng(22);
   for (const RowCase& rc : kRowCases) {
     ManipulabilityEvaluator eval(chain_, {rc.rows});
+    // The reference differentiates the product of singular values, which near a singularity is
+    // more accurate than any route through J Jᵀ (that squares the condition number).
+    auto value = [&](const Eigen::VectorXd& x) {
+      return SvdManipulability(chain_, x, rc.begin, rc.count);
+    };
     for (int trial = 0; trial < 300; ++trial) {
       const Eigen::VectorXd q = RandomQ(chain_, &rng);
-      JointVector g_exact, g_fd;
-      const double m1 = eval.GradientExact(q, &g_exact);
-      const double m2 = eval.GradientFiniteDifference(q, &g_fd);
-      EXPECT_DOUBLE_EQ(m1, m2);
-      // Central differences with δq = 1e-6: truncation ~δq²·|m'''| and round-off ~ε·m/δq, both
-      // below 1e-9 for m ≤ 0.3 on this arm.
-      EXPECT_LT((g_exact - g_fd).cwiseAbs().maxCoeff(), 2e-9) << q.transpose();
-    }
-  }
-}
-
-TEST_F(BaxterManipulabilityTest, ExactHessianMatchesDifferencesOfTheExactGradient) {
-  std::mt19937_64 rng(23);
-  const double h = 1e-6;
-  for (const RowCase& rc : kRowCases) {
-    ManipulabilityEvaluator eval(chain_, {rc.rows});
-    for (int trial = 0; trial < 100; ++trial) {
-      const Eigen::VectorXd q = RandomQ(chain_, &rng);
+      const double h = 1e-3 * SmallestSingularValue(chain_, q, rc.begin, rc.count);
       JointVector g;
-      JointMatrix H;
-      eval.HessianExact(q, &g, &H);
-      EXPECT_LT((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-15);
+      eval.GradientExact(q, &g);
+      ASSERT_TRUE(g.allFinite());
       for (int k = 0; k < 7; ++k) {
-        Eigen::VectorXd qp = q, qm = q;
-        qp[k] += h;
-        qm[k] -= h;
-        JointVector gp, gm;
-        eval.GradientExact(qp, &gp);
-        eval.GradientExact(qm, &gm);
-        const JointVector column = (gp - gm) / (2 * h);
-        EXPECT_LT((column - H.col(k)).cwiseAbs().maxCoeff(), 1e-8) << "k " << k;
+        EXPECT_NEAR(g[k], Richardson(value, q, k, h), 1e-12 + 1e-8 * g.cwiseAbs().maxCoeff())
+            << "k " << k << " q " << q.transpose();
       }
     }
   }
 }
 
-TEST_F(BaxterManipulabilityTest, PaperFiniteDifferenceHessianAgreesWithExact) {
+TEST_F(BaxterManipulabilityTest, PaperFiniteDifferenceGradientAgreesWhereWellConditioned) {
+  std::mt19937_64 rng(25);
+  int compared = 0;
+  for (const RowCase& rc : kRowCases) {
+    ManipulabilityEvaluator eval(chain_, {rc.rows});
+    for (int trial = 0; trial < 300; ++trial) {
+      const Eigen::VectorXd q = RandomQ(chain_, &rng);
+      if (SmallestSingularValue(chain_, q, rc.begin, rc.count) < 0.05) continue;
+      ++compared;
+      JointVector g_exact, g_fd;
+      const double m1 = eval.GradientExact(q, &g_exact);
+      const double m2 = eval.GradientFiniteDifference(q, &g_fd);
+      EXPECT_DOUBLE_EQ(m1, m2);
+      // δq = 1e-6 with σ_min ≥ 0.05: truncation δq²·|m'''|/6 with |m'''| ≲ m/σ_min³, and
+      // round-off ε·m/δq: both below 2e-9 for m ≤ 4 on this arm.
+      EXPECT_LT((g_exact - g_fd).cwiseAbs().maxCoeff(), 2e-9) << q.transpose();
+    }
+  }
+  EXPECT_GT(compared, 300);
+}
+
+TEST_F(BaxterManipulabilityTest, ExactHessianMatchesExtrapolatedDifferencesOfTheGradient) {
+  std::mt19937_64 rng(23);
+  int compared = 0;
+  for (const RowCase& rc : kRowCases) {
+    ManipulabilityEvaluator eval(chain_, {rc.rows});
+    auto gradient = [&](const Eigen::VectorXd& x) {
+      JointVector g;
+      eval.GradientExact(x, &g);
+      return g;
+    };
+    for (int trial = 0; trial < 100; ++trial) {
+      const Eigen::VectorXd q = RandomQ(chain_, &rng);
+      // The gradient itself carries round-off of about ε·cond(J)·|∇m|, so the
+      // step is larger here (Richardson truncation ~(δq/σ_min)⁴ = 1e-8 relative).
+      const double sigma_min = SmallestSingularValue(chain_, q, rc.begin, rc.count);
+      // The Hessian of m does not exist at a singularity and its accuracy degrades like
+      // ε·cond(J)² near one; the controller only uses it through a clipped, regularised cost.
+      // Checked here to 1e-7 relative where cond(J) ≲ 400.
+      if (sigma_min < 5e-3) continue;
+      ++compared;
+      const double h = 1e-2 * sigma_min;
+      JointVector g;
+      JointMatrix H;
+      eval.HessianExact(q, &g, &H);
+      ASSERT_TRUE(H.allFinite());
+      EXPECT_LT((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-15);
+      const double scale = H.cwiseAbs().maxCoeff();
+      for (int k = 0; k < 7; ++k) {
+        const JointVector column = Richardson(gradient, q, k, h);
+        EXPECT_LT((column - H.col(k)).cwiseAbs().maxCoeff(), 1e-12 + 1e-7 * scale)
+            << "k " << k << " rows " << rc.begin << "+" << rc.count << " h " << h;
+      }
+    }
+  }
+  EXPECT_GT(compared, 250);
+}
+
+TEST_F(BaxterManipulabilityTest, PaperFiniteDifferenceHessianAgreesWhereWellConditioned) {
   std::mt19937_64 rng(24);
   ManipulabilityEvaluator eval(chain_);
-  for (int trial = 0; trial < 50; ++trial) {
+  int compared = 0;
+  for (int trial = 0; trial < 100; ++trial) {
     const Eigen::VectorXd q = RandomQ(chain_, &rng);
+    if (SmallestSingularValue(chain_, q, 0, 6) < 0.05) continue;
+    ++compared;
     JointVector g;
     JointMatrix H_exact, H_fd;
     eval.HessianExact(q, &g, &H_exact);
     eval.HessianFiniteDifference(q, &H_fd);
-    // Nested differences with δq = 1e-4: truncation ~δq²·|m''''| ≈ 1e-8·O(1), round-off
-    // ~ε·m/δq² ≈ 1e-9.
+    // Nested differences with δq = 1e-4: truncation ~δq²·|m''''| with |m''''| ≲ m/σ_min⁴, about
+    // 1e-7 at σ_min = 0.05, and round-off ~ε·m/δq² ≈ 1e-9.
     EXPECT_LT((H_exact - H_fd).cwiseAbs().maxCoeff(), 1e-6);
   }
+  EXPECT_GT(compared, 20);
 }
 
 TEST_F(BaxterManipulabilityTest, DerivativesFromJacobianReuseTheCallersJacobian) {

@@ -1,13 +1,55 @@
-// Kinematics and manipulability derivatives run without touching the heap once set up: Eigen's
-// runtime malloc guard aborts the test on any allocation inside the guarded region.
+// Kinematics, manipulability derivatives and the controller tick run without touching the heap
+// once set up: Eigen's runtime malloc guard aborts on any Eigen allocation inside the guarded
+// region, and a replaced global operator new counts every other one (std::vector, std::string).
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
 
 #include <gtest/gtest.h>
 
-#include "ik/manipulability.h"
+#include "ik/ik_controller.h"
 #include "tests/ik/baxter.h"
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<int> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  if (g_counting.load()) g_allocations.fetch_add(1);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace reflex::ik {
 namespace {
+
+class NoMalloc {
+ public:
+  NoMalloc() {
+    g_allocations = 0;
+    g_counting = true;
+    Eigen::internal::set_is_malloc_allowed(false);
+  }
+  ~NoMalloc() {
+    Eigen::internal::set_is_malloc_allowed(true);
+    g_counting = false;
+  }
+};
+
+TEST(IkNoMallocTest, GuardIsLive) {
+  // Without this, a guard compiled out by NDEBUG would make every test below pass vacuously.
+  EXPECT_DEATH(
+      {
+        NoMalloc guard;
+        Eigen::VectorXd v(100);
+        v.setZero();
+      },
+      "");
+}
 
 TEST(IkNoMallocTest, KinematicsAndDerivativesDoNotAllocate) {
   const KinematicChain chain(testing::BaxterLeftArm());
@@ -16,22 +58,65 @@ TEST(IkNoMallocTest, KinematicsAndDerivativesDoNotAllocate) {
   Jacobian J;
   JointVector g(7);
   JointMatrix H(7, 7);
-  Eigen::VectorXd q = testing::BaxterNeutral();
+  const Eigen::VectorXd q = testing::BaxterNeutral();
   // Also a near-singular configuration, which takes the singular-value route.
   Eigen::VectorXd q_singular = Eigen::VectorXd::Zero(7);
   q_singular[3] = 1e-9;
   double sum = 0.0;
-  Eigen::internal::set_is_malloc_allowed(false);
-  for (int i = 0; i < 3; ++i) {
-    chain.ForwardKinematics(q, &data);
-    chain.TipJacobian(data, &J);
-    sum += eval.DerivativesFromJacobian(data, J, &g, &H);
-    sum += eval.GradientFiniteDifference(q, &g);
-    sum += eval.HessianExact(q_singular, &g, &H);
-    sum += eval.HessianFiniteDifference(q, &H);
+  {
+    NoMalloc guard;
+    for (int i = 0; i < 3; ++i) {
+      chain.ForwardKinematics(q, &data);
+      chain.TipJacobian(data, &J);
+      sum += eval.DerivativesFromJacobian(data, J, &g, &H);
+      sum += eval.GradientFiniteDifference(q, &g);
+      sum += eval.HessianExact(q_singular, &g, &H);
+      sum += eval.HessianFiniteDifference(q, &H);
+    }
   }
-  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_EQ(g_allocations.load(), 0);
   EXPECT_GT(sum, 0.0);
+}
+
+TEST(IkNoMallocTest, ControllerTickDoesNotAllocate) {
+  const KinematicChain chain(testing::BaxterLeftArm());
+  ControllerOptions options;
+  options.alpha = 5000;
+  options.epsilon = 1.0;  // exercises the Hessian and the eigenvalue clipping
+  options.relaxation.enabled = true;
+  IkController controller(chain, options);
+  ControllerOptions fd_options = options;
+  fd_options.derivatives = DerivativeMethod::kFiniteDifference;
+  fd_options.relaxation.enabled = false;
+  IkController fd_controller(chain, fd_options);
+  KinematicsData data = chain.MakeData();
+  Eigen::VectorXd q = testing::BaxterNeutral();
+  q[0] = 0.2;
+  q[2] = -0.3;
+  chain.ForwardKinematics(q, &data);
+  TipReference reference;
+  reference.X_BT = data.X_BT;
+  reference.V << 0.0, 0.0, 0.05, 0.0, 0.0, 0.0;
+  std::vector<CollisionRow> rows(4);
+  for (int r = 0; r < 4; ++r) {
+    Jacobian Jp;
+    const Eigen::Vector3d p = data.X_BJ[2 + r].translation();
+    chain.PointJacobian(data, 2 + r, p, &Jp);
+    rows[r].J_p1 = Jp.topRows<3>();
+    rows[r].distance = 0.05 + 0.02 * r;
+    rows[r].normal = Eigen::Vector3d(0, 1, 0);
+    rows[r].obstacle_velocity = Eigen::Vector3d(0, -0.05, 0);
+  }
+  double sum = 0.0;
+  {
+    NoMalloc guard;
+    for (int k = 0; k < 20; ++k) {
+      sum += controller.Tick(0.01 * k, q, reference, rows.data(), 4).sum();
+      sum += fd_controller.Tick(0.01 * k, q, reference, rows.data(), 4).sum();
+    }
+  }
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_TRUE(std::isfinite(sum));
 }
 
 }  // namespace

@@ -51,8 +51,8 @@ inline ChainDescription SphericalWristArm() {
   const Eigen::Vector3d axes[6] = {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY(),
                                    Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(),
                                    Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()};
-  const Eigen::Vector3d offsets[6] = {{0, 0, 0.3}, {0, 0.1, 0.1}, {0, 0, 0.4},
-                                      {0.05, 0, 0.3}, {0, 0, 0.1}, {0, 0, 0.0}};
+  const Eigen::Vector3d offsets[6] = {{0, 0, 0.3},    {0, 0.1, 0.1}, {0, 0, 0.4},
+                                      {0.05, 0, 0.3}, {0, 0, 0.1},   {0, 0, 0.0}};
   for (int i = 0; i < 6; ++i) {
     JointDescription j;
     j.name = "j" + std::to_string(i + 1);

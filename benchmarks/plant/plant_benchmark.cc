@@ -1,0 +1,213 @@
+// Rigid-body dynamics (ours vs Orocos KDL on the same URDF: Bullet's inverse-dynamics library
+// ships without its headers in Debian 12's libbullet-extras-dev, so KDL is the side-by-side
+// reference) and one 10 ms plant step (rigid and series-elastic) on Baxter's left arm.
+
+#include <random>
+#include <string>
+
+#include <benchmark/benchmark.h>
+#include <kdl/chaindynparam.hpp>
+#include <kdl/chainidsolver_recursive_newton_euler.hpp>
+#include <kdl/tree.hpp>
+#include <kdl_parser/kdl_parser.hpp>
+
+#include "engine/plant/kinematic_plant.h"
+#include "engine/plant/rigid_body_dynamics.h"
+#include "engine/plant/rigid_plant.h"
+#include "engine/plant/series_elastic_plant.h"
+#include "world/urdf_loader.h"
+
+namespace reflex::engine {
+namespace {
+
+std::string UrdfPath() { return std::string(REFLEX_ASSET_DIR) + "/baxter/baxter.urdf"; }
+
+Eigen::VectorXd Neutral() {
+  Eigen::VectorXd q(7);
+  q << 0, -0.55, 0, 0.75, 0, 1.26, 0;
+  return q;
+}
+
+struct States {
+  std::vector<Eigen::VectorXd> q, qd, qdd;
+  explicit States(int count) {
+    std::mt19937_64 rng(1);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int k = 0; k < count; ++k) {
+      Eigen::VectorXd a(7), b(7), c(7);
+      for (int i = 0; i < 7; ++i) {
+        a[i] = 1.5 * u(rng);
+        b[i] = 2 * u(rng);
+        c[i] = 5 * u(rng);
+      }
+      q.push_back(a);
+      qd.push_back(b);
+      qdd.push_back(c);
+    }
+  }
+};
+
+const States& RandomStates() {
+  static const States states(64);
+  return states;
+}
+
+void BM_InverseDynamics_Reflex(benchmark::State& state) {
+  const RigidBodyDynamics dyn(world::LoadChainFromUrdf(UrdfPath()));
+  const States& s = RandomStates();
+  JointVector tau;
+  size_t k = 0;
+  for (auto _ : state) {
+    dyn.InverseDynamics(s.q[k % 64], s.qd[k % 64], s.qdd[k % 64], &tau);
+    benchmark::DoNotOptimize(tau.data());
+    ++k;
+  }
+}
+BENCHMARK(BM_InverseDynamics_Reflex);
+
+void BM_MassMatrix_Reflex(benchmark::State& state) {
+  const RigidBodyDynamics dyn(world::LoadChainFromUrdf(UrdfPath()));
+  const States& s = RandomStates();
+  JointMatrix M;
+  size_t k = 0;
+  for (auto _ : state) {
+    dyn.MassMatrix(s.q[k % 64], &M);
+    benchmark::DoNotOptimize(M.data());
+    ++k;
+  }
+}
+BENCHMARK(BM_MassMatrix_Reflex);
+
+KDL::Chain KdlChain() {
+  KDL::Tree tree;
+  kdl_parser::treeFromFile(UrdfPath(), tree);
+  KDL::Chain chain;
+  tree.getChain("base", "left_gripper", chain);
+  return chain;
+}
+
+void BM_InverseDynamics_Kdl(benchmark::State& state) {
+  const KDL::Chain chain = KdlChain();
+  KDL::ChainIdSolver_RNE rne(chain, KDL::Vector(0, 0, -9.81));
+  const States& s = RandomStates();
+  std::vector<KDL::JntArray> q, qd, qdd;
+  for (int k = 0; k < 64; ++k) {
+    q.emplace_back(7);
+    qd.emplace_back(7);
+    qdd.emplace_back(7);
+    q.back().data = s.q[k];
+    qd.back().data = s.qd[k];
+    qdd.back().data = s.qdd[k];
+  }
+  KDL::JntArray tau(7);
+  KDL::Wrenches f_ext(chain.getNrOfSegments(), KDL::Wrench::Zero());
+  size_t k = 0;
+  for (auto _ : state) {
+    rne.CartToJnt(q[k % 64], qd[k % 64], qdd[k % 64], f_ext, tau);
+    benchmark::DoNotOptimize(tau.data.data());
+    ++k;
+  }
+}
+BENCHMARK(BM_InverseDynamics_Kdl);
+
+void BM_MassMatrix_Kdl(benchmark::State& state) {
+  const KDL::Chain chain = KdlChain();
+  KDL::ChainDynParam param(chain, KDL::Vector(0, 0, -9.81));
+  const States& s = RandomStates();
+  std::vector<KDL::JntArray> q;
+  for (int k = 0; k < 64; ++k) {
+    q.emplace_back(7);
+    q.back().data = s.q[k];
+  }
+  KDL::JntSpaceInertiaMatrix M(7);
+  size_t k = 0;
+  for (auto _ : state) {
+    param.JntToMass(q[k % 64], M);
+    benchmark::DoNotOptimize(M.data.data());
+    ++k;
+  }
+}
+BENCHMARK(BM_MassMatrix_Kdl);
+
+// One 10 ms tick with a command that changes every tick (so CVODE is re-initialised at every
+// boundary, the worst case) or is held (integration continues).
+template <typename PlantType>
+void RunPlantTick(benchmark::State& state, PlantType* plant, bool changing) {
+  plant->Reset(Neutral(), Eigen::VectorXd::Zero(7));
+  Eigen::VectorXd command(7);
+  command << 0.2, -0.1, 0.3, 0.2, -0.3, 0.3, 0.4;
+  int k = 0;
+  for (auto _ : state) {
+    // A smooth command: a slow sinusoid, as from the IK loop; the arm stays within ±0.2 rad.
+    const Eigen::VectorXd c = changing ? Eigen::VectorXd(std::cos(0.05 * k) * command) : command;
+    const PlantStepStatus status = plant->Step(c, 0.01);
+    if (!status.ok()) {
+      state.SkipWithError(status.message.c_str());
+      break;
+    }
+    if (++k % 2000 == 0) plant->Reset(Neutral(), Eigen::VectorXd::Zero(7));
+  }
+  const PlantStatistics stats = plant->statistics();
+  state.counters["cvode_steps_per_tick"] =
+      benchmark::Counter(static_cast<double>(stats.steps), benchmark::Counter::kAvgIterations);
+  state.counters["jac_per_tick"] = benchmark::Counter(
+      static_cast<double>(stats.jacobian_evaluations), benchmark::Counter::kAvgIterations);
+  state.counters["rhs_per_tick"] = benchmark::Counter(static_cast<double>(stats.rhs_evaluations),
+                                                      benchmark::Counter::kAvgIterations);
+}
+
+void BM_RigidPlantStep10ms(benchmark::State& state) {
+  DynamicPlantOptions options;
+  options.nominal_q = Neutral();
+  options.cvode.relative_tolerance = std::pow(10.0, -static_cast<double>(state.range(1)));
+  options.cvode.absolute_tolerance = 1e-2 * options.cvode.relative_tolerance;
+  options.reinitialize_on_command_change = state.range(2) != 0;
+  RigidPlant plant(world::LoadChainFromUrdf(UrdfPath()), options);
+  RunPlantTick(state, &plant, state.range(0) != 0);
+}
+BENCHMARK(BM_RigidPlantStep10ms)
+    ->ArgNames({"changing", "rtol_exp", "reinit"})
+    ->Args({1, 8, 0})
+    ->Args({1, 8, 1})
+    ->Args({0, 8, 1})
+    ->Args({1, 6, 0})
+    ->Args({1, 6, 1})
+    ->Args({1, 5, 1})
+    ->Args({1, 4, 1})
+    ->Args({1, 4, 0})
+    ->Unit(benchmark::kMicrosecond);
+
+void BM_SeriesElasticPlantStep10ms(benchmark::State& state) {
+  DynamicPlantOptions options;
+  options.nominal_q = Neutral();
+  options.cvode.relative_tolerance = std::pow(10.0, -static_cast<double>(state.range(1)));
+  options.cvode.absolute_tolerance = 1e-2 * options.cvode.relative_tolerance;
+  options.reinitialize_on_command_change = state.range(2) != 0;
+  SeriesElasticPlant plant(world::LoadChainFromUrdf(UrdfPath()), options);
+  RunPlantTick(state, &plant, state.range(0) != 0);
+}
+BENCHMARK(BM_SeriesElasticPlantStep10ms)
+    ->ArgNames({"changing", "rtol_exp", "reinit"})
+    ->Args({1, 8, 0})
+    ->Args({1, 8, 1})
+    ->Args({0, 8, 1})
+    ->Args({1, 6, 0})
+    ->Args({1, 6, 1})
+    ->Args({1, 5, 1})
+    ->Args({1, 4, 1})
+    ->Args({1, 4, 0})
+    ->Unit(benchmark::kMicrosecond);
+
+void BM_KinematicPlantStep10ms(benchmark::State& state) {
+  KinematicPlant plant(7);
+  plant.Reset(Neutral(), Eigen::VectorXd::Zero(7));
+  const Eigen::VectorXd command = Eigen::VectorXd::Constant(7, 0.1);
+  for (auto _ : state) {
+    plant.Step(command, 0.01);
+    benchmark::DoNotOptimize(plant.q().data());
+  }
+}
+BENCHMARK(BM_KinematicPlantStep10ms);
+
+}  // namespace
+}  // namespace reflex::engine

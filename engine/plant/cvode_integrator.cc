@@ -1,0 +1,240 @@
+#include "engine/plant/cvode_integrator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include <cvode/cvode.h>
+#include <cvode/cvode_ls.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include "ik/errors.h"
+
+namespace reflex::engine {
+namespace {
+
+struct ContextDeleter {
+  void operator()(SUNContext ctx) const { SUNContext_Free(&ctx); }
+};
+struct CvodeMemDeleter {
+  void operator()(void* mem) const { CVodeFree(&mem); }
+};
+struct VectorDeleter {
+  void operator()(N_Vector v) const { N_VDestroy(v); }
+};
+struct MatrixDeleter {
+  void operator()(SUNMatrix A) const { SUNMatDestroy(A); }
+};
+struct LinearSolverDeleter {
+  void operator()(SUNLinearSolver LS) const { SUNLinSolFree(LS); }
+};
+
+// The pointee types of SUNDIALS' handle typedefs, for unique_ptr.
+using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
+using MemPtr = std::unique_ptr<void, CvodeMemDeleter>;
+using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
+using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
+using LinearSolverPtr =
+    std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearSolverDeleter>;
+
+}  // namespace
+
+struct CvodeIntegrator::Impl {
+  OdeSystem* system = nullptr;
+  int n = 0;
+  // Declaration order is destruction order reversed: the solver objects go before the context.
+  ContextPtr context;
+  VectorPtr y;
+  MatrixPtr A;
+  LinearSolverPtr linear_solver;
+  MemPtr mem;
+  char last_message[512] = {0};
+  // The last Jacobian computed, column-major, and whether the next request may reuse it.
+  std::vector<double> jacobian_cache;
+  bool have_cache = false;
+  bool reuse_next = false;
+
+  static int Rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
+    auto* self = static_cast<Impl*>(user_data);
+    return self->system->Rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)) ? 0 : 1;
+  }
+
+  // Forward difference quotient, column by column, into the dense matrix J = ∂f/∂y.
+  static int Jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user_data,
+                      N_Vector tmp1, N_Vector tmp2, N_Vector /*tmp3*/) {
+    auto* self = static_cast<Impl*>(user_data);
+    const int n = self->n;
+    if (self->reuse_next && self->have_cache) {
+      self->reuse_next = false;
+      for (int j = 0; j < n; ++j) {
+        double* col = SM_COLUMN_D(J, j);
+        for (int i = 0; i < n; ++i) col[i] = self->jacobian_cache[j * n + i];
+      }
+      return 0;
+    }
+    self->reuse_next = false;
+    const double* y_data = N_VGetArrayPointer(y);
+    const double* f_data = N_VGetArrayPointer(fy);
+    double* y_pert = N_VGetArrayPointer(tmp1);
+    double* f_pert = N_VGetArrayPointer(tmp2);
+    const double sqrt_eps = std::sqrt(std::numeric_limits<double>::epsilon());
+    for (int i = 0; i < self->n; ++i) y_pert[i] = y_data[i];
+    for (int j = 0; j < self->n; ++j) {
+      const double inc = sqrt_eps * std::max(std::abs(y_data[j]), 1.0);
+      y_pert[j] = y_data[j] + inc;
+      const double actual_inc = y_pert[j] - y_data[j];
+      if (!self->system->Rhs(t, y_pert, f_pert)) return 1;
+      double* col = SM_COLUMN_D(J, j);
+      for (int i = 0; i < n; ++i) {
+        col[i] = (f_pert[i] - f_data[i]) / actual_inc;
+        self->jacobian_cache[j * n + i] = col[i];
+      }
+      y_pert[j] = y_data[j];
+    }
+    self->have_cache = true;
+    return 0;
+  }
+
+  static void ErrorHandler(int error_code, const char* module, const char* function, char* msg,
+                           void* user_data) {
+    auto* self = static_cast<Impl*>(user_data);
+    std::snprintf(self->last_message, sizeof(self->last_message), "%s (%d) in %s/%s: %s",
+                  CvodeIntegrator::FlagName(error_code).c_str(), error_code,
+                  module != nullptr ? module : "?", function != nullptr ? function : "?",
+                  msg != nullptr ? msg : "");
+  }
+};
+
+namespace {
+
+void Check(int flag, const char* call) {
+  if (flag < 0) {
+    throw std::runtime_error(std::string("CvodeIntegrator: ") + call + " failed with " +
+                             CvodeIntegrator::FlagName(flag) + ".");
+  }
+}
+
+}  // namespace
+
+CvodeIntegrator::CvodeIntegrator(OdeSystem* system, const CvodeOptions& options)
+    : options_(options), impl_(std::make_unique<Impl>()) {
+  if (system == nullptr || system->size() < 1) {
+    throw InputError("CvodeIntegrator: the system must have at least one state.");
+  }
+  if (!(options.relative_tolerance > 0.0) || !(options.absolute_tolerance > 0.0) ||
+      !std::isfinite(options.relative_tolerance) || !std::isfinite(options.absolute_tolerance)) {
+    throw InputError("CvodeIntegrator: tolerances must be finite and positive.");
+  }
+  if (options.max_steps < 1 || options.max_order < 1 || options.max_order > 5 ||
+      !(options.max_step >= 0.0)) {
+    throw InputError(
+        "CvodeIntegrator: max_steps must be >= 1, max_order in [1, 5], max_step >= 0.");
+  }
+  Impl& d = *impl_;
+  d.system = system;
+  d.n = system->size();
+  d.jacobian_cache.assign(static_cast<size_t>(d.n) * d.n, 0.0);
+  SUNContext ctx = nullptr;
+  Check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
+  d.context.reset(ctx);
+  d.y.reset(N_VNew_Serial(d.n, ctx));
+  if (!d.y) throw std::runtime_error("CvodeIntegrator: N_VNew_Serial failed.");
+  N_VConst(0.0, d.y.get());
+  d.mem.reset(CVodeCreate(CV_BDF, ctx));
+  if (!d.mem) throw std::runtime_error("CvodeIntegrator: CVodeCreate failed.");
+  void* mem = d.mem.get();
+  Check(CVodeSetErrHandlerFn(mem, &Impl::ErrorHandler, &d), "CVodeSetErrHandlerFn");
+  Check(CVodeInit(mem, &Impl::Rhs, 0.0, d.y.get()), "CVodeInit");
+  Check(CVodeSetUserData(mem, &d), "CVodeSetUserData");
+  Check(CVodeSStolerances(mem, options.relative_tolerance, options.absolute_tolerance),
+        "CVodeSStolerances");
+  d.A.reset(SUNDenseMatrix(d.n, d.n, ctx));
+  if (!d.A) throw std::runtime_error("CvodeIntegrator: SUNDenseMatrix failed.");
+  d.linear_solver.reset(SUNLinSol_Dense(d.y.get(), d.A.get(), ctx));
+  if (!d.linear_solver) throw std::runtime_error("CvodeIntegrator: SUNLinSol_Dense failed.");
+  Check(CVodeSetLinearSolver(mem, d.linear_solver.get(), d.A.get()), "CVodeSetLinearSolver");
+  Check(CVodeSetJacFn(mem, &Impl::Jacobian), "CVodeSetJacFn");
+  Check(CVodeSetMaxOrd(mem, options.max_order), "CVodeSetMaxOrd");
+  Check(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps");
+  Check(CVodeSetMaxStep(mem, options.max_step), "CVodeSetMaxStep");
+  Check(CVodeSetMaxHnilWarns(mem, -1), "CVodeSetMaxHnilWarns");
+}
+
+CvodeIntegrator::~CvodeIntegrator() {
+  // Free in dependency order: CVODE memory, then solver, matrix, vector, and the context last.
+  impl_->mem.reset();
+  impl_->linear_solver.reset();
+  impl_->A.reset();
+  impl_->y.reset();
+  impl_->context.reset();
+}
+
+int CvodeIntegrator::Reinitialize(double t0, const double* y0) {
+  Impl& d = *impl_;
+  double* y = N_VGetArrayPointer(d.y.get());
+  for (int i = 0; i < d.n; ++i) y[i] = y0[i];
+  d.last_message[0] = '\0';
+  d.reuse_next = true;
+  return CVodeReInit(d.mem.get(), t0, d.y.get());
+}
+
+int CvodeIntegrator::Advance(double tout, double t_stop, long max_steps, double* y_out, double* t) {
+  Impl& d = *impl_;
+  void* mem = d.mem.get();
+  if (max_steps <= 0) {
+    std::snprintf(d.last_message, sizeof(d.last_message),
+                  "CV_TOO_MUCH_WORK: the per-step limit of internal steps was used up");
+    CVodeGetCurrentTime(mem, t);
+    return CV_TOO_MUCH_WORK;
+  }
+  int flag = CVodeSetMaxNumSteps(mem, max_steps);
+  if (flag < 0) return flag;
+  flag = CVodeSetStopTime(mem, t_stop);
+  if (flag < 0) return flag;
+  double t_reached = 0.0;
+  flag = CVode(mem, tout, d.y.get(), &t_reached, CV_NORMAL);
+  *t = t_reached;
+  const double* y = N_VGetArrayPointer(d.y.get());
+  for (int i = 0; i < d.n; ++i) y_out[i] = y[i];
+  return flag;
+}
+
+long CvodeIntegrator::num_steps() const {
+  long n = 0;
+  CVodeGetNumSteps(impl_->mem.get(), &n);
+  return n;
+}
+
+long CvodeIntegrator::num_rhs_evaluations() const {
+  long n = 0;
+  CVodeGetNumRhsEvals(impl_->mem.get(), &n);
+  return n;
+}
+
+long CvodeIntegrator::num_jacobian_evaluations() const {
+  long n = 0;
+  CVodeGetNumJacEvals(impl_->mem.get(), &n);
+  return n;
+}
+
+std::string CvodeIntegrator::FlagName(int flag) {
+  char* name = CVodeGetReturnFlagName(flag);  // malloc'ed by SUNDIALS.
+  std::string result = name != nullptr ? name : "CV_UNKNOWN_FLAG";
+  std::free(name);
+  return result;
+}
+
+std::string CvodeIntegrator::LastMessage() const { return impl_->last_message; }
+
+int CvodeIntegrator::TooMuchWorkFlag() { return CV_TOO_MUCH_WORK; }
+
+}  // namespace reflex::engine

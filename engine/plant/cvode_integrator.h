@@ -1,0 +1,91 @@
+#pragma once
+
+/// @file
+/// A RAII wrapper of SUNDIALS CVODE (BDF, Newton iteration, dense direct linear solver) for the
+/// plants. SUNDIALS headers are included only in cvode_integrator.cc; this header exposes none
+/// of its types.
+///
+/// Jacobian: a difference-quotient Jacobian computed by this wrapper (one extra right-hand side
+/// per state column, increment σ_j = √ε·max(|y_j|, 1)), written straight into CVODE's dense
+/// matrix. CVODE's built-in difference quotient would do the same but allocates an N_Vector
+/// header on every Jacobian evaluation; ours uses preallocated storage, so CVode() does not
+/// allocate after set-up. CVODE re-evaluates the Jacobian only when Newton converges slowly or
+/// every 50 steps (its default), so its cost is amortised. CVODE always asks for a fresh
+/// Jacobian after CVodeReInit; Reinitialize() lets that first request return the last Jacobian
+/// computed instead (the plants re-initialise at tick boundaries, where the state is continuous
+/// and only the held command changes, which enters f but not ∂f/∂y except through torque
+/// clipping); CVODE's own rules (slow Newton convergence, 50 steps) then refresh it.
+///
+/// Errors: CVODE's own error printing is replaced by a handler that keeps the last message in a
+/// fixed buffer; failures come back as CVODE flags, and FlagName() gives their names.
+
+#include <memory>
+#include <string>
+
+namespace reflex::engine {
+
+/// The ODE ẏ = f(t, y) the integrator solves.
+class OdeSystem {
+ public:
+  virtual ~OdeSystem() = default;
+  /// The number of states.
+  virtual int size() const = 0;
+  /// Writes f(t, y) to ydot. Must not allocate.
+  /// @returns false if f cannot be evaluated at y (non-finite input or output); CVODE then
+  /// retries with a smaller step (a recoverable RHS failure) and eventually fails.
+  virtual bool Rhs(double t, const double* y, double* ydot) = 0;
+};
+
+/// Integrator settings.
+struct CvodeOptions {
+  double relative_tolerance = 1e-8;   ///< rtol, scalar.
+  double absolute_tolerance = 1e-10;  ///< atol, scalar (states in rad and rad/s).
+  long max_steps = 5000;              ///< Internal steps allowed per Advance() call (mxstep).
+  int max_order = 5;                  ///< BDF order limit (1…5).
+  double max_step = 0.0;              ///< hmax, s; 0 means no limit.
+};
+
+/// CVODE (BDF + Newton + dense LU) on an OdeSystem.
+class CvodeIntegrator {
+ public:
+  /// Allocates CVODE's context, memory, vector, matrix and linear solver.
+  /// @param system Must outlive the integrator.
+  /// @throws std::exception (reflex::InputError) if an option is out of range, or
+  /// std::runtime_error if CVODE cannot be set up (the message has the flag name).
+  CvodeIntegrator(OdeSystem* system, const CvodeOptions& options);
+  ~CvodeIntegrator();
+  CvodeIntegrator(const CvodeIntegrator&) = delete;
+  CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
+
+  /// Restarts the integration at (t0, y0) (CVodeReInit: order 1, new initial step).
+  /// @returns CVODE's flag (0 on success).
+  int Reinitialize(double t0, const double* y0);
+
+  /// Integrates to tout (CV_NORMAL), not stepping past t_stop (CVodeSetStopTime), allowing at
+  /// most max_steps internal steps in this call (≤ 0: return CV_TOO_MUCH_WORK at once).
+  /// Writes the solution at the returned time to y and that time to *t.
+  /// @returns CVODE's flag: CV_SUCCESS or CV_TSTOP_RETURN on success, negative on failure.
+  int Advance(double tout, double t_stop, long max_steps, double* y, double* t);
+
+  /// The current solution time of CVODE (tn) and the number of internal steps taken so far.
+  long num_steps() const;
+  long num_rhs_evaluations() const;
+  long num_jacobian_evaluations() const;
+  /// The default max_steps of the options.
+  long max_steps() const { return options_.max_steps; }
+
+  /// The name of a CVODE return flag, e.g. "CV_TOO_MUCH_WORK" (allocates).
+  static std::string FlagName(int flag);
+  /// The last message CVODE reported to the error handler ("" if none since Reinitialize).
+  std::string LastMessage() const;
+  /// The flag value CVODE uses for "too much work" (for callers that enforce their own limit).
+  static int TooMuchWorkFlag();
+
+  struct Impl;
+
+ private:
+  CvodeOptions options_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace reflex::engine

@@ -1,0 +1,160 @@
+#pragma once
+
+/// @file
+/// The common part of the CVODE-integrated plants (RigidPlant, SeriesElasticPlant): options,
+/// servo gains, the tick loop with sub-step sampling, and error reporting.
+///
+/// Tick boundaries. The velocity command is held constant over a tick, so a command change is a
+/// discontinuity of the right-hand side at the tick boundary. Every tick sets CVODE's stop time
+/// to the tick end (CVodeSetStopTime + CV_NORMAL), so no internal step ever straddles a
+/// boundary. If the command changed (bitwise) since the last tick, the integrator is restarted
+/// with CVodeReInit at the boundary (BDF restarts at order 1, with its own initial-step
+/// estimate), because the Nordsieck history from before the jump would otherwise be used to
+/// predict across it and the error test would reject steps until the history is flushed. If the
+/// command did not change (holding a pose, constant-velocity segments), the integration just
+/// continues with its current order and step size. Option reinitialize_on_command_change =
+/// false continues across every boundary (cheaper, slightly less robust).
+///
+/// Sub-step sampling: a tick is split into num_step_samples equal intervals; CVode is called
+/// with tout at each interval end, which in CV_NORMAL mode costs no extra internal steps (CVODE
+/// steps past tout up to the stop time and interpolates its dense output there). The samples
+/// feed Plant::SampleWithinLastStep.
+///
+/// The per-tick limit of internal steps is cvode.max_steps, summed over the tick's CVode calls.
+
+#include <memory>
+
+#include <Eigen/Core>
+
+#include "engine/plant/cvode_integrator.h"
+#include "engine/plant/plant.h"
+#include "engine/plant/rigid_body_dynamics.h"
+#include "ik/chain_description.h"
+
+namespace reflex::engine {
+
+/// What the joint servo does.
+enum class ServoMode {
+  /// Decentralised velocity PD with gravity compensation:
+  ///   τ = g(q) + τ_ff + K_v (q̇_cmd − q̇) + K_p (q_ref − q),
+  /// with τ_ff = D q̇_cmd + F tanh(q̇_cmd / v_s) (URDF damping and friction fed forward on the
+  /// command, so the steady-state velocity equals the command) when feedforward_losses, and
+  /// q_ref(t) the integral of the command from the pose at Reset.
+  kGravityCompensatedPd,
+  /// Full computed torque (rigid plant only): τ = b(q, q̇) + D q̇ + F tanh(q̇ / v_s) + M(q) u,
+  /// u = N⁻¹ (K_v (q̇_cmd − q̇) + K_p (q_ref − q)) with N = diag M(q_nominal). With the default
+  /// gains u = (q̇_cmd − q̇)/τ_servo: every joint is an exact first-order lag (until clipping).
+  kComputedTorque,
+  /// No actuation, τ = 0 (passive arm; with joint_losses = false the system is conservative).
+  kZeroTorque,
+};
+
+/// Options shared by the dynamic plants.
+struct DynamicPlantOptions {
+  ServoMode servo = ServoMode::kGravityCompensatedPd;
+  /// τ_servo, s: the velocity loop's design time constant. Default gains
+  /// K_v,i = M_ii(q_nominal) / τ_servo: with the damping fed forward, joint i alone (the others
+  /// held) obeys M_ii v̇ = −(K_v,i + d_i)(v − v_cmd), time constant M_ii / (K_v,i + d_i),
+  /// i.e. τ_servo / (1 + d_i τ_servo / M_ii).
+  double servo_time_constant = 0.005;
+  /// The pose whose mass-matrix diagonal sets the default gains; empty: all zeros.
+  JointVector nominal_q;
+  /// Velocity gains, N·m·s/rad; empty: the default above.
+  JointVector kv;
+  /// Position gains on the integrated command, N·m/rad; empty: zero (a pure velocity servo).
+  JointVector kp;
+  /// Apply the URDF viscous damping D and (smoothed) Coulomb friction F in the dynamics.
+  bool joint_losses = true;
+  /// Feed the losses forward on the command (kGravityCompensatedPd; see ServoMode).
+  bool feedforward_losses = true;
+  /// v_s, rad/s: Coulomb friction is F tanh(q̇ / v_s), a smooth stand-in for F sign(q̇).
+  double friction_velocity_scale = 1e-3;
+  /// Clip the actuator torque at ±effort (URDF <limit effort>; effort ≤ 0 means no limit).
+  bool clip_to_effort_limits = true;
+  /// Gravity in the base frame, m/s².
+  Eigen::Vector3d gravity_B = kDefaultGravity_B;
+  /// Integrator settings; defaults rtol 1e-8, atol 1e-10, 5000 steps per tick.
+  CvodeOptions cvode;
+  /// Samples per step recorded for SampleWithinLastStep (1…kMaxStepSamples).
+  int num_step_samples = 20;
+  /// See the file comment.
+  bool reinitialize_on_command_change = true;
+};
+
+/// Integrator statistics, cumulative since construction.
+struct PlantStatistics {
+  long steps = 0;
+  long rhs_evaluations = 0;
+  long jacobian_evaluations = 0;
+  long reinitializations = 0;
+};
+
+/// Base of the CVODE plants. The state vector y is laid out by the subclass.
+class DynamicPlant : public Plant, protected OdeSystem {
+ public:
+  ~DynamicPlant() override;
+
+  int num_joints() const override { return n_; }
+  void Reset(const Eigen::Ref<const Eigen::VectorXd>& q0,
+             const Eigen::Ref<const Eigen::VectorXd>& qdot0) override;
+  PlantStepStatus Step(const Eigen::Ref<const Eigen::VectorXd>& command_qdot, double dt) override;
+
+  const RigidBodyDynamics& dynamics() const { return dynamics_; }
+  const DynamicPlantOptions& options() const { return options_; }
+  /// The velocity gains K_v in use, N·m·s/rad.
+  const JointVector& kv() const { return kv_; }
+  const JointVector& kp() const { return kp_; }
+  /// Effort limits in use (+∞ where none), N·m.
+  const JointVector& effort_limits() const { return effort_; }
+  const JointVector& damping() const { return damping_; }
+  const JointVector& friction() const { return friction_; }
+  PlantStatistics statistics() const;
+
+ protected:
+  static constexpr int kMaxStates = 4 * kMaxJoints;
+  using StateVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxStates, 1>;
+
+  /// @throws std::exception (reflex::ModelError, reflex::InputError) if the chain or an option
+  /// is unusable.
+  DynamicPlant(const ik::ChainDescription& chain, const DynamicPlantOptions& options,
+               int num_states);
+
+  /// Must be called at the end of the subclass constructor (needs the virtual size()).
+  void CreateIntegrator();
+
+  /// The full state for joint state (q0, q̇0) at rest-equilibrium of the internal states.
+  virtual void InitialState(const JointVector& q0, const JointVector& qdot0,
+                            StateVector* y) const = 0;
+  /// Extracts (q, q̇) from a state.
+  virtual void JointState(const double* y, JointVector* q, JointVector* qdot) const = 0;
+  /// The actuator torque at (t, y) with the current command (for tau()).
+  virtual void ActuatorTorque(double t, const double* y, JointVector* tau) = 0;
+
+  int size() const override { return num_states_; }
+
+  /// The reference position q_ref(t) = q_ref at tick start + q̇_cmd (t − tick start).
+  void ReferencePosition(double t, JointVector* q_ref) const;
+  /// Friction torque F tanh(v / v_s) per joint (zero if joint_losses is off).
+  void FrictionTorque(const JointVector& v, JointVector* f) const;
+  /// Clips at the effort limits if enabled.
+  void Clip(JointVector* tau) const;
+
+  int n_ = 0;
+  int num_states_ = 0;
+  DynamicPlantOptions options_;
+  RigidBodyDynamics dynamics_;
+  JointVector kv_, kp_, effort_, damping_, friction_, mass_nominal_diag_;
+  JointVector command_;      // Held over the current tick.
+  JointVector q_ref_start_;  // q_ref at the start of the current tick.
+  double tick_start_ = 0.0;
+  StateVector y_;
+
+ private:
+  std::unique_ptr<CvodeIntegrator> integrator_;
+  JointVector last_command_;
+  bool need_reinit_ = true;
+  long reinitializations_ = 0;
+  PlantStatistics banked_;  // Counters of CVODE runs before the last CVodeReInit.
+};
+
+}  // namespace reflex::engine

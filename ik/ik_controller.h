@@ -1,0 +1,215 @@
+#pragma once
+
+/// @file
+/// The manipulability-aware QP inverse-kinematics controller of Dufour and Suleiman, extended
+/// with pose feedback, moving obstacles, smooth barrier activation, exact derivatives, convexity
+/// safeguards and a chain of safe fallbacks.
+///
+/// Each tick solves, in the joint velocities q̇ (strict form) or in Z = [q̇; δ] (relaxed form):
+///
+///   min ½ q̇ᵀ (Q − α ε T² H_m) q̇ − α T ∇mᵀ q̇ (+ ½ f_e(t) δᵀδ)            (paper eq. 10)
+///   s.t. J q̇ (+ δ) = V_ref + K e                       tip task, e = pose error     (eq. 2)
+///        q̇⁻ ≤ q̇ ≤ q̇⁺                                 joint dampers                  (eq. 3)
+///        −nᵀ J(q, p₁) q̇ ≤ ξ (d − d_s)/(d_i − d_s) − nᵀ v_obs + ξ φ(d)   per d ≤ d_i  (eqs. 5–6)
+///        δ⁻ ≤ δ ≤ δ⁺                                 relaxed form only
+///        ∇mᵀ q̇ ≥ −λ (m − m_min)/T                     optional manipulability floor
+///
+/// Normal convention: n is the unit vector from the obstacle's closest point p₂ to the link's
+/// closest point p₁, so d grows along n and ḋ = nᵀ(J q̇ − v_obs). The static damper of the paper
+/// is the case v_obs = 0. φ(d) = ((d − d_b)/(d_i − d))² on (d_b, d_i), 0 below d_b, with
+/// d_b = d_i − β(d_i − d_s): it makes the bound go to +∞ as d → d_i, so a pair that enters the
+/// influence zone adds a constraint that is not yet binding, and the command changes
+/// continuously (no chattering when barriers switch on). β = 0 gives the paper's hard switch.
+///
+/// Convexity: with ε = 1, Q − α ε T² H_m can be indefinite; its eigenvalues are clipped at
+/// `min_hessian_eigenvalue` (TickDiagnostics::hessian_clipped says so).
+///
+/// Fallbacks, in order (TickDiagnostics::fallback):
+///  1. the configured problem (strict, or relaxed with the stiffness profile);
+///  2. if infeasible: the relaxed problem with an unbounded slack of weight Q_high, so only the
+///     joint and collision constraints must hold;
+///  3. if even those conflict (an obstacle faster than the arm can retreat): the same with one
+///     extra slack s ≥ 0 shared by all collision rows, weighted by `violation_weight`, which
+///     minimises the largest violation; the violation is reported;
+///  4. if that fails too (numerical trouble): a safe stop, q̇ = the point of the joint bounds
+///     closest to zero.
+/// After the solve the command is checked against the bounds and rows it had to meet; a
+/// violation beyond `check_tolerance` is reported (TickDiagnostics::check_failed), never hidden.
+///
+/// Real time: Tick() does not allocate, throw or do I/O. The QP of the last tick is available
+/// through last_problem() for dumping by the caller.
+
+#include <array>
+#include <limits>
+#include <string>
+
+#include <Eigen/Eigenvalues>
+
+#include "ik/joint_limit_damper.h"
+#include "ik/kinematic_chain.h"
+#include "ik/manipulability.h"
+#include "ik/qp/qp_solver.h"
+#include "ik/stiffness_profile.h"
+
+namespace reflex::ik {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using PointJacobianRows = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints>;
+
+enum class DerivativeMethod { kExact, kFiniteDifference };
+
+/// One link–obstacle pair from the world's distance query.
+struct CollisionRow {
+  double distance = 0.0;                              ///< Signed d (negative when penetrating).
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitX();  ///< Unit n, from p₂ (obstacle) to p₁.
+  PointJacobianRows J_p1;                             ///< Linear rows of J(q, p₁), 3 × n, in B.
+  Eigen::Vector3d obstacle_velocity = Eigen::Vector3d::Zero();  ///< Velocity of p₂ in B.
+  int id = -1;  ///< Caller's identifier of the pair, echoed in diagnostics.
+};
+
+struct RelaxationOptions {
+  bool enabled = false;  ///< Solve the relaxed form every tick (the paper's §II-B).
+  StiffnessProfileOptions stiffness;
+  /// Bounds on δ (linear m/s for the first three, angular rad/s for the last three).
+  Vector6d delta_lower = (Vector6d() << -0.1, -0.1, -0.1, -0.2, -0.2, -0.2).finished();
+  Vector6d delta_upper = (Vector6d() << 0.1, 0.1, 0.1, 0.2, 0.2, 0.2).finished();
+};
+
+struct ControllerOptions {
+  double dt = 0.01;      ///< Control period T [s].
+  double alpha = 0.0;    ///< α ≥ 0, weight of the manipulability term.
+  double epsilon = 0.0;  ///< ε ∈ [0, 1]: 0 first order, 1 second order (eq. 9).
+  DerivativeMethod derivatives = DerivativeMethod::kExact;
+  ManipulabilityOptions manipulability;
+  /// m_max used for the normalised index in diagnostics (the stored estimate); ≤ 0: report 0.
+  double m_max = 0.0;
+  double joint_weight = 1.0;  ///< Q = joint_weight · I (the paper uses the identity).
+  /// K for the position error [1/s]. K·T = 0.2 removes a fifth of the error each tick, which
+  /// keeps the drift of a sampled loop (first-order integration of the command) below 1e-4 m.
+  double position_gain = 20.0;
+  double orientation_gain = 20.0;  ///< K for the orientation error [1/s].
+  JointDamperOptions joint_damper;
+  double influence_distance = 0.15;   ///< d_i [m].
+  double security_distance = 0.03;    ///< d_s [m], 0 ≤ d_s < d_i.
+  double collision_gain = 0.5;        ///< ξ [m/s]; ξ·T ≤ d_i − d_s.
+  double activation_blend = 0.2;      ///< β ∈ [0, 1) of the smooth activation.
+  int max_collision_rows = 40;        ///< Rows beyond this (nearest first) are dropped.
+  double manipulability_floor = 0.0;  ///< m_min; 0 disables the floor row.
+  double floor_gain = 0.5;            ///< λ ∈ (0, 1] of the floor row.
+  RelaxationOptions relaxation;
+  double min_hessian_eigenvalue = 1e-3;  ///< Eigenvalue floor of the q̇ block, × joint_weight.
+  double violation_weight = 1e6;         ///< Weight of the shared collision slack (fallback 3).
+  double check_tolerance = 1e-6;         ///< Post-solve check tolerance (absolute).
+  QpSolverOptions qp;
+
+  /// Checks every field; on failure names the field and the expected range.
+  bool IsValid(int num_joints, std::string* error) const;
+};
+
+enum class Fallback {
+  kNone,             ///< The configured problem was solved.
+  kRelaxed,          ///< Fallback 2: relaxed with an unbounded slack.
+  kSoftConstraints,  ///< Fallback 3: collision rows softened, violation minimised.
+  kSafeStop,         ///< Fallback 4: no QP could be solved; safe stop.
+};
+const char* ToString(Fallback fallback);
+
+/// What the controller reports every tick.
+struct TickDiagnostics {
+  Fallback fallback = Fallback::kNone;
+  QpStatus qp_status = QpStatus::kOptimal;     ///< Status of the solve whose x was used.
+  QpStatus first_status = QpStatus::kOptimal;  ///< Status of the configured problem.
+  int iterations = 0;                          ///< QP iterations over every solve of the tick.
+  int active_constraints = 0;
+  int collision_rows = 0;  ///< Rows with d ≤ d_i given to the QP.
+  double min_distance = std::numeric_limits<double>::infinity();  ///< Over the rows given.
+  double slack_norm = 0.0;                                        ///< |δ| (relaxed forms), else 0.
+  double collision_violation = 0.0;  ///< The shared slack s of fallback 3 [m/s].
+  double m = 0.0;                    ///< Manipulability at the measured q.
+  double m_normalised = 0.0;         ///< m / m_max, if m_max was given.
+  double position_error = 0.0;       ///< |p_ref − p| [m].
+  double orientation_error = 0.0;    ///< Angle of R_ref Rᵀ [rad].
+  bool hessian_clipped = false;
+  bool acceleration_limit_yielded = false;
+  bool joint_beyond_security = false;
+  bool check_failed = false;     ///< The command broke a constraint it had to meet.
+  double check_violation = 0.0;  ///< Largest such violation.
+  bool invalid_input = false;    ///< Non-finite q, reference or row: safe stop.
+  double solve_time_s = 0.0;     ///< Wall time of the QP solves (not deterministic).
+};
+
+/// The tip reference at time t: pose X_BT_ref and twist V_ref = [v; ω] in B.
+struct TipReference {
+  Eigen::Isometry3d X_BT = Eigen::Isometry3d::Identity();
+  Vector6d V = Vector6d::Zero();
+};
+
+class IkController {
+ public:
+  /// @param chain must outlive the controller.
+  /// @throws std::exception (reflex::InputError) if !options.IsValid().
+  IkController(const KinematicChain& chain, const ControllerOptions& options);
+
+  /// Forgets the previous command and warm starts (call before a new run).
+  void Reset();
+
+  /// One control tick: returns the joint-velocity command for the measured q at time t (t is
+  /// the time since the start of the task, used by the stiffness profile).
+  /// Never throws, never allocates; the command is always finite.
+  const JointVector& Tick(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
+                          const TipReference& reference, const CollisionRow* rows, int num_rows);
+
+  const JointVector& command() const { return command_; }
+  const TickDiagnostics& diagnostics() const { return diagnostics_; }
+  /// The QP whose solution was used on the last tick (for --dump-qp).
+  const QpProblem& last_problem() const;
+  const ControllerOptions& options() const { return options_; }
+  const KinematicChain& chain() const { return chain_; }
+  /// The tip pose at the q of the last tick.
+  const Eigen::Isometry3d& tip_pose() const { return data_.X_BT; }
+
+ private:
+  enum ProblemKind { kStrict = 0, kRelaxed = 1, kRelaxedFallback = 2, kSoft = 3 };
+
+  void BuildCommon(const TipReference& reference, const CollisionRow* rows, int num_rows, double t);
+  void FillProblem(ProblemKind kind, double slack_weight);
+  bool SolveProblem(ProblemKind kind);
+  double CheckCommand(ProblemKind kind) const;
+  void SafeStop();
+
+  const KinematicChain& chain_;
+  ControllerOptions options_;
+  int n_ = 0;
+  StiffnessProfile stiffness_;
+  ManipulabilityEvaluator manipulability_;
+  KinematicsData data_;
+  Eigen::SelfAdjointEigenSolver<JointMatrix> eigen_solver_;
+  JointVector q_;  // The measured q of the current tick.
+  Jacobian J_;
+  JointVector grad_;
+  JointMatrix hessian_;
+  JointMatrix Hq_;  // The q̇ block of the Hessian after clipping.
+  JointVector gq_;
+  JointVector lo_, hi_;
+  Vector6d task_rhs_;
+  // Collision rows in use: A row (−nᵀJ) and its upper bound.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic> collision_A_;
+  Eigen::VectorXd collision_b_;
+  Eigen::VectorXd collision_dist_;
+  int num_collision_ = 0;
+  bool floor_active_ = false;
+  JointVector floor_row_;
+  double floor_lower_ = 0.0;
+  double relax_weight_ = 0.0;
+
+  std::array<QpProblem, 4> problems_;
+  std::array<QpSolver, 4> solvers_;
+  std::array<bool, 4> has_warm_start_{};
+  int used_problem_ = kStrict;
+
+  JointVector command_;
+  JointVector previous_command_;
+  TickDiagnostics diagnostics_;
+};
+
+}  // namespace reflex::ik

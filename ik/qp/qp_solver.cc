@@ -1,0 +1,779 @@
+#include "ik/qp/qp_solver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace reflex::ik {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// A multiplier step ratio u_i / r_i is only considered when r_i exceeds this fraction of max|r|,
+// so that round-off in r does not drop constraints that do not block the step.
+constexpr double kRatioTolerance = 1e-12;
+
+}  // namespace
+
+const char* ToString(QpStatus status) {
+  switch (status) {
+    case QpStatus::kOptimal:
+      return "optimal";
+    case QpStatus::kInfeasible:
+      return "infeasible";
+    case QpStatus::kMaxIterations:
+      return "max_iterations";
+    case QpStatus::kNotConvex:
+      return "not_convex";
+    case QpStatus::kInvalidInput:
+      return "invalid_input";
+  }
+  return "unknown";
+}
+
+bool QpSolverOptions::IsValid(std::string* error) const {
+  auto fail = [error](const char* what) {
+    if (error != nullptr) *error = what;
+    return false;
+  };
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (max_iterations < 0) return fail("max_iterations must be >= 0");
+  if (!positive(feasibility_tolerance)) return fail("feasibility_tolerance must be > 0");
+  if (!positive(linear_dependence_tolerance)) {
+    return fail("linear_dependence_tolerance must be > 0");
+  }
+  if (!positive(convexity_tolerance)) return fail("convexity_tolerance must be > 0");
+  if (!positive(regularization)) return fail("regularization must be > 0");
+  if (!(regularization > convexity_tolerance)) {
+    return fail("regularization must be > convexity_tolerance");
+  }
+  return true;
+}
+
+double KktResiduals::Max() const {
+  return std::max(std::max(stationarity, primal_feasibility),
+                  std::max(dual_feasibility, complementarity));
+}
+
+KktResiduals ComputeKktResiduals(const QpProblem& problem,
+                                 const Eigen::Ref<const Eigen::VectorXd>& x,
+                                 const Eigen::Ref<const Eigen::VectorXd>& y_rows,
+                                 const Eigen::Ref<const Eigen::VectorXd>& y_bounds) {
+  const Eigen::Index n = problem.g.size();
+  const Eigen::Index m = problem.lbA.size();
+  const Eigen::VectorXd hx = problem.H * x;
+  const Eigen::VectorXd ax = problem.A * x;
+  const Eigen::VectorXd grad = hx + problem.g - problem.A.transpose() * y_rows - y_bounds;
+  const double x_inf = std::max(1.0, n > 0 ? x.lpNorm<Eigen::Infinity>() : 0.0);
+
+  Eigen::VectorXd row_inf(m);
+  double s = std::max(1.0, n > 0 ? hx.lpNorm<Eigen::Infinity>() : 0.0);
+  if (n > 0) s = std::max(s, problem.g.lpNorm<Eigen::Infinity>());
+  if (n > 0) s = std::max(s, y_bounds.lpNorm<Eigen::Infinity>());
+  for (Eigen::Index i = 0; i < m; ++i) {
+    row_inf(i) = n > 0 ? problem.A.row(i).lpNorm<Eigen::Infinity>() : 0.0;
+    s = std::max(s, std::abs(y_rows(i)) * row_inf(i));
+  }
+
+  KktResiduals res;
+  res.stationarity = n > 0 ? grad.lpNorm<Eigen::Infinity>() / s : 0.0;
+  // One constraint lo <= v <= hi with normal infinity-norm a_inf and multiplier y.
+  auto add = [&](double v, double lo, double hi, double a_inf, double y) {
+    double denom = a_inf * x_inf;
+    if (std::isfinite(lo)) denom = std::max(denom, std::abs(lo));
+    if (std::isfinite(hi)) denom = std::max(denom, std::abs(hi));
+    if (denom == 0.0) denom = 1.0;
+    const double violation = std::max({lo - v, v - hi, 0.0});
+    res.primal_feasibility = std::max(res.primal_feasibility, violation / denom);
+    const double force = std::abs(y) * a_inf / s;
+    if (y > 0.0) {
+      if (std::isfinite(lo)) {
+        res.complementarity = std::max(res.complementarity, force * std::abs(v - lo) / denom);
+      } else {
+        res.dual_feasibility = std::max(res.dual_feasibility, force);
+      }
+    } else if (y < 0.0) {
+      if (std::isfinite(hi)) {
+        res.complementarity = std::max(res.complementarity, force * std::abs(hi - v) / denom);
+      } else {
+        res.dual_feasibility = std::max(res.dual_feasibility, force);
+      }
+    }
+  };
+  for (Eigen::Index i = 0; i < m; ++i) {
+    add(ax(i), problem.lbA(i), problem.ubA(i), row_inf(i), y_rows(i));
+  }
+  for (Eigen::Index j = 0; j < n; ++j) add(x(j), problem.lb(j), problem.ub(j), 1.0, y_bounds(j));
+  return res;
+}
+
+QpSolver::QpSolver(int max_vars, int max_rows, const QpSolverOptions& options) {
+  set_options(options);
+  Reserve(max_vars, max_rows);
+}
+
+void QpSolver::set_options(const QpSolverOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument("QpSolverOptions: " + error);
+  options_ = options;
+}
+
+void QpSolver::Reserve(int max_vars, int max_rows) {
+  if (max_vars < 1 || max_rows < 0) {
+    throw std::invalid_argument("QpSolver::Reserve: max_vars must be >= 1 and max_rows >= 0, got " +
+                                std::to_string(max_vars) + " and " + std::to_string(max_rows));
+  }
+  max_vars_ = std::max(max_vars_, max_vars);
+  max_rows_ = std::max(max_rows_, max_rows);
+  const int nv = max_vars_;
+  const int nr = max_rows_;
+  const int nc = nv + nr;
+  L_.setZero(nv, nv);
+  J_.setZero(nv, nv);
+  R_.setZero(nv, nv);
+  ext_.assign(nv, 0);
+  l_inv_diag_.setZero(nv);
+  r_inv_diag_.setZero(nv);
+  rot_c_.setZero(nv);
+  rot_s_.setZero(nv);
+  row_inv_norm_.setZero(std::max(nr, 1));
+  lo_.setZero(nc);
+  hi_.setZero(nc);
+  slot_.assign(nc, Slot::kFree);
+  ws_index_.assign(nv, 0);
+  ws_sign_.assign(nv, 0.0);
+  ws_equality_.assign(nv, 0);
+  u_.setZero(nv);
+  x_.setZero(nv);
+  x_unc_.setZero(nv);
+  d_.setZero(nv);
+  r_.setZero(nv);
+  w_.setZero(nv);
+  ax_.setZero(std::max(nr, 1));
+  hx_.setZero(nv);
+  warm_rows_.reserve(nr);
+  warm_bounds_.reserve(nv);
+  y_rows_.setZero(std::max(nr, 1));
+  y_bounds_.setZero(nv);
+  active_set_.rows.reserve(nr);
+  active_set_.bounds.reserve(nv);
+  n_ = 0;
+  m_ = 0;
+  q_ = 0;
+}
+
+// Cholesky of the lower triangle of H + shift·I into L_ (lower). Returns false when a pivot is
+// not positive (or NaN). Left-looking, column by column.
+bool QpSolver::Cholesky(const Eigen::MatrixXd& H, double shift, double* min_pivot) {
+  const int n = n_;
+  *min_pivot = kInf;
+  for (int j = 0; j < n; ++j) {
+    double* lj = &L_(0, j);
+    for (int i = j; i < n; ++i) lj[i] = H(i, j);
+    lj[j] += shift;
+    for (int k = 0; k < j; ++k) {
+      const double* lk = &L_(0, k);
+      const double ljk = lk[j];
+      if (ljk == 0.0) continue;
+      for (int i = j; i < n; ++i) lj[i] -= lk[i] * ljk;
+    }
+    const double pivot = lj[j];
+    if (!(pivot > 0.0)) return false;
+    *min_pivot = std::min(*min_pivot, pivot);
+    const double root = std::sqrt(pivot);
+    lj[j] = root;
+    const double inv = 1.0 / root;
+    l_inv_diag_[j] = inv;
+    for (int i = j + 1; i < n; ++i) lj[i] *= inv;
+  }
+  return true;
+}
+
+bool QpSolver::Factorize(const QpProblem& problem, QpResult* result) {
+  const int n = n_;
+  const Eigen::MatrixXd& H = problem.H;
+  const double scale = h_scale_;  // max(1, max |H_ij|), from InputIsValid
+  double min_pivot = 0.0;
+  if (!Cholesky(H, 0.0, &min_pivot) || min_pivot < options_.regularization * scale) {
+    // Nearly singular or indefinite: decide convexity by the inertia of H + tau·I.
+    if (!Cholesky(H, options_.convexity_tolerance * scale, &min_pivot)) return false;
+    if (!Cholesky(H, options_.regularization * scale, &min_pivot)) return false;
+    result->regularized = true;
+  }
+  // J = L⁻ᵀ (upper triangular). Row r of J is column r of L⁻¹, found by forward substitution
+  // L z = e_r in axpy form (z is built in w_).
+  double* z = w_.data();
+  for (int r = 0; r < n; ++r) {
+    for (int i = 0; i < n; ++i) z[i] = 0.0;
+    z[r] = 1.0;
+    for (int k = r; k < n; ++k) {
+      const double* lk = &L_(0, k);
+      const double zk = z[k] * l_inv_diag_[k];
+      z[k] = zk;
+      for (int i = k + 1; i < n; ++i) z[i] -= zk * lk[i];
+    }
+    for (int c = 0; c < r; ++c) J_(r, c) = 0.0;
+    for (int c = r; c < n; ++c) J_(r, c) = z[c];
+  }
+  // Column c of J has nonzeros in its first c + 1 rows only; RotateD and ComputeD use this.
+  for (int c = 0; c < n; ++c) ext_[c] = c + 1;
+  return true;
+}
+
+// The checks of QpProblem::Validate except the finiteness of A, which PrepareConstraints
+// checks while it computes the row norms; fused into few passes because Solve runs them on
+// every tick. Also sets h_scale_.
+bool QpSolver::InputIsValid(const QpProblem& p) {
+  const Eigen::Index n = n_;
+  const Eigen::Index m = m_;
+  if (p.H.rows() != n || p.H.cols() != n || p.A.rows() != m || p.A.cols() != n ||
+      p.ubA.size() != m || p.lb.size() != n || p.ub.size() != n) {
+    return false;
+  }
+  // One pass over the lower triangle and its mirror: finiteness (a NaN or an infinity makes
+  // the sum non-finite), magnitude and symmetry.
+  double sum = 0.0;
+  double h_max = 0.0;
+  double asymmetry = 0.0;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = j; i < n; ++i) {
+      const double lower = p.H(i, j);
+      const double upper = p.H(j, i);
+      sum += lower + upper;
+      h_max = std::max(h_max, std::abs(lower));
+      asymmetry = std::max(asymmetry, std::abs(lower - upper));
+    }
+  }
+  for (Eigen::Index j = 0; j < n; ++j) sum += p.g[j];
+  if (!std::isfinite(sum) && !p.H.allFinite()) return false;
+  if (!std::isfinite(sum) && !p.g.allFinite()) return false;
+  h_scale_ = std::max(1.0, h_max);
+  if (asymmetry > 1e-9 * h_scale_) return false;
+  auto bounds_ok = [](const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+    for (Eigen::Index i = 0; i < lo.size(); ++i) {
+      // Rejects NaN on either side, lo > hi, lo = +inf and hi = −inf.
+      if (!(lo[i] <= hi[i]) || lo[i] == kInf || hi[i] == -kInf) return false;
+    }
+    return true;
+  };
+  return bounds_ok(p.lbA, p.ubA) && bounds_ok(p.lb, p.ub);
+}
+
+bool QpSolver::PrepareConstraints(const QpProblem& problem) {
+  const int n = n_;
+  const int m = m_;
+  // The rows are used in place (a_, column-major with leading dimension m), scaled on the fly.
+  a_ = problem.A.data();
+  double* norm2 = row_inv_norm_.data();
+  for (int i = 0; i < m; ++i) norm2[i] = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const double* aj = a_ + static_cast<std::ptrdiff_t>(j) * m;
+    for (int i = 0; i < m; ++i) norm2[i] += aj[i] * aj[i];
+  }
+  for (int i = 0; i < m; ++i) {
+    slot_[i] = Slot::kFree;
+    if (!std::isfinite(norm2[i])) {
+      // A NaN or an infinity in the row, or finite entries whose squares overflow.
+      if (!problem.A.row(i).allFinite()) return false;
+      const double big = problem.A.row(i).cwiseAbs().maxCoeff();
+      norm2[i] = big * big * (problem.A.row(i) / big).squaredNorm();
+    }
+    if (norm2[i] == 0.0) {
+      row_inv_norm_[i] = 0.0;
+      lo_[i] = problem.lbA[i];
+      hi_[i] = problem.ubA[i];
+      slot_[i] = Slot::kIgnored;
+      continue;
+    }
+    const double inv = 1.0 / std::sqrt(norm2[i]);
+    row_inv_norm_[i] = inv;
+    lo_[i] = problem.lbA[i] * inv;
+    hi_[i] = problem.ubA[i] * inv;
+  }
+  for (int j = 0; j < n; ++j) {
+    lo_[m + j] = problem.lb[j];
+    hi_[m + j] = problem.ub[j];
+    slot_[m + j] = Slot::kFree;
+  }
+  return true;
+}
+
+double QpSolver::NormalDot(int k, const double* v) const {
+  if (k >= m_) return v[k - m_];
+  const double* a = a_ + k;
+  double sum = 0.0;
+  for (int j = 0; j < n_; ++j) sum += a[static_cast<std::ptrdiff_t>(j) * m_] * v[j];
+  return sum * row_inv_norm_[k];
+}
+
+// d = sign · Jᵀ n_k.
+void QpSolver::ComputeD(int k, double sign) {
+  const int n = n_;
+  double* d = d_.data();
+  if (k >= m_) {
+    const int row = k - m_;
+    for (int c = 0; c < n; ++c) d[c] = row < ext_[c] ? sign * J_(row, c) : 0.0;
+    return;
+  }
+  // Gather the scaled row into r_ (free here: r_ is recomputed after every ComputeD).
+  double* a = r_.data();
+  const double scale = sign * row_inv_norm_[k];
+  for (int j = 0; j < n; ++j) a[j] = a_[k + static_cast<std::ptrdiff_t>(j) * m_] * scale;
+  for (int c = 0; c < n; ++c) {
+    const double* jc = &J_(0, c);
+    const int e = ext_[c];
+    double sum = 0.0;
+    for (int j = 0; j < e; ++j) sum += jc[j] * a[j];
+    d[c] = sum;
+  }
+}
+
+// Rotates d(q..n-1) onto d(q) with Givens rotations, applying them to the columns q..n-1 of J
+// (an orthogonal change of basis of the null-space part J2, which leaves J2 J2ᵀ unchanged).
+// Returns d(q), whose magnitude is |J2ᵀ n|, or 0 if the working set is full.
+double QpSolver::RotateD() {
+  const int n = n_;
+  const int q = q_;
+  if (q >= n) return 0.0;
+  double* d = d_.data();
+  // Rotate each d(k), k > q, into d(q). In this order a column k keeps nonzeros in its first
+  // k + 1 rows while the working set grows, which halves the work of the first additions.
+  // The rotation parameters first: h_k = |(d(q), ..., d(k))| from prefix sums of squares, so
+  // that the square roots and divisions do not wait for each other (h_q = d(q) keeps its sign).
+  double* cs = rot_c_.data();
+  double* sn = rot_s_.data();
+  {
+    double h_prev = d[q];
+    double sum2 = d[q] * d[q];
+    for (int k = q + 1; k < n; ++k) {
+      if (d[k] == 0.0) continue;
+      sum2 += d[k] * d[k];
+      const double h = std::sqrt(sum2);
+      const double inv = 1.0 / h;
+      cs[k] = h_prev * inv;
+      sn[k] = d[k] * inv;
+      h_prev = h;
+    }
+    d[q] = h_prev;
+  }
+  double* j0 = &J_(0, q);
+  for (int k = q + 1; k < n; ++k) {
+    if (d[k] == 0.0) continue;
+    d[k] = 0.0;
+    const double c = cs[k];
+    const double s = sn[k];
+    double* j1 = &J_(0, k);
+    const int e = std::max(ext_[q], ext_[k]);
+    ext_[q] = e;
+    ext_[k] = e;
+    for (int i = 0; i < e; ++i) {
+      const double t0 = j0[i];
+      const double t1 = j1[i];
+      j0[i] = c * t0 + s * t1;
+      j1[i] = c * t1 - s * t0;
+    }
+  }
+  return d[q];
+}
+
+// out = R⁻¹ rhs for the leading q × q block of R (upper triangular).
+void QpSolver::BackSolveR(int q, const double* rhs, double* out) const {
+  for (int i = q - 1; i >= 0; --i) {
+    double sum = rhs[i];
+    for (int k = i + 1; k < q; ++k) sum -= R_(i, k) * out[k];
+    out[i] = sum * r_inv_diag_[i];
+  }
+}
+
+// Adds constraint k (normal sign · n_k) to the factorisation if it is linearly independent of
+// the working set. Only the factors and the working-set lists change, not x or u (the callers
+// update those). Returns false, changing nothing that matters, if it is dependent.
+bool QpSolver::AddToWorkingSet(int k, double sign, bool equality, double multiplier) {
+  if (q_ >= n_) return false;
+  ComputeD(k, sign);
+  const double norm_d = d_.head(n_).norm();
+  const double dq = RotateD();
+  if (!(std::abs(dq) > options_.linear_dependence_tolerance * norm_d)) return false;
+  InstallColumn(k, sign, equality, multiplier);
+  return true;
+}
+
+// Appends constraint k to the working set, with d_ = sign · Jᵀ n_k already rotated by RotateD.
+void QpSolver::InstallColumn(int k, double sign, bool equality, double multiplier) {
+  for (int i = 0; i <= q_; ++i) R_(i, q_) = d_[i];
+  r_inv_diag_[q_] = 1.0 / d_[q_];
+  ws_index_[q_] = k;
+  ws_sign_[q_] = sign;
+  ws_equality_[q_] = equality ? 1 : 0;
+  u_[q_] = multiplier;
+  slot_[k] = Slot::kActive;
+  ++q_;
+}
+
+// Removes the constraint at working-set position `position` and restores R to triangular form
+// with Givens rotations (applied to the matching columns of J).
+void QpSolver::DropFromWorkingSet(int position) {
+  slot_[ws_index_[position]] = Slot::kFree;
+  for (int c = position; c + 1 < q_; ++c) {
+    for (int i = 0; i <= c + 1; ++i) R_(i, c) = R_(i, c + 1);
+    ws_index_[c] = ws_index_[c + 1];
+    ws_sign_[c] = ws_sign_[c + 1];
+    ws_equality_[c] = ws_equality_[c + 1];
+    u_[c] = u_[c + 1];
+  }
+  --q_;
+  for (int c = position; c < q_; ++c) {
+    const double a = R_(c, c);
+    const double b = R_(c + 1, c);
+    if (b == 0.0) {
+      r_inv_diag_[c] = 1.0 / a;
+      continue;
+    }
+    const double h = std::sqrt(a * a + b * b);
+    const double cs = a / h;
+    const double sn = b / h;
+    R_(c, c) = h;
+    r_inv_diag_[c] = 1.0 / h;
+    R_(c + 1, c) = 0.0;
+    for (int j = c + 1; j < q_; ++j) {
+      const double t0 = R_(c, j);
+      const double t1 = R_(c + 1, j);
+      R_(c, j) = cs * t0 + sn * t1;
+      R_(c + 1, j) = cs * t1 - sn * t0;
+    }
+    double* j0 = &J_(0, c);
+    double* j1 = &J_(0, c + 1);
+    const int e = std::max(ext_[c], ext_[c + 1]);
+    ext_[c] = e;
+    ext_[c + 1] = e;
+    for (int i = 0; i < e; ++i) {
+      const double t0 = j0[i];
+      const double t1 = j1[i];
+      j0[i] = cs * t0 + sn * t1;
+      j1[i] = cs * t1 - sn * t0;
+    }
+  }
+}
+
+// x and u for the working set held as equalities: with w = b − Nᵀ x_unc, Rᵀ y = w,
+// x = x_unc + J1 y and u = R⁻¹ y (since H⁻¹N = J1 R and NᵀH⁻¹N = RᵀR).
+void QpSolver::ComputeWorkingSetPoint() {
+  const int n = n_;
+  const int q = q_;
+  double* w = w_.data();
+  for (int i = 0; i < q; ++i) {
+    const int k = ws_index_[i];
+    const double sign = ws_sign_[i];
+    const double b = sign > 0.0 ? lo_[k] : -hi_[k];
+    double sum = b - sign * NormalDot(k, x_unc_.data());
+    for (int j = 0; j < i; ++j) sum -= R_(j, i) * w[j];
+    w[i] = sum * r_inv_diag_[i];  // forward substitution in place: w becomes y
+  }
+  double* x = x_.data();
+  for (int j = 0; j < n; ++j) x[j] = x_unc_[j];
+  for (int i = 0; i < q; ++i) {
+    const double* ji = &J_(0, i);
+    const double yi = w[i];
+    const int e = ext_[i];
+    for (int j = 0; j < e; ++j) x[j] += ji[j] * yi;
+  }
+  BackSolveR(q, w, u_.data());
+  // One step of iterative refinement: when |x_unc| ≫ |x| (an ill-conditioned or regularised H)
+  // x = x_unc + J1 y loses digits to cancellation. The correction for the residuals
+  // w = b − Nᵀx of the working set is computed the same way from small numbers.
+  if (q == 0) return;
+  double* y = r_.data();
+  for (int i = 0; i < q; ++i) {
+    const int k = ws_index_[i];
+    const double sign = ws_sign_[i];
+    const double b = sign > 0.0 ? lo_[k] : -hi_[k];
+    double sum = b - sign * NormalDot(k, x);
+    for (int j = 0; j < i; ++j) sum -= R_(j, i) * y[j];
+    y[i] = sum * r_inv_diag_[i];
+  }
+  for (int i = 0; i < q; ++i) {
+    const double* ji = &J_(0, i);
+    const double yi = y[i];
+    const int e = ext_[i];
+    for (int j = 0; j < e; ++j) x[j] += ji[j] * yi;
+  }
+  BackSolveR(q, y, w);
+  for (int i = 0; i < q; ++i) u_[i] += w[i];
+}
+
+// The free constraint with the largest relative violation, or -1 if none exceeds the
+// tolerance. *sign is +1 for a violated lower side, -1 for an upper side.
+int QpSolver::FindMostViolated(double* sign) {
+  const double tol = options_.feasibility_tolerance;
+  const int n = n_;
+  const int m = m_;
+  const int nc = m + n;
+  // ax_ = A x, by columns of A (contiguous), then scaled row by row.
+  double* ax = ax_.data();
+  for (int i = 0; i < m; ++i) ax[i] = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const double* aj = a_ + static_cast<std::ptrdiff_t>(j) * m;
+    const double xj = x_[j];
+    for (int i = 0; i < m; ++i) ax[i] += aj[i] * xj;
+  }
+  int best = -1;
+  double best_violation = 0.0;
+  for (int k = 0; k < nc; ++k) {
+    if (slot_[k] != Slot::kFree) continue;
+    const double v = k < m ? ax[k] * row_inv_norm_[k] : x_[k - m];
+    const double lo = lo_[k];
+    const double hi = hi_[k];
+    if (v < lo) {
+      const double rel = (lo - v) / (1.0 + std::abs(lo));
+      if (rel > tol && rel > best_violation) {
+        best_violation = rel;
+        best = k;
+        *sign = 1.0;
+      }
+    } else if (v > hi) {
+      const double rel = (v - hi) / (1.0 + std::abs(hi));
+      if (rel > tol && rel > best_violation) {
+        best_violation = rel;
+        best = k;
+        *sign = -1.0;
+      }
+    }
+  }
+  return best;
+}
+
+void QpSolver::ClearOutputs() {
+  x_.head(n_).setZero();
+  y_rows_.head(m_).setZero();
+  y_bounds_.head(n_).setZero();
+  active_set_.rows.assign(m_, QpSide::kInactive);
+  active_set_.bounds.assign(n_, QpSide::kInactive);
+  q_ = 0;
+}
+
+void QpSolver::FinishOutputs(const QpProblem& problem, QpResult* result, bool keep_point) {
+  const int n = n_;
+  const int m = m_;
+  if (keep_point && !x_.head(n).allFinite()) keep_point = false;
+  if (!keep_point) {
+    ClearOutputs();
+    result->objective = 0.0;
+    result->num_active = 0;
+    return;
+  }
+  y_rows_.head(m).setZero();
+  y_bounds_.head(n).setZero();
+  active_set_.rows.assign(m, QpSide::kInactive);
+  active_set_.bounds.assign(n, QpSide::kInactive);
+  for (int i = 0; i < m; ++i) {
+    if (problem.lbA[i] == problem.ubA[i]) active_set_.rows[i] = QpSide::kEquality;
+  }
+  for (int j = 0; j < n; ++j) {
+    if (problem.lb[j] == problem.ub[j]) active_set_.bounds[j] = QpSide::kEquality;
+  }
+  for (int i = 0; i < q_; ++i) {
+    const int k = ws_index_[i];
+    const double y = ws_sign_[i] * u_[i];
+    const QpSide side = ws_equality_[i]     ? QpSide::kEquality
+                        : ws_sign_[i] > 0.0 ? QpSide::kLower
+                                            : QpSide::kUpper;
+    if (k < m) {
+      y_rows_[k] = y * row_inv_norm_[k];
+      active_set_.rows[k] = side;
+    } else {
+      y_bounds_[k - m] = y;
+      active_set_.bounds[k - m] = side;
+    }
+  }
+  hx_.head(n).noalias() = problem.H * x_.head(n);
+  result->objective = 0.5 * x_.head(n).dot(hx_.head(n)) + problem.g.dot(x_.head(n));
+  result->num_active = q_;
+  if (!std::isfinite(result->objective) || !y_rows_.head(m).allFinite() ||
+      !y_bounds_.head(n).allFinite()) {
+    ClearOutputs();
+    result->objective = 0.0;
+    result->num_active = 0;
+  }
+}
+
+QpResult QpSolver::Solve(const QpProblem& problem, const QpWarmStart* warm_start) {
+  QpResult result;
+  const int n = problem.num_vars();
+  const int m = problem.num_rows();
+  if (n < 1 || n > max_vars_ || m > max_rows_) {
+    n_ = 0;
+    m_ = 0;
+    ClearOutputs();
+    result.status = QpStatus::kInvalidInput;
+    return result;
+  }
+  n_ = n;
+  m_ = m;
+  q_ = 0;
+
+  // Copy the warm start first: it may alias active_set_, which ClearOutputs overwrites.
+  const bool use_warm = warm_start != nullptr &&
+                        warm_start->rows.size() == static_cast<std::size_t>(m) &&
+                        warm_start->bounds.size() == static_cast<std::size_t>(n);
+  if (use_warm) {
+    warm_rows_.assign(warm_start->rows.begin(), warm_start->rows.end());
+    warm_bounds_.assign(warm_start->bounds.begin(), warm_start->bounds.end());
+  }
+
+  if (!InputIsValid(problem) || !PrepareConstraints(problem)) {
+    ClearOutputs();
+    result.status = QpStatus::kInvalidInput;
+    return result;
+  }
+  if (!Factorize(problem, &result)) {
+    ClearOutputs();
+    result.status = QpStatus::kNotConvex;
+    return result;
+  }
+
+  // Unconstrained minimum x_unc = −H⁻¹ g = −J Jᵀ g.
+  {
+    double* t = w_.data();
+    for (int c = 0; c < n; ++c) {
+      const double* jc = &J_(0, c);
+      double sum = 0.0;
+      for (int i = 0; i <= c; ++i) sum += jc[i] * problem.g[i];
+      t[c] = sum;
+    }
+    x_unc_.head(n).setZero();
+    for (int c = 0; c < n; ++c) {
+      const double* jc = &J_(0, c);
+      for (int i = 0; i <= c; ++i) x_unc_[i] -= jc[i] * t[c];
+    }
+    x_.head(n) = x_unc_.head(n);
+  }
+
+  const double tol = options_.feasibility_tolerance;
+  auto finish = [&](QpStatus status) {
+    result.status = status;
+    FinishOutputs(problem, &result, true);
+    return result;
+  };
+
+  // All-zero rows: 0 must lie within their bounds.
+  for (int i = 0; i < m; ++i) {
+    if (slot_[i] != Slot::kIgnored) continue;
+    if (lo_[i] > tol * (1.0 + std::abs(lo_[i])) || hi_[i] < -tol * (1.0 + std::abs(hi_[i]))) {
+      return finish(QpStatus::kInfeasible);
+    }
+  }
+
+  // Phase 1: equalities (rows, then fixed variables). Dependent ones are checked later.
+  const int nc = m + n;
+  bool has_redundant = false;
+  for (int k = 0; k < nc; ++k) {
+    if (slot_[k] != Slot::kFree || lo_[k] != hi_[k]) continue;
+    if (!AddToWorkingSet(k, 1.0, true, 0.0)) {
+      slot_[k] = Slot::kRedundant;
+      has_redundant = true;
+    }
+  }
+  // Phase 2: the warm start's inequalities, as if they were equalities.
+  if (use_warm) {
+    for (int k = 0; k < nc && q_ < n; ++k) {
+      if (slot_[k] != Slot::kFree) continue;
+      const QpSide side = k < m ? warm_rows_[k] : warm_bounds_[k - m];
+      if (side == QpSide::kLower && std::isfinite(lo_[k])) {
+        AddToWorkingSet(k, 1.0, false, 0.0);
+      } else if (side == QpSide::kUpper && std::isfinite(hi_[k])) {
+        AddToWorkingSet(k, -1.0, false, 0.0);
+      }
+    }
+  }
+  if (q_ > 0) ComputeWorkingSetPoint();
+  // Make the start dual feasible: drop the most negative inequality multiplier until none is.
+  for (;;) {
+    int worst = -1;
+    double worst_u = 0.0;
+    for (int i = 0; i < q_; ++i) {
+      if (!ws_equality_[i] && u_[i] < worst_u) {
+        worst_u = u_[i];
+        worst = i;
+      }
+    }
+    if (worst < 0) break;
+    DropFromWorkingSet(worst);
+    ComputeWorkingSetPoint();
+  }
+  result.initial_active = q_;
+  // Dependent equalities must hold at the minimiser over the independent ones.
+  if (has_redundant) {
+    for (int k = 0; k < nc; ++k) {
+      if (slot_[k] != Slot::kRedundant) continue;
+      const double v = NormalDot(k, x_.data());
+      if (std::abs(v - lo_[k]) > tol * (1.0 + std::abs(lo_[k]))) {
+        return finish(QpStatus::kInfeasible);
+      }
+    }
+  }
+
+  // Phase 3: the dual iterations.
+  bool point_is_exact = true;  // x, u recomputed from the factors since the last step
+  for (;;) {
+    double sign = 1.0;
+    const int p = FindMostViolated(&sign);
+    if (p < 0) {
+      if (point_is_exact) return finish(QpStatus::kOptimal);
+      // Remove the drift of the incremental updates, then check once more.
+      ComputeWorkingSetPoint();
+      point_is_exact = true;
+      continue;
+    }
+    point_is_exact = false;
+    const double b = sign > 0.0 ? lo_[p] : -hi_[p];
+    double u_p = 0.0;
+    for (;;) {
+      if (result.iterations >= options_.max_iterations) {
+        return finish(QpStatus::kMaxIterations);
+      }
+      ++result.iterations;
+      ComputeD(p, sign);
+      const double norm_d = d_.head(n).norm();
+      const double dq = RotateD();
+      BackSolveR(q_, d_.data(), r_.data());
+      double r_max = 0.0;
+      for (int i = 0; i < q_; ++i) r_max = std::max(r_max, std::abs(r_[i]));
+      const double r_tol = kRatioTolerance * r_max;
+      // Partial (dual) step: the first inequality multiplier to reach zero.
+      double t1 = kInf;
+      int blocking = -1;
+      for (int i = 0; i < q_; ++i) {
+        if (ws_equality_[i] || !(r_[i] > r_tol)) continue;
+        const double ratio = u_[i] / r_[i];
+        if (ratio < t1) {
+          t1 = ratio;
+          blocking = i;
+        }
+      }
+      // Full (primal) step: the step that satisfies constraint p.
+      const bool dependent =
+          q_ >= n || !(std::abs(dq) > options_.linear_dependence_tolerance * norm_d);
+      const double violation = sign * NormalDot(p, x_.data()) - b;
+      const double t2 = dependent ? kInf : std::max(0.0, -violation / (dq * dq));
+      if (dependent && blocking < 0) return finish(QpStatus::kInfeasible);
+      const double t = std::min(t1, t2);
+      if (!dependent) {
+        const double step = t * dq;
+        const double* jq = &J_(0, q_);
+        const int e = ext_[q_];
+        for (int j = 0; j < e; ++j) x_[j] += step * jq[j];
+      }
+      for (int i = 0; i < q_; ++i) u_[i] -= t * r_[i];
+      u_p += t;
+      if (!dependent && t2 <= t1) {
+        InstallColumn(p, sign, false, u_p);
+        break;
+      }
+      u_[blocking] = 0.0;
+      DropFromWorkingSet(blocking);
+    }
+  }
+}
+
+}  // namespace reflex::ik

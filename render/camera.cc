@@ -1,0 +1,118 @@
+#include "render/camera.h"
+
+#include <cmath>
+#include <sstream>
+
+#include <Eigen/Geometry>
+
+#include "ik/errors.h"
+
+namespace reflex::render {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Distance from the workspace centre: the left arm plus a 0.5 m margin fits in a sphere of
+// about 1.2 m radius around kLeftArmWorkspaceCenter; with a 45 degree vertical field of view
+// (and 4:3 images) 3.2 m keeps that sphere inside the frame.
+constexpr double kPresetDistance = 3.2;
+
+Camera MakePreset(const std::string& name, const Eigen::Vector3d& direction,
+                  const Eigen::Vector3d& up, const Eigen::Vector3d& target, int width,
+                  int height) {
+  Camera camera;
+  camera.name = name;
+  camera.target_W = target;
+  camera.eye_W = target + kPresetDistance * direction.normalized();
+  camera.up_W = up;
+  camera.fov_y_deg = 45.0;
+  camera.width = width;
+  camera.height = height;
+  return camera;
+}
+
+}  // namespace
+
+std::vector<std::string> CameraPresetNames() { return {"front", "side", "top", "three_quarter"}; }
+
+Camera CameraPreset(const std::string& name, int width, int height) {
+  // The presets aim a little below the arm's workspace centre so the pedestal shows too.
+  const Eigen::Vector3d target = kLeftArmWorkspaceCenter + Eigen::Vector3d(-0.2, -0.15, -0.25);
+  Camera camera;
+  if (name == "front") {
+    camera = MakePreset(name, Eigen::Vector3d(1.0, 0.0, 0.12), Eigen::Vector3d::UnitZ(), target,
+                        width, height);
+  } else if (name == "side") {
+    camera = MakePreset(name, Eigen::Vector3d(0.0, 1.0, 0.12), Eigen::Vector3d::UnitZ(), target,
+                        width, height);
+  } else if (name == "top") {
+    camera = MakePreset(name, Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d::UnitX(),
+                        kLeftArmWorkspaceCenter + Eigen::Vector3d(-0.25, -0.2, 0.0), width,
+                        height);
+  } else if (name == "three_quarter") {
+    camera = MakePreset(name, Eigen::Vector3d(1.0, 0.8, 0.55), Eigen::Vector3d::UnitZ(), target,
+                        width, height);
+  } else {
+    std::ostringstream message;
+    message << "CameraPreset: unknown camera preset '" << name << "'. Valid presets:";
+    for (const std::string& valid : CameraPresetNames()) message << " " << valid;
+    throw InputError(message.str());
+  }
+  ValidateCamera(camera);
+  return camera;
+}
+
+void ValidateCamera(const Camera& camera) {
+  const std::string where = "Camera '" + camera.name + "': ";
+  if (!camera.eye_W.allFinite() || !camera.target_W.allFinite() || !camera.up_W.allFinite()) {
+    throw InputError(where + "eye_W, target_W and up_W must be finite");
+  }
+  const Eigen::Vector3d view = camera.target_W - camera.eye_W;
+  if (view.norm() < 1e-9) throw InputError(where + "eye_W and target_W must differ");
+  if (camera.up_W.norm() < 1e-9 || view.normalized().cross(camera.up_W.normalized()).norm() < 1e-6) {
+    throw InputError(where + "up_W must be non-zero and not parallel to target_W - eye_W");
+  }
+  if (!(camera.fov_y_deg > 0.0 && camera.fov_y_deg < 180.0)) {
+    throw InputError(where + "fov_y_deg must be in (0, 180), got " +
+                     std::to_string(camera.fov_y_deg));
+  }
+  if (!(camera.near_m > 0.0 && camera.far_m > camera.near_m && std::isfinite(camera.far_m))) {
+    throw InputError(where + "clip distances must satisfy 0 < near_m < far_m < inf");
+  }
+  if (camera.width < 1 || camera.width > kMaxImageSize || camera.height < 1 ||
+      camera.height > kMaxImageSize) {
+    throw InputError(where + "image size " + std::to_string(camera.width) + "x" +
+                     std::to_string(camera.height) + " is invalid; width and height must be in [1, " +
+                     std::to_string(kMaxImageSize) + "]");
+  }
+}
+
+Eigen::Matrix4d ViewMatrix(const Camera& camera) {
+  const Eigen::Vector3d f = (camera.target_W - camera.eye_W).normalized();
+  const Eigen::Vector3d s = f.cross(camera.up_W).normalized();
+  const Eigen::Vector3d u = s.cross(f);
+  Eigen::Matrix4d view = Eigen::Matrix4d::Identity();
+  view.block<1, 3>(0, 0) = s.transpose();
+  view.block<1, 3>(1, 0) = u.transpose();
+  view.block<1, 3>(2, 0) = -f.transpose();
+  view(0, 3) = -s.dot(camera.eye_W);
+  view(1, 3) = -u.dot(camera.eye_W);
+  view(2, 3) = f.dot(camera.eye_W);
+  return view;
+}
+
+Eigen::Matrix4d ProjectionMatrix(const Camera& camera) {
+  const double aspect = static_cast<double>(camera.width) / camera.height;
+  const double t = 1.0 / std::tan(0.5 * camera.fov_y_deg * kPi / 180.0);
+  const double n = camera.near_m;
+  const double f = camera.far_m;
+  Eigen::Matrix4d projection = Eigen::Matrix4d::Zero();
+  projection(0, 0) = t / aspect;
+  projection(1, 1) = t;
+  projection(2, 2) = (f + n) / (n - f);
+  projection(2, 3) = 2.0 * f * n / (n - f);
+  projection(3, 2) = -1.0;
+  return projection;
+}
+
+}  // namespace reflex::render

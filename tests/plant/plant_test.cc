@@ -1,0 +1,369 @@
+// The plants: the kinematic plant's exact update, the rigid plant's physics (energy
+// conservation, gravity compensation, servo time constants, effort limits), the series-elastic
+// plant's steady state, sub-step sampling, and error reporting.
+
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Eigenvalues>
+#include <gtest/gtest.h>
+
+#include "engine/plant/kinematic_plant.h"
+#include "engine/plant/rigid_plant.h"
+#include "engine/plant/series_elastic_plant.h"
+#include "ik/errors.h"
+#include "tests/plant/plant_test_util.h"
+
+namespace reflex::engine {
+namespace {
+
+constexpr double kTick = 0.01;  // The controller's 10 ms tick.
+
+double TotalEnergy(const RigidBodyDynamics& dyn, const JointVector& q, const JointVector& v) {
+  return dyn.KineticEnergy(q, v) + dyn.PotentialEnergy(q);
+}
+
+TEST(KinematicPlantTest, AdvancesExactlyByQdotTimesT) {
+  KinematicPlant plant(7);
+  const Eigen::VectorXd q0 = testing::BaxterNeutral();
+  plant.Reset(q0, Eigen::VectorXd::Zero(7));
+  Eigen::VectorXd v(7);
+  v << 0.1, -0.2, 0.3, -0.4, 0.5, -0.6, 0.7;
+  JointVector expected = q0;
+  for (int k = 0; k < 10; ++k) {
+    ASSERT_TRUE(plant.Step(v, kTick).ok());
+    expected = expected + kTick * v;
+    for (int i = 0; i < 7; ++i) EXPECT_EQ(plant.q()[i], expected[i]);
+    EXPECT_EQ(plant.qdot(), JointVector(v));
+    EXPECT_EQ(plant.tau(), JointVector(JointVector::Zero(7)));
+  }
+  EXPECT_NEAR(plant.time(), 10 * kTick, 1e-15);
+  JointVector q_mid;
+  ASSERT_TRUE(plant.SampleWithinLastStep(0.25, &q_mid));
+  EXPECT_LT((q_mid - (expected - 0.75 * kTick * v)).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_FALSE(plant.SampleWithinLastStep(1.5, &q_mid));
+  EXPECT_FALSE(plant.Step(Eigen::VectorXd::Constant(7, NAN), kTick).ok());
+}
+
+// Passive arm (zero torque, no damping or friction), falling from the neutral pose under
+// gravity: total energy T + V is conserved. With rtol 1e-11 / atol 1e-12 the integrator's global
+// error over 2 s (a few thousand steps) is ≲ 1e-8 of the state scale, so the energy must stay
+// within 1e-6 of the energy exchanged (max T); a modelling error (a wrong Coriolis term, M or
+// g inconsistent with the energies) shows up at O(1).
+TEST(RigidPlantTest, PassiveArmConservesTotalEnergyOver2s) {
+  DynamicPlantOptions options;
+  options.servo = ServoMode::kZeroTorque;
+  options.joint_losses = false;
+  options.clip_to_effort_limits = false;
+  options.cvode.relative_tolerance = 1e-11;
+  options.cvode.absolute_tolerance = 1e-12;
+  options.cvode.max_steps = 100000;
+  RigidPlant plant(testing::BaxterLeftArm(), options);
+  Eigen::VectorXd v0(7);
+  v0 << 0.3, 0, -0.5, 0.2, 0.8, 0, -1.0;
+  plant.Reset(testing::BaxterNeutral(), v0);
+  const double E0 = TotalEnergy(plant.dynamics(), plant.q(), plant.qdot());
+  double max_T = 0, worst = 0;
+  for (int k = 0; k < 200; ++k) {
+    const PlantStepStatus status = plant.Step(Eigen::VectorXd::Zero(7), kTick);
+    ASSERT_TRUE(status.ok()) << status.message;
+    max_T = std::max(max_T, plant.dynamics().KineticEnergy(plant.q(), plant.qdot()));
+    worst = std::max(worst, std::abs(TotalEnergy(plant.dynamics(), plant.q(), plant.qdot()) - E0));
+  }
+  EXPECT_GT(max_T, 10.0);  // The arm really falls: tens of joules are exchanged.
+  EXPECT_LT(worst, 1e-6 * max_T) << "max_T = " << max_T;
+}
+
+// Gravity compensation alone (zero command): τ = g(q) − K_v q̇ balances gravity exactly at
+// q̇ = 0, so the arm stays; any drift is integration error (~atol) only.
+TEST(RigidPlantTest, GravityCompensationHoldsAPoseFor1s) {
+  RigidPlant plant(testing::BaxterLeftArm());
+  const Eigen::VectorXd q0 = testing::BaxterNeutral();
+  plant.Reset(q0, Eigen::VectorXd::Zero(7));
+  for (int k = 0; k < 100; ++k) ASSERT_TRUE(plant.Step(Eigen::VectorXd::Zero(7), kTick).ok());
+  EXPECT_LT((plant.q() - q0).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT(plant.qdot().cwiseAbs().maxCoeff(), 1e-6);
+  JointVector g;
+  plant.dynamics().GravityTorques(q0, &g);
+  EXPECT_LT((plant.tau() - g).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+// Eigen-decomposition of S = W M⁻¹ W, W = (K_v + D)^½, whose eigenvalues are the rates of the
+// linearised decentralised servo, A = M⁻¹(K_v + D) (see the decentralised-step test).
+Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ServoModes(const DynamicPlant& plant,
+                                                          const Eigen::VectorXd& q) {
+  JointMatrix M;
+  plant.dynamics().MassMatrix(q, &M);
+  const Eigen::VectorXd w = (plant.kv() + plant.damping()).cwiseSqrt();
+  const Eigen::MatrixXd S = w.asDiagonal() * Eigen::MatrixXd(M).inverse() * w.asDiagonal();
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(S);
+}
+
+// The time at which component `joint` of the velocity first reaches 63.2 % (1 − 1/e) of a step
+// of size `step`, by linear interpolation between 0.1 ms ticks.
+double SixtyThreePercentTime(Plant* plant, const Eigen::VectorXd& command, int joint,
+                             double horizon) {
+  const double dt = 1e-4;
+  const double target = (1 - std::exp(-1.0)) * command[joint];
+  double previous = plant->qdot()[joint];
+  for (int k = 0; k * dt < horizon; ++k) {
+    const PlantStepStatus status = plant->Step(command, dt);
+    EXPECT_TRUE(status.ok()) << status.message;
+    const double now = plant->qdot()[joint];
+    if ((now - target) * (previous - target) <= 0 && now != previous) {
+      return (k + (target - previous) / (now - previous)) * dt;
+    }
+    previous = now;
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+// Computed torque: τ = b + D q̇ + M(q)(q̇_cmd − q̇)/τ_servo makes every joint an exact first-order
+// lag with time constant τ_servo (the step is small enough that no torque saturates), so the
+// 63 % time must be τ_servo; 20 % leaves room only for the interpolation between samples.
+TEST(RigidPlantTest, ComputedTorqueVelocityStepHasTheServoTimeConstant) {
+  DynamicPlantOptions options;
+  options.servo = ServoMode::kComputedTorque;
+  options.nominal_q = testing::BaxterNeutral();
+  for (int joint = 0; joint < 7; ++joint) {
+    SCOPED_TRACE(joint);
+    RigidPlant plant(testing::BaxterLeftArm(), options);
+    plant.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+    const Eigen::VectorXd command = 0.05 * Eigen::VectorXd::Unit(7, joint);
+    const double t63 = SixtyThreePercentTime(&plant, command, joint, 0.05);
+    EXPECT_NEAR(t63, options.servo_time_constant, 0.2 * options.servo_time_constant);
+  }
+}
+
+// Decentralised PD (the default): with the damping fed forward and gravity compensated, the
+// velocity error e = q̇ − q̇_cmd obeys M ė = −(K_v + D) e + O(|q̇|²) (Coriolis, quadratic in a
+// small step) with M ≈ M(q0) over the few ms of the response. So the predicted response of
+// joint i to a unit step on joint i is 1 − [exp(−A t)]_ii, A = M⁻¹(K_v + D). With
+// W = (K_v + D)^½ and S = W M⁻¹ W = V Λ Vᵀ, exp(−A t) = W⁻¹ V e^{−Λt} Vᵀ W, so
+// [exp(−At)]_ii = Σ_k V_ik² e^{−λ_k t}: decreasing, and its 1/e time is found by bisection.
+// (Alone, joint i would have time constant M_ii/(K_v,i + d_i) = τ_servo/(1 + d_i τ_servo/M_ii);
+// coupling through M's off-diagonal makes the first moments faster.) Measured and predicted 63 %
+// times must agree to 10 %.
+TEST(RigidPlantTest, DecentralisedVelocityStepFollowsTheLinearisedServoModel) {
+  DynamicPlantOptions options;
+  options.nominal_q = testing::BaxterNeutral();
+  const Eigen::VectorXd q0 = testing::BaxterNeutral();
+  for (int joint = 0; joint < 7; ++joint) {
+    SCOPED_TRACE(joint);
+    RigidPlant plant(testing::BaxterLeftArm(), options);
+    plant.Reset(q0, Eigen::VectorXd::Zero(7));
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig = ServoModes(plant, q0);
+    auto remaining = [&](double t) {
+      double sum = 0;
+      for (int k = 0; k < 7; ++k) {
+        sum += eig.eigenvectors()(joint, k) * eig.eigenvectors()(joint, k) *
+               std::exp(-eig.eigenvalues()[k] * t);
+      }
+      return sum;
+    };
+    double lo = 0, hi = 1;
+    for (int it = 0; it < 100; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (remaining(mid) > std::exp(-1.0) ? lo : hi) = mid;
+    }
+    const double predicted = 0.5 * (lo + hi);
+    const Eigen::VectorXd command = 0.02 * Eigen::VectorXd::Unit(7, joint);
+    const double measured = SixtyThreePercentTime(&plant, command, joint, 0.05);
+    EXPECT_NEAR(measured, predicted, 0.1 * predicted);
+    // The design intent: no joint slower than τ_servo (the URDF damping of 0.7 N·m·s/rad and
+    // the coupling only make the light wrist joints faster: M_ii(w2) ≈ 6e-4 kg·m²).
+    EXPECT_LT(predicted, 1.05 * options.servo_time_constant);
+    RecordProperty("t63_joint_" + std::to_string(joint) + "_us",
+                   std::to_string(static_cast<int>(1e6 * measured)));
+  }
+}
+
+TEST(RigidPlantTest, TorquesNeverExceedEffortLimits) {
+  const ik::ChainDescription chain = testing::BaxterLeftArm();
+  RigidPlant plant(chain);
+  plant.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+  Eigen::VectorXd command(7);
+  command << 1.5, -1.5, 1.5, 1.5, -4, 4, 4;  // The URDF velocity limits: saturates the servo.
+  bool saturated = false;
+  for (int k = 0; k < 30; ++k) {
+    ASSERT_TRUE(plant.Step(k < 15 ? command : Eigen::VectorXd(-command), kTick).ok());
+    for (int i = 0; i < 7; ++i) {
+      EXPECT_LE(std::abs(plant.tau()[i]), chain.joints[i].limits.effort) << i;
+      saturated = saturated || std::abs(plant.tau()[i]) == chain.joints[i].limits.effort;
+    }
+  }
+  EXPECT_TRUE(saturated);  // The test exercised the clipping.
+  // The servo law itself at random states.
+  std::mt19937_64 rng(1);
+  JointVector tau;
+  for (int k = 0; k < 200; ++k) {
+    JointVector q(7), v(7);
+    for (int i = 0; i < 7; ++i) {
+      q[i] = testing::Uniform(&rng, chain.joints[i].limits.lower, chain.joints[i].limits.upper);
+      v[i] = testing::Uniform(&rng, -5, 5);
+    }
+    plant.ServoTorque(0.0, q, v, true, &tau);
+    for (int i = 0; i < 7; ++i) EXPECT_LE(std::abs(tau[i]), chain.joints[i].limits.effort);
+  }
+}
+
+// SampleWithinLastStep against the state reached by stepping exactly to that time.
+TEST(RigidPlantTest, SamplesWithinAStepMatchTheTrajectory) {
+  Eigen::VectorXd command(7);
+  command << 0.3, -0.2, 0.4, 0.5, -0.6, 0.7, 0.8;
+  RigidPlant a(testing::BaxterLeftArm());
+  RigidPlant b(testing::BaxterLeftArm());
+  a.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+  b.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+  ASSERT_TRUE(a.Step(command, kTick).ok());
+  const double lambda_max = ServoModes(a, testing::BaxterNeutral()).eigenvalues().maxCoeff();
+  const double h = kTick / a.num_step_samples();
+  const double hl3 = std::pow(h * lambda_max, 3);
+  const double vmax = command.cwiseAbs().maxCoeff();
+  for (double s : {0.0, 0.137, 0.5, 0.81, 1.0}) {
+    SCOPED_TRACE(s);
+    b.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+    JointVector q_s, v_s;
+    ASSERT_TRUE(a.SampleWithinLastStep(s, &q_s, &v_s));
+    if (s > 0) {
+      ASSERT_TRUE(b.Step(command, s * kTick).ok());
+    }
+    // Both are CVODE solutions at rtol 1e-8 (errors ≈ 1e-9). Cubic Hermite interpolation over
+    // h = 0.5 ms has error ≤ h⁴/384·|q⁗| in q and ≤ (√3/216) h³ |q⁗| in q̇. After the step the
+    // velocity error decays through the servo modes, q̇ − q̇_cmd = −Σ c_k e^{−λ_k t}, so
+    // |q⁗| ≤ λ_max³ |q̇_cmd|: the fastest mode (the light wrist, λ ≈ 1/0.7 ms) sets the bound.
+    EXPECT_LT((q_s - b.q()).cwiseAbs().maxCoeff(), h * hl3 * vmax / 384 + 1e-8);
+    EXPECT_LT((v_s - b.qdot()).cwiseAbs().maxCoeff(), std::sqrt(3.0) / 216 * hl3 * vmax + 1e-7);
+  }
+}
+
+TEST(RigidPlantTest, CvodeTooMuchWorkIsReportedByName) {
+  DynamicPlantOptions options;
+  options.cvode.max_steps = 1;
+  RigidPlant plant(testing::BaxterLeftArm(), options);
+  plant.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+  const PlantStepStatus status = plant.Step(Eigen::VectorXd::Constant(7, 0.5), kTick);
+  EXPECT_EQ(status.code, PlantStepStatus::Code::kIntegratorFailure);
+  EXPECT_EQ(status.cvode_flag_name, "CV_TOO_MUCH_WORK");
+  EXPECT_NE(status.message.find("CV_TOO_MUCH_WORK"), std::string::npos) << status.message;
+  EXPECT_GE(status.time, 0.0);
+  EXPECT_LT(status.time, kTick);
+  EXPECT_TRUE(plant.q().allFinite());
+}
+
+TEST(RigidPlantTest, NonFiniteOrMissizedInputsGiveAStatusNotACrash) {
+  RigidPlant plant(testing::BaxterLeftArm());
+  plant.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+  Eigen::VectorXd command = Eigen::VectorXd::Zero(7);
+  command[3] = std::numeric_limits<double>::quiet_NaN();
+  PlantStepStatus status = plant.Step(command, kTick);
+  EXPECT_EQ(status.code, PlantStepStatus::Code::kInvalidInput);
+  EXPECT_NE(status.message.find("not finite"), std::string::npos) << status.message;
+  status = plant.Step(Eigen::VectorXd::Zero(6), kTick);
+  EXPECT_EQ(status.code, PlantStepStatus::Code::kInvalidInput);
+  status = plant.Step(Eigen::VectorXd::Zero(7), -1.0);
+  EXPECT_EQ(status.code, PlantStepStatus::Code::kInvalidInput);
+  EXPECT_TRUE(plant.Step(Eigen::VectorXd::Zero(7), kTick).ok());  // Still usable.
+  EXPECT_THROW(plant.Reset(Eigen::VectorXd::Constant(7, INFINITY), Eigen::VectorXd::Zero(7)),
+               InputError);
+}
+
+// A chain without mass has a singular M: the right-hand side reports failure, CVODE gives up
+// with a named flag, and the status says so.
+TEST(RigidPlantTest, RightHandSideFailureIsReportedByName) {
+  ik::ChainDescription chain = testing::RandomChain(3, 4);
+  for (auto& j : chain.joints) j.body = ik::BodyInertia{};
+  RigidPlant plant(chain);
+  plant.Reset(Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3));
+  const PlantStepStatus status = plant.Step(Eigen::VectorXd::Constant(3, 0.1), kTick);
+  EXPECT_EQ(status.code, PlantStepStatus::Code::kIntegratorFailure);
+  EXPECT_NE(status.cvode_flag_name.find("RHSFUNC"), std::string::npos) << status.cvode_flag_name;
+  EXPECT_NE(status.message.find(status.cvode_flag_name), std::string::npos);
+}
+
+TEST(RigidPlantTest, RejectsBadOptions) {
+  DynamicPlantOptions options;
+  options.servo_time_constant = 0;
+  EXPECT_THROW(RigidPlant(testing::BaxterLeftArm(), options), InputError);
+  options = DynamicPlantOptions();
+  options.kv = JointVector::Ones(3);
+  EXPECT_THROW(RigidPlant(testing::BaxterLeftArm(), options), InputError);
+  options = DynamicPlantOptions();
+  options.cvode.relative_tolerance = -1;
+  EXPECT_THROW(RigidPlant(testing::BaxterLeftArm(), options), InputError);
+}
+
+// Series-elastic plant, zero command from the neutral pose: the spring starts preloaded with
+// g(q0) so the arm holds; the deflection is g(q)/K and the motor torque equals g(q).
+TEST(SeriesElasticPlantTest, HoldsAPoseWithTheSpringCarryingGravity) {
+  SeriesElasticPlant plant(testing::BaxterLeftArm());
+  const Eigen::VectorXd q0 = testing::BaxterNeutral();
+  plant.Reset(q0, Eigen::VectorXd::Zero(7));
+  for (int k = 0; k < 100; ++k) ASSERT_TRUE(plant.Step(Eigen::VectorXd::Zero(7), kTick).ok());
+  EXPECT_LT((plant.q() - q0).cwiseAbs().maxCoeff(), 1e-6);
+  JointVector g;
+  plant.dynamics().GravityTorques(q0, &g);
+  EXPECT_LT((plant.spring_deflection() - g.cwiseQuotient(plant.stiffness())).cwiseAbs().maxCoeff(),
+            1e-9);
+}
+
+// A velocity step then a stop: the link follows the motor, the spring modes die out, and at
+// rest the deflection is τ/K with τ the motor torque (= g(q) at the new pose). The slowest
+// spring mode is s0's link on the spring, ω = √(K/M_00) ≈ 30 rad/s with ζ = 0.5, so it decays
+// as e^{−15 t}: from 0.1 rad/s to below 1e-6 rad/s takes ln(1e5)/15 ≈ 0.8 s; we wait 2 s.
+TEST(SeriesElasticPlantTest, StepResponseSettlesAndDeflectionEqualsTorqueOverStiffness) {
+  const ik::ChainDescription chain = testing::BaxterLeftArm();
+  DynamicPlantOptions options;
+  options.nominal_q = testing::BaxterNeutral();
+  SeriesElasticPlant plant(chain, options);
+  plant.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+  Eigen::VectorXd command(7);
+  command << 0.1, -0.1, 0.1, 0.1, -0.2, 0.2, 0.2;
+  for (int k = 0; k < 50; ++k) {
+    const PlantStepStatus status = plant.Step(command, kTick);
+    ASSERT_TRUE(status.ok()) << status.message;
+    for (int i = 0; i < 7; ++i) EXPECT_LE(std::abs(plant.tau()[i]), chain.joints[i].limits.effort);
+  }
+  // Moving: the motor servo holds θ̇ at the command (its error is the damping mismatch over
+  // K_v, ≪ 1 %), while the link moves slower by the rate of change of the deflection,
+  // q̇ = θ̇ − d/dt(θ − q) ≈ θ̇ − K⁻¹ (∂g/∂q) q̇: the spring winds up as g(q) changes.
+  EXPECT_LT((plant.motor_velocities() - command).cwiseAbs().maxCoeff(),
+            0.01 * command.cwiseAbs().maxCoeff());
+  Eigen::MatrixXd dg_dq(7, 7);
+  for (int j = 0; j < 7; ++j) {
+    JointVector g_plus, g_minus;
+    const double e = 1e-6;
+    plant.dynamics().GravityTorques(plant.q() + e * Eigen::VectorXd::Unit(7, j), &g_plus);
+    plant.dynamics().GravityTorques(plant.q() - e * Eigen::VectorXd::Unit(7, j), &g_minus);
+    dg_dq.col(j) = (g_plus - g_minus) / (2 * e);
+  }
+  const Eigen::VectorXd predicted_link_velocity =
+      command - (dg_dq * command).cwiseQuotient(plant.stiffness());
+  EXPECT_LT((plant.qdot() - predicted_link_velocity).cwiseAbs().maxCoeff(),
+            0.01 * command.cwiseAbs().maxCoeff());
+  EXPECT_GT((plant.qdot() - command).cwiseAbs().maxCoeff(), 1e-4);  // The wind-up is there.
+  const JointVector q_moved = plant.q();
+  EXPECT_GT((q_moved - testing::BaxterNeutral()).cwiseAbs().minCoeff(), 0.04);
+  for (int k = 0; k < 200; ++k) ASSERT_TRUE(plant.Step(Eigen::VectorXd::Zero(7), kTick).ok());
+  EXPECT_LT(plant.qdot().cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT(plant.motor_velocities().cwiseAbs().maxCoeff(), 1e-6);
+  const JointVector expected = plant.tau().cwiseQuotient(plant.stiffness());
+  EXPECT_LT((plant.spring_deflection() - expected).cwiseAbs().maxCoeff(),
+            1e-6 * expected.cwiseAbs().maxCoeff());
+  JointVector g;
+  plant.dynamics().GravityTorques(plant.q(), &g);
+  EXPECT_LT((plant.tau() - g).cwiseAbs().maxCoeff(), 1e-4 * g.cwiseAbs().maxCoeff());
+}
+
+TEST(SeriesElasticPlantTest, RejectsComputedTorqueAndBadParameters) {
+  DynamicPlantOptions options;
+  options.servo = ServoMode::kComputedTorque;
+  EXPECT_THROW(SeriesElasticPlant(testing::BaxterLeftArm(), options), InputError);
+  SeriesElasticOptions sea;
+  sea.stiffness = JointVector::Zero(7);
+  EXPECT_THROW(SeriesElasticPlant(testing::BaxterLeftArm(), DynamicPlantOptions(), sea),
+               InputError);
+}
+
+}  // namespace
+}  // namespace reflex::engine

@@ -1,0 +1,30 @@
+# Tests of the QP solver (ik/qp), its replay file format and the replay command (engine/).
+
+reflex_add_test(qp_solver_test SOURCES qp_solver_test.cc DEPS reflex::qp LABELS unit)
+
+# Cross-check against ALGLIB (libalglib-dev), used by tests and benchmarks only.
+find_package(ALGLIB REQUIRED)
+reflex_add_test(qp_alglib_test SOURCES qp_alglib_test.cc DEPS reflex::qp ${ALGLIB_LIB}
+                LABELS unit)
+target_include_directories(qp_alglib_test SYSTEM PRIVATE ${ALGLIB_INCLUDE_DIRS})
+
+# The no-allocation test compiles the solver source itself with EIGEN_RUNTIME_NO_MALLOC (the
+# macro changes Eigen's inline code, so linking reflex::qp built without it would be an ODR
+# violation), and with -UNDEBUG so that Eigen's allocation check (an eigen_assert) is armed in
+# Release builds too. See the comment at the top of qp_no_malloc_test.cc.
+reflex_add_test(qp_no_malloc_test
+  SOURCES qp_no_malloc_test.cc ${PROJECT_SOURCE_DIR}/ik/qp/qp_solver.cc
+  DEPS Eigen3::Eigen
+  LABELS unit)
+target_include_directories(qp_no_malloc_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(qp_no_malloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+target_compile_options(qp_no_malloc_test PRIVATE -UNDEBUG)
+
+reflex_add_test(qp_file_test SOURCES qp_file_test.cc DEPS reflex::qp_file LABELS unit)
+target_include_directories(qp_file_test PRIVATE ${PROJECT_SOURCE_DIR})
+
+reflex_add_test(qp_replay_test SOURCES qp_replay_test.cc DEPS reflex::qp_file LABELS unit)
+target_include_directories(qp_replay_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(qp_replay_test PRIVATE
+                           REFLEX_QP_REPLAY="$<TARGET_FILE:reflex_qp_replay>")
+add_dependencies(qp_replay_test reflex_qp_replay)

@@ -1,0 +1,134 @@
+// Cross-check of QpSolver against an independent solver, ALGLIB's dense interior-point QP
+// (package libalglib-dev), on the same random problems as the KKT test. ALGLIB is used in tests
+// and benchmarks only.
+//
+// Tolerances, from ALGLIB's own stopping rule: minqpsetalgodenseipm(eps) stops when the primal
+// and dual infeasibilities and the complementarity gap are below eps; we use eps = 1e-12. Every
+// problem here has H ⪰ I (H = I + MᵀM / 2), so the objective is 1-strongly convex, and a point
+// with duality gap ε is within sqrt(2ε) ≈ 1.4e-6 of the optimum. So x must agree to 1e-6
+// relative (to max(1, |x|∞)), and the objective, whose error is of the order of the gap, to
+// 1e-9 relative (to max(1, |f|)), which leaves room for the problem scale. In practice ALGLIB
+// lands within about 1e-10 (x) and 1e-11 (f) of our solution.
+
+#include <optimization.h>
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "ik/qp/qp_solver.h"
+#include "tests/qp/random_qp.h"
+
+namespace reflex::ik {
+namespace {
+
+constexpr double kAlglibEps = 1e-12;
+constexpr double kXTolerance = 1e-6;
+constexpr double kObjectiveTolerance = 1e-9;
+
+struct AlglibSolution {
+  int termination_type = 0;
+  Eigen::VectorXd x;
+};
+
+AlglibSolution SolveWithAlglib(const QpProblem& p) {
+  const int n = p.num_vars();
+  const int m = p.num_rows();
+  alglib::minqpstate state;
+  alglib::minqpcreate(n, state);
+  alglib::real_2d_array h;
+  h.setlength(n, n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) h[i][j] = p.H(i, j);
+  }
+  alglib::minqpsetquadraticterm(state, h, /*isupper=*/false);
+  alglib::real_1d_array g, bl, bu, scale;
+  g.setlength(n);
+  bl.setlength(n);
+  bu.setlength(n);
+  scale.setlength(n);
+  for (int j = 0; j < n; ++j) {
+    g[j] = p.g(j);
+    bl[j] = p.lb(j);  // ALGLIB takes ±infinity for absent bounds
+    bu[j] = p.ub(j);
+    scale[j] = 1.0;
+  }
+  alglib::minqpsetlinearterm(state, g);
+  alglib::minqpsetbc(state, bl, bu);
+  if (m > 0) {
+    alglib::real_2d_array a;
+    alglib::real_1d_array al, au;
+    a.setlength(m, n);
+    al.setlength(m);
+    au.setlength(m);
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j < n; ++j) a[i][j] = p.A(i, j);
+      al[i] = p.lbA(i);
+      au[i] = p.ubA(i);
+    }
+    alglib::minqpsetlc2dense(state, a, al, au, m);
+  }
+  alglib::minqpsetscale(state, scale);
+  alglib::minqpsetalgodenseipm(state, kAlglibEps);
+  alglib::minqpoptimize(state);
+  alglib::real_1d_array x;
+  alglib::minqpreport report;
+  alglib::minqpresults(state, x, report);
+  AlglibSolution out;
+  out.termination_type = static_cast<int>(report.terminationtype);
+  out.x.resize(n);
+  for (int j = 0; j < n; ++j) out.x(j) = x[j];
+  return out;
+}
+
+double Objective(const QpProblem& p, const Eigen::VectorXd& x) {
+  return 0.5 * x.dot(p.H * x) + p.g.dot(x);
+}
+
+TEST(QpAlglibTest, SameOptimumOnThousandRandomProblems) {
+  std::mt19937_64 rng(20240601);  // the same stream as the KKT test
+  QpSolver solver(20, 60);
+  double worst_x = 0.0;
+  double worst_f = 0.0;
+  for (int trial = 0; trial < 1000; ++trial) {
+    const QpProblem p = test::MakeRandomFeasibleQp(rng, test::RandomIkSpec(rng));
+    const QpResult r = solver.Solve(p);
+    ASSERT_EQ(r.status, QpStatus::kOptimal) << "trial " << trial;
+    const AlglibSolution a = SolveWithAlglib(p);
+    ASSERT_GT(a.termination_type, 0) << "ALGLIB failed on trial " << trial;
+    const Eigen::VectorXd x = solver.x();
+    const double dx =
+        (x - a.x).lpNorm<Eigen::Infinity>() / std::max(1.0, x.lpNorm<Eigen::Infinity>());
+    const double fa = Objective(p, a.x);
+    const double df = std::abs(fa - r.objective) / std::max(1.0, std::abs(r.objective));
+    EXPECT_LE(dx, kXTolerance) << "trial " << trial;
+    EXPECT_LE(df, kObjectiveTolerance) << "trial " << trial;
+    // Ours is the exact optimum up to round-off: ALGLIB's point may not be better by more than
+    // its own feasibility slack allows.
+    EXPECT_GE(fa, r.objective - kObjectiveTolerance * std::max(1.0, std::abs(r.objective)));
+    worst_x = std::max(worst_x, dx);
+    worst_f = std::max(worst_f, df);
+  }
+  RecordProperty("worst_x_difference", std::to_string(worst_x));
+  RecordProperty("worst_objective_difference", std::to_string(worst_f));
+}
+
+TEST(QpAlglibTest, BothReportInfeasibleProblems) {
+  std::mt19937_64 rng(77);
+  QpSolver solver(20, 60);
+  for (int trial = 0; trial < 50; ++trial) {
+    const test::RandomQpSpec spec = test::RandomIkSpec(rng);
+    QpProblem p = test::MakeRandomFeasibleQp(rng, spec);
+    // Row 0 ≥ 1 + its largest value on the box |x| ≤ 10, together with the bound box |x| ≤ 10.
+    p.lb.setConstant(-10.0);
+    p.ub.setConstant(10.0);
+    p.lbA(0) = 1.0 + 10.0 * p.A.row(0).cwiseAbs().sum();
+    p.ubA(0) = std::numeric_limits<double>::infinity();
+    EXPECT_EQ(solver.Solve(p).status, QpStatus::kInfeasible) << "trial " << trial;
+    EXPECT_LT(SolveWithAlglib(p).termination_type, 0) << "trial " << trial;
+  }
+}
+
+}  // namespace
+}  // namespace reflex::ik

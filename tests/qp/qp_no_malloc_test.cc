@@ -1,0 +1,148 @@
+// QpSolver::Solve must not touch the heap.
+//
+// How this is checked, and why the target is built the way it is (tests/qp/CMakeLists.txt):
+//  - EIGEN_RUNTIME_NO_MALLOC is defined for the whole target on the command line, so it comes
+//    before every Eigen include in every translation unit. It changes Eigen's inline allocation
+//    code, so the solver source ik/qp/qp_solver.cc is compiled into this test target directly:
+//    linking reflex::qp, built without the macro, would mix two definitions of the same inline
+//    functions (an ODR violation) and the linker could keep the unchecked ones.
+//  - Eigen reports a forbidden allocation through eigen_assert, which NDEBUG (Release) turns
+//    off; the target is compiled with -UNDEBUG so that the check aborts the test. The death test
+//    GuardIsLive proves the check is armed in this build.
+//  - Eigen allocates with malloc, everything else (std::vector, std::string) with operator
+//    new: this file replaces the global operator new to count calls made while Solve runs.
+
+#include <algorithm>
+#include <atomic>
+#include <cstdlib>
+#include <limits>
+#include <new>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "ik/qp/qp_solver.h"
+#include "tests/qp/random_qp.h"
+
+#ifndef EIGEN_RUNTIME_NO_MALLOC
+#error "EIGEN_RUNTIME_NO_MALLOC must be defined for this target (see tests/qp/CMakeLists.txt)"
+#endif
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_new_calls{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  if (g_counting.load()) g_new_calls.fetch_add(1);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return ::operator new(size); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace reflex::ik {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Runs solver.Solve with both guards armed and returns the result; counts operator new calls.
+QpResult GuardedSolve(QpSolver* solver, const QpProblem& p, const QpWarmStart* warm,
+                      long* new_calls) {
+  g_new_calls = 0;
+  g_counting = true;
+  Eigen::internal::set_is_malloc_allowed(false);
+  const QpResult r = solver->Solve(p, warm);
+  Eigen::internal::set_is_malloc_allowed(true);
+  g_counting = false;
+  *new_calls = g_new_calls.load();
+  return r;
+}
+
+TEST(QpNoMallocTest, GuardIsLive) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_DEATH(
+      {
+        Eigen::internal::set_is_malloc_allowed(false);
+        Eigen::VectorXd v(64);
+        v.setZero();
+      },
+      "heap allocation is forbidden");
+  long calls = 0;
+  g_new_calls = 0;
+  g_counting = true;
+  std::vector<int>* v = new std::vector<int>(10);
+  g_counting = false;
+  calls = g_new_calls.load();
+  delete v;
+  EXPECT_EQ(calls, 2);
+}
+
+TEST(QpNoMallocTest, SolveDoesNotAllocate) {
+  std::mt19937_64 rng(31);
+  QpSolver solver(20, 60);
+  QpWarmStart previous;
+  std::vector<QpStatus> seen;
+  for (int trial = 0; trial < 300; ++trial) {
+    const test::RandomQpSpec spec = test::RandomIkSpec(rng);
+    QpProblem p = test::MakeRandomFeasibleQp(rng, spec);
+    // Cover every path: optimal, infeasible, regularised, not convex, invalid input, a zero
+    // row, dependent equalities, an over-long warm start.
+    switch (trial % 8) {
+      case 1:  // infeasible through a row and the bounds
+        p.lb.setConstant(-1.0);
+        p.ub.setConstant(1.0);
+        p.lbA(0) = 1.0 + p.A.row(0).cwiseAbs().sum();
+        p.ubA(0) = kInf;
+        break;
+      case 2:  // semidefinite H
+        p.H.row(0).setZero();
+        p.H.col(0).setZero();
+        p.lb(0) = -1.0;
+        p.ub(0) = 1.0;
+        break;
+      case 3:  // not convex
+        p.H(0, 0) = -1.0;
+        break;
+      case 4:  // invalid
+        p.g(1) = std::numeric_limits<double>::quiet_NaN();
+        break;
+      case 5:  // zero row and a duplicated equality
+        p.A.row(1).setZero();
+        p.lbA(1) = -1.0;
+        p.ubA(1) = 1.0;
+        if (spec.num_equalities > 0) {
+          p.A.row(2) = p.A.row(0);
+          p.lbA(2) = p.lbA(0);
+          p.ubA(2) = p.ubA(0);
+        }
+        break;
+      default:
+        break;
+    }
+    long calls = -1;
+    const bool sizes_match = static_cast<int>(previous.rows.size()) == p.num_rows() &&
+                             static_cast<int>(previous.bounds.size()) == p.num_vars();
+    const QpResult cold = GuardedSolve(&solver, p, nullptr, &calls);
+    EXPECT_EQ(calls, 0) << "trial " << trial << " " << ToString(cold.status);
+    seen.push_back(cold.status);
+    // Warm from the solver's own active set, and from the previous problem's.
+    const QpResult warm = GuardedSolve(&solver, p, &solver.active_set(), &calls);
+    EXPECT_EQ(calls, 0) << "trial " << trial;
+    EXPECT_EQ(warm.status, cold.status);
+    (void)GuardedSolve(&solver, p, sizes_match ? &previous : nullptr, &calls);
+    EXPECT_EQ(calls, 0) << "trial " << trial;
+    previous = solver.active_set();
+  }
+  for (QpStatus s :
+       {QpStatus::kOptimal, QpStatus::kInfeasible, QpStatus::kNotConvex, QpStatus::kInvalidInput}) {
+    EXPECT_NE(std::find(seen.begin(), seen.end(), s), seen.end()) << ToString(s);
+  }
+}
+
+}  // namespace
+}  // namespace reflex::ik

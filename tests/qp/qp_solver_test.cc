@@ -1,0 +1,719 @@
+#include "ik/qp/qp_solver.h"
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <gtest/gtest.h>
+
+#include "tests/qp/random_qp.h"
+
+namespace reflex::ik {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Every KKT residual of an optimal solution must be below this (relative, see
+// ComputeKktResiduals).
+constexpr double kKktTol = 1e-9;
+
+KktResiduals Kkt(const QpProblem& p, const QpSolver& s) {
+  return ComputeKktResiduals(p, s.x(), s.y_rows(), s.y_bounds());
+}
+
+void ExpectKkt(const QpProblem& p, const QpSolver& s, const std::string& what = "") {
+  const KktResiduals k = Kkt(p, s);
+  EXPECT_LE(k.stationarity, kKktTol) << what;
+  EXPECT_LE(k.primal_feasibility, kKktTol) << what;
+  EXPECT_LE(k.dual_feasibility, kKktTol) << what;
+  EXPECT_LE(k.complementarity, kKktTol) << what;
+}
+
+double RelDiff(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  return (a - b).lpNorm<Eigen::Infinity>() / std::max(1.0, b.lpNorm<Eigen::Infinity>());
+}
+
+// Nocedal & Wright, Numerical Optimization (2nd ed.), Example 16.2: an equality-constrained QP
+// with x* = (2, −1, 1) and λ* = (3, −2) (their multipliers satisfy Hx + g = Aᵀλ, our convention).
+QpProblem NocedalWright162() {
+  QpProblem p;
+  p.Resize(3, 2);
+  p.H << 6, 2, 1, 2, 5, 2, 1, 2, 4;
+  p.g << -8, -3, -3;
+  p.A << 1, 0, 1, 0, 1, 1;
+  p.lbA << 3, 0;
+  p.ubA << 3, 0;
+  return p;
+}
+
+// Nocedal & Wright Example 16.4: min (x1 − 1)² + (x2 − 2.5)² subject to x1 − 2x2 + 2 ≥ 0,
+// −x1 − 2x2 + 6 ≥ 0, −x1 + 2x2 + 2 ≥ 0, x ≥ 0. Optimum x* = (1.4, 1.7), only the first row
+// active with multiplier 0.8 (2(x* − (1, 2.5)) = (0.8, −1.6) = 0.8 · (1, −2)). In our form
+// H = 2I, g = (−2, −5), so the objective is 0.8 − 7.25 = −6.45.
+QpProblem NocedalWright164() {
+  QpProblem p;
+  p.Resize(2, 3);
+  p.H << 2, 0, 0, 2;
+  p.g << -2, -5;
+  p.A << 1, -2, -1, -2, -1, 2;
+  p.lbA << -2, -6, -2;
+  p.lb << 0, 0;
+  return p;
+}
+
+TEST(QpSolverTest, NocedalWright162) {
+  const QpProblem p = NocedalWright162();
+  QpSolver solver(3, 2);
+  const QpResult r = solver.Solve(p);
+  ASSERT_EQ(r.status, QpStatus::kOptimal);
+  EXPECT_LE(RelDiff(solver.x(), Eigen::Vector3d(2, -1, 1)), 1e-13);
+  EXPECT_LE(RelDiff(solver.y_rows(), Eigen::Vector2d(3, -2)), 1e-13);
+  EXPECT_EQ(solver.active_set().rows[0], QpSide::kEquality);
+  EXPECT_EQ(solver.active_set().rows[1], QpSide::kEquality);
+  // ½xᵀHx + gᵀx at (2, −1, 1): ½·(6·4 + 5 + 4 + 2·(2·2·(−1) + 2·1 + 2·(−1)·1)) − 16 + 3 − 3.
+  EXPECT_NEAR(r.objective, 0.5 * (24 + 5 + 4 + 2 * (-4 + 2 - 2)) - 16, 1e-12);
+  ExpectKkt(p, solver);
+}
+
+TEST(QpSolverTest, NocedalWright164) {
+  const QpProblem p = NocedalWright164();
+  QpSolver solver(2, 3);
+  const QpResult r = solver.Solve(p);
+  ASSERT_EQ(r.status, QpStatus::kOptimal);
+  EXPECT_LE(RelDiff(solver.x(), Eigen::Vector2d(1.4, 1.7)), 1e-14);
+  EXPECT_NEAR(r.objective, -6.45, 1e-13);
+  EXPECT_NEAR(solver.y_rows()(0), 0.8, 1e-14);
+  EXPECT_EQ(solver.y_rows()(1), 0.0);
+  EXPECT_EQ(solver.y_rows()(2), 0.0);
+  EXPECT_EQ(solver.y_bounds().lpNorm<Eigen::Infinity>(), 0.0);
+  EXPECT_EQ(solver.active_set().rows[0], QpSide::kLower);
+  EXPECT_EQ(solver.active_set().rows[1], QpSide::kInactive);
+  EXPECT_EQ(solver.active_set().bounds[0], QpSide::kInactive);
+  EXPECT_EQ(r.num_active, 1);
+  ExpectKkt(p, solver);
+}
+
+// min ½|x|² − 3x1 − 3x2 subject to −1 ≤ x1 + x2 ≤ 2 and x1 ≤ 0.5. The unconstrained minimum
+// (3, 3) violates both upper sides. With both active, x = (0.5, 1.5) and
+// x − (3, 3) = (−2.5, −1.5) = y_row (1, 1) + y_b (1, 0) gives y_row = −1.5, y_b = −1: both ≤ 0,
+// so the upper sides are rightly active. Objective ½(0.25 + 2.25) − 6 = −4.75.
+TEST(QpSolverTest, HandDerivedUpperSides) {
+  QpProblem p;
+  p.Resize(2, 1);
+  p.H.setIdentity();
+  p.g << -3, -3;
+  p.A << 1, 1;
+  p.lbA << -1;
+  p.ubA << 2;
+  p.ub << 0.5, kInf;
+  QpSolver solver(2, 1);
+  const QpResult r = solver.Solve(p);
+  ASSERT_EQ(r.status, QpStatus::kOptimal);
+  EXPECT_LE(RelDiff(solver.x(), Eigen::Vector2d(0.5, 1.5)), 1e-14);
+  EXPECT_NEAR(solver.y_rows()(0), -1.5, 1e-14);
+  EXPECT_NEAR(solver.y_bounds()(0), -1.0, 1e-14);
+  EXPECT_EQ(solver.y_bounds()(1), 0.0);
+  EXPECT_NEAR(r.objective, -4.75, 1e-13);
+  EXPECT_EQ(solver.active_set().rows[0], QpSide::kUpper);
+  EXPECT_EQ(solver.active_set().bounds[0], QpSide::kUpper);
+  EXPECT_EQ(solver.active_set().bounds[1], QpSide::kInactive);
+}
+
+TEST(QpSolverTest, KktOnThousandsOfRandomFeasibleProblems) {
+  std::mt19937_64 rng(20240601);
+  QpSolver solver(20, 60);
+  int num_active_inequalities = 0;
+  for (int trial = 0; trial < 1500; ++trial) {
+    const test::RandomQpSpec spec = test::RandomIkSpec(rng);
+    const QpProblem p = test::MakeRandomFeasibleQp(rng, spec);
+    const QpResult r = solver.Solve(p);
+    ASSERT_EQ(r.status, QpStatus::kOptimal) << "trial " << trial;
+    ASSERT_LE(Kkt(p, solver).Max(), kKktTol) << "trial " << trial;
+    EXPECT_FALSE(r.regularized);
+    num_active_inequalities += r.num_active - spec.num_equalities - spec.num_fixed;
+  }
+  // The generator is meant to make inequalities active; make sure it does.
+  EXPECT_GT(num_active_inequalities, 1500);
+}
+
+TEST(QpSolverTest, MultiplierSignConventionMatchesSides) {
+  std::mt19937_64 rng(7);
+  QpSolver solver(20, 60);
+  for (int trial = 0; trial < 200; ++trial) {
+    const QpProblem p = test::MakeRandomFeasibleQp(rng, test::RandomIkSpec(rng));
+    ASSERT_TRUE(solver.Solve(p).ok());
+    const QpWarmStart& as = solver.active_set();
+    for (int i = 0; i < p.num_rows(); ++i) {
+      if (as.rows[i] == QpSide::kLower) {
+        EXPECT_GE(solver.y_rows()(i), 0.0);
+      }
+      if (as.rows[i] == QpSide::kUpper) {
+        EXPECT_LE(solver.y_rows()(i), 0.0);
+      }
+      if (as.rows[i] == QpSide::kInactive) {
+        EXPECT_EQ(solver.y_rows()(i), 0.0);
+      }
+    }
+    for (int j = 0; j < p.num_vars(); ++j) {
+      if (as.bounds[j] == QpSide::kLower) {
+        EXPECT_GE(solver.y_bounds()(j), 0.0);
+      }
+      if (as.bounds[j] == QpSide::kUpper) {
+        EXPECT_LE(solver.y_bounds()(j), 0.0);
+      }
+      if (as.bounds[j] == QpSide::kInactive) {
+        EXPECT_EQ(solver.y_bounds()(j), 0.0);
+      }
+    }
+  }
+}
+
+TEST(QpSolverTest, UnconstrainedAndInfiniteBounds) {
+  std::mt19937_64 rng(3);
+  test::RandomQpSpec spec;
+  spec.n = 9;
+  spec.m = 5;
+  QpProblem p = test::MakeRandomFeasibleQp(rng, spec);
+  p.lbA.setConstant(-kInf);
+  p.ubA.setConstant(kInf);
+  p.lb.setConstant(-kInf);
+  p.ub.setConstant(kInf);
+  QpSolver solver(9, 5);
+  const QpResult r = solver.Solve(p);
+  ASSERT_TRUE(r.ok());
+  const Eigen::VectorXd expected = -p.H.llt().solve(p.g);
+  EXPECT_LE(RelDiff(solver.x(), expected), 1e-13);
+  EXPECT_EQ(r.iterations, 0);
+  EXPECT_EQ(r.num_active, 0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Infeasible, non-convex, invalid.
+
+TEST(QpSolverTest, ContradictoryBoundAndRowIsInfeasible) {
+  QpProblem p;
+  p.Resize(2, 1);
+  p.H.setIdentity();
+  p.ub << 0, kInf;  // x1 ≤ 0
+  p.A << 1, 0;      // but x1 ≥ 1
+  p.lbA << 1;
+  QpSolver solver(2, 1);
+  const QpResult r = solver.Solve(p);
+  EXPECT_EQ(r.status, QpStatus::kInfeasible);
+  EXPECT_TRUE(solver.x().allFinite());
+  EXPECT_TRUE(std::isfinite(r.objective));
+}
+
+TEST(QpSolverTest, ContradictoryRowsAreInfeasible) {
+  QpProblem p;
+  p.Resize(3, 2);
+  p.H.setIdentity();
+  p.g << 1, -2, 0.5;
+  p.A << 1, 1, 0, 2, 2, 0;  // x1 + x2 ≥ 3 and 2x1 + 2x2 ≤ 2
+  p.lbA << 3, -kInf;
+  p.ubA << kInf, 2;
+  QpSolver solver(3, 2);
+  EXPECT_EQ(solver.Solve(p).status, QpStatus::kInfeasible);
+  EXPECT_TRUE(solver.x().allFinite());
+}
+
+TEST(QpSolverTest, InfeasibleThroughSeveralConstraints) {
+  // x1 ≥ 1, x2 ≥ 1 (bounds) and x1 + x2 ≤ 1.5 (row): only a combination proves it.
+  QpProblem p;
+  p.Resize(2, 1);
+  p.H.setIdentity();
+  p.lb << 1, 1;
+  p.A << 1, 1;
+  p.ubA << 1.5;
+  QpSolver solver(2, 1);
+  EXPECT_EQ(solver.Solve(p).status, QpStatus::kInfeasible);
+}
+
+TEST(QpSolverTest, InconsistentEqualitiesAreInfeasible) {
+  QpProblem p;
+  p.Resize(3, 2);
+  p.H.setIdentity();
+  p.A << 1, 1, 0, 1, 1, 0;
+  p.lbA << 1, 2;
+  p.ubA << 1, 2;
+  QpSolver solver(3, 2);
+  EXPECT_EQ(solver.Solve(p).status, QpStatus::kInfeasible);
+  EXPECT_TRUE(solver.x().allFinite());
+}
+
+TEST(QpSolverTest, TooManyIndependentEqualitiesInconsistentIsInfeasible) {
+  // 3 equalities in 2 variables: the third is implied by the first two and contradicts them.
+  QpProblem p;
+  p.Resize(2, 3);
+  p.H.setIdentity();
+  p.A << 1, 0, 0, 1, 1, 1;
+  p.lbA << 1, 1, 3;
+  p.ubA = p.lbA;
+  QpSolver solver(2, 3);
+  EXPECT_EQ(solver.Solve(p).status, QpStatus::kInfeasible);
+  p.lbA(2) = p.ubA(2) = 2;  // now consistent
+  const QpResult r = solver.Solve(p);
+  ASSERT_TRUE(r.ok());
+  EXPECT_LE(RelDiff(solver.x(), Eigen::Vector2d(1, 1)), 1e-14);
+  ExpectKkt(p, solver);
+}
+
+TEST(QpSolverTest, IndefiniteHessianIsNotConvex) {
+  QpProblem p;
+  p.Resize(2, 0);
+  p.H << 1, 0, 0, -1;
+  QpSolver solver(2, 0);
+  EXPECT_EQ(solver.Solve(p).status, QpStatus::kNotConvex);
+  EXPECT_EQ(solver.x().lpNorm<Eigen::Infinity>(), 0.0);
+  // A negative eigenvalue hidden by off-diagonal terms: eigenvalues 1 ± 1.001.
+  p.H << 1, 1.001, 1.001, 1;
+  EXPECT_EQ(solver.Solve(p).status, QpStatus::kNotConvex);
+  // Slightly negative but beyond the tolerance (1e-11 relative).
+  p.H << 1, 0, 0, -1e-8;
+  EXPECT_EQ(solver.Solve(p).status, QpStatus::kNotConvex);
+}
+
+TEST(QpSolverTest, NaNInputIsInvalid) {
+  const QpProblem base = NocedalWright164();
+  QpSolver solver(2, 3);
+  std::vector<QpProblem> bad(7, base);
+  bad[0].H(0, 1) = kNaN;
+  bad[1].g(1) = kNaN;
+  bad[2].A(2, 0) = kNaN;
+  bad[3].lbA(0) = kNaN;
+  bad[4].ubA(1) = kNaN;
+  bad[5].lb(0) = kNaN;
+  bad[6].ub(1) = kNaN;
+  for (const QpProblem& p : bad) {
+    std::string error;
+    EXPECT_FALSE(p.Validate(&error));
+    EXPECT_FALSE(error.empty());
+    const QpResult r = solver.Solve(p);
+    EXPECT_EQ(r.status, QpStatus::kInvalidInput) << error;
+    EXPECT_EQ(solver.x().size(), 2);
+    EXPECT_TRUE(solver.x().allFinite());
+    EXPECT_FALSE(std::isnan(r.objective));
+  }
+}
+
+TEST(QpSolverTest, ValidateReportsSizesAndOrder) {
+  QpProblem p = NocedalWright164();
+  std::string error;
+  EXPECT_TRUE(p.Validate(&error));
+  EXPECT_TRUE(error.empty());
+  p.lb(1) = 2;
+  p.ub(1) = 1;
+  EXPECT_FALSE(p.Validate(&error));
+  EXPECT_NE(error.find("lb(1)"), std::string::npos) << error;
+  p = NocedalWright164();
+  p.lbA(2) = 5;
+  p.ubA(2) = 4;
+  EXPECT_FALSE(p.Validate(&error));
+  EXPECT_NE(error.find("lbA(2)"), std::string::npos) << error;
+  p = NocedalWright164();
+  p.A.resize(3, 3);
+  p.A.setZero();
+  EXPECT_FALSE(p.Validate(&error));
+  EXPECT_EQ(error, "A is 3 x 3 (expected 3 x 2)");
+  p = NocedalWright164();
+  p.H(0, 1) = 1.0;  // not symmetric
+  EXPECT_FALSE(p.Validate(&error));
+  p = NocedalWright164();
+  p.lb(0) = kInf;
+  EXPECT_FALSE(p.Validate(&error));
+  QpSolver solver(2, 3);
+  EXPECT_EQ(solver.Solve(p).status, QpStatus::kInvalidInput);
+}
+
+TEST(QpSolverTest, ProblemLargerThanReservedIsInvalid) {
+  QpSolver solver(2, 2);
+  EXPECT_EQ(solver.Solve(NocedalWright162()).status, QpStatus::kInvalidInput);  // n = 3
+  EXPECT_EQ(solver.Solve(NocedalWright164()).status, QpStatus::kInvalidInput);  // m = 3
+  solver.Reserve(3, 3);
+  EXPECT_TRUE(solver.Solve(NocedalWright164()).ok());
+}
+
+TEST(QpSolverTest, OptionsAreValidated) {
+  QpSolverOptions o;
+  EXPECT_TRUE(o.IsValid(nullptr));
+  o.regularization = 1e-12;  // below convexity_tolerance
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_FALSE(error.empty());
+  EXPECT_THROW(QpSolver(3, 3, o), std::exception);
+  o = QpSolverOptions();
+  o.feasibility_tolerance = kNaN;
+  EXPECT_FALSE(o.IsValid(nullptr));
+  EXPECT_THROW(QpSolver(0, 3), std::exception);
+}
+
+TEST(QpSolverTest, IterationLimit) {
+  std::mt19937_64 rng(11);
+  test::RandomQpSpec spec;
+  spec.n = 15;
+  spec.m = 50;
+  const QpProblem p = test::MakeRandomFeasibleQp(rng, spec);
+  QpSolver solver(15, 50);
+  const QpResult full = solver.Solve(p);
+  ASSERT_TRUE(full.ok());
+  ASSERT_GE(full.iterations, 3);
+  QpSolverOptions o;
+  o.max_iterations = full.iterations - 1;
+  solver.set_options(o);
+  const QpResult cut = solver.Solve(p);
+  EXPECT_EQ(cut.status, QpStatus::kMaxIterations);
+  EXPECT_EQ(cut.iterations, full.iterations - 1);
+  EXPECT_TRUE(solver.x().allFinite());
+  o.max_iterations = full.iterations;
+  solver.set_options(o);
+  EXPECT_TRUE(solver.Solve(p).ok());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Degenerate input.
+
+// Solves `p` and `reference` (the same problem without the degeneracy) and expects the same x.
+void ExpectSameSolution(const QpProblem& p, const QpProblem& reference, double tol = 1e-10) {
+  QpSolver a(std::max(p.num_vars(), 1), std::max(p.num_rows(), 1));
+  QpSolver b(std::max(reference.num_vars(), 1), std::max(reference.num_rows(), 1));
+  const QpResult ra = a.Solve(p);
+  const QpResult rb = b.Solve(reference);
+  ASSERT_EQ(rb.status, QpStatus::kOptimal);
+  ASSERT_EQ(ra.status, QpStatus::kOptimal);
+  EXPECT_LE(RelDiff(a.x(), b.x()), tol);
+  EXPECT_NEAR(ra.objective, rb.objective, tol * std::max(1.0, std::abs(rb.objective)));
+  ExpectKkt(p, a);
+}
+
+// `p` with its rows `rows` appended again (scaled by `scale`, bounds too).
+QpProblem WithRepeatedRows(const QpProblem& p, const std::vector<int>& rows, double scale = 1.0) {
+  QpProblem q = p;
+  const int m = p.num_rows();
+  const int extra = static_cast<int>(rows.size());
+  q.A.conservativeResize(m + extra, Eigen::NoChange);
+  q.lbA.conservativeResize(m + extra);
+  q.ubA.conservativeResize(m + extra);
+  for (int e = 0; e < extra; ++e) {
+    q.A.row(m + e) = scale * p.A.row(rows[e]);
+    q.lbA(m + e) = scale > 0 ? scale * p.lbA(rows[e]) : scale * p.ubA(rows[e]);
+    q.ubA(m + e) = scale > 0 ? scale * p.ubA(rows[e]) : scale * p.lbA(rows[e]);
+  }
+  return q;
+}
+
+TEST(QpSolverTest, DuplicatedInequalityRows) {
+  std::mt19937_64 rng(21);
+  QpSolver solver(20, 60);
+  for (int trial = 0; trial < 50; ++trial) {
+    test::RandomQpSpec spec = test::RandomIkSpec(rng);
+    spec.m = std::min(spec.m, 30);
+    const QpProblem p = test::MakeRandomFeasibleQp(rng, spec);
+    // Duplicate the rows active at the optimum (and a few others), once as is and once negated.
+    ASSERT_TRUE(solver.Solve(p).ok());
+    std::vector<int> rows;
+    for (int i = 0; i < p.num_rows(); ++i) {
+      if (solver.active_set().rows[i] != QpSide::kInactive || i % 3 == 0) rows.push_back(i);
+    }
+    ExpectSameSolution(WithRepeatedRows(p, rows), p);
+    ExpectSameSolution(WithRepeatedRows(p, rows, -2.0), p);
+  }
+}
+
+TEST(QpSolverTest, DuplicatedEqualities) {
+  QpProblem p = NocedalWright162();
+  ExpectSameSolution(WithRepeatedRows(p, {0, 1, 0}), p, 1e-13);
+  ExpectSameSolution(WithRepeatedRows(p, {1}, -3.0), p, 1e-13);
+  QpProblem inconsistent = WithRepeatedRows(p, {1});
+  inconsistent.lbA(2) = inconsistent.ubA(2) = 0.5;
+  QpSolver solver(3, 3);
+  EXPECT_EQ(solver.Solve(inconsistent).status, QpStatus::kInfeasible);
+}
+
+TEST(QpSolverTest, LinearlyDependentInequalityRows) {
+  // Row 2 = row 0 + row 1, with bounds that make all three active together.
+  QpProblem p;
+  p.Resize(3, 3);
+  p.H.setIdentity();
+  p.g << -5, -5, -5;
+  p.A << 1, 0, 0, 0, 1, 0, 1, 1, 0;
+  p.ubA << 1, 1, 2;
+  QpSolver solver(3, 3);
+  const QpResult r = solver.Solve(p);
+  ASSERT_TRUE(r.ok());
+  EXPECT_LE(RelDiff(solver.x(), Eigen::Vector3d(1, 1, 5)), 1e-13);
+  ExpectKkt(p, solver);
+}
+
+// The translational and rotational Jacobian rows of a 7-joint arm at a singularity: six rows
+// of rank five (the last row is a combination of two others).
+QpProblem SingularIkProblem(bool consistent) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  QpProblem p;
+  p.Resize(7, 6);
+  p.H.setIdentity();
+  for (int j = 0; j < 7; ++j) p.g(j) = normal(rng);
+  for (int i = 0; i < 5; ++i) {
+    for (int j = 0; j < 7; ++j) p.A(i, j) = normal(rng);
+  }
+  p.A.row(5) = 0.3 * p.A.row(1) - 1.7 * p.A.row(4);
+  Eigen::VectorXd qdot(7);
+  for (int j = 0; j < 7; ++j) qdot(j) = normal(rng);
+  p.lbA = p.A * qdot;
+  if (!consistent) p.lbA(5) += 1e-3;
+  p.ubA = p.lbA;
+  p.lb.setConstant(-2.0);
+  p.ub.setConstant(2.0);
+  return p;
+}
+
+TEST(QpSolverTest, RankDeficientEqualitiesConsistent) {
+  const QpProblem p = SingularIkProblem(true);
+  QpProblem reference = p;  // the first five rows only
+  reference.A.conservativeResize(5, Eigen::NoChange);
+  reference.lbA.conservativeResize(5);
+  reference.ubA.conservativeResize(5);
+  ExpectSameSolution(p, reference, 1e-12);
+  QpSolver solver(7, 6);
+  ASSERT_TRUE(solver.Solve(p).ok());
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(solver.active_set().rows[i], QpSide::kEquality);
+}
+
+TEST(QpSolverTest, RankDeficientEqualitiesInconsistent) {
+  QpSolver solver(7, 6);
+  const QpResult r = solver.Solve(SingularIkProblem(false));
+  EXPECT_EQ(r.status, QpStatus::kInfeasible);
+  EXPECT_TRUE(solver.x().allFinite());
+}
+
+TEST(QpSolverTest, FixedVariables) {
+  std::mt19937_64 rng(8);
+  QpSolver solver(20, 60);
+  for (int trial = 0; trial < 50; ++trial) {
+    test::RandomQpSpec spec = test::RandomIkSpec(rng);
+    spec.num_fixed = 3;
+    spec.num_equalities = std::min(spec.num_equalities, spec.n - 5);
+    const QpProblem p = test::MakeRandomFeasibleQp(rng, spec);
+    ASSERT_TRUE(solver.Solve(p).ok());
+    for (int j = spec.n - 3; j < spec.n; ++j) {
+      EXPECT_NEAR(solver.x()(j), p.lb(j), 1e-12 * (1 + std::abs(p.lb(j))));
+      EXPECT_EQ(solver.active_set().bounds[j], QpSide::kEquality);
+    }
+    ExpectKkt(p, solver);
+  }
+}
+
+TEST(QpSolverTest, BadlyScaledRows) {
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> exponent(-6.0, 6.0);
+  QpSolver solver(20, 60);
+  for (int trial = 0; trial < 200; ++trial) {
+    const QpProblem p = test::MakeRandomFeasibleQp(rng, test::RandomIkSpec(rng));
+    QpProblem scaled = p;
+    for (int i = 0; i < p.num_rows(); ++i) {
+      const double s = std::pow(10.0, exponent(rng));
+      scaled.A.row(i) *= s;
+      scaled.lbA(i) *= s;
+      scaled.ubA(i) *= s;
+    }
+    ASSERT_TRUE(solver.Solve(p).ok());
+    const Eigen::VectorXd x = solver.x();
+    const QpResult r = solver.Solve(scaled);
+    ASSERT_TRUE(r.ok()) << "trial " << trial;
+    EXPECT_LE(RelDiff(solver.x(), x), 1e-9) << "trial " << trial;
+    ASSERT_LE(Kkt(scaled, solver).Max(), kKktTol) << "trial " << trial;
+  }
+}
+
+TEST(QpSolverTest, AllZeroRow) {
+  const QpProblem p = NocedalWright164();
+  QpProblem with_zero = p;
+  with_zero.A.conservativeResize(4, Eigen::NoChange);
+  with_zero.A.row(3).setZero();
+  with_zero.lbA.conservativeResize(4);
+  with_zero.ubA.conservativeResize(4);
+  for (const auto& [lo, hi] : {std::pair{-1.0, 1.0}, {0.0, 0.0}, {-kInf, 0.0}, {0.0, kInf}}) {
+    with_zero.lbA(3) = lo;
+    with_zero.ubA(3) = hi;
+    ExpectSameSolution(with_zero, p, 1e-14);
+  }
+  QpSolver solver(2, 4);
+  for (const auto& [lo, hi] : {std::pair{0.5, 1.0}, {-2.0, -1.0}, {1.0, 1.0}, {1e-3, kInf}}) {
+    with_zero.lbA(3) = lo;
+    with_zero.ubA(3) = hi;
+    EXPECT_EQ(solver.Solve(with_zero).status, QpStatus::kInfeasible) << lo << " " << hi;
+    EXPECT_TRUE(solver.x().allFinite());
+  }
+}
+
+TEST(QpSolverTest, SemidefiniteHessianIsRegularized) {
+  // min ½x1² − x1 − x2 subject to x2 ≤ 1: H = diag(1, 0), optimum (1, 1), objective −1.5.
+  QpProblem p;
+  p.Resize(2, 0);
+  p.H << 1, 0, 0, 0;
+  p.g << -1, -1;
+  p.ub << kInf, 1;
+  QpSolver solver(2, 0);
+  const QpResult r = solver.Solve(p);
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r.regularized);
+  EXPECT_LE(RelDiff(solver.x(), Eigen::Vector2d(1, 1)), 1e-9);
+  EXPECT_NEAR(r.objective, -1.5, 1e-9);
+  ExpectKkt(p, solver);
+  // A zero Hessian (a linear program) with a bounded optimum: min −x1 − x2 on the unit box
+  // intersected with x1 + x2 ≤ 1.5: objective −1.5.
+  QpProblem lp;
+  lp.Resize(2, 1);
+  lp.g << -1, -1;
+  lp.lb << 0, 0;
+  lp.ub << 1, 1;
+  lp.A << 1, 1;
+  lp.ubA << 1.5;
+  QpSolver lp_solver(2, 1);
+  const QpResult lr = lp_solver.Solve(lp);
+  ASSERT_TRUE(lr.ok());
+  EXPECT_TRUE(lr.regularized);
+  EXPECT_NEAR(lr.objective, -1.5, 1e-9);
+  ExpectKkt(lp, lp_solver);
+  // A tiny negative eigenvalue within the tolerance counts as semidefinite.
+  p.H << 1, 0, 0, -1e-13;
+  const QpResult rn = solver.Solve(p);
+  ASSERT_TRUE(rn.ok());
+  EXPECT_TRUE(rn.regularized);
+  EXPECT_LE(RelDiff(solver.x(), Eigen::Vector2d(1, 1)), 1e-9);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Warm start.
+
+// A sequence of slowly changing IK-like problems: the base problem with g, the row bounds and
+// the variable bounds drifting by a few percent per tick.
+std::vector<QpProblem> SlowSequence(std::mt19937_64& rng, const test::RandomQpSpec& spec,
+                                    int ticks) {
+  const QpProblem base = test::MakeRandomFeasibleQp(rng, spec);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::VectorXd dg(spec.n), db(spec.m);
+  for (int j = 0; j < spec.n; ++j) dg(j) = normal(rng);
+  for (int i = 0; i < spec.m; ++i) db(i) = normal(rng);
+  std::vector<QpProblem> out;
+  for (int t = 0; t < ticks; ++t) {
+    QpProblem p = base;
+    const double phase = 0.02 * t;
+    p.g += 0.5 * std::sin(phase) * dg;
+    for (int i = 0; i < spec.m; ++i) {
+      // Shift both sides together, so equalities stay equalities and feasibility is kept
+      // for slacks larger than the shift.
+      const double shift = 0.02 * std::sin(phase + i) * db(i);
+      p.lbA(i) += shift;
+      p.ubA(i) += shift;
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
+TEST(QpSolverTest, WarmStartSameOptimumInFewerIterations) {
+  std::mt19937_64 rng(99);
+  for (int sequence = 0; sequence < 10; ++sequence) {
+    test::RandomQpSpec spec;
+    spec.n = sequence % 2 == 0 ? 7 : 13;
+    spec.m = 6 + 4 * sequence;
+    spec.num_equalities = 6 - (sequence % 2 == 0 ? 2 : 0);
+    const std::vector<QpProblem> ticks = SlowSequence(rng, spec, 100);
+    QpSolver cold(spec.n, spec.m);
+    QpSolver warm(spec.n, spec.m);
+    int cold_iterations = 0;
+    int warm_iterations = 0;
+    for (std::size_t t = 0; t < ticks.size(); ++t) {
+      const QpResult rc = cold.Solve(ticks[t]);
+      // Warm start from the solver's own previous active set (aliasing is allowed).
+      const QpResult rw = warm.Solve(ticks[t], t == 0 ? nullptr : &warm.active_set());
+      if (rc.status == QpStatus::kInfeasible) {
+        EXPECT_EQ(rw.status, QpStatus::kInfeasible);
+        continue;
+      }
+      ASSERT_EQ(rc.status, QpStatus::kOptimal);
+      ASSERT_EQ(rw.status, QpStatus::kOptimal) << "tick " << t;
+      EXPECT_LE(RelDiff(warm.x(), cold.x()), 1e-10) << "tick " << t;
+      EXPECT_NEAR(rw.objective, rc.objective, 1e-10 * std::max(1.0, std::abs(rc.objective)));
+      ASSERT_LE(Kkt(ticks[t], warm).Max(), kKktTol);
+      cold_iterations += rc.iterations;
+      warm_iterations += rw.iterations;
+    }
+    EXPECT_LT(warm_iterations, cold_iterations) << "sequence " << sequence;
+    EXPECT_GT(cold_iterations, 0);
+  }
+}
+
+TEST(QpSolverTest, WarmStartAfterInfeasibleProblem) {
+  std::mt19937_64 rng(1234);
+  QpSolver solver(20, 60);
+  QpSolver reference(20, 60);
+  for (int trial = 0; trial < 100; ++trial) {
+    const test::RandomQpSpec spec = test::RandomIkSpec(rng);
+    const QpProblem feasible = test::MakeRandomFeasibleQp(rng, spec);
+    ASSERT_TRUE(solver.Solve(feasible).ok());
+    // Next tick: two rows contradict each other (row 0 pushed beyond row 1's opposite side).
+    QpProblem infeasible = feasible;
+    infeasible.A.row(0) = infeasible.A.row(spec.m - 1);
+    infeasible.lbA(0) = 1.0 + feasible.A.row(spec.m - 1).cwiseAbs().sum() * 10.0;
+    infeasible.ubA(0) = kInf;
+    infeasible.ubA(spec.m - 1) = 0.0;
+    infeasible.lbA(spec.m - 1) = std::min(infeasible.lbA(spec.m - 1), 0.0);
+    const QpResult ri = solver.Solve(infeasible, &solver.active_set());
+    ASSERT_EQ(ri.status, QpStatus::kInfeasible) << "trial " << trial;
+    const QpWarmStart after_infeasible = solver.active_set();
+    // The tick after: feasible again (slightly changed), warm-started from the failure.
+    QpProblem next = feasible;
+    next.g *= 1.01;
+    const QpResult rn = solver.Solve(next, &after_infeasible);
+    const QpResult rr = reference.Solve(next);
+    ASSERT_EQ(rr.status, QpStatus::kOptimal);
+    ASSERT_EQ(rn.status, QpStatus::kOptimal) << "trial " << trial;
+    EXPECT_LE(RelDiff(solver.x(), reference.x()), 1e-10);
+    ASSERT_LE(Kkt(next, solver).Max(), kKktTol);
+  }
+}
+
+TEST(QpSolverTest, ArbitraryWarmStartsGiveTheColdOptimum) {
+  std::mt19937_64 rng(4321);
+  std::uniform_int_distribution<int> side(0, 3);
+  QpSolver solver(20, 60);
+  QpSolver reference(20, 60);
+  for (int trial = 0; trial < 300; ++trial) {
+    const QpProblem p = test::MakeRandomFeasibleQp(rng, test::RandomIkSpec(rng));
+    QpWarmStart garbage;
+    for (int i = 0; i < p.num_rows(); ++i) garbage.rows.push_back(static_cast<QpSide>(side(rng)));
+    for (int j = 0; j < p.num_vars(); ++j) {
+      garbage.bounds.push_back(static_cast<QpSide>(side(rng)));
+    }
+    const QpResult rr = reference.Solve(p);
+    const QpResult rg = solver.Solve(p, &garbage);
+    ASSERT_EQ(rr.status, QpStatus::kOptimal);
+    ASSERT_EQ(rg.status, QpStatus::kOptimal) << "trial " << trial;
+    EXPECT_LE(RelDiff(solver.x(), reference.x()), 1e-10) << "trial " << trial;
+    // The exact optimal active set as warm start: no iteration at all.
+    const QpResult again = solver.Solve(p, &reference.active_set());
+    ASSERT_TRUE(again.ok());
+    EXPECT_EQ(again.iterations, 0) << "trial " << trial;
+    EXPECT_LE(RelDiff(solver.x(), reference.x()), 1e-10);
+  }
+}
+
+TEST(QpSolverTest, WarmStartOfWrongSizeIsIgnored) {
+  const QpProblem p = NocedalWright164();
+  QpSolver solver(3, 3);
+  QpWarmStart wrong;
+  wrong.rows.assign(2, QpSide::kUpper);
+  wrong.bounds.assign(2, QpSide::kUpper);
+  const QpResult r = solver.Solve(p, &wrong);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.initial_active, 0);
+  EXPECT_LE(RelDiff(solver.x(), Eigen::Vector2d(1.4, 1.7)), 1e-14);
+}
+
+}  // namespace
+}  // namespace reflex::ik

@@ -1,0 +1,6 @@
+# Tests of reflex::world: the Baxter asset against the facts sheet, and the URDF loader on small
+# hand-written files (including one test per kind of bad input).
+reflex_add_test(reflex_baxter_urdf_test SOURCES baxter_urdf_test.cc DEPS reflex::world
+  LABELS unit)
+reflex_add_test(reflex_urdf_loader_test SOURCES urdf_loader_test.cc DEPS reflex::world GTest::gmock
+  LABELS unit)
