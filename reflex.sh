@@ -11,6 +11,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")"
 PACKAGES=(
   build-essential cmake pkg-config
   libeigen3-dev liburdfdom-dev libyaml-cpp-dev
+  libsundials-dev libbullet-dev libosmesa6-dev libpng-dev
   libgtest-dev libbenchmark-dev
   liborocos-kdl-dev libkdl-parser-dev libalglib-dev
 )
@@ -48,6 +49,8 @@ run_suite() {
   mkdir -p out
   "$BUILD_DIR/scenarios/reflex_kinematics_report" --urdf assets/baxter/baxter.urdf \
     --reference assets/baxter/left_arm_manipulability.yaml --out out/kinematics
+  "$BUILD_DIR/scenarios/reflex_track" --urdf assets/baxter/baxter.urdf \
+    --reference assets/baxter/left_arm_manipulability.yaml --out out/track
 }
 
 run_tests() {

@@ -79,6 +79,16 @@ void Factorise(const RowsMatrix& Jr, bool need_svd_vectors, Factorisation* f) {
 
 }  // namespace
 
+// The factorisations live in the evaluator so that their (large, fixed-capacity) storage is set
+// up once rather than on every call.
+struct ManipulabilityEvaluator::Workspace {
+  Factorisation f;
+  RowsMatrix Jr;
+};
+
+ManipulabilityEvaluator::~ManipulabilityEvaluator() = default;
+ManipulabilityEvaluator::ManipulabilityEvaluator(ManipulabilityEvaluator&&) noexcept = default;
+
 double ManipulabilityFromJacobian(const Jacobian& J, ManipulabilityRows rows) {
   int begin = 0, count = 6;
   RowRange(rows, &begin, &count);
@@ -90,9 +100,12 @@ double ManipulabilityFromJacobian(const Jacobian& J, ManipulabilityRows rows) {
 
 ManipulabilityEvaluator::ManipulabilityEvaluator(const KinematicChain& chain,
                                                  ManipulabilityOptions options)
-    : chain_(chain), options_(options), data_(chain.MakeData()) {
+    : chain_(&chain),
+      options_(options),
+      data_(chain.MakeData()),
+      workspace_(std::make_unique<Workspace>()) {
   RowRange(options_.rows, &row_begin_, &row_count_);
-  const int n = chain_.num_joints();
+  const int n = chain_->num_joints();
   J_.setZero(6, n);
   for (auto& D : dJ_) D.setZero(6, n);
   q_work_.setZero(n);
@@ -103,35 +116,36 @@ void ManipulabilityEvaluator::SelectRows(const Jacobian& J, RowsMatrix* out) con
 }
 
 double ManipulabilityEvaluator::Value(const Eigen::Ref<const Eigen::VectorXd>& q) {
-  chain_.ForwardKinematics(q, &data_);
-  chain_.TipJacobian(data_, &J_);
-  return ManipulabilityFromJacobian(J_, options_.rows);
+  chain_->ForwardKinematics(q, &data_);
+  chain_->TipJacobian(data_, &J_);
+  SelectRows(J_, &workspace_->Jr);
+  Factorise(workspace_->Jr, false, &workspace_->f);
+  return workspace_->f.m;
 }
 
 double ManipulabilityEvaluator::GradientExact(const Eigen::Ref<const Eigen::VectorXd>& q,
                                               JointVector* grad) {
-  chain_.ForwardKinematics(q, &data_);
-  chain_.TipJacobian(data_, &J_);
+  chain_->ForwardKinematics(q, &data_);
+  chain_->TipJacobian(data_, &J_);
   return DerivativesFromJacobian(data_, J_, grad, nullptr);
 }
 
 double ManipulabilityEvaluator::HessianExact(const Eigen::Ref<const Eigen::VectorXd>& q,
                                              JointVector* grad, JointMatrix* hessian) {
-  chain_.ForwardKinematics(q, &data_);
-  chain_.TipJacobian(data_, &J_);
+  chain_->ForwardKinematics(q, &data_);
+  chain_->TipJacobian(data_, &J_);
   return DerivativesFromJacobian(data_, J_, grad, hessian);
 }
 
 double ManipulabilityEvaluator::DerivativesFromJacobian(const KinematicsData& data,
                                                         const Jacobian& J, JointVector* grad,
                                                         JointMatrix* hessian) {
-  const int n = chain_.num_joints();
+  const int n = chain_->num_joints();
   const int r = row_count_;
-  chain_.TipJacobianDerivative(data, J, &dJ_);
 
-  RowsMatrix Jr;
+  RowsMatrix& Jr = workspace_->Jr;
   SelectRows(J, &Jr);
-  Factorisation f;
+  Factorisation& f = workspace_->f;
   Factorise(Jr, true, &f);
   const double m = f.m;
 
@@ -146,9 +160,27 @@ double ManipulabilityEvaluator::DerivativesFromJacobian(const KinematicsData& da
   std::array<double, 6> one_sided_weight{};
   JointMatrix null_projector;
   if (f.use_cholesky) {
-    S.setIdentity();
-    f.llt.solveInPlace(S);
-    W.noalias() = m * (S * Jr);
+    // W = m (L Lᵀ)⁻¹ Jr by plain forward and back substitution: at these sizes (r ≤ 6) Eigen's
+    // blocked triangular solver spends more time on set-up than on arithmetic.
+    const auto& LL = f.llt.matrixLLT();
+    W = Jr;
+    for (int c = 0; c < n; ++c) {
+      for (int i = 0; i < r; ++i) {
+        double v = W(i, c);
+        for (int j = 0; j < i; ++j) v -= LL(i, j) * W(j, c);
+        W(i, c) = v / LL(i, i);
+      }
+      for (int i = r - 1; i >= 0; --i) {
+        double v = W(i, c);
+        for (int j = i + 1; j < r; ++j) v -= LL(j, i) * W(j, c);
+        W(i, c) = v / LL(i, i);
+      }
+    }
+    W *= m;
+    if (hessian != nullptr) {
+      S.setIdentity();
+      f.llt.solveInPlace(S);
+    }
   } else {
     const auto& sigma = f.svd.singularValues();
     const int s_count = static_cast<int>(sigma.size());
@@ -186,13 +218,35 @@ double ManipulabilityEvaluator::DerivativesFromJacobian(const KinematicsData& da
     }
   }
 
+  // ∂m/∂q_k = ⟨W, ∂J/∂q_k⟩ without forming ∂J/∂q_k: with the column rules of
+  // TipJacobianDerivative and a·(b × c) = b·(c × a), the sum telescopes into
+  //   z_k · Σ_{a≥k} (v_a × W^v_a + z_a × W^ω_a) + v_k · Σ_{a<k} (W^v_a × z_a),
+  // O(n) cross products in all (W padded with zero rows outside the selected ones).
   grad->resize(n);
-  RowsMatrix Jk(r, n);
+  Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxJoints> W6;
+  W6.setZero(6, n);
+  W6.middleRows(row_begin_, r) = W;
+  Eigen::Vector3d suffix = Eigen::Vector3d::Zero();
+  for (int k = n - 1; k >= 0; --k) {
+    suffix += J.col(k).head<3>().cross(W6.col(k).head<3>()) +
+              J.col(k).tail<3>().cross(W6.col(k).tail<3>());
+    (*grad)[k] = J.col(k).tail<3>().dot(suffix);
+  }
+  Eigen::Vector3d prefix = Eigen::Vector3d::Zero();
   for (int k = 0; k < n; ++k) {
-    SelectRows(dJ_[k], &Jk);
-    (*grad)[k] = W.cwiseProduct(Jk).sum();
-    for (int s = 0; s < one_sided_count; ++s) {
-      (*grad)[k] += one_sided_weight[s] * (one_sided_u[s].transpose() * Jk * null_projector).norm();
+    (*grad)[k] += J.col(k).head<3>().dot(prefix);
+    prefix += W6.col(k).head<3>().cross(J.col(k).tail<3>());
+  }
+  const bool need_dJ = hessian != nullptr || one_sided_count > 0;
+  if (need_dJ) chain_->TipJacobianDerivative(data, J, &dJ_);
+  if (one_sided_count > 0) {
+    RowsMatrix Jk(r, n);
+    for (int k = 0; k < n; ++k) {
+      SelectRows(dJ_[k], &Jk);
+      for (int s = 0; s < one_sided_count; ++s) {
+        (*grad)[k] +=
+            one_sided_weight[s] * (one_sided_u[s].transpose() * Jk * null_projector).norm();
+      }
     }
   }
   if (hessian == nullptr) return m;
@@ -237,7 +291,7 @@ double ManipulabilityEvaluator::DerivativesFromJacobian(const KinematicsData& da
 
 double ManipulabilityEvaluator::GradientFiniteDifference(const Eigen::Ref<const Eigen::VectorXd>& q,
                                                          JointVector* grad) {
-  const int n = chain_.num_joints();
+  const int n = chain_->num_joints();
   const double h = options_.gradient_step;
   grad->resize(n);
   q_work_ = q;
@@ -256,7 +310,7 @@ double ManipulabilityEvaluator::HessianFiniteDifference(const Eigen::Ref<const E
                                                         JointMatrix* hessian) {
   // The paper's formula: (H)_ij = [(∇m)_j(q + δ E_i) − (∇m)_j(q − δ E_i)] / 2δ, each (∇m)_j a
   // central difference itself: 4 evaluations of m per entry, 4·n·n in all.
-  const int n = chain_.num_joints();
+  const int n = chain_->num_joints();
   const double h = options_.hessian_step;
   hessian->resize(n, n);
   q_work_ = q;

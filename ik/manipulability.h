@@ -18,6 +18,8 @@
 /// The Hessian of m is not defined where m = 0; near such points it is large, and it is computed
 /// with S from the singular values with σ floored at kSingularFloor·σ_max.
 
+#include <memory>
+
 #include "ik/kinematic_chain.h"
 
 namespace reflex::ik {
@@ -52,9 +54,11 @@ class ManipulabilityEvaluator {
 
   /// @param chain must outlive the evaluator.
   explicit ManipulabilityEvaluator(const KinematicChain& chain, ManipulabilityOptions options = {});
+  ~ManipulabilityEvaluator();
+  ManipulabilityEvaluator(ManipulabilityEvaluator&&) noexcept;
 
   const ManipulabilityOptions& options() const { return options_; }
-  const KinematicChain& chain() const { return chain_; }
+  const KinematicChain& chain() const { return *chain_; }
 
   /// m(q).
   double Value(const Eigen::Ref<const Eigen::VectorXd>& q);
@@ -82,7 +86,9 @@ class ManipulabilityEvaluator {
   using RowsMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, kMaxJoints>;
   void SelectRows(const Jacobian& J, RowsMatrix* out) const;
 
-  const KinematicChain& chain_;
+  struct Workspace;
+
+  const KinematicChain* chain_;
   ManipulabilityOptions options_;
   int row_begin_ = 0;
   int row_count_ = 6;
@@ -91,6 +97,7 @@ class ManipulabilityEvaluator {
   Jacobian J_;
   JacobianDerivative dJ_;
   JointVector q_work_;
+  std::unique_ptr<Workspace> workspace_;
 };
 
 }  // namespace reflex::ik

@@ -14,7 +14,8 @@
 
 namespace {
 
-constexpr const char* kUsage = R"(usage: reflex_kinematics_report --urdf FILE --reference FILE --out DIR
+constexpr const char* kUsage =
+    R"(usage: reflex_kinematics_report --urdf FILE --reference FILE --out DIR
 
 Writes DIR/kinematics_report.md and DIR/kinematics_report.json: the pose of the tip and the
 manipulability index (all rows, translation rows, and normalised by the stored maximum) at the
@@ -88,7 +89,8 @@ int main(int argc, char** argv) {
 
     reflex::cli::PrepareOutputDir(out);
     reflex::ik::ManipulabilityEvaluator all(chain);
-    reflex::ik::ManipulabilityEvaluator trans(chain, {reflex::ik::ManipulabilityRows::kTranslation});
+    reflex::ik::ManipulabilityEvaluator trans(chain,
+                                              {reflex::ik::ManipulabilityRows::kTranslation});
     reflex::ik::KinematicsData data = chain.MakeData();
     std::ostringstream md, js;
     md << "# Kinematics report: " << ref.base_link << " -> " << ref.tip_link << "\n\n"
@@ -108,8 +110,8 @@ int main(int argc, char** argv) {
       const Eigen::Quaterniond quat(data.X_BT.linear());
       const double m = all.Value(pose.q);
       const double mt = trans.Value(pose.q);
-      md << "| " << pose.name << " | " << Vec(pose.q, 4) << " | " << Vec(p) << " | " << m
-         << " | " << m / best.m_max << " | " << mt << " |\n";
+      md << "| " << pose.name << " | " << Vec(pose.q, 4) << " | " << Vec(p) << " | " << m << " | "
+         << m / best.m_max << " | " << mt << " |\n";
       js << "    {\"name\": \"" << pose.name << "\", \"q\": " << Vec(pose.q, 10)
          << ", \"position\": " << Vec(p, 10) << ", \"quaternion_xyzw\": "
          << Vec(Eigen::Vector4d(quat.x(), quat.y(), quat.z(), quat.w()), 10) << ", \"m\": " << m

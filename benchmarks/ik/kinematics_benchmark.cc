@@ -2,7 +2,6 @@
 // the same URDF as the peer. Run: build/benchmarks/ik/reflex_kinematics_benchmark
 
 #include <benchmark/benchmark.h>
-
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/tree.hpp>
