@@ -20,9 +20,16 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
+# KDL (tests and benchmarks only) is found here, at the top, so that its imported targets are
+# visible in every folder below.
+if(REFLEX_BUILD_TESTS OR REFLEX_BUILD_BENCHMARKS)
+  reflex_find_kdl()
+endif()
+
 add_subdirectory(ik)
 add_subdirectory(world)
 add_subdirectory(engine)
+add_subdirectory(render)
 add_subdirectory(scenarios)
 
 if(REFLEX_BUILD_TESTS)

@@ -1,3 +1,5 @@
 add_subdirectory(ik)
 add_subdirectory(qp)
 add_subdirectory(plant)
+add_subdirectory(render)
+add_subdirectory(collision)

@@ -53,3 +53,20 @@ function(reflex_add_benchmark name)
   target_compile_definitions(${name} PRIVATE REFLEX_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets")
   reflex_target_defaults(${name})
 endfunction()
+
+# reflex_find_kdl(): the interface target reflex::kdl (Orocos KDL with kdl_parser), used only by
+# tests and benchmarks as an independent implementation. kdl_parser ships a catkin-generated
+# CMake config that drags in ROS packages, so its header and library are found by hand.
+function(reflex_find_kdl)
+  if(TARGET reflex_kdl)
+    return()
+  endif()
+  find_package(orocos_kdl REQUIRED)
+  find_path(KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp REQUIRED)
+  find_library(KDL_PARSER_LIBRARY kdl_parser REQUIRED)
+  add_library(reflex_kdl INTERFACE)
+  add_library(reflex::kdl ALIAS reflex_kdl)
+  target_link_libraries(reflex_kdl INTERFACE ${KDL_PARSER_LIBRARY} ${orocos_kdl_LIBRARIES})
+  target_include_directories(reflex_kdl SYSTEM INTERFACE ${KDL_PARSER_INCLUDE_DIR}
+    ${orocos_kdl_INCLUDE_DIRS})
+endfunction()

@@ -12,14 +12,16 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Distance from the workspace centre: the left arm plus a 0.5 m margin fits in a sphere of
-// about 1.2 m radius around kLeftArmWorkspaceCenter; with a 45 degree vertical field of view
-// (and 4:3 images) 3.2 m keeps that sphere inside the frame.
-constexpr double kPresetDistance = 3.2;
+// The presets aim at kPresetTarget, between the left-arm workspace centre (0.6, 0.5, 0.2) and
+// the pedestal, so that both the arm and the robot it belongs to are in the frame. The left arm
+// plus a 0.5 m margin and the whole robot (floor at z = -0.93 to the head at z = +0.9) fit in a
+// sphere of about 1.4 m radius around it; with a 45 degree vertical field of view (and 4:3
+// images) a distance of 3.6 m keeps that sphere inside the frame.
+constexpr double kPresetDistance = 3.6;
+const Eigen::Vector3d kPresetTarget(0.4, 0.35, 0.0);
 
 Camera MakePreset(const std::string& name, const Eigen::Vector3d& direction,
-                  const Eigen::Vector3d& up, const Eigen::Vector3d& target, int width,
-                  int height) {
+                  const Eigen::Vector3d& up, const Eigen::Vector3d& target, int width, int height) {
   Camera camera;
   camera.name = name;
   camera.target_W = target;
@@ -36,21 +38,19 @@ Camera MakePreset(const std::string& name, const Eigen::Vector3d& direction,
 std::vector<std::string> CameraPresetNames() { return {"front", "side", "top", "three_quarter"}; }
 
 Camera CameraPreset(const std::string& name, int width, int height) {
-  // The presets aim a little below the arm's workspace centre so the pedestal shows too.
-  const Eigen::Vector3d target = kLeftArmWorkspaceCenter + Eigen::Vector3d(-0.2, -0.15, -0.25);
+  const Eigen::Vector3d& target = kPresetTarget;
   Camera camera;
   if (name == "front") {
-    camera = MakePreset(name, Eigen::Vector3d(1.0, 0.0, 0.12), Eigen::Vector3d::UnitZ(), target,
+    camera = MakePreset(name, Eigen::Vector3d(1.0, 0.0, 0.15), Eigen::Vector3d::UnitZ(), target,
                         width, height);
   } else if (name == "side") {
-    camera = MakePreset(name, Eigen::Vector3d(0.0, 1.0, 0.12), Eigen::Vector3d::UnitZ(), target,
+    camera = MakePreset(name, Eigen::Vector3d(0.0, 1.0, 0.15), Eigen::Vector3d::UnitZ(), target,
                         width, height);
   } else if (name == "top") {
-    camera = MakePreset(name, Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d::UnitX(),
-                        kLeftArmWorkspaceCenter + Eigen::Vector3d(-0.25, -0.2, 0.0), width,
-                        height);
+    camera =
+        MakePreset(name, Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(), target, width, height);
   } else if (name == "three_quarter") {
-    camera = MakePreset(name, Eigen::Vector3d(1.0, 0.8, 0.55), Eigen::Vector3d::UnitZ(), target,
+    camera = MakePreset(name, Eigen::Vector3d(1.0, -0.85, 0.7), Eigen::Vector3d::UnitZ(), target,
                         width, height);
   } else {
     std::ostringstream message;
@@ -69,7 +69,8 @@ void ValidateCamera(const Camera& camera) {
   }
   const Eigen::Vector3d view = camera.target_W - camera.eye_W;
   if (view.norm() < 1e-9) throw InputError(where + "eye_W and target_W must differ");
-  if (camera.up_W.norm() < 1e-9 || view.normalized().cross(camera.up_W.normalized()).norm() < 1e-6) {
+  if (camera.up_W.norm() < 1e-9 ||
+      view.normalized().cross(camera.up_W.normalized()).norm() < 1e-6) {
     throw InputError(where + "up_W must be non-zero and not parallel to target_W - eye_W");
   }
   if (!(camera.fov_y_deg > 0.0 && camera.fov_y_deg < 180.0)) {
@@ -81,9 +82,9 @@ void ValidateCamera(const Camera& camera) {
   }
   if (camera.width < 1 || camera.width > kMaxImageSize || camera.height < 1 ||
       camera.height > kMaxImageSize) {
-    throw InputError(where + "image size " + std::to_string(camera.width) + "x" +
-                     std::to_string(camera.height) + " is invalid; width and height must be in [1, " +
-                     std::to_string(kMaxImageSize) + "]");
+    throw InputError(
+        where + "image size " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+        " is invalid; width and height must be in [1, " + std::to_string(kMaxImageSize) + "]");
   }
 }
 

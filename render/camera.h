@@ -28,18 +28,20 @@ struct Camera {
 /// Largest accepted output width or height, in pixels.
 inline constexpr int kMaxImageSize = 4096;
 
-/// The centre of Baxter's left-arm workspace in `base`, which the presets look at.
+/// The centre of Baxter's left-arm workspace in `base`.
 inline const Eigen::Vector3d kLeftArmWorkspaceCenter(0.6, 0.5, 0.2);
 
 /// The names accepted by CameraPreset: "front", "side", "top", "three_quarter".
 std::vector<std::string> CameraPresetNames();
 
-/// A preset camera looking at Baxter's left-arm workspace (kLeftArmWorkspaceCenter), far enough
-/// that the whole left arm, the torso and a 0.5 m margin are in view:
+/// A preset camera framing Baxter's left-arm workspace (kLeftArmWorkspaceCenter) together with
+/// the robot: it looks at (0.4, 0.35, 0.0) in `base`, between that centre and the pedestal, from
+/// 3.6 m with a 45 degree vertical field of view, so that the whole left arm with a 0.5 m margin,
+/// the pedestal and the head are in view at 4:3:
 /// - "front": from +x (in front of the robot), looking back at it;
 /// - "side": from +y (the robot's left), looking along -y;
 /// - "top": from above, looking down, with the robot's +x pointing up in the image;
-/// - "three_quarter": from the front-left and above.
+/// - "three_quarter": from the front right and above, which shows the left arm in profile.
 /// @throws reflex::InputError if `name` is not a preset (the message lists the valid names) or
 /// the size is invalid (see ValidateCamera).
 Camera CameraPreset(const std::string& name, int width = 640, int height = 480);

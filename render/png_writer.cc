@@ -36,8 +36,8 @@ std::string Errno() { return std::strerror(errno); }
 // C++ objects with destructors between setjmp and longjmp.
 std::string WriteToFile(FILE* file, const Image& image, const std::vector<png_bytep>& rows) {
   ErrorState state;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &state, OnPngError,
-                                            OnPngWarning);
+  png_structp png =
+      png_create_write_struct(PNG_LIBPNG_VER_STRING, &state, OnPngError, OnPngWarning);
   if (png == nullptr) return "png_create_write_struct failed";
   png_infop info = png_create_info_struct(png);
   if (info == nullptr) {
@@ -63,8 +63,7 @@ std::string WriteToFile(FILE* file, const Image& image, const std::vector<png_by
 
 std::string ReadFromFile(FILE* file, Image* image) {
   ErrorState state;
-  png_structp png =
-      png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, OnPngError, OnPngWarning);
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, OnPngError, OnPngWarning);
   if (png == nullptr) return "png_create_read_struct failed";
   png_infop info = png_create_info_struct(png);
   if (info == nullptr) {
@@ -115,9 +114,8 @@ void WritePng(const std::string& path, const Image& image) {
   const std::string temporary = path + ".tmp-" + std::to_string(::getpid());
   FILE* file = std::fopen(temporary.c_str(), "wb");
   if (file == nullptr) {
-    throw std::runtime_error("WritePng: cannot create '" + temporary + "' (for '" + path +
-                             "'): " + Errno() +
-                             ". Fix: make sure the folder exists and is writable");
+    throw std::runtime_error("WritePng: cannot create '" + temporary + "' (for '" + path + "'): " +
+                             Errno() + ". Fix: make sure the folder exists and is writable");
   }
   std::vector<png_bytep> rows(static_cast<size_t>(image.height));
   for (int y = 0; y < image.height; ++y) {

@@ -1,8 +1,5 @@
 #include "render/renderer.h"
 
-#include <GL/gl.h>
-#include <GL/osmesa.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -12,6 +9,8 @@
 #include <vector>
 
 #include <Eigen/Geometry>
+#include <GL/gl.h>
+#include <GL/osmesa.h>
 
 #include "ik/errors.h"
 #include "render/bitmap_font.h"
@@ -141,9 +140,7 @@ Mesh MakeBox() {
   return mesh;
 }
 
-void SetColor(const Rgba& rgba) {
-  glColor4d(rgba(0), rgba(1), rgba(2), rgba(3));
-}
+void SetColor(const Rgba& rgba) { glColor4d(rgba(0), rgba(1), rgba(2), rgba(3)); }
 
 std::string ItemName(const char* kind, size_t index, const std::string& name) {
   std::string result = std::string(kind) + " " + std::to_string(index);
@@ -163,6 +160,95 @@ void CheckWidth(double width_px, const std::string& item) {
                      "; it must be in (0, 64]");
   }
 }
+
+// Wide lines are drawn as screen-aligned quads of triangles rather than GL lines: triangle
+// rasterisation follows the same rules in every Mesa driver, while wide-line rasterisation
+// differs between llvmpipe and softpipe, which would make the snapshots driver-dependent.
+class WideLineBatch {
+ public:
+  WideLineBatch(const Eigen::Matrix4d& view, const Eigen::Matrix4d& projection, double near_m,
+                int fb_width, int fb_height)
+      : view_(view),
+        projection_(projection),
+        near_(near_m),
+        half_w_(0.5 * fb_width),
+        half_h_(0.5 * fb_height) {}
+
+  // Appends the segment p0-p1 (world frame) of `width` framebuffer pixels, with square caps of
+  // half the width so that consecutive segments of a polyline join without gaps.
+  void Add(const Eigen::Vector3d& p0_W, const Eigen::Vector3d& p1_W, double width) {
+    Eigen::Vector4d a = view_ * p0_W.homogeneous();
+    Eigen::Vector4d b = view_ * p1_W.homogeneous();
+    // Clip against the near plane (camera looks along -z).
+    const double z_clip = -near_;
+    if (a(2) > z_clip && b(2) > z_clip) return;
+    if (a(2) > z_clip || b(2) > z_clip) {
+      const double t = (z_clip - a(2)) / (b(2) - a(2));
+      const Eigen::Vector4d c = a + t * (b - a);
+      if (a(2) > z_clip) {
+        a = c;
+      } else {
+        b = c;
+      }
+    }
+    const Eigen::Vector4d ca = projection_ * a;
+    const Eigen::Vector4d cb = projection_ * b;
+    const Eigen::Vector3d na = ca.head<3>() / ca(3);
+    const Eigen::Vector3d nb = cb.head<3>() / cb(3);
+    // Direction in framebuffer pixels.
+    Eigen::Vector2d d((nb(0) - na(0)) * half_w_, (nb(1) - na(1)) * half_h_);
+    const double length = d.norm();
+    d = length > 1e-9 ? Eigen::Vector2d(d / length) : Eigen::Vector2d(1.0, 0.0);
+    const Eigen::Vector2d n(-d(1), d(0));
+    const double h = 0.5 * width;
+    // Offsets converted back to NDC.
+    auto ndc = [this](const Eigen::Vector2d& pixels) {
+      return Eigen::Vector2d(pixels(0) / half_w_, pixels(1) / half_h_);
+    };
+    const Eigen::Vector2d along = ndc(h * d);
+    const Eigen::Vector2d across = ndc(h * n);
+    const Eigen::Vector2d a2 = na.head<2>() - along;
+    const Eigen::Vector2d b2 = nb.head<2>() + along;
+    Push(a2 - across, na(2));
+    Push(b2 - across, nb(2));
+    Push(b2 + across, nb(2));
+    Push(a2 + across, na(2));
+  }
+
+  // Draws the batch in normalised device coordinates (identity matrices) in the current colour.
+  void Draw() const {
+    if (vertices_.empty()) return;
+    glMatrixMode(GL_PROJECTION);
+    glPushMatrix();
+    glLoadIdentity();
+    glMatrixMode(GL_MODELVIEW);
+    glPushMatrix();
+    glLoadIdentity();
+    glBegin(GL_QUADS);
+    for (size_t i = 0; i < vertices_.size(); i += 3) {
+      glVertex3d(vertices_[i], vertices_[i + 1], vertices_[i + 2]);
+    }
+    glEnd();
+    glPopMatrix();
+    glMatrixMode(GL_PROJECTION);
+    glPopMatrix();
+    glMatrixMode(GL_MODELVIEW);
+  }
+
+ private:
+  void Push(const Eigen::Vector2d& xy, double z) {
+    vertices_.push_back(xy(0));
+    vertices_.push_back(xy(1));
+    vertices_.push_back(z);
+  }
+
+  Eigen::Matrix4d view_;
+  Eigen::Matrix4d projection_;
+  double near_;
+  double half_w_;
+  double half_h_;
+  std::vector<double> vertices_;
+};
 
 }  // namespace
 
@@ -274,7 +360,9 @@ struct Renderer::Impl {
     glPopMatrix();
   }
 
-  void DrawFloor(const FloorGrid& floor, int supersample) const {
+  void DrawFloor(const FloorGrid& floor, int supersample, const Eigen::Matrix4d& view,
+                 const Eigen::Matrix4d& projection, double near_m, int fb_width,
+                 int fb_height) const {
     const double x0 = floor.center(0) - floor.half_extent;
     const double x1 = floor.center(0) + floor.half_extent;
     const double y0 = floor.center(1) - floor.half_extent;
@@ -299,20 +387,20 @@ struct Renderer::Impl {
     const int j1 = static_cast<int>(std::floor(y1 / floor.spacing + 1e-9));
     for (int pass = 0; pass < 2; ++pass) {
       const bool major = pass == 1;
-      glLineWidth(static_cast<GLfloat>(supersample * (major ? 1.5 : 1.0)));
-      SetColor(major ? floor.major_line_rgba : floor.line_rgba);
-      glBegin(GL_LINES);
+      WideLineBatch batch(view, projection, near_m, fb_width, fb_height);
+      const double width = supersample * (major ? 1.5 : 1.0);
       for (int i = i0; i <= i1; ++i) {
         if ((i % floor.major_every == 0) != major) continue;
-        glVertex3d(i * floor.spacing, y0, floor.z);
-        glVertex3d(i * floor.spacing, y1, floor.z);
+        batch.Add(Eigen::Vector3d(i * floor.spacing, y0, floor.z),
+                  Eigen::Vector3d(i * floor.spacing, y1, floor.z), width);
       }
       for (int j = j0; j <= j1; ++j) {
         if ((j % floor.major_every == 0) != major) continue;
-        glVertex3d(x0, j * floor.spacing, floor.z);
-        glVertex3d(x1, j * floor.spacing, floor.z);
+        batch.Add(Eigen::Vector3d(x0, j * floor.spacing, floor.z),
+                  Eigen::Vector3d(x1, j * floor.spacing, floor.z), width);
       }
-      glEnd();
+      SetColor(major ? floor.major_line_rgba : floor.line_rgba);
+      batch.Draw();
     }
   }
 
@@ -332,7 +420,8 @@ struct Renderer::Impl {
     if (fb_width > kMaxFramebufferSize || fb_height > kMaxFramebufferSize) {
       throw InputError("Render: the supersampled framebuffer " + std::to_string(fb_width) + "x" +
                        std::to_string(fb_height) + " exceeds " +
-                       std::to_string(kMaxFramebufferSize) + " pixels; lower the image size or "
+                       std::to_string(kMaxFramebufferSize) +
+                       " pixels; lower the image size or "
                        "RenderOptions::supersample");
     }
     ValidateScene(scene);
@@ -352,10 +441,9 @@ struct Renderer::Impl {
     }
 
     glViewport(0, 0, fb_width, fb_height);
-    glClearColor(static_cast<GLfloat>(options.background(0)),
-                 static_cast<GLfloat>(options.background(1)),
-                 static_cast<GLfloat>(options.background(2)),
-                 static_cast<GLfloat>(options.background(3)));
+    glClearColor(
+        static_cast<GLfloat>(options.background(0)), static_cast<GLfloat>(options.background(1)),
+        static_cast<GLfloat>(options.background(2)), static_cast<GLfloat>(options.background(3)));
     glClearDepth(1.0);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     glEnable(GL_DEPTH_TEST);
@@ -406,7 +494,9 @@ struct Renderer::Impl {
     // 1. Floor (unlit, opaque).
     glDisable(GL_LIGHTING);
     glDisable(GL_BLEND);
-    if (scene.floor.enabled) DrawFloor(scene.floor, k);
+    if (scene.floor.enabled) {
+      DrawFloor(scene.floor, k, view, projection, camera.near_m, fb_width, fb_height);
+    }
 
     // 2. Opaque shapes, lit.
     glEnable(GL_LIGHTING);
@@ -431,20 +521,18 @@ struct Renderer::Impl {
     glEnable(GL_BLEND);
     glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
     for (const LineSegment& segment : scene.segments) {
-      glLineWidth(static_cast<GLfloat>(segment.width_px * k));
+      WideLineBatch batch(view, projection, camera.near_m, fb_width, fb_height);
+      batch.Add(segment.p0_W, segment.p1_W, segment.width_px * k);
       SetColor(segment.rgba);
-      glBegin(GL_LINES);
-      glVertex3dv(segment.p0_W.data());
-      glVertex3dv(segment.p1_W.data());
-      glEnd();
+      batch.Draw();
     }
     for (const Polyline& line : scene.polylines) {
-      if (line.points_W.size() < 2) continue;
-      glLineWidth(static_cast<GLfloat>(line.width_px * k));
+      WideLineBatch batch(view, projection, camera.near_m, fb_width, fb_height);
+      for (size_t i = 1; i < line.points_W.size(); ++i) {
+        batch.Add(line.points_W[i - 1], line.points_W[i], line.width_px * k);
+      }
       SetColor(line.rgba);
-      glBegin(GL_LINE_STRIP);
-      for (const Eigen::Vector3d& p : line.points_W) glVertex3dv(p.data());
-      glEnd();
+      batch.Draw();
     }
 
     // 4. Translucent shapes, back to front (ties broken by scene order), front faces only and

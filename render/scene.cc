@@ -58,8 +58,8 @@ void AddRobot(const world::RobotModel& model, const std::vector<Eigen::Isometry3
   }
 }
 
-void AddObstacle(const Eigen::Vector3d& p_W, double radius, Scene* scene, double d_i,
-                 double d_s, const Rgba& rgba) {
+void AddObstacle(const Eigen::Vector3d& p_W, double radius, Scene* scene, double d_i, double d_s,
+                 const Rgba& rgba) {
   AddSphere(p_W, radius, rgba, scene, "obstacle");
   if (d_s > 0.0) AddSphere(p_W, radius + d_s, Rgba(0.9, 0.15, 0.1, 0.28), scene, "d_s shell");
   if (d_i > 0.0) AddSphere(p_W, radius + d_i, Rgba(0.2, 0.5, 0.95, 0.16), scene, "d_i shell");

@@ -57,10 +57,10 @@ struct LineSegment {
 /// The floor: a light plane at height `z` with a square grid of lines on it.
 struct FloorGrid {
   bool enabled = true;
-  double z = -0.93;           ///< Height of the floor in W (Baxter's base is 0.93 m up).
-  double half_extent = 2.5;   ///< The grid covers [-half_extent, half_extent]^2 around (cx, cy).
-  double spacing = 0.1;       ///< Distance between grid lines, m.
-  int major_every = 5;        ///< Every n-th line is drawn darker.
+  double z = -0.93;          ///< Height of the floor in W (Baxter's base is 0.93 m up).
+  double half_extent = 4.0;  ///< The grid covers [-half_extent, half_extent]^2 around (cx, cy).
+  double spacing = 0.25;     ///< Distance between grid lines, m.
+  int major_every = 4;       ///< Every n-th line is drawn darker.
   Eigen::Vector2d center = Eigen::Vector2d(0.3, 0.3);
   Rgba plane_rgba = Rgba(0.86, 0.86, 0.84, 1.0);
   Rgba line_rgba = Rgba(0.70, 0.70, 0.68, 1.0);

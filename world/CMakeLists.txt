@@ -19,3 +19,4 @@ reflex_add_library(world
     console_bridge::console_bridge
     yaml-cpp
 )
+add_subdirectory(collision)

@@ -11,13 +11,9 @@ reflex_add_test(reflex_max_manipulability_test SOURCES max_manipulability_test.c
 # Orocos KDL with kdl_parser, used only here as an independent implementation to check against.
 # kdl_parser ships a catkin-generated CMake config that drags in ROS packages, so it is found by
 # hand: its header and its library, plus KDL's own CMake config.
-find_package(orocos_kdl REQUIRED)
-find_path(KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp REQUIRED)
-find_library(KDL_PARSER_LIBRARY kdl_parser REQUIRED)
+reflex_find_kdl()
 reflex_add_test(reflex_kdl_crosscheck_test SOURCES kdl_crosscheck_test.cc
-  DEPS reflex::ik reflex::world ${KDL_PARSER_LIBRARY} ${orocos_kdl_LIBRARIES})
-target_include_directories(reflex_kdl_crosscheck_test SYSTEM PRIVATE ${KDL_PARSER_INCLUDE_DIR}
-  ${orocos_kdl_INCLUDE_DIRS})
+  DEPS reflex::ik reflex::world reflex::kdl)
 
 # The control tick must not allocate: the ik sources are compiled again here with Eigen's
 # runtime malloc guard, which changes Eigen's inline code, so the library built without the macro

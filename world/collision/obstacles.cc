@@ -70,11 +70,7 @@ class LinearOscillation final : public MotionLaw {
  public:
   LinearOscillation(const Eigen::Vector3d& centre, const Eigen::Vector3d& axis, double amplitude,
                     double frequency, double phase)
-      : centre_(centre),
-        axis_(axis),
-        amplitude_(amplitude),
-        frequency_(frequency),
-        phase_(phase) {
+      : centre_(centre), axis_(axis), amplitude_(amplitude), frequency_(frequency), phase_(phase) {
     if (axis_.norm() > 1e-12) axis_.normalize();
   }
   MotionState Evaluate(double t) const override {

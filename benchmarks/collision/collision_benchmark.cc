@@ -1,0 +1,149 @@
+// Distance queries of Baxter's left arm against many spheres: the broadphase cull makes far
+// obstacles nearly free. Run with
+//   --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "world/collision/collision_world.h"
+#include "world/urdf_loader.h"
+
+namespace reflex::world {
+namespace {
+
+struct Scene {
+  Scene()
+      : model(LoadRobotModel(std::string(REFLEX_ASSET_DIR) + "/baxter/baxter.urdf")),
+        chain(ExtractChain(model, "base", "left_hand")),
+        data(chain.MakeData()),
+        world(model, chain, Options()) {
+    q0.resize(7);
+    q0 << 0, -0.55, 0, 0.75, 0, 1.26, 0;
+    SetQ(q0);
+  }
+
+  static CollisionWorldOptions Options() {
+    CollisionWorldOptions options;
+    options.influence_distance = 0.3;
+    return options;
+  }
+
+  void SetQ(const Eigen::VectorXd& q) {
+    chain.ForwardKinematics(q, &data);
+    world.Update(data);
+  }
+
+  // Four spheres 0.1–0.25 m from the wrist, elbow and forearm: always within d_i.
+  void AddNear(bool moving) {
+    const int frames[] = {2, 4, 5, 6};
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Vector3d p =
+          data.X_BJ[frames[i]].translation() + Eigen::Vector3d(0.0, 0.0, 0.25 + 0.02 * i);
+      auto motion = moving ? MakeCircularMotion(p, Eigen::Vector3d(1, 0, 1), 0.05, 0.5 + 0.1 * i)
+                           : MakeStaticMotion(p);
+      world.AddObstacle(SphereObstacle("near" + std::to_string(i), 0.05, std::move(motion)));
+    }
+  }
+
+  // Spheres scattered in a 6 m × 6 m × 3 m box around the robot, except within 1.5 m of the
+  // left arm's shoulder (far: beyond d_i of every link).
+  void AddFar(int count, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> x(-3, 3), z(-1.5, 1.5);
+    const Eigen::Vector3d shoulder = data.X_BJ[0].translation();
+    for (int i = 0; i < count;) {
+      const Eigen::Vector3d p(x(rng), x(rng), z(rng));
+      if ((p - shoulder).norm() < 1.5) continue;
+      world.AddObstacle(SphereObstacle("far" + std::to_string(i), 0.05, MakeStaticMotion(p)));
+      ++i;
+    }
+  }
+
+  // Spheres scattered uniformly in a 4 m cube around the shoulder: most far, a few near.
+  void AddScattered(int count, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-2, 2);
+    const Eigen::Vector3d shoulder = data.X_BJ[0].translation();
+    for (int i = 0; i < count; ++i) {
+      world.AddObstacle(
+          SphereObstacle("s" + std::to_string(i), 0.05,
+                         MakeStaticMotion(shoulder + Eigen::Vector3d(u(rng), u(rng), u(rng)))));
+    }
+  }
+
+  RobotModel model;
+  ik::KinematicChain chain;
+  ik::KinematicsData data;
+  CollisionWorld world;
+  Eigen::VectorXd q0;
+};
+
+// The arm moves a little every iteration (so its AABBs move in the broadphase), then queries.
+void RunArmQuery(benchmark::State& state, Scene* scene) {
+  std::vector<ProximityPair> pairs;
+  Eigen::VectorXd q = scene->q0;
+  int k = 0;
+  std::size_t rows = 0;
+  for (auto _ : state) {
+    q(0) = scene->q0(0) + 0.02 * (k++ % 2);
+    scene->SetQ(q);
+    scene->world.ComputeProximity(&pairs);
+    rows += pairs.size();
+    benchmark::DoNotOptimize(pairs.data());
+  }
+  state.counters["rows"] = static_cast<double>(rows) / static_cast<double>(state.iterations());
+  state.counters["candidates"] = scene->world.last_candidate_pairs();
+}
+
+// Update + ComputeProximity with 4 near obstacles and range(0) far ones.
+void BM_UpdateQuery_4Near_PlusFar(benchmark::State& state) {
+  Scene scene;
+  scene.AddNear(false);
+  scene.AddFar(static_cast<int>(state.range(0)), 1);
+  RunArmQuery(state, &scene);
+}
+BENCHMARK(BM_UpdateQuery_4Near_PlusFar)->Arg(0)->Arg(10)->Arg(100)->Arg(1000);
+
+// Update + ComputeProximity against range(0) obstacles scattered in the workspace.
+void BM_UpdateQuery_Scattered(benchmark::State& state) {
+  Scene scene;
+  scene.AddScattered(static_cast<int>(state.range(0)), 2);
+  RunArmQuery(state, &scene);
+}
+BENCHMARK(BM_UpdateQuery_Scattered)->Arg(1)->Arg(10)->Arg(100)->Arg(1000);
+
+// The dense check without the cull, for comparison (the safety monitor's MinimumDistance()).
+void BM_MinimumDistance_Scattered(benchmark::State& state) {
+  Scene scene;
+  scene.AddScattered(static_cast<int>(state.range(0)), 2);
+  for (auto _ : state) benchmark::DoNotOptimize(scene.world.MinimumDistance());
+}
+BENCHMARK(BM_MinimumDistance_Scattered)->Arg(1)->Arg(10)->Arg(100)->Arg(1000);
+
+// A whole collision tick: forward kinematics, Update, SetObstaclesTime (4 near obstacles on
+// circles), ComputeProximity and MakeCollisionRows.
+void BM_Tick_4NearMoving(benchmark::State& state) {
+  Scene scene;
+  scene.AddNear(true);
+  std::vector<ProximityPair> pairs;
+  std::vector<ik::CollisionRow> rows;
+  Eigen::VectorXd q = scene.q0;
+  double t = 0.0;
+  for (auto _ : state) {
+    t += 0.01;
+    q(0) = scene.q0(0) + 0.1 * std::sin(t);
+    scene.SetQ(q);
+    scene.world.SetObstaclesTime(t);
+    scene.world.ComputeProximity(&pairs);
+    scene.world.MakeCollisionRows(scene.data, pairs, &rows);
+    benchmark::DoNotOptimize(rows.data());
+  }
+}
+BENCHMARK(BM_Tick_4NearMoving);
+
+}  // namespace
+}  // namespace reflex::world

@@ -1,0 +1,35 @@
+# reflex::render: headless rendering of a world state (render/scene.h) through OSMesa with the
+# legacy fixed-function OpenGL pipeline, PNG files through libpng, tolerant image comparison,
+# and the reflex_render CLI. It depends on world/robot_model.h (the RobotModel types) and Eigen
+# only, never on ik/ or engine/ (ik/errors.h is a header-only exception definition).
+#
+# Debian packages: libosmesa6-dev (OSMesa and its GL headers, GL/gl.h through mesa-common-dev)
+# and libpng-dev. libOSMesa exports the whole GL API itself, so libGL is NOT linked (linking
+# glvnd's libGL would route gl* calls away from the OSMesa context).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+find_package(PNG REQUIRED)
+
+reflex_add_library(render
+  SOURCES
+    bitmap_font.cc
+    camera.cc
+    image_diff.cc
+    png_writer.cc
+    renderer.cc
+    scene.cc
+  PUBLIC_DEPS
+    Eigen3::Eigen
+    reflex::world
+  PRIVATE_DEPS
+    PkgConfig::OSMESA
+    PNG::PNG
+)
+
+# The CLI: renders the Baxter URDF at given joint angles to a PNG. The target is
+# reflex_render_cli (reflex_render is the library); the program is called reflex_render.
+reflex_add_executable(reflex_render_cli SOURCES reflex_render_main.cc DEPS reflex::render
+  reflex::world)
+set_target_properties(reflex_render_cli PROPERTIES OUTPUT_NAME reflex_render)
+target_compile_definitions(reflex_render_cli PRIVATE
+  REFLEX_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets")

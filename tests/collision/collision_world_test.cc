@@ -1,0 +1,466 @@
+// CollisionWorld: distances, witness points and normals against closed forms, penetration,
+// the d_i cut, broadphase culling against an all-pairs run, the rows' Jacobians and the
+// derivative of the distance by finite differences on Baxter's left arm.
+
+#include "world/collision/collision_world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "ik/errors.h"
+#include "tests/collision/test_robots.h"
+#include "world/urdf_loader.h"
+
+namespace reflex::world {
+namespace {
+
+using testing::MakeWristRobot;
+using testing::PointerMotion;
+
+constexpr double kTol = 1e-9;
+
+Eigen::Isometry3d RandomPose(std::mt19937* rng, double spread) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::Quaterniond q(u(*rng), u(*rng), u(*rng), u(*rng));
+  q.normalize();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = q.toRotationMatrix();
+  X.translation() = spread * Eigen::Vector3d(u(*rng), u(*rng), u(*rng));
+  return X;
+}
+
+// The closed-form signed distance between the primitive at X_BG and a sphere (c, r), with the
+// witness points and the normal in the ProximityPair convention. Returns false when the case is
+// too close to a tie (normal ill-defined) to compare.
+bool ClosedForm(const Primitive& p, const Eigen::Isometry3d& X_BG, const Eigen::Vector3d& c,
+                double r, ProximityPair* out) {
+  Eigen::Vector3d core;  // Closest point of the core (centre, segment or box) to c.
+  double rounding = 0.0;
+  if (p.type == Primitive::kSphere || p.type == Primitive::kCapsule) {
+    rounding = p.size(0);
+    if (p.type == Primitive::kSphere) {
+      core = X_BG.translation();
+    } else {
+      const Eigen::Vector3d a = X_BG * Eigen::Vector3d(0, 0, -0.5 * p.size(1));
+      const Eigen::Vector3d b = X_BG * Eigen::Vector3d(0, 0, 0.5 * p.size(1));
+      const double s = std::clamp((c - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+      core = a + s * (b - a);
+    }
+    const double len = (core - c).norm();
+    if (len < 1e-6) return false;
+    out->n_B = (core - c) / len;
+    out->distance = len - rounding - r;
+    out->p_BP1 = core - rounding * out->n_B;
+  } else {  // Box.
+    const Eigen::Vector3d h = 0.5 * p.size;
+    const Eigen::Vector3d c_G = X_BG.inverse() * c;
+    const Eigen::Vector3d q_G = c_G.cwiseMax(-h).cwiseMin(h);
+    const double len = (q_G - c_G).norm();
+    if (len > 1e-9) {
+      out->n_B = X_BG.linear() * (q_G - c_G) / len;
+      out->distance = len - r;
+      out->p_BP1 = X_BG * q_G;
+    } else {
+      if (len > 0.0 || (h - c_G.cwiseAbs()).minCoeff() < 1e-6) return false;
+      // Inside: the nearest face; skip near ties.
+      Eigen::Vector3d depth = h - c_G.cwiseAbs();
+      int i;
+      const double best = depth.minCoeff(&i);
+      depth(i) = std::numeric_limits<double>::infinity();
+      if (depth.minCoeff() - best < 1e-6) return false;
+      const double sign = c_G(i) >= 0 ? 1.0 : -1.0;
+      Eigen::Vector3d f_G = c_G;
+      f_G(i) = sign * h(i);
+      out->n_B = -sign * X_BG.linear().col(i);
+      out->distance = -best - r;
+      out->p_BP1 = X_BG * f_G;
+    }
+  }
+  out->p_BP2 = c + r * out->n_B;
+  return true;
+}
+
+struct ClosedFormStats {
+  int compared = 0;
+  int penetrating = 0;
+  int deep = 0;
+};
+
+// Random wrist poses and sphere positions around the primitive; every pair is compared.
+ClosedFormStats CompareWithClosedForm(const Primitive& primitive, int trials, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  ClosedFormStats stats;
+  for (int w = 0; w < 10; ++w) {
+    Primitive p = primitive;
+    p.X_LG = RandomPose(&rng, 0.1);
+    const auto robot = MakeWristRobot(p);
+    const ik::KinematicChain chain(robot.chain);
+    CollisionWorldOptions options;
+    options.influence_distance = 10.0;
+    CollisionWorld world(robot.model, chain, options);
+    Eigen::Vector3d p_BSo = Eigen::Vector3d::Zero();
+    const double r = 0.02 + 0.1 * (u(rng) + 1.0);
+    world.AddObstacle(SphereObstacle("ball", r, std::make_unique<PointerMotion>(&p_BSo)));
+    ik::KinematicsData data = chain.MakeData();
+    std::vector<ProximityPair> pairs;
+    for (int k = 0; k < trials / 10; ++k) {
+      const Eigen::Vector3d q(3.1 * u(rng), 3.1 * u(rng), 3.1 * u(rng));
+      chain.ForwardKinematics(q, &data);
+      world.Update(data);
+      const Eigen::Isometry3d X_BG = data.X_BJ[2] * p.X_LG;
+      // Around the primitive, within about its size plus the sphere: some pairs penetrate.
+      const double extent = p.size.maxCoeff() + r;
+      p_BSo = X_BG.translation() + 1.2 * extent * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      world.SetObstaclesTime(0.0);
+      ProximityPair expected;
+      if (!ClosedForm(p, X_BG, p_BSo, r, &expected)) continue;
+      world.ComputeProximity(&pairs);
+      EXPECT_EQ(pairs.size(), 1u);
+      if (pairs.size() != 1u) return stats;
+      const ProximityPair& got = pairs[0];
+      ++stats.compared;
+      if (expected.distance < 0) ++stats.penetrating;
+      if (expected.distance < -r) ++stats.deep;
+      SCOPED_TRACE("trial " + std::to_string(k) +
+                   " expected d = " + std::to_string(expected.distance));
+      EXPECT_NEAR(got.distance, expected.distance, kTol);
+      EXPECT_LT((got.n_B - expected.n_B).norm(), kTol);
+      EXPECT_LT((got.p_BP1 - expected.p_BP1).norm(), kTol);
+      EXPECT_LT((got.p_BP2 - expected.p_BP2).norm(), kTol);
+      EXPECT_NEAR(got.n_B.norm(), 1.0, 1e-12);
+      EXPECT_LT((got.p_BP1 - (got.p_BP2 + got.distance * got.n_B)).norm(), kTol);
+      EXPECT_EQ(got.link_name, "l2");
+      EXPECT_EQ(got.other_name, "ball");
+      EXPECT_EQ(got.frame, 2);
+      if (::testing::Test::HasFailure()) return stats;
+    }
+  }
+  return stats;
+}
+
+TEST(CollisionWorldTest, SphereSphereMatchesClosedForm) {
+  Primitive p;
+  p.type = Primitive::kSphere;
+  p.size = Eigen::Vector3d(0.08, 0, 0);
+  const ClosedFormStats stats = CompareWithClosedForm(p, 1200, 1);
+  EXPECT_GE(stats.compared, 1000);
+  EXPECT_GE(stats.penetrating, 50);
+}
+
+TEST(CollisionWorldTest, SphereCapsuleMatchesClosedForm) {
+  Primitive p;
+  p.type = Primitive::kCapsule;
+  p.size = Eigen::Vector3d(0.06, 0.25, 0);
+  const ClosedFormStats stats = CompareWithClosedForm(p, 1200, 2);
+  EXPECT_GE(stats.compared, 1000);
+  EXPECT_GE(stats.penetrating, 50);
+}
+
+TEST(CollisionWorldTest, SphereBoxMatchesClosedFormWithMarginZero) {
+  Primitive p;
+  p.type = Primitive::kBox;
+  p.size = Eigen::Vector3d(0.3, 0.12, 0.2);
+  const ClosedFormStats stats = CompareWithClosedForm(p, 1200, 3);
+  EXPECT_GE(stats.compared, 1000);
+  EXPECT_GE(stats.penetrating, 50);
+  EXPECT_GE(stats.deep, 10);  // Sphere centre inside the box: Bullet's EPA path.
+}
+
+// A world of Baxter's left arm with the right arm and head at fixed positions.
+struct BaxterFixture {
+  BaxterFixture(double d_i = 0.4, bool self_collision = false)
+      : model(LoadRobotModel(testing::BaxterUrdfPath())),
+        chain(ExtractChain(model, "base", "left_hand")),
+        data(chain.MakeData()),
+        world(model, chain, Options(d_i, self_collision)) {}
+
+  static CollisionWorldOptions Options(double d_i, bool self_collision) {
+    CollisionWorldOptions options;
+    options.influence_distance = d_i;
+    options.self_collision = self_collision;
+    options.fixed_joint_positions = {{"right_s1", -0.55}, {"right_e1", 0.75}, {"right_w1", 1.26}};
+    return options;
+  }
+
+  Eigen::VectorXd RandomQ(std::mt19937* rng) const {
+    Eigen::VectorXd q(chain.num_joints());
+    for (int i = 0; i < q.size(); ++i) {
+      std::uniform_real_distribution<double> u(chain.lower_limits()(i), chain.upper_limits()(i));
+      q(i) = u(*rng);
+    }
+    return q;
+  }
+
+  void SetQ(const Eigen::VectorXd& q) {
+    chain.ForwardKinematics(q, &data);
+    world.Update(data);
+  }
+
+  RobotModel model;
+  ik::KinematicChain chain;
+  ik::KinematicsData data;
+  CollisionWorld world;
+};
+
+Eigen::VectorXd Neutral() {
+  Eigen::VectorXd q(7);
+  q << 0, -0.55, 0, 0.75, 0, 1.26, 0;
+  return q;
+}
+
+TEST(CollisionWorldTest, BaxterArmLinksAndBodies) {
+  BaxterFixture f;
+  std::vector<std::string> arm;
+  for (int i = 0; i < f.world.num_arm_links(); ++i) arm.push_back(f.world.arm_link_name(i));
+  EXPECT_EQ(arm,
+            (std::vector<std::string>{"left_upper_shoulder", "left_lower_shoulder",
+                                      "left_upper_elbow", "left_lower_elbow", "left_upper_forearm",
+                                      "left_lower_forearm", "left_wrist"}));
+  for (int i = 0; i < f.world.num_arm_links(); ++i) EXPECT_EQ(f.world.arm_link_frame(i), i);
+  std::vector<std::string> bodies;
+  for (int i = 0; i < f.world.num_body_links(); ++i) bodies.push_back(f.world.body_link_name(i));
+  for (const char* name : {"torso", "pedestal", "head", "right_upper_shoulder", "right_wrist"}) {
+    EXPECT_NE(std::find(bodies.begin(), bodies.end(), name), bodies.end()) << name;
+  }
+  // Link poses: arm links follow Update(), static ones are fixed.
+  f.SetQ(Neutral());
+  const Eigen::Isometry3d* X_BW = f.world.FindLinkPose("left_wrist");
+  ASSERT_NE(X_BW, nullptr);
+  EXPECT_TRUE(X_BW->isApprox(f.data.X_BJ[6], 1e-12));
+  const Eigen::Isometry3d* X_BH = f.world.FindLinkPose("left_hand");
+  ASSERT_NE(X_BH, nullptr);
+  EXPECT_TRUE(X_BH->isApprox(f.data.X_BT, 1e-12));
+  EXPECT_EQ(f.world.FindLinkPose("no_such_link"), nullptr);
+}
+
+TEST(CollisionWorldTest, NothingWithinInfluenceDistanceGivesNoRow) {
+  BaxterFixture f(0.2);
+  f.SetQ(Neutral());
+  const Eigen::Vector3d p_BWo = f.data.X_BJ[6].translation();
+  // 1.5 m above the wrist: far from every link.
+  Eigen::Vector3d p_BSo = p_BWo + Eigen::Vector3d(0, 0, 1.5);
+  f.world.AddObstacle(SphereObstacle("far", 0.05, std::make_unique<PointerMotion>(&p_BSo)));
+  std::vector<ProximityPair> pairs;
+  std::vector<ik::CollisionRow> rows;
+  f.world.ComputeProximity(&pairs);
+  f.world.MakeCollisionRows(f.data, pairs, &rows);
+  EXPECT_TRUE(pairs.empty());
+  EXPECT_TRUE(rows.empty());
+  EXPECT_GT(f.world.MinimumDistance(), 0.2);
+  // Just inside d_i: one row at least (the closest link), all below d_i.
+  ProximityPair closest;
+  const double d = f.world.MinimumDistance(&closest);
+  p_BSo += (d - 0.19) * closest.n_B;  // n points from the obstacle towards the link.
+  f.world.SetObstaclesTime(0.0);
+  f.world.ComputeProximity(&pairs);
+  ASSERT_FALSE(pairs.empty());
+  for (const ProximityPair& p : pairs) EXPECT_LT(p.distance, 0.2);
+  EXPECT_NEAR(f.world.MinimumDistance(), 0.19, 1e-9);
+}
+
+TEST(CollisionWorldTest, BroadphaseCullingLeavesResultUnchanged) {
+  BaxterFixture f(0.3);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Eigen::Vector3d> positions(60);
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    f.world.AddObstacle(SphereObstacle("s" + std::to_string(i), 0.03 + 0.05 * (u(rng) + 1),
+                                       std::make_unique<PointerMotion>(&positions[i])));
+  }
+  std::vector<ProximityPair> culled, all;
+  int total_rows = 0, candidates = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    f.SetQ(f.RandomQ(&rng));
+    for (auto& p : positions) p = Eigen::Vector3d(0.6 + 0.8 * u(rng), 0.5 + 0.9 * u(rng), u(rng));
+    f.world.SetObstaclesTime(0.01 * trial);
+    f.world.ComputeProximity(&culled);
+    f.world.ComputeAllPairs(0.3, &all);
+    candidates += f.world.last_candidate_pairs();
+    ASSERT_EQ(culled.size(), all.size()) << "trial " << trial;
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      EXPECT_EQ(culled[i].id, all[i].id);
+      EXPECT_EQ(culled[i].distance, all[i].distance);
+      EXPECT_EQ(culled[i].p_BP1, all[i].p_BP1);
+      EXPECT_EQ(culled[i].n_B, all[i].n_B);
+    }
+    total_rows += static_cast<int>(all.size());
+  }
+  EXPECT_GT(total_rows, 200);
+  // The cull does cut: fewer narrowphase candidates than the 7 × 60 pairs per trial.
+  EXPECT_LT(candidates, 200 * 7 * 60 / 2);
+}
+
+TEST(CollisionWorldTest, RowsCarryPointJacobianAndObstacleVelocity) {
+  BaxterFixture f(0.5);
+  f.SetQ(Neutral());
+  const Eigen::Vector3d p_BEo = f.data.X_BJ[3].translation();
+  f.world.AddObstacle(
+      SphereObstacle("mover", 0.05,
+                     MakeConstantVelocityMotion(p_BEo + Eigen::Vector3d(0.0, 0.0, 0.3),
+                                                Eigen::Vector3d(0.1, -0.2, 0.05))));
+  f.world.SetObstaclesTime(0.5);
+  std::vector<ProximityPair> pairs;
+  std::vector<ik::CollisionRow> rows;
+  f.world.ComputeProximity(&pairs);
+  f.world.MakeCollisionRows(f.data, pairs, &rows);
+  ASSERT_FALSE(pairs.empty());
+  ASSERT_EQ(rows.size(), pairs.size());
+  ik::Jacobian J;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    f.chain.PointJacobian(f.data, pairs[i].frame, pairs[i].p_BP1, &J);
+    EXPECT_EQ(rows[i].J_p1, J.topRows<3>());
+    EXPECT_EQ(rows[i].distance, pairs[i].distance);
+    EXPECT_EQ(rows[i].normal, pairs[i].n_B);
+    EXPECT_EQ(rows[i].id, pairs[i].id);
+    EXPECT_TRUE(rows[i].obstacle_velocity.isApprox(Eigen::Vector3d(0.1, -0.2, 0.05), 1e-15));
+    EXPECT_EQ(pairs[i].other_name, "mover");
+    EXPECT_EQ(pairs[i].link_name, f.world.arm_link_name(pairs[i].link));
+    EXPECT_EQ(pairs[i].frame, f.world.arm_link_frame(pairs[i].link));
+  }
+}
+
+// d(q + Δq) − d(q − Δq) ≈ 2 nᵀ J(q, p1) Δq for a static sphere near a random link.
+TEST(CollisionWorldTest, DistanceDerivativeMatchesRowByFiniteDifferences) {
+  BaxterFixture f(10.0);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::Vector3d p_BSo = Eigen::Vector3d::Zero();
+  f.world.AddObstacle(SphereObstacle("ball", 0.05, std::make_unique<PointerMotion>(&p_BSo)));
+  std::vector<ProximityPair> pairs;
+  std::vector<ik::CollisionRow> rows;
+  auto distance_of = [&](int link) {
+    f.world.ComputeAllPairs(std::numeric_limits<double>::infinity(), &pairs);
+    for (const auto& p : pairs) {
+      if (p.link == link) return p.distance;
+    }
+    return std::numeric_limits<double>::quiet_NaN();
+  };
+  int checked = 0;
+  double worst = 0.0;
+  for (int trial = 0; trial < 250; ++trial) {
+    const Eigen::VectorXd q = f.RandomQ(&rng);
+    const int link = static_cast<int>((u(rng) + 1.0) * 3.5) % 7;
+    f.SetQ(q);
+    const Eigen::Vector3d p_BLo = f.data.X_BJ[link].translation();
+    p_BSo = p_BLo + (0.25 + 0.1 * u(rng)) * Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    f.world.SetObstaclesTime(0.0);
+    f.world.ComputeAllPairs(std::numeric_limits<double>::infinity(), &pairs);
+    f.world.MakeCollisionRows(f.data, pairs, &rows);
+    const ik::CollisionRow* row = nullptr;
+    for (std::size_t i = 0; i < pairs.size(); ++i) {
+      if (pairs[i].link == link) row = &rows[i];
+    }
+    ASSERT_NE(row, nullptr);
+    Eigen::VectorXd dq(7);
+    for (int i = 0; i < 7; ++i) dq(i) = 1e-6 * u(rng);
+    const double predicted = row->normal.dot(row->J_p1 * dq);
+    f.SetQ(q + dq);
+    const double d_plus = distance_of(link);
+    f.SetQ(q - dq);
+    const double d_minus = distance_of(link);
+    const double measured = 0.5 * (d_plus - d_minus);
+    if (std::abs(predicted) < 1e-9) continue;  // Δq nearly orthogonal to the gradient.
+    const double relative = std::abs(measured - predicted) / std::abs(predicted);
+    worst = std::max(worst, relative);
+    EXPECT_LT(relative, 1e-5) << "trial " << trial << " link " << link;
+    ++checked;
+  }
+  EXPECT_GE(checked, 200);
+  RecordProperty("worst_relative_error", std::to_string(worst));
+}
+
+TEST(CollisionWorldTest, PenetrationKeepsNormalFromObstacleToLink) {
+  BaxterFixture f(0.3);
+  f.SetQ(Neutral());
+  // Sphere centre 0.03 m from the upper-elbow capsule axis (radius 0.12) at its middle.
+  const Eigen::Isometry3d X_BG =
+      f.data.X_BJ[2] * Eigen::Translation3d(0.02, 0, 0.1675);  // Capsule frame of the link.
+  const Eigen::Vector3d side = X_BG.linear().col(0);
+  Eigen::Vector3d p_BSo = X_BG.translation() + 0.03 * side;
+  f.world.AddObstacle(SphereObstacle("inside", 0.05, std::make_unique<PointerMotion>(&p_BSo)));
+  std::vector<ProximityPair> pairs;
+  f.world.ComputeProximity(&pairs);
+  const ProximityPair* hit = nullptr;
+  for (const auto& p : pairs) {
+    if (p.link_name == "left_upper_elbow") hit = &p;
+  }
+  ASSERT_NE(hit, nullptr);
+  EXPECT_NEAR(hit->distance, 0.03 - 0.12 - 0.05, 1e-12);  // |d| = penetration depth 0.14.
+  EXPECT_LT((hit->n_B + side).norm(), 1e-12);             // From the obstacle towards the axis.
+  // P1 is the link's surface point deepest inside the obstacle, P2 the obstacle's deepest one.
+  EXPECT_LT((hit->p_BP1 - (X_BG.translation() + 0.12 * side)).norm(), 1e-12);
+  EXPECT_LT((hit->p_BP2 - (p_BSo - 0.05 * side)).norm(), 1e-12);
+  EXPECT_LT(f.world.MinimumDistance(), -0.13);
+}
+
+TEST(CollisionWorldTest, SelfCollisionPairsExcludeAdjacentBodies) {
+  BaxterFixture f(0.3, /*self_collision=*/true);
+  std::mt19937 rng(5);
+  std::vector<ProximityPair> culled, all;
+  int self_rows = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    f.SetQ(f.RandomQ(&rng));
+    f.world.ComputeProximity(&culled);
+    f.world.ComputeAllPairs(0.3, &all);
+    ASSERT_EQ(culled.size(), all.size());
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      EXPECT_EQ(culled[i].distance, all[i].distance);
+      EXPECT_EQ(culled[i].kind, ProximityPair::kSelf);
+      EXPECT_EQ(culled[i].v_BP2, Eigen::Vector3d::Zero());
+      // The first two arm links are at most two joints from the torso: never checked.
+      EXPECT_FALSE((all[i].link_name == "left_upper_shoulder" ||
+                    all[i].link_name == "left_lower_shoulder") &&
+                   (all[i].other_name == "torso" || all[i].other_name == "pedestal"));
+    }
+    self_rows += static_cast<int>(all.size());
+  }
+  EXPECT_GT(self_rows, 0);
+  // Neutral: the arm is clear of its own body.
+  f.SetQ(Neutral());
+  ProximityPair closest;
+  EXPECT_GT(f.world.MinimumDistance(&closest), 0.0)
+      << closest.link_name << " vs " << closest.other_name;
+}
+
+TEST(CollisionWorldTest, BadOptionsNameTheField) {
+  const RobotModel model = LoadRobotModel(testing::BaxterUrdfPath());
+  const ik::KinematicChain chain(ExtractChain(model, "base", "left_hand"));
+  auto expect_error = [&](const CollisionWorldOptions& options, const std::string& field) {
+    try {
+      CollisionWorld world(model, chain, options);
+      ADD_FAILURE() << "no error for " << field;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  CollisionWorldOptions options;
+  options.influence_distance = 0.0;
+  expect_error(options, "influence_distance");
+  options.influence_distance = std::nan("");
+  expect_error(options, "influence_distance");
+  options = {};
+  options.fixed_joint_positions["right_q9"] = 0.0;
+  expect_error(options, "right_q9");
+  options = {};
+  options.fixed_joint_positions["right_s0"] = INFINITY;
+  expect_error(options, "right_s0");
+  options = {};
+  options.excluded_self_pairs.emplace_back("left_wrist", "nowhere");
+  expect_error(options, "nowhere");
+
+  CollisionWorld world(model, chain);
+  world.AddObstacle(SphereObstacle("a", 0.1, MakeStaticMotion(Eigen::Vector3d(1, 0, 0))));
+  EXPECT_THROW(
+      world.AddObstacle(SphereObstacle("a", 0.1, MakeStaticMotion(Eigen::Vector3d(1, 0, 0)))),
+      InputError);
+  EXPECT_THROW(world.SetObstaclesTime(std::nan("")), InputError);
+}
+
+}  // namespace
+}  // namespace reflex::world

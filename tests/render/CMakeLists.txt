@@ -1,0 +1,32 @@
+# Tests of reflex::render: unit tests (camera, scene, renderer, PNG, font) and the image snapshot
+# tests against the goldens in tests/snapshots (ctest label `snapshot`).
+#
+# Regenerate the goldens after an intended visual change with
+#   cmake --build <build> --target reflex_update_render_goldens
+# (it runs reflex_render_snapshots --write-goldens <repo>/tests/snapshots).
+set(REFLEX_SNAPSHOT_DIR ${PROJECT_SOURCE_DIR}/tests/snapshots)
+set(REFLEX_SNAPSHOT_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/snapshot_failures)
+
+add_library(reflex_render_snapshot_cases STATIC snapshot_cases.cc)
+target_link_libraries(reflex_render_snapshot_cases PUBLIC reflex::render reflex::world)
+target_compile_definitions(reflex_render_snapshot_cases PRIVATE
+  REFLEX_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets"
+  REFLEX_SNAPSHOT_DIR="${REFLEX_SNAPSHOT_DIR}"
+  REFLEX_SNAPSHOT_OUT_DIR="${REFLEX_SNAPSHOT_OUT_DIR}")
+reflex_target_defaults(reflex_render_snapshot_cases)
+
+reflex_add_test(reflex_render_test SOURCES render_test.cc DEPS reflex::render reflex::world
+  LABELS unit)
+target_compile_definitions(reflex_render_test PRIVATE
+  REFLEX_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+
+reflex_add_test(reflex_render_snapshot_test SOURCES snapshot_test.cc
+  DEPS reflex_render_snapshot_cases LABELS snapshot)
+
+reflex_add_executable(reflex_render_snapshots SOURCES render_snapshots_main.cc
+  DEPS reflex_render_snapshot_cases)
+
+add_custom_target(reflex_update_render_goldens
+  COMMAND reflex_render_snapshots --write-goldens ${REFLEX_SNAPSHOT_DIR}
+  COMMENT "Regenerating the render snapshot goldens in ${REFLEX_SNAPSHOT_DIR}"
+  VERBATIM)

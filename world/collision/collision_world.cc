@@ -1,0 +1,629 @@
+#include "world/collision/collision_world.h"
+
+#include <btBulletCollisionCommon.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <utility>
+
+#include <BulletCollision/NarrowPhaseCollision/btGjkEpaPenetrationDepthSolver.h>
+#include <BulletCollision/NarrowPhaseCollision/btGjkPairDetector.h>
+#include <BulletCollision/NarrowPhaseCollision/btPointCollector.h>
+#include <BulletCollision/NarrowPhaseCollision/btVoronoiSimplexSolver.h>
+
+#include "ik/errors.h"
+
+namespace reflex::world {
+namespace {
+
+static_assert(sizeof(btScalar) == sizeof(double),
+              "Reflex needs Bullet's double-precision build (BT_USE_DOUBLE_PRECISION)");
+
+// Broadphase filter groups: the arm meets obstacles and (optionally) bodies; nothing else pairs.
+constexpr int kArmGroup = 1 << 6;
+constexpr int kObstacleGroup = 1 << 7;
+constexpr int kBodyGroup = 1 << 8;
+
+// What a btCollisionObject's user index 2 says it is; user index 1 is its index in that list.
+enum ObjectKind { kArmObject = 1, kObstacleObject = 2, kBodyObject = 3 };
+
+// Threshold used for "no distance cut" (GJK squares it; 1e10 m is far beyond any scene).
+constexpr double kNoCut = 1e10;
+
+btVector3 ToBullet(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+
+Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+
+btTransform ToBullet(const Eigen::Isometry3d& X) {
+  const Eigen::Matrix3d R = X.linear();
+  return btTransform(
+      btMatrix3x3(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2)),
+      ToBullet(X.translation()));
+}
+
+[[noreturn]] void FailInput(const std::string& message) { throw InputError(message); }
+
+// A Bullet shape for a primitive, exact: spheres and capsules carry their radius as margin around
+// a point or segment core; boxes and cylinders get margin 0 so they are neither rounded nor shrunk.
+std::unique_ptr<btConvexShape> MakeShape(const Primitive& primitive, const std::string& link) {
+  const Eigen::Vector3d& s = primitive.size;
+  auto check = [&](double value, const char* field) {
+    if (!std::isfinite(value) || value <= 0.0) {
+      std::ostringstream message;
+      message << "collision world: link '" << link << "' primitive '" << primitive.name
+              << "': " << field << " must be finite and > 0 (got " << value << ")";
+      FailInput(message.str());
+    }
+  };
+  switch (primitive.type) {
+    case Primitive::kSphere:
+      check(s(0), "radius");
+      return std::make_unique<btSphereShape>(s(0));
+    case Primitive::kCapsule: {
+      check(s(0), "radius");
+      if (!std::isfinite(s(1)) || s(1) < 0.0) check(s(1), "length");
+      return std::make_unique<btCapsuleShapeZ>(s(0), s(1));
+    }
+    case Primitive::kBox: {
+      check(s(0), "size x");
+      check(s(1), "size y");
+      check(s(2), "size z");
+      auto box = std::make_unique<btBoxShape>(ToBullet(0.5 * s));
+      box->setMargin(0.0);
+      return box;
+    }
+    case Primitive::kCylinder: {
+      check(s(0), "radius");
+      check(s(1), "length");
+      auto cylinder = std::make_unique<btCylinderShapeZ>(btVector3(s(0), s(0), 0.5 * s(1)));
+      cylinder->setMargin(0.0);
+      return cylinder;
+    }
+  }
+  FailInput("collision world: unknown primitive type");
+}
+
+// The signed distance between two convex objects by GJK (EPA when the cores overlap).
+// A is the arm link, B the obstacle or body. Returns false when B is farther than max_distance.
+struct NarrowphaseResult {
+  double distance = 0.0;
+  btVector3 p1, p2, n;  // on A, on B, unit from B to A
+};
+
+bool SignedDistance(const btCollisionObject& a, const btCollisionObject& b, double max_distance,
+                    NarrowphaseResult* result) {
+  const auto* shape_a = static_cast<const btConvexShape*>(a.getCollisionShape());
+  const auto* shape_b = static_cast<const btConvexShape*>(b.getCollisionShape());
+  btVoronoiSimplexSolver simplex;
+  btGjkEpaPenetrationDepthSolver epa;
+  btGjkPairDetector gjk(shape_a, shape_b, &simplex, &epa);
+  btGjkPairDetector::ClosestPointInput input;
+  input.m_transformA = a.getWorldTransform();
+  input.m_transformB = b.getWorldTransform();
+  const double reach = max_distance + shape_a->getMargin() + shape_b->getMargin();
+  input.m_maximumDistanceSquared = reach * reach;
+  btPointCollector collector;
+  gjk.getClosestPoints(input, collector, nullptr);
+  if (!collector.m_hasResult || collector.m_distance > max_distance) return false;
+  result->distance = collector.m_distance;
+  result->n = collector.m_normalOnBInWorld;
+  result->p2 = collector.m_pointInWorld;
+  result->p1 = result->p2 + result->n * result->distance;
+  return true;
+}
+
+}  // namespace
+
+struct CollisionWorld::Impl {
+  struct Geometry {
+    int link = -1;   // Arm link (arm geometry) or body link (body geometry).
+    int frame = -1;  // Chain frame (arm geometry only).
+    Eigen::Isometry3d X_FG = Eigen::Isometry3d::Identity();
+    std::unique_ptr<btConvexShape> shape;
+    std::unique_ptr<btCollisionObject> object;
+  };
+  struct Obstacle {
+    explicit Obstacle(SphereObstacle o) : obstacle(std::move(o)) {}
+    SphereObstacle obstacle;
+    MotionState state;
+    std::unique_ptr<btSphereShape> shape;
+    std::unique_ptr<btCollisionObject> object;
+  };
+  struct MovingLink {  // Any link attached to a chain frame ≥ 0, for FindLinkPose().
+    int pose = -1;
+    int frame = -1;
+    Eigen::Isometry3d X_FL;
+  };
+
+  Impl() : dispatcher(&configuration), world(&dispatcher, &broadphase, &configuration) {}
+
+  ~Impl() {
+    // btCollisionWorld's destructor touches the objects still in it; remove them first.
+    // (A constructor that threw may have left some of them unmade or not added.)
+    auto remove = [&](btCollisionObject* object) {
+      if (object != nullptr && object->getBroadphaseHandle() != nullptr) {
+        world.removeCollisionObject(object);
+      }
+    };
+    for (auto& g : arm) remove(g.object.get());
+    for (auto& g : bodies) remove(g.object.get());
+    for (auto& o : obstacles) remove(o->object.get());
+  }
+
+  void AddObject(btCollisionObject* object, ObjectKind kind, int index, int group, int mask) {
+    object->setUserIndex(index);
+    object->setUserIndex2(kind);
+    world.addCollisionObject(object, group, mask);
+    SetAabb(object, kind == kArmObject ? d_i : 0.0);
+  }
+
+  // Sets the broadphase AABB of `object` at its current transform, grown by `inflation`.
+  void SetAabb(btCollisionObject* object, double inflation) {
+    btVector3 lo, hi;
+    object->getCollisionShape()->getAabb(object->getWorldTransform(), lo, hi);
+    const btVector3 grow(inflation, inflation, inflation);
+    broadphase.setAabb(object->getBroadphaseHandle(), lo - grow, hi + grow, &dispatcher);
+  }
+
+  void PlaceObstacle(Obstacle* o) {
+    btTransform X;
+    X.setIdentity();
+    X.setOrigin(ToBullet(o->state.p_BSo));
+    o->object->setWorldTransform(X);
+    SetAabb(o->object.get(), 0.0);
+  }
+
+  // Narrowphase of arm geometry `g` against obstacle or body geometry; appends or merges a pair.
+  void Evaluate(const Geometry& g, ProximityPair::Kind kind, int other, double max_distance,
+                std::vector<ProximityPair>* pairs) const {
+    const btCollisionObject& b =
+        kind == ProximityPair::kObstacle ? *obstacles[other]->object : *bodies[other].object;
+    NarrowphaseResult r;
+    if (!SignedDistance(*g.object, b, max_distance, &r)) return;
+    const int other_link = kind == ProximityPair::kObstacle ? other : bodies[other].link;
+    ProximityPair* pair = nullptr;
+    if (link_has_several_primitives[g.link] ||
+        (kind == ProximityPair::kSelf && body_has_several_primitives[other_link])) {
+      for (auto& p : *pairs) {
+        if (p.kind == kind && p.other == other_link && p.link == g.link) {
+          if (r.distance >= p.distance) return;
+          pair = &p;
+          break;
+        }
+      }
+    }
+    if (pair == nullptr) {
+      pairs->emplace_back();
+      pair = &pairs->back();
+    }
+    Write(g, kind, other, r, pair);
+  }
+
+  // Runs the narrowphase of one pair into *pair (whatever its distance).
+  void Fill(const Geometry& g, ProximityPair::Kind kind, int other, double max_distance,
+            ProximityPair* pair) const {
+    const btCollisionObject& b =
+        kind == ProximityPair::kObstacle ? *obstacles[other]->object : *bodies[other].object;
+    NarrowphaseResult r;
+    if (SignedDistance(*g.object, b, max_distance, &r)) Write(g, kind, other, r, pair);
+  }
+
+  void Write(const Geometry& g, ProximityPair::Kind kind, int other, const NarrowphaseResult& r,
+             ProximityPair* pair) const {
+    const int other_link = kind == ProximityPair::kObstacle ? other : bodies[other].link;
+    pair->kind = kind;
+    pair->distance = r.distance;
+    pair->n_B = ToEigen(r.n);
+    if (kind == ProximityPair::kObstacle) {
+      // A sphere's witness point is its centre plus radius along the normal: rebuilding both
+      // points from it keeps them as exact as d and n, where EPA (sphere centre inside a box)
+      // leaves ~1e-8 m of tangential error in its witness points.
+      const Obstacle& o = *obstacles[other];
+      pair->p_BP2 = o.state.p_BSo + o.obstacle.radius() * pair->n_B;
+      pair->p_BP1 = pair->p_BP2 + r.distance * pair->n_B;
+    } else {
+      pair->p_BP1 = ToEigen(r.p1);
+      pair->p_BP2 = ToEigen(r.p2);
+    }
+    pair->link = g.link;
+    pair->frame = g.frame;
+    pair->other = other_link;
+    pair->link_name = arm_link_names[g.link];
+    if (kind == ProximityPair::kObstacle) {
+      pair->v_BP2 = obstacles[other]->state.v_BSo;
+      pair->other_name = obstacles[other]->obstacle.name();
+      pair->id = other * ProximityPair::kIdStride + g.link;
+    } else {
+      pair->v_BP2.setZero();
+      pair->other_name = body_link_names[other_link];
+      pair->id = (ProximityPair::kSelfIdBase + other_link) * ProximityPair::kIdStride + g.link;
+    }
+  }
+
+  bool SelfPairChecked(const Geometry& a, const Geometry& b) const {
+    return options.self_collision && !excluded[a.link][b.link];
+  }
+
+  static void Sort(std::vector<ProximityPair>* pairs) {
+    std::sort(pairs->begin(), pairs->end(), [](const ProximityPair& x, const ProximityPair& y) {
+      if (x.kind != y.kind) return x.kind < y.kind;
+      if (x.other != y.other) return x.other < y.other;
+      return x.link < y.link;
+    });
+  }
+
+  void ReserveOutput() {
+    const std::size_t n = arm_link_names.size() * (obstacles.size() + body_link_names.size());
+    scratch_capacity = std::max<std::size_t>(n, 16);
+  }
+
+  const ik::KinematicChain* chain = nullptr;
+  CollisionWorldOptions options;
+  double d_i = 0.0;
+  double time = 0.0;
+  int last_candidates = 0;
+  std::size_t scratch_capacity = 16;
+
+  btDefaultCollisionConfiguration configuration;
+  btCollisionDispatcher dispatcher;
+  btDbvtBroadphase broadphase;
+  btCollisionWorld world;
+
+  std::vector<std::string> arm_link_names;
+  std::vector<int> arm_link_frames;
+  std::vector<char> link_has_several_primitives;
+  std::vector<std::string> body_link_names;
+  std::vector<char> body_has_several_primitives;
+  std::vector<std::vector<char>> excluded;  // [arm link][body link]
+  std::vector<Geometry> arm;
+  std::vector<Geometry> bodies;
+  std::vector<std::unique_ptr<Obstacle>> obstacles;
+
+  std::map<std::string, int> pose_index;  // Link name → index into link_poses.
+  std::vector<Eigen::Isometry3d> link_poses;
+  std::vector<MovingLink> moving_links;
+};
+
+namespace {
+
+// Number of moving (non-fixed) joints on the tree path between links a and b.
+int MovingJointsBetween(const RobotModel& model, int a, int b) {
+  auto depth = [&](int link) {
+    int d = 0;
+    for (; model.links[link].parent_link_index >= 0; link = model.links[link].parent_link_index) {
+      ++d;
+    }
+    return d;
+  };
+  auto step_up = [&](int* link) {
+    const LinkModel& l = model.links[*link];
+    const int moving = model.joints[l.parent_joint_index].type != JointModel::kFixed ? 1 : 0;
+    *link = l.parent_link_index;
+    return moving;
+  };
+  int da = depth(a), db = depth(b), count = 0;
+  for (; da > db; --da) count += step_up(&a);
+  for (; db > da; --db) count += step_up(&b);
+  while (a != b) {
+    count += step_up(&a);
+    count += step_up(&b);
+  }
+  return count;
+}
+
+}  // namespace
+
+CollisionWorld::CollisionWorld(const RobotModel& model, const ik::KinematicChain& chain,
+                               CollisionWorldOptions options)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.chain = &chain;
+  m.d_i = options.influence_distance;
+  if (!std::isfinite(m.d_i) || m.d_i <= 0.0) {
+    FailInput("collision world: influence_distance must be finite and > 0 (got " +
+              std::to_string(m.d_i) + ")");
+  }
+  for (const auto& [joint, value] : options.fixed_joint_positions) {
+    if (model.FindJoint(joint) < 0) {
+      FailInput("collision world: fixed_joint_positions names '" + joint +
+                "', which is not a joint of " + model.name);
+    }
+    if (!std::isfinite(value)) {
+      FailInput("collision world: fixed_joint_positions['" + joint + "'] must be finite");
+    }
+  }
+  const ik::ChainDescription& description = chain.description();
+  const int base = model.FindLink(description.base_link);
+  if (base < 0) {
+    FailInput("collision world: chain base link '" + description.base_link + "' is not a link of " +
+              model.name);
+  }
+  // Static poses X_BL = X_RB⁻¹ X_RL with the fixed joint positions (chain joints at 0).
+  const std::vector<Eigen::Isometry3d> X_RL =
+      ComputeLinkPoses(model, options.fixed_joint_positions);
+  const Eigen::Isometry3d X_BR = X_RL[base].inverse();
+
+  // Which links move with a chain frame.
+  std::vector<const ik::AttachedLink*> attached(model.links.size(), nullptr);
+  for (const ik::AttachedLink& a : description.attached_links) {
+    const int index = model.FindLink(a.name);
+    if (index < 0) {
+      FailInput("collision world: attached link '" + a.name + "' is not a link of " + model.name);
+    }
+    if (a.frame >= 0) attached[index] = &a;
+  }
+
+  m.link_poses.reserve(model.links.size());
+  std::vector<int> arm_index(model.links.size(), -1), body_index(model.links.size(), -1);
+  for (std::size_t i = 0; i < model.links.size(); ++i) {
+    const LinkModel& link = model.links[i];
+    const int pose = static_cast<int>(m.link_poses.size());
+    m.pose_index[link.name] = pose;
+    if (attached[i] != nullptr) {
+      m.link_poses.push_back(Eigen::Isometry3d::Identity());
+      m.moving_links.push_back({pose, attached[i]->frame, attached[i]->X_FL});
+      if (link.collision.empty()) continue;
+      arm_index[i] = static_cast<int>(m.arm_link_names.size());
+      m.arm_link_names.push_back(link.name);
+      m.arm_link_frames.push_back(attached[i]->frame);
+      m.link_has_several_primitives.push_back(link.collision.size() > 1);
+      for (const Primitive& p : link.collision) {
+        Impl::Geometry g;
+        g.link = arm_index[i];
+        g.frame = attached[i]->frame;
+        g.X_FG = attached[i]->X_FL * p.X_LG;
+        g.shape = MakeShape(p, link.name);
+        m.arm.push_back(std::move(g));
+      }
+    } else {
+      m.link_poses.push_back(X_BR * X_RL[i]);
+      if (link.collision.empty()) continue;
+      body_index[i] = static_cast<int>(m.body_link_names.size());
+      m.body_link_names.push_back(link.name);
+      m.body_has_several_primitives.push_back(link.collision.size() > 1);
+      for (const Primitive& p : link.collision) {
+        Impl::Geometry g;
+        g.link = body_index[i];
+        g.shape = MakeShape(p, link.name);
+        g.object = std::make_unique<btCollisionObject>();
+        g.object->setCollisionShape(g.shape.get());
+        g.object->setWorldTransform(ToBullet(m.link_poses[pose] * p.X_LG));
+        m.bodies.push_back(std::move(g));
+      }
+    }
+  }
+
+  // Self pairs: bodies a few joints apart and the caller's exclusions are never checked.
+  m.excluded.assign(m.arm_link_names.size(), std::vector<char>(m.body_link_names.size(), 0));
+  for (std::size_t i = 0; i < model.links.size(); ++i) {
+    if (arm_index[i] < 0) continue;
+    for (std::size_t j = 0; j < model.links.size(); ++j) {
+      if (body_index[j] < 0) continue;
+      if (MovingJointsBetween(model, static_cast<int>(i), static_cast<int>(j)) <=
+          options.self_collision_skip_joints) {
+        m.excluded[arm_index[i]][body_index[j]] = 1;
+      }
+    }
+  }
+  for (const auto& [first, second] : options.excluded_self_pairs) {
+    const int a = model.FindLink(first), b = model.FindLink(second);
+    if (a < 0 || b < 0) {
+      FailInput("collision world: excluded_self_pairs names '" + (a < 0 ? first : second) +
+                "', which is not a link of " + model.name);
+    }
+    if (arm_index[a] >= 0 && body_index[b] >= 0) m.excluded[arm_index[a]][body_index[b]] = 1;
+    if (arm_index[b] >= 0 && body_index[a] >= 0) m.excluded[arm_index[b]][body_index[a]] = 1;
+  }
+  m.options = std::move(options);
+
+  // Bullet objects. The arm starts at the chain's zero configuration until the first Update().
+  ik::KinematicsData data = chain.MakeData();
+  chain.ForwardKinematics(Eigen::VectorXd::Zero(chain.num_joints()), &data);
+  const int arm_mask = kObstacleGroup | (m.options.self_collision ? kBodyGroup : 0);
+  for (std::size_t i = 0; i < m.arm.size(); ++i) {
+    Impl::Geometry& g = m.arm[i];
+    g.object = std::make_unique<btCollisionObject>();
+    g.object->setCollisionShape(g.shape.get());
+    g.object->setCollisionFlags(btCollisionObject::CF_KINEMATIC_OBJECT);
+    g.object->setWorldTransform(ToBullet(data.X_BJ[g.frame] * g.X_FG));
+    m.AddObject(g.object.get(), kArmObject, static_cast<int>(i), kArmGroup, arm_mask);
+  }
+  for (std::size_t i = 0; i < m.bodies.size(); ++i) {
+    m.AddObject(m.bodies[i].object.get(), kBodyObject, static_cast<int>(i), kBodyGroup,
+                m.options.self_collision ? kArmGroup : 0);
+  }
+  m.ReserveOutput();
+  Update(data);
+}
+
+CollisionWorld::~CollisionWorld() = default;
+
+int CollisionWorld::AddObstacle(SphereObstacle obstacle) {
+  Impl& m = *impl_;
+  const int index = static_cast<int>(m.obstacles.size());
+  for (const auto& o : m.obstacles) {
+    if (o->obstacle.name() == obstacle.name()) {
+      FailInput("collision world: obstacle name '" + obstacle.name() + "' is already used");
+    }
+  }
+  auto entry = std::make_unique<Impl::Obstacle>(std::move(obstacle));
+  entry->shape = std::make_unique<btSphereShape>(entry->obstacle.radius());
+  entry->object = std::make_unique<btCollisionObject>();
+  entry->object->setCollisionShape(entry->shape.get());
+  entry->object->setCollisionFlags(btCollisionObject::CF_KINEMATIC_OBJECT);
+  entry->obstacle.mutable_motion().Advance(m.time, *this);
+  entry->state = entry->obstacle.StateAt(m.time);
+  btTransform X;
+  X.setIdentity();
+  X.setOrigin(ToBullet(entry->state.p_BSo));
+  entry->object->setWorldTransform(X);
+  m.obstacles.push_back(std::move(entry));
+  m.AddObject(m.obstacles.back()->object.get(), kObstacleObject, index, kObstacleGroup, kArmGroup);
+  m.ReserveOutput();
+  return index;
+}
+
+int CollisionWorld::num_obstacles() const { return static_cast<int>(impl_->obstacles.size()); }
+
+const SphereObstacle& CollisionWorld::obstacle(int index) const {
+  return impl_->obstacles.at(index)->obstacle;
+}
+
+const MotionState& CollisionWorld::obstacle_state(int index) const {
+  return impl_->obstacles.at(index)->state;
+}
+
+void CollisionWorld::Update(const ik::KinematicsData& data) {
+  Impl& m = *impl_;
+  for (Impl::Geometry& g : m.arm) {
+    g.object->setWorldTransform(ToBullet(data.X_BJ[g.frame] * g.X_FG));
+    m.SetAabb(g.object.get(), m.d_i);
+  }
+  for (const Impl::MovingLink& l : m.moving_links) {
+    m.link_poses[l.pose] = data.X_BJ[l.frame] * l.X_FL;
+  }
+}
+
+void CollisionWorld::SetObstaclesTime(double t) {
+  Impl& m = *impl_;
+  if (!std::isfinite(t)) FailInput("collision world: obstacles time must be finite");
+  m.time = t;
+  for (auto& o : m.obstacles) {
+    o->obstacle.mutable_motion().Advance(t, *this);
+    o->state = o->obstacle.StateAt(t);
+    m.PlaceObstacle(o.get());
+  }
+}
+
+double CollisionWorld::obstacles_time() const { return impl_->time; }
+
+void CollisionWorld::ComputeProximity(std::vector<ProximityPair>* pairs) {
+  Impl& m = *impl_;
+  pairs->clear();
+  if (pairs->capacity() < m.scratch_capacity) pairs->reserve(m.scratch_capacity);
+  m.broadphase.calculateOverlappingPairs(&m.dispatcher);
+  const btBroadphasePairArray& candidates =
+      m.broadphase.getOverlappingPairCache()->getOverlappingPairArray();
+  m.last_candidates = 0;
+  for (int i = 0; i < candidates.size(); ++i) {
+    const btBroadphaseProxy* p0 = candidates[i].m_pProxy0;
+    const btBroadphaseProxy* p1 = candidates[i].m_pProxy1;
+    // The Dbvt removes pairs that stopped overlapping only a few per call; skip them here.
+    if (!TestAabbAgainstAabb2(p0->m_aabbMin, p0->m_aabbMax, p1->m_aabbMin, p1->m_aabbMax)) {
+      continue;
+    }
+    const auto* a = static_cast<const btCollisionObject*>(p0->m_clientObject);
+    const auto* b = static_cast<const btCollisionObject*>(p1->m_clientObject);
+    if (a->getUserIndex2() != kArmObject) std::swap(a, b);
+    if (a->getUserIndex2() != kArmObject) continue;
+    const Impl::Geometry& g = m.arm[a->getUserIndex()];
+    ++m.last_candidates;
+    if (b->getUserIndex2() == kObstacleObject) {
+      m.Evaluate(g, ProximityPair::kObstacle, b->getUserIndex(), m.d_i, pairs);
+    } else if (b->getUserIndex2() == kBodyObject) {
+      const Impl::Geometry& body = m.bodies[b->getUserIndex()];
+      if (m.SelfPairChecked(g, body)) {
+        m.Evaluate(g, ProximityPair::kSelf, b->getUserIndex(), m.d_i, pairs);
+      }
+    }
+  }
+  // Keep only pairs strictly inside d_i (the narrowphase cut is inclusive).
+  pairs->erase(std::remove_if(pairs->begin(), pairs->end(),
+                              [&](const ProximityPair& p) { return !(p.distance < m.d_i); }),
+               pairs->end());
+  Impl::Sort(pairs);
+}
+
+void CollisionWorld::ComputeAllPairs(double max_distance, std::vector<ProximityPair>* pairs) const {
+  const Impl& m = *impl_;
+  pairs->clear();
+  if (pairs->capacity() < m.scratch_capacity) pairs->reserve(m.scratch_capacity);
+  const double cut = std::isfinite(max_distance) ? max_distance : kNoCut;
+  for (const Impl::Geometry& g : m.arm) {
+    for (std::size_t o = 0; o < m.obstacles.size(); ++o) {
+      m.Evaluate(g, ProximityPair::kObstacle, static_cast<int>(o), cut, pairs);
+    }
+    for (std::size_t b = 0; b < m.bodies.size(); ++b) {
+      if (m.SelfPairChecked(g, m.bodies[b])) {
+        m.Evaluate(g, ProximityPair::kSelf, static_cast<int>(b), cut, pairs);
+      }
+    }
+  }
+  pairs->erase(std::remove_if(pairs->begin(), pairs->end(),
+                              [&](const ProximityPair& p) { return !(p.distance < cut); }),
+               pairs->end());
+  Impl::Sort(pairs);
+}
+
+double CollisionWorld::MinimumDistance(ProximityPair* closest) const {
+  const Impl& m = *impl_;
+  double best = std::numeric_limits<double>::infinity();
+  NarrowphaseResult r;
+  const Impl::Geometry* best_arm = nullptr;
+  int best_other = -1;
+  ProximityPair::Kind best_kind = ProximityPair::kObstacle;
+  for (const Impl::Geometry& g : m.arm) {
+    for (std::size_t o = 0; o < m.obstacles.size(); ++o) {
+      if (SignedDistance(*g.object, *m.obstacles[o]->object, kNoCut, &r) && r.distance < best) {
+        best = r.distance;
+        best_arm = &g;
+        best_other = static_cast<int>(o);
+        best_kind = ProximityPair::kObstacle;
+      }
+    }
+    for (std::size_t b = 0; b < m.bodies.size(); ++b) {
+      if (!m.SelfPairChecked(g, m.bodies[b])) continue;
+      if (SignedDistance(*g.object, *m.bodies[b].object, kNoCut, &r) && r.distance < best) {
+        best = r.distance;
+        best_arm = &g;
+        best_other = static_cast<int>(b);
+        best_kind = ProximityPair::kSelf;
+      }
+    }
+  }
+  if (closest != nullptr && best_arm != nullptr) {
+    // Re-run the winning pair into the caller's pair (a one-element view of it, no allocation).
+    m.Fill(*best_arm, best_kind, best_other, kNoCut, closest);
+  }
+  return best;
+}
+
+void CollisionWorld::MakeCollisionRows(const ik::KinematicsData& data,
+                                       const std::vector<ProximityPair>& pairs,
+                                       std::vector<ik::CollisionRow>* rows) const {
+  const Impl& m = *impl_;
+  rows->resize(pairs.size());
+  ik::Jacobian J(6, m.chain->num_joints());
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const ProximityPair& p = pairs[i];
+    ik::CollisionRow& row = (*rows)[i];
+    m.chain->PointJacobian(data, p.frame, p.p_BP1, &J);
+    row.distance = p.distance;
+    row.normal = p.n_B;
+    row.J_p1 = J.topRows<3>();
+    row.obstacle_velocity = p.v_BP2;
+    row.id = p.id;
+  }
+}
+
+const Eigen::Isometry3d* CollisionWorld::FindLinkPose(const std::string& link_name) const {
+  const auto it = impl_->pose_index.find(link_name);
+  return it == impl_->pose_index.end() ? nullptr : &impl_->link_poses[it->second];
+}
+
+int CollisionWorld::num_arm_links() const { return static_cast<int>(impl_->arm_link_names.size()); }
+const std::string& CollisionWorld::arm_link_name(int link) const {
+  return impl_->arm_link_names.at(link);
+}
+int CollisionWorld::arm_link_frame(int link) const { return impl_->arm_link_frames.at(link); }
+int CollisionWorld::num_body_links() const {
+  return static_cast<int>(impl_->body_link_names.size());
+}
+const std::string& CollisionWorld::body_link_name(int link) const {
+  return impl_->body_link_names.at(link);
+}
+double CollisionWorld::influence_distance() const { return impl_->d_i; }
+int CollisionWorld::last_candidate_pairs() const { return impl_->last_candidates; }
+
+}  // namespace reflex::world

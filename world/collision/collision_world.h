@@ -1,0 +1,192 @@
+#pragma once
+
+/// @file
+/// The Bullet collision world of the robot and its spherical obstacles, and the distance queries
+/// turned into collision-avoidance rows for ik::IkController.
+///
+/// Frames: everything is expressed in the chain base B (the world of ik/; "base" for Baxter).
+/// Bullet types never appear here; they live in collision_world.cc.
+///
+/// Typical control tick:
+/// @code
+///   chain.ForwardKinematics(q, &data);
+///   world.Update(data);             // arm collision objects follow the chain frames
+///   world.SetObstaclesTime(t);      // obstacles follow their motion laws
+///   world.ComputeProximity(&pairs); // every link–obstacle pair closer than d_i
+///   world.MakeCollisionRows(data, pairs, &rows);
+/// @endcode
+
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "ik/ik_controller.h"
+#include "ik/kinematic_chain.h"
+#include "world/collision/obstacles.h"
+#include "world/robot_model.h"
+
+namespace reflex::world {
+
+/// Set-up options of a CollisionWorld.
+struct CollisionWorldOptions {
+  /// d_i [m]: ComputeProximity() reports the pairs closer than this. Must be finite and > 0.
+  double influence_distance = 0.4;
+  /// Positions of the joints that are not on the controlled chain (the other arm, head_pan), by
+  /// joint name; joints not named are at 0. The links they move are held there, static.
+  std::map<std::string, double> fixed_joint_positions;
+  /// Also report the controlled arm against the robot's other bodies (torso, pedestal, head, the
+  /// other arm), as ProximityPair::kSelf pairs.
+  bool self_collision = false;
+  /// Self pairs whose links are joined by at most this many moving joints along the URDF tree
+  /// are never checked. 1 skips adjacent bodies only (left_upper_shoulder–torso); the default 2
+  /// also skips left_lower_shoulder–torso, whose capsule overlaps the torso's chest box at every
+  /// s0 in Baxter's coarse collision model (by 4.5 cm at the neutral pose).
+  int self_collision_skip_joints = 2;
+  /// Extra (arm link, other link) name pairs never checked for self-collision, in either order.
+  std::vector<std::pair<std::string, std::string>> excluded_self_pairs;
+};
+
+/// One link–obstacle (or link–body) pair: the signed distance and its witness points.
+///
+/// P1 is on the controlled-arm link, P2 on the obstacle (or the other body). The unit normal
+/// n points from the obstacle towards the link: p_BP1 = p_BP2 + distance · n_B, so moving P1
+/// along n increases the distance. When the two penetrate, distance < 0, |distance| is the
+/// penetration depth and n is still the direction that separates them.
+struct ProximityPair {
+  enum Kind { kObstacle, kSelf };
+
+  Kind kind = kObstacle;
+  double distance = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d p_BP1 = Eigen::Vector3d::Zero();  ///< Witness point on the link.
+  Eigen::Vector3d p_BP2 = Eigen::Vector3d::Zero();  ///< Witness point on the obstacle or body.
+  Eigen::Vector3d n_B = Eigen::Vector3d::UnitZ();   ///< Unit normal, from P2 towards P1.
+  /// Velocity of P2 in B: the obstacle centre's velocity (a sphere translates); 0 for bodies.
+  Eigen::Vector3d v_BP2 = Eigen::Vector3d::Zero();
+  int link = -1;   ///< Index of the link in CollisionWorld::arm_link_name().
+  int frame = -1;  ///< The chain frame the link moves with (0 … n−1).
+  int other = -1;  ///< Obstacle index (kObstacle) or body link index (kSelf, body_link_name()).
+  /// Names of the link and of the obstacle or body; they view strings owned by the world.
+  std::string_view link_name;
+  std::string_view other_name;
+  /// A stable identifier: other · kIdStride + link for obstacles, and
+  /// (kSelfIdBase + other) · kIdStride + link for self pairs. Echoed in ik::CollisionRow::id.
+  int id = -1;
+
+  static constexpr int kIdStride = 64;
+  static constexpr int kSelfIdBase = 1 << 20;
+};
+
+/// The Bullet collision world: the robot's collision primitives and spherical obstacles.
+///
+/// Shapes: spheres are btSphereShape and capsules btCapsuleShapeZ, both exact (Bullet's margin
+/// is their radius and their core a point or a segment); boxes are btBoxShape and cylinders
+/// btCylinderShapeZ with margin 0, so no shape is rounded or shrunk (Bullet's default 0.04 m
+/// margin would shrink a box's core and round its edges).
+///
+/// Narrowphase: Bullet's btGjkPairDetector with btVoronoiSimplexSolver, and
+/// btGjkEpaPenetrationDepthSolver when the cores overlap (a sphere centre inside a box) — the
+/// algorithm Bullet's own convex–convex dispatch runs, called directly so that no contact
+/// manifold or contact-breaking threshold cuts the distances. GJK on a point or segment core
+/// against a point, segment or box is exact to rounding (the tests check 1e-9 m against closed
+/// forms). For obstacle pairs the witness points are rebuilt from the sphere centre,
+/// p_BP2 = centre + radius · n and p_BP1 = p_BP2 + d · n, because EPA leaves ~1e-8 m of
+/// tangential error in its points (its d and n are exact to 1e-9).
+///
+/// Culling: a btCollisionWorld over a btDbvtBroadphase holds every object. The AABBs of the
+/// controlled arm's objects are inflated by d_i (obstacles and bodies use their exact AABBs), so
+/// only pairs whose AABBs come within d_i reach the narrowphase; collision filter groups keep
+/// obstacle–obstacle, body–body and obstacle–body pairs out of the pair cache.
+///
+/// Allocation: after construction and AddObstacle(), Update(), SetObstaclesTime(),
+/// ComputeProximity(), MakeCollisionRows() and MinimumDistance() do not allocate once the output
+/// vectors have reached their size (they are reserved for every link–obstacle pair). Bullet's
+/// pair cache grows its arrays only the first times new pairs appear; in the tests, 2,000 ticks
+/// of a new trajectory after a warm-up made no Bullet allocation (counted through
+/// btAlignedAllocSetCustom).
+///
+/// Not thread-safe; one world per thread.
+class CollisionWorld final : public LinkPoseSource {
+ public:
+  /// Builds the world from the whole robot and the controlled chain.
+  ///
+  /// Every link with collision geometry gets Bullet objects. Links in
+  /// chain.description().attached_links with a frame ≥ 0 move with the arm; every other link is
+  /// static at the pose given by options.fixed_joint_positions (the chain's own joints are at 0
+  /// there, but they move no static link).
+  /// @param model The robot (LoadRobotModel()); it may be destroyed afterwards.
+  /// @param chain The controlled chain; it must outlive the world (MakeCollisionRows uses it).
+  /// @throws std::exception (reflex::InputError) if d_i is not finite and > 0, a fixed joint
+  /// name is unknown or its value not finite, an excluded pair names an unknown link, the chain's
+  /// base link or an attached link is not in the model, or the model has a primitive with a
+  /// non-positive or non-finite size.
+  CollisionWorld(const RobotModel& model, const ik::KinematicChain& chain,
+                 CollisionWorldOptions options = {});
+  ~CollisionWorld() override;
+  CollisionWorld(const CollisionWorld&) = delete;
+  CollisionWorld& operator=(const CollisionWorld&) = delete;
+
+  /// Adds an obstacle, placed at the current obstacles time; returns its index.
+  int AddObstacle(SphereObstacle obstacle);
+  int num_obstacles() const;
+  const SphereObstacle& obstacle(int index) const;
+  /// Position and velocity of obstacle `index` at obstacles_time().
+  const MotionState& obstacle_state(int index) const;
+
+  /// Moves the controlled arm's collision objects to the chain frames of `data`.
+  /// @pre chain.ForwardKinematics() filled `data` for the chain given at construction.
+  void Update(const ik::KinematicsData& data);
+
+  /// Moves every obstacle to time t: stateful laws (the intruder) are advanced with the link
+  /// poses of the last Update(), then every law is evaluated at t.
+  /// @throws std::exception if t is not finite or an intruder's target link is unknown.
+  void SetObstaclesTime(double t);
+  double obstacles_time() const;
+
+  /// Every arm-link–obstacle pair (and, with self_collision, arm-link–body pair) whose signed
+  /// distance is below d_i, at the current transforms, one per (link, obstacle) with the closest
+  /// primitives of the link, sorted by (kind, other, link). Uses the broadphase cull.
+  void ComputeProximity(std::vector<ProximityPair>* pairs);
+
+  /// The same without the broadphase: the narrowphase runs on every pair and keeps those below
+  /// `max_distance` (infinity: all pairs). For checks and the safety monitor.
+  void ComputeAllPairs(double max_distance, std::vector<ProximityPair>* pairs) const;
+
+  /// The smallest signed distance between the arm and any obstacle (and any body with
+  /// self_collision), exact and without the d_i cull; +infinity if there is nothing to collide
+  /// with. Writes the closest pair to `closest` if it is not null.
+  double MinimumDistance(ProximityPair* closest = nullptr) const;
+
+  /// Turns pairs into controller rows: distance, normal, obstacle velocity v_BP2, id, and
+  /// J_p1 = the linear rows of chain.PointJacobian(data, frame, p_BP1).
+  /// @pre `data` is the one given to the last Update() and `pairs` came from this world.
+  void MakeCollisionRows(const ik::KinematicsData& data, const std::vector<ProximityPair>& pairs,
+                         std::vector<ik::CollisionRow>* rows) const;
+
+  /// Pose X_BL of a link at the last Update() (arm links) or its fixed pose; nullptr if unknown.
+  const Eigen::Isometry3d* FindLinkPose(const std::string& link_name) const override;
+
+  /// The controlled-arm links that have collision geometry.
+  int num_arm_links() const;
+  const std::string& arm_link_name(int link) const;
+  int arm_link_frame(int link) const;
+  /// The static links with collision geometry (the candidates of self pairs).
+  int num_body_links() const;
+  const std::string& body_link_name(int link) const;
+
+  double influence_distance() const;
+  /// Number of candidate pairs the broadphase gave at the last ComputeProximity().
+  int last_candidate_pairs() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace reflex::world
