@@ -8,7 +8,9 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <string>
+#include <vector>
 
 #include "ik/errors.h"
 
@@ -49,6 +51,28 @@ inline void WriteTextAtomically(const std::filesystem::path& path, const std::st
     std::filesystem::remove(tmp, ec);
     throw InputError(path.string() + ": error: cannot write the file");
   }
+}
+
+/// Parses `--flag value` pairs into `values` (keys without the dashes). Returns false after
+/// printing `usage` for --help or -h.
+/// @throws std::exception (reflex::InputError) for an unknown flag or a missing value.
+inline bool ParseFlags(int argc, char** argv, const char* usage,
+                       const std::vector<std::string>& known,
+                       std::map<std::string, std::string>* values) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      std::fputs(usage, stdout);
+      return false;
+    }
+    const std::string key = arg.rfind("--", 0) == 0 ? arg.substr(2) : std::string();
+    bool is_known = false;
+    for (const auto& k : known) is_known = is_known || k == key;
+    if (!is_known) throw InputError(arg + ": unknown flag (see --help)");
+    if (i + 1 >= argc) throw InputError(arg + ": missing value (see --help)");
+    (*values)[key] = argv[++i];
+  }
+  return true;
 }
 
 /// Runs `body`, printing "error: …" and returning 2 for input and model errors, 3 otherwise.

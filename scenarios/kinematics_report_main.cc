@@ -47,24 +47,13 @@ std::string Vec(const Eigen::VectorXd& v, int precision = 6) {
 int main(int argc, char** argv) {
   return reflex::cli::RunMain([&]() -> int {
     std::string urdf, reference, out;
-    for (int i = 1; i < argc; ++i) {
-      const std::string arg = argv[i];
-      if (arg == "--help" || arg == "-h") {
-        std::fputs(kUsage, stdout);
-        return 0;
-      }
-      if (i + 1 >= argc) throw reflex::InputError(arg + ": unknown flag or missing value");
-      const std::string value = argv[++i];
-      if (arg == "--urdf") {
-        urdf = value;
-      } else if (arg == "--reference") {
-        reference = value;
-      } else if (arg == "--out") {
-        out = value;
-      } else {
-        throw reflex::InputError(arg + ": unknown flag (see --help)");
-      }
+    std::map<std::string, std::string> flags;
+    if (!reflex::cli::ParseFlags(argc, argv, kUsage, {"urdf", "reference", "out"}, &flags)) {
+      return 0;
     }
+    urdf = flags["urdf"];
+    reference = flags["reference"];
+    out = flags["out"];
     if (urdf.empty() || reference.empty() || out.empty()) {
       throw reflex::InputError("--urdf, --reference and --out are required (see --help)");
     }

@@ -48,31 +48,22 @@ int main(int argc, char** argv) {
     std::string urdf, out, base = "base", tip = "left_hand";
     reflex::ik::MaxManipulabilityOptions options;
     options.starts = 256;
-    for (int i = 1; i < argc; ++i) {
-      const std::string arg = argv[i];
-      if (arg == "--help" || arg == "-h") {
-        std::fputs(kUsage, stdout);
-        return 0;
-      }
-      if (i + 1 >= argc) throw reflex::InputError(arg + ": unknown flag or missing value");
-      const std::string value = argv[++i];
-      if (arg == "--urdf") {
-        urdf = value;
-      } else if (arg == "--out") {
-        out = value;
-      } else if (arg == "--base") {
-        base = value;
-      } else if (arg == "--tip") {
-        tip = value;
-      } else if (arg == "--starts") {
-        options.starts = ParsePositive(arg, value);
-      } else if (arg == "--iterations") {
-        options.max_iterations = ParsePositive(arg, value);
-      } else if (arg == "--seed") {
-        options.seed = static_cast<std::uint64_t>(ParsePositive(arg, value));
-      } else {
-        throw reflex::InputError(arg + ": unknown flag (see --help)");
-      }
+    std::map<std::string, std::string> flags;
+    if (!reflex::cli::ParseFlags(argc, argv, kUsage,
+                                 {"urdf", "out", "base", "tip", "starts", "iterations", "seed"},
+                                 &flags)) {
+      return 0;
+    }
+    urdf = flags["urdf"];
+    out = flags["out"];
+    if (flags.count("base")) base = flags["base"];
+    if (flags.count("tip")) tip = flags["tip"];
+    if (flags.count("starts")) options.starts = ParsePositive("--starts", flags["starts"]);
+    if (flags.count("iterations")) {
+      options.max_iterations = ParsePositive("--iterations", flags["iterations"]);
+    }
+    if (flags.count("seed")) {
+      options.seed = static_cast<std::uint64_t>(ParsePositive("--seed", flags["seed"]));
     }
     if (urdf.empty() || out.empty()) throw reflex::InputError("--urdf and --out are required");
     const reflex::ik::KinematicChain chain(reflex::world::LoadChainFromUrdf(urdf, base, tip));
