@@ -1,7 +1,5 @@
 #include "engine/qp_file.h"
 
-#include <unistd.h>
-
 #include <cctype>
 #include <charconv>
 #include <filesystem>
@@ -13,6 +11,7 @@
 #include <vector>
 
 #include "ik/errors.h"
+#include "world/atomic_file.h"
 
 namespace reflex::engine {
 namespace {
@@ -253,25 +252,7 @@ ik::QpProblem ParseQpText(const std::string& text, const std::string& name) {
 }
 
 void WriteQpFile(const std::string& path, const ik::QpProblem& problem) {
-  const std::string text = FormatQpText(problem);
-  const std::string temp = path + ".tmp." + std::to_string(static_cast<long>(::getpid()));
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(temp, ignored);
-      throw std::runtime_error(path + ": error: cannot write temporary file '" + temp + "'");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(temp, ignored);
-    throw std::runtime_error(path + ": error: cannot rename '" + temp + "' to it: " + ec.message());
-  }
+  world::WriteFileAtomically(path, FormatQpText(problem));
 }
 
 ik::QpProblem ReadQpFile(const std::string& path) {

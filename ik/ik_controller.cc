@@ -136,7 +136,6 @@ IkController::IkController(const KinematicChain& chain, const ControllerOptions&
   gq_.setZero(n_);
   lo_.setZero(n_);
   hi_.setZero(n_);
-  floor_row_.setZero(n_);
   collision_A_.setZero(options_.max_collision_rows, n_);
   collision_b_.setZero(options_.max_collision_rows);
   collision_dist_.setZero(options_.max_collision_rows);
@@ -247,10 +246,7 @@ void IkController::BuildCommon(const TipReference& reference, const CollisionRow
 
   // Manipulability floor.
   floor_active_ = o.manipulability_floor > 0.0;
-  if (floor_active_) {
-    floor_row_ = grad_;
-    floor_lower_ = -o.floor_gain * (m - o.manipulability_floor) / o.dt;
-  }
+  if (floor_active_) floor_lower_ = -o.floor_gain * (m - o.manipulability_floor) / o.dt;
   relax_weight_ = o.relaxation.enabled ? stiffness_.Value(t) : 0.0;
 }
 
@@ -300,7 +296,7 @@ void IkController::FillProblem(ProblemKind kind, double slack_weight) {
   }
   const int floor_row = kTaskRows + R;
   if (floor_active_) {
-    p.A.row(floor_row).head(n) = floor_row_.transpose();
+    p.A.row(floor_row).head(n) = grad_.transpose();  // ∇mᵀ q̇ ≥ −λ (m − m_min)/T
     p.lbA[floor_row] = floor_lower_;
   } else {
     p.lbA[floor_row] = -kInf;

@@ -198,7 +198,6 @@ class IkController {
   Eigen::VectorXd collision_dist_;
   int num_collision_ = 0;
   bool floor_active_ = false;
-  JointVector floor_row_;
   double floor_lower_ = 0.0;
   double relax_weight_ = 0.0;
 

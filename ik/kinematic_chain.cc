@@ -141,12 +141,11 @@ void KinematicChain::TipJacobianDerivative(const KinematicsData& data, const Jac
   }
 }
 
-void KinematicChain::TipJacobianSecondDerivative(const KinematicsData& data, const Jacobian& J,
-                                                 const JacobianDerivative& dJ, int i, int k,
-                                                 Jacobian* ddJ) {
+void KinematicChain::TipJacobianSecondDerivative(const Jacobian& J, const JacobianDerivative& dJ,
+                                                 int i, int k, Jacobian* ddJ) {
   // Differentiate ∂J_a/∂q_i (see TipJacobianDerivative) once more with respect to q_k, using
   // ∂z_a/∂q_k and ∂v_a/∂q_k from dJ[k].
-  const int n = data.num_joints;
+  const int n = static_cast<int>(J.cols());
   ddJ->setZero(6, n);
   const Jacobian& Dk = dJ[k];
   const Eigen::Vector3d z_i = J.col(i).tail<3>();

@@ -85,9 +85,8 @@ class KinematicChain {
                              JacobianDerivative* dJ) const;
 
   /// The second derivative ∂²J/∂q_i∂q_k of the tip Jacobian from J and dJ (symmetric in i, k).
-  static void TipJacobianSecondDerivative(const KinematicsData& data, const Jacobian& J,
-                                          const JacobianDerivative& dJ, int i, int k,
-                                          Jacobian* ddJ);
+  static void TipJacobianSecondDerivative(const Jacobian& J, const JacobianDerivative& dJ, int i,
+                                          int k, Jacobian* ddJ);
 
  private:
   ChainDescription description_;

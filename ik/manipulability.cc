@@ -276,7 +276,7 @@ double ManipulabilityEvaluator::DerivativesFromJacobian(const KinematicsData& da
   RowsMatrix ddJr(r, n);
   for (int i = 0; i < n; ++i) {
     for (int k = 0; k <= i; ++k) {
-      KinematicChain::TipJacobianSecondDerivative(data, J, dJ_, i, k, &ddJ);
+      KinematicChain::TipJacobianSecondDerivative(J, dJ_, i, k, &ddJ);
       SelectRows(ddJ, &ddJr);
       const double tr_CC = C[i].cwiseProduct(C[k].transpose()).sum();
       const double term_null = Jd[k].cwiseProduct(E[i]).sum();

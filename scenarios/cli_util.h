@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "ik/errors.h"
+#include "world/atomic_file.h"
 
 namespace reflex::cli {
 
@@ -36,21 +37,9 @@ inline void PrepareOutputDir(const std::filesystem::path& dir) {
   std::filesystem::remove(probe, ec);
 }
 
-/// Writes `content` to `path` through `path.tmp` and a rename.
+/// Writes `content` to `path` through a temporary file and a rename.
 inline void WriteTextAtomically(const std::filesystem::path& path, const std::string& content) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << content;
-    f.flush();
-    if (!f) throw InputError(path.string() + ": error: cannot write the file");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw InputError(path.string() + ": error: cannot write the file");
-  }
+  world::WriteFileAtomically(path, content);
 }
 
 /// Parses `--flag value` pairs into `values` (keys without the dashes). Returns false after
@@ -75,18 +64,29 @@ inline bool ParseFlags(int argc, char** argv, const char* usage,
   return true;
 }
 
-/// Runs `body`, printing "error: …" and returning 2 for input and model errors, 3 otherwise.
+/// Prints an error message to stderr, prefixed with "error: " unless it already carries the
+/// `file:line: error:` form.
+inline void PrintError(const char* what) {
+  const std::string message = what;
+  if (message.find(": error: ") != std::string::npos) {
+    std::fprintf(stderr, "%s\n", what);
+  } else {
+    std::fprintf(stderr, "error: %s\n", what);
+  }
+}
+
+/// Runs `body`, printing the error and returning 2 for input and model errors, 3 otherwise.
 inline int RunMain(const std::function<int()>& body) {
   try {
     return body();
   } catch (const InputError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+    PrintError(e.what());
     return 2;
   } catch (const ModelError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+    PrintError(e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+    PrintError(e.what());
     return 3;
   }
 }

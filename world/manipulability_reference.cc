@@ -1,13 +1,9 @@
 #include "world/manipulability_reference.h"
 
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
-
 #include <yaml-cpp/yaml.h>
 
 #include "ik/errors.h"
+#include "world/atomic_file.h"
 
 namespace reflex::world {
 namespace {
@@ -95,18 +91,7 @@ void WriteManipulabilityReference(const std::string& path, const ManipulabilityR
     out << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream file(tmp);
-    file << out.c_str() << "\n";
-    if (!file) throw InputError(path + ": error: cannot write (is the folder writable?)");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw InputError(path + ": error: cannot replace the file: " + ec.message());
-  }
+  WriteFileAtomically(path, std::string(out.c_str()) + "\n");
 }
 
 }  // namespace reflex::world

@@ -156,15 +156,19 @@ void RunPlantTick(benchmark::State& state, PlantType* plant, bool changing) {
                                                       benchmark::Counter::kAvgIterations);
 }
 
-void BM_RigidPlantStep10ms(benchmark::State& state) {
+// One 10 ms step of a CVODE plant; arguments: command changing (0/1), −log10 rtol, reinit (0/1).
+template <typename PlantType>
+void RunDynamicPlantStep(benchmark::State& state) {
   DynamicPlantOptions options;
   options.nominal_q = Neutral();
   options.cvode.relative_tolerance = std::pow(10.0, -static_cast<double>(state.range(1)));
   options.cvode.absolute_tolerance = 1e-2 * options.cvode.relative_tolerance;
   options.reinitialize_on_command_change = state.range(2) != 0;
-  RigidPlant plant(world::LoadChainFromUrdf(UrdfPath()), options);
+  PlantType plant(world::LoadChainFromUrdf(UrdfPath()), options);
   RunPlantTick(state, &plant, state.range(0) != 0);
 }
+
+void BM_RigidPlantStep10ms(benchmark::State& state) { RunDynamicPlantStep<RigidPlant>(state); }
 BENCHMARK(BM_RigidPlantStep10ms)
     ->ArgNames({"changing", "rtol_exp", "reinit"})
     ->Args({1, 8, 0})
@@ -178,13 +182,7 @@ BENCHMARK(BM_RigidPlantStep10ms)
     ->Unit(benchmark::kMicrosecond);
 
 void BM_SeriesElasticPlantStep10ms(benchmark::State& state) {
-  DynamicPlantOptions options;
-  options.nominal_q = Neutral();
-  options.cvode.relative_tolerance = std::pow(10.0, -static_cast<double>(state.range(1)));
-  options.cvode.absolute_tolerance = 1e-2 * options.cvode.relative_tolerance;
-  options.reinitialize_on_command_change = state.range(2) != 0;
-  SeriesElasticPlant plant(world::LoadChainFromUrdf(UrdfPath()), options);
-  RunPlantTick(state, &plant, state.range(0) != 0);
+  RunDynamicPlantStep<SeriesElasticPlant>(state);
 }
 BENCHMARK(BM_SeriesElasticPlantStep10ms)
     ->ArgNames({"changing", "rtol_exp", "reinit"})

@@ -118,6 +118,12 @@ class IkControllerTest : public ::testing::Test {
     return s;
   }
 
+  // Position of the elbow (frame 3, the e1 joint) at the start pose q0.
+  Eigen::Vector3d ElbowAtStart() {
+    chain_.ForwardKinematics(q0_, &data_);
+    return data_.X_BJ[3].translation();
+  }
+
   KinematicChain chain_;
   KinematicsData data_;
   Eigen::VectorXd q0_;
@@ -281,8 +287,7 @@ TEST_F(IkControllerTest, KeepsTheElbowOutsideTheSecurityDistanceOfAStaticSphere)
 TEST_F(IkControllerTest, MovingSphereIsAvoidedUsingItsVelocity) {
   ControllerOptions options;
   IkController controller(chain_, options);
-  chain_.ForwardKinematics(q0_, &data_);
-  const Eigen::Vector3d elbow = data_.X_BJ[3].translation();
+  const Eigen::Vector3d elbow = ElbowAtStart();
   // Approaches the elbow at 0.1 m/s from 0.35 m away.
   SphereObstacle sphere{elbow + Eigen::Vector3d(0, 0.35, 0.05), Eigen::Vector3d(0, -0.1, 0), 0.08};
   const RunSummary s = Run(&controller, 2.5, {sphere});
@@ -294,8 +299,7 @@ TEST_F(IkControllerTest, SmoothActivationLimitsTheCommandJump) {
   // A sphere closes on the elbow at 0.08 m/s with a weak damper (ξ = 0.02 m/s): at d = d_i the
   // paper's hard switch suddenly demands a retreat of 0.08 − 0.02 = 0.06 m/s; the blended
   // barrier reaches that demand over the blend band instead.
-  chain_.ForwardKinematics(q0_, &data_);
-  const Eigen::Vector3d elbow = data_.X_BJ[3].translation();
+  const Eigen::Vector3d elbow = ElbowAtStart();
   SphereObstacle sphere{elbow + Eigen::Vector3d(0, 0.45, 0.0), Eigen::Vector3d(0, -0.08, 0), 0.08};
   ControllerOptions smooth;
   smooth.collision_gain = 0.02;
@@ -314,8 +318,7 @@ TEST_F(IkControllerTest, SmoothActivationLimitsTheCommandJump) {
 TEST_F(IkControllerTest, ObstacleFasterThanTheArmGivesSoftFallbackAndFiniteCommand) {
   ControllerOptions options;
   IkController controller(chain_, options);
-  chain_.ForwardKinematics(q0_, &data_);
-  const Eigen::Vector3d elbow = data_.X_BJ[3].translation();
+  const Eigen::Vector3d elbow = ElbowAtStart();
   // 3 m/s straight at the elbow: faster than Baxter's joints can move it away.
   SphereObstacle sphere{elbow + Eigen::Vector3d(0, 0.6, 0.0), Eigen::Vector3d(0, -3.0, 0), 0.08};
   int soft = 0;

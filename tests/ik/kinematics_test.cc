@@ -101,7 +101,7 @@ TEST(KinematicChainTest, JacobianDerivativesMatchFiniteDifferences) {
     std::vector<Jacobian> ddJ(n * n);
     for (int i = 0; i < n; ++i) {
       for (int k = 0; k < n; ++k) {
-        KinematicChain::TipJacobianSecondDerivative(data, J, dJ, i, k, &ddJ[i * n + k]);
+        KinematicChain::TipJacobianSecondDerivative(J, dJ, i, k, &ddJ[i * n + k]);
       }
     }
     for (int k = 0; k < n; ++k) {

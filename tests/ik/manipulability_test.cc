@@ -21,14 +21,20 @@ Eigen::VectorXd RandomQ(const KinematicChain& chain, std::mt19937_64* rng) {
   return q;
 }
 
-double SvdManipulability(const KinematicChain& chain, const Eigen::VectorXd& q, int begin,
-                         int count) {
+// Singular values of the selected rows of the tip Jacobian at q, by Eigen's JacobiSVD.
+Eigen::VectorXd SingularValues(const KinematicChain& chain, const Eigen::VectorXd& q, int begin,
+                               int count) {
   KinematicsData data = chain.MakeData();
   Jacobian J;
   chain.ForwardKinematics(q, &data);
   chain.TipJacobian(data, &J);
   const Eigen::MatrixXd Jr = J.middleRows(begin, count);
-  return Eigen::JacobiSVD<Eigen::MatrixXd>(Jr).singularValues().prod();
+  return Eigen::JacobiSVD<Eigen::MatrixXd>(Jr).singularValues();
+}
+
+double SvdManipulability(const KinematicChain& chain, const Eigen::VectorXd& q, int begin,
+                         int count) {
+  return SingularValues(chain, q, begin, count).prod();
 }
 
 struct RowCase {
@@ -76,13 +82,7 @@ TEST_F(BaxterManipulabilityTest, ValueEqualsProductOfSingularValues) {
 // the paper's fixed-step formulas only where J is well conditioned.
 double SmallestSingularValue(const KinematicChain& chain, const Eigen::VectorXd& q, int begin,
                              int count) {
-  KinematicsData data = chain.MakeData();
-  Jacobian J;
-  chain.ForwardKinematics(q, &data);
-  chain.TipJacobian(data, &J);
-  const Eigen::MatrixXd Jr = J.middleRows(begin, count);
-  const auto s = Eigen::JacobiSVD<Eigen::MatrixXd>(Jr).singularValues();
-  return s[s.size() - 1];
+  return SingularValues(chain, q, begin, count).minCoeff();
 }
 
 // Richardson extrapolation of central differences of f along e_k.
