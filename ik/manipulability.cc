@@ -160,22 +160,8 @@ double ManipulabilityEvaluator::DerivativesFromJacobian(const KinematicsData& da
   std::array<double, 6> one_sided_weight{};
   JointMatrix null_projector;
   if (f.use_cholesky) {
-    // W = m (L Lᵀ)⁻¹ Jr by plain forward and back substitution: at these sizes (r ≤ 6) Eigen's
-    // blocked triangular solver spends more time on set-up than on arithmetic.
-    const auto& LL = f.llt.matrixLLT();
     W = Jr;
-    for (int c = 0; c < n; ++c) {
-      for (int i = 0; i < r; ++i) {
-        double v = W(i, c);
-        for (int j = 0; j < i; ++j) v -= LL(i, j) * W(j, c);
-        W(i, c) = v / LL(i, i);
-      }
-      for (int i = r - 1; i >= 0; --i) {
-        double v = W(i, c);
-        for (int j = i + 1; j < r; ++j) v -= LL(j, i) * W(j, c);
-        W(i, c) = v / LL(i, i);
-      }
-    }
+    f.llt.solveInPlace(W);
     W *= m;
     if (hessian != nullptr) {
       S.setIdentity();
