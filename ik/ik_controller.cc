@@ -63,6 +63,10 @@ bool ControllerOptions::IsValid(int num_joints, std::string* error) const {
       !(influence_distance > security_distance)) {
     return fail("controller: need 0 <= security_distance < influence_distance (d_s < d_i)");
   }
+  if (!Finite(security_margin) || security_margin < 0.0 ||
+      !(security_distance + security_margin < influence_distance)) {
+    return fail("controller.security_margin must be >= 0 with d_s + margin < d_i");
+  }
   if (!Finite(collision_gain) || !(collision_gain > 0.0) ||
       collision_gain * dt > influence_distance - security_distance) {
     return fail("controller.collision_gain must be > 0 with collision_gain * dt <= d_i - d_s");
@@ -239,7 +243,8 @@ void IkController::BuildCommon(const TipReference& reference, const CollisionRow
     }
     collision_A_.row(slot).noalias() = -(row.normal.transpose() * row.J_p1);
     collision_b_[slot] =
-        o.collision_gain * ((d - ds) / (di - ds) + phi) - row.normal.dot(row.obstacle_velocity);
+        o.collision_gain * ((d - ds - o.security_margin) / (di - ds) + phi) -
+        row.normal.dot(row.obstacle_velocity);
     collision_dist_[slot] = d;
   }
   diagnostics_.collision_rows = num_collision_;
@@ -302,6 +307,16 @@ void IkController::FillProblem(ProblemKind kind, double slack_weight) {
     p.lbA[floor_row] = -kInf;
   }
   p.ubA[floor_row] = kInf;
+}
+
+void IkController::SetConfiguredProblemIterationLimit(int max_iterations) {
+  QpSolverOptions qp = options_.qp;
+  if (max_iterations >= 0) qp.max_iterations = max_iterations;
+  solvers_[kStrict].set_options(qp);
+  solvers_[kRelaxed].set_options(qp);
+  if (max_iterations >= 0 && max_iterations < options_.qp.max_iterations) {
+    has_warm_start_[kStrict] = has_warm_start_[kRelaxed] = false;  // make the limit bite
+  }
 }
 
 bool IkController::SolveProblem(ProblemKind kind) {

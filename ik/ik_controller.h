@@ -10,7 +10,7 @@
 ///   min ½ q̇ᵀ (Q − α ε T² H_m) q̇ − α T ∇mᵀ q̇ (+ ½ f_e(t) δᵀδ)            (paper eq. 10)
 ///   s.t. J q̇ (+ δ) = V_ref + K e                       tip task, e = pose error     (eq. 2)
 ///        q̇⁻ ≤ q̇ ≤ q̇⁺                                 joint dampers                  (eq. 3)
-///        −nᵀ J(q, p₁) q̇ ≤ ξ (d − d_s)/(d_i − d_s) − nᵀ v_obs + ξ φ(d)   per d ≤ d_i  (eqs. 5–6)
+///        −nᵀ J(q, p₁) q̇ ≤ ξ (d − d_s − μ)/(d_i − d_s) − nᵀ v_obs + ξ φ(d)   per d ≤ d_i  (5–6)
 ///        δ⁻ ≤ δ ≤ δ⁺                                 relaxed form only
 ///        ∇mᵀ q̇ ≥ −λ (m − m_min)/T                     optional manipulability floor
 ///
@@ -92,6 +92,11 @@ struct ControllerOptions {
   double influence_distance = 0.15;   ///< d_i [m].
   double security_distance = 0.03;    ///< d_s [m], 0 ≤ d_s < d_i.
   double collision_gain = 0.5;        ///< ξ [m/s]; ξ·T ≤ d_i − d_s.
+  /// μ [m]: the distance rows stop the approach at d_s + μ instead of d_s. A row is the
+  /// linearisation of d(q) at the tick; the true distance after a tick differs from the
+  /// predicted one by a second-order term (seen ≤ 1e-6 m on Baxter at its speeds), and μ keeps
+  /// that error from ever taking the arm below d_s. 0 gives the paper's damper.
+  double security_margin = 2e-4;
   double activation_blend = 0.2;      ///< β ∈ [0, 1) of the smooth activation.
   int max_collision_rows = 40;        ///< Rows beyond this (nearest first) are dropped.
   double manipulability_floor = 0.0;  ///< m_min; 0 disables the floor row.
@@ -158,6 +163,12 @@ class IkController {
   /// Never throws, never allocates; the command is always finite.
   const JointVector& Tick(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
                           const TipReference& reference, const CollisionRow* rows, int num_rows);
+
+  /// Fault injection and tests: limits the QP of the configured problem (strict or relaxed) to
+  /// `max_iterations` ≥ 0 iterations and drops its warm start; < 0 restores
+  /// options().qp.max_iterations. The fallbacks keep the configured limit. Does not allocate or
+  /// throw.
+  void SetConfiguredProblemIterationLimit(int max_iterations);
 
   const JointVector& command() const { return command_; }
   const TickDiagnostics& diagnostics() const { return diagnostics_; }

@@ -464,6 +464,19 @@ int CollisionWorld::AddObstacle(SphereObstacle obstacle) {
   return index;
 }
 
+void CollisionWorld::SetObstacleMotion(int index, std::unique_ptr<MotionLaw> motion) {
+  Impl& m = *impl_;
+  if (index < 0 || index >= static_cast<int>(m.obstacles.size())) {
+    FailInput("collision world: no obstacle " + std::to_string(index));
+  }
+  Impl::Obstacle& o = *m.obstacles[index];
+  o.obstacle = SphereObstacle(o.obstacle.name(), o.obstacle.radius(), std::move(motion),
+                              o.obstacle.rgba());
+  o.obstacle.mutable_motion().Advance(m.time, *this);
+  o.state = o.obstacle.StateAt(m.time);
+  m.PlaceObstacle(&o);
+}
+
 int CollisionWorld::num_obstacles() const { return static_cast<int>(impl_->obstacles.size()); }
 
 const SphereObstacle& CollisionWorld::obstacle(int index) const {
@@ -587,6 +600,53 @@ double CollisionWorld::MinimumDistance(ProximityPair* closest) const {
     m.Fill(*best_arm, best_kind, best_other, kNoCut, closest);
   }
   return best;
+}
+
+void CollisionWorld::ObstacleDistances(double* distances) const {
+  const Impl& m = *impl_;
+  NarrowphaseResult r;
+  for (std::size_t o = 0; o < m.obstacles.size(); ++o) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const Impl::Geometry& g : m.arm) {
+      if (SignedDistance(*g.object, *m.obstacles[o]->object, kNoCut, &r) && r.distance < best) {
+        best = r.distance;
+      }
+    }
+    distances[o] = best;
+  }
+}
+
+void CollisionWorld::SetQueryPose(const ik::KinematicsData& data, double t) {
+  Impl& m = *impl_;
+  for (Impl::Geometry& g : m.arm) g.object->setWorldTransform(ToBullet(data.X_BJ[g.frame] * g.X_FG));
+  for (auto& o : m.obstacles) {
+    o->state = o->obstacle.StateAt(t);
+    btTransform X;
+    X.setIdentity();
+    X.setOrigin(ToBullet(o->state.p_BSo));
+    o->object->setWorldTransform(X);
+  }
+}
+
+void CollisionWorld::PairDistance(const ProximityPair& pair, ProximityPair* result) const {
+  const Impl& m = *impl_;
+  result->distance = std::numeric_limits<double>::infinity();
+  const int other = pair.kind == ProximityPair::kObstacle ? pair.other : -1;
+  for (const Impl::Geometry& g : m.arm) {
+    if (g.link != pair.link) continue;
+    if (pair.kind == ProximityPair::kObstacle) {
+      ProximityPair candidate;
+      m.Fill(g, ProximityPair::kObstacle, other, kNoCut, &candidate);
+      if (candidate.distance < result->distance) *result = candidate;
+    } else {
+      for (std::size_t b = 0; b < m.bodies.size(); ++b) {
+        if (m.bodies[b].link != pair.other) continue;
+        ProximityPair candidate;
+        m.Fill(g, ProximityPair::kSelf, static_cast<int>(b), kNoCut, &candidate);
+        if (candidate.distance < result->distance) *result = candidate;
+      }
+    }
+  }
 }
 
 void CollisionWorld::MakeCollisionRows(const ik::KinematicsData& data,

@@ -134,6 +134,11 @@ class CollisionWorld final : public LinkPoseSource {
 
   /// Adds an obstacle, placed at the current obstacles time; returns its index.
   int AddObstacle(SphereObstacle obstacle);
+  /// Gives obstacle `index` a new motion law (e.g. a fresh copy of its initial one, to start a
+  /// run again) and places it at the current obstacles time.
+  /// @throws std::exception (reflex::InputError) if the index is out of range or the law is null
+  /// or invalid.
+  void SetObstacleMotion(int index, std::unique_ptr<MotionLaw> motion);
   int num_obstacles() const;
   const SphereObstacle& obstacle(int index) const;
   /// Position and velocity of obstacle `index` at obstacles_time().
@@ -162,6 +167,21 @@ class CollisionWorld final : public LinkPoseSource {
   /// self_collision), exact and without the d_i cull; +infinity if there is nothing to collide
   /// with. Writes the closest pair to `closest` if it is not null.
   double MinimumDistance(ProximityPair* closest = nullptr) const;
+
+  /// The exact signed distance from the controlled arm to each obstacle (the minimum over the
+  /// arm's links), without the d_i cull: distances[o] for o < num_obstacles(). For records.
+  void ObstacleDistances(double* distances) const;
+
+  /// Moves the arm's objects to `data` and the obstacles to time t for direct distance queries
+  /// (PairDistance) only: no broadphase update, and stateful laws are evaluated on their current
+  /// straight segment, not advanced. The dense safety check uses it between control ticks; call
+  /// Update() and SetObstaclesTime() again before the next ComputeProximity().
+  void SetQueryPose(const ik::KinematicsData& data, double t);
+
+  /// The signed distance between arm link `pair.link` (all its primitives) and the obstacle or
+  /// body of `pair` at the current transforms, written to *result with its witness points.
+  /// @pre `pair` came from this world.
+  void PairDistance(const ProximityPair& pair, ProximityPair* result) const;
 
   /// Turns pairs into controller rows: distance, normal, obstacle velocity v_BP2, id, and
   /// J_p1 = the linear rows of chain.PointJacobian(data, frame, p_BP1).

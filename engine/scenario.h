@@ -1,0 +1,132 @@
+#pragma once
+
+/// @file
+/// Everything about one closed-loop run, in memory: the robot and chain, the initial state, the
+/// Cartesian reference, the obstacles, the controller, the plant, the duration, injected faults
+/// and what to output. The scenario files (YAML, scenarios/*.yaml) are parsed into this struct
+/// by scenarios/scenario_loader.h; the Simulator (engine/simulator.h) runs it.
+///
+/// Units: SI throughout (m, s, rad, N·m). Frames: positions and velocities in the chain base B.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "engine/plant/dynamic_plant.h"
+#include "engine/plant/series_elastic_plant.h"
+#include "ik/ik_controller.h"
+#include "world/collision/obstacles.h"
+
+namespace reflex::engine {
+
+/// How a path segment is timed: s(u), u = (t − t_start) / (t_end − t_start) ∈ [0, 1].
+enum class TimeScaling {
+  kLinear,   ///< s = u (constant speed; velocity jumps at the waypoints).
+  kCubic,    ///< s = 3u² − 2u³ (rest to rest, the paper's choice).
+  kQuintic,  ///< s = 10u³ − 15u⁴ + 6u⁵ (rest to rest with zero acceleration at both ends).
+};
+const char* ToString(TimeScaling scaling);
+
+/// One waypoint of the hand reference, reached at `time` and left at rest (every segment is
+/// timed rest to rest by the path's scaling, except with kLinear).
+struct PathWaypoint {
+  double time = 0.0;  ///< Arrival time [s], strictly increasing along the path, > 0.
+  /// Position: an offset from the start position (relative) or p_BT itself (absolute) [m].
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  bool relative = true;
+  /// Orientation change from the start orientation, as a rotation vector in B (axis · angle,
+  /// rad): R = exp([rotation]×) R_start.
+  Eigen::Vector3d rotation = Eigen::Vector3d::Zero();
+};
+
+/// The hand reference: it starts at the hand pose of the initial q (t = 0) and passes through
+/// the waypoints; after the last one it holds.
+struct PathSpec {
+  TimeScaling scaling = TimeScaling::kCubic;
+  std::vector<PathWaypoint> waypoints;
+};
+
+enum class PlantKind {
+  kKinematic,      ///< q advances by exactly q̇·T (the paper's idealised setting).
+  kRigid,          ///< Rigid-body arm under joint velocity servos (CVODE).
+  kSeriesElastic,  ///< Series-elastic joints (CVODE).
+};
+const char* ToString(PlantKind kind);
+
+/// A fault injected into the loop, for the reliability tests.
+struct FaultSpec {
+  enum class Kind {
+    kNonFiniteMeasurement,  ///< The measured q reads NaN for `ticks` ticks.
+    kFrozenSensor,          ///< The measured q and q̇ repeat their last value for `ticks` ticks.
+    kQpIterationLimit,      ///< The controller's QP starts cold with 0 iterations allowed.
+    kObstacleJump,          ///< Obstacle `obstacle` is displaced by `offset` from `time` on.
+  };
+  Kind kind = Kind::kNonFiniteMeasurement;
+  double time = 0.0;  ///< First tick affected: the first with t ≥ time [s].
+  int ticks = 1;      ///< Number of ticks affected (not used by kObstacleJump).
+  int obstacle = 0;   ///< Index into Scenario::obstacles (kObstacleJump).
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< Displacement [m] (kObstacleJump).
+};
+const char* ToString(FaultSpec::Kind kind);
+
+/// What the scenario asks to be drawn (by the scenario programs; the Simulator ignores it).
+struct OutputSpec {
+  /// Key frames: start, end, the moment of minimum distance and the moment of minimum m.
+  bool key_frames = true;
+  /// Extra frames at these times [s].
+  std::vector<double> frame_times;
+  /// A film strip of this many evenly spaced frames (0: none).
+  int film_strip = 0;
+  /// A frame sequence at this rate [frames/s] (0: none), made into an MP4 if ffmpeg exists.
+  double video_fps = 0.0;
+  std::string camera = "three_quarter";  ///< front, side, top, three_quarter.
+  int width = 640;
+  int height = 480;
+  bool show_shells = true;  ///< Translucent shells at d_i and d_s around the obstacles.
+};
+
+/// One closed-loop run.
+struct Scenario {
+  std::string name;         ///< Identifier (file stem), also the output folder name.
+  std::string run;          ///< Run name inside a sweep ("alpha_5000"), or "default".
+  std::string title;        ///< One line for tables and captions.
+  std::string description;  ///< What the run shows (a paragraph, for the report).
+  std::string source;       ///< The scenario file, for messages.
+  std::string family;       ///< Group of related scenarios (e.g. "paper_scenario_1").
+
+  std::string urdf;  ///< Path of the robot's URDF (resolved against the scenario file).
+  std::string base_link = "base";
+  std::string tip_link = "left_hand";
+  /// Joints off the chain (the other arm, head_pan) by name, held at these angles.
+  std::map<std::string, double> fixed_joints;
+  /// m_max for the normalised index (from the stored manipulability reference); > 0.
+  double m_max = 0.0;
+
+  Eigen::VectorXd q0;     ///< Initial joint angles, inside the limits.
+  Eigen::VectorXd qdot0;  ///< Initial joint velocities (empty: zero).
+  PathSpec path;
+  double duration = 5.0;  ///< Simulated time [s].
+
+  std::vector<world::SphereObstacle> obstacles;
+  bool self_collision = false;  ///< Also keep the arm away from the robot's other bodies.
+
+  ik::ControllerOptions controller;  ///< dt is the control period T.
+  /// Give the distance rows to the controller. false reproduces the paper's runs without the
+  /// distance constraint: the world is still queried and the safety check still records.
+  bool obstacle_avoidance = true;
+
+  PlantKind plant = PlantKind::kKinematic;
+  DynamicPlantOptions plant_options;
+  SeriesElasticOptions series_elastic;
+
+  /// Dense safety check: sub-steps per tick at which the true distances are evaluated (≥ 10).
+  int safety_substeps = 10;
+
+  std::vector<FaultSpec> faults;
+  OutputSpec output;
+};
+
+}  // namespace reflex::engine

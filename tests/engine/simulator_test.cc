@@ -1,0 +1,257 @@
+#include "engine/simulator.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include <gtest/gtest.h>
+
+#include "ik/errors.h"
+#include "tests/engine/test_scenarios.h"
+
+namespace reflex::engine {
+namespace {
+
+using testing::BaxterLiftScenario;
+
+// Adds a static sphere of radius 0.05 m 0.15 m above the origin of left_upper_forearm at the end
+// of the unobstructed lift: the rising forearm comes within 9 mm of it unless the distance
+// constraint makes the elbow swing out (the arm's one degree of redundancy allows it).
+Scenario WithSphereAboveForearm(Scenario s) {
+  Simulator free_run(s);
+  free_run.Run();
+  const Eigen::Vector3d centre =
+      free_run.world().FindLinkPose("left_upper_forearm")->translation() +
+      Eigen::Vector3d(0, 0, 0.15);
+  s.obstacles.emplace_back("ball", 0.05, world::MakeStaticMotion(centre));
+  return s;
+}
+
+bool AllFinite(const TickRecord& r) {
+  return r.q.allFinite() && r.qdot.allFinite() && r.command.allFinite() && r.tau.allFinite() &&
+         r.p_hand.allFinite() && std::isfinite(r.diagnostics.m);
+}
+
+TEST(SimulatorTest, KinematicLiftReachesTheGoal) {
+  Simulator sim(BaxterLiftScenario());
+  const SimulationResult& r = sim.Run();
+  ASSERT_TRUE(r.completed) << r.failure;
+  ASSERT_EQ(static_cast<int>(r.ticks.size()), 500);
+  for (const TickRecord& t : r.ticks) {
+    ASSERT_TRUE(AllFinite(t)) << t.t;
+    EXPECT_EQ(t.diagnostics.fallback, ik::Fallback::kNone) << t.t;
+    // Pose feedback K = 20/s on a first-order sampled loop: the error stays at the 1e-4 m level.
+    EXPECT_LT(t.diagnostics.position_error, 1e-4) << t.t;
+    EXPECT_GT(t.dense_min_joint_margin, 0.0);
+  }
+  EXPECT_NEAR((r.ticks.back().p_hand - sim.path().goal().translation()).norm(), 0.0, 1e-5);
+  EXPECT_EQ(r.violation_samples, 0);
+  EXPECT_TRUE(std::isinf(r.min_distance));  // no obstacle
+}
+
+TEST(SimulatorTest, RigidPlantTracksWithinServoLag) {
+  Simulator sim(BaxterLiftScenario(PlantKind::kRigid));
+  const SimulationResult& r = sim.Run();
+  ASSERT_TRUE(r.completed) << r.failure;
+  double worst = 0.0;
+  for (const TickRecord& t : r.ticks) {
+    ASSERT_TRUE(AllFinite(t)) << t.t;
+    worst = std::max(worst, t.diagnostics.position_error);
+    EXPECT_GT(t.tau.cwiseAbs().maxCoeff(), 0.0);  // gravity is compensated by real torques
+  }
+  // The hand moves at most 0.075 m/s; a 5 ms servo lag and the 20/s pose feedback keep the error
+  // to a few millimetres at most.
+  EXPECT_LT(worst, 5e-3);
+  EXPECT_LT(r.ticks.back().diagnostics.position_error, 1e-3);
+}
+
+TEST(SimulatorTest, SameScenarioGivesIdenticalRecords) {
+  const Scenario s = WithSphereAboveForearm(BaxterLiftScenario(PlantKind::kRigid));
+  Simulator a(s), b(s);
+  const SimulationResult& ra = a.Run();
+  const SimulationResult& rb = b.Run();
+  ASSERT_EQ(ra.ticks.size(), rb.ticks.size());
+  for (std::size_t k = 0; k < ra.ticks.size(); ++k) {
+    const TickRecord &x = ra.ticks[k], &y = rb.ticks[k];
+    ASSERT_EQ(0, std::memcmp(x.q.data(), y.q.data(), sizeof(double) * 7)) << k;
+    ASSERT_EQ(0, std::memcmp(x.command.data(), y.command.data(), sizeof(double) * 7)) << k;
+    ASSERT_EQ(0, std::memcmp(x.tau.data(), y.tau.data(), sizeof(double) * 7)) << k;
+    ASSERT_EQ(x.dense_min_distance, y.dense_min_distance) << k;
+    ASSERT_EQ(x.diagnostics.iterations, y.diagnostics.iterations) << k;
+  }
+  // Running the same simulator again (Reset) gives the same records too.
+  const std::vector<TickRecord> first = ra.ticks;
+  a.Run();
+  for (std::size_t k = 0; k < first.size(); ++k) {
+    ASSERT_EQ(0, std::memcmp(first[k].command.data(), a.result().ticks[k].command.data(),
+                             sizeof(double) * 7))
+        << k;
+  }
+}
+
+TEST(SimulatorTest, DistanceConstraintKeepsTheForearmOutsideTheSecurityDistance) {
+  Scenario s = WithSphereAboveForearm(BaxterLiftScenario());
+  const double d_s = s.controller.security_distance;
+  {
+    Simulator sim(s);
+    const SimulationResult& r = sim.Run();
+    ASSERT_TRUE(r.completed);
+    EXPECT_EQ(r.violation_samples, 0);
+    EXPECT_GE(r.min_distance, d_s);
+    EXPECT_LT(r.min_distance, d_s + 0.02);  // the constraint was active: the sphere is in the way
+    EXPECT_LT(r.ticks.back().diagnostics.position_error, 1e-3);  // and the hand still arrived
+  }
+  s.obstacle_avoidance = false;
+  {
+    Simulator sim(s);
+    const SimulationResult& r = sim.Run();
+    EXPECT_GT(r.violation_samples, 0);
+    EXPECT_LT(r.min_distance, d_s);
+    ASSERT_FALSE(r.violations.empty());
+    EXPECT_EQ(r.violations.front().obstacle, 0);
+  }
+}
+
+TEST(SimulatorTest, DenseCheckSeesBetweenTheTicks) {
+  Scenario s = WithSphereAboveForearm(BaxterLiftScenario());
+  s.obstacle_avoidance = false;
+  Simulator sim(s);
+  const SimulationResult& r = sim.Run();
+  // The dense check covers (t_k, t_k + T], so its minimum is at most the distance at the next
+  // tick (same GJK query, on the interpolated end state: equal to rounding).
+  int interior = 0;
+  for (std::size_t k = 0; k + 1 < r.ticks.size(); ++k) {
+    const double next = r.ticks[k + 1].obstacles[0].distance;
+    // GJK is exact to rounding for separated shapes (EPA, for penetration, is not: skip those).
+    if (next > 0.0 && next < 0.1) {
+      EXPECT_LE(r.ticks[k].dense_min_distance, next + 1e-9) << k;
+      interior += r.ticks[k].dense_min_distance < std::min(next, r.ticks[k].obstacles[0].distance);
+    }
+  }
+  // And it is a real check: it is the only one to see the true minimum whenever the distance
+  // turns round within a tick. Here it turns once (a minimum of d(t) at 9 mm).
+  EXPECT_GE(interior, 1);
+}
+
+TEST(SimulatorTest, NonFiniteMeasurementIsHeldThenStopped) {
+  Scenario s = BaxterLiftScenario();
+  FaultSpec f;
+  f.kind = FaultSpec::Kind::kNonFiniteMeasurement;
+  f.time = 1.0;
+  f.ticks = 6;
+  s.faults.push_back(f);
+  Simulator sim(s);
+  const SimulationResult& r = sim.Run();
+  ASSERT_TRUE(r.completed);
+  for (int k = 100; k < 106; ++k) {
+    const TickRecord& t = r.ticks[k];
+    EXPECT_TRUE(t.events & kEventNonFiniteMeasurement) << k;
+    EXPECT_TRUE(t.events & kEventHeldMeasurement) << k;
+    EXPECT_EQ(static_cast<bool>(t.events & kEventSafeStop), k >= 100 + Simulator::kMaxHeldTicks);
+    ASSERT_TRUE(AllFinite(t)) << k;
+    if (t.events & kEventSafeStop) {
+      EXPECT_EQ(t.command.norm(), 0.0);
+    }
+  }
+  EXPECT_FALSE(r.ticks[106].events & kEventNonFiniteMeasurement);
+  EXPECT_LT(r.ticks.back().diagnostics.position_error, 1e-4);  // it recovers and arrives
+}
+
+TEST(SimulatorTest, FrozenSensorIsDetectedAndStopped) {
+  Scenario s = BaxterLiftScenario();
+  FaultSpec f;
+  f.kind = FaultSpec::Kind::kFrozenSensor;
+  f.time = 1.0;
+  f.ticks = 20;
+  s.faults.push_back(f);
+  Simulator sim(s);
+  const SimulationResult& r = sim.Run();
+  ASSERT_TRUE(r.completed);
+  int frozen = 0;
+  for (const TickRecord& t : r.ticks) {
+    if (t.events & kEventFrozenSensor) {
+      ++frozen;
+      EXPECT_EQ(t.command.norm(), 0.0);
+    }
+  }
+  EXPECT_GE(frozen, Simulator::kFrozenStopTicks);
+  EXPECT_LT(r.ticks.back().diagnostics.position_error, 1e-3);
+}
+
+TEST(SimulatorTest, IterationLimitFaultFallsBackAndIsReported) {
+  Scenario s = WithSphereAboveForearm(BaxterLiftScenario());
+  FaultSpec f;
+  f.kind = FaultSpec::Kind::kQpIterationLimit;
+  f.time = 1.0;
+  f.ticks = 100;
+  s.faults.push_back(f);
+  Simulator sim(s);
+  const SimulationResult& r = sim.Run();
+  ASSERT_TRUE(r.completed);
+  int fallbacks = 0;
+  for (int k = 100; k < 200; ++k) {
+    const auto& d = r.ticks[k].diagnostics;
+    if (d.first_status == ik::QpStatus::kMaxIterations) {
+      ++fallbacks;
+      EXPECT_NE(d.fallback, ik::Fallback::kNone) << k;
+    }
+  }
+  EXPECT_GT(fallbacks, 0);
+  EXPECT_EQ(r.violation_samples, 0);
+  EXPECT_EQ(r.ticks[220].diagnostics.first_status, ik::QpStatus::kOptimal);
+}
+
+TEST(SimulatorTest, ObstacleJumpingIntoTheSecurityZoneIsReportedNotHidden) {
+  Scenario s = WithSphereAboveForearm(BaxterLiftScenario());
+  FaultSpec f;
+  f.kind = FaultSpec::Kind::kObstacleJump;
+  f.time = 2.0;
+  f.obstacle = 0;
+  f.offset = Eigen::Vector3d(0, 0, -0.1);
+  s.faults.push_back(f);
+  Simulator sim(s);
+  const SimulationResult& r = sim.Run();
+  ASSERT_TRUE(r.completed);
+  int fallbacks = 0;
+  for (const TickRecord& t : r.ticks) {
+    ASSERT_TRUE(AllFinite(t));
+    fallbacks += t.diagnostics.fallback != ik::Fallback::kNone;
+  }
+  EXPECT_GT(fallbacks, 0);
+  EXPECT_GT(r.violation_samples, 0);  // the jump put it inside d_s; the check says so
+}
+
+TEST(SimulatorTest, RejectsAnObstacleThatStartsInsideTheSecurityDistance) {
+  Scenario s = BaxterLiftScenario();
+  Simulator probe(s);
+  const Eigen::Vector3d elbow = probe.world().FindLinkPose("left_lower_elbow")->translation();
+  s.obstacles.emplace_back("inside", 0.05, world::MakeStaticMotion(elbow));
+  try {
+    Simulator sim(s);
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'inside'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("security distance"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SimulatorTest, RejectsBadSetUp) {
+  Scenario s = BaxterLiftScenario();
+  s.q0[3] = 10.0;
+  EXPECT_THROW(Simulator{s}, InputError);
+  s = BaxterLiftScenario();
+  s.safety_substeps = 5;
+  EXPECT_THROW(Simulator{s}, InputError);
+  s = BaxterLiftScenario();
+  s.controller.security_distance = s.controller.influence_distance;
+  EXPECT_THROW(Simulator{s}, InputError);
+  s = BaxterLiftScenario();
+  s.duration = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(Simulator{s}, InputError);
+  s = BaxterLiftScenario();
+  s.q0.resize(6);
+  EXPECT_THROW(Simulator{s}, InputError);
+}
+
+}  // namespace
+}  // namespace reflex::engine
