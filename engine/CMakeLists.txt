@@ -9,6 +9,7 @@ add_subdirectory(plant)
 
 reflex_add_library(engine
   SOURCES
+    recording.cc
     reference_path.cc
     simulator.cc
   PUBLIC_DEPS

@@ -91,7 +91,7 @@ class Parser {
     const int n = ReadSize("n", 1);
     const int m = ReadSize("m", 0);
     ik::QpProblem p;
-    p.Resize(n, m);
+    p.Resize(0, 0);
     ReadMatrix("H", n, n, &p.H);
     ReadVector("g", n, &p.g);
     ReadMatrix("A", m, n, &p.A);
@@ -174,15 +174,22 @@ class Parser {
     for (int j = 0; j < count; ++j) ParseDouble(line.words[j], &out[j * stride]);
   }
 
+  // The matrix grows by one row per line read, so sizes in the header larger than the text
+  // (n and m up to kMaxSize, an n x n H of 80 GB) fail on the missing line, not in the allocator.
   void ReadMatrix(const char* name, int rows, int cols, Eigen::MatrixXd* M) {
     ReadBlockName(name);
+    std::vector<double> values;  // row-major
     for (int i = 0; i < rows; ++i) {
-      ReadNumbers(name, i, rows, cols, M->data() + i, static_cast<int>(M->rows()));
+      values.resize(values.size() + static_cast<std::size_t>(cols));
+      ReadNumbers(name, i, rows, cols, values.data() + static_cast<std::size_t>(i) * cols, 1);
     }
+    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    *M = Eigen::Map<const RowMajor>(values.data(), rows, cols);
   }
 
   void ReadVector(const char* name, int size, Eigen::VectorXd* v) {
     ReadBlockName(name);
+    v->resize(size);
     if (size > 0) ReadNumbers(name, 0, 1, size, v->data(), 1);
   }
 

@@ -334,8 +334,10 @@ bool Simulator::Step() {
   r.p_ref = reference.X_BT.translation();
   r.R_ref = Eigen::Quaterniond(reference.X_BT.linear());
   r.num_obstacles = world_->num_obstacles();
-  world_->ObstacleDistances(distances_.data());
+  world_->ObstacleDistances(distances_.data(), p_link_.data(), p_obstacle_.data());
   for (int o = 0; o < r.num_obstacles; ++o) {
+    r.obstacles[o].p_link = p_link_[o];
+    r.obstacles[o].p_obstacle = p_obstacle_[o];
     r.obstacles[o].p_BSo = world_->obstacle_state(o).p_BSo;
     r.obstacles[o].v_BSo = world_->obstacle_state(o).v_BSo;
     r.obstacles[o].distance = distances_[o];

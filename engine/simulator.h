@@ -64,6 +64,8 @@ struct ObstacleSample {
   Eigen::Vector3d p_BSo = Eigen::Vector3d::Zero();  ///< Centre [m].
   Eigen::Vector3d v_BSo = Eigen::Vector3d::Zero();  ///< Velocity [m/s].
   double distance = 0.0;  ///< Exact signed distance to the arm at the tick [m].
+  Eigen::Vector3d p_link = Eigen::Vector3d::Zero();      ///< Closest point on the arm [m].
+  Eigen::Vector3d p_obstacle = Eigen::Vector3d::Zero();  ///< Closest point on the sphere [m].
 };
 
 /// Bits of TickRecord::events.
@@ -187,6 +189,7 @@ class Simulator {
   std::vector<world::ProximityPair> pairs_;
   std::vector<ik::CollisionRow> rows_;
   std::array<double, kMaxObstacles> distances_{};
+  std::array<Eigen::Vector3d, kMaxObstacles> p_link_, p_obstacle_;
   world::ProximityPair scratch_pair_;
 
   JointVector q_meas_, qdot_meas_;      // The measurement given to the controller.

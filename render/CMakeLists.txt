@@ -33,3 +33,20 @@ reflex_add_executable(reflex_render_cli SOURCES reflex_render_main.cc DEPS refle
 set_target_properties(reflex_render_cli PROPERTIES OUTPUT_NAME reflex_render)
 target_compile_definitions(reflex_render_cli PRIVATE
   REFLEX_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets")
+
+# reflex::plot: line plots of number series (render/plot.h) as PNG and SVG through PLplot's cairo
+# drivers. A target of its own, so that plotting needs neither OSMesa nor the world library: it
+# depends on Eigen and the header ik/errors.h only. PLplot is linked PRIVATE (its C header
+# defines lower-case macros such as plline and must not leak).
+#
+# Debian packages: libplplot-dev (plplot.pc) and plplot-driver-cairo (pngcairo, svgcairo); the
+# text is drawn with fontconfig's "sans", DejaVu Sans from fonts-dejavu-core.
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+reflex_add_library(plot
+  SOURCES
+    plot.cc
+  PUBLIC_DEPS
+    Eigen3::Eigen
+  PRIVATE_DEPS
+    PkgConfig::PLPLOT
+)

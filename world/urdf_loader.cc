@@ -436,7 +436,8 @@ void ReadGeometry(const std::string& file, const SourceIndex& index, int link_li
                                       element->geometry.get(), element->origin);
     if (element->material != nullptr) {
       const urdf::Color& color = element->material->color;
-      const Eigen::Vector4d rgba(color.r, color.g, color.b, color.a);
+      const Eigen::Vector4d rgba(static_cast<double>(color.r), static_cast<double>(color.g),
+                                 static_cast<double>(color.b), static_cast<double>(color.a));
       if (!rgba.isZero()) primitive.rgba = rgba;
     }
     visual.push_back(primitive);
@@ -488,8 +489,8 @@ std::string ReadFile(const std::string& path) {
        "the links must form a single tree, and limits need velocity and effort)");
 }
 
-RobotModel ReadModel(const std::string& path, bool with_geometry) {
-  const std::string text = ReadFile(path);
+// `path` names the source in messages and in RobotModel::source.
+RobotModel ParseModel(const std::string& text, const std::string& path, bool with_geometry) {
   const SourceIndex index = PreParse(path, text);
 
   urdf::ModelInterfaceSharedPtr urdf_model;
@@ -610,6 +611,10 @@ RobotModel ReadModel(const std::string& path, bool with_geometry) {
   };
   add_link(*root, -1);
   return model;
+}
+
+RobotModel ReadModel(const std::string& path, bool with_geometry) {
+  return ParseModel(ReadFile(path), path, with_geometry);
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -780,6 +785,10 @@ ik::ChainDescription LoadChainFromUrdf(const std::string& urdf_path, const std::
 
 RobotModel LoadRobotModel(const std::string& urdf_path) {
   return ReadModel(urdf_path, /* with_geometry = */ true);
+}
+
+RobotModel LoadRobotModelFromString(const std::string& urdf_text, const std::string& source_name) {
+  return ParseModel(urdf_text, source_name, /* with_geometry = */ true);
 }
 
 }  // namespace reflex::world

@@ -62,4 +62,9 @@ ik::ChainDescription ExtractChain(const RobotModel& model, const std::string& ba
 /// cylinder's, a cap not at the cylinder's end, an element named like a cap without a cylinder).
 RobotModel LoadRobotModel(const std::string& urdf_path);
 
+/// LoadRobotModel on URDF text held in memory (used by the fuzz targets); @p source_name stands
+/// for the file name in messages and becomes RobotModel::source.
+/// @throws std::exception as LoadRobotModel.
+RobotModel LoadRobotModelFromString(const std::string& urdf_text, const std::string& source_name);
+
 }  // namespace reflex::world

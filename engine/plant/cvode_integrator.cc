@@ -62,33 +62,45 @@ struct CvodeIntegrator::Impl {
   std::vector<double> jacobian_cache;
   bool have_cache = false;
   bool reuse_next = false;
+  bool use_jacobian = false;  // The system's Jacobian() instead of difference quotients.
 
   static int Rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
     auto* self = static_cast<Impl*>(user_data);
     return self->system->Rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)) ? 0 : 1;
   }
 
-  // Forward difference quotient, column by column, into the dense matrix J = ∂f/∂y.
+  // J = ∂f/∂y into CVODE's dense matrix: the system's own (use_jacobian) or a forward
+  // difference quotient, column by column. Either way it is kept for the reuse after a restart.
   static int Jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user_data,
                       N_Vector tmp1, N_Vector tmp2, N_Vector /*tmp3*/) {
     auto* self = static_cast<Impl*>(user_data);
     const int n = self->n;
+    double* cache = self->jacobian_cache.data();
     if (self->reuse_next && self->have_cache) {
       self->reuse_next = false;
       for (int j = 0; j < n; ++j) {
         double* col = SM_COLUMN_D(J, j);
-        for (int i = 0; i < n; ++i) col[i] = self->jacobian_cache[j * n + i];
+        for (int i = 0; i < n; ++i) col[i] = cache[j * n + i];
       }
       return 0;
     }
     self->reuse_next = false;
     const double* y_data = N_VGetArrayPointer(y);
     const double* f_data = N_VGetArrayPointer(fy);
+    if (self->use_jacobian) {
+      if (!self->system->Jacobian(t, y_data, f_data, cache)) return 1;
+      for (int j = 0; j < n; ++j) {
+        double* col = SM_COLUMN_D(J, j);
+        for (int i = 0; i < n; ++i) col[i] = cache[j * n + i];
+      }
+      self->have_cache = true;
+      return 0;
+    }
     double* y_pert = N_VGetArrayPointer(tmp1);
     double* f_pert = N_VGetArrayPointer(tmp2);
     const double sqrt_eps = std::sqrt(std::numeric_limits<double>::epsilon());
-    for (int i = 0; i < self->n; ++i) y_pert[i] = y_data[i];
-    for (int j = 0; j < self->n; ++j) {
+    for (int i = 0; i < n; ++i) y_pert[i] = y_data[i];
+    for (int j = 0; j < n; ++j) {
       const double inc = sqrt_eps * std::max(std::abs(y_data[j]), 1.0);
       y_pert[j] = y_data[j] + inc;
       const double actual_inc = y_pert[j] - y_data[j];
@@ -96,7 +108,7 @@ struct CvodeIntegrator::Impl {
       double* col = SM_COLUMN_D(J, j);
       for (int i = 0; i < n; ++i) {
         col[i] = (f_pert[i] - f_data[i]) / actual_inc;
-        self->jacobian_cache[j * n + i] = col[i];
+        cache[j * n + i] = col[i];
       }
       y_pert[j] = y_data[j];
     }
@@ -135,14 +147,17 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem* system, const CvodeOptions& options)
     throw InputError("CvodeIntegrator: tolerances must be finite and positive.");
   }
   if (options.max_steps < 1 || options.max_order < 1 || options.max_order > 5 ||
-      !(options.max_step >= 0.0)) {
+      !(options.max_step >= 0.0) || !(options.initial_step >= 0.0) ||
+      !std::isfinite(options.max_step) || !std::isfinite(options.initial_step)) {
     throw InputError(
-        "CvodeIntegrator: max_steps must be >= 1, max_order in [1, 5], max_step >= 0.");
+        "CvodeIntegrator: max_steps must be >= 1, max_order in [1, 5], max_step and "
+        "initial_step finite and >= 0.");
   }
   Impl& d = *impl_;
   d.system = system;
   d.n = system->size();
   d.jacobian_cache.assign(static_cast<size_t>(d.n) * d.n, 0.0);
+  d.use_jacobian = options.use_system_jacobian && system->HasJacobian();
   SUNContext ctx = nullptr;
   Check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
   d.context.reset(ctx);
@@ -155,8 +170,16 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem* system, const CvodeOptions& options)
   Check(CVodeSetErrHandlerFn(mem, &Impl::ErrorHandler, &d), "CVodeSetErrHandlerFn");
   Check(CVodeInit(mem, &Impl::Rhs, 0.0, d.y.get()), "CVodeInit");
   Check(CVodeSetUserData(mem, &d), "CVodeSetUserData");
-  Check(CVodeSStolerances(mem, options.relative_tolerance, options.absolute_tolerance),
-        "CVodeSStolerances");
+  VectorPtr atol(N_VNew_Serial(d.n, ctx));  // CVODE keeps its own copy.
+  if (!atol) throw std::runtime_error("CvodeIntegrator: N_VNew_Serial failed.");
+  double* atol_data = N_VGetArrayPointer(atol.get());
+  system->AbsoluteTolerances(options.absolute_tolerance, atol_data);
+  for (int i = 0; i < d.n; ++i) {
+    if (!(atol_data[i] > 0.0) || !std::isfinite(atol_data[i])) {
+      throw InputError("CvodeIntegrator: tolerances must be finite and positive.");
+    }
+  }
+  Check(CVodeSVtolerances(mem, options.relative_tolerance, atol.get()), "CVodeSVtolerances");
   d.A.reset(SUNDenseMatrix(d.n, d.n, ctx));
   if (!d.A) throw std::runtime_error("CvodeIntegrator: SUNDenseMatrix failed.");
   d.linear_solver.reset(SUNLinSol_Dense(d.y.get(), d.A.get(), ctx));
@@ -166,6 +189,7 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem* system, const CvodeOptions& options)
   Check(CVodeSetMaxOrd(mem, options.max_order), "CVodeSetMaxOrd");
   Check(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps");
   Check(CVodeSetMaxStep(mem, options.max_step), "CVodeSetMaxStep");
+  Check(CVodeSetInitStep(mem, options.initial_step), "CVodeSetInitStep");
   Check(CVodeSetMaxHnilWarns(mem, -1), "CVodeSetMaxHnilWarns");
 }
 
@@ -184,7 +208,9 @@ int CvodeIntegrator::Reinitialize(double t0, const double* y0) {
   for (int i = 0; i < d.n; ++i) y[i] = y0[i];
   d.last_message[0] = '\0';
   d.reuse_next = true;
-  return CVodeReInit(d.mem.get(), t0, d.y.get());
+  const int flag = CVodeReInit(d.mem.get(), t0, d.y.get());
+  if (flag < 0) return flag;
+  return CVodeSetInitStep(d.mem.get(), options_.initial_step);
 }
 
 int CvodeIntegrator::Advance(double tout, double t_stop, long max_steps, double* y_out, double* t) {
@@ -194,6 +220,10 @@ int CvodeIntegrator::Advance(double tout, double t_stop, long max_steps, double*
     std::snprintf(d.last_message, sizeof(d.last_message),
                   "CV_TOO_MUCH_WORK: the per-step limit of internal steps was used up");
     CVodeGetCurrentTime(mem, t);
+    // The solution where CVODE stands (tn), consistent with *t.
+    if (CVodeGetDky(mem, *t, 0, d.y.get()) < 0) N_VConst(NAN, d.y.get());
+    const double* y = N_VGetArrayPointer(d.y.get());
+    for (int i = 0; i < d.n; ++i) y_out[i] = y[i];
     return CV_TOO_MUCH_WORK;
   }
   int flag = CVodeSetMaxNumSteps(mem, max_steps);

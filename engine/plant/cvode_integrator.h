@@ -5,16 +5,22 @@
 /// plants. SUNDIALS headers are included only in cvode_integrator.cc; this header exposes none
 /// of its types.
 ///
-/// Jacobian: a difference-quotient Jacobian computed by this wrapper (one extra right-hand side
-/// per state column, increment σ_j = √ε·max(|y_j|, 1)), written straight into CVODE's dense
-/// matrix. CVODE's built-in difference quotient would do the same but allocates an N_Vector
-/// header on every Jacobian evaluation; ours uses preallocated storage, so CVode() does not
-/// allocate after set-up. CVODE re-evaluates the Jacobian only when Newton converges slowly or
-/// every 50 steps (its default), so its cost is amortised. CVODE always asks for a fresh
-/// Jacobian after CVodeReInit; Reinitialize() lets that first request return the last Jacobian
-/// computed instead (the plants re-initialise at tick boundaries, where the state is continuous
-/// and only the held command changes, which enters f but not ∂f/∂y except through torque
+/// Jacobian: the system's own (OdeSystem::Jacobian, if it has one and use_system_jacobian; the
+/// plants give an analytic approximation that costs about two right-hand sides), else a
+/// difference quotient computed by this wrapper (one extra right-hand side per state column,
+/// increment σ_j = √ε·max(|y_j|, 1)), written straight into CVODE's dense matrix. CVODE's
+/// built-in difference quotient would do the same but allocates an N_Vector header on every
+/// Jacobian evaluation; ours uses preallocated storage, so CVode() does not allocate after
+/// set-up. Either only feeds the modified Newton iteration, never the error test, so an
+/// approximate Jacobian costs iterations, not accuracy. CVODE re-evaluates the Jacobian only when
+/// Newton converges slowly or every 50 steps (its default), so its cost is amortised. CVODE always
+/// asks for a fresh Jacobian after CVodeReInit; Reinitialize() lets that first request return the
+/// last Jacobian computed instead (the plants re-initialise at tick boundaries, where the state is
+/// continuous and only the held command changes, which enters f but not ∂f/∂y except through torque
 /// clipping); CVODE's own rules (slow Newton convergence, 50 steps) then refresh it.
+///
+/// Tolerances: rtol is scalar; the absolute tolerance is per state (CVodeSVtolerances), from
+/// OdeSystem::AbsoluteTolerances (by default the scalar absolute_tolerance for every state).
 ///
 /// Errors: CVODE's own error printing is replaced by a handler that keeps the last message in a
 /// fixed buffer; failures come back as CVODE flags, and FlagName() gives their names.
@@ -34,15 +40,35 @@ class OdeSystem {
   /// @returns false if f cannot be evaluated at y (non-finite input or output); CVODE then
   /// retries with a smaller step (a recoverable RHS failure) and eventually fails.
   virtual bool Rhs(double t, const double* y, double* ydot) = 0;
+  /// Whether Jacobian() is implemented (else the integrator uses difference quotients).
+  virtual bool HasJacobian() const { return false; }
+  /// Writes an approximation of ∂f/∂y at (t, y), where f(t, y) = fy, to J (column-major,
+  /// size() × size(), every entry). It only feeds CVODE's modified Newton iteration: an error
+  /// costs iterations, not accuracy. Must not allocate.
+  /// @returns false if it cannot be evaluated (a recoverable failure, as for Rhs).
+  virtual bool Jacobian(double /*t*/, const double* /*y*/, const double* /*fy*/, double* /*J*/) {
+    return false;
+  }
+  /// Writes per-state absolute tolerances to atol (size() entries) given the scalar one of
+  /// CvodeOptions. The default uses the scalar for every state.
+  virtual void AbsoluteTolerances(double scalar_atol, double* atol) const {
+    for (int i = 0; i < size(); ++i) atol[i] = scalar_atol;
+  }
 };
 
-/// Integrator settings.
+/// Integrator settings. The defaults are the plants' (see dynamic_plant.h for why).
 struct CvodeOptions {
-  double relative_tolerance = 1e-8;   ///< rtol, scalar.
-  double absolute_tolerance = 1e-10;  ///< atol, scalar (states in rad and rad/s).
-  long max_steps = 5000;              ///< Internal steps allowed per Advance() call (mxstep).
-  int max_order = 5;                  ///< BDF order limit (1…5).
-  double max_step = 0.0;              ///< hmax, s; 0 means no limit.
+  double relative_tolerance = 1e-6;  ///< rtol, scalar.
+  /// atol: the scalar the system's AbsoluteTolerances() starts from (the plants: angles, rad).
+  double absolute_tolerance = 1e-8;
+  long max_steps = 5000;  ///< Internal steps allowed per Advance() call (mxstep).
+  int max_order = 5;      ///< BDF order limit (1…5).
+  double max_step = 0.0;  ///< hmax, s; 0 means no limit.
+  /// h0 of the first internal step after each (re)initialisation, s; 0: CVODE's estimate (which
+  /// costs two or more extra right-hand sides per restart).
+  double initial_step = 1e-4;
+  /// Use the system's Jacobian() if it has one (else difference quotients).
+  bool use_system_jacobian = true;
 };
 
 /// CVODE (BDF + Newton + dense LU) on an OdeSystem.

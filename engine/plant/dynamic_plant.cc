@@ -1,5 +1,6 @@
 #include "engine/plant/dynamic_plant.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -37,6 +38,9 @@ DynamicPlant::DynamicPlant(const ik::ChainDescription& chain, const DynamicPlant
   }
   if (!(options.friction_velocity_scale > 0.0) || !std::isfinite(options.friction_velocity_scale)) {
     throw InputError("DynamicPlantOptions: friction_velocity_scale must be finite and positive.");
+  }
+  if (!(options.rate_tolerance_factor > 0.0) || !std::isfinite(options.rate_tolerance_factor)) {
+    throw InputError("DynamicPlantOptions: rate_tolerance_factor must be finite and positive.");
   }
   CheckGainVector(options.kv, n_, "kv");
   CheckGainVector(options.kp, n_, "kp");
@@ -111,6 +115,41 @@ void DynamicPlant::FrictionTorque(const JointVector& v, JointVector* f) const {
   *f = friction_.cwiseProduct((v * inv_scale).array().tanh().matrix());
 }
 
+bool DynamicPlant::BeginIntegration(double /*t0*/, const double* y0, double* u0) {
+  for (int i = 0; i < num_states_; ++i) u0[i] = y0[i];
+  return true;
+}
+
+void DynamicPlant::PhysicalState(double /*t*/, const double* u, double* y) const {
+  for (int i = 0; i < num_states_; ++i) y[i] = u[i];
+}
+
+void DynamicPlant::AbsoluteTolerances(double scalar_atol, double* atol) const {
+  for (int i = 0; i < num_states_; ++i) {
+    atol[i] = (i / n_) % 2 == 0 ? scalar_atol : scalar_atol * options_.rate_tolerance_factor;
+  }
+}
+
+void DynamicPlant::FrictionSlope(const JointVector& v, JointVector* slope) const {
+  const double inv_scale = 1.0 / options_.friction_velocity_scale;
+  const auto th = (v * inv_scale).array().tanh();
+  *slope = (friction_.array() * inv_scale * (1.0 - th * th)).matrix();
+}
+
+void DynamicPlant::GravityStiffness(const JointVector& q, const JointVector& g,
+                                    JointMatrix* G) const {
+  const double sqrt_eps = std::sqrt(std::numeric_limits<double>::epsilon());
+  G->resize(n_, n_);
+  JointVector q_pert = q, g_pert;
+  for (int j = 0; j < n_; ++j) {
+    const double inc = sqrt_eps * std::max(std::abs(q[j]), 1.0);
+    q_pert[j] = q[j] + inc;
+    dynamics_.GravityTorques(q_pert, &g_pert);
+    G->col(j) = (g_pert - g) / (q_pert[j] - q[j]);
+    q_pert[j] = q[j];
+  }
+}
+
 void DynamicPlant::Clip(JointVector* tau) const {
   if (!options_.clip_to_effort_limits) return;
   *tau = tau->cwiseMax(-effort_).cwiseMin(effort_);
@@ -152,7 +191,11 @@ PlantStepStatus DynamicPlant::Step(const Eigen::Ref<const Eigen::VectorXd>& comm
     banked_.steps += integrator_->num_steps();
     banked_.rhs_evaluations += integrator_->num_rhs_evaluations();
     banked_.jacobian_evaluations += integrator_->num_jacobian_evaluations();
-    const int flag = integrator_->Reinitialize(t0, y_.data());
+    StateVector u0(num_states_);
+    if (!BeginIntegration(t0, y_.data(), u0.data())) {
+      return fail(PlantStepStatus::Code::kNonFiniteState, 0, t0);
+    }
+    const int flag = integrator_->Reinitialize(t0, u0.data());
     ++reinitializations_;
     if (flag < 0) return fail(PlantStepStatus::Code::kIntegratorFailure, flag, t0);
     need_reinit_ = false;
@@ -163,13 +206,14 @@ PlantStepStatus DynamicPlant::Step(const Eigen::Ref<const Eigen::VectorXd>& comm
   RecordSample(0, q_, qdot_);
   const int samples = num_step_samples();
   const long steps_at_start = integrator_->num_steps();
-  StateVector y_sample(num_states_);
+  StateVector u_sample(num_states_), y_sample(num_states_);
   JointVector q_k(n_), v_k(n_);
   for (int k = 1; k <= samples; ++k) {
     const double tout = k == samples ? t_end : t0 + dt * k / samples;
     const long remaining = integrator_->max_steps() - (integrator_->num_steps() - steps_at_start);
     double t_reached = t0;
-    const int flag = integrator_->Advance(tout, t_end, remaining, y_sample.data(), &t_reached);
+    const int flag = integrator_->Advance(tout, t_end, remaining, u_sample.data(), &t_reached);
+    PhysicalState(t_reached, u_sample.data(), y_sample.data());
     if (flag < 0) {
       if (y_sample.allFinite()) {
         y_ = y_sample;

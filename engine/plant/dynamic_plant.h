@@ -13,7 +13,37 @@
 /// predict across it and the error test would reject steps until the history is flushed. If the
 /// command did not change (holding a pose, constant-velocity segments), the integration just
 /// continues with its current order and step size. Option reinitialize_on_command_change =
-/// false continues across every boundary (cheaper, slightly less robust).
+/// false continues across every boundary: measured, it is not cheaper (the error test rejects
+/// steps after the jump until the history is flushed) and it is 10–100 times less accurate at
+/// the same tolerances, so the default stays on.
+///
+/// Cost of a restart. After each command change the servo modes (time constants from 5 ms for
+/// the shoulder down to ≈ 0.7 ms for the light wrist, whose URDF damping dominates its inertia)
+/// relax to the new command. Resolving that transient from order 1 and a small step is what
+/// made a tick with a changing command cost 50–100 internal steps at rtol 1e-8. What is done
+/// about it (figures: Baxter's left arm, the benchmark's command; see README):
+///  - RigidPlant integrates the deviation from a servo-response predictor, an exact change of
+///    variables that removes the transient from what CVODE integrates (see rigid_plant.h): 3–5
+///    times fewer internal steps at equal accuracy. Not done for the series-elastic plant (its
+///    spring modes would need the exponential of the full 28-state linearisation).
+///  - Both plants give CVODE an analytic Jacobian (the 14 or 28 right-hand sides of a
+///    difference quotient cost about as much as 10 internal steps).
+///  - Tolerances: rtol 1e-6 and absolute 1e-8 rad on angles, 1e-6 rad/s on rates
+///    (rate_tolerance_factor = 100 s⁻¹: a velocity error e held over the 5 ms servo time
+///    constant and more moves the arm by ≈ e·5 ms ... e·10 ms, so the rate tolerance is the
+///    angle tolerance over 10 ms). Against a tight reference over 1 s of closed-loop-like
+///    commands replayed open loop: q within 2.4e-7 rad, q̇ within 6.6e-6 rad/s (rigid; the test
+///    DefaultTolerancesStayWithinTheDocumentedBoundOfATightReference asserts 1e-6 rad and
+///    3e-5 rad/s). The old defaults (rtol 1e-8, atol 1e-10) were 100 times more accurate than
+///    any use of the plant needs, at 5–10 times the cost.
+///  - The first step after a restart is cvode.initial_step = 0.1 ms (2 % of the servo time
+///    constant) instead of CVODE's estimate, which costs extra right-hand sides per restart.
+///  - Not kept: a lower BDF order limit (2 or 3: as many or more steps); a larger
+///    CVodeSetDeltaGammaMaxLSetup (2 instead of 0.3: fewer LU factorisations, 5 % more steps,
+///    5–8 % faster, within the noise of a shared machine); a larger first step (0.2–1 ms: a step
+///    or two fewer, but up to 1.7e-6 rad error on the tracking sequence); sampling the dense
+///    output with CVodeGetDky instead of CVode calls (no measurable gain).
+///  - The right-hand sides compute b(q, q̇), g(q) and M(q) with one set of joint rotations.
 ///
 /// Sub-step sampling: a tick is split into num_step_samples equal intervals; CVode is called
 /// with tout at each interval end, which in CV_NORMAL mode costs no extra internal steps (CVODE
@@ -22,6 +52,7 @@
 ///
 /// The per-tick limit of internal steps is cvode.max_steps, summed over the tick's CVode calls.
 
+#include <cmath>
 #include <memory>
 
 #include <Eigen/Core>
@@ -73,12 +104,19 @@ struct DynamicPlantOptions {
   bool clip_to_effort_limits = true;
   /// Gravity in the base frame, m/s².
   Eigen::Vector3d gravity_B = kDefaultGravity_B;
-  /// Integrator settings; defaults rtol 1e-8, atol 1e-10, 5000 steps per tick.
+  /// Integrator settings; defaults rtol 1e-6, atol 1e-8 (see the file comment), 5000 steps
+  /// per tick, analytic Jacobian, first step 0.1 ms after each restart.
+  /// cvode.absolute_tolerance applies to the angle states (q, θ), rad.
   CvodeOptions cvode;
+  /// 1/s: the absolute tolerance of the rate states (q̇, θ̇) is
+  /// cvode.absolute_tolerance · rate_tolerance_factor, rad/s.
+  double rate_tolerance_factor = 100.0;
   /// Samples per step recorded for SampleWithinLastStep (1…kMaxStepSamples).
   int num_step_samples = 20;
   /// See the file comment.
   bool reinitialize_on_command_change = true;
+  /// RigidPlant: integrate the deviation from the servo-response predictor (see rigid_plant.h).
+  bool servo_response_predictor = true;
 };
 
 /// Integrator statistics, cumulative since construction.
@@ -130,7 +168,18 @@ class DynamicPlant : public Plant, protected OdeSystem {
   /// The actuator torque at (t, y) with the current command (for tau()).
   virtual void ActuatorTorque(double t, const double* y, JointVector* tau) = 0;
 
+  /// The integration variables u that CVODE integrates (Rhs and Jacobian take u). Called at
+  /// every (re)initialisation, at time t0 with the physical state y0 and the tick's command;
+  /// writes u0. The default is u = y.
+  /// @returns false if the change of variables cannot be set up (non-finite values).
+  virtual bool BeginIntegration(double t0, const double* y0, double* u0);
+  /// The physical state y at time t from the integration variables u (default: y = u).
+  virtual void PhysicalState(double t, const double* u, double* y) const;
+
   int size() const override { return num_states_; }
+  /// Angle states (even blocks of n: q, θ) get cvode.absolute_tolerance, rate states (odd
+  /// blocks: q̇, θ̇) that times rate_tolerance_factor.
+  void AbsoluteTolerances(double scalar_atol, double* atol) const override;
 
   /// The reference position q_ref(t) = q_ref at tick start + q̇_cmd (t − tick start).
   void ReferencePosition(double t, JointVector* q_ref) const;
@@ -138,6 +187,15 @@ class DynamicPlant : public Plant, protected OdeSystem {
   void FrictionTorque(const JointVector& v, JointVector* f) const;
   /// Clips at the effort limits if enabled.
   void Clip(JointVector* tau) const;
+  /// Whether Clip changes entry i of an unclipped torque.
+  bool IsClipped(const JointVector& tau, int i) const {
+    return options_.clip_to_effort_limits && std::abs(tau[i]) > effort_[i];
+  }
+  /// ∂/∂v of FrictionTorque, per joint: F / v_s · (1 − tanh²(v / v_s)).
+  void FrictionSlope(const JointVector& v, JointVector* slope) const;
+  /// G = ∂g/∂q (gravity-torque stiffness) by forward differences of GravityTorques, given
+  /// g = g(q): n gravity sweeps.
+  void GravityStiffness(const JointVector& q, const JointVector& g, JointMatrix* G) const;
 
   int n_ = 0;
   int num_states_ = 0;

@@ -83,15 +83,18 @@ Eigen::Matrix3d RigidBodyDynamics::JointRotation(int i, double q_i) const {
   return R_PJ0_[i] * Eigen::AngleAxisd(q_i, axis_J_[i]).toRotationMatrix();
 }
 
-void RigidBodyDynamics::Rnea(const Eigen::Ref<const Eigen::VectorXd>& q, const double* qdot,
-                             const double* qddot, bool with_gravity, JointVector* tau) const {
-  std::array<Matrix3d, kMaxJoints> R;  // R_PJ of each joint at q.
+void RigidBodyDynamics::JointRotations(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                       Rotations* R) const {
+  for (int i = 0; i < n_; ++i) (*R)[i] = JointRotation(i, q[i]);
+}
+
+void RigidBodyDynamics::Rnea(const Rotations& R, const double* qdot, const double* qddot,
+                             bool with_gravity, JointVector* tau) const {
   std::array<Vector3d, kMaxJoints> F, N;
   // Base: at rest; gravity is a fictitious upward acceleration of the base.
   Vector3d w = Vector3d::Zero(), wdot = Vector3d::Zero();
   Vector3d a = with_gravity ? Vector3d(-gravity_B_) : Vector3d::Zero();
   for (int i = 0; i < n_; ++i) {
-    R[i] = JointRotation(i, q[i]);
     const Matrix3d Rt = R[i].transpose();
     const Vector3d& z = axis_J_[i];
     const double qd = qdot != nullptr ? qdot[i] : 0.0;
@@ -129,28 +132,49 @@ void RigidBodyDynamics::InverseDynamics(const Eigen::Ref<const Eigen::VectorXd>&
                                         const Eigen::Ref<const Eigen::VectorXd>& qdot,
                                         const Eigen::Ref<const Eigen::VectorXd>& qddot,
                                         JointVector* tau) const {
-  Rnea(q, qdot.data(), qddot.data(), true, tau);
+  Rotations R;
+  JointRotations(q, &R);
+  Rnea(R, qdot.data(), qddot.data(), true, tau);
 }
 
 void RigidBodyDynamics::Bias(const Eigen::Ref<const Eigen::VectorXd>& q,
                              const Eigen::Ref<const Eigen::VectorXd>& qdot, JointVector* b) const {
-  Rnea(q, qdot.data(), nullptr, true, b);
+  Rotations R;
+  JointRotations(q, &R);
+  Rnea(R, qdot.data(), nullptr, true, b);
 }
 
 void RigidBodyDynamics::GravityTorques(const Eigen::Ref<const Eigen::VectorXd>& q,
                                        JointVector* g) const {
-  Rnea(q, nullptr, nullptr, true, g);
+  Rotations R;
+  JointRotations(q, &R);
+  Rnea(R, nullptr, nullptr, true, g);
+}
+
+void RigidBodyDynamics::BiasGravityAndMassMatrix(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                                 const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                                                 JointVector* b, JointVector* g,
+                                                 JointMatrix* M) const {
+  Rotations R;
+  JointRotations(q, &R);
+  Rnea(R, qdot.data(), nullptr, true, b);
+  Rnea(R, nullptr, nullptr, true, g);
+  Crba(R, M);
 }
 
 void RigidBodyDynamics::MassMatrix(const Eigen::Ref<const Eigen::VectorXd>& q,
                                    JointMatrix* M) const {
-  std::array<Matrix3d, kMaxJoints> R;
+  Rotations R;
+  JointRotations(q, &R);
+  Crba(R, M);
+}
+
+void RigidBodyDynamics::Crba(const Rotations& R, JointMatrix* M) const {
   // Composite inertia of bodies i…n−1 in J_i: mass, first moment m·p_JoCcm, inertia about J_o.
   std::array<double, kMaxJoints> m_c;
   std::array<Vector3d, kMaxJoints> h_c;
   std::array<Matrix3d, kMaxJoints> I_c;
   for (int i = 0; i < n_; ++i) {
-    R[i] = JointRotation(i, q[i]);
     m_c[i] = mass_[i];
     h_c[i] = mass_[i] * p_JoBcm_J_[i];
     I_c[i] = I_Jo_J_[i];

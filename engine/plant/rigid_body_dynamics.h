@@ -73,6 +73,12 @@ class RigidBodyDynamics {
   /// The gravity torques g(q) (RNEA with q̇ = q̈ = 0); see the file comment for the sign.
   void GravityTorques(const Eigen::Ref<const Eigen::VectorXd>& q, JointVector* g) const;
 
+  /// Bias(q, q̇), GravityTorques(q) and MassMatrix(q) at once, with the joint rotations
+  /// computed once (what the plants' right-hand sides need).
+  void BiasGravityAndMassMatrix(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                const Eigen::Ref<const Eigen::VectorXd>& qdot, JointVector* b,
+                                JointVector* g, JointMatrix* M) const;
+
   /// Kinetic energy Σ_i ½ (m_i |v_Bcm_i|² + ω_iᵀ I_Bcm_i ω_i), computed from the body
   /// velocities (not from M), J.
   double KineticEnergy(const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -83,9 +89,14 @@ class RigidBodyDynamics {
   double PotentialEnergy(const Eigen::Ref<const Eigen::VectorXd>& q) const;
 
  private:
-  // RNEA core: the torques for (q, q̇, q̈) with or without gravity.
-  void Rnea(const Eigen::Ref<const Eigen::VectorXd>& q, const double* qdot, const double* qddot,
-            bool with_gravity, JointVector* tau) const;
+  using Rotations = std::array<Eigen::Matrix3d, kMaxJoints>;
+  // R_PJ of every joint at q.
+  void JointRotations(const Eigen::Ref<const Eigen::VectorXd>& q, Rotations* R) const;
+  // RNEA core: the torques for (q̇, q̈) at the rotations R, with or without gravity.
+  void Rnea(const Rotations& R, const double* qdot, const double* qddot, bool with_gravity,
+            JointVector* tau) const;
+  // CRBA core at the rotations R.
+  void Crba(const Rotations& R, JointMatrix* M) const;
   // Rotation from J_i to its parent frame at angle q_i.
   Eigen::Matrix3d JointRotation(int i, double q_i) const;
 

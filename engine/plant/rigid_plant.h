@@ -3,9 +3,38 @@
 /// @file
 /// The rigid arm: state (q, q̇), M(q) q̈ + b(q, q̇) + D q̇ + F tanh(q̇ / v_s) = τ, with τ from a
 /// joint velocity servo (see ServoMode) clipped at the effort limits, integrated with CVODE.
+///
+/// Servo-response predictor (option servo_response_predictor, on by default). At each restart
+/// (t₀, q₀, q̇₀), with the new command, the velocity servo makes q̈ ≈ −A (q̇ − q̇_∞): A =
+/// M(q₀)⁻¹ (K_v + D) for the decentralised PD, diag(K_v / N) for computed torque, 0 without
+/// torque. With q̈₀ the true acceleration at t₀ and τ = t − t₀ the predictor is the solution of
+/// that linear model (an exponential-Euler step),
+///   q̂̇(t) = q̇₀ + τ φ₁(−Aτ) q̈₀,   q̂(t) = q₀ + q̇₀ τ + τ² φ₂(−Aτ) q̈₀,   q̂̈(t) = e^{−Aτ} q̈₀,
+/// φ₁(z) = (e^z − 1)/z, φ₂(z) = (e^z − 1 − z)/z², evaluated in the eigenbasis of the symmetric
+/// S = K^½ M⁻¹ K^½ = V Λ Vᵀ (K = K_v + D), A = K^-½ V Λ Vᵀ K^½, so per mode and with
+/// series for small λτ. CVODE integrates the deviation u = (p, w) = (q − q̂, q̇ − q̂̇), which
+/// starts at 0 with zero derivative:
+///   ṗ = w,   ẇ = q̈(t, q̂ + p, q̂̇ + w) − q̂̈(t).
+/// This is an exact change of variables for any A (the plant's trajectory is the same, the test
+/// ServoResponsePredictorIsAnExactChangeOfVariables checks it): A only decides how much is left
+/// for CVODE. What is left is the effect of M(q) changing, Coriolis terms and clipping, small
+/// and smooth, so CVODE needs no small steps to resolve the 0.7 ms wrist transient after each
+/// command change: measured, 3–5 times fewer internal steps than integrating (q, q̇) at the same
+/// accuracy. The absolute tolerances then act on the deviation, i.e. directly on the error of
+/// q and q̇ (rtol·|u| is negligible). Costs per restart: one right-hand side and the 7 × 7
+/// eigen-decomposition (recomputed at every restart: keeping A while q moves 0.01 rad saved
+/// the decomposition but cost more steps); per right-hand side: 7 exponentials and three 7 × 7
+/// products. Held commands continue with the predictor of the last restart (still exact).
+///
+/// Jacobian (for CVODE's Newton iteration; equal for u and y since the predictor depends on t
+/// only): ∂q̇/∂q̇ = 1, ∂q̈/∂q ≈ M⁻¹ ∂(τ − g)/∂q, ∂q̈/∂q̇ ≈ M⁻¹ ∂(τ − D q̇ − f(q̇))/∂q̇, with the
+/// Coriolis and ∂M/∂q terms dropped (they are O(|q̇|) against K_v); for a clipped joint τ is
+/// constant and the gravity stiffness ∂g/∂q (by forward differences of g, n gravity sweeps)
+/// enters.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 
 #include "engine/plant/dynamic_plant.h"
 
@@ -27,13 +56,39 @@ class RigidPlant final : public DynamicPlant {
 
  protected:
   bool Rhs(double t, const double* y, double* ydot) override;
+  bool HasJacobian() const override { return true; }
+  bool Jacobian(double t, const double* y, const double* fy, double* J) override;
   void InitialState(const JointVector& q0, const JointVector& qdot0, StateVector* y) const override;
   void JointState(const double* y, JointVector* q, JointVector* qdot) const override;
   void ActuatorTorque(double t, const double* y, JointVector* tau) override;
+  bool BeginIntegration(double t0, const double* y0, double* u0) override;
+  void PhysicalState(double t, const double* u, double* y) const override;
 
  private:
+  // ServoTorque given b(q, q̇), g(q) and M(q) (only those the servo mode uses are read).
+  void ServoTorqueFromTerms(double t, const JointVector& q, const JointVector& v,
+                            const JointVector& b, const JointVector& g, const JointMatrix& M,
+                            bool clip, JointVector* tau) const;
+  // q̈ at (t, q, q̇) with the current command; false if M is not positive definite or q̈ is not
+  // finite.
+  bool Acceleration(double t, const JointVector& q, const JointVector& v, JointVector* a);
+  // The servo-response predictor at time t (see the file comment): q̂, q̂̇ and q̂̈ (skipped if
+  // a_hat is null).
+  void Predictor(double t, JointVector* q_hat, JointVector* v_hat, JointVector* a_hat) const;
+  // (q, q̇) from the integration variables u.
+  void ToPhysical(double t, const double* u, JointVector* q, JointVector* v) const;
+  // Sets modes_, modes_inverse_ and rates_ for the pose q; false if that fails.
+  bool ComputeServoModes(const JointVector& q);
+
   JointMatrix M_;
   Eigen::LLT<JointMatrix> llt_;
+  // The change of variables of the current integration: active, its origin (t_0, q_0, q̇_0), the
+  // servo modes A = T diag(λ) T⁻¹ and α = T⁻¹ q̈(t_0).
+  bool predictor_active_ = false;
+  double origin_t_ = 0.0;
+  JointVector origin_q_, origin_v_, alpha_, rates_;
+  JointMatrix modes_, modes_inverse_;
+  Eigen::SelfAdjointEigenSolver<JointMatrix> eigen_;
 };
 
 }  // namespace reflex::engine

@@ -89,14 +89,22 @@ void SeriesElasticPlant::JointState(const double* y, JointVector* q, JointVector
 }
 
 void SeriesElasticPlant::MotorTorque(double t, const double* y, JointVector* tau_m) {
+  JointVector g;
+  if (options_.servo != ServoMode::kZeroTorque) {
+    dynamics_.GravityTorques(Eigen::Map<const Eigen::VectorXd>(y, n_), &g);
+  }
+  MotorTorqueFromGravity(t, y, g, true, tau_m);
+}
+
+void SeriesElasticPlant::MotorTorqueFromGravity(double t, const double* y, const JointVector& g,
+                                                bool clip, JointVector* tau_m) const {
   if (options_.servo == ServoMode::kZeroTorque) {
     tau_m->setZero(n_);
     return;
   }
   const Eigen::Map<const Eigen::VectorXd> q(y, n_);
   const Eigen::Map<const Eigen::VectorXd> theta_dot(y + 3 * n_, n_);
-  dynamics_.GravityTorques(q, tau_m);
-  *tau_m += kv_.cwiseProduct(command_ - theta_dot);
+  *tau_m = g + kv_.cwiseProduct(command_ - theta_dot);
   if ((kp_.array() != 0.0).any()) {
     JointVector q_ref;
     ReferencePosition(t, &q_ref);
@@ -107,7 +115,7 @@ void SeriesElasticPlant::MotorTorque(double t, const double* y, JointVector* tau
     FrictionTorque(command_, &f);
     *tau_m += damping_.cwiseProduct(command_) + f;
   }
-  Clip(tau_m);
+  if (clip) Clip(tau_m);
 }
 
 void SeriesElasticPlant::ActuatorTorque(double t, const double* y, JointVector* tau) {
@@ -117,16 +125,15 @@ void SeriesElasticPlant::ActuatorTorque(double t, const double* y, JointVector* 
 bool SeriesElasticPlant::Rhs(double t, const double* y, double* ydot) {
   const Eigen::Map<const Eigen::VectorXd> y_map(y, 4 * n_);
   if (!y_map.allFinite()) return false;
-  JointVector q, v, tau_m, b, f;
+  JointVector q, v, tau_m, b, g, f;
   JointState(y, &q, &v);
   const Eigen::Map<const Eigen::VectorXd> theta(y + 2 * n_, n_);
   const Eigen::Map<const Eigen::VectorXd> theta_dot(y + 3 * n_, n_);
   const JointVector tau_s = K_.cwiseProduct(theta - q) + Ds_.cwiseProduct(theta_dot - v);
-  MotorTorque(t, y, &tau_m);
-  dynamics_.Bias(q, v, &b);
+  dynamics_.BiasGravityAndMassMatrix(q, v, &b, &g, &M_);
+  MotorTorqueFromGravity(t, y, g, true, &tau_m);
   FrictionTorque(v, &f);
   JointVector a = tau_s - b - damping_.cwiseProduct(v) - f;
-  dynamics_.MassMatrix(q, &M_);
   llt_.compute(M_);
   if (llt_.info() != Eigen::Success) return false;
   llt_.solveInPlace(a);
@@ -136,6 +143,56 @@ bool SeriesElasticPlant::Rhs(double t, const double* y, double* ydot) {
   ydot_map.segment(2 * n_, n_) = theta_dot;
   ydot_map.segment(3 * n_, n_) = (tau_m - tau_s).cwiseQuotient(B_);
   return ydot_map.allFinite();
+}
+
+bool SeriesElasticPlant::Jacobian(double t, const double* y, const double* /*fy*/, double* J) {
+  const Eigen::Map<const Eigen::VectorXd> y_map(y, 4 * n_);
+  if (!y_map.allFinite()) return false;
+  JointVector q, v;
+  JointState(y, &q, &v);
+  dynamics_.MassMatrix(q, &M_);
+  llt_.compute(M_);
+  if (llt_.info() != Eigen::Success) return false;
+  JointVector g, slope;
+  JointMatrix G;
+  dynamics_.GravityTorques(q, &g);
+  GravityStiffness(q, g, &G);
+  FrictionSlope(v, &slope);
+  // The unclipped motor torque, to know which joints are clipped (their τ_m is constant).
+  JointVector tau_m;
+  MotorTorqueFromGravity(t, y, g, false, &tau_m);
+  // Link: q̈ ≈ M⁻¹ (K (θ − q) + D_s (θ̇ − q̇) − g(q) − D q̇ − f(q̇)) (Coriolis and ∂M/∂q terms
+  // dropped). Motor: θ̈ = (τ_m − τ_s) / B.
+  JointMatrix Aq = -G;
+  Aq.diagonal() -= K_;
+  JointMatrix Av = JointMatrix::Zero(n_, n_);
+  Av.diagonal() = -(Ds_ + damping_ + slope);
+  JointMatrix At = K_.asDiagonal();
+  JointMatrix Atd = Ds_.asDiagonal();
+  llt_.solveInPlace(Aq);
+  llt_.solveInPlace(Av);
+  llt_.solveInPlace(At);
+  llt_.solveInPlace(Atd);
+  const int N = 4 * n_;
+  Eigen::Map<Eigen::MatrixXd> jac(J, N, N);
+  jac.setZero();
+  jac.block(0, n_, n_, n_).setIdentity();
+  jac.block(n_, 0, n_, n_) = Aq;
+  jac.block(n_, n_, n_, n_) = Av;
+  jac.block(n_, 2 * n_, n_, n_) = At;
+  jac.block(n_, 3 * n_, n_, n_) = Atd;
+  jac.block(2 * n_, 3 * n_, n_, n_).setIdentity();
+  const bool actuated = options_.servo != ServoMode::kZeroTorque;
+  for (int i = 0; i < n_; ++i) {
+    const double inv_b = 1.0 / B_[i];
+    const bool servo = actuated && !IsClipped(tau_m, i);
+    for (int j = 0; j < n_; ++j) jac(3 * n_ + i, j) = servo ? inv_b * G(i, j) : 0.0;
+    jac(3 * n_ + i, i) += inv_b * (K_[i] - (servo ? kp_[i] : 0.0));
+    jac(3 * n_ + i, n_ + i) = inv_b * Ds_[i];
+    jac(3 * n_ + i, 2 * n_ + i) = -inv_b * K_[i];
+    jac(3 * n_ + i, 3 * n_ + i) = -inv_b * (Ds_[i] + (servo ? kv_[i] : 0.0));
+  }
+  return jac.allFinite();
 }
 
 }  // namespace reflex::engine

@@ -64,12 +64,17 @@ class SeriesElasticPlant final : public DynamicPlant {
 
  protected:
   bool Rhs(double t, const double* y, double* ydot) override;
+  bool HasJacobian() const override { return true; }
+  bool Jacobian(double t, const double* y, const double* fy, double* J) override;
   void InitialState(const JointVector& q0, const JointVector& qdot0, StateVector* y) const override;
   void JointState(const double* y, JointVector* q, JointVector* qdot) const override;
   void ActuatorTorque(double t, const double* y, JointVector* tau) override;
 
  private:
   void MotorTorque(double t, const double* y, JointVector* tau_m);
+  // MotorTorque given g(q), clipped or not.
+  void MotorTorqueFromGravity(double t, const double* y, const JointVector& g, bool clip,
+                              JointVector* tau_m) const;
 
   JointVector K_, B_, Ds_;
   JointMatrix M_;

@@ -28,3 +28,11 @@ target_include_directories(qp_replay_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(qp_replay_test PRIVATE
                            REFLEX_QP_REPLAY="$<TARGET_FILE:reflex_qp_replay>")
 add_dependencies(qp_replay_test reflex_qp_replay)
+
+# Random-QP campaign (≥ 100,000 problems, ~10 s CPU in Release): statuses against ground truth
+# built into each problem, KKT residuals, warm starts and an ALGLIB subsample. REFLEX_CAMPAIGN_SCALE
+# scales the count (default 1.0, 0.2 under AddressSanitizer); see the top of the source.
+reflex_add_test(qp_campaign_test SOURCES qp_campaign_test.cc
+                DEPS reflex::qp reflex::qp_file ${ALGLIB_LIB} LABELS property)
+target_include_directories(qp_campaign_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_include_directories(qp_campaign_test SYSTEM PRIVATE ${ALGLIB_INCLUDE_DIRS})

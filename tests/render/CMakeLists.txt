@@ -20,6 +20,11 @@ reflex_add_test(reflex_render_test SOURCES render_test.cc DEPS reflex::render re
 target_compile_definitions(reflex_render_test PRIVATE
   REFLEX_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
+# reflex::plot (render/plot.h); ReadPng comes from reflex::render. The demo figures land in
+# <build>/tests/render/plot_test/.
+reflex_add_test(reflex_plot_test SOURCES plot_test.cc DEPS reflex::plot reflex::render LABELS unit)
+target_compile_definitions(reflex_plot_test PRIVATE REFLEX_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+
 reflex_add_test(reflex_render_snapshot_test SOURCES snapshot_test.cc
   DEPS reflex_render_snapshot_cases LABELS snapshot)
 

@@ -602,17 +602,26 @@ double CollisionWorld::MinimumDistance(ProximityPair* closest) const {
   return best;
 }
 
-void CollisionWorld::ObstacleDistances(double* distances) const {
+void CollisionWorld::ObstacleDistances(double* distances, Eigen::Vector3d* p_link,
+                                       Eigen::Vector3d* p_obstacle) const {
   const Impl& m = *impl_;
   NarrowphaseResult r;
   for (std::size_t o = 0; o < m.obstacles.size(); ++o) {
     double best = std::numeric_limits<double>::infinity();
+    const Impl::Geometry* best_arm = nullptr;
     for (const Impl::Geometry& g : m.arm) {
       if (SignedDistance(*g.object, *m.obstacles[o]->object, kNoCut, &r) && r.distance < best) {
         best = r.distance;
+        best_arm = &g;
       }
     }
     distances[o] = best;
+    if (p_link != nullptr && p_obstacle != nullptr && best_arm != nullptr) {
+      ProximityPair pair;
+      m.Fill(*best_arm, ProximityPair::kObstacle, static_cast<int>(o), kNoCut, &pair);
+      p_link[o] = pair.p_BP1;
+      p_obstacle[o] = pair.p_BP2;
+    }
   }
 }
 

@@ -170,7 +170,9 @@ class CollisionWorld final : public LinkPoseSource {
 
   /// The exact signed distance from the controlled arm to each obstacle (the minimum over the
   /// arm's links), without the d_i cull: distances[o] for o < num_obstacles(). For records.
-  void ObstacleDistances(double* distances) const;
+  /// If `p_link` and `p_obstacle` are not null they receive the witness points of each.
+  void ObstacleDistances(double* distances, Eigen::Vector3d* p_link = nullptr,
+                         Eigen::Vector3d* p_obstacle = nullptr) const;
 
   /// Moves the arm's objects to `data` and the obstacles to time t for direct distance queries
   /// (PairDistance) only: no broadphase update, and stateful laws are evaluated on their current

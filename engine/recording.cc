@@ -1,0 +1,351 @@
+#include "engine/recording.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace reflex::engine {
+namespace {
+
+// 10 significant digits; "inf"/"-inf"/"nan" spelled the same on every platform.
+void Number(std::string* out, double v) {
+  if (std::isnan(v)) {
+    *out += "nan";
+  } else if (std::isinf(v)) {
+    *out += v > 0 ? "inf" : "-inf";
+  } else {
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%.10g", v);
+    *out += buf;
+  }
+}
+
+class Json {
+ public:
+  void Key(const char* key) {
+    Separator();
+    out_ += "  \"";
+    out_ += key;
+    out_ += "\": ";
+  }
+  void Field(const char* key, double v) {
+    Key(key);
+    if (std::isfinite(v)) {
+      Number(&out_, v);
+    } else {
+      out_ += "null";
+    }
+  }
+  void Field(const char* key, long v) {
+    Key(key);
+    out_ += std::to_string(v);
+  }
+  void Field(const char* key, int v) { Field(key, static_cast<long>(v)); }
+  void Field(const char* key, bool v) {
+    Key(key);
+    out_ += v ? "true" : "false";
+  }
+  void Field(const char* key, const std::string& v) {
+    Key(key);
+    out_ += '"';
+    for (char c : v) {
+      if (c == '"' || c == '\\') {
+        out_ += '\\';
+        out_ += c;
+      } else if (static_cast<unsigned char>(c) < 0x20) {
+        char buf[8];
+        std::snprintf(buf, sizeof(buf), "\\u%04x", c);
+        out_ += buf;
+      } else {
+        out_ += c;
+      }
+    }
+    out_ += '"';
+  }
+  void Field(const char* key, const std::optional<double>& v) {
+    if (v) {
+      Field(key, *v);
+    } else {
+      Key(key);
+      out_ += "null";
+    }
+  }
+  std::string Finish() { return "{\n" + out_ + "\n}\n"; }
+
+ private:
+  void Separator() {
+    if (!out_.empty()) out_ += ",\n";
+  }
+  std::string out_;
+};
+
+}  // namespace
+
+TimeStats Stats(std::vector<double> seconds) {
+  TimeStats s;
+  if (seconds.empty()) return s;
+  std::sort(seconds.begin(), seconds.end());
+  auto at = [&](double q) {
+    const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(seconds.size())));
+    return seconds[std::min(seconds.size() - 1, i == 0 ? 0 : i - 1)];
+  };
+  s.median = at(0.5);
+  s.p99 = at(0.99);
+  s.max = seconds.back();
+  return s;
+}
+
+RunSummary Summarise(const Simulator& simulator) {
+  const Scenario& sc = simulator.scenario();
+  const SimulationResult& r = simulator.result();
+  const ik::ControllerOptions& c = simulator.controller().options();
+  const ik::KinematicChain& chain = simulator.chain();
+  const int n = chain.num_joints();
+  RunSummary s;
+  s.scenario = sc.name;
+  s.run = sc.run;
+  s.title = sc.title;
+  s.family = sc.family;
+  s.plant = ToString(sc.plant);
+  s.alpha = c.alpha;
+  s.epsilon = c.epsilon;
+  s.relaxed = c.relaxation.enabled;
+  s.obstacle_avoidance = sc.obstacle_avoidance;
+  s.num_obstacles = static_cast<int>(sc.obstacles.size());
+  s.ticks = static_cast<int>(r.ticks.size());
+  s.completed = r.completed;
+  s.failure = r.failure;
+  s.security_distance = c.security_distance;
+  s.min_distance = r.min_distance;
+  s.min_distance_time = r.min_distance_time;
+  s.distance_margin = r.min_distance - c.security_distance;
+  s.violation_samples = r.violation_samples;
+  s.min_m_normalised = std::numeric_limits<double>::infinity();
+  s.min_joint_margin = std::numeric_limits<double>::infinity();
+  const double dt = c.dt;
+  const bool relaxed_window_exists = c.relaxation.enabled;
+  double sum_m = 0.0;
+  for (std::size_t k = 0; k < r.ticks.size(); ++k) {
+    const TickRecord& t = r.ticks[k];
+    const ik::TickDiagnostics& d = t.diagnostics;
+    const double mn = d.m_normalised;
+    s.max_m_normalised = std::max(s.max_m_normalised, mn);
+    if (mn < s.min_m_normalised) {
+      s.min_m_normalised = mn;
+      s.time_of_min_m = t.t;
+    }
+    sum_m += mn;
+    if (!s.time_to_0_8 && mn >= 0.8) s.time_to_0_8 = t.t;
+    s.max_position_error = std::max(s.max_position_error, d.position_error);
+    s.max_orientation_error = std::max(s.max_orientation_error, d.orientation_error);
+    if (relaxed_window_exists) s.max_path_deviation = std::max(s.max_path_deviation, d.position_error);
+    s.max_slack_norm = std::max(s.max_slack_norm, d.slack_norm);
+    s.min_joint_margin = std::min(s.min_joint_margin, t.dense_min_joint_margin);
+    s.infeasible_ticks += d.first_status == ik::QpStatus::kInfeasible;
+    if (d.fallback != ik::Fallback::kNone) {
+      ++s.fallback_ticks;
+      s.relaxed_fallbacks += d.fallback == ik::Fallback::kRelaxed;
+      s.soft_fallbacks += d.fallback == ik::Fallback::kSoftConstraints;
+      s.safe_stops += d.fallback == ik::Fallback::kSafeStop;
+      // A fallback is reported when the configured problem's status says why it was needed.
+      if (d.first_status == ik::QpStatus::kOptimal && !d.invalid_input) ++s.unreported_fallbacks;
+    }
+    s.check_failures += d.check_failed;
+    s.max_iterations = std::max(s.max_iterations, d.iterations);
+    const bool finite = t.q.allFinite() && t.qdot.allFinite() && t.command.allFinite() &&
+                        t.tau.allFinite() && std::isfinite(d.m);
+    s.non_finite_values += !finite;
+    s.fault_ticks += (t.events & kEventFaultInjected) != 0;
+    s.held_ticks += (t.events & kEventHeldMeasurement) != 0;
+    s.loop_safe_stops += (t.events & kEventSafeStop) != 0;
+    for (int i = 0; i < n; ++i) {
+      s.max_joint_speed_ratio =
+          std::max(s.max_joint_speed_ratio, std::abs(t.command[i]) / chain.velocity_limits()[i]);
+    }
+    if (k >= 1) {
+      const JointVector a = (t.command - r.ticks[k - 1].command) / dt;
+      s.max_joint_acceleration = std::max(s.max_joint_acceleration, a.cwiseAbs().maxCoeff());
+      if (k >= 2) {
+        const JointVector a0 = (r.ticks[k - 1].command - r.ticks[k - 2].command) / dt;
+        s.max_joint_jerk = std::max(s.max_joint_jerk, ((a - a0) / dt).cwiseAbs().maxCoeff());
+      }
+    }
+  }
+  if (!r.ticks.empty()) {
+    s.mean_m_normalised = sum_m / static_cast<double>(r.ticks.size());
+    const ik::TickDiagnostics& last = r.ticks.back().diagnostics;
+    s.final_m_normalised = last.m_normalised;
+    s.final_position_error = last.position_error;
+    s.final_orientation_error = last.orientation_error;
+    s.goal_reached = last.position_error <= 1e-3 && last.orientation_error <= 1e-2;
+  }
+  return s;
+}
+
+std::string TimeseriesCsv(const Simulator& simulator) {
+  const SimulationResult& r = simulator.result();
+  const ik::KinematicChain& chain = simulator.chain();
+  const int n = chain.num_joints();
+  const int num_obstacles = simulator.world().num_obstacles();
+  std::string out;
+  out.reserve(r.ticks.size() * (60 + 4 * num_obstacles) * 12);
+  out += "t";
+  for (const char* prefix : {"q_", "qdot_", "cmd_", "tau_"}) {
+    for (int i = 0; i < n; ++i) out += "," + (prefix + chain.description().joints[i].name);
+  }
+  out +=
+      ",m,m_normalised,hand_x,hand_y,hand_z,hand_qw,hand_qx,hand_qy,hand_qz,ref_x,ref_y,ref_z,"
+      "ref_qw,ref_qx,ref_qy,ref_qz,position_error,orientation_error,slack_norm,min_distance,"
+      "dense_min_distance,joint_margin";
+  for (int o = 0; o < num_obstacles; ++o) {
+    const std::string& name = simulator.world().obstacle(o).name();
+    for (const char* field : {"_x", "_y", "_z", "_distance"}) out += "," + name + field;
+  }
+  out += ",qp_status,first_status,fallback,iterations,collision_rows,events\n";
+  for (const TickRecord& t : r.ticks) {
+    const ik::TickDiagnostics& d = t.diagnostics;
+    Number(&out, t.t);
+    for (const JointVector* v : {&t.q, &t.qdot, &t.command, &t.tau}) {
+      for (int i = 0; i < n; ++i) {
+        out += ',';
+        Number(&out, (*v)[i]);
+      }
+    }
+    double min_d = std::numeric_limits<double>::infinity();
+    for (int o = 0; o < t.num_obstacles; ++o) min_d = std::min(min_d, t.obstacles[o].distance);
+    const double values[] = {d.m,
+                             d.m_normalised,
+                             t.p_hand.x(),
+                             t.p_hand.y(),
+                             t.p_hand.z(),
+                             t.R_hand.w(),
+                             t.R_hand.x(),
+                             t.R_hand.y(),
+                             t.R_hand.z(),
+                             t.p_ref.x(),
+                             t.p_ref.y(),
+                             t.p_ref.z(),
+                             t.R_ref.w(),
+                             t.R_ref.x(),
+                             t.R_ref.y(),
+                             t.R_ref.z(),
+                             d.position_error,
+                             d.orientation_error,
+                             d.slack_norm,
+                             min_d,
+                             t.dense_min_distance,
+                             t.dense_min_joint_margin};
+    for (double v : values) {
+      out += ',';
+      Number(&out, v);
+    }
+    for (int o = 0; o < t.num_obstacles; ++o) {
+      const ObstacleSample& s = t.obstacles[o];
+      for (double v : {s.p_BSo.x(), s.p_BSo.y(), s.p_BSo.z(), s.distance}) {
+        out += ',';
+        Number(&out, v);
+      }
+    }
+    out += ',';
+    out += ik::ToString(d.qp_status);
+    out += ',';
+    out += ik::ToString(d.first_status);
+    out += ',';
+    out += ik::ToString(d.fallback);
+    out += ',' + std::to_string(d.iterations) + ',' + std::to_string(d.collision_rows) + ',' +
+           std::to_string(t.events) + '\n';
+  }
+  return out;
+}
+
+std::string SummaryJson(const RunSummary& s) {
+  Json j;
+  j.Field("scenario", s.scenario);
+  j.Field("run", s.run);
+  j.Field("title", s.title);
+  j.Field("family", s.family);
+  j.Field("plant", s.plant);
+  j.Field("alpha", s.alpha);
+  j.Field("epsilon", s.epsilon);
+  j.Field("relaxed", s.relaxed);
+  j.Field("obstacle_avoidance", s.obstacle_avoidance);
+  j.Field("num_obstacles", s.num_obstacles);
+  j.Field("ticks", s.ticks);
+  j.Field("completed", s.completed);
+  j.Field("failure", s.failure);
+  j.Field("max_m_normalised", s.max_m_normalised);
+  j.Field("mean_m_normalised", s.mean_m_normalised);
+  j.Field("final_m_normalised", s.final_m_normalised);
+  j.Field("min_m_normalised", s.min_m_normalised);
+  j.Field("time_of_min_m", s.time_of_min_m);
+  j.Field("time_to_0_8", s.time_to_0_8);
+  j.Field("min_distance", s.min_distance);
+  j.Field("min_distance_time", s.min_distance_time);
+  j.Field("security_distance", s.security_distance);
+  j.Field("distance_margin", s.distance_margin);
+  j.Field("violation_samples", s.violation_samples);
+  j.Field("max_position_error", s.max_position_error);
+  j.Field("max_orientation_error", s.max_orientation_error);
+  j.Field("final_position_error", s.final_position_error);
+  j.Field("final_orientation_error", s.final_orientation_error);
+  j.Field("goal_reached", s.goal_reached);
+  j.Field("max_path_deviation", s.max_path_deviation);
+  j.Field("max_slack_norm", s.max_slack_norm);
+  j.Field("min_joint_margin", s.min_joint_margin);
+  j.Field("infeasible_ticks", s.infeasible_ticks);
+  j.Field("fallback_ticks", s.fallback_ticks);
+  j.Field("relaxed_fallbacks", s.relaxed_fallbacks);
+  j.Field("soft_fallbacks", s.soft_fallbacks);
+  j.Field("safe_stops", s.safe_stops);
+  j.Field("unreported_fallbacks", s.unreported_fallbacks);
+  j.Field("check_failures", s.check_failures);
+  j.Field("non_finite_values", s.non_finite_values);
+  j.Field("fault_ticks", s.fault_ticks);
+  j.Field("held_ticks", s.held_ticks);
+  j.Field("loop_safe_stops", s.loop_safe_stops);
+  j.Field("max_joint_acceleration", s.max_joint_acceleration);
+  j.Field("max_joint_jerk", s.max_joint_jerk);
+  j.Field("max_joint_speed_ratio", s.max_joint_speed_ratio);
+  j.Field("max_iterations", s.max_iterations);
+  return j.Finish();
+}
+
+std::string TimingCsv(const SimulationResult& r) {
+  std::string out = "t,solve_us,control_us,plant_us,monitor_us,tick_us\n";
+  for (std::size_t k = 0; k < r.timing.size(); ++k) {
+    const TickTiming& t = r.timing[k];
+    Number(&out, r.ticks[k].t);
+    for (double v : {t.solve_s, t.control_s, t.plant_s, t.monitor_s, t.tick_s}) {
+      out += ',';
+      Number(&out, v * 1e6);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+std::string TimingJson(const SimulationResult& r) {
+  Json j;
+  auto add = [&](const char* name, double TickTiming::*field) {
+    std::vector<double> v;
+    v.reserve(r.timing.size());
+    for (const TickTiming& t : r.timing) v.push_back(t.*field);
+    const TimeStats s = Stats(v);
+    const std::string base(name);
+    j.Field((base + "_median_us").c_str(), s.median * 1e6);
+    j.Field((base + "_p99_us").c_str(), s.p99 * 1e6);
+    j.Field((base + "_max_us").c_str(), s.max * 1e6);
+  };
+  add("solve", &TickTiming::solve_s);
+  add("control", &TickTiming::control_s);
+  add("plant", &TickTiming::plant_s);
+  add("monitor", &TickTiming::monitor_s);
+  add("tick", &TickTiming::tick_s);
+  double total = 0.0;
+  for (const TickTiming& t : r.timing) total += t.tick_s;
+  j.Field("total_s", total);
+  return j.Finish();
+}
+
+}  // namespace reflex::engine

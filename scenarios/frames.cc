@@ -1,0 +1,157 @@
+#include "scenarios/frames.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "render/camera.h"
+#include "world/robot_model.h"
+
+namespace reflex::suite {
+namespace {
+
+// Green far away, amber near d_i, red at d_s.
+render::Rgba DistanceColour(double d, double d_s, double d_i) {
+  const double u = std::clamp((d - d_s) / (d_i - d_s), 0.0, 1.0);
+  return render::Rgba(1.0 - 0.8 * u, 0.25 + 0.6 * u, 0.15, 1.0);
+}
+
+}  // namespace
+
+std::string Caption(const engine::Simulator& sim, int k) {
+  const engine::TickRecord& t = sim.result().ticks[k];
+  double d = std::numeric_limits<double>::infinity();
+  for (int o = 0; o < t.num_obstacles; ++o) d = std::min(d, t.obstacles[o].distance);
+  char line[256];
+  if (std::isfinite(d)) {
+    std::snprintf(line, sizeof(line), "t = %.2f s   m/m_max = %.3f   min distance = %.3f m", t.t,
+                  t.diagnostics.m_normalised, d);
+  } else {
+    std::snprintf(line, sizeof(line), "t = %.2f s   m/m_max = %.3f", t.t,
+                  t.diagnostics.m_normalised);
+  }
+  return line;
+}
+
+render::Scene BuildScene(const engine::Simulator& sim, int k, const std::string& caption) {
+  const engine::Scenario& sc = sim.scenario();
+  const world::RobotModel& model = sim.model();
+  const engine::SimulationResult& r = sim.result();
+  const engine::TickRecord& t = r.ticks[k];
+  render::Scene scene;
+  std::map<std::string, double> joints = sc.fixed_joints;
+  const ik::ChainDescription& chain = sim.chain().description();
+  for (int i = 0; i < sim.chain().num_joints(); ++i) joints[chain.joints[i].name] = t.q[i];
+  render::AddRobot(model, world::ComputeLinkPoses(model, joints), &scene);
+  const double d_i = sim.controller().options().influence_distance;
+  const double d_s = sim.controller().options().security_distance;
+  for (int o = 0; o < t.num_obstacles; ++o) {
+    const world::SphereObstacle& obstacle = sim.world().obstacle(o);
+    const Eigen::Vector4d& c = obstacle.rgba();
+    render::AddObstacle(t.obstacles[o].p_BSo, obstacle.radius(), &scene,
+                        sc.output.show_shells ? d_i : 0.0, sc.output.show_shells ? d_s : 0.0,
+                        render::Rgba(c[0], c[1], c[2], c[3]));
+    // The obstacle's own path so far.
+    render::Polyline trail;
+    for (int j = 0; j <= k; j += 2) trail.points_W.push_back(r.ticks[j].obstacles[o].p_BSo);
+    trail.rgba = render::Rgba(c[0], c[1], c[2], 0.8);
+    trail.width_px = 1.5;
+    if (trail.points_W.size() >= 2) scene.polylines.push_back(trail);
+  }
+  // Reference (whole) and actual (so far) hand paths.
+  render::Polyline ref, actual;
+  ref.rgba = render::Rgba(0.1, 0.35, 0.95, 1.0);
+  actual.rgba = render::Rgba(0.95, 0.2, 0.6, 1.0);
+  for (std::size_t j = 0; j < r.ticks.size(); j += 2) ref.points_W.push_back(r.ticks[j].p_ref);
+  for (int j = 0; j <= k; j += 2) actual.points_W.push_back(r.ticks[j].p_hand);
+  if (ref.points_W.size() >= 2) scene.polylines.push_back(ref);
+  if (actual.points_W.size() >= 2) scene.polylines.push_back(actual);
+  // The closest-point segment of each obstacle within 2 d_i, coloured by its distance.
+  for (int o = 0; o < t.num_obstacles; ++o) {
+    const engine::ObstacleSample& s = t.obstacles[o];
+    if (!(s.distance < 2.0 * d_i) || s.distance <= 0.0) continue;
+    render::LineSegment segment;
+    segment.p0_W = s.p_obstacle;
+    segment.p1_W = s.p_link;
+    segment.rgba = DistanceColour(s.distance, d_s, d_i);
+    segment.width_px = 3.0;
+    scene.segments.push_back(segment);
+  }
+  scene.caption.push_back(sc.name + " / " + sc.run);
+  scene.caption.push_back(caption);
+  return scene;
+}
+
+std::vector<Frame> KeyFrames(const engine::Simulator& sim) {
+  const engine::SimulationResult& r = sim.result();
+  const int last = static_cast<int>(r.ticks.size()) - 1;
+  std::vector<Frame> frames;
+  if (last < 0) return frames;
+  const engine::OutputSpec& out = sim.scenario().output;
+  auto time_of = [&](int k) { return r.ticks[k].t; };
+  char what[128];
+  if (out.key_frames) {
+    frames.push_back({"frame_start", "start (t = 0 s)", 0});
+    std::snprintf(what, sizeof(what), "end (t = %.2f s)", time_of(last));
+    frames.push_back({"frame_end", what, last});
+    if (r.ticks[0].num_obstacles > 0) {
+      int best = 0;
+      double best_d = std::numeric_limits<double>::infinity();
+      for (int k = 0; k <= last; ++k) {
+        for (int o = 0; o < r.ticks[k].num_obstacles; ++o) {
+          if (r.ticks[k].obstacles[o].distance < best_d) {
+            best_d = r.ticks[k].obstacles[o].distance;
+            best = k;
+          }
+        }
+      }
+      std::snprintf(what, sizeof(what), "minimum distance %.3f m (t = %.2f s)", best_d,
+                    time_of(best));
+      frames.push_back({"frame_min_distance", what, best});
+    }
+    int best = 0;
+    for (int k = 0; k <= last; ++k) {
+      if (r.ticks[k].diagnostics.m_normalised < r.ticks[best].diagnostics.m_normalised) best = k;
+    }
+    std::snprintf(what, sizeof(what), "minimum m/m_max %.3f (t = %.2f s)",
+                  r.ticks[best].diagnostics.m_normalised, time_of(best));
+    frames.push_back({"frame_min_m", what, best});
+  }
+  const double dt = sim.controller().options().dt;
+  for (double t : out.frame_times) {
+    const int k = std::clamp(static_cast<int>(std::llround(t / dt)), 0, last);
+    char name[64];
+    std::snprintf(name, sizeof(name), "frame_t%.2f", t);
+    std::snprintf(what, sizeof(what), "t = %.2f s", time_of(k));
+    frames.push_back({name, what, k});
+  }
+  return frames;
+}
+
+render::Image RenderTick(render::Renderer* renderer, const engine::Simulator& sim, int k,
+                         int width, int height, const std::string& caption) {
+  const render::Camera camera = render::CameraPreset(sim.scenario().output.camera, width, height);
+  return renderer->Render(BuildScene(sim, k, caption), camera);
+}
+
+render::Image SideBySide(const std::vector<render::Image>& images, int gap) {
+  int width = 0, height = 0;
+  for (const render::Image& i : images) {
+    width += i.width;
+    height = std::max(height, i.height);
+  }
+  width += gap * std::max(0, static_cast<int>(images.size()) - 1);
+  render::Image out(width, height);
+  std::fill(out.rgba.begin(), out.rgba.end(), 255);
+  int x0 = 0;
+  for (const render::Image& i : images) {
+    for (int y = 0; y < i.height; ++y) {
+      std::copy(i.pixel(0, y), i.pixel(0, y) + 4 * i.width, out.pixel(x0, y));
+    }
+    x0 += i.width + gap;
+  }
+  return out;
+}
+
+}  // namespace reflex::suite

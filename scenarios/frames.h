@@ -1,0 +1,43 @@
+#pragma once
+
+/// @file
+/// Pictures of a run: the world state at a tick turned into a render::Scene (the robot at its
+/// measured joint angles, the obstacles with their d_i and d_s shells, the reference and actual
+/// hand paths up to that tick, the closest-point segments coloured by distance, a caption), and
+/// the key frames, film strip and side-by-side comparisons a scenario asks for.
+
+#include <string>
+#include <vector>
+
+#include "engine/simulator.h"
+#include "render/image.h"
+#include "render/renderer.h"
+#include "render/scene.h"
+
+namespace reflex::suite {
+
+/// The scene at tick k of a finished run.
+render::Scene BuildScene(const engine::Simulator& simulator, int k, const std::string& caption);
+
+/// One named picture of a run.
+struct Frame {
+  std::string name;  ///< File stem, e.g. "frame_start".
+  std::string what;  ///< One line for the report, e.g. "start (t = 0 s)".
+  int tick = 0;
+};
+
+/// The key frames a run's OutputSpec asks for: start, end, minimum distance (if there are
+/// obstacles), minimum m, and any extra times.
+std::vector<Frame> KeyFrames(const engine::Simulator& simulator);
+
+/// Renders tick k with the run's camera and size.
+render::Image RenderTick(render::Renderer* renderer, const engine::Simulator& simulator, int k,
+                         int width, int height, const std::string& caption);
+
+/// Places images side by side (same height) with a gap of `gap` white pixels.
+render::Image SideBySide(const std::vector<render::Image>& images, int gap = 8);
+
+/// The caption of tick k: scenario/run, t, m / m_max, minimum distance.
+std::string Caption(const engine::Simulator& simulator, int k);
+
+}  // namespace reflex::suite

@@ -1,0 +1,22 @@
+name: paper_s2_alpha
+title: "Paper scenario 2: a path that drives the arm towards a singularity, α swept"
+description: >
+  The paper's second scenario (its exact path is not published): from q0 = (0.3, -0.55, -0.4,
+  0.9, 0.3, 1.0, 0.2) the left hand reaches 0.22 m straight out, along the line from the
+  shoulder to the hand, in 2.5 s, so that the elbow nearly straightens (the arm's
+  stretched-out singularity), then comes back in 2.5 s (cubic segments). Strict tracking; α
+  swept. The paper reports that α raises m along the path but barely near the singularity.
+family: paper_scenario_2
+robot:
+  urdf: ../assets/baxter/baxter.urdf
+  manipulability_reference: ../assets/baxter/left_arm_manipulability.yaml
+initial:
+  q: [0.920, -1.188, -0.192, 1.629, -0.417, 0.440, 2.101]
+path:
+  scaling: cubic
+  waypoints:
+    - {time: 2.5, offset: [0.127, -0.326, 0]}
+    - {time: 5.0, offset: [0, 0, 0]}
+duration: 5.5
+controller:
+  alpha: [0, 5000, 15000, 90000]

@@ -1,0 +1,5 @@
+// reflex: runs scenario files (see `reflex --help` and scenarios/README.md).
+
+#include "scenarios/command.h"
+
+int main(int argc, char** argv) { return reflex::suite::Main(argc, argv, "reflex", {}); }

@@ -1,0 +1,57 @@
+#pragma once
+
+/// @file
+/// Runs scenarios and writes what each run leaves behind, in parallel on the machine's cores.
+///
+/// Per run, in OUT/<scenario>/<run>/: timeseries.csv, summary.json (engine/recording.h),
+/// timing.csv, timing.json, and unless disabled the plots (manipulability, distance, path,
+/// joints, solver; PNG and SVG) and the key frames (PNG). A run's files are written into a
+/// hidden sibling folder that is renamed into place when the run is complete, so an
+/// interrupted run never leaves a folder that looks complete, and a second run into the same
+/// place replaces the first cleanly.
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/recording.h"
+#include "engine/scenario.h"
+#include "engine/simulator.h"
+#include "scenarios/frames.h"
+
+namespace reflex::suite {
+
+struct RunOptions {
+  std::filesystem::path out = "out";  ///< Root output folder.
+  bool images = true;                 ///< Render the key frames.
+  bool plots = true;                  ///< Draw the per-run plots.
+  int jobs = 0;                       ///< Worker threads; 0: one per core.
+  bool quiet = false;                 ///< No progress lines.
+};
+
+/// What one run gave.
+struct RunOutcome {
+  engine::Scenario scenario;
+  std::shared_ptr<engine::Simulator> simulator;  ///< Kept for suite-level figures.
+  engine::RunSummary summary;
+  engine::TimeStats tick, solve, plant, monitor;
+  double wall_s = 0.0;  ///< Simulation wall time (without files, plots, images).
+  std::filesystem::path dir;
+  std::vector<Frame> frames;       ///< Key frames written (frame.name + ".png").
+  std::vector<std::string> plots;  ///< Plot stems written (stem + ".png" / ".svg").
+  bool ok = false;
+  std::string error;
+};
+
+/// Runs every scenario (in parallel) and writes its files. Never throws for a failing run: its
+/// outcome says why. Results are in the order of `runs`, whatever the thread schedule.
+/// @throws std::exception (reflex::InputError) if the output folder cannot be created.
+std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
+                               const RunOptions& options);
+
+/// The folder of one run: OUT/<scenario>/<run>.
+std::filesystem::path RunFolder(const std::filesystem::path& out, const engine::Scenario& s);
+
+}  // namespace reflex::suite

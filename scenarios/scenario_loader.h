@@ -1,0 +1,80 @@
+#pragma once
+
+/// @file
+/// Reads a scenario file (YAML, scenarios/*.yaml) into engine::Scenario structs: it validates the
+/// whole file before anything runs and expands its sweeps into one Scenario per run.
+///
+/// Errors. Every problem throws one exception whose message has the form
+///   `FILE:LINE:COL: error: KEY.PATH: what was found; expected …`
+/// with the 1-based line and column of the offending key or value (from yaml-cpp's marks) and the
+/// dotted key path (list items as `obstacles[1].radius`, one value of a sweep as
+/// `controller.alpha[2]`; errors found while building a later run of a sweep end with
+/// `[run NAME]`). It reports YAML syntax errors, unknown keys (with the keys allowed there and the
+/// nearest one by edit distance), duplicate keys, wrong types (numbers and booleans must be plain
+/// scalars: `"5"` is a string), missing required keys, out-of-range or non-finite values (.nan,
+/// .inf, overflowing literals; only controller.joint_damper.max_acceleration accepts .inf),
+/// missing files, initial joint angles outside the URDF limits (and initial velocities beyond
+/// them), unknown joints and links, a manipulability reference for another chain, and the first
+/// message of ik::ControllerOptions::IsValid() (at the `controller` key) and of the obstacles' own
+/// validation (at the obstacle). The loader never lets another exception type escape: yaml-cpp's
+/// and the standard library's are converted. Hostile input is bounded: at most 4 MiB of text,
+/// 100 nested brackets, block content within 400 columns, 10000 items per list, 1e6 values read
+/// over all runs (aliases cannot multiply work), 1e7 ticks.
+///
+/// Schema notes (every key is optional unless said, with the struct's default):
+/// robot.urdf, robot.manipulability_reference, initial.q and duration are required; the chain is
+/// taken from the whole URDF model (world::LoadRobotModel + world::ExtractChain), which also
+/// checks robot.fixed_joints (joints off the chain with a position, inside their limits) and an
+/// intruder's target link. Every obstacle needs name (unique), radius and motion.type, and every
+/// parameter of its motion law except t0, phase and interpolation (default linear). A waypoint
+/// needs time and exactly one of offset or position. A fault needs type; obstacle_jump needs
+/// obstacle and offset and takes no ticks, the other types take no obstacle or offset.
+/// controller.relaxation.t_final defaults to the last waypoint's time, or duration without
+/// waypoints. output.frame_times must lie in [0, duration]; name must be a file-name-safe
+/// identifier ([A-Za-z0-9_.-]).
+///
+/// Sweeps. Any scalar field may hold a list of values instead (`alpha: [0, 1000, 5000]`); a
+/// vector field (q, offset, centre, …) is swept by a list of vectors, and `positions` of a
+/// waypoint motion by a list of position lists. The structural keys (name, title, description,
+/// family, sweep, motion.type, faults[].type, faults[].obstacle, obstacles[].name) cannot be
+/// swept. With `sweep: product` (the default) the runs are every combination, the first swept
+/// field in file order varying slowest; with `sweep: zip` every swept list must have the same
+/// length and run i takes the i-th value of each. At most kMaxRuns runs.
+///
+/// Run names (engine::Scenario::run) join one `KEY_VALUE` part per swept field, in file order,
+/// with '-': "alpha_5000-epsilon_1". KEY is the leaf key (the full dotted path if two swept
+/// fields share a leaf key); VALUE is the value as written, made filesystem-safe ('-' becomes
+/// 'm', '+' 'p', other characters outside [A-Za-z0-9._] '_'; the values of one sweep must differ,
+/// and a name that sanitising made equal to an earlier one gets a suffix "_2", "_3", …). Booleans
+/// read KEY_on / KEY_off, and a swept `enabled` is named after its parent ("relaxation_on").
+/// Vectors of up to four numbers join them with '_' ("offset_0_0_0.2"); longer vectors and position
+/// lists use the 1-based index of the value in the sweep ("q_2"). A file without sweeps has one
+/// run, "default".
+
+#include <string>
+#include <vector>
+
+#include "engine/scenario.h"
+
+namespace reflex::scenario {
+
+/// The largest number of runs one scenario file may expand into.
+inline constexpr int kMaxRuns = 256;
+
+/// Parses a scenario file, validates it completely, and expands its sweeps into one Scenario per
+/// run. Relative paths in the file (robot.urdf, robot.manipulability_reference) are resolved
+/// against the file's folder.
+/// @throws std::exception (reflex::InputError) in the form described in the file comment;
+/// reflex::ModelError with the same `FILE:LINE:COL: error: robot.urdf:` prefix if the URDF
+/// cannot be used.
+std::vector<engine::Scenario> LoadScenarioFile(const std::string& path);
+
+/// LoadScenarioFile on text held in memory (used by the fuzz target): relative paths resolve
+/// against `base_dir`, and `source_name` stands for the file in messages, in Scenario::source
+/// and (its stem) as the default Scenario::name.
+/// @throws std::exception as LoadScenarioFile.
+std::vector<engine::Scenario> LoadScenarioFromString(const std::string& text,
+                                                     const std::string& source_name,
+                                                     const std::string& base_dir);
+
+}  // namespace reflex::scenario
