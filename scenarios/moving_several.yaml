@@ -20,7 +20,7 @@ obstacles:
   - name: bobbing
     radius: 0.05
     color: [0.2, 0.6, 0.9, 1.0]
-    motion: {type: oscillation, centre: [0.15, 0.75, 0.62], axis: [0, 0, 1], amplitude: 0.08,
+    motion: {type: oscillation, centre: [0.45, 0.45, 0.62], axis: [0, 0, 1], amplitude: 0.08,
              frequency: 0.4}
   - name: circling
     radius: 0.05

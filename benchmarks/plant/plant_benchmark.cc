@@ -156,44 +156,49 @@ void RunPlantTick(benchmark::State& state, PlantType* plant, bool changing) {
                                                       benchmark::Counter::kAvgIterations);
 }
 
-// One 10 ms step of a CVODE plant; arguments: command changing (0/1), −log10 rtol, reinit (0/1).
+// One 10 ms step of a CVODE plant; arguments: command changing (0/1) and the configuration,
+// cumulative: 0 the old defaults (rtol 1e-8, atol 1e-10 on every state, difference-quotient
+// Jacobian, CVODE's initial step), 1 + the analytic Jacobian, 2 + the default tolerances and
+// initial step (rtol 1e-6, atol 1e-8 rad / 1e-6 rad/s, h0 = 0.1 ms), 3 + the servo-response
+// predictor (rigid only): the defaults.
 template <typename PlantType>
 void RunDynamicPlantStep(benchmark::State& state) {
   DynamicPlantOptions options;
   options.nominal_q = Neutral();
-  options.cvode.relative_tolerance = std::pow(10.0, -static_cast<double>(state.range(1)));
-  options.cvode.absolute_tolerance = 1e-2 * options.cvode.relative_tolerance;
-  options.reinitialize_on_command_change = state.range(2) != 0;
+  const int config = static_cast<int>(state.range(1));
+  if (config < 2) {
+    options.cvode.relative_tolerance = 1e-8;
+    options.cvode.absolute_tolerance = 1e-10;
+    options.rate_tolerance_factor = 1.0;
+    options.cvode.initial_step = 0.0;
+  }
+  options.cvode.use_system_jacobian = config >= 1;
+  options.servo_response_predictor = config >= 3;
   PlantType plant(world::LoadChainFromUrdf(UrdfPath()), options);
   RunPlantTick(state, &plant, state.range(0) != 0);
 }
 
 void BM_RigidPlantStep10ms(benchmark::State& state) { RunDynamicPlantStep<RigidPlant>(state); }
 BENCHMARK(BM_RigidPlantStep10ms)
-    ->ArgNames({"changing", "rtol_exp", "reinit"})
-    ->Args({1, 8, 0})
-    ->Args({1, 8, 1})
-    ->Args({0, 8, 1})
-    ->Args({1, 6, 0})
-    ->Args({1, 6, 1})
-    ->Args({1, 5, 1})
-    ->Args({1, 4, 1})
-    ->Args({1, 4, 0})
+    ->ArgNames({"changing", "config"})
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Args({1, 2})
+    ->Args({1, 3})
+    ->Args({0, 0})
+    ->Args({0, 3})
     ->Unit(benchmark::kMicrosecond);
 
 void BM_SeriesElasticPlantStep10ms(benchmark::State& state) {
   RunDynamicPlantStep<SeriesElasticPlant>(state);
 }
 BENCHMARK(BM_SeriesElasticPlantStep10ms)
-    ->ArgNames({"changing", "rtol_exp", "reinit"})
-    ->Args({1, 8, 0})
-    ->Args({1, 8, 1})
-    ->Args({0, 8, 1})
-    ->Args({1, 6, 0})
-    ->Args({1, 6, 1})
-    ->Args({1, 5, 1})
-    ->Args({1, 4, 1})
-    ->Args({1, 4, 0})
+    ->ArgNames({"changing", "config"})
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Args({1, 2})
+    ->Args({0, 0})
+    ->Args({0, 2})
     ->Unit(benchmark::kMicrosecond);
 
 void BM_KinematicPlantStep10ms(benchmark::State& state) {

@@ -3,7 +3,10 @@
 // plant's steady state, sub-step sampling, and error reporting.
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
@@ -57,6 +60,7 @@ TEST(RigidPlantTest, PassiveArmConservesTotalEnergyOver2s) {
   options.clip_to_effort_limits = false;
   options.cvode.relative_tolerance = 1e-11;
   options.cvode.absolute_tolerance = 1e-12;
+  options.rate_tolerance_factor = 1.0;  // 1e-12 on the velocities too.
   options.cvode.max_steps = 100000;
   RigidPlant plant(testing::BaxterLeftArm(), options);
   Eigen::VectorXd v0(7);
@@ -211,8 +215,14 @@ TEST(RigidPlantTest, TorquesNeverExceedEffortLimits) {
 TEST(RigidPlantTest, SamplesWithinAStepMatchTheTrajectory) {
   Eigen::VectorXd command(7);
   command << 0.3, -0.2, 0.4, 0.5, -0.6, 0.7, 0.8;
-  RigidPlant a(testing::BaxterLeftArm());
-  RigidPlant b(testing::BaxterLeftArm());
+  // This checks the interpolation, so the integration error must stay well below its bound:
+  // tolerances tighter than the defaults.
+  DynamicPlantOptions options;
+  options.cvode.relative_tolerance = 1e-8;
+  options.cvode.absolute_tolerance = 1e-10;
+  options.rate_tolerance_factor = 1.0;
+  RigidPlant a(testing::BaxterLeftArm(), options);
+  RigidPlant b(testing::BaxterLeftArm(), options);
   a.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
   b.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
   ASSERT_TRUE(a.Step(command, kTick).ok());
@@ -235,6 +245,175 @@ TEST(RigidPlantTest, SamplesWithinAStepMatchTheTrajectory) {
     EXPECT_LT((q_s - b.q()).cwiseAbs().maxCoeff(), h * hl3 * vmax / 384 + 1e-8);
     EXPECT_LT((v_s - b.qdot()).cwiseAbs().maxCoeff(), std::sqrt(3.0) / 216 * hl3 * vmax + 1e-7);
   }
+}
+
+// Closed-loop-like command sequences of 1 s (100 ticks, the command changing at every tick):
+//  0: the benchmark's slow sinusoid, cos(0.05 k)·c, |q̇_cmd| ≤ 0.4 rad/s;
+//  1: the command of a joint-space tracking loop, q̇_ref(t) + 20 s⁻¹ (q_ref(t) − q), on
+//     sinusoids of 0.08–0.15 rad at 3–9 rad/s (|q̇_cmd| up to 1.1 rad/s, changes up to
+//     0.1 rad/s per tick), recorded from a tight-tolerance closed loop.
+// Replayed open loop, so integration errors accumulate instead of being fed back.
+template <typename PlantType>
+std::vector<Eigen::VectorXd> CommandSequence(int which) {
+  std::vector<Eigen::VectorXd> commands;
+  Eigen::VectorXd c(7), amplitude(7), omega(7), phase(7);
+  c << 0.2, -0.1, 0.3, 0.2, -0.3, 0.3, 0.4;
+  amplitude << 0.15, 0.125, 0.15, 0.15, 0.1, 0.1, 0.125;
+  omega << 3.1, 4.3, 5.2, 3.7, 6.1, 7.3, 8.9;
+  phase << 0.0, 1.0, 2.0, 0.5, 1.5, 2.5, 3.0;
+  DynamicPlantOptions options;
+  options.nominal_q = testing::BaxterNeutral();
+  options.cvode.relative_tolerance = 1e-10;
+  options.cvode.absolute_tolerance = 1e-12;
+  options.rate_tolerance_factor = 1.0;
+  options.cvode.max_steps = 100000;
+  PlantType plant(testing::BaxterLeftArm(), options);
+  plant.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+  for (int k = 0; k < 100; ++k) {
+    const double t = k * kTick;
+    Eigen::VectorXd command(7);
+    if (which == 0) {
+      command = std::cos(0.05 * k) * c;
+    } else {
+      for (int i = 0; i < 7; ++i) {
+        const double q_ref =
+            testing::BaxterNeutral()[i] +
+            amplitude[i] * (std::sin(omega[i] * t + phase[i]) - std::sin(phase[i]));
+        command[i] = amplitude[i] * omega[i] * std::cos(omega[i] * t + phase[i]) +
+                     20.0 * (q_ref - plant.q()[i]);
+      }
+    }
+    commands.push_back(command);
+    EXPECT_TRUE(plant.Step(command, kTick).ok());
+  }
+  return commands;
+}
+
+struct TrajectoryError {
+  double q = 0, qdot = 0;
+};
+
+std::string Scientific(double x) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.2e", x);
+  return text;
+}
+
+// The largest tick-end differences in q and q̇ between `options` and a tight reference (rtol
+// 1e-10, atol 1e-12 on every state, no predictor; its own error is ≈ 1e-11, which the old
+// defaults rtol 1e-8 / atol 1e-10 already showed at 3e-10) over the same command sequence.
+template <typename PlantType>
+TrajectoryError ErrorAgainstReference(const DynamicPlantOptions& options,
+                                      const std::vector<Eigen::VectorXd>& commands) {
+  DynamicPlantOptions reference_options;
+  reference_options.nominal_q = options.nominal_q;
+  reference_options.cvode.relative_tolerance = 1e-10;
+  reference_options.cvode.absolute_tolerance = 1e-12;
+  reference_options.rate_tolerance_factor = 1.0;
+  reference_options.cvode.max_steps = 100000;
+  reference_options.servo_response_predictor = false;
+  PlantType reference(testing::BaxterLeftArm(), reference_options);
+  PlantType plant(testing::BaxterLeftArm(), options);
+  reference.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+  plant.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+  TrajectoryError error;
+  for (const Eigen::VectorXd& command : commands) {
+    const PlantStepStatus a = reference.Step(command, kTick);
+    const PlantStepStatus b = plant.Step(command, kTick);
+    EXPECT_TRUE(a.ok() && b.ok()) << a.message << b.message;
+    error.q = std::max(error.q, (plant.q() - reference.q()).cwiseAbs().maxCoeff());
+    error.qdot = std::max(error.qdot, (plant.qdot() - reference.qdot()).cwiseAbs().maxCoeff());
+  }
+  return error;
+}
+
+// The default tolerances (rtol 1e-6, atol 1e-8 rad on angles, 1e-6 rad/s on rates) against the
+// reference. CVODE holds each internal step's local error to about the tolerances (WRMS norm);
+// with 10–20 steps per tick over 100 ticks and no feedback to correct them, the errors add up to
+// O(10²) times the angle tolerance at worst. Bounds: 1e-6 rad in q (1 µm at Baxter's 1 m reach,
+// a hundredth of the controller's 1e-4 m drift budget) and 3e-5 rad/s in q̇ (30 times the rate
+// tolerance; the velocity error of a tick end does not accumulate, the servo damps it within
+// the tick). Measured when written: q 2.3e-7 / 2.1e-7 rad, q̇ 6.6e-6 / 1.9e-6 rad/s (rigid),
+// q 2.7e-8 / 8.1e-8 rad, q̇ 4.0e-6 / 4.6e-6 rad/s (series-elastic).
+TEST(RigidPlantTest, DefaultTolerancesStayWithinTheDocumentedBoundOfATightReference) {
+  DynamicPlantOptions options;
+  options.nominal_q = testing::BaxterNeutral();
+  for (int which : {0, 1}) {
+    SCOPED_TRACE(which);
+    const TrajectoryError error =
+        ErrorAgainstReference<RigidPlant>(options, CommandSequence<RigidPlant>(which));
+    EXPECT_LT(error.q, 1e-6);
+    EXPECT_LT(error.qdot, 3e-5);
+    RecordProperty("q_error_" + std::to_string(which), Scientific(error.q));
+    RecordProperty("qdot_error_" + std::to_string(which), Scientific(error.qdot));
+  }
+}
+
+TEST(SeriesElasticPlantTest, DefaultTolerancesStayWithinTheDocumentedBoundOfATightReference) {
+  DynamicPlantOptions options;
+  options.nominal_q = testing::BaxterNeutral();
+  for (int which : {0, 1}) {
+    SCOPED_TRACE(which);
+    const TrajectoryError error = ErrorAgainstReference<SeriesElasticPlant>(
+        options, CommandSequence<SeriesElasticPlant>(which));
+    EXPECT_LT(error.q, 1e-6);
+    EXPECT_LT(error.qdot, 3e-5);
+    RecordProperty("q_error_" + std::to_string(which), Scientific(error.q));
+    RecordProperty("qdot_error_" + std::to_string(which), Scientific(error.qdot));
+  }
+}
+
+// The servo-response predictor is a change of variables, not an approximation: at tight
+// tolerances the plant with and without it follows the same trajectory (to the integration
+// error, ≈ 1e-10), including under torque clipping (the command of the effort-limit test).
+TEST(RigidPlantTest, ServoResponsePredictorIsAnExactChangeOfVariables) {
+  for (ServoMode servo : {ServoMode::kGravityCompensatedPd, ServoMode::kComputedTorque}) {
+    DynamicPlantOptions options;
+    options.servo = servo;
+    options.cvode.relative_tolerance = 1e-11;
+    options.cvode.absolute_tolerance = 1e-13;
+    options.rate_tolerance_factor = 1.0;
+    options.cvode.max_steps = 100000;
+    RigidPlant with(testing::BaxterLeftArm(), options);
+    options.servo_response_predictor = false;
+    RigidPlant without(testing::BaxterLeftArm(), options);
+    with.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+    without.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+    Eigen::VectorXd command(7);
+    command << 1.5, -1.5, 1.5, 1.5, -4, 4, 4;
+    for (int k = 0; k < 30; ++k) {
+      const Eigen::VectorXd c =
+          (k < 10 ? 0.1 * std::cos(0.3 * k) : (k < 20 ? 1.0 : -1.0)) * command;
+      ASSERT_TRUE(with.Step(c, kTick).ok());
+      ASSERT_TRUE(without.Step(c, kTick).ok());
+      EXPECT_LT((with.q() - without.q()).cwiseAbs().maxCoeff(), 1e-8) << k;
+      EXPECT_LT((with.qdot() - without.qdot()).cwiseAbs().maxCoeff(), 1e-6) << k;
+      JointVector q_a, q_b;
+      ASSERT_TRUE(with.SampleWithinLastStep(0.37, &q_a));
+      ASSERT_TRUE(without.SampleWithinLastStep(0.37, &q_b));
+      EXPECT_LT((q_a - q_b).cwiseAbs().maxCoeff(), 1e-8) << k;
+    }
+  }
+}
+
+// The analytic Jacobian only feeds the Newton iteration: with it or with difference quotients
+// the default plant reaches the same state to well within the integration tolerance.
+TEST(RigidPlantTest, AnalyticAndDifferenceQuotientJacobiansGiveTheSameSolution) {
+  DynamicPlantOptions options;
+  RigidPlant analytic(testing::BaxterLeftArm(), options);
+  options.cvode.use_system_jacobian = false;
+  RigidPlant quotient(testing::BaxterLeftArm(), options);
+  analytic.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+  quotient.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+  Eigen::VectorXd command(7);
+  command << 0.2, -0.1, 0.3, 0.2, -0.3, 0.3, 0.4;
+  for (int k = 0; k < 50; ++k) {
+    const Eigen::VectorXd c = std::cos(0.05 * k) * command;
+    ASSERT_TRUE(analytic.Step(c, kTick).ok());
+    ASSERT_TRUE(quotient.Step(c, kTick).ok());
+  }
+  EXPECT_LT((analytic.q() - quotient.q()).cwiseAbs().maxCoeff(), 1e-7);
+  EXPECT_LT((analytic.qdot() - quotient.qdot()).cwiseAbs().maxCoeff(), 1e-5);
 }
 
 TEST(RigidPlantTest, CvodeTooMuchWorkIsReportedByName) {

@@ -1,0 +1,178 @@
+// Assertions on the scenario suite's summaries (out of the metric_suite_run fixture). Every
+// threshold comes from the physics of the run or from what the method guarantees, never from
+// the last run's figures; each says why.
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunRecord {
+  std::string scenario, run;
+  YAML::Node s;
+  double Get(const char* key) const {
+    const YAML::Node v = s[key];
+    if (!v || v.IsNull()) return std::nan("");
+    return v.as<double>();
+  }
+  bool Flag(const char* key) const { return s[key].as<bool>(); }
+};
+
+const std::vector<RunRecord>& Runs() {
+  static const std::vector<RunRecord> runs = [] {
+    std::vector<RunRecord> out;
+    for (const auto& scenario : fs::directory_iterator(REFLEX_METRIC_OUT)) {
+      if (!scenario.is_directory()) continue;
+      for (const auto& run : fs::directory_iterator(scenario.path())) {
+        const fs::path file = run.path() / "summary.json";
+        if (run.path().filename().string().front() == '.' || !fs::exists(file)) continue;
+        out.push_back({scenario.path().filename().string(), run.path().filename().string(),
+                       YAML::LoadFile(file.string())});
+      }
+    }
+    return out;
+  }();
+  return runs;
+}
+
+std::vector<const RunRecord*> Of(const std::string& scenario) {
+  std::vector<const RunRecord*> out;
+  for (const RunRecord& r : Runs()) {
+    if (r.scenario == scenario) out.push_back(&r);
+  }
+  return out;
+}
+
+const RunRecord& Find(const std::string& scenario, const std::string& run) {
+  for (const RunRecord& r : Runs()) {
+    if (r.scenario == scenario && r.run == run) return r;
+  }
+  ADD_FAILURE() << "no run " << scenario << "/" << run << " in " << REFLEX_METRIC_OUT;
+  static const RunRecord none{"", "", YAML::Load("{}")};
+  return none;
+}
+
+TEST(SuiteMetrics, EveryScenarioFileRan) {
+  for (const char* name :
+       {"paper_s1_alpha", "paper_s1_order", "paper_s1_obstacle", "paper_s1_relaxed",
+        "paper_s2_alpha", "paper_s2_relaxed", "moving_crossing", "moving_intruder",
+        "moving_several", "moving_fast"}) {
+    EXPECT_FALSE(Of(name).empty()) << name;
+  }
+  EXPECT_GE(Runs().size(), 24u);  // the sweeps of the ten files expand into 24 runs
+}
+
+// Every run: completed, finite, nothing unreported, the command within its own constraints.
+TEST(SuiteMetrics, NoNanNoUnreportedFallbackNoBrokenConstraint) {
+  for (const RunRecord& r : Runs()) {
+    SCOPED_TRACE(r.scenario + "/" + r.run);
+    EXPECT_TRUE(r.Flag("completed"));
+    EXPECT_EQ(r.Get("non_finite_values"), 0);
+    EXPECT_EQ(r.Get("unreported_fallbacks"), 0);
+    EXPECT_EQ(r.Get("check_failures"), 0);
+    // The velocity dampers bound every command by the URDF velocity limits.
+    EXPECT_LE(r.Get("max_joint_speed_ratio"), 1.0 + 1e-9);
+    // The joint dampers keep ρ_s = 0.02 rad from every limit on the command; the plants follow
+    // the command closely, so the state never reaches a limit.
+    EXPECT_GT(r.Get("min_joint_margin"), 0.0);
+  }
+}
+
+// With the distance constraint, the dense check never sees the arm within d_s, moving obstacles
+// included — except in moving_fast, built to be faster than the arm can escape, where the dip
+// must be reported by the soft-constraint fallback.
+TEST(SuiteMetrics, DistanceNeverBelowSecurityDistanceWithTheConstraint) {
+  int checked = 0;
+  for (const RunRecord& r : Runs()) {
+    if (r.Get("num_obstacles") == 0 || !r.Flag("obstacle_avoidance")) continue;
+    SCOPED_TRACE(r.scenario + "/" + r.run);
+    if (r.scenario == "moving_fast") {
+      EXPECT_GT(r.Get("violation_samples"), 0);
+      EXPECT_GT(r.Get("soft_fallbacks"), 0);
+      continue;
+    }
+    ++checked;
+    EXPECT_EQ(r.Get("violation_samples"), 0);
+    EXPECT_GE(r.Get("min_distance"), r.Get("security_distance"));
+  }
+  EXPECT_GE(checked, 5);
+}
+
+// Without the constraint the sphere near the elbow is hit: the scenario really tests something.
+TEST(SuiteMetrics, WithoutTheConstraintTheElbowSphereIsHit) {
+  for (const RunRecord* r : Of("paper_s1_obstacle")) {
+    if (r->Flag("obstacle_avoidance")) continue;
+    EXPECT_LT(r->Get("min_distance"), r->Get("security_distance")) << r->run;
+  }
+}
+
+// Strict tracking: pose feedback K = 20/s on a 0.05 m/s path keeps the error below 1 mm while no
+// fallback is needed (a very large α can make the strict QP infeasible, as the paper notes; the
+// relaxed fallback then gives up some tracking), and the goal is reached in every paper run.
+TEST(SuiteMetrics, PaperRunsReachTheGoal) {
+  for (const RunRecord& r : Runs()) {
+    if (r.scenario.rfind("paper_", 0) != 0) continue;
+    SCOPED_TRACE(r.scenario + "/" + r.run);
+    EXPECT_TRUE(r.Flag("goal_reached"));
+    if (!r.Flag("relaxed") && r.Get("fallback_ticks") == 0) {
+      EXPECT_LT(r.Get("max_position_error"), 1e-3);
+    }
+  }
+}
+
+// α = 5000 climbs the self-motion manifold for 4 s at up to the joint speed limits: its peak
+// must clearly exceed the α = 0 run's (which only follows the path), by more than 0.05.
+TEST(SuiteMetrics, ManipulabilityTermRaisesThePeak) {
+  const double m0 = Find("paper_s1_alpha", "alpha_0").Get("max_m_normalised");
+  const double m5k = Find("paper_s1_alpha", "alpha_5000").Get("max_m_normalised");
+  EXPECT_GT(m5k, m0 + 0.05);
+  // And m never exceeds its estimated maximum by more than the estimate's own accuracy.
+  for (const RunRecord& r : Runs()) EXPECT_LE(r.Get("max_m_normalised"), 1.0 + 1e-3) << r.run;
+}
+
+// The second-order model changes the QP's Hessian, not what the arm can reach: it cannot beat
+// the best first-order peak by more than a trace.
+TEST(SuiteMetrics, SecondOrderAddsNothingOverTheBestFirstOrder) {
+  double best_first = 0.0, best_second = 0.0;
+  for (const RunRecord* r : Of("paper_s1_alpha")) {
+    best_first = std::max(best_first, r->Get("max_m_normalised"));
+  }
+  for (const RunRecord* r : Of("paper_s1_order")) {
+    best_second = std::max(best_second, r->Get("max_m_normalised"));
+  }
+  EXPECT_LE(best_second, best_first + 0.01);
+}
+
+// Relaxation only adds freedom (δ, at a positive cost): the peak cannot fall and m reaches 0.8
+// no later than on the strict path.
+TEST(SuiteMetrics, RelaxationRaisesThePeakAndShortensTheTimeTo08) {
+  const RunRecord& strict = Find("paper_s1_relaxed", "relaxation_off");
+  const RunRecord& relaxed = Find("paper_s1_relaxed", "relaxation_on");
+  EXPECT_GT(relaxed.Get("max_m_normalised"), strict.Get("max_m_normalised"));
+  ASSERT_FALSE(std::isnan(relaxed.Get("time_to_0_8")));
+  ASSERT_FALSE(std::isnan(strict.Get("time_to_0_8")));
+  EXPECT_LT(relaxed.Get("time_to_0_8"), strict.Get("time_to_0_8"));
+  // The deviation is bounded by |δ| ≤ 0.1 m/s over the relaxed window (< 4 s) and the goal is
+  // still reached.
+  EXPECT_LT(relaxed.Get("max_path_deviation"), 0.4);
+  EXPECT_TRUE(relaxed.Flag("goal_reached"));
+}
+
+// Scenario 2 goes near a singularity: the α = 0 run's m falls well below its start (the
+// scenario does what it is for), and a large α ends the path in a better configuration.
+TEST(SuiteMetrics, ScenarioTwoApproachesASingularity) {
+  const RunRecord& zero = Find("paper_s2_alpha", "alpha_0");
+  EXPECT_LT(zero.Get("min_m_normalised"), 0.5 * zero.Get("max_m_normalised"));
+  EXPECT_GT(Find("paper_s2_alpha", "alpha_90000").Get("final_m_normalised"),
+            zero.Get("final_m_normalised"));
+}
+
+}  // namespace
