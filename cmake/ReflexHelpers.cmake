@@ -3,11 +3,38 @@
 set(REFLEX_WARNING_FLAGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Woverloaded-virtual
     -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
 
+# REFLEX_SANITIZE: AddressSanitizer + UndefinedBehaviorSanitizer on every Reflex target (the CI's
+# second build, build-asan/). Any report aborts the test (-fno-sanitize-recover=all).
+# REFLEX_FUZZ: the libFuzzer build (clang only, build-fuzz/): Reflex code gets coverage
+# instrumentation and ASan + UBSan; the fuzz targets in tests/fuzz/ link libFuzzer's main.
+set(REFLEX_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
+set(REFLEX_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
+
 function(reflex_target_defaults target)
   target_compile_features(${target} PUBLIC cxx_std_17)
   target_compile_options(${target} PRIVATE ${REFLEX_WARNING_FLAGS})
   if(REFLEX_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
+  endif()
+  if(REFLEX_SANITIZE)
+    target_compile_options(${target} PRIVATE ${REFLEX_SANITIZE_FLAGS})
+    # GCC 12 with -fsanitize=address gives false -Wmaybe-uninitialized inside libstdc++'s
+    # <regex> (the std::function of its NFA states; https://gcc.gnu.org/PR105616), so that
+    # warning is off in this build only. The normal build keeps it as an error.
+    # -Wmismatched-new-delete is also false here: at -O1 GCC inlines the tests' replaced global
+    # operator delete (std::free, matching their replaced operator new's std::malloc) and then
+    # warns that gtest's `new` is freed; ASan checks every allocation/deallocation pair at run
+    # time instead (alloc_dealloc_mismatch).
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized -Wno-mismatched-new-delete)
+    endif()
+    target_link_options(${target} PRIVATE ${REFLEX_SANITIZE_FLAGS})
+  endif()
+  if(REFLEX_FUZZ)
+    target_compile_options(${target} PRIVATE ${REFLEX_FUZZ_FLAGS})
+    target_link_options(${target} PRIVATE ${REFLEX_FUZZ_FLAGS})
   endif()
 endfunction()
 
@@ -41,6 +68,11 @@ function(reflex_add_test name)
   reflex_target_defaults(${name})
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
+  endif()
+  # Tests that must not run under the sanitizers get the label no_sanitizer (the list and the
+  # reasons are in tests/CMakeLists.txt; reflex.sh skips the label in build-asan/).
+  if(name IN_LIST REFLEX_NO_SANITIZER_TESTS)
+    list(APPEND ARG_LABELS no_sanitizer)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
 endfunction()

@@ -168,11 +168,13 @@ Simulator::Simulator(const Scenario& scenario) : scenario_(scenario) {
   // An obstacle that starts within d_s is a scenario error, not something to recover from.
   world_->Update(data_);
   world_->SetObstaclesTime(0.0);
-  world_->ObstacleDistances(distances_.data());
+  std::vector<double> start_distances(static_cast<std::size_t>(world_->num_obstacles()));
+  world_->ObstacleDistances(start_distances.data());
   for (int o = 0; o < world_->num_obstacles(); ++o) {
-    if (distances_[o] < options.security_distance) {
+    const double d = start_distances[static_cast<std::size_t>(o)];
+    if (d < options.security_distance) {
       std::ostringstream os;
-      os << "obstacle '" << world_->obstacle(o).name() << "' starts " << distances_[o]
+      os << "obstacle '" << world_->obstacle(o).name() << "' starts " << d
          << " m from the arm, within the security distance d_s = " << options.security_distance
          << " m; move it away or lower controller.security_distance";
       fail(os.str());
@@ -333,8 +335,16 @@ bool Simulator::Step() {
   r.R_hand = Eigen::Quaterniond(data_.X_BT.linear());
   r.p_ref = reference.X_BT.translation();
   r.R_ref = Eigen::Quaterniond(reference.X_BT.linear());
-  r.num_obstacles = world_->num_obstacles();
-  world_->ObstacleDistances(distances_.data(), p_link_.data(), p_obstacle_.data());
+  r.num_obstacles = std::min(world_->num_obstacles(), kMaxRecordedObstacles);
+  world_->ObstacleDistances(distances_.data(), p_link_.data(), p_obstacle_.data(),
+                            r.num_obstacles);
+  for (const world::ProximityPair& pair : pairs_) {  // the unrecorded ones within d_i
+    if (pair.kind == world::ProximityPair::kObstacle && pair.other >= kMaxRecordedObstacles &&
+        pair.distance < result_.min_distance) {
+      result_.min_distance = pair.distance;
+      result_.min_distance_time = t;
+    }
+  }
   for (int o = 0; o < r.num_obstacles; ++o) {
     r.obstacles[o].p_link = p_link_[o];
     r.obstacles[o].p_obstacle = p_obstacle_[o];
@@ -389,7 +399,7 @@ void Simulator::CheckDensely(double t0, TickRecord* r) {
     margin = std::min(margin, JointMargin(*chain_, q));
     if (pairs_.empty()) continue;
     chain_->ForwardKinematics(q, &monitor_data_);
-    world_->SetQueryPose(monitor_data_, t);
+    world_->SetQueryPose(monitor_data_, t, &pairs_);
     for (const world::ProximityPair& pair : pairs_) {
       if (pair.kind != world::ProximityPair::kObstacle) continue;
       world_->PairDistance(pair, &scratch_pair_);

@@ -56,8 +56,12 @@
 
 namespace reflex::engine {
 
-/// The most obstacles a scenario may have (records are fixed-size).
-inline constexpr int kMaxObstacles = 16;
+/// The most obstacles a scenario may have.
+inline constexpr int kMaxObstacles = 4096;
+/// The obstacles whose position and exact distance every TickRecord holds (the first ones of the
+/// scenario; records are fixed-size). Obstacles beyond them still constrain the arm and are still
+/// checked densely and counted in SimulationResult::min_distance, through the d_i-culled pairs.
+inline constexpr int kMaxRecordedObstacles = 16;
 
 /// One obstacle at one tick.
 struct ObstacleSample {
@@ -96,8 +100,8 @@ struct TickRecord {
   double dense_min_distance_time = 0.0;
   double dense_min_joint_margin = 0.0;
   unsigned events = 0;  ///< TickEvent bits.
-  int num_obstacles = 0;
-  std::array<ObstacleSample, kMaxObstacles> obstacles;
+  int num_obstacles = 0;  ///< Recorded obstacles: min(scenario's, kMaxRecordedObstacles).
+  std::array<ObstacleSample, kMaxRecordedObstacles> obstacles;
 };
 
 /// Wall times of one tick (not deterministic, so kept apart from TickRecord).
@@ -188,8 +192,8 @@ class Simulator {
   ik::KinematicsData data_, monitor_data_;
   std::vector<world::ProximityPair> pairs_;
   std::vector<ik::CollisionRow> rows_;
-  std::array<double, kMaxObstacles> distances_{};
-  std::array<Eigen::Vector3d, kMaxObstacles> p_link_, p_obstacle_;
+  std::array<double, kMaxRecordedObstacles> distances_{};
+  std::array<Eigen::Vector3d, kMaxRecordedObstacles> p_link_, p_obstacle_;
   world::ProximityPair scratch_pair_;
 
   JointVector q_meas_, qdot_meas_;      // The measurement given to the controller.

@@ -330,7 +330,10 @@ bool IkController::SolveProblem(ProblemKind kind) {
   if (result.status != QpStatus::kOptimal) return false;
   const auto x = solver.x();
   if (!x.allFinite()) return false;
-  command_ = x.head(n_);
+  // The solver meets the bounds to its feasibility tolerance, so x can lie an ulp or two beyond
+  // an active one (1.5000000000000002 on a 1.5 rad/s limit). The joint bounds (velocity limits,
+  // dampers) are hard: clamp onto them, a move of at most that tolerance.
+  command_ = x.head(n_).cwiseMax(lo_).cwiseMin(hi_);
   used_problem_ = kind;
   diagnostics_.slack_norm = kind == kStrict ? 0.0 : x.segment(n_, 6).norm();
   diagnostics_.collision_violation = kind == kSoft ? x[n_ + 6] : 0.0;

@@ -100,6 +100,15 @@ void DynamicPlant::Reset(const Eigen::Ref<const Eigen::VectorXd>& q0,
   tick_start_ = 0.0;
   q_ref_start_ = q_;
   command_.setZero();
+  last_command_.setZero(n_);
+  // A fresh integrator: CVODE keeps its Newton matrix across CVodeReInit, so a reused one would
+  // make a second run differ from the first in the last bits (runs must be reproducible).
+  if (integrator_ != nullptr) {
+    const PlantStatistics s = statistics();
+    banked_ = s;
+    OdeSystem* system = this;
+    integrator_ = std::make_unique<CvodeIntegrator>(system, options_.cvode);
+  }
   InitialState(q_, qdot_, &y_);
   ActuatorTorque(0.0, y_.data(), &tau_);
   need_reinit_ = true;

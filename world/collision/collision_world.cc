@@ -505,6 +505,9 @@ void CollisionWorld::SetObstaclesTime(double t) {
   for (auto& o : m.obstacles) {
     o->obstacle.mutable_motion().Advance(t, *this);
     o->state = o->obstacle.StateAt(t);
+    // Every obstacle's AABB is set again, moved or not: skipping the static ones lets Bullet's
+    // Dbvt move them to its fixed tree, which allocates tree nodes long after the warm-up (seen
+    // in collision_alloc_test), and costs only ~25 ns per obstacle to avoid.
     m.PlaceObstacle(o.get());
   }
 }
@@ -603,10 +606,12 @@ double CollisionWorld::MinimumDistance(ProximityPair* closest) const {
 }
 
 void CollisionWorld::ObstacleDistances(double* distances, Eigen::Vector3d* p_link,
-                                       Eigen::Vector3d* p_obstacle) const {
+                                       Eigen::Vector3d* p_obstacle, int count) const {
   const Impl& m = *impl_;
   NarrowphaseResult r;
-  for (std::size_t o = 0; o < m.obstacles.size(); ++o) {
+  const std::size_t n =
+      count < 0 ? m.obstacles.size() : std::min(m.obstacles.size(), static_cast<std::size_t>(count));
+  for (std::size_t o = 0; o < n; ++o) {
     double best = std::numeric_limits<double>::infinity();
     const Impl::Geometry* best_arm = nullptr;
     for (const Impl::Geometry& g : m.arm) {
@@ -625,15 +630,26 @@ void CollisionWorld::ObstacleDistances(double* distances, Eigen::Vector3d* p_lin
   }
 }
 
-void CollisionWorld::SetQueryPose(const ik::KinematicsData& data, double t) {
+void CollisionWorld::SetQueryPose(const ik::KinematicsData& data, double t,
+                                  const std::vector<ProximityPair>* pairs) {
   Impl& m = *impl_;
   for (Impl::Geometry& g : m.arm) g.object->setWorldTransform(ToBullet(data.X_BJ[g.frame] * g.X_FG));
-  for (auto& o : m.obstacles) {
-    o->state = o->obstacle.StateAt(t);
+  auto move = [&](Impl::Obstacle& o) {
+    o.state = o.obstacle.StateAt(t);
     btTransform X;
     X.setIdentity();
-    X.setOrigin(ToBullet(o->state.p_BSo));
-    o->object->setWorldTransform(X);
+    X.setOrigin(ToBullet(o.state.p_BSo));
+    o.object->setWorldTransform(X);
+  };
+  if (pairs == nullptr) {
+    for (auto& o : m.obstacles) move(*o);
+    return;
+  }
+  int last = -1;  // pairs are sorted by (kind, other): each obstacle once
+  for (const ProximityPair& p : *pairs) {
+    if (p.kind != ProximityPair::kObstacle || p.other == last) continue;
+    last = p.other;
+    move(*m.obstacles[p.other]);
   }
 }
 

@@ -171,14 +171,17 @@ class CollisionWorld final : public LinkPoseSource {
   /// The exact signed distance from the controlled arm to each obstacle (the minimum over the
   /// arm's links), without the d_i cull: distances[o] for o < num_obstacles(). For records.
   /// If `p_link` and `p_obstacle` are not null they receive the witness points of each.
+  /// Only the first `count` obstacles are evaluated (all if count < 0).
   void ObstacleDistances(double* distances, Eigen::Vector3d* p_link = nullptr,
-                         Eigen::Vector3d* p_obstacle = nullptr) const;
+                         Eigen::Vector3d* p_obstacle = nullptr, int count = -1) const;
 
   /// Moves the arm's objects to `data` and the obstacles to time t for direct distance queries
   /// (PairDistance) only: no broadphase update, and stateful laws are evaluated on their current
   /// straight segment, not advanced. The dense safety check uses it between control ticks; call
   /// Update() and SetObstaclesTime() again before the next ComputeProximity().
-  void SetQueryPose(const ik::KinematicsData& data, double t);
+  /// With `pairs`, only the obstacles of those pairs are moved (the others keep their pose).
+  void SetQueryPose(const ik::KinematicsData& data, double t,
+                    const std::vector<ProximityPair>* pairs = nullptr);
 
   /// The signed distance between arm link `pair.link` (all its primitives) and the obstacle or
   /// body of `pair` at the current transforms, written to *result with its witness points.

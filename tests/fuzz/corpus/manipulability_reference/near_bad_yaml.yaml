@@ -1,0 +1,2 @@
+urdf: [a.urdf
+base_link: base
