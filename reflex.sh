@@ -50,11 +50,12 @@ build() {
 }
 
 run_suite() {
-  mkdir -p out
+  # The scenario suite: every scenario file, all cores, into out/ (summary.md, report.html, one
+  # folder per scenario and run); then the kinematics report of the Baxter model.
+  "$BUILD_DIR/scenarios/reflex" run scenarios/*.yaml --out out
   "$BUILD_DIR/scenarios/reflex_kinematics_report" --urdf assets/baxter/baxter.urdf \
-    --reference assets/baxter/left_arm_manipulability.yaml --out out/kinematics
-  "$BUILD_DIR/scenarios/reflex_track" --urdf assets/baxter/baxter.urdf \
-    --reference assets/baxter/left_arm_manipulability.yaml --out out/track
+    --reference assets/baxter/left_arm_manipulability.yaml --out out/kinematics >/dev/null
+  echo "reflex: open out/report.html in a browser (no server needed)"
 }
 
 # The sanitizer build (AddressSanitizer + UBSan, gcc, -O1 with assertions) and the fuzz build

@@ -207,8 +207,19 @@ void IkController::BuildCommon(const TipReference& reference, const CollisionRow
       RotationVector(reference.X_BT.linear() * data_.X_BT.linear().transpose());
   diagnostics_.position_error = e_p.norm();
   diagnostics_.orientation_error = e_o.norm();
-  task_rhs_.head<3>() = reference.V.head<3>() + o.position_gain * e_p;
-  task_rhs_.tail<3>() = reference.V.tail<3>() + o.orientation_gain * e_o;
+  // Relaxed form: the pose feedback is scaled by the stiffness blend, 1 where f_e = Q_high (the
+  // ends of the task) and 0 where f_e = Q_low, so that it does not pull the hand back onto the
+  // path while the path is meant to give way (a gain K would cap the deviation at |δ⁺| / K) and
+  // brings it back to the goal as the stiffness rises.
+  double feedback = 1.0;
+  if (o.relaxation.enabled) {
+    const double q_high = o.relaxation.stiffness.q_high, q_low = o.relaxation.stiffness.q_low;
+    feedback = q_high > q_low
+                   ? std::clamp((stiffness_.Value(t) - q_low) / (q_high - q_low), 0.0, 1.0)
+                   : 1.0;
+  }
+  task_rhs_.head<3>() = reference.V.head<3>() + feedback * o.position_gain * e_p;
+  task_rhs_.tail<3>() = reference.V.tail<3>() + feedback * o.orientation_gain * e_o;
 
   // Collision rows with d ≤ d_i, nearest first when there are more than the capacity.
   const double di = o.influence_distance, ds = o.security_distance;

@@ -4,9 +4,12 @@ description: >
   The left hand rises 0.2 m in 4 s (cubic) from q0 = (0.3, -0.55, -0.4, 0.9, 0.3, 1.0, 0.2). A
   sphere of radius 6 cm flies horizontally at 0.25 m/s across the region the elbow rises
   through, above it, so that it would come within the security distance of the rising elbow;
-  the distance constraint (with the obstacle's velocity fed forward) swings the elbow out of
-  its way while the hand keeps to its path. The arm is the rigid-body plant under joint velocity
-  servos, integrated by CVODE.
+  the distance constraint (with the obstacle's velocity fed forward) pushes the elbow out of its
+  way. For about a second no joint motion can both clear the sphere and keep the hand on its
+  path: the strict QP is infeasible, the relaxed fallback (reported on every such tick) lets the
+  hand leave the path by up to about 4 cm, and the hand returns to reach the goal. The arm is the
+  rigid-body plant under joint velocity servos, integrated by CVODE; a film strip and a 10 fps
+  frame sequence (an MP4 if ffmpeg is installed) are written.
 family: moving_obstacles
 robot:
   urdf: ../assets/baxter/baxter.urdf
@@ -27,3 +30,6 @@ controller:
   alpha: 5000
 plant:
   type: rigid
+output:
+  film_strip: 6
+  video_fps: 10

@@ -2,8 +2,10 @@ name: moving_intruder
 title: "An intruder heads for the elbow (rigid plant)"
 description: >
   While the hand rises 0.2 m, a sphere of radius 7 cm starts 0.6 m from the arm and heads for
-  the origin of left_lower_elbow at 0.12 m/s, re-aiming at it every tick. The arm uses its
-  redundancy to keep the elbow outside the security distance while the hand tracks.
+  the origin of left_lower_elbow at 0.12 m/s, re-aiming at it every tick and pressing on. The
+  arm first uses its redundancy; once the sphere keeps coming, safety wins over the task: the
+  relaxed fallback (reported) gives up the path, the elbow stays outside the security distance,
+  and the hand ends short of its goal, as it should with a person leaning on the arm.
 family: moving_obstacles
 robot:
   urdf: ../assets/baxter/baxter.urdf

@@ -2,7 +2,7 @@ name: moving_several
 title: "Four spheres at once: oscillating, circling, drifting and static (rigid plant)"
 description: >
   The hand rises 0.2 m while four obstacles move around the arm: one oscillates up and down
-  beside the elbow, one circles above the shoulder, one drifts slowly towards the forearm and
+  beside the forearm, one circles above the shoulder, one drifts slowly towards the forearm and
   one stands still below the wrist's path. Every pair within the influence distance becomes a
   constraint row.
 family: moving_obstacles

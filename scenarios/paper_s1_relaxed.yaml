@@ -2,8 +2,8 @@ name: paper_s1_relaxed
 title: "Paper scenario 1 with the relaxed path"
 description: >
   Scenario 1's path at α = 5000, strict and relaxed. Relaxed: the stiffness of the path
-  constraint falls from Q_high = 1e6 to Q_low = 1 over T_ρ = 1 s and rises back over the last
-  second of the 4 s task (the paper gives neither value; Q_low = 1 weighs a hand deviation of
+  constraint falls from Q_high = 1e6 to Q_low = 1 over T_ρ = 0.5 s and rises back over the last
+  half second of the 4 s task (the paper gives neither value; Q_low = 1 weighs a hand deviation of
   1 m/s like a joint velocity of 1 rad/s), |δ| ≤ 0.1 m/s and 0.2 rad/s. The paper reports a peak
   higher by about 0.05 and 0.8 reached in about half the time (Fig. 9, 10).
 family: paper_scenario_1
@@ -19,4 +19,4 @@ path:
 duration: 5.0
 controller:
   alpha: 5000
-  relaxation: {enabled: [false, true], q_low: 1, t_rho: 1.0}
+  relaxation: {enabled: [false, true], q_low: 1, t_rho: 0.5}

@@ -2,7 +2,7 @@ name: paper_s2_relaxed
 title: "Paper scenario 2 with the relaxed path: α = 15000 and 90000"
 description: >
   Scenario 2 again with the slack variables: the stiffness of the path constraint falls from
-  Q_high = 1e6 to Q_low = 1 over T_ρ = 1 s and rises again before the end (the paper gives
+  Q_high = 1e6 to Q_low = 1 over T_ρ = 0.5 s and rises again before the end (the paper gives
   neither value; Q_low = 1 weighs a hand deviation of 1 m/s like a joint velocity of 1 rad/s),
   with |δ| ≤ 0.1 m/s and 0.2 rad/s. The hand may leave the path where that buys manipulability
   and must return to the goal at the end.
@@ -20,4 +20,4 @@ path:
 duration: 5.5
 controller:
   alpha: [15000, 90000]
-  relaxation: {enabled: true, q_low: 1, t_rho: 1.0, t_final: 5.0}
+  relaxation: {enabled: true, q_low: 1, t_rho: 0.5, t_final: 5.0}

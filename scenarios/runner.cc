@@ -7,7 +7,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <mutex>
+#include <sstream>
 #include <thread>
 
 #include "ik/errors.h"
@@ -199,6 +201,52 @@ void WriteFrames(render::Renderer* renderer, const engine::Simulator& sim, const
   }
 }
 
+// The first executable called `name` on PATH, or empty.
+fs::path FindOnPath(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  if (path == nullptr) return {};
+  std::stringstream dirs(path);
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    const fs::path candidate = fs::path(dir) / name;
+    if (!dir.empty() && ::access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  return {};
+}
+
+// A frame sequence at the scenario's video_fps, and an MP4 from it when ffmpeg is installed.
+void WriteVideo(render::Renderer* renderer, const engine::Simulator& sim, const fs::path& dir,
+                std::vector<std::string>* notes) {
+  const engine::OutputSpec& o = sim.scenario().output;
+  if (!(o.video_fps > 0.0)) return;
+  const auto& ticks = sim.result().ticks;
+  const double dt = sim.controller().options().dt;
+  const fs::path frames = dir / "frames";
+  fs::create_directories(frames);
+  int index = 0;
+  for (double t = 0.0; t <= ticks.back().t + 1e-9; t += 1.0 / o.video_fps, ++index) {
+    const int k = std::min(static_cast<int>(std::lround(t / dt)), static_cast<int>(ticks.size()) - 1);
+    char name[32];
+    std::snprintf(name, sizeof(name), "frame_%05d.png", index);
+    render::WritePng((frames / name).string(),
+                     RenderTick(renderer, sim, k, o.width, o.height, Caption(sim, k)));
+  }
+  const fs::path ffmpeg = FindOnPath("ffmpeg");
+  if (ffmpeg.empty()) {
+    notes->push_back("ffmpeg is not installed: the video's frames are in frames/, no MP4 made");
+    return;
+  }
+  char fps[32];
+  std::snprintf(fps, sizeof(fps), "%g", o.video_fps);
+  const std::string command = "'" + ffmpeg.string() + "' -loglevel error -y -framerate " + fps +
+                              " -i '" + (frames / "frame_%05d.png").string() +
+                              "' -pix_fmt yuv420p -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' '" +
+                              (dir / "video.mp4").string() + "'";
+  if (std::system(command.c_str()) != 0) {
+    notes->push_back("ffmpeg failed: no MP4 made (the frames are in frames/)");
+  }
+}
+
 // Writes one run into a hidden folder, then renames it into place.
 RunOutcome RunOne(const engine::Scenario& s, const RunOptions& options,
                   render::Renderer* renderer) {
@@ -235,6 +283,7 @@ RunOutcome RunOne(const engine::Scenario& s, const RunOptions& options,
     if (options.plots) WritePlots(*simulator, partial, &outcome.plots);
     if (options.images && renderer != nullptr) {
       WriteFrames(renderer, *simulator, partial, &outcome.frames);
+      WriteVideo(renderer, *simulator, partial, &outcome.notes);
     }
     fs::remove_all(final_dir, ec);
     fs::rename(partial, final_dir);
@@ -303,6 +352,9 @@ std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
       char distance[48] = "";
       if (s.num_obstacles > 0) {
         std::snprintf(distance, sizeof(distance), "  min d %.4f m", s.min_distance);
+      }
+      for (const std::string& note : o.notes) {
+        std::fprintf(stderr, "note: %s: %s\n", RunLabel(runs[i]).c_str(), note.c_str());
       }
       std::printf("[%3d/%zu] %-44s max m/m_max %.3f%s  fallbacks %d  %.2f s (%.0f× real time)\n",
                   finished, runs.size(), RunLabel(runs[i]).c_str(), s.max_m_normalised, distance,

@@ -41,6 +41,7 @@ struct RunOutcome {
   std::filesystem::path dir;
   std::vector<Frame> frames;       ///< Key frames written (frame.name + ".png").
   std::vector<std::string> plots;  ///< Plot stems written (stem + ".png" / ".svg").
+  std::vector<std::string> notes;  ///< What was skipped and why (e.g. no ffmpeg for the video).
   bool ok = false;
   std::string error;
 };

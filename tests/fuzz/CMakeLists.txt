@@ -17,9 +17,7 @@ endmacro()
 reflex_fuzz_target(urdf_loader reflex::world reflex::ik)
 reflex_fuzz_target(qp_file reflex::qp_file)
 reflex_fuzz_target(manipulability_reference reflex::world)
-# The scenario YAML loader (being written): add its line here, e.g.
-#   reflex_fuzz_target(scenario_yaml reflex::scenarios)
-# with its body in scenario_yaml_fuzz.cc and a few seeds in corpus/scenario_yaml/.
+reflex_fuzz_target(scenario_yaml reflex::scenario)
 # ------------------------------------------------------------------------------------------------
 
 if(REFLEX_BUILD_TESTS)
@@ -32,7 +30,8 @@ if(REFLEX_BUILD_TESTS)
   list(REMOVE_DUPLICATES deps)
   reflex_add_test(reflex_fuzz_regression_test SOURCES ${sources} DEPS ${deps} LABELS unit)
   target_compile_definitions(reflex_fuzz_regression_test PRIVATE
-    REFLEX_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+    REFLEX_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    REFLEX_FUZZ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 endif()
 
 if(REFLEX_FUZZ)
@@ -41,6 +40,8 @@ if(REFLEX_FUZZ)
     reflex_add_executable(reflex_fuzz_${name} SOURCES fuzz_main.cc fuzz_target.cc ${name}_fuzz.cc
       DEPS ${REFLEX_FUZZ_DEPS_${name}})
     target_link_options(reflex_fuzz_${name} PRIVATE -fsanitize=fuzzer)
+    target_compile_definitions(reflex_fuzz_${name} PRIVATE
+      REFLEX_FUZZ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
     add_dependencies(reflex_fuzzers reflex_fuzz_${name})
   endforeach()
   # For reflex.sh: the target names, one a line.

@@ -4,3 +4,10 @@ reflex_add_test(reflex_scenario_loader_test SOURCES scenario_loader_test.cc
   DEPS reflex::scenario LABELS unit)
 target_compile_definitions(reflex_scenario_loader_test PRIVATE
   REFLEX_SCENARIO_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+# The runner and the reflex command: determinism across thread counts, atomic run folders, the
+# key frame rendered twice, bad input refused.
+reflex_add_test(reflex_runner_test SOURCES runner_test.cc DEPS reflex::suite LABELS unit)
+target_compile_definitions(reflex_runner_test PRIVATE REFLEX_COMMAND="$<TARGET_FILE:reflex>"
+  REFLEX_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+add_dependencies(reflex_runner_test reflex)
