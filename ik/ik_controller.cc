@@ -57,6 +57,9 @@ bool ControllerOptions::IsValid(int num_joints, std::string* error) const {
       orientation_gain < 0.0 || (position_gain * dt > 1.0) || (orientation_gain * dt > 1.0)) {
     return fail("controller.position_gain and orientation_gain must be in [0, 1/dt]");
   }
+  if (std::isnan(max_feedback_speed) || std::isnan(max_feedback_rate)) {
+    return fail("controller.max_feedback_speed and max_feedback_rate must not be NaN");
+  }
   std::string damper_error;
   if (!joint_damper.IsValid(dt, &damper_error)) return fail("controller." + damper_error);
   if (!Finite(influence_distance) || !Finite(security_distance) || security_distance < 0.0 ||
@@ -218,8 +221,15 @@ void IkController::BuildCommon(const TipReference& reference, const CollisionRow
                    ? std::clamp((stiffness_.Value(t) - q_low) / (q_high - q_low), 0.0, 1.0)
                    : 1.0;
   }
-  task_rhs_.head<3>() = reference.V.head<3>() + feedback * o.position_gain * e_p;
-  task_rhs_.tail<3>() = reference.V.tail<3>() + feedback * o.orientation_gain * e_o;
+  auto capped = [](Eigen::Vector3d v, double cap) {
+    const double norm = v.norm();
+    if (cap > 0.0 && norm > cap) v *= cap / norm;
+    return v;
+  };
+  task_rhs_.head<3>() =
+      reference.V.head<3>() + capped(feedback * o.position_gain * e_p, o.max_feedback_speed);
+  task_rhs_.tail<3>() =
+      reference.V.tail<3>() + capped(feedback * o.orientation_gain * e_o, o.max_feedback_rate);
 
   // Collision rows with d ≤ d_i, nearest first when there are more than the capacity.
   const double di = o.influence_distance, ds = o.security_distance;

@@ -88,15 +88,23 @@ struct ControllerOptions {
   /// keeps the drift of a sampled loop (first-order integration of the command) below 1e-4 m.
   double position_gain = 20.0;
   double orientation_gain = 20.0;  ///< K for the orientation error [1/s].
+  /// Caps on the feedback terms |K e| [m/s] and [rad/s]. The feedback only corrects drift; a
+  /// large error (a path blocked by an obstacle, a hand far from its goal after a fallback) must
+  /// not turn into a fast arm, whose distance rows (first order in the motion) would be less
+  /// accurate. ≤ 0 or infinity: no cap.
+  double max_feedback_speed = 0.25;
+  double max_feedback_rate = 0.5;
   JointDamperOptions joint_damper;
   double influence_distance = 0.15;   ///< d_i [m].
   double security_distance = 0.03;    ///< d_s [m], 0 ≤ d_s < d_i.
   double collision_gain = 0.5;        ///< ξ [m/s]; ξ·T ≤ d_i − d_s.
   /// μ [m]: the distance rows stop the approach at d_s + μ instead of d_s. A row is the
   /// linearisation of d(q) at the tick; the true distance after a tick differs from the
-  /// predicted one by a second-order term (seen ≤ 1e-6 m on Baxter at its speeds), and μ keeps
-  /// that error from ever taking the arm below d_s. 0 gives the paper's damper.
-  double security_margin = 2e-4;
+  /// predicted one by a second-order term (seen ≤ 1e-6 m on Baxter at its speeds), and a real
+  /// arm lags its velocity command: retreating from an obstacle that approaches at v, a servo
+  /// of time constant τ falls behind by about v·τ (0.12 m/s × 5 ms = 0.6 mm for the intruder
+  /// scenario). μ = 1 mm covers both, so the arm never comes within d_s. 0: the paper's damper.
+  double security_margin = 1e-3;
   double activation_blend = 0.2;      ///< β ∈ [0, 1) of the smooth activation.
   int max_collision_rows = 40;        ///< Rows beyond this (nearest first) are dropped.
   double manipulability_floor = 0.0;  ///< m_min; 0 disables the floor row.

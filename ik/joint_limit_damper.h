@@ -20,8 +20,12 @@ struct JointDamperOptions {
   double influence = 0.15;  ///< ρ_i [rad].
   double security = 0.02;   ///< ρ_s [rad], 0 ≤ ρ_s < ρ_i.
   double gain = 1.0;        ///< ξ [rad/s].
-  /// |q̈| limit [rad/s²] applied against the previous command; infinity to disable.
-  double max_acceleration = std::numeric_limits<double>::infinity();
+  /// |q̈| limit [rad/s²] applied against the previous command; infinity to disable. The default
+  /// 10 rad/s² keeps the command within what a torque-limited arm can follow within a tick: in
+  /// the closed-loop property campaign, without it, commands above ~2 rad/s that the rigid
+  /// plant could not brake from let slow obstacles come within d_s with no fallback reported
+  /// (266 ticks of 75,317, up to 18.8 mm); with it, none.
+  double max_acceleration = 10.0;
 
   /// Finite, 0 ≤ security < influence, gain > 0, gain·dt ≤ influence − security,
   /// max_acceleration > 0.

@@ -17,6 +17,6 @@ path:
   waypoints:
     - {time: 2.5, offset: [0.127, -0.326, 0]}
     - {time: 5.0, offset: [0, 0, 0]}
-duration: 5.5
+duration: 6.0
 controller:
   alpha: [0, 5000, 15000, 90000]

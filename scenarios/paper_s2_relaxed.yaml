@@ -17,7 +17,7 @@ path:
   waypoints:
     - {time: 2.5, offset: [0.127, -0.326, 0]}
     - {time: 5.0, offset: [0, 0, 0]}
-duration: 5.5
+duration: 6.0
 controller:
   alpha: [15000, 90000]
   relaxation: {enabled: true, q_low: 1, t_rho: 0.5, t_final: 5.0}

@@ -1011,6 +1011,8 @@ Scenario Loader::Build(const YAML::Node& root) {
                        "influence_distance",
                        "security_distance",
                        "security_margin",
+                       "max_feedback_speed",
+                       "max_feedback_rate",
                        "collision_gain",
                        "activation_blend",
                        "max_collision_rows",
@@ -1060,6 +1062,8 @@ Scenario Loader::Build(const YAML::Node& root) {
     }
   }
   NonNegative(c.security_margin, Number(ctl, "security_margin", &c.security_margin));
+  NonNegative(c.max_feedback_speed, Number(ctl, "max_feedback_speed", &c.max_feedback_speed));
+  NonNegative(c.max_feedback_rate, Number(ctl, "max_feedback_rate", &c.max_feedback_rate));
   Positive(c.collision_gain, Number(ctl, "collision_gain", &c.collision_gain));
   {
     const auto w = Number(ctl, "activation_blend", &c.activation_blend);

@@ -2,3 +2,10 @@
 # safety check, and the reference path.
 reflex_add_test(reflex_simulator_test SOURCES simulator_test.cc reference_path_test.cc
   DEPS reflex::engine LABELS unit)
+
+# Closed-loop property campaign (500 seeded random runs, rigid and kinematic plants, moving
+# obstacles below and above the documented speed bound): invariants at every tick and sub-step,
+# KKT residuals of the controller's QPs. REFLEX_PROPERTY_SCALE scales the count (default 1.0,
+# 0.1 under AddressSanitizer); see the top of the source.
+reflex_add_test(reflex_property_test SOURCES property_test.cc DEPS reflex::engine
+                LABELS property)

@@ -279,6 +279,7 @@ TEST_F(IkControllerTest, KeepsTheElbowOutsideTheSecurityDistanceOfAStaticSphere)
   ControllerOptions off = options;
   off.influence_distance = 1e-3;
   off.security_distance = 0.0;
+  off.security_margin = 0.0;  // d_s + μ must stay below d_i = 1 mm
   off.collision_gain = 0.05;
   IkController blind(chain_, off);
   EXPECT_LT(Run(&blind, 2.5, {sphere}).min_distance, options.security_distance);
@@ -303,6 +304,8 @@ TEST_F(IkControllerTest, SmoothActivationLimitsTheCommandJump) {
   SphereObstacle sphere{elbow + Eigen::Vector3d(0, 0.45, 0.0), Eigen::Vector3d(0, -0.08, 0), 0.08};
   ControllerOptions smooth;
   smooth.collision_gain = 0.02;
+  // The jump of the command is what is compared, so no acceleration limit may cap it.
+  smooth.joint_damper.max_acceleration = std::numeric_limits<double>::infinity();
   ControllerOptions hard = smooth;
   hard.activation_blend = 0.0;
   path_ = {data_.X_BT, Eigen::Vector3d::Zero(), 2.0};  // Hold the tip: only the obstacle moves.
@@ -442,6 +445,7 @@ TEST(StiffnessProfileTest, ContinuousInValueSlopeAndCurvatureAtTheJoins) {
 TEST(JointDamperTest, IntervalNeverEmptyEvenBeyondALimit) {
   const KinematicChain chain(testing::BaxterLeftArm());
   JointDamperOptions o;
+  o.max_acceleration = std::numeric_limits<double>::infinity();  // the position dampers alone
   JointVector q = chain.lower_limits();
   q[0] -= 0.1;   // past the limit
   q[1] += 0.01;  // inside the security zone

@@ -203,7 +203,7 @@ TEST(ScenarioLoaderTest, DefaultsAreTheStructDefaults) {
   EXPECT_EQ(s.controller.epsilon, dc.epsilon);
   EXPECT_EQ(s.controller.influence_distance, dc.influence_distance);
   EXPECT_EQ(s.controller.security_distance, dc.security_distance);
-  EXPECT_TRUE(std::isinf(s.controller.joint_damper.max_acceleration));
+  EXPECT_EQ(s.controller.joint_damper.max_acceleration, dc.joint_damper.max_acceleration);
   EXPECT_FALSE(s.controller.relaxation.enabled);
   EXPECT_EQ(s.controller.qp.max_iterations, dc.qp.max_iterations);
   EXPECT_TRUE(s.obstacle_avoidance);

@@ -1,0 +1,36 @@
+name: faults_injected
+title: "Injected faults: a NaN sensor, a frozen sensor, a QP at its iteration limit, an obstacle that jumps"
+description: >
+  The hand rises 0.2 m on the rigid plant while a sphere oscillates beside the forearm, and four
+  faults are injected: the measured q reads NaN for 5 ticks at t = 1 s (the loop holds the last
+  valid measurement for 3 ticks, then commands a stop), the sensor freezes for 8 ticks at
+  t = 1.6 s (detected after 3 unchanged ticks: a 10-tick stop), the configured QP may take no
+  iteration for 20 ticks at t = 2.5 s (the relaxed fallback takes over, reported), and the sphere
+  jumps 8 cm towards the arm at t = 3.2 s, inside the security distance (the dense check reports
+  the dip; the controller's fallbacks push the arm out). Every reaction is in the records.
+family: reliability
+robot:
+  urdf: ../assets/baxter/baxter.urdf
+  manipulability_reference: ../assets/baxter/left_arm_manipulability.yaml
+initial:
+  q: [0.3, -0.55, -0.4, 0.9, 0.3, 1.0, 0.2]
+path:
+  scaling: cubic
+  waypoints:
+    - {time: 4.0, offset: [-0.09, 0.12, -0.03]}
+duration: 5.0
+obstacles:
+  - name: swinging
+    radius: 0.05
+    color: [0.2, 0.6, 0.9, 1.0]
+    motion: {type: oscillation, centre: [0.45, 0.45, 0.62], axis: [0, 0, 1], amplitude: 0.08,
+             frequency: 0.4}
+controller:
+  alpha: 5000
+plant:
+  type: rigid
+faults:
+  - {type: nan_measurement, time: 1.0, ticks: 5}
+  - {type: frozen_sensor, time: 1.6, ticks: 8}
+  - {type: qp_iteration_limit, time: 0.5, ticks: 30}
+  - {type: obstacle_jump, time: 3.2, obstacle: swinging, offset: [-0.09, 0.12, -0.03]}
