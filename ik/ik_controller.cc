@@ -338,9 +338,17 @@ void IkController::SetConfiguredProblemIterationLimit(int max_iterations) {
   if (max_iterations >= 0 && max_iterations < options_.qp.max_iterations) {
     has_warm_start_[kStrict] = has_warm_start_[kRelaxed] = false;  // make the limit bite
   }
+  // 0: the configured solve is cut off before its first iteration, whatever the problem (one
+  // that needs none would otherwise still be solved).
+  cut_configured_ = max_iterations == 0;
 }
 
 bool IkController::SolveProblem(ProblemKind kind) {
+  if (cut_configured_ && (kind == kStrict || kind == kRelaxed)) {
+    diagnostics_.qp_status = QpStatus::kMaxIterations;
+    has_warm_start_[kind] = false;
+    return false;
+  }
   QpSolver& solver = solvers_[kind];
   const QpWarmStart* warm = has_warm_start_[kind] ? &solver.active_set() : nullptr;
   const QpResult result = solver.Solve(problems_[kind], warm);

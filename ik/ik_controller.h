@@ -173,7 +173,8 @@ class IkController {
                           const TipReference& reference, const CollisionRow* rows, int num_rows);
 
   /// Fault injection and tests: limits the QP of the configured problem (strict or relaxed) to
-  /// `max_iterations` ≥ 0 iterations and drops its warm start; < 0 restores
+  /// `max_iterations` ≥ 0 iterations and drops its warm start (0: the solve stops before its
+  /// first iteration and reports kMaxIterations, whatever the problem); < 0 restores
   /// options().qp.max_iterations. The fallbacks keep the configured limit. Does not allocate or
   /// throw.
   void SetConfiguredProblemIterationLimit(int max_iterations);
@@ -223,6 +224,7 @@ class IkController {
   std::array<QpProblem, 4> problems_;
   std::array<QpSolver, 4> solvers_;
   std::array<bool, 4> has_warm_start_{};
+  bool cut_configured_ = false;  // SetConfiguredProblemIterationLimit(0)
   int used_problem_ = kStrict;
 
   JointVector command_;

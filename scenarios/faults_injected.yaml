@@ -4,10 +4,11 @@ description: >
   The hand rises 0.2 m on the rigid plant while a sphere oscillates beside the forearm, and four
   faults are injected: the measured q reads NaN for 5 ticks at t = 1 s (the loop holds the last
   valid measurement for 3 ticks, then commands a stop), the sensor freezes for 8 ticks at
-  t = 1.6 s (detected after 3 unchanged ticks: a 10-tick stop), the configured QP may take no
-  iteration for 20 ticks at t = 2.5 s (the relaxed fallback takes over, reported), and the sphere
-  jumps 8 cm towards the arm at t = 3.2 s, inside the security distance (the dense check reports
-  the dip; the controller's fallbacks push the arm out). Every reaction is in the records.
+  t = 1.6 s (detected after 3 unchanged ticks: a 10-tick stop), the sphere jumps 15 cm towards
+  the arm at t = 3.2 s, deep into the influence zone, and right after it the configured QP is cut
+  off at its iteration limit for 20 ticks. The controller's fallbacks (relaxed, reported on every
+  tick) push the arm out of the way and give up the path, so the hand ends short of its goal;
+  the arm never comes within d_s. Every reaction is in the records (events column).
 family: reliability
 robot:
   urdf: ../assets/baxter/baxter.urdf
@@ -32,5 +33,5 @@ plant:
 faults:
   - {type: nan_measurement, time: 1.0, ticks: 5}
   - {type: frozen_sensor, time: 1.6, ticks: 8}
-  - {type: qp_iteration_limit, time: 0.5, ticks: 30}
+  - {type: qp_iteration_limit, time: 3.25, ticks: 20}
   - {type: obstacle_jump, time: 3.2, obstacle: swinging, offset: [-0.09, 0.12, -0.03]}

@@ -64,10 +64,10 @@ TEST(SuiteMetrics, EveryScenarioFileRan) {
   for (const char* name :
        {"paper_s1_alpha", "paper_s1_order", "paper_s1_obstacle", "paper_s1_relaxed",
         "paper_s2_alpha", "paper_s2_relaxed", "moving_crossing", "moving_intruder",
-        "moving_several", "moving_fast"}) {
+        "moving_several", "moving_fast", "faults_injected"}) {
     EXPECT_FALSE(Of(name).empty()) << name;
   }
-  EXPECT_GE(Runs().size(), 24u);  // the sweeps of the ten files expand into 24 runs
+  EXPECT_GE(Runs().size(), 25u);  // the sweeps of the eleven files expand into 25 runs
 }
 
 // Every run: completed, finite, nothing unreported, the command within its own constraints.
@@ -173,6 +173,20 @@ TEST(SuiteMetrics, ScenarioTwoApproachesASingularity) {
   EXPECT_LT(zero.Get("min_m_normalised"), 0.5 * zero.Get("max_m_normalised"));
   EXPECT_GT(Find("paper_s2_alpha", "alpha_90000").Get("final_m_normalised"),
             zero.Get("final_m_normalised"));
+}
+
+// Injected faults: each has its defined reaction, recorded; nothing else breaks.
+TEST(SuiteMetrics, InjectedFaultsAreHandledAndRecorded) {
+  const RunRecord& r = Find("faults_injected", "default");
+  EXPECT_TRUE(r.Flag("completed"));
+  // 5 NaN ticks + 8 frozen ticks + 20 iteration-limit ticks were injected.
+  EXPECT_EQ(r.Get("fault_ticks"), 33);
+  EXPECT_EQ(r.Get("held_ticks"), 5);  // every NaN tick used the last valid measurement
+  // 2 NaN ticks beyond the 3 held ones, and the 10-tick stop of the frozen sensor.
+  EXPECT_EQ(r.Get("loop_safe_stops"), 12);
+  EXPECT_GE(r.Get("relaxed_fallbacks"), 20);  // at least the 20 cut-off QPs
+  EXPECT_EQ(r.Get("unreported_fallbacks"), 0);
+  EXPECT_EQ(r.Get("non_finite_values"), 0);
 }
 
 }  // namespace
