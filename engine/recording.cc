@@ -139,7 +139,8 @@ RunSummary Summarise(const Simulator& simulator) {
     if (!s.time_to_0_8 && mn >= 0.8) s.time_to_0_8 = t.t;
     s.max_position_error = std::max(s.max_position_error, d.position_error);
     s.max_orientation_error = std::max(s.max_orientation_error, d.orientation_error);
-    if (relaxed_window_exists) s.max_path_deviation = std::max(s.max_path_deviation, d.position_error);
+    if (relaxed_window_exists)
+      s.max_path_deviation = std::max(s.max_path_deviation, d.position_error);
     s.max_slack_norm = std::max(s.max_slack_norm, d.slack_norm);
     s.min_joint_margin = std::min(s.min_joint_margin, t.dense_min_joint_margin);
     s.infeasible_ticks += d.first_status == ik::QpStatus::kInfeasible;

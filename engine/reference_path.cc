@@ -57,11 +57,11 @@ ReferencePath::ReferencePath(const Eigen::Isometry3d& X_BT_start, const PathSpec
     }
     Knot k;
     k.time = w.time;
-    k.X_BT.linear() = (w.rotation.norm() > 0.0
-                           ? Eigen::AngleAxisd(w.rotation.norm(), w.rotation.normalized())
-                                 .toRotationMatrix()
-                           : Eigen::Matrix3d::Identity()) *
-                      X_BT_start.linear();
+    k.X_BT.linear() =
+        (w.rotation.norm() > 0.0
+             ? Eigen::AngleAxisd(w.rotation.norm(), w.rotation.normalized()).toRotationMatrix()
+             : Eigen::Matrix3d::Identity()) *
+        X_BT_start.linear();
     k.X_BT.translation() =
         w.relative ? Eigen::Vector3d(X_BT_start.translation() + w.position) : w.position;
     knots_.push_back(k);
@@ -95,10 +95,11 @@ ik::TipReference ReferencePath::Evaluate(double t) const {
   const Eigen::AngleAxisd rotation(b.X_BT.linear() * a.X_BT.linear().transpose());
   const Eigen::Vector3d dtheta = rotation.angle() * rotation.axis();
   r.X_BT.translation() = a.X_BT.translation() + s * dp;
-  r.X_BT.linear() = (dtheta.norm() > 0.0 ? Eigen::AngleAxisd(s * rotation.angle(), rotation.axis())
-                                               .toRotationMatrix()
-                                         : Eigen::Matrix3d::Identity()) *
-                    a.X_BT.linear();
+  r.X_BT.linear() =
+      (dtheta.norm() > 0.0
+           ? Eigen::AngleAxisd(s * rotation.angle(), rotation.axis()).toRotationMatrix()
+           : Eigen::Matrix3d::Identity()) *
+      a.X_BT.linear();
   r.V.head<3>() = sdot * dp;
   r.V.tail<3>() = sdot * dtheta;
   return r;

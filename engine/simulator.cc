@@ -31,9 +31,7 @@ class JumpMotion final : public world::MotionLaw {
     if (t >= t_jump_) s.p_BSo += offset_;
     return s;
   }
-  void Advance(double t, const world::LinkPoseSource& links) override {
-    inner_->Advance(t, links);
-  }
+  void Advance(double t, const world::LinkPoseSource& links) override { inner_->Advance(t, links); }
   std::unique_ptr<world::MotionLaw> Clone() const override {
     return std::make_unique<JumpMotion>(inner_->Clone(), t_jump_, offset_);
   }
@@ -129,7 +127,8 @@ Simulator::Simulator(const Scenario& scenario) : scenario_(scenario) {
     fail("initial q must have " + std::to_string(n) + " finite values");
   }
   for (int i = 0; i < n; ++i) {
-    if (scenario_.q0[i] < chain_->lower_limits()[i] || scenario_.q0[i] > chain_->upper_limits()[i]) {
+    if (scenario_.q0[i] < chain_->lower_limits()[i] ||
+        scenario_.q0[i] > chain_->upper_limits()[i]) {
       std::ostringstream os;
       os << "initial q of joint " << chain_->description().joints[i].name << " = "
          << scenario_.q0[i] << " is outside its limits [" << chain_->lower_limits()[i] << ", "
@@ -137,7 +136,8 @@ Simulator::Simulator(const Scenario& scenario) : scenario_(scenario) {
       fail(os.str());
     }
   }
-  if (scenario_.qdot0.size() != 0 && (scenario_.qdot0.size() != n || !scenario_.qdot0.allFinite())) {
+  if (scenario_.qdot0.size() != 0 &&
+      (scenario_.qdot0.size() != n || !scenario_.qdot0.allFinite())) {
     fail("initial qdot must be empty or have " + std::to_string(n) + " finite values");
   }
 
@@ -336,8 +336,7 @@ bool Simulator::Step() {
   r.p_ref = reference.X_BT.translation();
   r.R_ref = Eigen::Quaterniond(reference.X_BT.linear());
   r.num_obstacles = std::min(world_->num_obstacles(), kMaxRecordedObstacles);
-  world_->ObstacleDistances(distances_.data(), p_link_.data(), p_obstacle_.data(),
-                            r.num_obstacles);
+  world_->ObstacleDistances(distances_.data(), p_link_.data(), p_obstacle_.data(), r.num_obstacles);
   for (const world::ProximityPair& pair : pairs_) {  // the unrecorded ones within d_i
     if (pair.kind == world::ProximityPair::kObstacle && pair.other >= kMaxRecordedObstacles &&
         pair.distance < result_.min_distance) {
@@ -411,7 +410,8 @@ void Simulator::CheckDensely(double t0, TickRecord* r) {
       if (d < d_s) {
         r->events |= kEventSecurityViolation;
         ++result_.violation_samples;
-        if (static_cast<int>(result_.violations.size()) < SimulationResult::kMaxRecordedViolations) {
+        if (static_cast<int>(result_.violations.size()) <
+            SimulationResult::kMaxRecordedViolations) {
           result_.violations.push_back({t, d, pair.other, pair.link});
         }
       }

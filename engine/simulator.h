@@ -99,7 +99,7 @@ struct TickRecord {
   double dense_min_distance = 0.0;
   double dense_min_distance_time = 0.0;
   double dense_min_joint_margin = 0.0;
-  unsigned events = 0;  ///< TickEvent bits.
+  unsigned events = 0;    ///< TickEvent bits.
   int num_obstacles = 0;  ///< Recorded obstacles: min(scenario's, kMaxRecordedObstacles).
   std::array<ObstacleSample, kMaxRecordedObstacles> obstacles;
 };
@@ -196,9 +196,9 @@ class Simulator {
   std::array<Eigen::Vector3d, kMaxRecordedObstacles> p_link_, p_obstacle_;
   world::ProximityPair scratch_pair_;
 
-  JointVector q_meas_, qdot_meas_;      // The measurement given to the controller.
-  JointVector q_good_, qdot_good_;      // The last valid measurement.
-  JointVector q_previous_raw_;          // The last raw measurement (frozen detection).
+  JointVector q_meas_, qdot_meas_;  // The measurement given to the controller.
+  JointVector q_good_, qdot_good_;  // The last valid measurement.
+  JointVector q_previous_raw_;      // The last raw measurement (frozen detection).
   JointVector last_command_;
   JointVector zero_;
   int held_ticks_ = 0;

@@ -263,9 +263,8 @@ void IkController::BuildCommon(const TipReference& reference, const CollisionRow
       phi = ratio * ratio;
     }
     collision_A_.row(slot).noalias() = -(row.normal.transpose() * row.J_p1);
-    collision_b_[slot] =
-        o.collision_gain * ((d - ds - o.security_margin) / (di - ds) + phi) -
-        row.normal.dot(row.obstacle_velocity);
+    collision_b_[slot] = o.collision_gain * ((d - ds - o.security_margin) / (di - ds) + phi) -
+                         row.normal.dot(row.obstacle_velocity);
     collision_dist_[slot] = d;
   }
   diagnostics_.collision_rows = num_collision_;

@@ -95,9 +95,9 @@ struct ControllerOptions {
   double max_feedback_speed = 0.25;
   double max_feedback_rate = 0.5;
   JointDamperOptions joint_damper;
-  double influence_distance = 0.15;   ///< d_i [m].
-  double security_distance = 0.03;    ///< d_s [m], 0 ≤ d_s < d_i.
-  double collision_gain = 0.5;        ///< ξ [m/s]; ξ·T ≤ d_i − d_s.
+  double influence_distance = 0.15;  ///< d_i [m].
+  double security_distance = 0.03;   ///< d_s [m], 0 ≤ d_s < d_i.
+  double collision_gain = 0.5;       ///< ξ [m/s]; ξ·T ≤ d_i − d_s.
   /// μ [m]: the distance rows stop the approach at d_s + μ instead of d_s. A row is the
   /// linearisation of d(q) at the tick; the true distance after a tick differs from the
   /// predicted one by a second-order term (seen ≤ 1e-6 m on Baxter at its speeds), and a real

@@ -86,11 +86,12 @@ int Main(int argc, char** argv, const std::string& program,
     }
     if (command == "list") {
       if (i + 1 < args.size()) throw InputError("list takes at most one folder");
-      return List(i < args.size() ? args[i]
-                                  : fs::path(default_files.empty() ? std::string(REFLEX_SCENARIO_DIR)
-                                                                   : default_files.front())
-                                        .parent_path()
-                                        .string());
+      return List(i < args.size()
+                      ? args[i]
+                      : fs::path(default_files.empty() ? std::string(REFLEX_SCENARIO_DIR)
+                                                       : default_files.front())
+                            .parent_path()
+                            .string());
     }
     RunOptions options;
     std::vector<std::string> files;
@@ -132,9 +133,8 @@ int Main(int argc, char** argv, const std::string& program,
       for (engine::Scenario& s : expanded) {
         for (const engine::Scenario& other : runs) {
           if (other.name == s.name && other.run == s.run) {
-            throw InputError(file + ": error: scenario name '" + s.name +
-                             "' is also used by " + other.source +
-                             "; give one of them another `name`");
+            throw InputError(file + ": error: scenario name '" + s.name + "' is also used by " +
+                             other.source + "; give one of them another `name`");
           }
         }
         runs.push_back(std::move(s));
@@ -154,8 +154,8 @@ int Main(int argc, char** argv, const std::string& program,
     int failed = 0;
     for (const RunOutcome& o : outcomes) failed += !o.ok;
     if (!options.quiet) {
-      std::printf("reflex: %zu runs, %d failed, %.1f s; wrote %s and %s\n", outcomes.size(),
-                  failed, elapsed, (options.out / "summary.md").string().c_str(),
+      std::printf("reflex: %zu runs, %d failed, %.1f s; wrote %s and %s\n", outcomes.size(), failed,
+                  elapsed, (options.out / "summary.md").string().c_str(),
                   (options.out / "report.html").string().c_str());
     }
     return failed > 0 ? 1 : 0;

@@ -129,8 +129,8 @@ std::vector<Frame> KeyFrames(const engine::Simulator& sim) {
   return frames;
 }
 
-render::Image RenderTick(render::Renderer* renderer, const engine::Simulator& sim, int k,
-                         int width, int height, const std::string& caption) {
+render::Image RenderTick(render::Renderer* renderer, const engine::Simulator& sim, int k, int width,
+                         int height, const std::string& caption) {
   const render::Camera camera = render::CameraPreset(sim.scenario().output.camera, width, height);
   return renderer->Render(BuildScene(sim, k, caption), camera);
 }

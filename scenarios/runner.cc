@@ -70,9 +70,9 @@ void WritePlots(const engine::Simulator& sim, const fs::path& dir, std::vector<s
   m.title = "Normalised manipulability — " + RunLabel(sc);
   m.x_label = "t / s";
   m.y_label = "m / m_max";
-  m.series.push_back(
-      Series("m / m_max", t,
-             Column(r, [](const engine::TickRecord& k) { return k.diagnostics.m_normalised; })));
+  m.series.push_back(Series("m / m_max", t, Column(r, [](const engine::TickRecord& k) {
+                              return k.diagnostics.m_normalised;
+                            })));
   m.lines.push_back(Line(0.8, "0.8", PlotStyle::kDotted));
   save(m, "manipulability");
 
@@ -82,10 +82,9 @@ void WritePlots(const engine::Simulator& sim, const fs::path& dir, std::vector<s
     d.x_label = "t / s";
     d.y_label = "distance / m";
     for (int o = 0; o < static_cast<int>(sc.obstacles.size()); ++o) {
-      d.series.push_back(Series(sim.world().obstacle(o).name(), t,
-                                Column(r, [o](const engine::TickRecord& k) {
-                                  return k.obstacles[o].distance;
-                                })));
+      d.series.push_back(
+          Series(sim.world().obstacle(o).name(), t,
+                 Column(r, [o](const engine::TickRecord& k) { return k.obstacles[o].distance; })));
     }
     d.series.push_back({"dense check (min per tick)", t,
                         Column(r,
@@ -95,10 +94,10 @@ void WritePlots(const engine::Simulator& sim, const fs::path& dir, std::vector<s
                                             : std::numeric_limits<double>::quiet_NaN();
                                }),
                         render::PlotColor(0.3, 0.3, 0.3), PlotStyle::kDotted, 1.2});
-    d.lines.push_back({c.security_distance, "d_s", false, PlotStyle::kDashed,
-                       render::PlotColor(0.8, 0.1, 0.1)});
-    d.lines.push_back({c.influence_distance, "d_i", false, PlotStyle::kDashed,
-                       render::PlotColor(0.2, 0.5, 0.2)});
+    d.lines.push_back(
+        {c.security_distance, "d_s", false, PlotStyle::kDashed, render::PlotColor(0.8, 0.1, 0.1)});
+    d.lines.push_back(
+        {c.influence_distance, "d_i", false, PlotStyle::kDashed, render::PlotColor(0.2, 0.5, 0.2)});
     double top = 0.0;
     for (const auto& s : d.series) {
       for (double v : s.y) {
@@ -122,10 +121,12 @@ void WritePlots(const engine::Simulator& sim, const fs::path& dir, std::vector<s
     s.y_label = std::string(axes[p][1]) + " / m";
     s.equal_aspect = true;
     const int a = index[p][0], b = index[p][1];
-    s.series.push_back({"reference", Column(r, [a](const engine::TickRecord& k) { return k.p_ref[a]; }),
+    s.series.push_back({"reference",
+                        Column(r, [a](const engine::TickRecord& k) { return k.p_ref[a]; }),
                         Column(r, [b](const engine::TickRecord& k) { return k.p_ref[b]; }),
                         render::PlotColor(0.1, 0.35, 0.95), PlotStyle::kDashed, 2.0});
-    s.series.push_back({"computed", Column(r, [a](const engine::TickRecord& k) { return k.p_hand[a]; }),
+    s.series.push_back({"computed",
+                        Column(r, [a](const engine::TickRecord& k) { return k.p_hand[a]; }),
                         Column(r, [b](const engine::TickRecord& k) { return k.p_hand[b]; }),
                         render::PlotColor(0.9, 0.2, 0.5), PlotStyle::kSolid, 1.5});
     path.panels.push_back(s);
@@ -144,7 +145,8 @@ void WritePlots(const engine::Simulator& sim, const fs::path& dir, std::vector<s
     s.x_label = "t / s";
     s.y_label = "q / rad";
     s.legend = render::LegendPosition::kNone;
-    s.series.push_back(Series("q", t, Column(r, [i](const engine::TickRecord& k) { return k.q[i]; })));
+    s.series.push_back(
+        Series("q", t, Column(r, [i](const engine::TickRecord& k) { return k.q[i]; })));
     s.lines.push_back({sim.chain().lower_limits()[i], "min", false, PlotStyle::kDashed,
                        render::PlotColor(0.8, 0.1, 0.1)});
     s.lines.push_back({sim.chain().upper_limits()[i], "max", false, PlotStyle::kDashed,
@@ -225,7 +227,8 @@ void WriteVideo(render::Renderer* renderer, const engine::Simulator& sim, const 
   fs::create_directories(frames);
   int index = 0;
   for (double t = 0.0; t <= ticks.back().t + 1e-9; t += 1.0 / o.video_fps, ++index) {
-    const int k = std::min(static_cast<int>(std::lround(t / dt)), static_cast<int>(ticks.size()) - 1);
+    const int k =
+        std::min(static_cast<int>(std::lround(t / dt)), static_cast<int>(ticks.size()) - 1);
     char name[32];
     std::snprintf(name, sizeof(name), "frame_%05d.png", index);
     render::WritePng((frames / name).string(),
@@ -300,9 +303,7 @@ RunOutcome RunOne(const engine::Scenario& s, const RunOptions& options,
 
 }  // namespace
 
-fs::path RunFolder(const fs::path& out, const engine::Scenario& s) {
-  return out / s.name / s.run;
-}
+fs::path RunFolder(const fs::path& out, const engine::Scenario& s) { return out / s.name / s.run; }
 
 std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
                                const RunOptions& options) {
@@ -358,8 +359,7 @@ std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
       }
       std::printf("[%3d/%zu] %-44s max m/m_max %.3f%s  fallbacks %d  %.2f s (%.0f× real time)\n",
                   finished, runs.size(), RunLabel(runs[i]).c_str(), s.max_m_normalised, distance,
-                  s.fallback_ticks, o.wall_s,
-                  o.wall_s > 0 ? runs[i].duration / o.wall_s : 0.0);
+                  s.fallback_ticks, o.wall_s, o.wall_s > 0 ? runs[i].duration / o.wall_s : 0.0);
       std::fflush(stdout);
     }
   };

@@ -48,8 +48,8 @@ const RunOutcome* Best(const std::vector<const RunOutcome*>& runs) {
 double MAt(const RunOutcome& o, double t) {
   const auto& ticks = o.simulator->result().ticks;
   const double dt = o.scenario.controller.dt;
-  const auto k = static_cast<std::size_t>(std::clamp<long>(std::lround(t / dt), 0L,
-                                                           static_cast<long>(ticks.size()) - 1));
+  const auto k = static_cast<std::size_t>(
+      std::clamp<long>(std::lround(t / dt), 0L, static_cast<long>(ticks.size()) - 1));
   return ticks[k].diagnostics.m_normalised;
 }
 
@@ -78,20 +78,20 @@ std::vector<Claim> EvaluateClaims(const std::vector<RunOutcome>& all) {
     }
     const RunOutcome* best = Best(runs);
     if (zero == nullptr || best == nullptr || largest == best) {
-      claims.push_back(runs.empty() ? NotRun(statement, paper)
-                                    : Claim{statement, paper,
-                                            best ? "best at the largest α: " +
-                                                       Format("%.0f", best->summary.alpha)
-                                                 : "—",
-                                            "does not hold"});
+      claims.push_back(
+          runs.empty()
+              ? NotRun(statement, paper)
+              : Claim{statement, paper,
+                      best ? "best at the largest α: " + Format("%.0f", best->summary.alpha) : "—",
+                      "does not hold"});
     } else {
       const bool holds = best->summary.max_m_normalised > zero->summary.max_m_normalised + 0.01 &&
                          largest->summary.max_m_normalised < best->summary.max_m_normalised;
       claims.push_back({statement, paper,
-                        "peak " + Format("%.3f", best->summary.max_m_normalised) + " at α = " +
-                            Format("%.0f", best->summary.alpha) + "; α = 0: " +
-                            Format("%.3f", zero->summary.max_m_normalised) + "; α = " +
-                            Format("%.0f", largest->summary.alpha) + ": " +
+                        "peak " + Format("%.3f", best->summary.max_m_normalised) +
+                            " at α = " + Format("%.0f", best->summary.alpha) +
+                            "; α = 0: " + Format("%.3f", zero->summary.max_m_normalised) +
+                            "; α = " + Format("%.0f", largest->summary.alpha) + ": " +
                             Format("%.3f", largest->summary.max_m_normalised),
                         Verdict(holds)});
     }
@@ -118,8 +118,8 @@ std::vector<Claim> EvaluateClaims(const std::vector<RunOutcome>& all) {
                         "best second order " + Format("%.3f", b2->summary.max_m_normalised) +
                             " (α = " + Format("%.0f", b2->summary.alpha) +
                             ") vs best first order " +
-                            Format("%.3f", b1->summary.max_m_normalised) + " (α = " +
-                            Format("%.0f", b1->summary.alpha) + "); median solve " +
+                            Format("%.3f", b1->summary.max_m_normalised) +
+                            " (α = " + Format("%.0f", b1->summary.alpha) + "); median solve " +
                             Format("%.1f", b2->solve.median * 1e6) + " µs vs " +
                             Format("%.1f", b1->solve.median * 1e6) + " µs",
                         Verdict(holds)});
@@ -150,8 +150,8 @@ std::vector<Claim> EvaluateClaims(const std::vector<RunOutcome>& all) {
       const double d_s = with.front()->summary.security_distance;
       claims.push_back({statement, paper,
                         "min distance " + Format("%.4f", min_with) + " m with, " +
-                            Format("%.4f", min_without) + " m without (d_s = " +
-                            Format("%.3f", d_s) + " m); goal " +
+                            Format("%.4f", min_without) +
+                            " m without (d_s = " + Format("%.3f", d_s) + " m); goal " +
                             (goals ? "reached" : "not reached"),
                         Verdict(min_with >= d_s && goals && min_without < d_s)});
     }
@@ -229,13 +229,13 @@ std::vector<Claim> EvaluateClaims(const std::vector<RunOutcome>& all) {
         best_at = std::max(best_at, MAt(*o, t_sing));
       }
       const double zero_at = s2_zero->summary.min_m_normalised;
-      claims.push_back({statement, paper,
-                        "at t = " + Format("%.2f s", t_sing) + ": α = 0 " +
-                            Format("%.3f", zero_at) + ", best α " + Format("%.3f", best_at) +
-                            "; mean m " + Format("%.3f", s2_zero->summary.mean_m_normalised) +
-                            " → " + Format("%.3f", best_mean),
-                        Verdict(best_at - zero_at < 0.15 &&
-                                best_mean >= s2_zero->summary.mean_m_normalised)});
+      claims.push_back(
+          {statement, paper,
+           "at t = " + Format("%.2f s", t_sing) + ": α = 0 " + Format("%.3f", zero_at) +
+               ", best α " + Format("%.3f", best_at) + "; mean m " +
+               Format("%.3f", s2_zero->summary.mean_m_normalised) + " → " +
+               Format("%.3f", best_mean),
+           Verdict(best_at - zero_at < 0.15 && best_mean >= s2_zero->summary.mean_m_normalised)});
     }
   }
   {
@@ -256,15 +256,14 @@ std::vector<Claim> EvaluateClaims(const std::vector<RunOutcome>& all) {
       const double t_sing = s2_zero->summary.time_of_min_m;
       const double m15 = MAt(*r15, t_sing), m90 = MAt(*r90, t_sing);
       const double m0 = s2_zero->summary.min_m_normalised;
-      claims.push_back({statement, paper,
-                        "at t = " + Format("%.2f s", t_sing) + ": " + Format("%.3f", m90) +
-                            " (α = 90000), " + Format("%.3f", m15) + " (α = 15000), strict α = 0 " +
-                            Format("%.3f", m0) +
-                            ((r15->summary.goal_reached && r90->summary.goal_reached)
-                                 ? "; goal reached"
-                                 : "; goal NOT reached"),
-                        Verdict(m90 >= m15 - 0.02 && m15 >= m0 + 0.2 &&
-                                r15->summary.goal_reached && r90->summary.goal_reached)});
+      claims.push_back(
+          {statement, paper,
+           "at t = " + Format("%.2f s", t_sing) + ": " + Format("%.3f", m90) + " (α = 90000), " +
+               Format("%.3f", m15) + " (α = 15000), strict α = 0 " + Format("%.3f", m0) +
+               ((r15->summary.goal_reached && r90->summary.goal_reached) ? "; goal reached"
+                                                                         : "; goal NOT reached"),
+           Verdict(m90 >= m15 - 0.02 && m15 >= m0 + 0.2 && r15->summary.goal_reached &&
+                   r90->summary.goal_reached)});
     }
   }
 
@@ -291,10 +290,10 @@ std::vector<Claim> EvaluateClaims(const std::vector<RunOutcome>& all) {
       claims.push_back(NotRun(statement, paper));
     } else {
       claims.push_back({statement, paper,
-                        std::to_string(runs) + " runs: " + std::to_string(kept) + " never below d_s, " +
-                            std::to_string(reported) + " below with the fallback reported, " +
-                            std::to_string(hidden) + " unreported; smallest margin " +
-                            Format("%+.4f m", worst),
+                        std::to_string(runs) + " runs: " + std::to_string(kept) +
+                            " never below d_s, " + std::to_string(reported) +
+                            " below with the fallback reported, " + std::to_string(hidden) +
+                            " unreported; smallest margin " + Format("%+.4f m", worst),
                         Verdict(hidden == 0)});
     }
   }
@@ -320,14 +319,14 @@ std::string RunsTable(const std::vector<RunOutcome>& all) {
       continue;
     }
     const bool obstacles = s.num_obstacles > 0;
-    md << "| " << s.scenario << " | " << s.run << " | " << s.plant << " | "
-       << Format("%g", s.alpha) << " | " << Format("%g", s.epsilon) << " | "
-       << (s.relaxed ? "yes" : "no") << " | " << Format("%.3f", s.max_m_normalised) << " | "
-       << Format("%.3f", s.mean_m_normalised) << " | " << Cell(s.time_to_0_8, "%.2f") << " | "
+    md << "| " << s.scenario << " | " << s.run << " | " << s.plant << " | " << Format("%g", s.alpha)
+       << " | " << Format("%g", s.epsilon) << " | " << (s.relaxed ? "yes" : "no") << " | "
+       << Format("%.3f", s.max_m_normalised) << " | " << Format("%.3f", s.mean_m_normalised)
+       << " | " << Cell(s.time_to_0_8, "%.2f") << " | "
        << (obstacles ? Format("%.4f", s.min_distance) : "—") << " | "
        << (obstacles ? Format("%+.4f", s.distance_margin) : "—") << " | "
-       << Format("%.2e", s.max_position_error) << " | " << (s.goal_reached ? "yes" : "no")
-       << " | " << s.fallback_ticks << " | " << Format("%.1f", o.tick.median * 1e6) << " | "
+       << Format("%.2e", s.max_position_error) << " | " << (s.goal_reached ? "yes" : "no") << " | "
+       << s.fallback_ticks << " | " << Format("%.1f", o.tick.median * 1e6) << " | "
        << Format("%.0f", o.wall_s > 0 ? o.scenario.duration / o.wall_s : 0.0) << " |\n";
   }
   return md.str();
@@ -391,8 +390,8 @@ std::vector<std::string> WriteSweepPlots(const std::vector<const RunOutcome*>& r
       y.push_back(k.p_ref.y());
       z.push_back(k.p_ref.z());
     }
-    p.series.push_back({"reference", y, z, render::PlotColor(0, 0, 0), render::PlotStyle::kDashed,
-                        2.0});
+    p.series.push_back(
+        {"reference", y, z, render::PlotColor(0, 0, 0), render::PlotStyle::kDashed, 2.0});
   }
   render::WritePlot(m, dir / "sweep_manipulability.png", dir / "sweep_manipulability.svg");
   stems.push_back("sweep_manipulability");
@@ -462,9 +461,8 @@ std::vector<std::pair<std::string, std::string>> WritePaperFigures(
     figures.push_back({"figure_7.png", "Fig. 7: the same instant (t = " + Format("%.2f", t) +
                                            " s) without and with the obstacle constraint"});
   }
-  const RunOutcome* strict = pick("paper_s2_alpha", [](const engine::RunSummary& s) {
-    return s.alpha == 0.0 && !s.relaxed;
-  });
+  const RunOutcome* strict = pick(
+      "paper_s2_alpha", [](const engine::RunSummary& s) { return s.alpha == 0.0 && !s.relaxed; });
   const RunOutcome* relaxed = Best(Select(all, "paper_s2_relaxed", [](const engine::RunSummary& s) {
     return s.relaxed && s.alpha > 0.0;
   }));
@@ -472,13 +470,13 @@ std::vector<std::pair<std::string, std::string>> WritePaperFigures(
     const int ka = static_cast<int>(strict->simulator->result().ticks.size()) - 1;
     const int kb = static_cast<int>(relaxed->simulator->result().ticks.size()) - 1;
     const engine::OutputSpec& o = strict->scenario.output;
-    const render::Image a = RenderTick(&renderer, *strict->simulator, ka, o.width, o.height,
-                                       "I) no relaxation, no manipulability term   " +
-                                           Caption(*strict->simulator, ka));
-    const render::Image b = RenderTick(&renderer, *relaxed->simulator, kb, o.width, o.height,
-                                       "II) relaxation and manipulability (" +
-                                           relaxed->scenario.run + ")   " +
-                                           Caption(*relaxed->simulator, kb));
+    const render::Image a =
+        RenderTick(&renderer, *strict->simulator, ka, o.width, o.height,
+                   "I) no relaxation, no manipulability term   " + Caption(*strict->simulator, ka));
+    const render::Image b =
+        RenderTick(&renderer, *relaxed->simulator, kb, o.width, o.height,
+                   "II) relaxation and manipulability (" + relaxed->scenario.run + ")   " +
+                       Caption(*relaxed->simulator, kb));
     render::WritePng((out / "figure_13.png").string(), SideBySide({a, b}));
     figures.push_back({"figure_13.png",
                        "Fig. 13: final configurations of scenario 2, I) without relaxation nor "
@@ -533,9 +531,8 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
     << "img{max-width:100%;border:1px solid #ddd;margin:4px 0}"
     << ".thumbs img{width:32%;vertical-align:top}.holds{color:#070}.not{color:#b00}"
     << "details{margin:.5em 0}</style></head><body>\n"
-    << "<h1>Reflex suite report</h1>\n<p>" << all.size() << " runs (" << failed
-    << " failed), " << Format("%.0f", simulated) << " s simulated in "
-    << Format("%.1f", elapsed_s)
+    << "<h1>Reflex suite report</h1>\n<p>" << all.size() << " runs (" << failed << " failed), "
+    << Format("%.0f", simulated) << " s simulated in " << Format("%.1f", elapsed_s)
     << " s. Method: Dufour and Suleiman, <i>On Integrating Manipulability Index into Inverse "
        "Kinematics Solver</i>, reproduced on Baxter's left arm. Summary as Markdown: "
        "<a href=\"summary.md\">summary.md</a>.</p>\n"

@@ -2,7 +2,7 @@
 // worker threads, atomic run folders, a clean replacement on a second run, the key frame
 // rendered identically twice, and bad input refused before anything is written.
 
-#include <sys/wait.h>
+#include "scenarios/runner.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -12,10 +12,10 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include "render/renderer.h"
 #include "scenarios/frames.h"
-#include "scenarios/runner.h"
 #include "scenarios/scenario_loader.h"
 
 namespace reflex::suite {
@@ -102,8 +102,7 @@ TEST(RunnerTest, SecondRunReplacesTheFolderCleanlyAndLeavesNoPartialFolder) {
   EXPECT_FALSE(fs::exists(second[0].dir / "stale.txt"));
   EXPECT_TRUE(fs::exists(second[0].dir / "summary.json"));
   for (const auto& entry : fs::directory_iterator(second[0].dir.parent_path())) {
-    EXPECT_EQ(entry.path().filename().string().find(".partial"), std::string::npos)
-        << entry.path();
+    EXPECT_EQ(entry.path().filename().string().find(".partial"), std::string::npos) << entry.path();
   }
 }
 

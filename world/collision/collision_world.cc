@@ -470,8 +470,8 @@ void CollisionWorld::SetObstacleMotion(int index, std::unique_ptr<MotionLaw> mot
     FailInput("collision world: no obstacle " + std::to_string(index));
   }
   Impl::Obstacle& o = *m.obstacles[index];
-  o.obstacle = SphereObstacle(o.obstacle.name(), o.obstacle.radius(), std::move(motion),
-                              o.obstacle.rgba());
+  o.obstacle =
+      SphereObstacle(o.obstacle.name(), o.obstacle.radius(), std::move(motion), o.obstacle.rgba());
   o.obstacle.mutable_motion().Advance(m.time, *this);
   o.state = o.obstacle.StateAt(m.time);
   m.PlaceObstacle(&o);
@@ -609,8 +609,8 @@ void CollisionWorld::ObstacleDistances(double* distances, Eigen::Vector3d* p_lin
                                        Eigen::Vector3d* p_obstacle, int count) const {
   const Impl& m = *impl_;
   NarrowphaseResult r;
-  const std::size_t n =
-      count < 0 ? m.obstacles.size() : std::min(m.obstacles.size(), static_cast<std::size_t>(count));
+  const std::size_t n = count < 0 ? m.obstacles.size()
+                                  : std::min(m.obstacles.size(), static_cast<std::size_t>(count));
   for (std::size_t o = 0; o < n; ++o) {
     double best = std::numeric_limits<double>::infinity();
     const Impl::Geometry* best_arm = nullptr;
@@ -633,7 +633,8 @@ void CollisionWorld::ObstacleDistances(double* distances, Eigen::Vector3d* p_lin
 void CollisionWorld::SetQueryPose(const ik::KinematicsData& data, double t,
                                   const std::vector<ProximityPair>* pairs) {
   Impl& m = *impl_;
-  for (Impl::Geometry& g : m.arm) g.object->setWorldTransform(ToBullet(data.X_BJ[g.frame] * g.X_FG));
+  for (Impl::Geometry& g : m.arm)
+    g.object->setWorldTransform(ToBullet(data.X_BJ[g.frame] * g.X_FG));
   auto move = [&](Impl::Obstacle& o) {
     o.state = o.obstacle.StateAt(t);
     btTransform X;
