@@ -10,77 +10,23 @@
 // 1e-9 relative (to max(1, |f|)), which leaves room for the problem scale. In practice ALGLIB
 // lands within about 1e-10 (x) and 1e-11 (f) of our solution.
 
-#include <optimization.h>
-
 #include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
 
 #include "ik/qp/qp_solver.h"
+#include "tests/qp/alglib_qp.h"
 #include "tests/qp/random_qp.h"
 
 namespace reflex::ik {
 namespace {
 
-constexpr double kAlglibEps = 1e-12;
 constexpr double kXTolerance = 1e-6;
 constexpr double kObjectiveTolerance = 1e-9;
 
-struct AlglibSolution {
-  int termination_type = 0;
-  Eigen::VectorXd x;
-};
-
-AlglibSolution SolveWithAlglib(const QpProblem& p) {
-  const int n = p.num_vars();
-  const int m = p.num_rows();
-  alglib::minqpstate state;
-  alglib::minqpcreate(n, state);
-  alglib::real_2d_array h;
-  h.setlength(n, n);
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) h[i][j] = p.H(i, j);
-  }
-  alglib::minqpsetquadraticterm(state, h, /*isupper=*/false);
-  alglib::real_1d_array g, bl, bu, scale;
-  g.setlength(n);
-  bl.setlength(n);
-  bu.setlength(n);
-  scale.setlength(n);
-  for (int j = 0; j < n; ++j) {
-    g[j] = p.g(j);
-    bl[j] = p.lb(j);  // ALGLIB takes ±infinity for absent bounds
-    bu[j] = p.ub(j);
-    scale[j] = 1.0;
-  }
-  alglib::minqpsetlinearterm(state, g);
-  alglib::minqpsetbc(state, bl, bu);
-  if (m > 0) {
-    alglib::real_2d_array a;
-    alglib::real_1d_array al, au;
-    a.setlength(m, n);
-    al.setlength(m);
-    au.setlength(m);
-    for (int i = 0; i < m; ++i) {
-      for (int j = 0; j < n; ++j) a[i][j] = p.A(i, j);
-      al[i] = p.lbA(i);
-      au[i] = p.ubA(i);
-    }
-    alglib::minqpsetlc2dense(state, a, al, au, m);
-  }
-  alglib::minqpsetscale(state, scale);
-  alglib::minqpsetalgodenseipm(state, kAlglibEps);
-  alglib::minqpoptimize(state);
-  alglib::real_1d_array x;
-  alglib::minqpreport report;
-  alglib::minqpresults(state, x, report);
-  AlglibSolution out;
-  out.termination_type = static_cast<int>(report.terminationtype);
-  out.x.resize(n);
-  for (int j = 0; j < n; ++j) out.x(j) = x[j];
-  return out;
-}
+using test::AlglibSolution;
+using test::SolveWithAlglib;
 
 double Objective(const QpProblem& p, const Eigen::VectorXd& x) {
   return 0.5 * x.dot(p.H * x) + p.g.dot(x);

@@ -58,6 +58,7 @@
 
 #include "engine/qp_file.h"
 #include "ik/qp/qp_solver.h"
+#include "tests/qp/alglib_qp.h"
 
 #if defined(__SANITIZE_ADDRESS__)
 #define REFLEX_CAMPAIGN_ASAN 1
@@ -689,70 +690,13 @@ QpWarmStart RandomActiveSet(const QpProblem& p, std::uint64_t index) {
 
 // --- ALGLIB ----------------------------------------------------------------------------------
 
-struct AlglibSolution {
-  int termination_type = 0;
-  Eigen::VectorXd x;
-};
+using test::AlglibMethod;
+using test::AlglibSolution;
 
-// ALGLIB on the same problem with every nonzero row scaled to unit Euclidean norm (bounds
-// with it): a mathematically equivalent problem. ALGLIB's IPM measures its primal
-// infeasibility in the units of the rows it is given, so without this a row scaled by 1e-6
-// could be violated by 1e-6 of its own size and ALGLIB would still stop; our solver normalises
-// internally, and the comparison is then between two answers to the same well-posed question.
+// ALGLIB on the same problem with every row normalised (tests/qp/alglib_qp.h says why).
 AlglibSolution SolveWithAlglib(const QpProblem& p, bool bleic) {
-  const int n = p.num_vars();
-  const int m = p.num_rows();
-  alglib::minqpstate state;
-  alglib::minqpcreate(n, state);
-  alglib::real_2d_array h;
-  h.setlength(n, n);
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) h[i][j] = p.H(i, j);
-  }
-  alglib::minqpsetquadraticterm(state, h, /*isupper=*/false);
-  alglib::real_1d_array g, bl, bu, scale;
-  g.setlength(n);
-  bl.setlength(n);
-  bu.setlength(n);
-  scale.setlength(n);
-  for (int j = 0; j < n; ++j) {
-    g[j] = p.g(j);
-    bl[j] = p.lb(j);  // ALGLIB takes ±infinity for absent bounds
-    bu[j] = p.ub(j);
-    scale[j] = 1.0;
-  }
-  alglib::minqpsetlinearterm(state, g);
-  alglib::minqpsetbc(state, bl, bu);
-  if (m > 0) {
-    alglib::real_2d_array a;
-    alglib::real_1d_array al, au;
-    a.setlength(m, n);
-    al.setlength(m);
-    au.setlength(m);
-    for (int i = 0; i < m; ++i) {
-      const double norm = p.A.row(i).norm();
-      const double inv = norm > 0.0 ? 1.0 / norm : 1.0;
-      for (int j = 0; j < n; ++j) a[i][j] = p.A(i, j) * inv;
-      al[i] = p.lbA(i) * inv;
-      au[i] = p.ubA(i) * inv;
-    }
-    alglib::minqpsetlc2dense(state, a, al, au, m);
-  }
-  alglib::minqpsetscale(state, scale);
-  if (bleic) {
-    alglib::minqpsetalgobleic(state, 0.0, 0.0, 0.0, 0);  // ALGLIB's "automatic" (tight) stop
-  } else {
-    alglib::minqpsetalgodenseipm(state, kAlglibEps);
-  }
-  alglib::minqpoptimize(state);
-  alglib::real_1d_array x;
-  alglib::minqpreport report;
-  alglib::minqpresults(state, x, report);
-  AlglibSolution out;
-  out.termination_type = static_cast<int>(report.terminationtype);
-  out.x.resize(n);
-  for (int j = 0; j < n; ++j) out.x(j) = x[j];
-  return out;
+  return test::SolveWithAlglib(p, bleic ? AlglibMethod::kBleic : AlglibMethod::kDenseIpm,
+                               kAlglibEps);
 }
 
 // The primal infeasibility of x in the relative measure of ComputeKktResiduals.
