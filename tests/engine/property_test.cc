@@ -919,6 +919,9 @@ TEST(ClosedLoopPropertyTest, CommandNeverExceedsTheVelocityLimitsEvenByAnUlp) {
   const Simulator probe(testing::BaxterLiftScenario());
   const ik::KinematicChain& chain = probe.chain();
   ik::ControllerOptions options;
+  // From rest, the default acceleration limit (10 rad/s²) would keep every command far below
+  // the velocity limits; this test is about those limits.
+  options.joint_damper.max_acceleration = std::numeric_limits<double>::infinity();
   ik::IkController controller(chain, options);
   ik::KinematicsData data = chain.MakeData();
   Rng rng(kSeed, 0, 0);
