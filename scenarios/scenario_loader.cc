@@ -278,30 +278,32 @@ bool NestingWithinLimits(const std::string& text, int* line, int* column) {
   return true;
 }
 
-// yaml-cpp 0.7 (Debian 12) never returns from a document whose root node starts with an anchor
-// or a tag followed by a flow entry ("&a, 2", "!t, 2", found by the scenario_yaml fuzzer). A
-// scenario file's root is a mapping of plain keys, so a document whose first token is an anchor
-// or tag ('&' or '!') is refused before parsing. Sets *line, *column (0-based) of the token.
-bool RootHasNoProperties(const std::string& text, int* line, int* column) {
+// yaml-cpp 0.7 (Debian 12) never returns from a document whose root is followed by a flow entry
+// ',' outside any collection when the root is empty, has an anchor or tag, is quoted or is a
+// flow collection (",", "&a, 2", "!t, 2", "\"a\", 2", "[a], 2"; found by the scenario_yaml fuzzer).
+// A scenario file's root is a block mapping of plain keys, so the first token of every document
+// must start like a plain key (a letter, a digit or '_'); anything else is refused before
+// parsing. Sets *line, *column (0-based) of the offending character.
+bool IsKeyStart(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+}
+
+bool RootStartsWithAKey(const std::string& text, int* line, int* column) {
   int l = 0;
   bool at_document_start = true;
   std::size_t i = 0;
   while (i < text.size()) {
     const std::size_t end = std::min(text.find('\n', i), text.size());
     std::size_t j = i;
-    while (j < end && (text[j] == ' ' || text[j] == '\t')) ++j;
-    const bool blank = j == end || text[j] == '#';
-    if (text.compare(i, 3, "---") == 0 || text.compare(i, 3, "...") == 0) {
+    const bool marker = text.compare(i, 3, "---") == 0 || text.compare(i, 3, "...") == 0;
+    if (marker) {
       at_document_start = true;
       j = i + 3;  // content may follow the marker on the same line
-      while (j < end && (text[j] == ' ' || text[j] == '\t')) ++j;
-      if (j < end && text[j] != '#' && (text[j] == '&' || text[j] == '!')) {
-        *line = l;
-        *column = static_cast<int>(j - i);
-        return false;
-      }
-    } else if (!blank && text[j] != '%') {
-      if (at_document_start && (text[j] == '&' || text[j] == '!')) {
+    }
+    while (j < end && (text[j] == ' ' || text[j] == '\t' || text[j] == '\r')) ++j;
+    const bool blank = j == end || text[j] == '#' || (!marker && text[j] == '%' && j == i);
+    if (!blank && at_document_start) {
+      if (!IsKeyStart(text[j])) {
         *line = l;
         *column = static_cast<int>(j - i);
         return false;
@@ -1588,10 +1590,10 @@ std::vector<Scenario> Loader::Load(const std::string& text) {
                      std::to_string(kMaxFlowDepth) + " nested brackets and block content within " +
                      std::to_string(kMaxBlockColumn) + " columns");
   }
-  if (!RootHasNoProperties(text, &line, &column)) {
+  if (!RootStartsWithAKey(text, &line, &column)) {
     throw InputError(source_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) +
-                     ": error: the file starts with an anchor or tag; expected a mapping of "
-                     "scenario keys (name:, robot:, …) at the top level");
+                     ": error: the document does not start with a key; expected a block mapping "
+                     "of scenario keys (name:, robot:, …) at the top level");
   }
   std::vector<YAML::Node> documents;
   try {
