@@ -77,23 +77,22 @@ std::vector<Claim> EvaluateClaims(const std::vector<RunOutcome>& all) {
       if (largest == nullptr || o->summary.alpha > largest->summary.alpha) largest = o;
     }
     const RunOutcome* best = Best(runs);
-    if (zero == nullptr || best == nullptr || largest == best) {
-      claims.push_back(
-          runs.empty()
-              ? NotRun(statement, paper)
-              : Claim{statement, paper,
-                      best ? "best at the largest α: " + Format("%.0f", best->summary.alpha) : "—",
-                      "does not hold"});
+    std::vector<const RunOutcome*> by_alpha = runs;
+    std::sort(by_alpha.begin(), by_alpha.end(), [](const RunOutcome* a, const RunOutcome* b) {
+      return a->summary.alpha < b->summary.alpha;
+    });
+    std::string peaks;
+    for (const RunOutcome* o : by_alpha) {
+      peaks += (peaks.empty() ? "peak of m/m_max: " : ", ") +
+               Format("α = %.0f ", o->summary.alpha) + Format("%.3f", o->summary.max_m_normalised);
+    }
+    if (zero == nullptr || best == nullptr) {
+      claims.push_back(NotRun(statement, paper));
     } else {
-      const bool holds = best->summary.max_m_normalised > zero->summary.max_m_normalised + 0.01 &&
+      const bool holds = best != largest &&
+                         best->summary.max_m_normalised > zero->summary.max_m_normalised + 0.01 &&
                          largest->summary.max_m_normalised < best->summary.max_m_normalised;
-      claims.push_back({statement, paper,
-                        "peak " + Format("%.3f", best->summary.max_m_normalised) +
-                            " at α = " + Format("%.0f", best->summary.alpha) +
-                            "; α = 0: " + Format("%.3f", zero->summary.max_m_normalised) +
-                            "; α = " + Format("%.0f", largest->summary.alpha) + ": " +
-                            Format("%.3f", largest->summary.max_m_normalised),
-                        Verdict(holds)});
+      claims.push_back({statement, paper, peaks, Verdict(holds)});
     }
   }
 
