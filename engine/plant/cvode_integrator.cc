@@ -221,7 +221,8 @@ int CvodeIntegrator::Advance(double tout, double t_stop, long max_steps, double*
                   "CV_TOO_MUCH_WORK: the per-step limit of internal steps was used up");
     CVodeGetCurrentTime(mem, t);
     // The solution where CVODE stands (tn), consistent with *t.
-    if (CVodeGetDky(mem, *t, 0, d.y.get()) < 0) N_VConst(std::numeric_limits<double>::quiet_NaN(), d.y.get());
+    if (CVodeGetDky(mem, *t, 0, d.y.get()) < 0)
+      N_VConst(std::numeric_limits<double>::quiet_NaN(), d.y.get());
     const double* y = N_VGetArrayPointer(d.y.get());
     for (int i = 0; i < d.n; ++i) y_out[i] = y[i];
     return CV_TOO_MUCH_WORK;
