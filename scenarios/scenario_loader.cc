@@ -281,9 +281,11 @@ bool NestingWithinLimits(const std::string& text, int* line, int* column) {
 // yaml-cpp 0.7 (Debian 12) never returns from a document whose root is followed by a flow entry
 // ',' outside any collection when the root is empty, has an anchor or tag, is quoted or is a
 // flow collection (",", "&a, 2", "!t, 2", "\"a\", 2", "[a], 2"; found by the scenario_yaml fuzzer).
-// A scenario file's root is a block mapping of plain keys, so the first token of every document
-// must start like a plain key (a letter, a digit or '_'); anything else is refused before
-// parsing. Sets *line, *column (0-based) of the offending character.
+// It also hangs when an indented root is followed by a line that dedents to a ','
+// ("  a: 1\n, b"). A scenario file's root is a block mapping of plain keys starting at column 0,
+// so the first token of every document must start like a plain key (a letter, a digit or '_')
+// in the first column; anything else is refused before parsing. (A ',' at column 0 after such a
+// root makes yaml-cpp throw, not hang.) Sets *line, *column (0-based) of the offending token.
 bool IsKeyStart(char c) {
   return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
 }
@@ -303,7 +305,7 @@ bool RootStartsWithAKey(const std::string& text, int* line, int* column) {
     while (j < end && (text[j] == ' ' || text[j] == '\t' || text[j] == '\r')) ++j;
     const bool blank = j == end || text[j] == '#' || (!marker && text[j] == '%' && j == i);
     if (!blank && at_document_start) {
-      if (!IsKeyStart(text[j])) {
+      if (!IsKeyStart(text[j]) || (!marker && j != i)) {
         *line = l;
         *column = static_cast<int>(j - i);
         return false;
@@ -1592,8 +1594,9 @@ std::vector<Scenario> Loader::Load(const std::string& text) {
   }
   if (!RootStartsWithAKey(text, &line, &column)) {
     throw InputError(source_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) +
-                     ": error: the document does not start with a key; expected a block mapping "
-                     "of scenario keys (name:, robot:, …) at the top level");
+                     ": error: the document does not start with a key in the first column; "
+                     "expected a block mapping of scenario keys (name:, robot:, ...) at the top "
+                     "level, not indented");
   }
   std::vector<YAML::Node> documents;
   try {
