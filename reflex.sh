@@ -62,7 +62,12 @@ run_suite() {
 # (libFuzzer, clang); see README.md, "Sanitizers and fuzzing".
 ASAN_BUILD_DIR=${REFLEX_ASAN_BUILD_DIR:-build-asan}
 FUZZ_BUILD_DIR=${REFLEX_FUZZ_BUILD_DIR:-build-fuzz}
-FUZZ_SECONDS=${REFLEX_FUZZ_SECONDS:-30}  # per fuzz target in the smoke run
+# The smoke run of each fuzz target: a fixed seed and a fixed number of inputs from a fresh work
+# corpus, so that it explores the same inputs on every machine (10-35 s per target here) and a
+# submission cannot fail on an input nobody has seen; the long exploratory runs are made by hand
+# (README, "Sanitizers and fuzzing"). REFLEX_FUZZ_SECONDS bounds the time as a safety net.
+FUZZ_RUNS=${REFLEX_FUZZ_RUNS:-5000}
+FUZZ_SECONDS=${REFLEX_FUZZ_SECONDS:-300}
 # ctest labels not run under the sanitizers (each is explained where tests/CMakeLists.txt sets it).
 ASAN_EXCLUDED_LABELS=no_sanitizer
 
@@ -99,11 +104,13 @@ run_fuzz_smoke() {
   local target
   while read -r target; do
     local work="$FUZZ_BUILD_DIR/fuzz-corpus/$target" artifacts="$FUZZ_BUILD_DIR/fuzz-artifacts"
+    rm -rf "$work"
     mkdir -p "$work" "$artifacts"
     local dict=()
     [ -f "tests/fuzz/$target.dict" ] && dict=(-dict="tests/fuzz/$target.dict")
-    echo "reflex: fuzzing $target for ${FUZZ_SECONDS} s"
-    if ! "$FUZZ_BUILD_DIR/tests/fuzz/reflex_fuzz_$target" -max_total_time="$FUZZ_SECONDS" \
+    echo "reflex: fuzzing $target ($FUZZ_RUNS inputs, seed 1)"
+    if ! "$FUZZ_BUILD_DIR/tests/fuzz/reflex_fuzz_$target" -seed=1 -runs="$FUZZ_RUNS" \
+      -max_total_time="$FUZZ_SECONDS" \
       -rss_limit_mb=2048 -timeout=10 "${dict[@]}" \
       -artifact_prefix="$artifacts/$target-" -print_final_stats=1 \
       "$work" "tests/fuzz/corpus/$target" >"$artifacts/$target.log" 2>&1; then
