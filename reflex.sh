@@ -63,10 +63,10 @@ run_suite() {
 ASAN_BUILD_DIR=${REFLEX_ASAN_BUILD_DIR:-build-asan}
 FUZZ_BUILD_DIR=${REFLEX_FUZZ_BUILD_DIR:-build-fuzz}
 # The smoke run of each fuzz target: a fixed seed and a fixed number of inputs from a fresh work
-# corpus, so that it explores the same inputs on every machine (10-35 s per target here) and a
+# corpus, so that it explores the same inputs on every machine (7-32 s per target here) and a
 # submission cannot fail on an input nobody has seen; the long exploratory runs are made by hand
 # (README, "Sanitizers and fuzzing"). REFLEX_FUZZ_SECONDS bounds the time as a safety net.
-FUZZ_RUNS=${REFLEX_FUZZ_RUNS:-5000}
+FUZZ_RUNS=${REFLEX_FUZZ_RUNS:-20000}
 FUZZ_SECONDS=${REFLEX_FUZZ_SECONDS:-300}
 # ctest labels not run under the sanitizers (each is explained where tests/CMakeLists.txt sets it).
 ASAN_EXCLUDED_LABELS=no_sanitizer

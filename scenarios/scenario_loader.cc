@@ -1,11 +1,13 @@
 #include "scenarios/scenario_loader.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -311,6 +313,85 @@ bool RootStartsWithAKey(const std::string& text, int* line, int* column) {
         return false;
       }
       at_document_start = false;
+    }
+    i = end + 1;
+    ++l;
+  }
+  return true;
+}
+
+// yaml-cpp 0.7 also loops forever on some lines that start with a ',' outside any flow
+// collection ("a # c\n,  2", found by the fuzzer). No scenario file needs one, so such a line is
+// refused: outside brackets, quoted scalars, comments and block scalars (the lines after a '|'
+// or '>' indicator that are indented deeper than its key), no line may start with ','.
+// Sets *line, *column (0-based) of the ','.
+bool NoLineStartsWithAComma(const std::string& text, int* line, int* column) {
+  int depth = 0;               // flow brackets open
+  char quote = 0;              // inside a quoted scalar: its quote character
+  int block_indent = -1;       // inside a block scalar: the indentation of its key line
+  bool block_pending = false;  // the last line ended with a block scalar indicator
+  int l = 0;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const std::size_t end = std::min(text.find('\n', i), text.size());
+    std::size_t j = i;
+    while (j < end && (text[j] == ' ' || text[j] == '\t')) ++j;
+    const int indent = static_cast<int>(j - i);
+    const bool blank = j == end;
+    if (block_pending && !blank) {
+      block_pending = false;
+      if (indent <= block_indent) block_indent = -1;  // an empty block scalar
+    }
+    if (block_indent >= 0 && !blank && indent > block_indent) {  // block scalar content
+      i = end + 1;
+      ++l;
+      continue;
+    }
+    block_indent = -1;
+    if (!blank && depth == 0 && quote == 0 && text[j] == ',') {
+      *line = l;
+      *column = indent;
+      return false;
+    }
+    for (std::size_t k = j; k < end; ++k) {
+      const char c = text[k];
+      if (quote != 0) {
+        if (c == quote) {
+          if (quote == '\'' && k + 1 < end && text[k + 1] == '\'') {
+            ++k;  // '' inside a single-quoted scalar
+          } else {
+            quote = 0;
+          }
+        } else if (c == '\\' && quote == '"') {
+          ++k;
+        }
+        continue;
+      }
+      if (c == '#' && (k == j || text[k - 1] == ' ' || text[k - 1] == '\t')) break;
+      const bool token_start = k == j || std::strchr(" \t[{,:", text[k - 1]) != nullptr;
+      if ((c == '"' || c == '\'') && token_start) {
+        quote = c;
+      } else if (c == '[' || c == '{') {
+        ++depth;
+      } else if ((c == ']' || c == '}') && depth > 0) {
+        --depth;
+      }
+    }
+    // A block scalar indicator ('|' or '>', maybe with modifiers) ends the line after a key or
+    // an item: the deeper-indented lines that follow are its content.
+    if (depth == 0 && quote == 0) {
+      std::size_t e = end;
+      while (e > j && (text[e - 1] == ' ' || text[e - 1] == '\r' || text[e - 1] == '\t')) --e;
+      std::size_t b = e;
+      while (b > j && (std::isdigit(static_cast<unsigned char>(text[b - 1])) != 0 ||
+                       text[b - 1] == '-' || text[b - 1] == '+')) {
+        --b;
+      }
+      if (b > j && (text[b - 1] == '|' || text[b - 1] == '>') &&
+          (b - 1 == j || text[b - 2] == ' ')) {
+        block_pending = true;
+        block_indent = indent;
+      }
     }
     i = end + 1;
     ++l;
@@ -1597,6 +1678,11 @@ std::vector<Scenario> Loader::Load(const std::string& text) {
                      ": error: the document does not start with a key in the first column; "
                      "expected a block mapping of scenario keys (name:, robot:, ...) at the top "
                      "level, not indented");
+  }
+  if (!NoLineStartsWithAComma(text, &line, &column)) {
+    throw InputError(source_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) +
+                     ": error: a line starts with ',' outside brackets; expected a key, a list "
+                     "item or a value (write lists as [a, b] on one line or with '- ' items)");
   }
   std::vector<YAML::Node> documents;
   try {
