@@ -9,3 +9,8 @@ reflex_add_test(reflex_simulator_test SOURCES simulator_test.cc reference_path_t
 # 0.1 under AddressSanitizer); see the top of the source.
 reflex_add_test(reflex_property_test SOURCES property_test.cc DEPS reflex::engine
                 LABELS property)
+
+# Counts heap allocations in Simulator::Step (operator new, and Bullet's allocator: it needs
+# Bullet's headers, the private interface target of world/collision).
+reflex_add_test(reflex_simulator_alloc_test SOURCES simulator_alloc_test.cc
+  DEPS reflex::engine reflex_bullet_float64 LABELS unit)
