@@ -124,7 +124,6 @@ RunSummary Summarise(const Simulator& simulator) {
   s.min_m_normalised = std::numeric_limits<double>::infinity();
   s.min_joint_margin = std::numeric_limits<double>::infinity();
   const double dt = c.dt;
-  const bool relaxed_window_exists = c.relaxation.enabled;
   double sum_m = 0.0;
   for (std::size_t k = 0; k < r.ticks.size(); ++k) {
     const TickRecord& t = r.ticks[k];
@@ -139,7 +138,7 @@ RunSummary Summarise(const Simulator& simulator) {
     if (!s.time_to_0_8 && mn >= 0.8) s.time_to_0_8 = t.t;
     s.max_position_error = std::max(s.max_position_error, d.position_error);
     s.max_orientation_error = std::max(s.max_orientation_error, d.orientation_error);
-    if (relaxed_window_exists)
+    if (c.relaxation.enabled)
       s.max_path_deviation = std::max(s.max_path_deviation, d.position_error);
     s.max_slack_norm = std::max(s.max_slack_norm, d.slack_norm);
     s.min_joint_margin = std::min(s.min_joint_margin, t.dense_min_joint_margin);

@@ -237,7 +237,7 @@ void Simulator::ApplyFaults(double t) {
   bool iteration_fault = false;
   for (const FaultSpec& f : scenario_.faults) {
     if (f.kind != FaultSpec::Kind::kQpIterationLimit) continue;
-    if (t >= f.time - 1e-9 && t < f.time + f.ticks * dt_ - 1e-9) iteration_fault = true;
+    if (FaultActive(f, t)) iteration_fault = true;
   }
   // While active, every tick starts cold with no iteration allowed: any tick that needs one
   // hits the limit.
@@ -247,13 +247,16 @@ void Simulator::ApplyFaults(double t) {
   }
 }
 
-void Simulator::Measure(int k, double t, unsigned* events) {
-  (void)k;
+bool Simulator::FaultActive(const FaultSpec& fault, double t) const {
+  // The first tick with t ≥ fault.time and the `ticks` that follow (1e-9 s absorbs k·T round-off).
+  return t >= fault.time - 1e-9 && t < fault.time + fault.ticks * dt_ - 1e-9;
+}
+
+void Simulator::Measure(double t, unsigned* events) {
   JointVector q = plant_->q();
   JointVector qdot = plant_->qdot();
   for (const FaultSpec& f : scenario_.faults) {
-    const bool active = t >= f.time - 1e-9 && t < f.time + f.ticks * dt_ - 1e-9;
-    if (!active) continue;
+    if (!FaultActive(f, t)) continue;
     if (f.kind == FaultSpec::Kind::kNonFiniteMeasurement) {
       q.setConstant(std::numeric_limits<double>::quiet_NaN());
       *events |= kEventFaultInjected;
@@ -310,7 +313,7 @@ bool Simulator::Step() {
   TickTiming& timing = result_.timing.emplace_back();
   r.t = t;
   ApplyFaults(t);
-  Measure(k_, t, &r.events);
+  Measure(t, &r.events);
 
   // World and distances at the measured state.
   chain_->ForwardKinematics(q_meas_, &data_);

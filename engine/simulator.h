@@ -172,7 +172,8 @@ class Simulator {
 
  private:
   void BuildWorld();
-  void Measure(int k, double t, unsigned* events);
+  void Measure(double t, unsigned* events);
+  bool FaultActive(const FaultSpec& fault, double t) const;
   void CheckDensely(double t0, TickRecord* record);
   void ApplyFaults(double t);
 

@@ -10,45 +10,20 @@
 #include <random>
 #include <vector>
 
-#include <LinearMath/btAlignedAllocator.h>
 #include <gtest/gtest.h>
 
+#include "tests/alloc_counter.h"
 #include "tests/collision/test_robots.h"
 #include "world/collision/collision_world.h"
 
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<int> g_new_calls{0};
-std::atomic<int> g_bullet_calls{0};
-
-void* CountingBulletAlloc(std::size_t size) {
-  if (g_counting.load()) g_bullet_calls.fetch_add(1);
-  return std::malloc(size);
-}
-void CountingBulletFree(void* p) { std::free(p); }
-}  // namespace
-
-void* operator new(std::size_t size) {
-  if (g_counting.load()) g_new_calls.fetch_add(1);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+REFLEX_COUNTING_OPERATOR_NEW()
 
 namespace reflex::world {
 namespace {
 
 TEST(CollisionAllocTest, TickDoesNotAllocateAfterWarmUp) {
-  btAlignedAllocSetCustom(CountingBulletAlloc, CountingBulletFree);
-  // Both counters are live (otherwise the zeros below would prove nothing).
-  g_counting = true;
-  int* volatile probe = new int(1);  // volatile: the allocation cannot be elided
-  delete probe;
-  btAlignedFree(btAlignedAlloc(64, 16));
-  g_counting = false;
-  ASSERT_EQ(g_new_calls.load(), 1);
-  ASSERT_EQ(g_bullet_calls.load(), 1);
+  test::InstallBulletCounter();
+  ASSERT_TRUE(test::CountersAreLive());
   const RobotModel model = LoadRobotModel(testing::BaxterUrdfPath());
   const ik::KinematicChain chain(ExtractChain(model, "base", "left_hand"));
   CollisionWorldOptions options;
@@ -93,23 +68,19 @@ TEST(CollisionAllocTest, TickDoesNotAllocateAfterWarmUp) {
   }
   ASSERT_GT(total_rows, 0);
 
-  g_new_calls = 0;
-  g_bullet_calls = 0;
-  g_counting = true;
+  test::StartCounting();
   for (int k = 0; k < 1000; ++k) tick(k);  // The same trajectory again.
-  g_counting = false;
-  EXPECT_EQ(g_new_calls.load(), 0);
-  EXPECT_EQ(g_bullet_calls.load(), 0);
+  test::StopCounting();
+  EXPECT_EQ(test::g_new_calls.load(), 0);
+  EXPECT_EQ(test::g_bullet_calls.load(), 0);
 
   // A new trajectory: new pairs may appear; Bullet's pair cache may grow its arrays once.
-  g_new_calls = 0;
-  g_bullet_calls = 0;
-  g_counting = true;
+  test::StartCounting();
   for (int k = 1000; k < 3000; ++k) tick(k);
-  g_counting = false;
-  EXPECT_EQ(g_new_calls.load(), 0);
-  RecordProperty("bullet_allocations_on_new_trajectory", g_bullet_calls.load());
-  std::printf("Bullet allocations over 2000 new ticks: %d\n", g_bullet_calls.load());
+  test::StopCounting();
+  EXPECT_EQ(test::g_new_calls.load(), 0);
+  RecordProperty("bullet_allocations_on_new_trajectory", test::g_bullet_calls.load());
+  std::printf("Bullet allocations over 2000 new ticks: %d\n", test::g_bullet_calls.load());
 }
 
 }  // namespace

@@ -8,47 +8,20 @@
 #include <cstdlib>
 #include <new>
 
-#include <LinearMath/btAlignedAllocator.h>
 #include <gtest/gtest.h>
 
 #include "engine/simulator.h"
+#include "tests/alloc_counter.h"
 #include "tests/engine/test_scenarios.h"
 
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<int> g_new_calls{0};
-std::atomic<int> g_bullet_calls{0};
-
-void* CountingBulletAlloc(std::size_t size) {
-  if (g_counting.load()) g_bullet_calls.fetch_add(1);
-  return std::malloc(size);
-}
-void CountingBulletFree(void* p) { std::free(p); }
-}  // namespace
-
-void* operator new(std::size_t size) {
-  if (g_counting.load()) g_new_calls.fetch_add(1);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+REFLEX_COUNTING_OPERATOR_NEW()
 
 namespace reflex::engine {
 namespace {
 
 TEST(SimulatorAllocTest, StepDoesNotAllocateAfterSetUp) {
-  btAlignedAllocSetCustom(CountingBulletAlloc, CountingBulletFree);
-  // Both counters are live (otherwise the zeros below would prove nothing).
-  g_counting = true;
-  int* volatile probe = new int(1);  // volatile: the allocation cannot be elided
-  delete probe;
-  btAlignedFree(btAlignedAlloc(64, 16));
-  g_counting = false;
-  ASSERT_EQ(g_new_calls.load(), 1);
-  ASSERT_EQ(g_bullet_calls.load(), 1);
-  g_new_calls = 0;
-  g_bullet_calls = 0;
+  test::InstallBulletCounter();
+  ASSERT_TRUE(test::CountersAreLive());
 
   Scenario s = testing::BaxterLiftScenario(PlantKind::kRigid);
   s.controller.alpha = 5000;
@@ -62,13 +35,13 @@ TEST(SimulatorAllocTest, StepDoesNotAllocateAfterSetUp) {
   sim.Run();  // warm-up: Bullet's pair cache and the plant reach their sizes
   sim.Reset();
   int rows = 0;
-  g_counting = true;
+  test::StartCounting();
   while (sim.Step()) rows += sim.result().ticks.back().diagnostics.collision_rows;
-  g_counting = false;
+  test::StopCounting();
   EXPECT_TRUE(sim.result().completed);
   EXPECT_GT(rows, 100);  // the spheres were near: the rows and the dense check did work
-  EXPECT_EQ(g_new_calls.load(), 0);
-  EXPECT_EQ(g_bullet_calls.load(), 0);
+  EXPECT_EQ(test::g_new_calls.load(), 0);
+  EXPECT_EQ(test::g_bullet_calls.load(), 0);
 }
 
 }  // namespace
