@@ -24,9 +24,11 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(ReflexHelpers)
 
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(urdfdom REQUIRED)
-find_package(yaml-cpp REQUIRED)
+# The libraries every part needs (Debian package names beside them; a missing one is reported at
+# the end of the configure, with the apt-get command that installs everything missing).
+reflex_find_package(Eigen3 libeigen3-dev 3.4 NO_MODULE)
+reflex_find_package(urdfdom liburdfdom-dev)
+reflex_find_package(yaml-cpp libyaml-cpp-dev)
 
 # KDL (tests and benchmarks only) is found here, at the top, so that its imported targets are
 # visible in every folder below.
@@ -42,7 +44,11 @@ add_subdirectory(scenarios)
 
 if(REFLEX_BUILD_TESTS)
   enable_testing()
-  find_package(GTest REQUIRED)
+  reflex_find_package(GTest libgtest-dev)
+  # Debian 12's libgtest-dev does not bring GoogleMock: libgmock-dev adds GTest::gmock.
+  if(GTest_FOUND AND NOT TARGET GTest::gmock)
+    reflex_missing(GoogleMock libgmock-dev)
+  endif()
   include(GoogleTest)
   add_subdirectory(tests)
 endif()
@@ -53,6 +59,11 @@ if(REFLEX_FUZZ AND NOT REFLEX_BUILD_TESTS)
 endif()
 
 if(REFLEX_BUILD_BENCHMARKS)
-  find_package(benchmark REQUIRED)
+  reflex_find_package(benchmark libbenchmark-dev)
   add_subdirectory(benchmarks)
+endif()
+
+reflex_missing_message(missing)
+if(missing)
+  message(FATAL_ERROR "${missing}")
 endif()

@@ -1,30 +1,46 @@
 #!/usr/bin/env bash
-# Reflex's two entry points (see README.md):
-#   ./reflex.sh suite   install what is missing, build, run the main job (writes under out/)
-#   ./reflex.sh test    install what is missing, build, run the whole test suite with ctest, then
-#                       again under AddressSanitizer + UBSan (build-asan/), then a short fuzz run
-#                       of every parser (build-fuzz/)
-# Both are quick when nothing changed: apt-get runs only for missing packages and the build is
-# incremental (in build/).
+# Reflex's entry points (see README.md):
+#   ./reflex.sh suite   install what the main job needs, build it, run the scenario suite (out/)
+#   ./reflex.sh test    install what the tests need, build them, run every ctest label
+#   ./reflex.sh ci      the CI-only stages that .ci/run adds after the test command: the benchmark
+#                       build, the AddressSanitizer + UBSan build and its ctest (build-asan/), and
+#                       a fixed-seed fuzz smoke of every parser (build-fuzz/)
+# Each is quick when nothing changed: apt-get runs only for missing packages, CMake configures
+# again only when the last configure did not succeed or its options or packages changed, and the
+# build is incremental (in build/).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
+# ccache, when installed, is used as the compiler launcher; the base folder makes its hits
+# independent of where the checkout is.
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
 
-# Debian 12 packages the build, the tests and the main job need.
-PACKAGES=(
+# Debian 12 packages, per command. The main job needs only the first list; the tests add the test
+# frameworks and the independent implementations they check against; the CI stages add Google
+# Benchmark and clang (libFuzzer, its sanitizer runtimes and the OpenMP runtime that SUNDIALS's
+# CMake config asks for).
+SUITE_PACKAGES=(
   build-essential cmake pkg-config
   libeigen3-dev liburdfdom-dev libyaml-cpp-dev
   libsundials-dev libbullet-dev libosmesa6-dev libpng-dev
-  libgtest-dev libbenchmark-dev
-  liborocos-kdl-dev libkdl-parser-dev libalglib-dev
   libplplot-dev plplot-driver-cairo fonts-dejavu-core
-  clang libclang-rt-14-dev
+)
+TEST_PACKAGES=(
+  "${SUITE_PACKAGES[@]}"
+  libgtest-dev libgmock-dev
+  liborocos-kdl-dev libkdl-parser-dev libalglib-dev
+)
+CI_PACKAGES=(
+  "${TEST_PACKAGES[@]}"
+  libbenchmark-dev
+  clang libclang-rt-14-dev libomp-14-dev
 )
 BUILD_DIR=${REFLEX_BUILD_DIR:-build}
 JOBS=$(nproc 2>/dev/null || echo 2)
 
+# ensure_packages PACKAGE...: install the missing ones with apt-get.
 ensure_packages() {
   local missing=()
-  for p in "${PACKAGES[@]}"; do
+  for p in "$@"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   [ ${#missing[@]} -eq 0 ] && return 0
@@ -32,7 +48,8 @@ ensure_packages() {
   local sudo=()
   if [ "$(id -u)" -ne 0 ]; then
     command -v sudo >/dev/null 2>&1 || {
-      echo "error: packages ${missing[*]} are missing; run as root or install them with apt-get" >&2
+      echo "error: Debian packages ${missing[*]} are missing. Fix: run as root, or" \
+        "apt-get install ${missing[*]}" >&2
       exit 2
     }
     sudo=(sudo)
@@ -42,12 +59,32 @@ ensure_packages() {
     "${missing[@]}"
 }
 
-build() {
-  if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then
-    cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release
+# configure DIR PACKAGES_NAME CMAKE_ARG...: run CMake on DIR unless its last configure succeeded
+# with the same arguments and the same package set (names and versions). The stamp that says so is
+# written only after a successful configure; a configure that failed leaves no stamp, and then the
+# cache is removed first, so that nothing it found missing or half-found stays cached.
+configure() {
+  local dir=$1 packages_name=$2
+  shift 2
+  local -n packages=$packages_name
+  local launcher=()
+  command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  local stamp="$dir/reflex-configure.stamp" want
+  want=$(printf '%s\n' "CXX=${CXX:-}" "$@" "${launcher[@]}"
+    dpkg-query -W -f='${Package} ${Version}\n' "${packages[@]}" 2>/dev/null)
+  if [ -f "$dir/CMakeCache.txt" ] && [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
+    return 0
   fi
-  cmake --build "$BUILD_DIR" -j "$JOBS"
+  [ -f "$stamp" ] || rm -f "$dir/CMakeCache.txt"
+  rm -f "$stamp"
+  cmake -S . -B "$dir" "$@" "${launcher[@]}"
+  printf '%s\n' "$want" >"$stamp"
 }
+
+# The options of build/ per command: the main job builds neither tests nor benchmarks.
+SUITE_OPTIONS=(-DCMAKE_BUILD_TYPE=Release -DREFLEX_BUILD_TESTS=OFF -DREFLEX_BUILD_BENCHMARKS=OFF)
+TEST_OPTIONS=(-DCMAKE_BUILD_TYPE=Release -DREFLEX_BUILD_TESTS=ON -DREFLEX_BUILD_BENCHMARKS=OFF)
+CI_OPTIONS=(-DCMAKE_BUILD_TYPE=Release -DREFLEX_BUILD_TESTS=ON -DREFLEX_BUILD_BENCHMARKS=ON)
 
 run_suite() {
   # The scenario suite: every scenario file, all cores, into out/ (summary.md, report.html, one
@@ -81,10 +118,8 @@ export_sanitizer_options() {
 
 run_sanitizer_tests() {
   export_sanitizer_options
-  if [ ! -f "$ASAN_BUILD_DIR/CMakeCache.txt" ]; then
-    cmake -S . -B "$ASAN_BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-      "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g" -DREFLEX_SANITIZE=ON -DREFLEX_BUILD_BENCHMARKS=OFF
-  fi
+  configure "$ASAN_BUILD_DIR" CI_PACKAGES -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g" -DREFLEX_SANITIZE=ON -DREFLEX_BUILD_BENCHMARKS=OFF
   cmake --build "$ASAN_BUILD_DIR" -j "$JOBS"
   ctest --test-dir "$ASAN_BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 1500 \
     -LE "$ASAN_EXCLUDED_LABELS"
@@ -95,11 +130,9 @@ run_sanitizer_tests() {
 # $FUZZ_BUILD_DIR/fuzz-artifacts/: fix the parser and add the input to tests/fuzz/regressions/.
 run_fuzz_smoke() {
   export_sanitizer_options
-  if [ ! -f "$FUZZ_BUILD_DIR/CMakeCache.txt" ]; then
-    CC=clang CXX=clang++ cmake -S . -B "$FUZZ_BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-      "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g" -DREFLEX_FUZZ=ON -DREFLEX_BUILD_TESTS=OFF \
-      -DREFLEX_BUILD_BENCHMARKS=OFF
-  fi
+  CC=clang CXX=clang++ configure "$FUZZ_BUILD_DIR" CI_PACKAGES -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g" -DREFLEX_FUZZ=ON -DREFLEX_BUILD_TESTS=OFF \
+    -DREFLEX_BUILD_BENCHMARKS=OFF
   cmake --build "$FUZZ_BUILD_DIR" -j "$JOBS" --target reflex_fuzzers
   local target
   while read -r target; do
@@ -123,18 +156,33 @@ run_fuzz_smoke() {
   done <"$FUZZ_BUILD_DIR/tests/fuzz/fuzz_targets.txt"
 }
 
-# The whole suite: the normal build's ctest, then the sanitizer build's, then the fuzz smoke.
+# The tests: every ctest label of the normal build. A run that executes no test is a failure.
 run_tests() {
-  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 1500
-  run_sanitizer_tests
-  run_fuzz_smoke
+  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 1500 --no-tests=error
 }
 
 case "${1:-}" in
-  suite) ensure_packages; build; run_suite ;;
-  test) ensure_packages; build; run_tests ;;
+  suite)
+    ensure_packages "${SUITE_PACKAGES[@]}"
+    configure "$BUILD_DIR" SUITE_PACKAGES "${SUITE_OPTIONS[@]}"
+    cmake --build "$BUILD_DIR" -j "$JOBS"
+    run_suite
+    ;;
+  test)
+    ensure_packages "${TEST_PACKAGES[@]}"
+    configure "$BUILD_DIR" TEST_PACKAGES "${TEST_OPTIONS[@]}"
+    cmake --build "$BUILD_DIR" -j "$JOBS"
+    run_tests
+    ;;
+  ci)
+    ensure_packages "${CI_PACKAGES[@]}"
+    configure "$BUILD_DIR" CI_PACKAGES "${CI_OPTIONS[@]}"
+    cmake --build "$BUILD_DIR" -j "$JOBS"
+    run_sanitizer_tests
+    run_fuzz_smoke
+    ;;
   *)
-    echo "usage: ./reflex.sh suite|test" >&2
+    echo "usage: ./reflex.sh suite|test|ci" >&2
     exit 2
     ;;
 esac

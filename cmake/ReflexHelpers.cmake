@@ -86,6 +86,48 @@ function(reflex_add_benchmark name)
   reflex_target_defaults(${name})
 endfunction()
 
+# ---- Finding dependencies ----------------------------------------------------------------------
+# Every third-party dependency is found through reflex_find_package() (or, where there is no CMake
+# config, by hand followed by reflex_missing()). A dependency that is not there does not stop the
+# configure at once: it is collected, and the end of the top-level CMakeLists.txt stops with one message that names every missing Debian package and the one
+# apt-get command that installs them all, instead of a CMake stack trace per package.
+
+# reflex_missing(<what> <debian package>): record a missing dependency.
+function(reflex_missing what debian)
+  set_property(GLOBAL APPEND PROPERTY REFLEX_MISSING_PACKAGES "${debian}")
+  set_property(GLOBAL APPEND PROPERTY REFLEX_MISSING_WHAT "${what} (${debian})")
+endfunction()
+
+# reflex_find_package(<Name> <debian package> [find_package arguments...]): find_package(<Name>
+# ... QUIET); when <Name> is not found, record <debian package> as missing. A macro, so that the
+# package's variables and imported targets land in the caller's scope as with find_package.
+macro(reflex_find_package name debian)
+  find_package(${name} ${ARGN} QUIET)
+  if(NOT ${name}_FOUND)
+    reflex_missing("${name}" "${debian}")
+  endif()
+endmacro()
+
+# reflex_missing_message(<var>): set <var> to the message that names everything recorded missing
+# (empty when nothing is). The top-level CMakeLists.txt stops with it, so that the error is one
+# message without a call stack.
+function(reflex_missing_message var)
+  get_property(packages GLOBAL PROPERTY REFLEX_MISSING_PACKAGES)
+  get_property(what GLOBAL PROPERTY REFLEX_MISSING_WHAT)
+  set(text "")
+  if(packages)
+    list(REMOVE_DUPLICATES packages)
+    list(REMOVE_DUPLICATES what)
+    list(JOIN packages " " packages)
+    list(JOIN what ", " what)
+    set(text "missing dependencies: ${what}. Install them with `apt-get install ${packages}` "
+      "(./reflex.sh installs what each of its commands needs), or switch off the part that "
+      "needs them (-DREFLEX_BUILD_TESTS=OFF, -DREFLEX_BUILD_BENCHMARKS=OFF).")
+    string(CONCAT text ${text})
+  endif()
+  set(${var} "${text}" PARENT_SCOPE)
+endfunction()
+
 # reflex_find_kdl(): the interface target reflex::kdl (Orocos KDL with kdl_parser), used only by
 # tests and benchmarks as an independent implementation. kdl_parser ships a catkin-generated
 # CMake config that drags in ROS packages, so its header and library are found by hand.
@@ -93,12 +135,34 @@ function(reflex_find_kdl)
   if(TARGET reflex_kdl)
     return()
   endif()
-  find_package(orocos_kdl REQUIRED)
-  find_path(KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp REQUIRED)
-  find_library(KDL_PARSER_LIBRARY kdl_parser REQUIRED)
+  reflex_find_package(orocos_kdl liborocos-kdl-dev)
+  find_path(KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp)
+  find_library(KDL_PARSER_LIBRARY kdl_parser)
+  if(NOT KDL_PARSER_INCLUDE_DIR OR NOT KDL_PARSER_LIBRARY)
+    reflex_missing(kdl_parser libkdl-parser-dev)
+  endif()
   add_library(reflex_kdl INTERFACE)
   add_library(reflex::kdl ALIAS reflex_kdl)
-  target_link_libraries(reflex_kdl INTERFACE ${KDL_PARSER_LIBRARY} ${orocos_kdl_LIBRARIES})
-  target_include_directories(reflex_kdl SYSTEM INTERFACE ${KDL_PARSER_INCLUDE_DIR}
-    ${orocos_kdl_INCLUDE_DIRS})
+  if(orocos_kdl_FOUND AND KDL_PARSER_INCLUDE_DIR AND KDL_PARSER_LIBRARY)
+    target_link_libraries(reflex_kdl INTERFACE ${KDL_PARSER_LIBRARY} ${orocos_kdl_LIBRARIES})
+    target_include_directories(reflex_kdl SYSTEM INTERFACE ${KDL_PARSER_INCLUDE_DIR}
+      ${orocos_kdl_INCLUDE_DIRS})
+  endif()
 endfunction()
+
+# reflex_find_pkg_config(<prefix> <module> <debian package>): pkg_check_modules(<prefix>
+# IMPORTED_TARGET <module>), recording <debian package> as missing when the module (or pkg-config
+# itself) is not there.
+macro(reflex_find_pkg_config prefix module debian)
+  if(NOT PKG_CONFIG_FOUND)
+    find_package(PkgConfig QUIET)
+  endif()
+  if(PKG_CONFIG_FOUND)
+    pkg_check_modules(${prefix} QUIET IMPORTED_TARGET ${module})
+    if(NOT ${prefix}_FOUND)
+      reflex_missing("${module}" "${debian}")
+    endif()
+  else()
+    reflex_missing(pkg-config pkg-config)
+  endif()
+endmacro()

@@ -6,9 +6,8 @@
 # Debian packages: libosmesa6-dev (OSMesa and its GL headers, GL/gl.h through mesa-common-dev)
 # and libpng-dev. libOSMesa exports the whole GL API itself, so libGL is NOT linked (linking
 # glvnd's libGL would route gl* calls away from the OSMesa context).
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-find_package(PNG REQUIRED)
+reflex_find_pkg_config(OSMESA osmesa libosmesa6-dev)
+reflex_find_package(PNG libpng-dev)
 
 reflex_add_library(render
   SOURCES
@@ -41,7 +40,7 @@ target_compile_definitions(reflex_render_cli PRIVATE
 #
 # Debian packages: libplplot-dev (plplot.pc) and plplot-driver-cairo (pngcairo, svgcairo); the
 # text is drawn with fontconfig's "sans", DejaVu Sans from fonts-dejavu-core.
-pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+reflex_find_pkg_config(PLPLOT plplot libplplot-dev)
 reflex_add_library(plot
   SOURCES
     plot.cc

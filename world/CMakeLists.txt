@@ -5,7 +5,7 @@
 # urdfdom parses the URDF; TinyXML (which urdfdom's parser API is built on, and which
 # urdfdom::urdfdom_model brings along) gives XML line numbers; console_bridge lets the loader
 # capture urdfdom's console output; yaml-cpp reads and writes the manipulability reference.
-find_package(console_bridge REQUIRED)
+reflex_find_package(console_bridge libconsole-bridge-dev)
 
 reflex_add_library(world
   SOURCES

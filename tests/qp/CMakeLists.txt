@@ -3,7 +3,7 @@
 reflex_add_test(qp_solver_test SOURCES qp_solver_test.cc DEPS reflex::qp LABELS unit)
 
 # Cross-check against ALGLIB (libalglib-dev), used by tests and benchmarks only.
-find_package(ALGLIB REQUIRED)
+reflex_find_package(ALGLIB libalglib-dev)
 reflex_add_test(qp_alglib_test SOURCES qp_alglib_test.cc DEPS reflex::qp ${ALGLIB_LIB}
                 LABELS unit)
 target_include_directories(qp_alglib_test SYSTEM PRIVATE ${ALGLIB_INCLUDE_DIRS})

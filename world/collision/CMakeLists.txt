@@ -2,9 +2,13 @@
 # distance queries turned into ik::CollisionRow. Bullet's double-precision build (the
 # "-float64" libraries of Debian's libbullet-dev) is found by hand, included as SYSTEM so its own
 # warnings stay out of -Werror, and linked PRIVATE so its headers never reach dependents.
-find_path(BULLET_FLOAT64_INCLUDE_DIR btBulletCollisionCommon.h PATH_SUFFIXES bullet REQUIRED)
-find_library(BULLET_FLOAT64_COLLISION_LIBRARY BulletCollision-float64 REQUIRED)
-find_library(BULLET_FLOAT64_LINEARMATH_LIBRARY LinearMath-float64 REQUIRED)
+find_path(BULLET_FLOAT64_INCLUDE_DIR btBulletCollisionCommon.h PATH_SUFFIXES bullet)
+find_library(BULLET_FLOAT64_COLLISION_LIBRARY BulletCollision-float64)
+find_library(BULLET_FLOAT64_LINEARMATH_LIBRARY LinearMath-float64)
+if(NOT BULLET_FLOAT64_INCLUDE_DIR OR NOT BULLET_FLOAT64_COLLISION_LIBRARY
+   OR NOT BULLET_FLOAT64_LINEARMATH_LIBRARY)
+  reflex_missing("Bullet (double precision)" libbullet-dev)
+endif()
 if(NOT TARGET reflex_bullet_float64)
   add_library(reflex_bullet_float64 INTERFACE)
   target_include_directories(reflex_bullet_float64 SYSTEM INTERFACE ${BULLET_FLOAT64_INCLUDE_DIR})
