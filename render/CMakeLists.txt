@@ -26,9 +26,11 @@ reflex_add_library(render
 )
 
 # The CLI: renders the Baxter URDF at given joint angles to a PNG. The target is
-# reflex_render_cli (reflex_render is the library); the program is called reflex_render.
-reflex_add_executable(reflex_render_cli SOURCES reflex_render_main.cc DEPS reflex::render
-  reflex::world)
+# reflex_render_cli (reflex_render is the library); the program is called reflex_render. Its
+# command line is the library reflex::render_command, which the fuzz target render_cli calls.
+reflex_add_library(render_command SOURCES render_command.cc PUBLIC_DEPS reflex::render
+  PRIVATE_DEPS reflex::world)
+reflex_add_executable(reflex_render_cli SOURCES reflex_render_main.cc DEPS reflex::render_command)
 set_target_properties(reflex_render_cli PROPERTIES OUTPUT_NAME reflex_render)
 target_compile_definitions(reflex_render_cli PRIVATE
   REFLEX_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets")

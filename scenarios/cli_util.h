@@ -1,7 +1,7 @@
 #pragma once
 
 // Small helpers shared by the command-line programs: atomic text output and the error policy
-// (only main() catches; input errors exit 2, runtime failures 3).
+// (only main() catches; input errors exit 2, output and other runtime failures 3).
 
 #include <cstdio>
 #include <exception>
@@ -9,6 +9,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -18,28 +19,39 @@
 namespace reflex::cli {
 
 /// Creates `dir` (and parents) and checks that a file can be written there.
-/// @throws std::exception (reflex::InputError) naming the folder if it cannot be.
+/// @throws std::runtime_error (exit status 3) naming the folder if it cannot be.
 inline void PrepareOutputDir(const std::filesystem::path& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) {
-    throw InputError(dir.string() + ": error: cannot create the output folder (" + ec.message() +
-                     "); choose a writable folder with --out");
+  if (ec || !std::filesystem::is_directory(dir, ec)) {
+    throw std::runtime_error(dir.string() + ": error: cannot create the output folder (" +
+                             (ec ? ec.message() : std::string("a file is in the way")) +
+                             "); choose a writable folder with --out");
   }
   const std::filesystem::path probe = dir / ".reflex-write-probe";
+  bool written = false;
   {
     std::ofstream f(probe);
-    if (!f) {
-      throw InputError(dir.string() +
-                       ": error: the output folder is not writable; choose another with --out");
-    }
+    f << "probe\n";
+    f.flush();
+    written = static_cast<bool>(f);
   }
   std::filesystem::remove(probe, ec);
+  if (!written) {
+    throw std::runtime_error(dir.string() +
+                             ": error: the output folder is not writable (or full); choose "
+                             "another with --out");
+  }
 }
 
 /// Writes `content` to `path` through a temporary file and a rename.
+/// @throws std::runtime_error (exit status 3) naming the path if it cannot be written.
 inline void WriteTextAtomically(const std::filesystem::path& path, const std::string& content) {
-  world::WriteFileAtomically(path, content);
+  try {
+    world::WriteFileAtomically(path, content);
+  } catch (const InputError& e) {
+    throw std::runtime_error(e.what());
+  }
 }
 
 /// Parses `--flag value` pairs into `values` (keys without the dashes). Returns false after
@@ -75,7 +87,8 @@ inline void PrintError(const char* what) {
   }
 }
 
-/// Runs `body`, printing the error and returning 2 for input and model errors, 3 otherwise.
+/// Runs `body`, printing the error and returning 2 for input and model errors, 3 otherwise
+/// (an output that cannot be written, or any other failure).
 inline int RunMain(const std::function<int()>& body) {
   try {
     return body();
@@ -87,6 +100,9 @@ inline int RunMain(const std::function<int()>& body) {
     return 2;
   } catch (const std::exception& e) {
     PrintError(e.what());
+    return 3;
+  } catch (...) {
+    PrintError("an unexpected error (not a std::exception)");
     return 3;
   }
 }

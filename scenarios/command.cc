@@ -1,9 +1,15 @@
 #include "scenarios/command.h"
 
+#include <signal.h>
+
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "ik/errors.h"
@@ -32,10 +38,20 @@ void Usage(const std::string& program, bool family) {
       "  --jobs N      worker threads (default: one per core)\n"
       "  --no-images   skip the rendered frames and figures (faster)\n"
       "  --no-plots    skip the plots\n"
-      "  --quiet       no progress lines\n"
+      "  --quiet       no progress lines (failed runs are still reported)\n"
       "  list [DIR]    list the scenario files of DIR (default: the scenarios folder)\n\n"
-      "Exit status: 0 all runs completed, 1 a run failed, 2 bad input (nothing written),\n"
-      "3 another error.\n",
+      "Each run ends completed, stopped safely (it ran to its duration but a safety stop\n"
+      "held the arm at the end) or FAILED with its reason (it ended early, e.g. the plant\n"
+      "failed, or a record holds a non-finite value); summary.md, report.html and each\n"
+      "summary.json say which. SIGINT or SIGTERM stops at the next tick and leaves the\n"
+      "previous output as it was.\n\n"
+      "Exit status:\n"
+      "  0    every run completed or stopped safely\n"
+      "  1    a run failed (the others' results are written)\n"
+      "  2    bad input: a flag, a scenario file (FILE:LINE:COL: error: ...); nothing written\n"
+      "  3    an output could not be written (full disk, unwritable folder; the message names\n"
+      "       the path); the previous summary.md and report.html are left in place\n"
+      "  130  interrupted by SIGINT, 143 by SIGTERM (nothing new written)\n",
       program.c_str(), family ? " [run] [FILE...]" : " run FILE...", program.c_str());
 }
 
@@ -63,103 +79,215 @@ std::vector<std::string> ScenarioFiles(const std::string& dir) {
   return files;
 }
 
-int Main(int argc, char** argv, const std::string& program,
+namespace {
+
+// The scenario's `name:` key in its file (a top-level key at column 1), as "FILE:LINE:COL", or
+// "FILE:1:1" when the name comes from the file name.
+std::string NamePlace(const engine::Scenario& s, bool* from_key) {
+  *from_key = false;
+  std::ifstream in(s.source, std::ios::binary);
+  std::string line;
+  for (int number = 1; std::getline(in, line) && number <= 100000; ++number) {
+    std::size_t at = 0;
+    if (number == 1 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) at = 3;  // a UTF-8 BOM
+    if (line.compare(at, 5, "name:") != 0) continue;
+    std::size_t column = at + 5;
+    while (column < line.size() && (line[column] == ' ' || line[column] == '\t')) ++column;
+    *from_key = true;
+    return s.source + ":" + std::to_string(number) + ":" + std::to_string(column - at + 1);
+  }
+  return s.source + ":1:1";
+}
+
+// Scenario and run names become folders beside and inside the suite's own files: refuse those that
+// would collide with them (or leave the output folder).
+void CheckOutputNames(const engine::Scenario& s) {
+  std::string stem = s.name.substr(0, s.name.find('.'));
+  std::transform(stem.begin(), stem.end(), stem.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  for (const char* reserved : {"summary", "report", "kinematics", "figure_7", "figure_13"}) {
+    if (stem != reserved) continue;
+    bool from_key = false;
+    const std::string place = NamePlace(s, &from_key);
+    throw InputError(place + ": error: the scenario name '" + s.name +
+                     "' collides with the suite's own outputs (summary.md, report.html, "
+                     "kinematics/, figure_7.png, figure_13.png); " +
+                     (from_key ? "give `name:` another value, e.g. '" + s.name + "_scenario'"
+                               : "rename the file or give it a `name:` key, e.g. 'name: " + s.name +
+                                     "_scenario'"));
+  }
+  const std::string& run = s.run;
+  const bool hidden = run.empty() || run[0] == '.' || run.find('/') != std::string::npos;
+  if (hidden || run.rfind("sweep_", 0) == 0) {
+    throw InputError(s.source + ": error: the sweep gives a run the name '" + run +
+                     "', which collides with the folder's own files (sweep_*.png, hidden "
+                     "folders); change the swept values' text");
+  }
+}
+
+int Execute(const std::vector<std::string>& args, const std::string& program,
+            const std::vector<std::string>& default_files) {
+  const bool family = !default_files.empty();
+  if (args.empty() && !family) {
+    Usage(program, family);
+    return 2;
+  }
+  for (const std::string& a : args) {
+    if (a == "--help" || a == "-h") {
+      Usage(program, family);
+      return 0;
+    }
+  }
+  std::size_t i = 0;
+  std::string command = "run";
+  if (!args.empty() && (args[0] == "run" || args[0] == "list")) command = args[i++];
+  if (!family && args[0] != "run" && args[0] != "list") {
+    throw InputError(args[0] + ": unknown command; use `run` or `list` (see --help)");
+  }
+  if (command == "list") {
+    if (i + 1 < args.size()) throw InputError("list takes at most one folder (see --help)");
+    return List(i < args.size() ? args[i]
+                                : fs::path(default_files.empty() ? std::string(REFLEX_SCENARIO_DIR)
+                                                                 : default_files.front())
+                                      .parent_path()
+                                      .string());
+  }
+  RunOptions options;
+  std::vector<std::string> files;
+  for (; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= args.size()) throw InputError(a + ": missing value (see --help)");
+      return args[++i];
+    };
+    if (a == "--out") {
+      options.out = value();
+      if (options.out.empty()) {
+        throw InputError("--out: expected a folder name, found ''; e.g. --out out");
+      }
+    } else if (a == "--jobs") {
+      const std::string v = value();
+      char* end = nullptr;
+      errno = 0;
+      const long jobs = std::strtol(v.c_str(), &end, 10);
+      if (end == v.c_str() || *end != '\0' || errno != 0 || jobs < 1 || jobs > 256) {
+        throw InputError("--jobs " + v + ": expected a whole number in [1, 256]");
+      }
+      options.jobs = static_cast<int>(jobs);
+    } else if (a == "--no-images") {
+      options.images = false;
+    } else if (a == "--no-plots") {
+      options.plots = false;
+    } else if (a == "--quiet") {
+      options.quiet = true;
+    } else if (a.rfind("-", 0) == 0) {
+      throw InputError(a + ": unknown flag (see --help)");
+    } else {
+      files.push_back(a);
+    }
+  }
+  if (files.empty()) files = default_files;
+  if (files.empty()) throw InputError("run: give at least one scenario file (see --help)");
+
+  // Validate everything before anything runs or is written.
+  std::vector<engine::Scenario> runs;
+  for (const std::string& file : files) {
+    std::vector<engine::Scenario> expanded = scenario::LoadScenarioFile(file);
+    for (engine::Scenario& s : expanded) {
+      CheckOutputNames(s);
+      for (const engine::Scenario& other : runs) {
+        if (other.name == s.name && other.run == s.run) {
+          throw InputError(file + ": error: scenario name '" + s.name + "' is also used by " +
+                           other.source + "; give one of them another `name`");
+        }
+      }
+      runs.push_back(std::move(s));
+    }
+  }
+  try {
+    cli::PrepareOutputDir(options.out);
+  } catch (const std::exception& e) {
+    throw OutputError(e.what());
+  }
+  if (!options.quiet) {
+    std::printf("reflex: %zu run%s from %zu file%s into %s\n", runs.size(),
+                runs.size() == 1 ? "" : "s", files.size(), files.size() == 1 ? "" : "s",
+                options.out.string().c_str());
+    std::fflush(stdout);
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<RunOutcome> outcomes = RunAll(runs, options);
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  try {
+    WriteSuiteReport(outcomes, options.out, elapsed, options.images, options.plots);
+  } catch (const std::exception& e) {
+    throw OutputError(e.what());
+  }
+  int failed = 0, stopped = 0;
+  for (const RunOutcome& o : outcomes) {
+    failed += o.outcome == Outcome::kFailed;
+    stopped += o.outcome == Outcome::kStoppedSafely;
+  }
+  const std::string wrote = "wrote " + (options.out / "summary.md").string() + " and " +
+                            (options.out / "report.html").string();
+  if (failed > 0) {  // also with --quiet
+    std::fprintf(stderr, "reflex: %d of %zu run%s FAILED (%d completed, %d stopped safely); %s\n",
+                 failed, outcomes.size(), outcomes.size() == 1 ? "" : "s",
+                 static_cast<int>(outcomes.size()) - failed - stopped, stopped, wrote.c_str());
+  } else if (!options.quiet) {
+    std::printf("reflex: %zu runs, %d completed, %d stopped safely, 0 failed, %.1f s; %s\n",
+                outcomes.size(), static_cast<int>(outcomes.size()) - stopped, stopped, elapsed,
+                wrote.c_str());
+  }
+  return failed > 0 ? 1 : 0;
+}
+
+}  // namespace
+
+int Main(const std::vector<std::string>& args, const std::string& program,
          const std::vector<std::string>& default_files) {
   return cli::RunMain([&]() -> int {
-    std::vector<std::string> args(argv + 1, argv + argc);
-    const bool family = !default_files.empty();
-    if (args.empty() && !family) {
-      Usage(program, family);
-      return 2;
+    try {
+      return Execute(args, program, default_files);
+    } catch (const Interrupted& e) {
+      std::fflush(stdout);
+      std::fprintf(stderr,
+                   "reflex: %s: the runs stopped at the next tick, their partial folders are "
+                   "removed, and the output folder is left as it was (nothing new written)\n",
+                   e.what());
+      return 128 + e.signal();
+    } catch (const OutputError& e) {
+      std::fflush(stdout);
+      cli::PrintError(e.what());
+      std::fprintf(stderr,
+                   "reflex: an output could not be written; the previous summary.md and "
+                   "report.html are left in place. Fix: free space or choose another folder "
+                   "with --out\n");
+      return 3;
     }
-    for (const std::string& a : args) {
-      if (a == "--help" || a == "-h") {
-        Usage(program, family);
-        return 0;
-      }
-    }
-    std::size_t i = 0;
-    std::string command = "run";
-    if (!args.empty() && (args[0] == "run" || args[0] == "list")) command = args[i++];
-    if (!family && args[0] != "run" && args[0] != "list") {
-      throw InputError(args[0] + ": unknown command; use `run` or `list` (see --help)");
-    }
-    if (command == "list") {
-      if (i + 1 < args.size()) throw InputError("list takes at most one folder");
-      return List(i < args.size()
-                      ? args[i]
-                      : fs::path(default_files.empty() ? std::string(REFLEX_SCENARIO_DIR)
-                                                       : default_files.front())
-                            .parent_path()
-                            .string());
-    }
-    RunOptions options;
-    std::vector<std::string> files;
-    for (; i < args.size(); ++i) {
-      const std::string& a = args[i];
-      auto value = [&]() -> std::string {
-        if (i + 1 >= args.size()) throw InputError(a + ": missing value (see --help)");
-        return args[++i];
-      };
-      if (a == "--out") {
-        options.out = value();
-      } else if (a == "--jobs") {
-        const std::string v = value();
-        char* end = nullptr;
-        const long jobs = std::strtol(v.c_str(), &end, 10);
-        if (end == v.c_str() || *end != '\0' || jobs < 1 || jobs > 256) {
-          throw InputError("--jobs " + v + ": expected a whole number in [1, 256]");
-        }
-        options.jobs = static_cast<int>(jobs);
-      } else if (a == "--no-images") {
-        options.images = false;
-      } else if (a == "--no-plots") {
-        options.plots = false;
-      } else if (a == "--quiet") {
-        options.quiet = true;
-      } else if (a.rfind("--", 0) == 0) {
-        throw InputError(a + ": unknown flag (see --help)");
-      } else {
-        files.push_back(a);
-      }
-    }
-    if (files.empty()) files = default_files;
-    if (files.empty()) throw InputError("run: give at least one scenario file (see --help)");
-
-    // Validate everything before anything runs or is written.
-    std::vector<engine::Scenario> runs;
-    for (const std::string& file : files) {
-      std::vector<engine::Scenario> expanded = scenario::LoadScenarioFile(file);
-      for (engine::Scenario& s : expanded) {
-        for (const engine::Scenario& other : runs) {
-          if (other.name == s.name && other.run == s.run) {
-            throw InputError(file + ": error: scenario name '" + s.name + "' is also used by " +
-                             other.source + "; give one of them another `name`");
-          }
-        }
-        runs.push_back(std::move(s));
-      }
-    }
-    cli::PrepareOutputDir(options.out);
-    if (!options.quiet) {
-      std::printf("reflex: %zu run%s from %zu file%s into %s\n", runs.size(),
-                  runs.size() == 1 ? "" : "s", files.size(), files.size() == 1 ? "" : "s",
-                  options.out.string().c_str());
-    }
-    const auto start = std::chrono::steady_clock::now();
-    const std::vector<RunOutcome> outcomes = RunAll(runs, options);
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    WriteSuiteReport(outcomes, options.out, elapsed, options.images, options.plots);
-    int failed = 0;
-    for (const RunOutcome& o : outcomes) failed += !o.ok;
-    if (!options.quiet) {
-      std::printf("reflex: %zu runs, %d failed, %.1f s; wrote %s and %s\n", outcomes.size(), failed,
-                  elapsed, (options.out / "summary.md").string().c_str(),
-                  (options.out / "report.html").string().c_str());
-    }
-    return failed > 0 ? 1 : 0;
   });
+}
+
+namespace {
+extern "C" void OnStopSignal(int signal) { RequestStop(signal); }
+}  // namespace
+
+int Main(int argc, char** argv, const std::string& program,
+         const std::vector<std::string>& default_files) {
+  // SIGINT and SIGTERM: stop at the next tick boundary. SA_RESETHAND: a second signal ends the
+  // process at once (the next start removes what it leaves).
+  struct sigaction action = {};
+  action.sa_handler = OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND;
+  struct sigaction old_int = {}, old_term = {};
+  ::sigaction(SIGINT, &action, &old_int);
+  ::sigaction(SIGTERM, &action, &old_term);
+  const int status = Main(std::vector<std::string>(argv + 1, argv + argc), program, default_files);
+  ::sigaction(SIGINT, &old_int, nullptr);
+  ::sigaction(SIGTERM, &old_term, nullptr);
+  return status;
 }
 
 }  // namespace reflex::suite

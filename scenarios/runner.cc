@@ -4,11 +4,16 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -250,79 +255,391 @@ void WriteVideo(render::Renderer* renderer, const engine::Simulator& sim, const 
   }
 }
 
-// Writes one run into a hidden folder, then renames it into place.
-RunOutcome RunOne(const engine::Scenario& s, const RunOptions& options,
-                  render::Renderer* renderer) {
+// The stop request of RequestStop: 0 or the signal. A lock-free atomic int, so that a signal
+// handler may store it.
+std::atomic<int> g_stop_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free, "the stop flag must be lock-free");
+
+// A run's hidden folder while it is written, beside its final folder.
+fs::path PartialFolder(const fs::path& out, const engine::Scenario& s) {
+  return RunFolder(out, s).parent_path() /
+         ("." + s.run + ".partial-" + std::to_string(static_cast<long>(::getpid())));
+}
+
+// Whether the process `pid` exists (a kill(2) probe; EPERM: it exists but is another user's).
+bool ProcessAlive(long pid) {
+  if (pid <= 0) return false;
+  if (pid == static_cast<long>(::getpid())) return true;
+  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
+
+// The pid in a leftover's name: ".<run>.partial-<pid>", "<file>.tmp.<pid>[.<n>]" or
+// "<file>.tmp-<pid>" (the temporary names of Reflex's atomic writers); -1 if it is not one.
+long LeftoverPid(const std::string& name, bool directory) {
+  auto digits = [](const std::string& text) {
+    return !text.empty() && text.size() <= 9 &&
+           std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  if (directory) {
+    const std::size_t at = name.rfind(".partial-");
+    if (name.size() < 2 || name[0] != '.' || at == std::string::npos || at == 0) return -1;
+    const std::string pid = name.substr(at + 9);
+    return digits(pid) ? std::stol(pid) : -1;
+  }
+  std::size_t at = name.rfind(".tmp-");
+  if (at != std::string::npos && digits(name.substr(at + 5))) return std::stol(name.substr(at + 5));
+  at = name.rfind(".tmp.");
+  if (at == std::string::npos) return -1;
+  std::string rest = name.substr(at + 5);
+  const std::size_t dot = rest.find('.');
+  if (dot != std::string::npos) {
+    if (!digits(rest.substr(dot + 1))) return -1;
+    rest = rest.substr(0, dot);
+  }
+  return digits(rest) ? std::stol(rest) : -1;
+}
+
+// A hidden partial folder is Reflex's when it carries the run marker (written first) or is
+// still empty (killed between mkdir and the marker).
+bool MadeByReflex(const fs::path& dir) {
+  std::error_code ec;
+  return fs::exists(dir / kRunMarker, ec) || fs::is_empty(dir, ec);
+}
+
+// Whether a small file can still be written in `dir` (after a failed plot or frame: a full disk
+// or a lost folder is an output error, anything else a note on the run).
+bool StillWritable(const fs::path& dir) {
+  const fs::path probe = dir / (".reflex-probe-" + std::to_string(static_cast<long>(::getpid())));
+  bool ok = false;
+  {
+    std::ofstream f(probe, std::ios::binary | std::ios::trunc);
+    const std::string block(4096, 'x');
+    f << block;
+    f.flush();
+    ok = static_cast<bool>(f);
+  }
+  std::error_code ec;
+  fs::remove(probe, ec);
+  return ok;
+}
+
+std::string JsonString(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof(buf), "\\u%04x", c);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+// summary.json with the outcome appended as its last two fields.
+std::string SummaryWithOutcome(const engine::RunSummary& summary, Outcome outcome,
+                               const std::string& reason) {
+  std::string json = engine::SummaryJson(summary);
+  const std::size_t close = json.rfind("\n}");
+  if (close == std::string::npos) return json;
+  return json.substr(0, close) + ",\n  \"outcome\": " + JsonString(ToString(outcome)) +
+         ",\n  \"outcome_reason\": " + JsonString(reason) + json.substr(close);
+}
+
+// Runs the loop to its duration, checking the stop flags between ticks (an atomic load: the tick
+// itself stays free of I/O and allocation). False when stopped.
+bool Simulate(engine::Simulator* simulator, const std::atomic<bool>& abort) {
+  simulator->Reset();
+  while (simulator->Step()) {
+    if (g_stop_signal.load(std::memory_order_relaxed) != 0 ||
+        abort.load(std::memory_order_relaxed)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// What RunAll needs besides the outcome.
+struct Pending {
+  fs::path partial;  // The hidden folder, when there is one.
+  bool interrupted = false;
+  std::string output_error;
+};
+
+// Simulates one run and writes it into its hidden folder (renamed into place by Commit).
+RunOutcome RunOne(const engine::Scenario& s, const RunOptions& options, render::Renderer* renderer,
+                  const std::atomic<bool>& abort, Pending* pending) {
   RunOutcome outcome;
   outcome.scenario = s;
-  const fs::path final_dir = RunFolder(options.out, s);
-  const fs::path partial =
-      final_dir.parent_path() / ("." + s.run + ".partial-" + std::to_string(::getpid()));
+  auto stopping = [&]() { return g_stop_signal.load() != 0 || abort.load(); };
+  auto fail = [&](const std::string& why) {
+    outcome.outcome = Outcome::kFailed;
+    outcome.reason = outcome.error = why;
+    outcome.ok = false;
+  };
+
+  std::shared_ptr<engine::Simulator> simulator;
+  try {
+    simulator = std::make_shared<engine::Simulator>(s);
+  } catch (const std::exception& e) {
+    fail(e.what());
+    return outcome;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  if (!Simulate(simulator.get(), abort)) {
+    pending->interrupted = true;
+    return outcome;
+  }
+  outcome.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const engine::SimulationResult& r = simulator->result();
+  outcome.summary = engine::Summarise(*simulator);
+  outcome.outcome = Classify(outcome.summary, r, &outcome.reason);
+  outcome.ok = outcome.outcome != Outcome::kFailed;
+  if (!outcome.ok) {
+    outcome.error = outcome.reason;
+    outcome.summary.goal_reached = false;  // a run that did not complete claims no goal
+  }
+  auto stats = [&](double engine::TickTiming::*field) {
+    std::vector<double> v;
+    v.reserve(r.timing.size());
+    for (const engine::TickTiming& t : r.timing) v.push_back(t.*field);
+    return engine::Stats(v);
+  };
+  outcome.tick = stats(&engine::TickTiming::tick_s);
+  outcome.solve = stats(&engine::TickTiming::solve_s);
+  outcome.plant = stats(&engine::TickTiming::plant_s);
+  outcome.monitor = stats(&engine::TickTiming::monitor_s);
+
+  // Writing: a file that cannot be written is an output error (the suite stops, exit 3).
+  const fs::path partial = PartialFolder(options.out, s);
+  pending->partial = partial;
+  auto abandon = [&]() {
+    std::error_code ec;
+    fs::remove_all(partial, ec);
+    pending->partial.clear();
+  };
   try {
     std::error_code ec;
     fs::remove_all(partial, ec);
     fs::create_directories(partial);
-    auto simulator = std::make_shared<engine::Simulator>(s);
-    const auto start = std::chrono::steady_clock::now();
-    simulator->Run();
-    outcome.wall_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const engine::SimulationResult& r = simulator->result();
-    outcome.summary = engine::Summarise(*simulator);
-    auto stats = [&](double engine::TickTiming::*field) {
-      std::vector<double> v;
-      v.reserve(r.timing.size());
-      for (const engine::TickTiming& t : r.timing) v.push_back(t.*field);
-      return engine::Stats(v);
-    };
-    outcome.tick = stats(&engine::TickTiming::tick_s);
-    outcome.solve = stats(&engine::TickTiming::solve_s);
-    outcome.plant = stats(&engine::TickTiming::plant_s);
-    outcome.monitor = stats(&engine::TickTiming::monitor_s);
+    world::WriteFileAtomically(
+        partial / kRunMarker,
+        "Made by reflex: replaced or removed by the next run of " + s.name + ".\n");
     world::WriteFileAtomically(partial / "timeseries.csv", engine::TimeseriesCsv(*simulator));
-    world::WriteFileAtomically(partial / "summary.json", engine::SummaryJson(outcome.summary));
+    world::WriteFileAtomically(
+        partial / "summary.json",
+        SummaryWithOutcome(outcome.summary, outcome.outcome, outcome.reason));
     world::WriteFileAtomically(partial / "timing.csv", engine::TimingCsv(r));
     world::WriteFileAtomically(partial / "timing.json", engine::TimingJson(r));
-    if (options.plots) WritePlots(*simulator, partial, &outcome.plots);
-    if (options.images && renderer != nullptr) {
+  } catch (const std::exception& e) {
+    abandon();
+    pending->output_error = e.what();
+    return outcome;
+  }
+  // Plots and frames: a failure that leaves the folder writable (odd data) is a note on the run.
+  auto stage = [&](const char* what, const std::function<void()>& body) {
+    if (stopping()) return false;
+    try {
+      body();
+    } catch (const std::exception& e) {
+      if (!StillWritable(partial)) {
+        pending->output_error = e.what();
+        return false;
+      }
+      outcome.notes.push_back(std::string("no ") + what + ": " + e.what());
+    }
+    return !stopping();
+  };
+  bool ok = true;
+  if (options.plots)
+    ok = stage("plots", [&]() { WritePlots(*simulator, partial, &outcome.plots); });
+  if (ok && options.images && renderer != nullptr) {
+    ok = stage("key frames", [&]() {
       WriteFrames(renderer, *simulator, partial, &outcome.frames);
       WriteVideo(renderer, *simulator, partial, &outcome.notes);
-    }
-    fs::remove_all(final_dir, ec);
-    fs::rename(partial, final_dir);
-    outcome.dir = final_dir;
-    outcome.simulator = std::move(simulator);
-    outcome.ok = true;
-  } catch (const std::exception& e) {
-    std::error_code ec;
-    fs::remove_all(partial, ec);
-    outcome.error = e.what();
+    });
   }
+  if (!ok) {
+    abandon();
+    if (pending->output_error.empty()) pending->interrupted = true;
+    return outcome;
+  }
+  outcome.simulator = std::move(simulator);
   return outcome;
+}
+
+// Step 3 of the file comment: the hidden folders into place, then the stale run folders out.
+void Commit(const std::vector<engine::Scenario>& runs, const fs::path& out,
+            std::vector<RunOutcome>* outcomes, std::vector<Pending>* pending) {
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const fs::path final_dir = RunFolder(out, runs[i]);
+    std::error_code ec;
+    fs::remove_all(final_dir, ec);
+    if (ec) {
+      throw OutputError(final_dir.string() + ": error: cannot remove the old run folder (" +
+                        ec.message() + ")");
+    }
+    Pending& p = (*pending)[i];
+    if (p.partial.empty()) continue;
+    fs::rename(p.partial, final_dir, ec);
+    if (ec) {
+      throw OutputError(final_dir.string() + ": error: cannot move the run's folder into place (" +
+                        ec.message() + ")");
+    }
+    p.partial.clear();
+    (*outcomes)[i].dir = final_dir;
+  }
+  std::map<std::string, std::set<std::string>> expansion;
+  for (const engine::Scenario& s : runs) expansion[s.name].insert(s.run);
+  for (const auto& [name, names] : expansion) {
+    std::error_code ec;
+    for (fs::directory_iterator it(out / name, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string entry = it->path().filename().string();
+      std::error_code ignored;
+      if (entry.empty() || entry[0] == '.') continue;
+      if (it->is_directory(ignored)) {
+        if (!names.count(entry) && fs::exists(it->path() / kRunMarker, ignored)) {
+          fs::remove_all(it->path(), ignored);
+        }
+      } else if (entry.rfind("sweep_", 0) == 0 &&
+                 (it->path().extension() == ".png" || it->path().extension() == ".svg")) {
+        fs::remove(it->path(), ignored);  // the report writes this scenario's sweep plots again
+      }
+    }
+  }
 }
 
 }  // namespace
 
+const char* ToString(Outcome outcome) {
+  switch (outcome) {
+    case Outcome::kCompleted:
+      return "completed";
+    case Outcome::kStoppedSafely:
+      return "stopped safely";
+    case Outcome::kFailed:
+      return "failed";
+  }
+  return "failed";
+}
+
+Interrupted::Interrupted(int signal)
+    : std::runtime_error(std::string("interrupted by ") +
+                         (signal == SIGINT    ? "SIGINT"
+                          : signal == SIGTERM ? "SIGTERM"
+                                              : "signal " + std::to_string(signal))),
+      signal_(signal) {}
+
+void RequestStop(int signal) { g_stop_signal.store(signal == 0 ? SIGTERM : signal); }
+int StopRequested() { return g_stop_signal.load(); }
+void ClearStopRequest() { g_stop_signal.store(0); }
+
+Outcome Classify(const engine::RunSummary& s, const engine::SimulationResult& r,
+                 std::string* reason) {
+  char buf[160];
+  if (r.ticks.empty()) {
+    *reason = "no tick was recorded";
+    return Outcome::kFailed;
+  }
+  if (!s.completed) {
+    std::snprintf(buf, sizeof(buf), "ended early at t = %.3f s (tick %zu): ", r.ticks.back().t,
+                  r.ticks.size());
+    *reason =
+        buf + (s.failure.empty() ? std::string("the run stopped before its duration") : s.failure);
+    return Outcome::kFailed;
+  }
+  if (s.non_finite_values > 0) {
+    *reason = std::to_string(s.non_finite_values) +
+              " non-finite value(s) (NaN or inf) in the records (non_finite_values in "
+              "summary.json)";
+    return Outcome::kFailed;
+  }
+  auto safety_stop = [](const engine::TickRecord& t) {
+    return (t.events & engine::kEventSafeStop) != 0 ||
+           t.diagnostics.fallback == ik::Fallback::kSafeStop;
+  };
+  const engine::TickRecord& last = r.ticks.back();
+  if (!safety_stop(last)) {
+    reason->clear();
+    return Outcome::kCompleted;
+  }
+  std::size_t first = r.ticks.size() - 1;
+  while (first > 0 && safety_stop(r.ticks[first - 1])) --first;
+  const char* why = (last.events & engine::kEventFrozenSensor) != 0
+                        ? "the loop's safe stop (frozen sensor)"
+                    : (last.events & engine::kEventSafeStop) != 0
+                        ? "the loop's safe stop (non-finite measurement held too long)"
+                        : "the controller's safe-stop fallback (no QP could be solved)";
+  std::snprintf(buf, sizeof(buf), " held the arm from t = %.3f s to the end (%zu ticks)",
+                r.ticks[first].t, r.ticks.size() - first);
+  *reason = why + std::string(buf);
+  return Outcome::kStoppedSafely;
+}
+
 fs::path RunFolder(const fs::path& out, const engine::Scenario& s) { return out / s.name / s.run; }
+
+int RemoveLeftovers(const fs::path& out) {
+  int removed = 0;
+  auto sweep = [&](const fs::path& dir, bool folders) {
+    std::error_code ec;
+    std::vector<fs::path> doomed;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+      std::error_code ignored;
+      const bool is_dir = it->is_directory(ignored) && !it->is_symlink(ignored);
+      const bool is_file = it->is_regular_file(ignored) && !it->is_symlink(ignored);
+      if (!is_dir && !is_file) continue;
+      if (is_dir && !folders) continue;
+      const long pid = LeftoverPid(it->path().filename().string(), is_dir);
+      if (pid < 0 || ProcessAlive(pid)) continue;
+      if (is_dir && !MadeByReflex(it->path())) continue;
+      doomed.push_back(it->path());
+    }
+    for (const fs::path& p : doomed) {
+      std::error_code ignored;
+      if (fs::remove_all(p, ignored) > 0) ++removed;
+    }
+  };
+  sweep(out, false);
+  std::error_code ec;
+  for (fs::directory_iterator it(out, ec), end; !ec && it != end; it.increment(ec)) {
+    std::error_code ignored;
+    const std::string name = it->path().filename().string();
+    if (name.empty() || name[0] == '.' || it->is_symlink(ignored) || !it->is_directory(ignored)) {
+      continue;
+    }
+    sweep(it->path(), true);
+  }
+  return removed;
+}
 
 std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
                                const RunOptions& options) {
   std::error_code ec;
   fs::create_directories(options.out, ec);
   if (ec || !fs::is_directory(options.out)) {
-    throw InputError(options.out.string() + ": error: cannot create the output folder (" +
-                     ec.message() + "); choose a writable folder with --out");
+    throw OutputError(options.out.string() + ": error: cannot create the output folder (" +
+                      (ec ? ec.message() : std::string("not a folder")) +
+                      "); choose a writable folder with --out");
   }
+  RemoveLeftovers(options.out);
   for (const engine::Scenario& s : runs) {
     fs::create_directories(options.out / s.name, ec);
-    if (ec) {
-      throw InputError((options.out / s.name).string() +
-                       ": error: cannot create the output folder (" + ec.message() + ")");
+    if (ec || !fs::is_directory(options.out / s.name)) {
+      throw OutputError((options.out / s.name).string() +
+                        ": error: cannot create the output folder (" +
+                        (ec ? ec.message() : std::string("not a folder")) +
+                        "); choose a writable folder with --out");
     }
   }
   std::vector<RunOutcome> outcomes(runs.size());
+  std::vector<Pending> pending(runs.size());
   std::atomic<std::size_t> next{0};
   std::atomic<int> done{0};
+  std::atomic<bool> abort{false};
   std::mutex print;
   const int jobs = std::max(
       1, std::min<int>(options.jobs > 0 ? options.jobs
@@ -339,27 +656,36 @@ std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
       }
     }
     for (std::size_t i = next++; i < runs.size(); i = next++) {
-      outcomes[i] = RunOne(runs[i], options, renderer.get());
+      if (StopRequested() != 0 || abort.load()) {
+        pending[i].interrupted = true;
+        continue;
+      }
+      outcomes[i] = RunOne(runs[i], options, renderer.get(), abort, &pending[i]);
+      if (!pending[i].output_error.empty()) abort.store(true);
+      if (pending[i].interrupted || !pending[i].output_error.empty()) continue;
       const int finished = ++done;
-      if (options.quiet) continue;
       std::lock_guard<std::mutex> lock(print);
       const RunOutcome& o = outcomes[i];
-      if (!o.ok) {
+      if (o.outcome == Outcome::kFailed) {  // also with --quiet
         std::fprintf(stderr, "[%3d/%zu] %-44s FAILED: %s\n", finished, runs.size(),
                      RunLabel(runs[i]).c_str(), o.error.c_str());
         continue;
       }
+      for (const std::string& note : o.notes) {
+        std::fprintf(stderr, "note: %s: %s\n", RunLabel(runs[i]).c_str(), note.c_str());
+      }
+      if (options.quiet) continue;
       const engine::RunSummary& s = o.summary;
       char distance[48] = "";
       if (s.num_obstacles > 0) {
         std::snprintf(distance, sizeof(distance), "  min d %.4f m", s.min_distance);
       }
-      for (const std::string& note : o.notes) {
-        std::fprintf(stderr, "note: %s: %s\n", RunLabel(runs[i]).c_str(), note.c_str());
-      }
-      std::printf("[%3d/%zu] %-44s max m/m_max %.3f%s  fallbacks %d  %.2f s (%.0f× real time)\n",
-                  finished, runs.size(), RunLabel(runs[i]).c_str(), s.max_m_normalised, distance,
-                  s.fallback_ticks, o.wall_s, o.wall_s > 0 ? runs[i].duration / o.wall_s : 0.0);
+      std::printf(
+          "[%3d/%zu] %-44s max m/m_max %.3f%s  fallbacks %d  %.2f s (%.0f× real time)%s%s\n",
+          finished, runs.size(), RunLabel(runs[i]).c_str(), s.max_m_normalised, distance,
+          s.fallback_ticks, o.wall_s, o.wall_s > 0 ? runs[i].duration / o.wall_s : 0.0,
+          o.outcome == Outcome::kStoppedSafely ? "\n          stopped safely: " : "",
+          o.outcome == Outcome::kStoppedSafely ? o.reason.c_str() : "");
       std::fflush(stdout);
     }
   };
@@ -367,6 +693,30 @@ std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
   for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
   worker();
   for (std::thread& t : threads) t.join();
+
+  auto discard = [&]() {
+    for (Pending& p : pending) {
+      std::error_code ignored;
+      if (!p.partial.empty()) fs::remove_all(p.partial, ignored);
+      p.partial.clear();
+    }
+  };
+  for (const Pending& p : pending) {
+    if (!p.output_error.empty()) {
+      discard();
+      throw OutputError(p.output_error);
+    }
+  }
+  if (const int signal = StopRequested(); signal != 0) {
+    discard();
+    throw Interrupted(signal);
+  }
+  try {
+    Commit(runs, options.out, &outcomes, &pending);
+  } catch (...) {
+    discard();
+    throw;
+  }
   return outcomes;
 }
 

@@ -3,16 +3,37 @@
 /// @file
 /// Runs scenarios and writes what each run leaves behind, in parallel on the machine's cores.
 ///
-/// Per run, in OUT/<scenario>/<run>/: timeseries.csv, summary.json (engine/recording.h),
-/// timing.csv, timing.json, and unless disabled the plots (manipulability, distance, path,
-/// joints, solver; PNG and SVG) and the key frames (PNG). A run's files are written into a
-/// hidden sibling folder that is renamed into place when the run is complete, so an
-/// interrupted run never leaves a folder that looks complete, and a second run into the same
-/// place replaces the first cleanly.
+/// Per run, in OUT/<scenario>/<run>/: timeseries.csv, summary.json (engine/recording.h, plus the
+/// run's `outcome` and `outcome_reason`), timing.csv, timing.json, and unless disabled the plots
+/// (manipulability, distance, path, joints, solver; PNG and SVG) and the key frames (PNG), and
+/// the marker file `.reflex-run` that says Reflex made the folder.
+///
+/// How the folders change (the output folder holds exactly what the new summary lists):
+///  1. At the start, the leftovers of a killed Reflex (hidden `.<run>.partial-<pid>` folders and
+///     `*.tmp.<pid>` files whose process no longer exists) are removed.
+///  2. Each run writes into a hidden sibling folder `.<run>.partial-<pid>`, marked first.
+///  3. Only when every run has finished (none interrupted, no output error) are the hidden
+///     folders renamed into place, each replacing the old folder of its run; a run that failed
+///     before it had records leaves no folder at all (so no earlier results); then the marked
+///     run folders of the same scenarios that the new expansion no longer has, and their old
+///     sweep plots, are removed. Folders without the marker are never removed.
+///  4. On a stop request (SIGINT, SIGTERM: RequestStop) or an output error (a full disk, an
+///     unwritable folder) every hidden folder of this process is removed instead, so the
+///     previous output is left exactly as it was.
+///
+/// Outcomes (engine/recording.h gives the figures; Classify decides):
+///  - failed: the run ended before its duration (a plant failure: CVODE's message), the run
+///    could not be set up (the exception's message), or a record holds a non-finite value
+///    (RunSummary::non_finite_values > 0). A failed run never claims its goal.
+///  - stopped safely: it ran to its duration, but its last tick was a safety stop (the loop's
+///    kEventSafeStop after a held non-finite measurement or a frozen sensor, or the controller's
+///    safe-stop fallback): the motion was ended by a safety reaction; the reason gives when.
+///  - completed: it ran to its duration and its last tick was not a safety stop.
 
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -31,6 +52,37 @@ struct RunOptions {
   bool quiet = false;                 ///< No progress lines.
 };
 
+/// How a run ended (see the file comment).
+enum class Outcome { kCompleted, kStoppedSafely, kFailed };
+/// "completed", "stopped safely" or "failed".
+const char* ToString(Outcome outcome);
+
+/// An output could not be written (a full disk, an unwritable folder): exit status 3. The
+/// message names the path.
+class OutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// RunAll stopped at the request of a signal (RequestStop); its hidden folders are removed.
+class Interrupted : public std::runtime_error {
+ public:
+  explicit Interrupted(int signal);
+  int signal() const { return signal_; }
+
+ private:
+  int signal_;
+};
+
+/// Asks every RunAll of the process to stop at the next tick boundary (workers check an atomic
+/// flag between ticks and between the files they write). Async-signal-safe: the handlers of
+/// SIGINT and SIGTERM call it with their signal.
+void RequestStop(int signal);
+/// The signal of the pending stop request, or 0.
+int StopRequested();
+/// Withdraws a stop request (for a later RunAll in the same process).
+void ClearStopRequest();
+
 /// What one run gave.
 struct RunOutcome {
   engine::Scenario scenario;
@@ -42,17 +94,32 @@ struct RunOutcome {
   std::vector<Frame> frames;       ///< Key frames written (frame.name + ".png").
   std::vector<std::string> plots;  ///< Plot stems written (stem + ".png" / ".svg").
   std::vector<std::string> notes;  ///< What was skipped and why (e.g. no ffmpeg for the video).
-  bool ok = false;
-  std::string error;
+  Outcome outcome = Outcome::kFailed;
+  std::string reason;  ///< Why it failed or stopped safely (empty when completed).
+  bool ok = false;     ///< outcome != kFailed (its records and figures can be used).
+  std::string error;   ///< Why it failed (== reason when failed, else empty).
 };
 
-/// Runs every scenario (in parallel) and writes its files. Never throws for a failing run: its
-/// outcome says why. Results are in the order of `runs`, whatever the thread schedule.
-/// @throws std::exception (reflex::InputError) if the output folder cannot be created.
+/// The outcome of a finished simulation from its summary and records (see the file comment);
+/// `reason` says why when it is not kCompleted.
+Outcome Classify(const engine::RunSummary& summary, const engine::SimulationResult& result,
+                 std::string* reason);
+
+/// Runs every scenario (in parallel) and writes its files (steps 1–4 above). Never throws for a
+/// failing run: its outcome says why. Results are in the order of `runs`, whatever the thread
+/// schedule.
+/// @throws OutputError (naming the path) if the output folder or a run's file cannot be written;
+/// Interrupted after a stop request. Either way the previous output is left as it was.
 std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
                                const RunOptions& options);
 
 /// The folder of one run: OUT/<scenario>/<run>.
 std::filesystem::path RunFolder(const std::filesystem::path& out, const engine::Scenario& s);
+
+/// Removes what a killed Reflex left in `out` (step 1 above); returns how many entries.
+int RemoveLeftovers(const std::filesystem::path& out);
+
+/// The marker file of every run folder Reflex makes.
+inline constexpr const char* kRunMarker = ".reflex-run";
 
 }  // namespace reflex::suite

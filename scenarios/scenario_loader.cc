@@ -295,7 +295,8 @@ bool IsKeyStart(char c) {
 bool RootStartsWithAKey(const std::string& text, int* line, int* column) {
   int l = 0;
   bool at_document_start = true;
-  std::size_t i = 0;
+  std::size_t i =
+      text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;  // a UTF-8 BOM (yaml-cpp skips it)
   while (i < text.size()) {
     const std::size_t end = std::min(text.find('\n', i), text.size());
     std::size_t j = i;

@@ -305,23 +305,38 @@ std::string Cell(const std::optional<double>& v, const char* format) {
   return v ? Format(format, *v) : "—";
 }
 
+// The outcome cell of a run: "completed", "stopped safely: …" or "**FAILED**: …".
+std::string OutcomeText(const RunOutcome& o, bool markdown) {
+  if (o.outcome == Outcome::kCompleted) return "completed";
+  const std::string head =
+      o.outcome == Outcome::kFailed ? (markdown ? "**FAILED**" : "FAILED") : "stopped safely";
+  std::string text = head + ": " + o.reason;
+  if (markdown) {  // one table cell: no line break, no unescaped '|'
+    std::string cell;
+    for (const char c : text)
+      cell += c == '|' ? std::string("\\|") : std::string(1, c == '\n' ? ' ' : c);
+    text = cell;
+  }
+  return text;
+}
+
 std::string RunsTable(const std::vector<RunOutcome>& all) {
   std::ostringstream md;
-  md << "| scenario | run | plant | α | ε | relaxed | max m/m_max | mean | t(0.8) s | min d m | "
-        "margin to d_s m | max pos. err. m | goal | fallbacks | tick median µs | × real time "
-        "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  md << "| scenario | run | outcome | plant | α | ε | relaxed | max m/m_max | mean | t(0.8) s | "
+        "min d m | margin to d_s m | max pos. err. m | goal | fallbacks | tick median µs | "
+        "× real time |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const RunOutcome& o : all) {
     const engine::RunSummary& s = o.summary;
-    if (!o.ok) {
-      md << "| " << o.scenario.name << " | " << o.scenario.run << " | FAILED: " << o.error
-         << " |||||||||||||\n";
+    if (!o.ok) {  // no figures: a failed run claims nothing
+      md << "| " << o.scenario.name << " | " << o.scenario.run << " | " << OutcomeText(o, true)
+         << " ||||||||||||||\n";
       continue;
     }
     const bool obstacles = s.num_obstacles > 0;
-    md << "| " << s.scenario << " | " << s.run << " | " << s.plant << " | " << Format("%g", s.alpha)
-       << " | " << Format("%g", s.epsilon) << " | " << (s.relaxed ? "yes" : "no") << " | "
-       << Format("%.3f", s.max_m_normalised) << " | " << Format("%.3f", s.mean_m_normalised)
-       << " | " << Cell(s.time_to_0_8, "%.2f") << " | "
+    md << "| " << s.scenario << " | " << s.run << " | " << OutcomeText(o, true) << " | " << s.plant
+       << " | " << Format("%g", s.alpha) << " | " << Format("%g", s.epsilon) << " | "
+       << (s.relaxed ? "yes" : "no") << " | " << Format("%.3f", s.max_m_normalised) << " | "
+       << Format("%.3f", s.mean_m_normalised) << " | " << Cell(s.time_to_0_8, "%.2f") << " | "
        << (obstacles ? Format("%.4f", s.min_distance) : "—") << " | "
        << (obstacles ? Format("%+.4f", s.distance_margin) : "—") << " | "
        << Format("%.2e", s.max_position_error) << " | " << (s.goal_reached ? "yes" : "no") << " | "
@@ -489,26 +504,39 @@ std::vector<std::pair<std::string, std::string>> WritePaperFigures(
 void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, double elapsed_s,
                       bool images, bool plots) {
   const std::vector<Claim> claims = EvaluateClaims(all);
-  int failed = 0;
-  double simulated = 0.0;
+  // Outcomes: every run that did not complete is listed first, FAILED ones by name.
+  int failed = 0, stopped = 0;
+  double simulated = 0.0;  // what was simulated: a run that ended early counts its ticks only
+  std::string failures_md, failures_html;
   for (const RunOutcome& o : all) {
-    failed += !o.ok;
-    simulated += o.scenario.duration;
+    failed += o.outcome == Outcome::kFailed;
+    stopped += o.outcome == Outcome::kStoppedSafely;
+    simulated += o.summary.ticks * o.scenario.controller.dt;
+    if (o.outcome == Outcome::kFailed) {
+      failures_md +=
+          "- **FAILED** " + o.scenario.name + " / " + o.scenario.run + ": " + o.reason + "\n";
+      failures_html += "<li><b>FAILED</b> " + Html(o.scenario.name + " / " + o.scenario.run) +
+                       ": " + Html(o.reason) + "</li>";
+    }
   }
+  const std::string counts = std::to_string(all.size()) + (all.size() == 1 ? " run (" : " runs (") +
+                             std::to_string(static_cast<int>(all.size()) - failed - stopped) +
+                             " completed, " + std::to_string(stopped) + " stopped safely, " +
+                             std::to_string(failed) + " failed), " + Format("%.1f", simulated) +
+                             " s simulated";
   std::ostringstream md;
   md << "# Reflex suite summary\n\n"
-     << all.size() << " runs (" << failed << " failed), " << Format("%.0f", simulated)
-     << " s simulated in " << Format("%.1f", elapsed_s) << " s of wall time.\n\n"
-     << "## The paper's claims\n\n"
+     << counts << " in " << Format("%.1f", elapsed_s) << " s of wall time.\n\n"
+     << failures_md << (failures_md.empty() ? "" : "\n") << "## The paper's claims\n\n"
      << ClaimsTable(claims) << "\n## All runs\n\n"
      << RunsTable(all);
-  world::WriteFileAtomically(out / "summary.md", md.str());
 
   // Group the runs by scenario (file order).
   std::vector<std::string> names;
-  std::map<std::string, std::vector<const RunOutcome*>> groups;
+  std::map<std::string, std::vector<const RunOutcome*>> groups, listed;
   for (const RunOutcome& o : all) {
-    if (!groups.count(o.scenario.name)) names.push_back(o.scenario.name);
+    if (!listed.count(o.scenario.name)) names.push_back(o.scenario.name);
+    listed[o.scenario.name].push_back(&o);
     if (o.ok) groups[o.scenario.name].push_back(&o);
   }
   std::map<std::string, std::vector<std::string>> sweep_plots;
@@ -530,11 +558,11 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
     << "img{max-width:100%;border:1px solid #ddd;margin:4px 0}"
     << ".thumbs img{width:32%;vertical-align:top}.holds{color:#070}.not{color:#b00}"
     << "details{margin:.5em 0}</style></head><body>\n"
-    << "<h1>Reflex suite report</h1>\n<p>" << all.size() << " runs (" << failed << " failed), "
-    << Format("%.0f", simulated) << " s simulated in " << Format("%.1f", elapsed_s)
+    << "<h1>Reflex suite report</h1>\n<p>" << counts << " in " << Format("%.1f", elapsed_s)
     << " s. Method: Dufour and Suleiman, <i>On Integrating Manipulability Index into Inverse "
        "Kinematics Solver</i>, reproduced on Baxter's left arm. Summary as Markdown: "
        "<a href=\"summary.md\">summary.md</a>.</p>\n"
+    << (failures_html.empty() ? "" : "<ul class=\"not\">" + failures_html + "</ul>\n")
     << "<h2>The paper's claims</h2>\n<table><tr><th>claim</th><th>paper</th><th>Reflex</th>"
        "<th>verdict</th></tr>\n";
   for (const Claim& c : claims) {
@@ -550,16 +578,23 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
   for (const std::string& name : names) {
     const auto& runs = groups[name];
     h << "<h2 id=\"" << Html(name) << "\">" << Html(name) << "</h2>\n";
-    if (!runs.empty()) {
-      h << "<p><b>" << Html(runs.front()->scenario.title) << "</b></p><p>"
-        << Html(runs.front()->scenario.description) << "</p>\n";
+    {
+      const engine::Scenario& first = listed[name].front()->scenario;
+      h << "<p><b>" << Html(first.title) << "</b></p><p>" << Html(first.description) << "</p>\n";
     }
-    h << "<table><tr><th>run</th><th>plant</th><th>α</th><th>ε</th><th>relaxed</th>"
+    h << "<table><tr><th>run</th><th>outcome</th><th>plant</th><th>α</th><th>ε</th><th>relaxed</th>"
          "<th>max m/m_max</th><th>t(0.8) s</th><th>min d m</th><th>goal</th><th>fallbacks</th>"
          "<th>files</th></tr>\n";
-    for (const RunOutcome* o : runs) {
+    for (const RunOutcome* o : listed[name]) {
       const engine::RunSummary& s = o->summary;
-      h << "<tr><td>" << Html(s.run) << "</td><td>" << s.plant << "</td><td>"
+      if (!o->ok) {  // no figures: a failed run claims nothing
+        h << "<tr><td>" << Html(o->scenario.run) << "</td><td class=\"not\" colspan=\"11\">"
+          << Html(OutcomeText(*o, false)) << "</td></tr>\n";
+        continue;
+      }
+      h << "<tr><td>" << Html(s.run) << "</td><td"
+        << (o->outcome == Outcome::kCompleted ? "" : " class=\"not\"") << ">"
+        << Html(OutcomeText(*o, false)) << "</td><td>" << s.plant << "</td><td>"
         << Format("%g", s.alpha) << "</td><td>" << Format("%g", s.epsilon) << "</td><td>"
         << (s.relaxed ? "yes" : "no") << "</td><td>" << Format("%.3f", s.max_m_normalised)
         << "</td><td>" << Cell(s.time_to_0_8, "%.2f") << "</td><td>"
@@ -588,6 +623,8 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
     }
   }
   h << "</body></html>\n";
+  // The two summaries last (each atomically), so that a failure before leaves the old ones.
+  world::WriteFileAtomically(out / "summary.md", md.str());
   world::WriteFileAtomically(out / "report.html", h.str());
 }
 

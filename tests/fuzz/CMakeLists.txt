@@ -18,10 +18,13 @@ reflex_fuzz_target(urdf_loader reflex::world reflex::ik)
 reflex_fuzz_target(qp_file reflex::qp_file)
 reflex_fuzz_target(manipulability_reference reflex::world)
 reflex_fuzz_target(scenario_yaml reflex::scenario)
+# The command lines of reflex and reflex_render, in-process, in a scratch folder (cli_sandbox.h).
+reflex_fuzz_target(reflex_cli reflex::suite)
+reflex_fuzz_target(render_cli reflex::render_command reflex::render)
 # ------------------------------------------------------------------------------------------------
 
 if(REFLEX_BUILD_TESTS)
-  set(sources fuzz_regression_test.cc fuzz_target.cc)
+  set(sources fuzz_regression_test.cc fuzz_target.cc cli_sandbox.cc)
   set(deps "")
   foreach(name IN LISTS REFLEX_FUZZ_TARGETS)
     list(APPEND sources ${name}_fuzz.cc)
@@ -37,11 +40,13 @@ endif()
 if(REFLEX_FUZZ)
   add_custom_target(reflex_fuzzers)
   foreach(name IN LISTS REFLEX_FUZZ_TARGETS)
-    reflex_add_executable(reflex_fuzz_${name} SOURCES fuzz_main.cc fuzz_target.cc ${name}_fuzz.cc
+    reflex_add_executable(reflex_fuzz_${name}
+      SOURCES fuzz_main.cc fuzz_target.cc cli_sandbox.cc ${name}_fuzz.cc
       DEPS ${REFLEX_FUZZ_DEPS_${name}})
     target_link_options(reflex_fuzz_${name} PRIVATE -fsanitize=fuzzer)
     target_compile_definitions(reflex_fuzz_${name} PRIVATE
-      REFLEX_FUZZ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+      REFLEX_FUZZ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios"
+      REFLEX_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets")
     add_dependencies(reflex_fuzzers reflex_fuzz_${name})
   endforeach()
   # For reflex.sh: the target names, one a line.

@@ -6,8 +6,17 @@ target_compile_definitions(reflex_scenario_loader_test PRIVATE
   REFLEX_SCENARIO_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # The runner and the reflex command: determinism across thread counts, atomic run folders, the
-# key frame rendered twice, bad input refused.
+# key frame rendered twice, bad input refused; run outcomes and exit codes, SIGINT/SIGTERM, a
+# killed run's leftovers, reruns, colliding names, a full disk (a tmpfs when run as root) and
+# /dev/full.
 reflex_add_test(reflex_runner_test SOURCES runner_test.cc DEPS reflex::suite LABELS unit)
 target_compile_definitions(reflex_runner_test PRIVATE REFLEX_COMMAND="$<TARGET_FILE:reflex>"
   REFLEX_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 add_dependencies(reflex_runner_test reflex)
+
+# reflex_render's command line: exit codes and messages, nothing written on bad input.
+reflex_add_test(reflex_render_cli_test SOURCES render_cli_test.cc DEPS reflex::render_command
+  reflex::render LABELS unit)
+target_compile_definitions(reflex_render_cli_test PRIVATE
+  REFLEX_RENDER_COMMAND="$<TARGET_FILE:reflex_render_cli>")
+add_dependencies(reflex_render_cli_test reflex_render_cli)

@@ -611,5 +611,20 @@ TEST(ScenarioLoaderTest, MutatedFilesOnlyThrowReflexErrors) {
   }
 }
 
+// A UTF-8 byte-order mark (as some editors write it) is skipped: the file loads as without it,
+// and what follows it is still checked (an indented root after a BOM is refused at line 1).
+TEST(ScenarioLoaderTest, Utf8ByteOrderMarkIsSkipped) {
+  const std::string bom = "\xEF\xBB\xBF";
+  const std::vector<Scenario> plain = Load("name: bom\n" + kHeader);
+  const std::vector<Scenario> marked = Load(bom + "name: bom\n" + kHeader);
+  ASSERT_EQ(marked.size(), 1u);
+  EXPECT_EQ(marked[0].name, "bom");
+  EXPECT_EQ(marked[0].duration, plain[0].duration);
+  EXPECT_EQ(marked[0].q0, plain[0].q0);
+  const std::string message = ErrorOf(bom + "  name: bom\n" + kHeader);
+  EXPECT_EQ(message.rfind("test.yaml:1:", 0), 0u) << message;
+  EXPECT_NE(message.find("does not start with a key"), std::string::npos) << message;
+}
+
 }  // namespace
 }  // namespace reflex::scenario

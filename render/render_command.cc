@@ -1,0 +1,248 @@
+#include "render/render_command.h"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "ik/errors.h"
+#include "render/camera.h"
+#include "render/png_writer.h"
+#include "render/scene.h"
+#include "world/robot_model.h"
+#include "world/urdf_loader.h"
+
+namespace reflex::render {
+namespace {
+
+constexpr const char* kUsage =
+    "Usage: reflex_render --out FILE.png [options]\n"
+    "  --preset NAME        front | side | top | three_quarter (default three_quarter)\n"
+    "  --width W --height H image size in pixels, each in [1, 4096] (default 640 x 480)\n"
+    "  --supersample K      anti-aliasing factor in [1, 4] (default 2)\n"
+    "  --neutral            left arm at the neutral pose (0, -0.55, 0, 0.75, 0, 1.26, 0)\n"
+    "  --left a,b,c,d,e,f,g left_s0 left_s1 left_e0 left_e1 left_w0 left_w1 left_w2 (rad)\n"
+    "  --right a,b,...,g    the same for the right arm\n"
+    "  --joint NAME=VALUE   any joint by name (repeatable; other joints are 0)\n"
+    "  --eye x,y,z          free camera instead of a preset: eye position in base\n"
+    "  --target x,y,z       free camera target (default (0.4, 0.35, 0.0))\n"
+    "  --fov DEG            free camera vertical field of view in (0, 180) (default 45)\n"
+    "  --urdf PATH          robot model (default: the repository's Baxter URDF)\n"
+    "  --caption TEXT       caption line (repeatable; default: preset and joint values)\n"
+    "\n"
+    "Exit status: 0 written, 2 bad input (the message names the flag; nothing written),\n"
+    "3 the PNG could not be written or rendering failed (the message names the path).\n";
+
+// `count` comma-separated finite numbers (count 0: any number of them, at least one).
+std::vector<double> ParseList(const std::string& text, const std::string& flag, std::size_t count,
+                              const std::string& example) {
+  const std::string expected = (count == 1   ? std::string("one number")
+                                : count == 0 ? std::string("comma-separated numbers")
+                                             : std::to_string(count) + " comma-separated numbers") +
+                               ", e.g. " + flag + " " + example;
+  std::vector<double> values;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', start);
+    const std::string item =
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    char* end = nullptr;
+    errno = 0;
+    const double value = std::strtod(item.c_str(), &end);
+    if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(value) ||
+        errno == ERANGE) {
+      throw InputError(flag + ": found '" + item + "' in '" + text + "', not a finite number; " +
+                       "expected " + expected);
+    }
+    values.push_back(value);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (count != 0 && values.size() != count) {
+    throw InputError(flag + ": found " + std::to_string(values.size()) + " number" +
+                     (values.size() == 1 ? "" : "s") + " in '" + text + "'; expected " + expected);
+  }
+  return values;
+}
+
+int ParseInt(const std::string& text, const std::string& flag, long lo, long hi,
+             const std::string& example) {
+  char* end = nullptr;
+  errno = 0;
+  const long value = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || value < lo ||
+      value > hi) {
+    throw InputError(flag + ": found '" + text + "'; expected a whole number in [" +
+                     std::to_string(lo) + ", " + std::to_string(hi) + "], e.g. " + flag + " " +
+                     example);
+  }
+  return static_cast<int>(value);
+}
+
+void SetArm(const std::string& side, const std::vector<double>& q,
+            std::map<std::string, double>* joints) {
+  static const char* kNames[7] = {"s0", "s1", "e0", "e1", "w0", "w1", "w2"};
+  for (int i = 0; i < 7; ++i) (*joints)[side + "_" + kNames[i]] = q[static_cast<std::size_t>(i)];
+}
+
+}  // namespace
+
+const char* RenderUsage() { return kUsage; }
+
+RenderRequest ParseRenderArgs(const std::vector<std::string>& args) {
+  RenderRequest r;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= args.size()) throw InputError(arg + ": missing value (see --help)");
+      return args[++i];
+    };
+    if (arg == "--help" || arg == "-h") {
+      r.help = true;
+      return r;
+    } else if (arg == "--out") {
+      r.out = value();
+      if (r.out.empty())
+        throw InputError("--out: found ''; expected a file name, e.g. --out a.png");
+    } else if (arg == "--preset") {
+      r.preset = value();
+      bool known = false;
+      std::string names;
+      for (const std::string& name : CameraPresetNames()) {
+        known = known || name == r.preset;
+        names += (names.empty() ? "" : " | ") + name;
+      }
+      if (!known) throw InputError("--preset: found '" + r.preset + "'; expected one of " + names);
+    } else if (arg == "--width") {
+      r.width = ParseInt(value(), arg, 1, kMaxImageSize, "640");
+    } else if (arg == "--height") {
+      r.height = ParseInt(value(), arg, 1, kMaxImageSize, "480");
+    } else if (arg == "--supersample") {
+      r.options.supersample = ParseInt(value(), arg, 1, 4, "2");
+    } else if (arg == "--neutral") {
+      SetArm("left", {0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0}, &r.joints);
+    } else if (arg == "--left" || arg == "--right") {
+      SetArm(arg.substr(2), ParseList(value(), arg, 7, "0,-0.55,0,0.75,0,1.26,0"), &r.joints);
+    } else if (arg == "--joint") {
+      const std::string spec = value();
+      const std::size_t eq = spec.find('=');
+      if (eq == std::string::npos || eq == 0) {
+        throw InputError("--joint: found '" + spec + "'; expected NAME=VALUE, e.g. --joint " +
+                         "left_e1=0.75");
+      }
+      r.joints[spec.substr(0, eq)] = ParseList(spec.substr(eq + 1), arg, 1, "left_e1=0.75")[0];
+    } else if (arg == "--eye") {
+      r.eye = ParseList(value(), arg, 3, "1.5,-1,0.8");
+    } else if (arg == "--target") {
+      r.target = ParseList(value(), arg, 3, "0.4,0.35,0");
+    } else if (arg == "--fov") {
+      r.fov = ParseList(value(), arg, 1, "45")[0];
+      if (!(r.fov > 0.0 && r.fov < 180.0)) {
+        throw InputError("--fov: found '" + args[i] + "'; expected degrees in (0, 180), e.g. " +
+                         "--fov 45");
+      }
+    } else if (arg == "--urdf") {
+      r.urdf = value();
+      if (r.urdf.empty()) throw InputError("--urdf: found ''; expected the path of a URDF file");
+    } else if (arg == "--caption") {
+      r.caption.push_back(value());
+    } else {
+      throw InputError("'" + arg + "': unknown argument; expected one of the flags of --help");
+    }
+  }
+  if (r.out.empty()) throw InputError("--out FILE.png is required (see --help)");
+  return r;
+}
+
+int RenderMain(const std::vector<std::string>& args, const std::string& default_urdf) {
+  RenderRequest r;
+  auto error = [](const std::string& what, int code) {
+    std::cerr << "reflex_render: error: " << what << "\n";
+    return code;
+  };
+  // Bad input (exit 2): the arguments, the URDF, the joint names, the camera.
+  world::RobotModel model;
+  std::vector<Eigen::Isometry3d> X_WL;
+  Camera camera;
+  try {
+    r = ParseRenderArgs(args);
+    if (r.help) {
+      std::cout << kUsage;
+      return 0;
+    }
+    model = world::LoadRobotModel(r.urdf.empty() ? default_urdf : r.urdf);
+    try {
+      X_WL = world::ComputeLinkPoses(model, r.joints);
+    } catch (const std::exception& e) {
+      throw InputError(std::string("--joint/--left/--right/--neutral: ") + e.what());
+    }
+    try {
+      if (r.eye.empty()) {
+        camera = CameraPreset(r.preset, r.width, r.height);
+      } else {
+        camera.name = "free";
+        camera.eye_W = Eigen::Vector3d(r.eye[0], r.eye[1], r.eye[2]);
+        camera.target_W = Eigen::Vector3d(r.target[0], r.target[1], r.target[2]);
+        camera.fov_y_deg = r.fov;
+        camera.width = r.width;
+        camera.height = r.height;
+        ValidateCamera(camera);
+      }
+    } catch (const std::exception& e) {
+      throw InputError(std::string("--eye/--target/--fov/--width/--height: ") + e.what());
+    }
+    if (static_cast<long>(r.width) * r.options.supersample > kMaxFramebufferSize ||
+        static_cast<long>(r.height) * r.options.supersample > kMaxFramebufferSize) {
+      throw InputError("--width/--height × --supersample: " + std::to_string(r.width) + "x" +
+                       std::to_string(r.height) + " × " + std::to_string(r.options.supersample) +
+                       " exceeds the renderer's " + std::to_string(kMaxFramebufferSize) +
+                       " pixels; lower --supersample or the size");
+    }
+  } catch (const InputError& e) {
+    return error(e.what(), 2);
+  } catch (const ModelError& e) {
+    return error(e.what(), 2);
+  } catch (const std::exception& e) {
+    return error(e.what(), 3);
+  }
+  // Output (exit 3): the folder first, so that nothing is rendered in vain.
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path folder = fs::path(r.out).parent_path();
+  if (folder.empty()) folder = ".";
+  if (fs::is_directory(r.out, ec) || !fs::is_directory(folder, ec) ||
+      ::access(folder.c_str(), W_OK | X_OK) != 0) {
+    return error(r.out + ": cannot write the PNG there (a folder, or its folder " +
+                     folder.string() + " does not exist or is not writable); choose another --out",
+                 3);
+  }
+  try {
+    Scene scene;
+    AddRobot(model, X_WL, &scene);
+    if (r.caption.empty()) {
+      r.caption.push_back(model.name + " - " +
+                          (r.eye.empty() ? r.preset : std::string("free camera")));
+      std::ostringstream line;
+      line.precision(3);
+      for (const auto& [name, q] : r.joints) line << name << "=" << q << " ";
+      if (!r.joints.empty()) r.caption.push_back(line.str());
+    }
+    scene.caption = r.caption;
+    Renderer renderer;
+    WritePng(r.out, renderer.Render(scene, camera, r.options));
+  } catch (const InputError& e) {
+    return error(e.what(), 2);
+  } catch (const std::exception& e) {
+    return error(r.out + ": " + e.what(), 3);
+  }
+  std::cout << "wrote " << r.out << " (" << r.width << "x" << r.height << ", "
+            << (r.eye.empty() ? r.preset : std::string("free camera")) << ")\n";
+  return 0;
+}
+
+}  // namespace reflex::render

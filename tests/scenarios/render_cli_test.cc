@@ -1,0 +1,118 @@
+// reflex_render's command line: bad input exits 2 with a message that names the flag and the
+// fix (an empty --fov, an overflowing --width, a wrong count of angles, an unknown preset, flag or
+// joint), an output that cannot be written exits 3 naming the path, and nothing is written in
+// either case; a good command line writes the PNG at the size asked for.
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include "render/png_writer.h"
+#include "render/render_command.h"
+
+namespace reflex::render {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path Fresh(const std::string& name) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("reflex_render_cli_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+int Render(const std::string& args, std::string* output) {
+  const std::string command = std::string(REFLEX_RENDER_COMMAND) + " " + args + " 2>&1";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  char buf[4096];
+  output->clear();
+  while (std::fgets(buf, sizeof(buf), pipe) != nullptr) *output += buf;
+  const int status = ::pclose(pipe);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+bool Empty(const fs::path& dir) { return fs::is_empty(dir); }
+
+TEST(RenderCliTest, BadValuesExitTwoNamingTheFlagAndTheFix) {
+  const fs::path dir = Fresh("bad");
+  const std::string out = " --out " + (dir / "a.png").string();
+  struct Case {
+    std::string args, flag, fix;
+  };
+  const Case cases[] = {
+      {"--fov ''", "--fov", "e.g. --fov 45"},
+      {"--fov 200", "--fov", "(0, 180)"},
+      {"--width 99999999999", "--width", "[1, 4096]"},
+      {"--width 4097", "--width", "[1, 4096]"},
+      {"--height -3", "--height", "[1, 4096]"},
+      {"--supersample 9", "--supersample", "[1, 4]"},
+      {"--left 1,2,3", "--left", "7 comma-separated numbers"},
+      {"--eye 1,nan,2", "--eye", "3 comma-separated numbers"},
+      {"--preset fisheye", "--preset", "front | side | top | three_quarter"},
+      {"--joint left_e1", "--joint", "NAME=VALUE"},
+      {"--joint no_such_joint=1", "no_such_joint", "--joint"},
+      {"--frobnicate", "--frobnicate", "--help"},
+      {"--width", "--width", "expected a whole number"},  // takes --out as its value
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.args);
+    std::string output;
+    EXPECT_EQ(Render(c.args + out, &output), 2) << output;
+    EXPECT_NE(output.find("reflex_render: error: "), std::string::npos) << output;
+    EXPECT_NE(output.find(c.flag), std::string::npos) << output;
+    EXPECT_NE(output.find(c.fix), std::string::npos) << output;
+    EXPECT_EQ(output.find("vector::"), std::string::npos) << output;
+    EXPECT_TRUE(Empty(dir));
+  }
+  std::string output;
+  EXPECT_EQ(Render("--width 64", &output), 2) << output;  // no --out
+  EXPECT_NE(output.find("--out"), std::string::npos) << output;
+}
+
+TEST(RenderCliTest, AnUnwritableOutputExitsThreeNamingThePath) {
+  const fs::path dir = Fresh("unwritable");
+  std::string output;
+  const fs::path target = dir / "missing" / "a.png";
+  EXPECT_EQ(Render("--width 32 --height 24 --supersample 1 --out " + target.string(), &output), 3)
+      << output;
+  EXPECT_NE(output.find(target.string()), std::string::npos) << output;
+  EXPECT_EQ(Render("--width 32 --height 24 --supersample 1 --out " + dir.string(), &output), 3)
+      << output;  // a folder
+  EXPECT_TRUE(Empty(dir));
+}
+
+TEST(RenderCliTest, AGoodCommandLineWritesThePng) {
+  const fs::path dir = Fresh("good");
+  std::string output;
+  const fs::path png = dir / "a.png";
+  ASSERT_EQ(Render("--neutral --width 48 --height 32 --supersample 1 --fov 40 --eye 2,-1,1 --out " +
+                       png.string(),
+                   &output),
+            0)
+      << output;
+  const Image image = ReadPng(png.string());
+  EXPECT_EQ(image.width, 48);
+  EXPECT_EQ(image.height, 32);
+  EXPECT_EQ(Render("--help", &output), 0);
+  EXPECT_NE(output.find("Exit status: 0 written, 2 bad input"), std::string::npos) << output;
+}
+
+// In-process: the parser refuses with reflex::InputError, the flag first.
+TEST(RenderCliTest, ParserNamesTheFlag) {
+  try {
+    ParseRenderArgs({"--out", "a.png", "--fov", ""});
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("--fov: ", 0), 0u) << e.what();
+  }
+  const RenderRequest r = ParseRenderArgs({"--out", "a.png", "--width", "100", "--fov", "30"});
+  EXPECT_EQ(r.width, 100);
+  EXPECT_EQ(r.fov, 30.0);
+}
+
+}  // namespace
+}  // namespace reflex::render
