@@ -625,13 +625,18 @@ std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
                       (ec ? ec.message() : std::string("not a folder")) +
                       "); choose a writable folder with --out");
   }
+  if (const int signal = StopRequested(); signal != 0) throw Interrupted(signal);
   RemoveLeftovers(options.out);
+  // The scenario folders: made now so that an unusable one fails before any run, and removed
+  // again (when new and still empty) if nothing is committed.
+  std::vector<fs::path> made;
   for (const engine::Scenario& s : runs) {
-    fs::create_directories(options.out / s.name, ec);
-    if (ec || !fs::is_directory(options.out / s.name)) {
-      throw OutputError((options.out / s.name).string() +
-                        ": error: cannot create the output folder (" +
-                        (ec ? ec.message() : std::string("not a folder")) +
+    const fs::path dir = options.out / s.name;
+    if (!fs::exists(dir, ec)) made.push_back(dir);
+    fs::create_directories(dir, ec);
+    if (ec || !fs::is_directory(dir)) {
+      throw OutputError(dir.string() + ": error: cannot create the output folder (" +
+                        (ec ? ec.message() : std::string("a file is in the way")) +
                         "); choose a writable folder with --out");
     }
   }
@@ -695,10 +700,13 @@ std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
   for (std::thread& t : threads) t.join();
 
   auto discard = [&]() {
+    std::error_code ignored;
     for (Pending& p : pending) {
-      std::error_code ignored;
       if (!p.partial.empty()) fs::remove_all(p.partial, ignored);
       p.partial.clear();
+    }
+    for (const fs::path& dir : made) {
+      if (fs::is_empty(dir, ignored)) fs::remove(dir, ignored);
     }
   };
   for (const Pending& p : pending) {

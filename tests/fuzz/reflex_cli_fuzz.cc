@@ -6,9 +6,10 @@
 // suite (0, 1) leaves summary.md and report.html, a summary.json with an outcome in every run
 // folder, and exit 0 only when no run failed.
 //
-// Cost: a scenario that expands into more than 4 runs or 2000 ticks in all, or that asks for a
-// film strip or a video, is replaced by an empty file (the command then refuses it, exit 2), so
-// that one input stays well under a second.
+// Cost: a scenario that expands into more than 2 runs or 400 ticks in all, that asks for a film
+// strip or a video, or for key frames larger than 160 x 120 without --no-images, is replaced by
+// an empty file (the command then refuses it, exit 2), so that one input stays well under the
+// fuzzer's 10 s timeout even in the sanitized fuzz build.
 
 #include <cmath>
 #include <cstdio>
@@ -38,17 +39,20 @@ int CallMain(void* context) {
   return call->status;
 }
 
-bool Cheap(const std::string& text, const std::string& dir) {
+// Whether running `text` as asked stays cheap (see the file comment); true when it is refused.
+bool Cheap(const std::string& text, const std::string& dir, bool images) {
   try {
     const auto runs = reflex::scenario::LoadScenarioFromString(text, "s.yaml", dir);
-    if (runs.size() > 4) return false;
+    if (runs.size() > 2) return false;
     double ticks = 0.0;
     for (const auto& s : runs) {
       ticks += s.duration / s.controller.dt;
       if (s.output.film_strip > 0 || s.output.video_fps > 0.0) return false;
-      if (static_cast<double>(s.output.width) * s.output.height > 640.0 * 480.0) return false;
+      if (images && static_cast<double>(s.output.width) * s.output.height > 160.0 * 120.0) {
+        return false;
+      }
     }
-    return std::isfinite(ticks) && ticks <= 2000.0;
+    return std::isfinite(ticks) && ticks <= 400.0;
   } catch (const std::exception&) {
     return true;  // refused before anything runs
   }
@@ -67,8 +71,10 @@ REFLEX_FUZZ_TARGET(reflex_cli) {
   fuzz::CliInput in;
   if (!fuzz::SplitCliInput(input, &in)) return;
   const std::string dir = fuzz::FreshSandbox();
+  bool images = true;
+  for (const std::string& a : in.args) images = images && a != "--no-images";
   std::string file = in.file;
-  if (!Cheap(file, dir)) file.clear();
+  if (!Cheap(file, dir, images)) file.clear();
   { std::ofstream(dir + "/s.yaml", std::ios::binary) << file; }
   const std::vector<std::string> before = fuzz::ListTree(dir);
   Call call;
