@@ -204,6 +204,8 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
       runs.push_back(std::move(s));
     }
   }
+  std::error_code ec;
+  const bool out_existed = fs::exists(options.out, ec);
   try {
     cli::PrepareOutputDir(options.out);
   } catch (const std::exception& e) {
@@ -216,7 +218,13 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
     std::fflush(stdout);
   }
   const auto start = std::chrono::steady_clock::now();
-  const std::vector<RunOutcome> outcomes = RunAll(runs, options);
+  std::vector<RunOutcome> outcomes;
+  try {
+    outcomes = RunAll(runs, options);
+  } catch (const std::exception&) {  // interrupted or an output error: nothing new is left
+    if (!out_existed && fs::is_empty(options.out, ec)) fs::remove(options.out, ec);
+    throw;
+  }
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   try {

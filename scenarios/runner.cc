@@ -323,6 +323,17 @@ bool StillWritable(const fs::path& dir) {
   return ok;
 }
 
+// " (N KiB free in OUT)": what an output error message adds, so that a full disk shows as one.
+std::string FreeSpace(const fs::path& out) {
+  std::error_code ec;
+  const fs::space_info space = fs::space(out, ec);
+  if (ec) return "";
+  char buf[96];
+  std::snprintf(buf, sizeof(buf), " (%.0f KiB free in ",
+                static_cast<double>(space.available) / 1024);
+  return buf + out.string() + ")";
+}
+
 std::string JsonString(const std::string& text) {
   std::string out = "\"";
   for (const char c : text) {
@@ -437,7 +448,7 @@ RunOutcome RunOne(const engine::Scenario& s, const RunOptions& options, render::
     world::WriteFileAtomically(partial / "timing.json", engine::TimingJson(r));
   } catch (const std::exception& e) {
     abandon();
-    pending->output_error = e.what();
+    pending->output_error = e.what() + FreeSpace(options.out);
     return outcome;
   }
   // Plots and frames: a failure that leaves the folder writable (odd data) is a note on the run.
@@ -447,7 +458,7 @@ RunOutcome RunOne(const engine::Scenario& s, const RunOptions& options, render::
       body();
     } catch (const std::exception& e) {
       if (!StillWritable(partial)) {
-        pending->output_error = e.what();
+        pending->output_error = e.what() + FreeSpace(options.out);
         return false;
       }
       outcome.notes.push_back(std::string("no ") + what + ": " + e.what());
