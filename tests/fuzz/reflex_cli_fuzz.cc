@@ -6,10 +6,12 @@
 // suite (0, 1) leaves summary.md and report.html, a summary.json with an outcome in every run
 // folder, and exit 0 only when no run failed.
 //
-// Cost: a scenario that expands into more than 2 runs or 400 ticks in all, that asks for a film
-// strip or a video, or for key frames larger than 160 x 120 without --no-images, is replaced by
-// an empty file (the command then refuses it, exit 2), so that one input stays well under the
-// fuzzer's 10 s timeout even in the sanitized fuzz build.
+// Cost: a scenario that expands into more than 2 runs or 400 ticks in all, or that would be run
+// without both --no-images and --no-plots, is replaced by an empty file (the command then refuses
+// it, exit 2), so that one input stays well under the fuzzer's 10 s timeout in the sanitized fuzz
+// build on a loaded machine: there a 2-run sweep with 70 x 48 key frames took 10 s (most of it
+// setting up OSMesa), and one run's plots (PLplot, cairo) 11 s. Key frames are fuzzed through
+// render_cli; frames and plots are tested in tests/scenarios and tests/render.
 
 #include <cmath>
 #include <cstdio>
@@ -40,18 +42,12 @@ int CallMain(void* context) {
 }
 
 // Whether running `text` as asked stays cheap (see the file comment); true when it is refused.
-bool Cheap(const std::string& text, const std::string& dir, bool images) {
+bool Cheap(const std::string& text, const std::string& dir, bool drawing) {
   try {
     const auto runs = reflex::scenario::LoadScenarioFromString(text, "s.yaml", dir);
-    if (runs.size() > 2) return false;
+    if (drawing || runs.size() > 2) return false;
     double ticks = 0.0;
-    for (const auto& s : runs) {
-      ticks += s.duration / s.controller.dt;
-      if (s.output.film_strip > 0 || s.output.video_fps > 0.0) return false;
-      if (images && static_cast<double>(s.output.width) * s.output.height > 160.0 * 120.0) {
-        return false;
-      }
-    }
+    for (const auto& s : runs) ticks += s.duration / s.controller.dt;
     return std::isfinite(ticks) && ticks <= 400.0;
   } catch (const std::exception&) {
     return true;  // refused before anything runs
@@ -71,10 +67,13 @@ REFLEX_FUZZ_TARGET(reflex_cli) {
   fuzz::CliInput in;
   if (!fuzz::SplitCliInput(input, &in)) return;
   const std::string dir = fuzz::FreshSandbox();
-  bool images = true;
-  for (const std::string& a : in.args) images = images && a != "--no-images";
+  bool images = true, plots = true;
+  for (const std::string& a : in.args) {
+    images = images && a != "--no-images";
+    plots = plots && a != "--no-plots";
+  }
   std::string file = in.file;
-  if (!Cheap(file, dir, images)) file.clear();
+  if (!Cheap(file, dir, images || plots)) file.clear();
   { std::ofstream(dir + "/s.yaml", std::ios::binary) << file; }
   const std::vector<std::string> before = fuzz::ListTree(dir);
   Call call;
