@@ -21,6 +21,23 @@ void Number(std::string* out, double v) {
   }
 }
 
+void JsonString(std::string* out, const std::string& v) {
+  *out += '"';
+  for (char c : v) {
+    if (c == '"' || c == '\\') {
+      *out += '\\';
+      *out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof(buf), "\\u%04x", c);
+      *out += buf;
+    } else {
+      *out += c;
+    }
+  }
+  *out += '"';
+}
+
 class Json {
  public:
   void Key(const char* key) {
@@ -48,20 +65,7 @@ class Json {
   }
   void Field(const char* key, const std::string& v) {
     Key(key);
-    out_ += '"';
-    for (char c : v) {
-      if (c == '"' || c == '\\') {
-        out_ += '\\';
-        out_ += c;
-      } else if (static_cast<unsigned char>(c) < 0x20) {
-        char buf[8];
-        std::snprintf(buf, sizeof(buf), "\\u%04x", c);
-        out_ += buf;
-      } else {
-        out_ += c;
-      }
-    }
-    out_ += '"';
+    JsonString(&out_, v);
   }
   void Field(const char* key, const std::optional<double>& v) {
     if (v) {
@@ -70,6 +74,11 @@ class Json {
       Key(key);
       out_ += "null";
     }
+  }
+  /// A value written as is (an array built with JsonString / Number).
+  void Raw(const char* key, const std::string& json) {
+    Key(key);
+    out_ += json;
   }
   std::string Finish() { return "{\n" + out_ + "\n}\n"; }
 
@@ -121,6 +130,16 @@ RunSummary Summarise(const Simulator& simulator) {
   s.min_distance_time = r.min_distance_time;
   s.distance_margin = r.min_distance - c.security_distance;
   s.violation_samples = r.violation_samples;
+  s.joint_zone_entries = r.joint_zone_entries;
+  s.joint_limit_breaches = r.joint_breaches;
+  s.commanded_joint_breaches = r.commanded_joint_breaches;
+  s.max_joint_breach = r.max_joint_breach;
+  for (const JointLimitEvent& e : r.joint_events) {
+    if (static_cast<int>(s.joint_events.size()) >= RunSummary::kMaxListedJointEvents) break;
+    s.joint_events.push_back({e.t, ToString(e.kind),
+                              chain.description().joints[static_cast<std::size_t>(e.joint)].name,
+                              e.side, e.margin, e.commanded});
+  }
   s.min_m_normalised = std::numeric_limits<double>::infinity();
   s.min_joint_margin = std::numeric_limits<double>::infinity();
   const double dt = c.dt;
@@ -183,26 +202,54 @@ RunSummary Summarise(const Simulator& simulator) {
   return s;
 }
 
-std::string TimeseriesCsv(const Simulator& simulator) {
+void CsvField(std::string* out, const std::string& field) {
+  bool quote = field.empty() ? false : (field.front() == ' ' || field.back() == ' ');
+  for (const char c : field) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == ',' || c == '"' || c == '\r' || c == '\n' || u >= 0x80 || u < 0x20) quote = true;
+  }
+  if (!quote) {
+    *out += field;
+    return;
+  }
+  *out += '"';
+  for (const char c : field) {
+    if (c == '"') *out += '"';
+    *out += c;
+  }
+  *out += '"';
+}
+
+namespace {
+
+// Flushes `buffer` to `out` once it holds more than about 1 MiB, so that a long run's text is
+// never held whole in memory.
+void Drain(std::string* buffer, std::ostream& out, bool force = false) {
+  if (force || buffer->size() > (std::size_t{1} << 20)) {
+    out.write(buffer->data(), static_cast<std::streamsize>(buffer->size()));
+    buffer->clear();
+  }
+}
+
+}  // namespace
+
+void WriteTimeseriesCsv(const Simulator& simulator, std::ostream& stream) {
   const SimulationResult& r = simulator.result();
   const ik::KinematicChain& chain = simulator.chain();
   const int n = chain.num_joints();
-  const int num_obstacles = simulator.world().num_obstacles();
   std::string out;
-  out.reserve(r.ticks.size() * (60 + 4 * num_obstacles) * 12);
   out += "t";
   for (const char* prefix : {"q_", "qdot_", "cmd_", "tau_"}) {
-    for (int i = 0; i < n; ++i) out += "," + (prefix + chain.description().joints[i].name);
+    for (int i = 0; i < n; ++i) {
+      out += ',';
+      CsvField(&out, prefix + chain.description().joints[i].name);
+    }
   }
   out +=
       ",m,m_normalised,hand_x,hand_y,hand_z,hand_qw,hand_qx,hand_qy,hand_qz,ref_x,ref_y,ref_z,"
       "ref_qw,ref_qx,ref_qy,ref_qz,position_error,orientation_error,slack_norm,min_distance,"
-      "dense_min_distance,joint_margin";
-  for (int o = 0; o < num_obstacles; ++o) {
-    const std::string& name = simulator.world().obstacle(o).name();
-    for (const char* field : {"_x", "_y", "_z", "_distance"}) out += "," + name + field;
-  }
-  out += ",qp_status,first_status,fallback,iterations,collision_rows,events\n";
+      "dense_min_distance,joint_margin,qp_status,first_status,fallback,iterations,collision_rows,"
+      "events\n";
   for (const TickRecord& t : r.ticks) {
     const ik::TickDiagnostics& d = t.diagnostics;
     Number(&out, t.t);
@@ -212,8 +259,6 @@ std::string TimeseriesCsv(const Simulator& simulator) {
         Number(&out, (*v)[i]);
       }
     }
-    double min_d = std::numeric_limits<double>::infinity();
-    for (int o = 0; o < t.num_obstacles; ++o) min_d = std::min(min_d, t.obstacles[o].distance);
     const double values[] = {d.m,
                              d.m_normalised,
                              t.p_hand.x(),
@@ -233,19 +278,12 @@ std::string TimeseriesCsv(const Simulator& simulator) {
                              d.position_error,
                              d.orientation_error,
                              d.slack_norm,
-                             min_d,
+                             t.min_distance,
                              t.dense_min_distance,
                              t.dense_min_joint_margin};
     for (double v : values) {
       out += ',';
       Number(&out, v);
-    }
-    for (int o = 0; o < t.num_obstacles; ++o) {
-      const ObstacleSample& s = t.obstacles[o];
-      for (double v : {s.p_BSo.x(), s.p_BSo.y(), s.p_BSo.z(), s.distance}) {
-        out += ',';
-        Number(&out, v);
-      }
     }
     out += ',';
     out += ik::ToString(d.qp_status);
@@ -255,8 +293,66 @@ std::string TimeseriesCsv(const Simulator& simulator) {
     out += ik::ToString(d.fallback);
     out += ',' + std::to_string(d.iterations) + ',' + std::to_string(d.collision_rows) + ',' +
            std::to_string(t.events) + '\n';
+    Drain(&out, stream);
+  }
+  Drain(&out, stream, true);
+}
+
+void WriteObstaclesCsv(const Simulator& simulator, std::ostream& stream) {
+  const SimulationResult& r = simulator.result();
+  std::vector<std::string> names;
+  for (int o = 0; o < simulator.world().num_obstacles(); ++o) {
+    std::string name;
+    CsvField(&name, simulator.world().obstacle(o).name());
+    names.push_back(std::move(name));
+  }
+  std::string out = "t,obstacle,name,x,y,z,distance\n";
+  for (const TickRecord& t : r.ticks) {
+    for (int j = 0; j < t.num_obstacles; ++j) {
+      const ObstacleSample& s = t.obstacles[static_cast<std::size_t>(j)];
+      Number(&out, t.t);
+      out += ',' + std::to_string(s.index) + ',' + names[static_cast<std::size_t>(s.index)];
+      for (double v : {s.p_BSo.x(), s.p_BSo.y(), s.p_BSo.z(), s.distance}) {
+        out += ',';
+        Number(&out, v);
+      }
+      out += '\n';
+    }
+    Drain(&out, stream);
+  }
+  Drain(&out, stream, true);
+}
+
+const char* ToString(JointLimitEvent::Kind kind) {
+  return kind == JointLimitEvent::kEnteredZone ? "entered_zone" : "breach";
+}
+
+std::string JointEventsCsv(const Simulator& simulator) {
+  const SimulationResult& r = simulator.result();
+  std::string out = "t,event,joint,side,margin,commanded\n";
+  for (const JointLimitEvent& e : r.joint_events) {
+    Number(&out, e.t);
+    out += ',';
+    out += ToString(e.kind);
+    out += ',';
+    CsvField(&out, simulator.chain().description().joints[static_cast<std::size_t>(e.joint)].name);
+    out += e.side < 0 ? ",lower," : ",upper,";
+    Number(&out, e.margin);
+    out += e.commanded ? ",1\n" : ",0\n";
   }
   return out;
+}
+
+std::string TimeseriesCsv(const Simulator& simulator) {
+  std::ostringstream out;
+  WriteTimeseriesCsv(simulator, out);
+  return out.str();
+}
+
+std::string ObstaclesCsv(const Simulator& simulator) {
+  std::ostringstream out;
+  WriteObstaclesCsv(simulator, out);
+  return out.str();
 }
 
 std::string SummaryJson(const RunSummary& s) {
@@ -293,6 +389,28 @@ std::string SummaryJson(const RunSummary& s) {
   j.Field("max_path_deviation", s.max_path_deviation);
   j.Field("max_slack_norm", s.max_slack_norm);
   j.Field("min_joint_margin", s.min_joint_margin);
+  j.Field("joint_zone_entries", s.joint_zone_entries);
+  j.Field("joint_limit_breaches", s.joint_limit_breaches);
+  j.Field("commanded_joint_breaches", s.commanded_joint_breaches);
+  j.Field("max_joint_breach", s.max_joint_breach);
+  {
+    std::string events = "[";
+    for (std::size_t i = 0; i < s.joint_events.size(); ++i) {
+      const RunSummary::JointEvent& e = s.joint_events[i];
+      events += i == 0 ? "\n    {\"t\": " : ",\n    {\"t\": ";
+      Number(&events, e.t);
+      events += ", \"event\": ";
+      JsonString(&events, e.kind);
+      events += ", \"joint\": ";
+      JsonString(&events, e.joint);
+      events += e.side < 0 ? ", \"side\": \"lower\", \"margin\": "
+                           : ", \"side\": \"upper\", \"margin\": ";
+      Number(&events, e.margin);
+      events += e.commanded ? ", \"commanded\": true}" : ", \"commanded\": false}";
+    }
+    events += s.joint_events.empty() ? "]" : "\n  ]";
+    j.Raw("joint_events", events);
+  }
   j.Field("infeasible_ticks", s.infeasible_ticks);
   j.Field("fallback_ticks", s.fallback_ticks);
   j.Field("relaxed_fallbacks", s.relaxed_fallbacks);

@@ -3,23 +3,40 @@
 /// @file
 /// What a run leaves behind: its time series and its summary, as text.
 ///
-/// timeseries.csv, one row per control tick (SI units; angles in rad):
+/// Every .csv file is RFC 4180: comma-separated, one header line, '\n' line ends, and a field is
+/// written between double quotes (an inner quote doubled) when it holds a comma, a quote, a line
+/// break, a control or non-ASCII byte, or leading or trailing spaces (names come from the URDF and
+/// the scenario file). Every row has exactly as many fields as the header, for any number of
+/// joints and obstacles.
+///
+/// timeseries.csv, one row per control tick, fixed width (4n + 29 fields for n joints, whatever
+/// the number of obstacles; SI units; angles in rad):
 ///   t; q_<joint> (measured), qdot_<joint> (measured), cmd_<joint> (the command held over the
 ///   tick), tau_<joint> (actuator torque, N·m); m, m_normalised (m / m_max); hand_x, hand_y,
 ///   hand_z, hand_qw, hand_qx, hand_qy, hand_qz (hand pose in the base frame, unit quaternion);
 ///   ref_x … ref_qz (the reference pose); position_error [m], orientation_error [rad];
-///   slack_norm (|δ| of the relaxed forms); min_distance (exact, to the nearest obstacle, at the
-///   tick), dense_min_distance (the dense check's minimum over (t, t + T]), joint_margin (the
-///   dense check's smallest distance of a joint to its limit); per obstacle <name>_x, _y, _z,
-///   _distance; qp_status (of the solve used), first_status (of the configured problem),
-///   fallback, iterations, collision_rows, events (TickEvent bits, decimal).
-/// Numbers are printed with 10 significant digits ("inf" when no obstacle is near); the file is
+///   slack_norm (|δ| of the relaxed forms); min_distance (exact, to the nearest of all obstacles,
+///   at the tick), dense_min_distance (the dense check's minimum over (t, t + T]), joint_margin
+///   (the dense check's smallest distance of a joint to its limit); qp_status (of the solve
+///   used), first_status (of the configured problem), fallback, iterations, collision_rows,
+///   events (TickEvent bits, decimal; 128: a joint entered its limit zone, 256: a joint was
+///   beyond its limit).
+/// obstacles.csv, long format: one row per recorded obstacle per tick,
+///   t, obstacle (index in the scenario's list), name, x, y, z (centre, m), distance (exact, m).
+///   With at most kMaxRecordedObstacles (16) obstacles every obstacle has a row at every tick;
+///   with more, each tick has the rows of the 16 nearest to the arm at that tick (ties by index).
+///   No obstacle: the header only.
+/// joint_events.csv: t, event (entered_zone | breach), joint, side (lower | upper), margin (to that
+///   limit then, rad; negative beyond it), commanded (1: the command itself would have crossed
+///   the limit). See JointLimitEvent in engine/simulator.h.
+/// Numbers are printed with 10 significant digits ("inf" when no obstacle is near); the files are
 /// byte-identical for identical runs.
 ///
 /// summary.json: the run's figures (RunSummary), also byte-identical for identical runs.
 /// timing.csv / timing.json: wall-clock times (not deterministic, so kept apart).
 
 #include <optional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -60,8 +77,25 @@ struct RunSummary {
   double max_path_deviation = 0.0;  ///< Relaxed runs: max |p − p_ref| while δ was free [m].
   double max_slack_norm = 0.0;
   double min_joint_margin = 0.0;  ///< [rad], dense.
-  bool goal_reached = false;      ///< Final position error ≤ 1 mm and orientation ≤ 0.01 rad.
-  int infeasible_ticks = 0;       ///< The configured problem was infeasible.
+  /// Joint-limit events (engine/simulator.h JointLimitEvent): entries into a limit zone, breach
+  /// episodes beyond a URDF limit, those of them the command itself caused, the deepest [rad].
+  int joint_zone_entries = 0;
+  int joint_limit_breaches = 0;
+  int commanded_joint_breaches = 0;
+  double max_joint_breach = 0.0;
+  struct JointEvent {
+    double t = 0.0;
+    std::string kind;   ///< "entered_zone" or "breach".
+    std::string joint;  ///< Joint name.
+    int side = -1;      ///< -1 lower, +1 upper.
+    double margin = 0.0;
+    bool commanded = false;
+  };
+  /// The first kMaxListedJointEvents of them (joint_events.csv has every recorded one).
+  std::vector<JointEvent> joint_events;
+  static constexpr int kMaxListedJointEvents = 100;
+  bool goal_reached = false;  ///< Final position error ≤ 1 mm and orientation ≤ 0.01 rad.
+  int infeasible_ticks = 0;   ///< The configured problem was infeasible.
   int fallback_ticks = 0, relaxed_fallbacks = 0, soft_fallbacks = 0, safe_stops = 0;
   int unreported_fallbacks = 0;  ///< Fallbacks without a non-optimal first status: must be 0.
   int check_failures = 0;
@@ -76,8 +110,20 @@ struct RunSummary {
 /// Computes the figures of a finished run.
 RunSummary Summarise(const Simulator& simulator);
 
-/// The time series, as documented above.
+/// Appends `field` as one RFC 4180 field: as is, or between double quotes (inner quotes
+/// doubled) when it holds a comma, a quote, a line break, a control or non-ASCII byte, or
+/// leading or trailing spaces.
+void CsvField(std::string* out, const std::string& field);
+
+/// The time series, as documented above, streamed to `out` (at most ~1 MiB of text is buffered).
+void WriteTimeseriesCsv(const Simulator& simulator, std::ostream& out);
 std::string TimeseriesCsv(const Simulator& simulator);
+/// The recorded obstacles, long format, as documented above.
+void WriteObstaclesCsv(const Simulator& simulator, std::ostream& out);
+std::string ObstaclesCsv(const Simulator& simulator);
+/// The joint-limit events, as documented above.
+std::string JointEventsCsv(const Simulator& simulator);
+const char* ToString(JointLimitEvent::Kind kind);
 std::string SummaryJson(const RunSummary& summary);
 /// Wall times per tick, and their statistics.
 std::string TimingCsv(const SimulationResult& result);

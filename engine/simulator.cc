@@ -93,29 +93,95 @@ const char* ToString(FaultSpec::Kind kind) {
   return "?";
 }
 
-Simulator::Simulator(const Scenario& scenario) : scenario_(scenario) {
-  const std::string where = (scenario_.source.empty() ? scenario_.name : scenario_.source) + ": ";
-  auto fail = [&](const std::string& what) { throw InputError(where + "error: " + what); };
+Simulator::Simulator(const Scenario& scenario) : Simulator(scenario, true) {}
+
+void Simulator::Check(const Scenario& scenario) { Simulator check(scenario, false); }
+
+Simulator::Simulator(const Scenario& scenario, bool reserve_records) : scenario_(scenario) {
+  const std::string source = scenario_.source.empty() ? scenario_.name : scenario_.source;
+  auto fail = [&](const std::string& key, const std::string& what) {
+    throw ScenarioError(source, key, what);
+  };
+  auto number = [](double v) {
+    std::ostringstream os;
+    os.precision(10);
+    os << v;
+    return os.str();
+  };
   const ik::ControllerOptions& c = scenario_.controller;
   dt_ = c.dt;
   if (!(std::isfinite(scenario_.duration) && scenario_.duration > 0.0)) {
-    fail("duration must be finite and > 0 s");
+    fail("duration", "found " + number(scenario_.duration) + "; expected a finite time > 0 s");
   }
-  if (!(std::isfinite(dt_) && dt_ > 0.0)) fail("controller period must be finite and > 0 s");
-  if (scenario_.safety_substeps < 10 || scenario_.safety_substeps > 1000) {
-    fail("safety_substeps must be in [10, 1000] (the dense check needs at least 10 per tick)");
+  if (!(std::isfinite(dt_) && dt_ > 0.0)) {
+    fail("controller.period", "found " + number(dt_) + "; expected a finite period > 0 s");
+  }
+  {
+    // Checked in double first: duration / T may not fit a long.
+    const double ticks = scenario_.duration / dt_;
+    if (!(ticks < static_cast<double>(kMaxTicks) + 0.5)) {
+      fail("duration", "found " + number(scenario_.duration) + " s, which is " + number(ticks) +
+                           " control periods of " + number(dt_) + " s; expected at most " +
+                           std::to_string(kMaxTicks) + " ticks (a run holds " +
+                           std::to_string(kRecordBytesPerTick) +
+                           " bytes of records per tick in memory); shorten the run, split it, "
+                           "or lengthen controller.period");
+    }
+    num_ticks_ = static_cast<int>(std::llround(ticks));
+    if (num_ticks_ < 1) {
+      fail("duration",
+           "found " + number(scenario_.duration) +
+               " s, shorter than half a control period (controller.period = " + number(dt_) +
+               " s), so the run has no tick; expected a duration of " + "at least one period");
+    }
+  }
+  if (scenario_.safety_substeps < kMinSafetySubsteps ||
+      scenario_.safety_substeps > kMaxSafetySubsteps) {
+    fail("safety_substeps", "found " + std::to_string(scenario_.safety_substeps) +
+                                "; expected an integer in [" + std::to_string(kMinSafetySubsteps) +
+                                ", " + std::to_string(kMaxSafetySubsteps) +
+                                "] (the dense check needs at least 10 samples per tick)");
   }
   if (static_cast<int>(scenario_.obstacles.size()) > kMaxObstacles) {
-    fail("at most " + std::to_string(kMaxObstacles) + " obstacles, got " +
-         std::to_string(scenario_.obstacles.size()));
+    fail("obstacles", "found " + std::to_string(scenario_.obstacles.size()) +
+                          " obstacles; expected at most " + std::to_string(kMaxObstacles) +
+                          " (every tick measures every obstacle's exact distance)");
   }
-  for (const FaultSpec& f : scenario_.faults) {
-    if (!std::isfinite(f.time) || f.ticks < 1 || !f.offset.allFinite()) {
-      fail(std::string("fault ") + ToString(f.kind) + ": time must be finite, ticks ≥ 1");
+  for (std::size_t i = 0; i < scenario_.faults.size(); ++i) {
+    const FaultSpec& f = scenario_.faults[i];
+    const std::string key = "faults[" + std::to_string(i) + "]";
+    if (!std::isfinite(f.time))
+      fail(key + ".time", "found " + number(f.time) + "; expected a finite time");
+    if (f.ticks < 1) {
+      fail(key + ".ticks", "found " + std::to_string(f.ticks) + "; expected an integer >= 1");
     }
+    if (!f.offset.allFinite()) fail(key + ".offset", "expected 3 finite numbers");
     if (f.kind == FaultSpec::Kind::kObstacleJump &&
         (f.obstacle < 0 || f.obstacle >= static_cast<int>(scenario_.obstacles.size()))) {
-      fail("fault obstacle_jump: unknown obstacle index " + std::to_string(f.obstacle));
+      fail(key + ".obstacle", "unknown obstacle index " + std::to_string(f.obstacle) +
+                                  "; expected one of the scenario's obstacles");
+    }
+  }
+  {
+    double previous = 0.0;
+    for (std::size_t i = 0; i < scenario_.path.waypoints.size(); ++i) {
+      const PathWaypoint& w = scenario_.path.waypoints[i];
+      const std::string key = "path.waypoints[" + std::to_string(i) + "]";
+      if (!(std::isfinite(w.time) && w.time > previous)) {
+        fail(key + ".time", "found " + number(w.time) + "; expected a finite time after " +
+                                number(previous) + " s (times strictly increasing, > 0)");
+      }
+      previous = w.time;
+      const std::string position_key = key + (w.relative ? ".offset" : ".position");
+      if (!(w.position.allFinite() && w.position.norm() <= kMaxPathPosition)) {
+        fail(position_key, "found |p| = " + number(w.position.norm()) + " m; expected at most " +
+                               number(kMaxPathPosition) + " m");
+      }
+      if (!(w.rotation.allFinite() && w.rotation.norm() <= kMaxPathRotation)) {
+        fail(key + ".rotation", "found |r| = " + number(w.rotation.norm()) +
+                                    " rad; expected at most " + number(kMaxPathRotation) +
+                                    " rad (a rotation vector is defined modulo 2π: reduce it)");
+      }
     }
   }
 
@@ -124,63 +190,86 @@ Simulator::Simulator(const Scenario& scenario) : scenario_(scenario) {
       world::ExtractChain(*model_, scenario_.base_link, scenario_.tip_link));
   const int n = chain_->num_joints();
   if (scenario_.q0.size() != n || !scenario_.q0.allFinite()) {
-    fail("initial q must have " + std::to_string(n) + " finite values");
+    fail("initial.q", "found " + std::to_string(scenario_.q0.size()) + " values; expected " +
+                          std::to_string(n) + " finite joint angles");
   }
   for (int i = 0; i < n; ++i) {
     if (scenario_.q0[i] < chain_->lower_limits()[i] ||
         scenario_.q0[i] > chain_->upper_limits()[i]) {
-      std::ostringstream os;
-      os << "initial q of joint " << chain_->description().joints[i].name << " = "
-         << scenario_.q0[i] << " is outside its limits [" << chain_->lower_limits()[i] << ", "
-         << chain_->upper_limits()[i] << "]";
-      fail(os.str());
+      fail("initial.q[" + std::to_string(i) + "]",
+           "found " + number(scenario_.q0[i]) + ", outside the limits of joint " +
+               chain_->description().joints[i].name + " [" + number(chain_->lower_limits()[i]) +
+               ", " + number(chain_->upper_limits()[i]) + "]; expected a value within them");
     }
   }
   if (scenario_.qdot0.size() != 0 &&
       (scenario_.qdot0.size() != n || !scenario_.qdot0.allFinite())) {
-    fail("initial qdot must be empty or have " + std::to_string(n) + " finite values");
+    fail("initial.qdot", "expected nothing or " + std::to_string(n) + " finite values");
   }
 
   ik::ControllerOptions options = scenario_.controller;
   if (scenario_.m_max > 0.0) options.m_max = scenario_.m_max;
   std::string error;
-  if (!options.IsValid(n, &error)) fail("controller: " + error);
+  if (!options.IsValid(n, &error)) {
+    fail("controller", error + "; expected controller options that satisfy this");
+  }
   controller_ = std::make_unique<ik::IkController>(*chain_, options);
 
   BuildWorld();
 
-  plant_ = MakePlant(scenario_, chain_->description());
+  try {
+    plant_ = MakePlant(scenario_, chain_->description());
+  } catch (const InputError& e) {
+    fail("plant", std::string(e.what()) + "; expected plant options that satisfy this");
+  }
   data_ = chain_->MakeData();
   monitor_data_ = chain_->MakeData();
   chain_->ForwardKinematics(scenario_.q0, &data_);
   path_ = std::make_unique<ReferencePath>(data_.X_BT, scenario_.path);
-
-  num_ticks_ = static_cast<int>(std::llround(scenario_.duration / dt_));
-  if (num_ticks_ < 1 || num_ticks_ > 10'000'000) {
-    fail("duration / period must give between 1 and 10^7 ticks");
+  // The reference the controller will see, at every tick: finite, or the scenario is refused.
+  for (int k = 0; k < num_ticks_; ++k) {
+    const double t = k * dt_;
+    const ik::TipReference r = path_->Evaluate(t);
+    if (!r.X_BT.matrix().allFinite() || !r.V.allFinite()) {
+      std::size_t segment = 0;
+      while (segment + 1 < scenario_.path.waypoints.size() &&
+             scenario_.path.waypoints[segment].time <= t) {
+        ++segment;
+      }
+      fail("path.waypoints[" + std::to_string(segment) + "]",
+           "the hand reference is not finite at t = " + number(t) +
+               " s; expected waypoints whose positions, rotations and times give a finite "
+               "reference (reduce the offset or rotation, or space the times further apart)");
+    }
   }
+
   const std::size_t pairs = static_cast<std::size_t>(world_->num_arm_links()) *
                             (scenario_.obstacles.size() + world_->num_body_links() + 1);
   pairs_.reserve(pairs);
   rows_.reserve(pairs);
   zero_ = JointVector::Zero(n);
+  const std::size_t num_obstacles = static_cast<std::size_t>(world_->num_obstacles());
+  distances_.assign(num_obstacles, 0.0);
+  p_link_.assign(num_obstacles, Eigen::Vector3d::Zero());
+  p_obstacle_.assign(num_obstacles, Eigen::Vector3d::Zero());
+  order_.assign(num_obstacles, 0);
 
   // An obstacle that starts within d_s is a scenario error, not something to recover from.
   world_->Update(data_);
   world_->SetObstaclesTime(0.0);
-  std::vector<double> start_distances(static_cast<std::size_t>(world_->num_obstacles()));
-  world_->ObstacleDistances(start_distances.data());
+  world_->ObstacleDistances(distances_.data());
   for (int o = 0; o < world_->num_obstacles(); ++o) {
-    const double d = start_distances[static_cast<std::size_t>(o)];
+    const double d = distances_[static_cast<std::size_t>(o)];
     if (d < options.security_distance) {
       std::ostringstream os;
       os << "obstacle '" << world_->obstacle(o).name() << "' starts " << d
          << " m from the arm, within the security distance d_s = " << options.security_distance
-         << " m; move it away or lower controller.security_distance";
-      fail(os.str());
+         << " m; expected at least d_s at t = 0: move it away or lower "
+            "controller.security_distance";
+      fail("obstacles[" + std::to_string(o) + "]", os.str());
     }
   }
-  Reset();
+  if (reserve_records) Reset();
 }
 
 Simulator::~Simulator() = default;
@@ -190,7 +279,12 @@ void Simulator::BuildWorld() {
   world_options.influence_distance = controller_->options().influence_distance;
   world_options.fixed_joint_positions = scenario_.fixed_joints;
   world_options.self_collision = scenario_.self_collision;
-  world_ = std::make_unique<world::CollisionWorld>(*model_, *chain_, world_options);
+  const std::string source = scenario_.source.empty() ? scenario_.name : scenario_.source;
+  try {
+    world_ = std::make_unique<world::CollisionWorld>(*model_, *chain_, world_options);
+  } catch (const InputError& e) {
+    throw ScenarioError(source, "robot", std::string(e.what()) + "; expected a usable robot");
+  }
   for (std::size_t o = 0; o < scenario_.obstacles.size(); ++o) {
     world::SphereObstacle obstacle = scenario_.obstacles[o];
     for (const FaultSpec& f : scenario_.faults) {
@@ -202,7 +296,12 @@ void Simulator::BuildWorld() {
       }
     }
     initial_motions_.push_back(obstacle.motion().Clone());
-    world_->AddObstacle(std::move(obstacle));
+    try {
+      world_->AddObstacle(std::move(obstacle));
+    } catch (const std::exception& e) {
+      throw ScenarioError(source, "obstacles[" + std::to_string(o) + "]",
+                          std::string(e.what()) + "; expected a valid obstacle");
+    }
   }
 }
 
@@ -230,6 +329,9 @@ void Simulator::Reset() {
   result_.ticks.reserve(static_cast<std::size_t>(num_ticks_));
   result_.timing.reserve(static_cast<std::size_t>(num_ticks_));
   result_.violations.reserve(SimulationResult::kMaxRecordedViolations);
+  result_.joint_events.reserve(kMaxRecordedJointEvents);
+  zone_side_ = JointVector::Zero(n);
+  beyond_ = JointVector::Zero(n);
   result_.min_distance = std::numeric_limits<double>::infinity();
 }
 
@@ -338,26 +440,8 @@ bool Simulator::Step() {
   r.R_hand = Eigen::Quaterniond(data_.X_BT.linear());
   r.p_ref = reference.X_BT.translation();
   r.R_ref = Eigen::Quaterniond(reference.X_BT.linear());
-  r.num_obstacles = std::min(world_->num_obstacles(), kMaxRecordedObstacles);
-  world_->ObstacleDistances(distances_.data(), p_link_.data(), p_obstacle_.data(), r.num_obstacles);
-  for (const world::ProximityPair& pair : pairs_) {  // the unrecorded ones within d_i
-    if (pair.kind == world::ProximityPair::kObstacle && pair.other >= kMaxRecordedObstacles &&
-        pair.distance < result_.min_distance) {
-      result_.min_distance = pair.distance;
-      result_.min_distance_time = t;
-    }
-  }
-  for (int o = 0; o < r.num_obstacles; ++o) {
-    r.obstacles[o].p_link = p_link_[o];
-    r.obstacles[o].p_obstacle = p_obstacle_[o];
-    r.obstacles[o].p_BSo = world_->obstacle_state(o).p_BSo;
-    r.obstacles[o].v_BSo = world_->obstacle_state(o).v_BSo;
-    r.obstacles[o].distance = distances_[o];
-    if (distances_[o] < result_.min_distance) {
-      result_.min_distance = distances_[o];
-      result_.min_distance_time = t;
-    }
-  }
+  RecordObstacles(t, &r);
+  UpdateJointZones(t, &r);
 
   // Integrate the plant over the tick with the command held.
   const Clock::time_point plant_start = Clock::now();
@@ -369,6 +453,7 @@ bool Simulator::Step() {
     r.events |= kEventPlantFailure;
     r.dense_min_distance = std::numeric_limits<double>::infinity();
     r.dense_min_joint_margin = JointMargin(*chain_, q_meas_);
+    CheckJointLimits(t, q_meas_, &r);
     result_.failure = status.message;
     done_ = true;
   } else {
@@ -387,18 +472,107 @@ bool Simulator::Step() {
   return !done_;
 }
 
+void Simulator::RecordObstacles(double t, TickRecord* r) {
+  const int num = world_->num_obstacles();
+  r->min_distance = std::numeric_limits<double>::infinity();
+  if (num == 0) return;
+  world_->ObstacleDistances(distances_.data(), p_link_.data(), p_obstacle_.data());
+  for (int o = 0; o < num; ++o) {
+    order_[static_cast<std::size_t>(o)] = o;
+    r->min_distance = std::min(r->min_distance, distances_[static_cast<std::size_t>(o)]);
+  }
+  if (num > kMaxRecordedObstacles) {
+    // The nearest ones (ties by index, so the choice is deterministic), then in index order.
+    auto nearer = [this](int a, int b) {
+      const double da = distances_[static_cast<std::size_t>(a)];
+      const double db = distances_[static_cast<std::size_t>(b)];
+      return da < db || (da == db && a < b);
+    };
+    std::nth_element(order_.begin(), order_.begin() + (kMaxRecordedObstacles - 1), order_.end(),
+                     nearer);
+    std::sort(order_.begin(), order_.begin() + kMaxRecordedObstacles);
+  }
+  r->num_obstacles = std::min(num, kMaxRecordedObstacles);
+  for (int j = 0; j < r->num_obstacles; ++j) {
+    const int o = order_[static_cast<std::size_t>(j)];
+    const std::size_t u = static_cast<std::size_t>(o);
+    ObstacleSample& sample = r->obstacles[static_cast<std::size_t>(j)];
+    sample.index = o;
+    sample.p_link = p_link_[u];
+    sample.p_obstacle = p_obstacle_[u];
+    sample.p_BSo = world_->obstacle_state(o).p_BSo;
+    sample.v_BSo = world_->obstacle_state(o).v_BSo;
+    sample.distance = distances_[u];
+  }
+  if (r->min_distance < result_.min_distance) {
+    result_.min_distance = r->min_distance;
+    result_.min_distance_time = t;
+  }
+}
+
+void Simulator::UpdateJointZones(double t, TickRecord* r) {
+  const double zone = controller_->options().joint_damper.influence;
+  const auto& lo = chain_->lower_limits();
+  const auto& hi = chain_->upper_limits();
+  for (int i = 0; i < chain_->num_joints(); ++i) {
+    const double to_lower = q_meas_[i] - lo[i];
+    const double to_upper = hi[i] - q_meas_[i];
+    int side = 0;
+    if (to_lower < zone && to_lower <= to_upper) side = -1;
+    if (to_upper < zone && to_upper < to_lower) side = +1;
+    if (side != 0 && side != static_cast<int>(zone_side_[i])) {
+      r->events |= kEventJointLimitZone;
+      ++result_.joint_zone_entries;
+      if (static_cast<int>(result_.joint_events.size()) < kMaxRecordedJointEvents) {
+        result_.joint_events.push_back(
+            {JointLimitEvent::kEnteredZone, t, i, side, side < 0 ? to_lower : to_upper, false});
+      }
+    }
+    zone_side_[i] = side;
+  }
+}
+
+void Simulator::CheckJointLimits(double t, const JointVector& q, TickRecord* r) {
+  const auto& lo = chain_->lower_limits();
+  const auto& hi = chain_->upper_limits();
+  for (int i = 0; i < chain_->num_joints(); ++i) {
+    const double to_lower = q[i] - lo[i];
+    const double to_upper = hi[i] - q[i];
+    const double margin = std::min(to_lower, to_upper);
+    if (!(margin < 0.0)) {
+      beyond_[i] = 0.0;
+      continue;
+    }
+    r->events |= kEventJointLimitBreach;
+    result_.max_joint_breach = std::max(result_.max_joint_breach, -margin);
+    if (beyond_[i] != 0.0) continue;  // The same episode.
+    beyond_[i] = 1.0;
+    const int side = to_lower < to_upper ? -1 : +1;
+    // Would the command held over the tick have taken the joint there by itself?
+    const double q_commanded = q_meas_[i] + r->command[i] * dt_;
+    const bool commanded = side < 0 ? q_commanded < lo[i] : q_commanded > hi[i];
+    ++result_.joint_breaches;
+    result_.commanded_joint_breaches += commanded;
+    if (static_cast<int>(result_.joint_events.size()) < kMaxRecordedJointEvents) {
+      result_.joint_events.push_back({JointLimitEvent::kBreach, t, i, side, margin, commanded});
+    }
+  }
+}
+
 void Simulator::CheckDensely(double t0, TickRecord* r) {
   const double d_s = controller_->options().security_distance;
   const int S = scenario_.safety_substeps;
   double best = std::numeric_limits<double>::infinity();
   double best_t = t0;
   double margin = JointMargin(*chain_, q_meas_);
+  CheckJointLimits(t0, q_meas_, r);
   JointVector q;
   for (int j = 1; j <= S; ++j) {
     const double s = static_cast<double>(j) / S;
     const double t = t0 + s * dt_;
     if (!plant_->SampleWithinLastStep(s, &q)) break;
     margin = std::min(margin, JointMargin(*chain_, q));
+    CheckJointLimits(t, q, r);
     if (pairs_.empty()) continue;
     chain_->ForwardKinematics(q, &monitor_data_);
     world_->SetQueryPose(monitor_data_, t, &pairs_);

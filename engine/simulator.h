@@ -11,7 +11,9 @@
 ///     MakeCollisionRows;
 ///  3. the hand reference at t_k and IkController::Tick → q̇_cmd;
 ///  4. record everything at t_k (state, command, controller diagnostics, hand pose and
-///     reference, every obstacle's position and exact distance);
+///     reference, the exact distance of every obstacle, and the position and distance of the
+///     recorded ones: see kMaxRecordedObstacles); a joint that enters its limit zone is a
+///     JointLimitEvent;
 ///  5. Plant::Step(q̇_cmd, T);
 ///  6. the dense safety check: at `safety_substeps` equally spaced instants of (t_k, t_k + T] the
 ///     plant's state within the step (Plant::SampleWithinLastStep) and the obstacles' positions
@@ -19,7 +21,9 @@
 ///     below d_s is recorded with its time, size, link and obstacle. A pair farther than d_i at
 ///     both ends of a tick cannot come within d_s in between unless the pair approaches at more
 ///     than 2 (d_i − d_s) / T (24 m/s with the defaults), far above anything the arm or the
-///     scenarios' obstacles do; the pair's end state is checked exactly at the next tick.
+///     scenarios' obstacles do; the pair's end state is checked exactly at the next tick. The
+///     same samples (and the tick itself) check every joint against its URDF limits: a joint
+///     beyond one starts a breach JointLimitEvent.
 ///
 /// Measurement faults (defined reactions, each recorded in TickRecord::events):
 ///  - a non-finite measured q or q̇: the last valid measurement is held for up to
@@ -36,6 +40,10 @@
 ///
 /// Real time: after the constructor and Reset(), Step() does not allocate (the records are
 /// reserved for the whole duration), throw or do I/O.
+///
+/// Memory: a run holds kRecordBytesPerTick bytes of records per tick (TickRecord and TickTiming,
+/// fixed-size), reserved for the whole duration at Reset(); the duration is limited to
+/// kMaxTicks ticks (engine/limits.h), so one run's records are bounded.
 
 #include <array>
 #include <chrono>
@@ -46,6 +54,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "engine/limits.h"
 #include "engine/plant/plant.h"
 #include "engine/reference_path.h"
 #include "engine/scenario.h"
@@ -56,15 +65,18 @@
 
 namespace reflex::engine {
 
-/// The most obstacles a scenario may have.
-inline constexpr int kMaxObstacles = 4096;
-/// The obstacles whose position and exact distance every TickRecord holds (the first ones of the
-/// scenario; records are fixed-size). Obstacles beyond them still constrain the arm and are still
-/// checked densely and counted in SimulationResult::min_distance, through the d_i-culled pairs.
+/// The obstacles whose position and exact distance every TickRecord holds: with at most this
+/// many obstacles, all of them, in scenario order (TickRecord::obstacles[o].index == o); with more,
+/// the kMaxRecordedObstacles nearest to the arm at that tick, in increasing index order (records
+/// are fixed-size, so Step() does not allocate). Every obstacle, recorded or not, constrains the
+/// arm, is checked densely and counts in SimulationResult::min_distance (exact at every tick).
 inline constexpr int kMaxRecordedObstacles = 16;
+/// Joint-limit events kept in SimulationResult::joint_events (the counts are exact).
+inline constexpr int kMaxRecordedJointEvents = 4096;
 
 /// One obstacle at one tick.
 struct ObstacleSample {
+  int index = 0;  ///< Index into Scenario::obstacles (and CollisionWorld::obstacle()).
   Eigen::Vector3d p_BSo = Eigen::Vector3d::Zero();  ///< Centre [m].
   Eigen::Vector3d v_BSo = Eigen::Vector3d::Zero();  ///< Velocity [m/s].
   double distance = 0.0;  ///< Exact signed distance to the arm at the tick [m].
@@ -81,6 +93,31 @@ enum TickEvent : unsigned {
   kEventFaultInjected = 1u << 4,         ///< A scenario fault acted on this tick.
   kEventSecurityViolation = 1u << 5,     ///< The dense check saw d < d_s within this tick.
   kEventPlantFailure = 1u << 6,          ///< The plant step failed; the run ends here.
+  /// A joint entered its limit zone at this tick (a JointLimitEvent::kEnteredZone).
+  kEventJointLimitZone = 1u << 7,
+  /// The dense check saw a joint beyond its URDF limit within (t, t + T] (or at t).
+  kEventJointLimitBreach = 1u << 8,
+};
+
+/// A joint at its limit, an event like a dip below d_s.
+///  - kEnteredZone: the measured q of a joint comes within the joint damper's influence
+///    distance ρ_i (ik::JointDamperOptions::influence, 0.15 rad by default) of a limit, where it
+///    was not at the previous tick (a joint that starts in the zone enters it at t = 0). This is
+///    the zone where the damper starts to bound the joint's velocity: the "joint at limit" event
+///    of the m plots.
+///  - kBreach: the dense check (the tick and its safety_substeps samples) finds the joint beyond
+///    its URDF limit where it was not beyond at the previous sample: one event per episode.
+///    `commanded` says whether the command itself would take it there (q + q̇_cmd·T beyond the
+///    limit: the controller's doing, which its damper rules out) or only the plant did (the
+///    plant did not follow the command: servo lag, effort limits, a fault).
+struct JointLimitEvent {
+  enum Kind { kEnteredZone, kBreach };
+  Kind kind = kEnteredZone;
+  double t = 0.0;       ///< When [s] (a tick for kEnteredZone, a dense sample for kBreach).
+  int joint = 0;        ///< Chain joint index.
+  int side = -1;        ///< -1: lower limit, +1: upper limit.
+  double margin = 0.0;  ///< Distance to that limit then (negative: beyond) [rad].
+  bool commanded = false;
 };
 
 /// Everything recorded at one control tick.
@@ -99,7 +136,10 @@ struct TickRecord {
   double dense_min_distance = 0.0;
   double dense_min_distance_time = 0.0;
   double dense_min_joint_margin = 0.0;
-  unsigned events = 0;    ///< TickEvent bits.
+  unsigned events = 0;  ///< TickEvent bits.
+  /// The exact distance of the nearest obstacle (recorded or not) at the tick [m]; +inf
+  /// without obstacles.
+  double min_distance = 0.0;
   int num_obstacles = 0;  ///< Recorded obstacles: min(scenario's, kMaxRecordedObstacles).
   std::array<ObstacleSample, kMaxRecordedObstacles> obstacles;
 };
@@ -127,6 +167,12 @@ struct SimulationResult {
   /// Dips below d_s, at most kMaxRecordedViolations (the count is exact).
   std::vector<SecurityViolation> violations;
   long violation_samples = 0;
+  /// Joint-limit events in time order, at most kMaxRecordedJointEvents; the counts are exact.
+  std::vector<JointLimitEvent> joint_events;
+  int joint_zone_entries = 0;
+  int joint_breaches = 0;            ///< Breach episodes.
+  int commanded_joint_breaches = 0;  ///< Of them, the ones the command itself caused.
+  double max_joint_breach = 0.0;     ///< The deepest breach beyond a limit [rad] (≥ 0).
   /// The smallest distance to any obstacle seen at the ticks and by the dense check, and when.
   double min_distance = 0.0;
   double min_distance_time = 0.0;
@@ -136,6 +182,12 @@ struct SimulationResult {
   static constexpr int kMaxRecordedViolations = 4096;
 };
 
+/// Bytes of the records held in memory per tick (TickRecord + TickTiming); a run holds
+/// num_ticks of them until its files are written (at most kMaxTicks, engine/limits.h).
+inline constexpr std::size_t kRecordBytesPerTick = sizeof(TickRecord) + sizeof(TickTiming);
+static_assert(static_cast<long>(kRecordBytesPerTick) * kMaxTicks <= kMaxRunRecordBytes,
+              "the longest run's records must fit kMaxRunRecordBytes (engine/limits.h)");
+
 class Simulator {
  public:
   static constexpr int kMaxHeldTicks = 3;
@@ -143,11 +195,17 @@ class Simulator {
   static constexpr int kFrozenStopTicks = 10;
 
   /// Loads the robot and builds the world, the controller and the plant.
-  /// @throws std::exception (reflex::InputError, reflex::ModelError) naming the scenario and the
-  /// cause: an unreadable URDF, a wrong q0, more than kMaxObstacles obstacles, an invalid
-  /// controller or plant option, an obstacle that starts within d_s of the arm, safety_substeps
-  /// < 10, a fault naming an unknown obstacle.
+  /// @throws ScenarioError (engine/limits.h) naming the scenario, the key and the fix for every
+  /// limit of engine/limits.h: a duration of less than one tick or more than kMaxTicks, a wrong
+  /// q0, more than kMaxObstacles obstacles, an invalid controller or plant option, an obstacle
+  /// that starts within d_s of the arm, safety_substeps outside [10, 1000], a waypoint too large
+  /// or a reference that is not finite over the duration, a fault naming an unknown obstacle;
+  /// reflex::ModelError or InputError for an unreadable URDF or chain.
   explicit Simulator(const Scenario& scenario);
+  /// Every check of the constructor, without reserving the records: what the scenario loader
+  /// calls on each run it expands (so that a scenario that loads, runs).
+  /// @throws as the constructor.
+  static void Check(const Scenario& scenario);
   ~Simulator();
   Simulator(const Simulator&) = delete;
   Simulator& operator=(const Simulator&) = delete;
@@ -171,7 +229,11 @@ class Simulator {
   int num_ticks() const { return num_ticks_; }
 
  private:
+  Simulator(const Scenario& scenario, bool reserve_records);
   void BuildWorld();
+  void RecordObstacles(double t, TickRecord* record);
+  void UpdateJointZones(double t, TickRecord* record);
+  void CheckJointLimits(double t, const JointVector& q, TickRecord* record);
   void Measure(double t, unsigned* events);
   bool FaultActive(const FaultSpec& fault, double t) const;
   void CheckDensely(double t0, TickRecord* record);
@@ -193,8 +255,11 @@ class Simulator {
   ik::KinematicsData data_, monitor_data_;
   std::vector<world::ProximityPair> pairs_;
   std::vector<ik::CollisionRow> rows_;
-  std::array<double, kMaxRecordedObstacles> distances_{};
-  std::array<Eigen::Vector3d, kMaxRecordedObstacles> p_link_, p_obstacle_;
+  std::vector<double> distances_;  // Every obstacle's exact distance at the tick.
+  std::vector<Eigen::Vector3d> p_link_, p_obstacle_;
+  std::vector<int> order_;  // Obstacle indices, for the nearest kMaxRecordedObstacles.
+  JointVector zone_side_;   // Per joint: -1/+1 inside the lower/upper limit zone, else 0.
+  JointVector beyond_;      // Per joint: 1 while beyond a limit (dense samples), else 0.
   world::ProximityPair scratch_pair_;
 
   JointVector q_meas_, qdot_meas_;  // The measurement given to the controller.

@@ -7,7 +7,7 @@ reflex_add_executable(reflex_track SOURCES track_main.cc
 
 # reflex::scenario: the scenario file loader (YAML -> engine::Scenario, validation, sweeps).
 reflex_add_library(scenario SOURCES scenario_loader.cc
-  PUBLIC_DEPS reflex::plant reflex::collision reflex::ik
+  PUBLIC_DEPS reflex::engine reflex::plant reflex::collision reflex::ik
   PRIVATE_DEPS yaml-cpp reflex::world)
 
 # reflex::suite: running scenarios (threads, atomic run folders, plots, key frames) and the

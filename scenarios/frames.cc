@@ -22,7 +22,7 @@ render::Rgba DistanceColour(double d, double d_s, double d_i) {
 std::string Caption(const engine::Simulator& sim, int k) {
   const engine::TickRecord& t = sim.result().ticks[k];
   double d = std::numeric_limits<double>::infinity();
-  for (int o = 0; o < t.num_obstacles; ++o) d = std::min(d, t.obstacles[o].distance);
+  if (t.num_obstacles > 0) d = t.min_distance;  // Of all obstacles, recorded or not.
   char line[256];
   if (std::isfinite(d)) {
     std::snprintf(line, sizeof(line), "t = %.2f s   m/m_max = %.3f   min distance = %.3f m", t.t,
@@ -47,14 +47,20 @@ render::Scene BuildScene(const engine::Simulator& sim, int k, const std::string&
   const double d_i = sim.controller().options().influence_distance;
   const double d_s = sim.controller().options().security_distance;
   for (int o = 0; o < t.num_obstacles; ++o) {
-    const world::SphereObstacle& obstacle = sim.world().obstacle(o);
+    const int index = t.obstacles[o].index;  // Slot o holds obstacle `index` (the nearest ones).
+    const world::SphereObstacle& obstacle = sim.world().obstacle(index);
     const Eigen::Vector4d& c = obstacle.rgba();
     render::AddObstacle(t.obstacles[o].p_BSo, obstacle.radius(), &scene,
                         sc.output.show_shells ? d_i : 0.0, sc.output.show_shells ? d_s : 0.0,
                         render::Rgba(c[0], c[1], c[2], c[3]));
     // The obstacle's own path so far.
     render::Polyline trail;
-    for (int j = 0; j <= k; j += 2) trail.points_W.push_back(r.ticks[j].obstacles[o].p_BSo);
+    for (int j = 0; j <= k; j += 2) {
+      const engine::TickRecord& tj = r.ticks[j];
+      for (int p = 0; p < tj.num_obstacles; ++p) {
+        if (tj.obstacles[p].index == index) trail.points_W.push_back(tj.obstacles[p].p_BSo);
+      }
+    }
     trail.rgba = render::Rgba(c[0], c[1], c[2], 0.8);
     trail.width_px = 1.5;
     if (trail.points_W.size() >= 2) scene.polylines.push_back(trail);

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <functional>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -56,6 +58,79 @@ PlotLine Line(double value, std::string label, PlotStyle style) {
 
 std::string RunLabel(const engine::Scenario& s) { return s.name + " / " + s.run; }
 
+// Vertical marks at the joint-limit events (engine::JointLimitEvent) of joint `joint`, or of every
+// joint (-1): "<joint> at limit (< ρ_i rad)" (orange, dotted) where a joint enters its limit zone
+// (within the joint damper's influence distance ρ_i of a limit), "<joint> beyond limit" (red,
+// solid) where a breach starts. At most kMaxMarks of each kind, so that a
+// joint that chatters at its limit does not hide the plot; the counts are in summary.json.
+void AddJointEventLines(const engine::Simulator& sim, int joint, std::vector<PlotLine>* lines) {
+  constexpr int kMaxMarks = 8;
+  int zone = 0, breach = 0;
+  for (const engine::JointLimitEvent& e : sim.result().joint_events) {
+    if (joint >= 0 && e.joint != joint) continue;
+    const bool entered = e.kind == engine::JointLimitEvent::kEnteredZone;
+    if ((entered ? zone : breach) >= kMaxMarks) continue;
+    ++(entered ? zone : breach);
+    const std::string& name =
+        sim.chain().description().joints[static_cast<std::size_t>(e.joint)].name;
+    std::string label = joint >= 0 ? std::string(e.side < 0 ? "lower" : "upper") : name;
+    if (entered) {
+      char text[48];
+      std::snprintf(text, sizeof(text), " at limit (< %.2g rad)",
+                    sim.controller().options().joint_damper.influence);
+      label += text;
+    } else {
+      label += " beyond limit";
+    }
+    lines->push_back({e.t, label, true, entered ? PlotStyle::kDotted : PlotStyle::kSolid,
+                      entered ? render::PlotColor(0.9, 0.5, 0.0) : render::PlotColor(0.8, 0.1, 0.1),
+                      1.2});
+  }
+}
+
+// Writes a file through `<path>.tmp.<pid>` and a rename, streaming it (world/atomic_file.h
+// holds a whole string; a long run's time series need not be held twice).
+void WriteStreamAtomically(const fs::path& path, const std::function<void(std::ostream&)>& write) {
+  const fs::path temp = path.string() + ".tmp." + std::to_string(static_cast<long>(::getpid()));
+  std::error_code ignored;
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    if (out) write(out);
+    out.flush();
+    if (!out) {
+      fs::remove(temp, ignored);
+      throw InputError(path.string() +
+                       ": error: cannot write the file (is the folder writable? choose another "
+                       "output folder)");
+    }
+  }
+  std::error_code ec;
+  fs::rename(temp, path, ec);
+  if (ec) {
+    fs::remove(temp, ignored);
+    throw InputError(path.string() + ": error: cannot replace the file: " + ec.message());
+  }
+}
+
+// What the suite keeps of a run (RunSeries).
+std::shared_ptr<const RunSeries> KeepSeries(const engine::SimulationResult& r) {
+  auto series = std::make_shared<RunSeries>();
+  const std::size_t n = r.ticks.size();
+  series->t.reserve(n);
+  series->m_normalised.reserve(n);
+  series->min_distance.reserve(n);
+  series->p_hand.reserve(n);
+  series->p_ref.reserve(n);
+  for (const engine::TickRecord& k : r.ticks) {
+    series->t.push_back(k.t);
+    series->m_normalised.push_back(k.diagnostics.m_normalised);
+    series->min_distance.push_back(k.min_distance);
+    series->p_hand.push_back(k.p_hand);
+    series->p_ref.push_back(k.p_ref);
+  }
+  return series;
+}
+
 void WritePlots(const engine::Simulator& sim, const fs::path& dir, std::vector<std::string>* out) {
   const engine::SimulationResult& r = sim.result();
   const engine::Scenario& sc = sim.scenario();
@@ -74,6 +149,7 @@ void WritePlots(const engine::Simulator& sim, const fs::path& dir, std::vector<s
                               return k.diagnostics.m_normalised;
                             })));
   m.lines.push_back(Line(0.8, "0.8", PlotStyle::kDotted));
+  AddJointEventLines(sim, -1, &m.lines);
   save(m, "manipulability");
 
   if (!sc.obstacles.empty()) {
@@ -81,10 +157,19 @@ void WritePlots(const engine::Simulator& sim, const fs::path& dir, std::vector<s
     d.title = "Distance to the obstacles — " + RunLabel(sc);
     d.x_label = "t / s";
     d.y_label = "distance / m";
-    for (int o = 0; o < static_cast<int>(sc.obstacles.size()); ++o) {
-      d.series.push_back(
-          Series(sim.world().obstacle(o).name(), t,
-                 Column(r, [o](const engine::TickRecord& k) { return k.obstacles[o].distance; })));
+    // One curve per obstacle while every obstacle has a slot at every tick (slot o is obstacle
+    // o then); beyond kMaxRecordedObstacles the records hold the nearest ones only, so the plot
+    // shows the nearest distance of all.
+    if (static_cast<int>(sc.obstacles.size()) <= engine::kMaxRecordedObstacles) {
+      for (int o = 0; o < static_cast<int>(sc.obstacles.size()); ++o) {
+        d.series.push_back(Series(
+            sim.world().obstacle(o).name(), t,
+            Column(r, [o](const engine::TickRecord& k) { return k.obstacles[o].distance; })));
+      }
+    } else {
+      d.series.push_back(Series("nearest obstacle", t, Column(r, [](const engine::TickRecord& k) {
+                                  return k.min_distance;
+                                })));
     }
     d.series.push_back({"dense check (min per tick)", t,
                         Column(r,
@@ -151,6 +236,7 @@ void WritePlots(const engine::Simulator& sim, const fs::path& dir, std::vector<s
                        render::PlotColor(0.8, 0.1, 0.1)});
     s.lines.push_back({sim.chain().upper_limits()[i], "max", false, PlotStyle::kDashed,
                        render::PlotColor(0.8, 0.1, 0.1)});
+    AddJointEventLines(sim, i, &s.lines);
     joints.panels.push_back(s);
   }
   render::WritePlotGrid(joints, dir / "joints.png", dir / "joints.svg", 1600, 800);
@@ -262,7 +348,7 @@ RunOutcome RunOne(const engine::Scenario& s, const RunOptions& options,
     std::error_code ec;
     fs::remove_all(partial, ec);
     fs::create_directories(partial);
-    auto simulator = std::make_shared<engine::Simulator>(s);
+    auto simulator = std::make_unique<engine::Simulator>(s);
     const auto start = std::chrono::steady_clock::now();
     simulator->Run();
     outcome.wall_s =
@@ -279,7 +365,11 @@ RunOutcome RunOne(const engine::Scenario& s, const RunOptions& options,
     outcome.solve = stats(&engine::TickTiming::solve_s);
     outcome.plant = stats(&engine::TickTiming::plant_s);
     outcome.monitor = stats(&engine::TickTiming::monitor_s);
-    world::WriteFileAtomically(partial / "timeseries.csv", engine::TimeseriesCsv(*simulator));
+    WriteStreamAtomically(partial / "timeseries.csv",
+                          [&](std::ostream& out) { engine::WriteTimeseriesCsv(*simulator, out); });
+    WriteStreamAtomically(partial / "obstacles.csv",
+                          [&](std::ostream& out) { engine::WriteObstaclesCsv(*simulator, out); });
+    world::WriteFileAtomically(partial / "joint_events.csv", engine::JointEventsCsv(*simulator));
     world::WriteFileAtomically(partial / "summary.json", engine::SummaryJson(outcome.summary));
     world::WriteFileAtomically(partial / "timing.csv", engine::TimingCsv(r));
     world::WriteFileAtomically(partial / "timing.json", engine::TimingJson(r));
@@ -291,7 +381,7 @@ RunOutcome RunOne(const engine::Scenario& s, const RunOptions& options,
     fs::remove_all(final_dir, ec);
     fs::rename(partial, final_dir);
     outcome.dir = final_dir;
-    outcome.simulator = std::move(simulator);
+    outcome.series = KeepSeries(r);
     outcome.ok = true;
   } catch (const std::exception& e) {
     std::error_code ec;
@@ -304,6 +394,12 @@ RunOutcome RunOne(const engine::Scenario& s, const RunOptions& options,
 }  // namespace
 
 fs::path RunFolder(const fs::path& out, const engine::Scenario& s) { return out / s.name / s.run; }
+
+std::unique_ptr<engine::Simulator> Replay(const RunOutcome& outcome) {
+  auto simulator = std::make_unique<engine::Simulator>(outcome.scenario);
+  simulator->Run();
+  return simulator;
+}
 
 std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
                                const RunOptions& options) {

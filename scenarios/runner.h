@@ -3,7 +3,8 @@
 /// @file
 /// Runs scenarios and writes what each run leaves behind, in parallel on the machine's cores.
 ///
-/// Per run, in OUT/<scenario>/<run>/: timeseries.csv, summary.json (engine/recording.h),
+/// Per run, in OUT/<scenario>/<run>/: timeseries.csv, obstacles.csv, joint_events.csv,
+/// summary.json (engine/recording.h),
 /// timing.csv, timing.json, and unless disabled the plots (manipulability, distance, path,
 /// joints, solver; PNG and SVG) and the key frames (PNG). A run's files are written into a
 /// hidden sibling folder that is renamed into place when the run is complete, so an
@@ -31,10 +32,21 @@ struct RunOptions {
   bool quiet = false;                 ///< No progress lines.
 };
 
+/// The few series of a run that the suite-level figures and claims use, one value per tick (72
+/// bytes per tick): what the suite keeps of a run once its files are written, instead of the
+/// whole Simulator (engine::kRecordBytesPerTick bytes per tick), so that a sweep's memory grows by
+/// far less than its records. A figure that needs the whole run (a rendered frame) replays it
+/// with Replay(): the run is deterministic.
+struct RunSeries {
+  std::vector<double> t, m_normalised;
+  std::vector<double> min_distance;  ///< Exact, to the nearest obstacle; +inf without any.
+  std::vector<Eigen::Vector3d> p_hand, p_ref;
+};
+
 /// What one run gave.
 struct RunOutcome {
   engine::Scenario scenario;
-  std::shared_ptr<engine::Simulator> simulator;  ///< Kept for suite-level figures.
+  std::shared_ptr<const RunSeries> series;  ///< Kept for suite-level figures (null if !ok).
   engine::RunSummary summary;
   engine::TimeStats tick, solve, plant, monitor;
   double wall_s = 0.0;  ///< Simulation wall time (without files, plots, images).
@@ -51,6 +63,11 @@ struct RunOutcome {
 /// @throws std::exception (reflex::InputError) if the output folder cannot be created.
 std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
                                const RunOptions& options);
+
+/// Runs `outcome`'s scenario again (deterministic: the same records bit for bit), for a figure
+/// that needs the whole run.
+/// @throws std::exception as engine::Simulator.
+std::unique_ptr<engine::Simulator> Replay(const RunOutcome& outcome);
 
 /// The folder of one run: OUT/<scenario>/<run>.
 std::filesystem::path RunFolder(const std::filesystem::path& out, const engine::Scenario& s);

@@ -21,6 +21,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "engine/limits.h"
+#include "engine/simulator.h"
 #include "ik/errors.h"
 #include "world/manipulability_reference.h"
 #include "world/robot_model.h"
@@ -35,7 +37,6 @@ using engine::Scenario;
 // Guards against hostile input (the loader is fuzzed).
 constexpr std::size_t kMaxTextBytes = std::size_t{4} << 20;
 constexpr std::size_t kMaxListLength = 10000;
-constexpr double kMaxTicks = 1e7;
 // Values read over all the runs of one file: aliases can make a short file name the same long
 // list many times over, so the lists' own caps are not enough.
 constexpr std::size_t kMaxValuesRead = 1000000;
@@ -570,6 +571,18 @@ class Loader {
   std::vector<SweepPoint> sweeps_;
   std::set<std::string> swept_paths_;
   std::map<std::string, int> selection_;
+  // Where each key path of the run being built was read (for engine::ScenarioError's key).
+  mutable std::map<std::string, YAML::Mark> marks_;
+  // The mark of `key`, or of its nearest enclosing key that was read, or of the file's start.
+  YAML::Mark MarkFor(std::string key) const {
+    while (!key.empty()) {
+      const auto it = marks_.find(key);
+      if (it != marks_.end()) return it->second;
+      const std::size_t cut = key.find_last_of(".[");
+      key = cut == std::string::npos ? std::string() : key.substr(0, cut);
+    }
+    return YAML::Mark();
+  }
   std::string run_name_;
   mutable std::size_t values_read_ = 0;
   std::map<std::string, std::unique_ptr<RobotData>> robots_;
@@ -712,6 +725,7 @@ std::optional<YAML::Node> Loader::Leaf(const Map& map, const std::string& key, c
   if (e == nullptr) return std::nullopt;
   where->path = map.Path(key);
   where->mark = MarkOr(e->value, e->key_mark);
+  marks_[where->path] = where->mark;
   if (!IsSweep(e->value, spec.shape)) return e->value;
   if (!spec.sweepable) {
     Fail(where->mark, where->path,
@@ -737,6 +751,7 @@ std::optional<YAML::Node> Loader::Leaf(const Map& map, const std::string& key, c
   const YAML::Node element = Element(e->value, index);
   where->path += "[" + std::to_string(index) + "]";
   where->mark = MarkOr(element, where->mark);
+  marks_[map.Path(key)] = where->mark;
   return element;
 }
 
@@ -930,6 +945,7 @@ std::vector<Item> Loader::List(const Map& m, const std::string& key,
   if (e == nullptr || e->value.IsNull()) return items;
   const std::string path = m.Path(key);
   const YAML::Mark mark = MarkOr(e->value, e->key_mark);
+  marks_[path] = mark;
   if (!e->value.IsSequence())
     Fail(mark, path, "found " + Describe(e->value) + "; expected " + expected);
   if (e->value.size() > kMaxListLength) {
@@ -941,6 +957,7 @@ std::vector<Item> Loader::List(const Map& m, const std::string& key,
   for (const auto& it : e->value) {
     const YAML::Node n(it);
     items.push_back(Item{n, Where{path + "[" + std::to_string(i++) + "]", MarkOr(n, mark)}});
+    marks_[items.back().where.path] = items.back().where.mark;
     CountValue(items.back().where);
   }
   return items;
@@ -952,6 +969,7 @@ Map Loader::Sub(const Map& m, const std::string& key,
   const std::string expected =
       allowed.empty() ? std::string("a mapping") : "a mapping with keys " + Join(allowed);
   if (e == nullptr) return Map(*this, YAML::Node(), m.Path(key), key, m.mark(), allowed, expected);
+  marks_[m.Path(key)] = MarkOr(e->value, e->key_mark);
   return Map(*this, e->value, m.Path(key), key, MarkOr(e->value, e->key_mark), allowed, expected);
 }
 
@@ -1026,6 +1044,7 @@ void Loader::CheckLink(const world::RobotModel& model, const std::string& link,
 Scenario Loader::Build(const YAML::Node& root) {
   Scenario s;
   s.source = source_;
+  marks_.clear();
   const Map top(
       *this, root, "", "", YAML::Mark(),
       {"name", "title", "description", "family", "robot", "initial", "path", "duration",
@@ -1240,11 +1259,6 @@ Scenario Loader::Build(const YAML::Node& root) {
   {
     const Map qp = Sub(ctl, "qp", {"max_iterations"});
     Integer(qp, "max_iterations", 1, 1000000, &c.qp.max_iterations);
-  }
-  if (duration_where && s.duration / c.dt > kMaxTicks) {
-    Fail(duration_where->mark, duration_where->path,
-         "duration / controller.period = " + Format(s.duration / c.dt) +
-             " ticks; expected at most " + Format(kMaxTicks));
   }
 
   // Manipulability reference.
@@ -1583,7 +1597,8 @@ Scenario Loader::Build(const YAML::Node& root) {
              Number(plant, "spring_damping_ratio", &s.series_elastic.spring_damping_ratio));
   }
 
-  Integer(top, "safety_substeps", 10, 10000, &s.safety_substeps);
+  Integer(top, "safety_substeps", engine::kMinSafetySubsteps, engine::kMaxSafetySubsteps,
+          &s.safety_substeps);
 
   // Output.
   {
@@ -1631,6 +1646,14 @@ Scenario Loader::Build(const YAML::Node& root) {
     if (at != std::string::npos) error.replace(at, from.size(), "controller.period");
     Fail(controller_where.mark, controller_where.path,
          error + "; expected controller options that satisfy this");
+  }
+
+  // Every limit the Simulator will check (engine/limits.h), by the Simulator's own code: a
+  // scenario that loads, runs.
+  try {
+    engine::Simulator::Check(s);
+  } catch (const engine::ScenarioError& e) {
+    Fail(MarkFor(e.key()), e.key(), e.message());
   }
   return s;
 }

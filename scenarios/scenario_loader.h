@@ -19,7 +19,14 @@
 /// validation (at the obstacle). The loader never lets another exception type escape: yaml-cpp's
 /// and the standard library's are converted. Hostile input is bounded: at most 4 MiB of text,
 /// 100 nested brackets, block content within 400 columns, 10000 items per list, 1e6 values read
-/// over all runs (aliases cannot multiply work), 1e7 ticks.
+/// over all runs (aliases cannot multiply work).
+///
+/// Limits of the Simulator. Every run is also checked by engine::Simulator::Check(), the very
+/// checks of the Simulator's constructor (engine/limits.h: duration of at least one tick and at
+/// most engine::kMaxTicks, safety_substeps in [10, 1000], at most 4096 obstacles, none within d_s
+/// of the arm at t = 0, waypoints within 1000 m and 1000 rad and a reference finite over the
+/// whole duration, the plant's options): its engine::ScenarioError names the key, which the
+/// loader reports at that key's line and column. So a scenario that loads, runs.
 ///
 /// Schema notes (every key is optional unless said, with the struct's default):
 /// robot.urdf, robot.manipulability_reference, initial.q and duration are required; the chain is

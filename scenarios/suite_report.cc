@@ -46,11 +46,11 @@ const RunOutcome* Best(const std::vector<const RunOutcome*>& runs) {
 
 // m / m_max of a run at time t (nearest tick).
 double MAt(const RunOutcome& o, double t) {
-  const auto& ticks = o.simulator->result().ticks;
+  const std::vector<double>& m = o.series->m_normalised;
   const double dt = o.scenario.controller.dt;
   const auto k = static_cast<std::size_t>(
-      std::clamp<long>(std::lround(t / dt), 0L, static_cast<long>(ticks.size()) - 1));
-  return ticks[k].diagnostics.m_normalised;
+      std::clamp<long>(std::lround(t / dt), 0L, static_cast<long>(m.size()) - 1));
+  return m[k];
 }
 
 std::string Verdict(bool holds) { return holds ? "holds" : "does not hold"; }
@@ -308,13 +308,14 @@ std::string Cell(const std::optional<double>& v, const char* format) {
 std::string RunsTable(const std::vector<RunOutcome>& all) {
   std::ostringstream md;
   md << "| scenario | run | plant | α | ε | relaxed | max m/m_max | mean | t(0.8) s | min d m | "
-        "margin to d_s m | max pos. err. m | goal | fallbacks | tick median µs | × real time "
-        "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "margin to d_s m | max pos. err. m | goal | fallbacks | joint at limit / beyond | "
+        "tick median µs | × real time "
+        "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const RunOutcome& o : all) {
     const engine::RunSummary& s = o.summary;
     if (!o.ok) {
       md << "| " << o.scenario.name << " | " << o.scenario.run << " | FAILED: " << o.error
-         << " |||||||||||||\n";
+         << " ||||||||||||||\n";
       continue;
     }
     const bool obstacles = s.num_obstacles > 0;
@@ -325,7 +326,8 @@ std::string RunsTable(const std::vector<RunOutcome>& all) {
        << (obstacles ? Format("%.4f", s.min_distance) : "—") << " | "
        << (obstacles ? Format("%+.4f", s.distance_margin) : "—") << " | "
        << Format("%.2e", s.max_position_error) << " | " << (s.goal_reached ? "yes" : "no") << " | "
-       << s.fallback_ticks << " | " << Format("%.1f", o.tick.median * 1e6) << " | "
+       << s.fallback_ticks << " | " << s.joint_zone_entries << " / " << s.joint_limit_breaches
+       << " | " << Format("%.1f", o.tick.median * 1e6) << " | "
        << Format("%.0f", o.wall_s > 0 ? o.scenario.duration / o.wall_s : 0.0) << " |\n";
   }
   return md.str();
@@ -363,16 +365,14 @@ std::vector<std::string> WriteSweepPlots(const std::vector<const RunOutcome*>& r
   bool obstacles = false;
   int i = 0;
   for (const RunOutcome* o : runs) {
-    const auto& ticks = o->simulator->result().ticks;
-    std::vector<double> t, mn, dist, y, z;
-    for (const engine::TickRecord& k : ticks) {
-      t.push_back(k.t);
-      mn.push_back(k.diagnostics.m_normalised);
-      double dm = std::numeric_limits<double>::infinity();
-      for (int j = 0; j < k.num_obstacles; ++j) dm = std::min(dm, k.obstacles[j].distance);
-      dist.push_back(dm);
-      y.push_back(k.p_hand.y());
-      z.push_back(k.p_hand.z());
+    const RunSeries& series = *o->series;
+    const std::vector<double>& t = series.t;
+    const std::vector<double>& mn = series.m_normalised;
+    const std::vector<double>& dist = series.min_distance;
+    std::vector<double> y, z;
+    for (const Eigen::Vector3d& p_hand : series.p_hand) {
+      y.push_back(p_hand.y());
+      z.push_back(p_hand.z());
     }
     m.series.push_back({o->scenario.run, t, mn, render::DefaultPlotColor(i)});
     if (o->summary.num_obstacles > 0) {
@@ -383,11 +383,10 @@ std::vector<std::string> WriteSweepPlots(const std::vector<const RunOutcome*>& r
     ++i;
   }
   {
-    const auto& ticks = runs.front()->simulator->result().ticks;
     std::vector<double> y, z;
-    for (const engine::TickRecord& k : ticks) {
-      y.push_back(k.p_ref.y());
-      z.push_back(k.p_ref.z());
+    for (const Eigen::Vector3d& p_ref : runs.front()->series->p_ref) {
+      y.push_back(p_ref.y());
+      z.push_back(p_ref.z());
     }
     p.series.push_back(
         {"reference", y, z, render::PlotColor(0, 0, 0), render::PlotStyle::kDashed, 2.0});
@@ -450,12 +449,14 @@ std::vector<std::pair<std::string, std::string>> WritePaperFigures(
     const double t = without->summary.min_distance_time;
     const int k = static_cast<int>(std::lround(t / without->scenario.controller.dt));
     const engine::OutputSpec& o = with->scenario.output;
+    const std::unique_ptr<engine::Simulator> sim_without = Replay(*without);
+    const std::unique_ptr<engine::Simulator> sim_with = Replay(*with);
     const render::Image a =
-        RenderTick(&renderer, *without->simulator, k, o.width, o.height,
-                   "(a) without the obstacle constraint   " + Caption(*without->simulator, k));
+        RenderTick(&renderer, *sim_without, k, o.width, o.height,
+                   "(a) without the obstacle constraint   " + Caption(*sim_without, k));
     const render::Image b =
-        RenderTick(&renderer, *with->simulator, k, o.width, o.height,
-                   "(b) with the obstacle constraint   " + Caption(*with->simulator, k));
+        RenderTick(&renderer, *sim_with, k, o.width, o.height,
+                   "(b) with the obstacle constraint   " + Caption(*sim_with, k));
     render::WritePng((out / "figure_7.png").string(), SideBySide({a, b}));
     figures.push_back({"figure_7.png", "Fig. 7: the same instant (t = " + Format("%.2f", t) +
                                            " s) without and with the obstacle constraint"});
@@ -466,16 +467,18 @@ std::vector<std::pair<std::string, std::string>> WritePaperFigures(
     return s.relaxed && s.alpha > 0.0;
   }));
   if (strict != nullptr && relaxed != nullptr) {
-    const int ka = static_cast<int>(strict->simulator->result().ticks.size()) - 1;
-    const int kb = static_cast<int>(relaxed->simulator->result().ticks.size()) - 1;
+    const std::unique_ptr<engine::Simulator> sim_strict = Replay(*strict);
+    const std::unique_ptr<engine::Simulator> sim_relaxed = Replay(*relaxed);
+    const int ka = static_cast<int>(sim_strict->result().ticks.size()) - 1;
+    const int kb = static_cast<int>(sim_relaxed->result().ticks.size()) - 1;
     const engine::OutputSpec& o = strict->scenario.output;
     const render::Image a =
-        RenderTick(&renderer, *strict->simulator, ka, o.width, o.height,
-                   "I) no relaxation, no manipulability term   " + Caption(*strict->simulator, ka));
+        RenderTick(&renderer, *sim_strict, ka, o.width, o.height,
+                   "I) no relaxation, no manipulability term   " + Caption(*sim_strict, ka));
     const render::Image b =
-        RenderTick(&renderer, *relaxed->simulator, kb, o.width, o.height,
+        RenderTick(&renderer, *sim_relaxed, kb, o.width, o.height,
                    "II) relaxation and manipulability (" + relaxed->scenario.run + ")   " +
-                       Caption(*relaxed->simulator, kb));
+                       Caption(*sim_relaxed, kb));
     render::WritePng((out / "figure_13.png").string(), SideBySide({a, b}));
     figures.push_back({"figure_13.png",
                        "Fig. 13: final configurations of scenario 2, I) without relaxation nor "

@@ -63,6 +63,11 @@
 //    effort limits keep it from braking within a tick (seen: w0 still at +0.66 rad/s one tick
 //    after a −0.27 rad/s command), so the damper's ρ_s is eaten into (measured down to
 //    ρ_s − 17.6 mrad); the tolerance is ρ_s itself: the joints never leave their URDF limits;
+//  - joint-limit breaches are events (engine/simulator.h JointLimitEvent): a tick carries
+//    kEventJointLimitBreach exactly when its dense margin is negative, every breach event is
+//    explained (never `commanded`: the damper's bounds keep q + T q̇_cmd inside the limits; on
+//    the kinematic plant there is none at all, on the rigid plant it can only be the plant's),
+//    and the event list agrees with the count;
 //  - every fallback is reported: fallback ≠ kNone ⇒ first_status ≠ kOptimal or invalid_input,
 //    and fallback = kNone ⇒ first_status = qp_status = kOptimal;
 //  - the QP used (controller().last_problem(), read after each Simulator::Step()) matches the
@@ -507,6 +512,7 @@ struct Stats {
   double max_kkt = 0.0, max_kkt_command = 0.0, max_command_gap = 0.0;
   double max_speed_ratio = 0.0;
   double worst_margin_kinematic = kInf, worst_margin_rigid = kInf;  // minus ρ_s
+  long breach_ticks = 0, breaches = 0, zone_entries = 0;            // joint-limit events
   int slow_violation_runs = 0, fast_violation_runs = 0;
   long slow_violation_samples = 0, fast_violation_samples = 0;
   long slow_excused = 0;
@@ -656,6 +662,20 @@ class Checker {
       if (!(margin >= rho_s - joint_tolerance)) {
         Fail(index, "joint margin " + std::to_string(margin) + " rad below rho_s - tolerance" + at);
       }
+      // Joint-limit breaches are events: the tick's bit says whether the dense check saw a joint
+      // beyond its URDF limit, and every breach is explained. The controller's damper never
+      // commands a crossing (q + T q̇_cmd stays inside), so a breach may only be the plant's: on
+      // the rigid plant the servo lag and the effort limits (see the margin tolerance above);
+      // on the kinematic plant (q ← q + T q̇_cmd exactly) nothing explains one.
+      const bool breach_bit = (r.events & kEventJointLimitBreach) != 0;
+      if (breach_bit != (margin < 0.0)) {
+        Fail(index, "breach event bit " + std::to_string(breach_bit) + " but joint margin " +
+                        std::to_string(margin) + at);
+      }
+      if (breach_bit) {
+        ++stats_.breach_ticks;
+        if (!rigid) Fail(index, "joint beyond its limit on the kinematic plant" + at);
+      }
       // Fallbacks reported.
       stats_.fallbacks[static_cast<std::size_t>(d.fallback)]++;
       any_fallback = any_fallback || d.fallback != ik::Fallback::kNone;
@@ -685,6 +705,26 @@ class Checker {
 
     const SimulationResult& result = sim->result();
     if (!result.completed) Fail(index, "plant failure: " + result.failure);
+    // Every breach event is explained: none was commanded (the command alone would have kept the
+    // joint inside its limits), and the list agrees with the counts.
+    {
+      int breaches = 0;
+      for (const JointLimitEvent& e : result.joint_events) {
+        if (e.kind != JointLimitEvent::kBreach) continue;
+        ++breaches;
+        if (e.commanded) {
+          Fail(index, "commanded breach of joint " + std::to_string(e.joint) +
+                          " at t = " + std::to_string(e.t));
+        }
+      }
+      if (static_cast<int>(result.joint_events.size()) < kMaxRecordedJointEvents &&
+          breaches != result.joint_breaches) {
+        Fail(index, "breach events listed " + std::to_string(breaches) + " but counted " +
+                        std::to_string(result.joint_breaches));
+      }
+      stats_.breaches += result.joint_breaches;
+      stats_.zone_entries += result.joint_zone_entries;
+    }
     if (static_cast<int>(result.ticks.size()) != sim->num_ticks()) {
       Fail(index, "ticks recorded: " + std::to_string(result.ticks.size()));
     }
@@ -905,6 +945,8 @@ void PrintSummary(const Stats& s, double scale) {
       "rigid %.3g rad; check failures %ld; invariant failures %d\n",
       s.max_speed_ratio, s.worst_margin_kinematic, s.worst_margin_rigid, s.check_failures,
       s.failures);
+  std::printf("  joint-limit events: %ld zone entries, %ld breaches (%ld ticks)\n", s.zone_entries,
+              s.breaches, s.breach_ticks);
   for (const auto& [kind, count] : s.failure_kinds) {
     std::printf("  failures of kind '%s...': %d\n", kind.c_str(), count);
   }

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "ik/errors.h"
+#include "ik/qp/qp_solver.h"
 #include "tests/ik/baxter.h"
 #include "tests/ik/test_chains.h"
 
@@ -224,17 +225,16 @@ TEST_F(IkControllerTest, NeverCrossesAJointLimit) {
                            chain_.upper_limits()[i] - q[i] < options.joint_damper.influence;
     }
   }
-  // The test drove the arm into a damper zone (else it proves nothing), and the unreachable
-  // target forced fallbacks, each reported.
+  // The test drove the arm into a damper zone (else it proves nothing).
   EXPECT_TRUE(some_joint_in_zone);
 }
 
-TEST_F(IkControllerTest, TooLargeAlphaSaturatesTheJointsButNeverGivesNaNOrAnUnreportedFallback) {
+TEST_F(IkControllerTest, TooLargeAlphaSaturatesTheJointsButNeverGivesNaNOrAWrongReport) {
   ControllerOptions options;
   options.alpha = 1e9;
   IkController controller(chain_, options);
   Eigen::VectorXd q = q0_;
-  int saturated_ticks = 0, unreported = 0, fallbacks = 0;
+  int saturated_ticks = 0, verified = 0, fallbacks = 0;
   for (int k = 0; k < 300; ++k) {
     const double t = k * 0.01;
     const JointVector& cmd = controller.Tick(t, q, path_.At(t), nullptr, 0);
@@ -242,16 +242,35 @@ TEST_F(IkControllerTest, TooLargeAlphaSaturatesTheJointsButNeverGivesNaNOrAnUnre
     ASSERT_TRUE(cmd.allFinite());
     EXPECT_FALSE(d.check_failed);
     EXPECT_TRUE((cmd.cwiseAbs().array() <= chain_.velocity_limits().array() + 1e-9).all());
-    if (d.first_status != QpStatus::kOptimal && d.fallback == Fallback::kNone) ++unreported;
     if (d.fallback != Fallback::kNone) ++fallbacks;
+    // The report checked against an independent verification (a safe stop uses no QP): the QP
+    // the controller says it used (last_problem(): the configured 7-variable strict problem
+    // without a fallback, the 13-variable relaxed one or the 14-variable soft one with one)
+    // solved again from cold by a fresh solver must be optimal, as reported, and its solution
+    // must be the command. 1e-7 rad/s: the solver's optimality tolerance on a problem scaled
+    // by α T |∇m| ≈ 1e6 leaves x exact to ~1e-10; the command is x clamped onto the joint bounds
+    // by at most the feasibility tolerance (ulps).
+    if (d.fallback != Fallback::kSafeStop) {
+      const QpProblem& p = controller.last_problem();
+      const int expected_vars = d.fallback == Fallback::kNone      ? 7
+                                : d.fallback == Fallback::kRelaxed ? 13
+                                                                   : 14;
+      EXPECT_EQ(p.num_vars(), expected_vars) << "tick " << k;
+      EXPECT_EQ(d.qp_status, QpStatus::kOptimal) << "tick " << k;
+      QpSolver fresh(p.num_vars(), p.num_rows());
+      const QpResult res = fresh.Solve(p);
+      ASSERT_EQ(res.status, QpStatus::kOptimal) << "tick " << k;
+      EXPECT_LE((fresh.x().head(7) - cmd).cwiseAbs().maxCoeff(), 1e-7) << "tick " << k;
+      ++verified;
+    }
     // With α T |∇m| ≈ 1e6 the linear term dwarfs Q = I: the optimum sits on the joint bounds.
     if (d.active_constraints > 6) ++saturated_ticks;
     q += 0.01 * cmd;
   }
-  EXPECT_EQ(unreported, 0);
+  EXPECT_GT(verified, 250);
   EXPECT_GT(saturated_ticks, 250);
   // Every fallback still kept the command within the joint bounds (checked above).
-  SUCCEED() << fallbacks << " fallbacks";
+  RecordProperty("fallbacks", fallbacks);
 }
 
 TEST_F(IkControllerTest, KeepsTheElbowOutsideTheSecurityDistanceOfAStaticSphere) {

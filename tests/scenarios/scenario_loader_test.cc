@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/limits.h"
+#include "engine/simulator.h"
 #include "ik/errors.h"
 
 namespace reflex::scenario {
@@ -293,8 +295,7 @@ TEST(ScenarioLoaderTest, OutOfRangeValues) {
               "influence_distance", "controller.influence_distance", "d_i > d_s");
   ExpectError("duration: -2\n" + kHeader.substr(0, kHeader.find("duration")), "duration",
               "duration", "expected a number > 0");
-  ExpectError(kHeader + "safety_substeps: 5\n", "safety_substeps", "safety_substeps",
-              "[10, 10000]");
+  ExpectError(kHeader + "safety_substeps: 5\n", "safety_substeps", "safety_substeps", "[10, 1000]");
   ExpectError(kHeader + "output: {height: 5000}\n", "height", "output.height", "[1, 4096]");
   ExpectError(kHeader + "output: {width: 99999999999999999999999}\n", "width", "output.width",
               "[1, 4096]");
@@ -413,6 +414,68 @@ TEST(ScenarioLoaderTest, PathAndFaultChecks) {
               "faults[0].ticks", "[1, 1000000]");
 }
 
+// Every limit the Simulator checks is found at load time, at the key's line, with the fix
+// (engine/limits.h): the examples of issue 13, which used to load and then fail in the
+// Simulator with no position (or, for 10^7 ticks, end in std::bad_alloc).
+TEST(ScenarioLoaderTest, LimitsOfTheSimulatorAreCheckedAtLoadTime) {
+  const std::string head = kHeader.substr(0, kHeader.find("duration"));
+  // Shorter than one tick (T = 0.01 s: 0.004 s rounds to 0 ticks).
+  ExpectError(head + "duration: 0.004\n", "duration", "duration",
+              "shorter than half a control period");
+  // Longer than kMaxTicks (10^7 ticks here).
+  ExpectError(head + "duration: 100000\n", "duration", "duration",
+              "at most " + std::to_string(engine::kMaxTicks) + " ticks");
+  // A long duration is also refused through a longer period... and accepted once it fits.
+  EXPECT_EQ(Load(head + "duration: 1000\ncontroller: {period: 0.01}\n").size(), 1u);
+  // safety_substeps between 1001 and 10000 (the loader used to allow 10000).
+  ExpectError(kHeader + "safety_substeps: 1001\n", "safety_substeps", "safety_substeps",
+              "[10, 1000]");
+  // 4097 obstacles (the list limit is 10000, the Simulator's 4096).
+  {
+    std::string text = kHeader + "obstacles:\n";
+    for (int i = 0; i <= engine::kMaxObstacles; ++i) {
+      text += "  - {name: o" + std::to_string(i) +
+              ", radius: 0.01, motion: {type: static, position: [5, " + std::to_string(i) +
+              ", 0]}}\n";
+    }
+    // At the list's value (its first item).
+    ExpectError(text, "  - {name: o0,", "obstacles", "at most 4096");
+  }
+  // An obstacle within d_s of the arm at t = 0 (a 0.4 m sphere at (1, 1, 0) comes within 6 mm of
+  // the arm at this q0; 0.45 m overlaps it).
+  ExpectError(kHeader +
+                  "obstacles:\n  - name: far\n    radius: 0.05\n"
+                  "    motion: {type: static, position: [3, 3, 3]}\n"
+                  "  - name: touching\n    radius: 0.45\n"
+                  "    motion: {type: static, position: [1, 1, 0]}\n",
+              "name: touching", "obstacles[1]", "within the security distance");
+  // A path rotation so large that the reference would be NaN (|r|² overflows above ~1e154).
+  ExpectError(kHeader +
+                  "path:\n  waypoints:\n    - {time: 1, offset: [0, 0, 0]}\n"
+                  "    - {time: 2, offset: [0, 0, 0], rotation: [2e154, 0, 0]}\n",
+              "2e154", "path.waypoints[1].rotation", "at most 1000 rad");
+  ExpectError(kHeader + "path:\n  waypoints:\n    - {time: 1, offset: [1e200, 0, 0]}\n", "1e200",
+              "path.waypoints[0].offset", "at most 1000 m");
+  // A swept value names its run and the list item.
+  ExpectError(kHeader + "safety_substeps: [10, 2000]\n", "safety_substeps", "safety_substeps",
+              "[10, 1000]");
+}
+
+// What the loader accepts, the Simulator constructs: every limit is the same (a scenario that
+// loads, runs). Checked on values at both sides of each limit.
+TEST(ScenarioLoaderTest, WhatLoadsConstructs) {
+  const std::string head = kHeader.substr(0, kHeader.find("duration"));
+  for (const std::string& extra :
+       {std::string("duration: 0.005\n"), std::string("duration: 0.01\nsafety_substeps: 10\n"),
+        std::string("duration: 0.02\nsafety_substeps: 1000\n"),
+        std::string("duration: 0.02\npath:\n  waypoints:\n    - {time: 0.01, offset: [0, 0, "
+                    "0.001], rotation: [0, 0, 999]}\n")}) {
+    const std::vector<Scenario> runs = Load(head + extra);
+    ASSERT_EQ(runs.size(), 1u) << extra;
+    EXPECT_NO_THROW(engine::Simulator(runs[0]).Run()) << extra;
+  }
+}
+
 TEST(ScenarioLoaderTest, ProductSweepExpandsEveryCombination) {
   const std::string text = kHeader + "controller:\n  alpha: [0, 5000]\n  epsilon: [0, 1]\n";
   const std::vector<Scenario> runs = Load(text);
@@ -505,7 +568,7 @@ TEST(ScenarioLoaderTest, SameLeafKeyInTwoSweepsUsesTheFullPath) {
                            "  - {name: a, radius: [0.1, 0.2], motion: {type: static, "
                            "position: [1, 0, 0]}}\n"
                            "  - {name: b, radius: [0.3, 0.4], motion: {type: static, "
-                           "position: [1, 1, 0]}}\n";
+                           "position: [1, 1.5, 0]}}\n";
   const std::vector<Scenario> runs = Load(text);
   ASSERT_EQ(runs.size(), 4u);
   EXPECT_EQ(runs[1].run, "obstacles.0.radius_0.1-obstacles.1.radius_0.4");
