@@ -221,6 +221,8 @@ Simulator::Simulator(const Scenario& scenario, bool reserve_records) : scenario_
     plant_ = MakePlant(scenario_, chain_->description());
   } catch (const InputError& e) {
     fail("plant", std::string(e.what()) + "; expected plant options that satisfy this");
+  } catch (const ModelError& e) {
+    fail("robot.urdf", std::string(e.what()) + "; expected a model this plant can integrate");
   }
   data_ = chain_->MakeData();
   monitor_data_ = chain_->MakeData();
@@ -256,7 +258,11 @@ Simulator::Simulator(const Scenario& scenario, bool reserve_records) : scenario_
 
   // An obstacle that starts within d_s is a scenario error, not something to recover from.
   world_->Update(data_);
-  world_->SetObstaclesTime(0.0);
+  try {
+    world_->SetObstaclesTime(0.0);
+  } catch (const std::exception& e) {
+    fail("obstacles", std::string(e.what()) + "; expected obstacles whose motion can be evaluated");
+  }
   world_->ObstacleDistances(distances_.data());
   for (int o = 0; o < world_->num_obstacles(); ++o) {
     const double d = distances_[static_cast<std::size_t>(o)];

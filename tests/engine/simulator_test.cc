@@ -6,8 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/limits.h"
+#include "engine/plant/rigid_plant.h"
 #include "ik/errors.h"
 #include "tests/engine/test_scenarios.h"
+#include "tests/ik/baxter.h"
 
 namespace reflex::engine {
 namespace {
@@ -251,6 +254,73 @@ TEST(SimulatorTest, RejectsBadSetUp) {
   s = BaxterLiftScenario();
   s.q0.resize(6);
   EXPECT_THROW(Simulator{s}, InputError);
+}
+
+// A chain whose moving links have no mass (a singular mass matrix) used to pass set-up and fail
+// the run at its first tick (CVODE). The plant now refuses it at set-up, so the Simulator (and
+// the loader, through Simulator::Check) refuses the scenario, naming the joint.
+TEST(SimulatorLimitsTest, MasslessLinksAreRefusedAtSetUpNotAtTheFirstTick) {
+  ik::ChainDescription chain = ik::testing::BaxterLeftArm();
+  EXPECT_NO_THROW(RigidPlant(chain, DynamicPlantOptions{}));
+  for (std::size_t i = 4; i < chain.joints.size(); ++i) {
+    chain.joints[i].body.mass = 0.0;
+    chain.joints[i].body.I_Bcm_B.setZero();
+  }
+  try {
+    RigidPlant plant(chain, DynamicPlantOptions{});
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("not positive definite"), std::string::npos) << e.what();
+  }
+}
+
+// Every limit of engine/limits.h, as the Simulator reports it: a ScenarioError with the key.
+TEST(SimulatorLimitsTest, EveryLimitNamesItsKey) {
+  auto key_of = [](const Scenario& s) -> std::string {
+    try {
+      Simulator::Check(s);
+    } catch (const ScenarioError& e) {
+      return e.key();
+    }
+    return "";
+  };
+  EXPECT_EQ(key_of(BaxterLiftScenario()), "");
+  Scenario s = BaxterLiftScenario();
+  s.duration = 0.004;  // less than half of T = 0.01 s: no tick
+  EXPECT_EQ(key_of(s), "duration");
+  s.duration = 0.005;  // rounds to one tick
+  EXPECT_EQ(key_of(s), "");
+  s.duration = (kMaxTicks + 1) * s.controller.dt;
+  EXPECT_EQ(key_of(s), "duration");
+  s.duration = 1e300;  // does not fit a long
+  EXPECT_EQ(key_of(s), "duration");
+  s = BaxterLiftScenario();
+  s.safety_substeps = kMaxSafetySubsteps + 1;
+  EXPECT_EQ(key_of(s), "safety_substeps");
+  s = BaxterLiftScenario();
+  s.path.waypoints[0].rotation = Eigen::Vector3d(1e154, 0, 0);
+  EXPECT_EQ(key_of(s), "path.waypoints[0].rotation");
+  s.path.waypoints[0].rotation = Eigen::Vector3d(0, 0, kMaxPathRotation);
+  EXPECT_EQ(key_of(s), "");
+  s.path.waypoints[0].relative = false;
+  s.path.waypoints[0].position = Eigen::Vector3d(2e3, 0, 0);
+  EXPECT_EQ(key_of(s), "path.waypoints[0].position");
+  s = BaxterLiftScenario();
+  for (int i = 0; i <= kMaxObstacles; ++i) {
+    s.obstacles.emplace_back("o" + std::to_string(i), 0.01,
+                             world::MakeStaticMotion(Eigen::Vector3d(5, 0.01 * i, 0)));
+  }
+  EXPECT_EQ(key_of(s), "obstacles");
+  s = BaxterLiftScenario();
+  s.q0[3] = 9.0;
+  EXPECT_EQ(key_of(s), "initial.q[3]");
+  s = BaxterLiftScenario();
+  s.faults.push_back({FaultSpec::Kind::kObstacleJump, 1.0, 1, 0, Eigen::Vector3d::Zero()});
+  EXPECT_EQ(key_of(s), "faults[0].obstacle");
+  s = BaxterLiftScenario();
+  s.plant = PlantKind::kRigid;
+  s.plant_options.servo_time_constant = -1.0;
+  EXPECT_EQ(key_of(s), "plant");
 }
 
 }  // namespace
