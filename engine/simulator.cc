@@ -6,7 +6,10 @@
 #include <sstream>
 #include <utility>
 
+#include <Eigen/Cholesky>
+
 #include "engine/plant/kinematic_plant.h"
+#include "engine/plant/rigid_body_dynamics.h"
 #include "engine/plant/rigid_plant.h"
 #include "engine/plant/series_elastic_plant.h"
 #include "ik/errors.h"
@@ -173,12 +176,12 @@ Simulator::Simulator(const Scenario& scenario, bool reserve_records) : scenario_
       }
       previous = w.time;
       const std::string position_key = key + (w.relative ? ".offset" : ".position");
-      if (!(w.position.allFinite() && w.position.norm() <= kMaxPathPosition)) {
-        fail(position_key, "found |p| = " + number(w.position.norm()) + " m; expected at most " +
-                               number(kMaxPathPosition) + " m");
+      if (!(w.position.allFinite() && w.position.stableNorm() <= kMaxPathPosition)) {
+        fail(position_key, "found |p| = " + number(w.position.stableNorm()) +
+                               " m; expected at most " + number(kMaxPathPosition) + " m");
       }
-      if (!(w.rotation.allFinite() && w.rotation.norm() <= kMaxPathRotation)) {
-        fail(key + ".rotation", "found |r| = " + number(w.rotation.norm()) +
+      if (!(w.rotation.allFinite() && w.rotation.stableNorm() <= kMaxPathRotation)) {
+        fail(key + ".rotation", "found |r| = " + number(w.rotation.stableNorm()) +
                                     " rad; expected at most " + number(kMaxPathRotation) +
                                     " rad (a rotation vector is defined modulo 2π: reduce it)");
       }
@@ -223,6 +226,33 @@ Simulator::Simulator(const Scenario& scenario, bool reserve_records) : scenario_
     fail("plant", std::string(e.what()) + "; expected plant options that satisfy this");
   } catch (const ModelError& e) {
     fail("robot.urdf", std::string(e.what()) + "; expected a model this plant can integrate");
+  }
+  if (scenario_.plant != PlantKind::kKinematic) {
+    // The dynamic plants solve M q̈ = τ − h every step: a mass matrix that is not positive
+    // definite at q0 (a moving link, and everything beyond it, without mass or inertia) would
+    // fail the run at its first tick.
+    const RigidBodyDynamics dynamics(chain_->description(), scenario_.plant_options.gravity_B);
+    JointMatrix M;
+    dynamics.MassMatrix(scenario_.q0, &M);
+    const Eigen::LLT<JointMatrix> llt(M);
+    const double scale = std::max(1.0, M.diagonal().cwiseAbs().maxCoeff());
+    bool definite = M.allFinite() && llt.info() == Eigen::Success;
+    for (int i = 0; definite && i < n; ++i) {
+      const double pivot = llt.matrixLLT()(i, i);
+      definite = pivot * pivot > 1e-12 * scale;
+    }
+    if (!definite) {
+      int worst = 0;
+      for (int i = 1; i < n; ++i) {
+        if (M(i, i) < M(worst, worst)) worst = i;
+      }
+      fail("robot.urdf", "the mass matrix at the initial q is not positive definite (joint '" +
+                             chain_->description().joints[static_cast<std::size_t>(worst)].name +
+                             "' moves " + number(M(worst, worst)) + " kg·m²), so the " +
+                             ToString(scenario_.plant) +
+                             " plant cannot integrate it; expected a mass and an inertia on "
+                             "every moving link of the URDF, or plant.type: kinematic");
+    }
   }
   data_ = chain_->MakeData();
   monitor_data_ = chain_->MakeData();

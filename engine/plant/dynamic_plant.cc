@@ -6,8 +6,6 @@
 #include <limits>
 #include <string>
 
-#include <Eigen/Cholesky>
-
 #include "ik/errors.h"
 
 namespace reflex::engine {
@@ -56,27 +54,6 @@ DynamicPlant::DynamicPlant(const ik::ChainDescription& chain, const DynamicPlant
       options.nominal_q.size() == n_ ? options.nominal_q : JointVector(JointVector::Zero(n_));
   JointMatrix M;
   dynamics_.MassMatrix(q_nominal, &M);
-  // The plant solves M q̈ = τ − h every step: a mass matrix that is not positive definite (a
-  // moving link, and everything beyond it, without mass or rotational inertia) fails the run at
-  // its first tick, so it is refused here, at set-up (and so at load time: Simulator::Check).
-  {
-    const Eigen::LLT<JointMatrix> llt(M);
-    const double scale = std::max(1.0, M.diagonal().cwiseAbs().maxCoeff());
-    if (!M.allFinite() || llt.info() != Eigen::Success ||
-        !((llt.matrixL().toDenseMatrix().diagonal().array().square() > 1e-12 * scale).all())) {
-      int worst = 0;
-      for (int i = 1; i < n_; ++i) {
-        if (M(i, i) < M(worst, worst)) worst = i;
-      }
-      throw InputError(
-          "DynamicPlant: the mass matrix at the nominal q is not positive definite "
-          "(joint '" +
-          chain.joints[static_cast<std::size_t>(worst)].name + "' moves " +
-          std::to_string(M(worst, worst)) +
-          " kg·m² of inertia): give the links it moves a mass and an inertia in the "
-          "URDF, or use the kinematic plant");
-    }
-  }
   mass_nominal_diag_ = M.diagonal();
   kv_ = options.kv.size() == n_ ? options.kv
                                 : JointVector(mass_nominal_diag_ / options.servo_time_constant);

@@ -3,14 +3,15 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <regex>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
 #include "engine/limits.h"
-#include "engine/plant/rigid_plant.h"
 #include "ik/errors.h"
 #include "tests/engine/test_scenarios.h"
-#include "tests/ik/baxter.h"
 
 namespace reflex::engine {
 namespace {
@@ -256,22 +257,31 @@ TEST(SimulatorTest, RejectsBadSetUp) {
   EXPECT_THROW(Simulator{s}, InputError);
 }
 
-// A chain whose moving links have no mass (a singular mass matrix) used to pass set-up and fail
-// the run at its first tick (CVODE). The plant now refuses it at set-up, so the Simulator (and
-// the loader, through Simulator::Check) refuses the scenario, naming the joint.
+// A URDF whose links have no mass (a singular mass matrix) used to pass set-up and fail a
+// rigid run at its first tick (CVODE). The Simulator (and the loader, through Simulator::Check)
+// now refuses it for the dynamic plants, at robot.urdf; the kinematic plant needs no masses.
 TEST(SimulatorLimitsTest, MasslessLinksAreRefusedAtSetUpNotAtTheFirstTick) {
-  ik::ChainDescription chain = ik::testing::BaxterLeftArm();
-  EXPECT_NO_THROW(RigidPlant(chain, DynamicPlantOptions{}));
-  for (std::size_t i = 4; i < chain.joints.size(); ++i) {
-    chain.joints[i].body.mass = 0.0;
-    chain.joints[i].body.I_Bcm_B.setZero();
-  }
+  std::ifstream in(std::string(REFLEX_ASSET_DIR) + "/baxter/baxter.urdf");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string urdf =
+      std::regex_replace(text.str(), std::regex("<mass value=\"[^\"]*\""), "<mass value=\"0\"");
+  urdf = std::regex_replace(urdf, std::regex("(i[xyz][xyz])=\"[^\"]*\""), "$1=\"0\"");
+  ASSERT_NE(urdf, text.str());
+  const std::string path = ::testing::TempDir() + "/reflex_massless_baxter.urdf";
+  std::ofstream(path) << urdf;
+  Scenario s = BaxterLiftScenario(PlantKind::kRigid);
+  EXPECT_NO_THROW(Simulator::Check(s));
+  s.urdf = path;
   try {
-    RigidPlant plant(chain, DynamicPlantOptions{});
-    FAIL() << "expected an error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("not positive definite"), std::string::npos) << e.what();
+    Simulator::Check(s);
+    ADD_FAILURE() << "expected a ScenarioError";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.key(), "robot.urdf");
+    EXPECT_NE(e.message().find("not positive definite"), std::string::npos) << e.what();
   }
+  s.plant = PlantKind::kKinematic;
+  EXPECT_NO_THROW(Simulator::Check(s));
 }
 
 // Every limit of engine/limits.h, as the Simulator reports it: a ScenarioError with the key.
