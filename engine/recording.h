@@ -31,6 +31,9 @@
 ///   the limit). See JointLimitEvent in engine/simulator.h.
 /// Numbers are printed with 10 significant digits ("inf" when no obstacle is near); the files are
 /// byte-identical for identical runs.
+/// Memory: the records these files are made from are held by the Simulator, kRecordBytesPerTick
+/// bytes per tick, for at most kMaxTicks ticks (engine/limits.h); the Write… functions stream the
+/// text to the file with at most ~1 MiB buffered, so writing adds no per-tick memory.
 ///
 /// summary.json: the run's figures (RunSummary), also byte-identical for identical runs.
 /// timing.csv / timing.json: wall-clock times (not deterministic, so kept apart).
