@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -21,6 +22,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include "ik/errors.h"
+#include "ik/kinematic_chain.h"
 
 namespace reflex::world {
 namespace {
@@ -96,6 +98,14 @@ class ConsoleCapture final : public console_bridge::OutputHandler {
 // ------------------------------------------------------------------------------------------------
 // Pre-parse with TinyXML: XML errors with line numbers, element lines, number checks.
 
+// One <joint> as the XML states it, before urdfdom sees it.
+struct JointEdge {
+  std::string name;
+  int line = 0;
+  std::string parent;  // <parent link="...">; empty if absent
+  std::string child;   // <child link="...">; empty if absent
+};
+
 struct SourceIndex {
   std::map<std::string, int> link_line;   // link name -> line of its <link>
   std::map<std::string, int> link_order;  // link name -> position in the file
@@ -103,6 +113,8 @@ struct SourceIndex {
   // link name -> lines of its <collision> and <visual> children, in file order.
   std::map<std::string, std::vector<int>> collision_lines;
   std::map<std::string, std::vector<int>> visual_lines;
+  std::vector<std::string> links;  // link names in file order
+  std::vector<JointEdge> joints;   // joints in file order
 };
 
 // The numeric URDF attributes: three numbers each, four for rgba, and single numbers.
@@ -113,6 +125,11 @@ constexpr const char* kScalarAttributes[] = {
     "iyy", "iyz", "izz", "radius", "length", "soft_lower_limit", "soft_upper_limit", "k_position",
     "k_velocity", "multiplier", "offset", "rising", "falling"};
 // clang-format on
+
+int LineOf(const std::map<std::string, int>& lines, const std::string& name) {
+  const auto it = lines.find(name);
+  return it == lines.end() ? 0 : it->second;
+}
 
 // How many numbers an attribute holds; 0 if it is not numeric.
 int NumberCount(const std::string& attribute) {
@@ -169,6 +186,141 @@ void CheckNumbers(const std::string& file, const std::string& owner, const TiXml
   }
 }
 
+// Lists up to kNamesToList quoted names, then how many there are in all.
+std::string ListNames(const std::vector<std::string>& names) {
+  std::string list;
+  const int count = static_cast<int>(names.size());
+  for (int i = 0; i < count && i < kNamesToList; ++i) {
+    if (i > 0) list += ", ";
+    list += "'" + names[i] + "'";
+  }
+  if (count > kNamesToList) list += ", ... (" + std::to_string(count) + " in all)";
+  return list;
+}
+
+// Checks that the joints connect the links into one tree, on the XML before urdfdom sees it:
+// urdfdom accepts a link with two parent joints (it keeps the last) and a cycle below the root,
+// and the loaders would then recurse forever. In this order: every joint names two different
+// links that exist; no link is the child of two joints; no cycle; one root (no disconnected
+// part). Each failure names the joint or link, its line and the fix.
+void CheckGraph(const std::string& file, const SourceIndex& index) {
+  if (index.links.empty()) {
+    Fail(file, 0, "", "the robot has no <link>", "add the robot's links and joints");
+  }
+  const int num_links = static_cast<int>(index.links.size());
+  std::map<std::string, int> link_id;
+  for (int i = 0; i < num_links; ++i) link_id.emplace(index.links[i], i);
+  for (const JointEdge& joint : index.joints) {
+    const std::string where = Quoted("joint", joint.name);
+    for (const bool is_parent : {true, false}) {
+      const std::string& link = is_parent ? joint.parent : joint.child;
+      if (link_id.count(link) == 0) {
+        Fail(file, joint.line, where,
+             std::string("the ") + (is_parent ? "parent" : "child") + " link '" + link +
+                 "' is not defined by any <link> (the links are " + ListNames(index.links) + ")",
+             "add <link name=\"" + link + "\"/> or correct the link name");
+      }
+    }
+    if (joint.parent == joint.child) {
+      Fail(file, joint.line, where,
+           "the joint's parent and child are the same link '" + joint.child + "'",
+           "connect two different links");
+    }
+  }
+  // parent_joint[l]: index into index.joints of the joint whose child is link l, or -1.
+  std::vector<int> parent_joint(num_links, -1);
+  for (int j = 0; j < static_cast<int>(index.joints.size()); ++j) {
+    const JointEdge& joint = index.joints[j];
+    const int child = link_id.at(joint.child);
+    if (parent_joint[child] >= 0) {
+      const JointEdge& first = index.joints[parent_joint[child]];
+      Fail(file, joint.line, Quoted("joint", joint.name),
+           "link '" + joint.child + "' already has the parent joint '" + first.name + "' (line " +
+               std::to_string(first.line) +
+               "); a second parent joint closes a kinematic loop, and a URDF describes a tree in "
+               "which every link has at most one parent joint",
+           "remove joint '" + joint.name + "' or '" + first.name +
+               "', or give it a new child link (closed chains are not supported)");
+    }
+    parent_joint[child] = j;
+  }
+  // Cycles: with at most one parent per link, walk up from every link; meeting a link of the
+  // current walk again closes a cycle. state: 0 unvisited, 1 on the current walk, 2 finished.
+  std::vector<int> state(num_links, 0);
+  for (int start = 0; start < num_links; ++start) {
+    std::vector<int> walk;
+    int l = start;
+    while (l >= 0 && state[l] == 0) {
+      state[l] = 1;
+      walk.push_back(l);
+      l = parent_joint[l] < 0 ? -1 : link_id.at(index.joints[parent_joint[l]].parent);
+    }
+    if (l >= 0 && state[l] == 1) {
+      // The cycle is the part of the walk from l on: l, parent(l), ..., x with parent(x) = l.
+      // Listed top-down: l -> x -> ... -> parent(l) -> l, each link with its parent joint.
+      const auto pos = std::find(walk.begin(), walk.end(), l);
+      std::vector<int> down(pos + 1, walk.end());
+      std::reverse(down.begin(), down.end());
+      down.push_back(l);
+      std::string links = "'" + index.links[l] + "'";
+      std::string joints;
+      int line = 0;
+      for (const int child : down) {
+        const JointEdge& joint = index.joints[parent_joint[child]];
+        if (!joints.empty()) joints += ", ";
+        joints += "'" + joint.name + "' (line " + std::to_string(joint.line) + ")";
+        line = std::max(line, joint.line);
+        links += " -> '" + index.links[child] + "'";
+      }
+      Fail(
+          file, line, "",
+          "the joints " + joints + " form a cycle: link " + links + "; a URDF must describe a tree",
+          "remove one joint of the cycle (closed chains are not supported)");
+    }
+    for (const int k : walk) state[k] = 2;
+  }
+  // One root: the links without a parent joint. The tree with the most links is the robot;
+  // every other one is disconnected from it.
+  std::vector<int> root(num_links, -1);
+  std::vector<int> tree_size(num_links, 0);  // root -> links in its tree
+  std::vector<std::string> roots;
+  for (int l = 0; l < num_links; ++l) {
+    std::vector<int> walk;  // up to the first link whose root is known, or to a root
+    int r = l;
+    while (root[r] < 0 && parent_joint[r] >= 0) {
+      walk.push_back(r);
+      r = link_id.at(index.joints[parent_joint[r]].parent);
+    }
+    if (root[r] < 0) root[r] = r;
+    for (const int k : walk) root[k] = root[r];
+    if (parent_joint[l] < 0) roots.push_back(index.links[l]);
+  }
+  for (int l = 0; l < num_links; ++l) ++tree_size[root[l]];
+  if (roots.size() > 1) {
+    int main_root = -1;  // the largest tree; the first in file order among equals
+    for (int r = 0; r < num_links; ++r) {
+      if (parent_joint[r] < 0 && (main_root < 0 || tree_size[r] > tree_size[main_root])) {
+        main_root = r;
+      }
+    }
+    for (int l = 0; l < num_links; ++l) {
+      if (parent_joint[l] >= 0 || l == main_root) continue;
+      const std::string& name = index.links[l];
+      const int size = tree_size[l];
+      Fail(file, LineOf(index.link_line, name), Quoted("link", name),
+           "the link" +
+               (size > 1 ? " and its " + std::to_string(size - 1) + " descendant link(s)"
+                         : std::string()) +
+               " are not connected to the tree of root link '" + index.links[main_root] +
+               "' (the file has " + std::to_string(roots.size()) + " separate trees, with roots " +
+               ListNames(roots) + ")",
+           "connect '" + name +
+               "' to the robot with a joint (a fixed joint if it does not move), "
+               "or remove it");
+    }
+  }
+}
+
 SourceIndex PreParse(const std::string& file, const std::string& text) {
   TiXmlDocument document;
   document.Parse(text.c_str());
@@ -197,15 +349,41 @@ SourceIndex PreParse(const std::string& file, const std::string& text) {
     const std::string owner = Quoted(tag, name);
     CheckNumbers(file, owner, *element);
     if (tag == "link") {
+      if (const int first = LineOf(index.link_line, name); first > 0) {
+        Fail(file, element->Row(), owner,
+             "a second link has this name (the first is at line " + std::to_string(first) + ")",
+             "give every <link> a unique name");
+      }
       index.link_line.emplace(name, element->Row());
       index.link_order.emplace(name, order++);
+      index.links.push_back(name);
       for (const TiXmlElement* child = element->FirstChildElement(); child != nullptr;
            child = child->NextSiblingElement()) {
         if (child->ValueStr() == "collision") index.collision_lines[name].push_back(child->Row());
         if (child->ValueStr() == "visual") index.visual_lines[name].push_back(child->Row());
       }
     } else if (tag == "joint") {
+      if (const int first = LineOf(index.joint_line, name); first > 0) {
+        Fail(file, element->Row(), owner,
+             "a second joint has this name (the first is at line " + std::to_string(first) + ")",
+             "give every <joint> a unique name");
+      }
       index.joint_line.emplace(name, element->Row());
+      JointEdge edge;
+      edge.name = name;
+      edge.line = element->Row();
+      for (const char* end : {"parent", "child"}) {
+        const TiXmlElement* link = element->FirstChildElement(end);
+        const char* link_name = link == nullptr ? nullptr : link->Attribute("link");
+        if (link_name == nullptr || *link_name == '\0') {
+          Fail(file, link == nullptr ? element->Row() : link->Row(), owner,
+               std::string("the joint has no <") + end + " link=\"...\"/>",
+               std::string("add <") + end + " link=\"NAME\"/> naming the " + end +
+                   " link of the joint");
+        }
+        (std::string(end) == "parent" ? edge.parent : edge.child) = link_name;
+      }
+      index.joints.push_back(std::move(edge));
       const char* type = element->Attribute("type");
       const std::string type_name = type == nullptr ? "" : type;
       if ((type_name == "revolute" || type_name == "prismatic") &&
@@ -217,6 +395,7 @@ SourceIndex PreParse(const std::string& file, const std::string& text) {
       }
     }
   }
+  CheckGraph(file, index);
   return index;
 }
 
@@ -266,11 +445,6 @@ std::string JointTypeName(JointModel::Type type) {
       return "planar";
   }
   return "unknown";
-}
-
-int LineOf(const std::map<std::string, int>& lines, const std::string& name) {
-  const auto it = lines.find(name);
-  return it == lines.end() ? 0 : it->second;
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -451,6 +625,12 @@ void ReadGeometry(const std::string& file, const SourceIndex& index, int link_li
 // The whole model.
 
 std::string ReadFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    Fail(path, 0, "", "the URDF path is a folder, not a file",
+         "give the path of the .urdf file itself (e.g. " +
+             (std::filesystem::path(path) / "robot.urdf").string() + ")");
+  }
   std::ifstream stream(path, std::ios::binary);
   if (!stream) {
     Fail(path, 0, "", "cannot open the URDF file (it does not exist or is not readable)",
@@ -516,7 +696,9 @@ RobotModel ParseModel(const std::string& text, const std::string& path, bool wit
   model.name = urdf_model->getName();
   model.source = path;
 
-  // Depth-first from the root, children in file order, so parents come first.
+  // Depth-first from the root, children in file order, so parents come first. An explicit stack
+  // (CheckGraph has made the links a tree) so that a deep chain cannot overflow the call stack.
+  std::vector<std::pair<const urdf::Link*, int>> stack;  // (link, parent index)
   const std::function<void(const urdf::Link&, int)> add_link = [&](const urdf::Link& link,
                                                                    int parent_index) {
     const int line = LineOf(index.link_line, link.name);
@@ -607,9 +789,16 @@ RobotModel ParseModel(const std::string& text, const std::string& path, bool wit
     std::sort(children.begin(), children.end(), [&](const auto& a, const auto& b) {
       return LineOf(index.link_order, a->name) < LineOf(index.link_order, b->name);
     });
-    for (const auto& child : children) add_link(*child, this_index);
+    for (auto it = children.rbegin(); it != children.rend(); ++it) {
+      stack.emplace_back(it->get(), this_index);
+    }
   };
-  add_link(*root, -1);
+  stack.emplace_back(root.get(), -1);
+  while (!stack.empty()) {
+    const auto [link, parent_index] = stack.back();
+    stack.pop_back();
+    add_link(*link, parent_index);
+  }
   return model;
 }
 
@@ -715,6 +904,18 @@ ik::ChainDescription ExtractChain(const RobotModel& model, const std::string& ba
                "', but Reflex's chain supports only revolute joints (fixed joints are folded in)",
            "make the joint revolute (with <limit>) or fixed, or choose a base and tip whose path "
            "avoids it");
+    }
+    if (static_cast<int>(chain.joints.size()) == ik::kMaxJoints) {
+      int revolute = 0;
+      for (const int j : path) revolute += model.joints[j].type == JointModel::kRevolute ? 1 : 0;
+      Fail(file, joint.source_line, Quoted("joint", joint.name),
+           "the chain from '" + base_link + "' to '" + tip_link + "' has " +
+               std::to_string(revolute) + " revolute joints, more than the " +
+               std::to_string(ik::kMaxJoints) +
+               " Reflex supports (ik::kMaxJoints, the fixed capacity that keeps the control tick "
+               "free of heap allocation); this is the first joint beyond the limit",
+           "choose a base and tip at most " + std::to_string(ik::kMaxJoints) +
+               " revolute joints apart, or make the extra joints fixed");
     }
     ik::JointDescription description;
     description.name = joint.name;

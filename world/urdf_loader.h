@@ -16,7 +16,13 @@
 /// The URDF is validated as a whole by both loaders: the XML must parse, numbers must be finite,
 /// revolute and prismatic joints need a <limit> with lower <= upper, velocity > 0 and effort
 /// >= 0, moving joints need a non-zero axis (a non-unit axis is normalised) and masses must not
-/// be negative. urdfdom's console output is captured and reported in the exception instead.
+/// be negative. The links and joints must form one tree, which the loaders check on the XML
+/// before urdfdom sees it (urdfdom itself accepts a link with two parent joints, keeping the
+/// last, and the tree walk would then never end): names of links and of joints are unique,
+/// every joint has a <parent link> and a <child link> that name two different defined links, no
+/// link has two parent joints (a closed kinematic loop), the joints form no cycle, and there is
+/// one root (no link or subtree is disconnected from the rest). A path that is a folder is
+/// refused as such. urdfdom's console output is captured and reported in the exception instead.
 /// The loaders temporarily replace console_bridge's global output handler, so do not load URDFs
 /// from two threads at once.
 
@@ -40,8 +46,8 @@ namespace reflex::world {
 /// @param tip_link Name of the tip link T, a descendant of B.
 /// @throws std::exception if the file cannot be read or is not a valid URDF (see the file
 /// comment), if a link name is unknown, if the tip is not a descendant of the base, if a joint on
-/// the chain is neither revolute nor fixed (prismatic, continuous, floating, planar), or if the
-/// chain has no revolute joint.
+/// the chain is neither revolute nor fixed (prismatic, continuous, floating, planar), if the
+/// chain has no revolute joint, or if it has more than ik::kMaxJoints (16) revolute joints.
 ik::ChainDescription LoadChainFromUrdf(const std::string& urdf_path,
                                        const std::string& base_link = "base",
                                        const std::string& tip_link = "left_hand");

@@ -6,6 +6,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -289,20 +290,216 @@ TEST_F(UrdfLoaderTest, MalformedXmlReportsTheLineAndStaysQuiet) {
 }
 
 TEST_F(UrdfLoaderTest, UrdfdomRejectionIsReportedNotPrinted) {
-  // j2 names a child link that does not exist: urdfdom refuses the file.
-  const std::string path =
-      Write(Robot(Link("a") + Link("b") + Revolute("j1", "a", "b") + Revolute("j2", "b", "ghost")));
+  // j2 has a type urdfdom does not know: urdfdom refuses the file (the graph checks pass).
+  std::string text = TwoJointChain();
+  const std::string from = "name=\"j2\" type=\"revolute\"";
+  text.replace(text.find(from), from.size(), "name=\"j2\" type=\"hinge\"");
+  const std::string path = Write(text);
   ::testing::internal::CaptureStderr();
   ::testing::internal::CaptureStdout();
   const std::string message = ChainErrorOf(path, "a", "b");
   const std::string err = ::testing::internal::GetCapturedStderr();
   const std::string out = ::testing::internal::GetCapturedStdout();
-  EXPECT_THAT(message, HasSubstr(path));
+  EXPECT_THAT(message, HasSubstr(path + ":13:"));
   EXPECT_THAT(message, HasSubstr("urdfdom rejected the file"));
-  EXPECT_THAT(message, HasSubstr("ghost"));
+  EXPECT_THAT(message, HasSubstr("hinge"));
   EXPECT_THAT(message, HasSubstr("Fix:"));
   EXPECT_EQ(err, "");
   EXPECT_EQ(out, "");
+}
+
+// -------------------------------------------------------------------------------------------------
+// Bad graphs: the links and joints must form one tree. Each case is refused, with the line of the
+// offending element, before urdfdom (which accepts some of them) sees the file, by both loaders
+// and without printing anything.
+
+// The line of the first occurrence of `needle` in `text` (1-based); 0 if absent.
+int LineIn(const std::string& text, const std::string& needle) {
+  const std::size_t at = text.find(needle);
+  if (at == std::string::npos) return 0;
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + at, '\n'));
+}
+
+class UrdfGraphTest : public UrdfLoaderTest {
+ protected:
+  // Writes `text` and returns the message that both file loaders throw (they must agree); the
+  // in-memory loader refuses it too, and nothing is printed.
+  std::string ErrorOf(const std::string& text) {
+    path_ = Write(text);
+    ::testing::internal::CaptureStderr();
+    ::testing::internal::CaptureStdout();
+    const std::string message = ModelErrorOfRobot(path_);
+    const std::string chain_message = ChainErrorOf(path_, "a", "b");
+    const std::string from_string =
+        ModelErrorOf([&] { LoadRobotModelFromString(text, "memory.urdf"); });
+    EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+    EXPECT_EQ(::testing::internal::GetCapturedStdout(), "");
+    EXPECT_EQ(chain_message, message);
+    EXPECT_THAT(from_string, HasSubstr("memory.urdf:"));
+    return message;
+  }
+  std::string path_;
+};
+
+TEST_F(UrdfGraphTest, SecondParentJointClosesALoop) {
+  // a -> b -> d and a -> c -> d: d gets a second parent joint, j4 (the case that crashed).
+  const std::string text =
+      Robot(Link("a") + Link("b") + Link("c") + Link("d") + Revolute("j1", "a", "b") +
+            Revolute("j2", "a", "c") + Revolute("j3", "b", "d") + Revolute("j4", "c", "d"));
+  const std::string message = ErrorOf(text);
+  EXPECT_THAT(message, HasSubstr(path_ + ":" + std::to_string(LineIn(text, "<joint name=\"j4\"")) +
+                                 ": error: joint 'j4': "));
+  EXPECT_THAT(message, HasSubstr("link 'd' already has the parent joint 'j3' (line " +
+                                 std::to_string(LineIn(text, "<joint name=\"j3\"")) + ")"));
+  EXPECT_THAT(message, HasSubstr("closes a kinematic loop"));
+  EXPECT_THAT(message, HasSubstr("Fix: remove joint 'j4' or 'j3'"));
+}
+
+TEST_F(UrdfGraphTest, JointBackToTheRootIsASecondParentOrACycle) {
+  // a -> b -> c and c -> a: no link has two parents, but there is no root and a cycle.
+  const std::string text = Robot(Link("a") + Link("b") + Link("c") + Revolute("j1", "a", "b") +
+                                 Revolute("j2", "b", "c") + Revolute("j3", "c", "a"));
+  const std::string message = ErrorOf(text);
+  // Reported at the cycle's last joint in the file.
+  EXPECT_THAT(message, HasSubstr(path_ + ":" + std::to_string(LineIn(text, "<joint name=\"j3\"")) +
+                                 ": error: "));
+  EXPECT_THAT(message, HasSubstr("form a cycle: link 'a' -> 'b' -> 'c' -> 'a'"));
+  EXPECT_THAT(message,
+              HasSubstr("'j1' (line " + std::to_string(LineIn(text, "<joint name=\"j1\"")) + ")"));
+  EXPECT_THAT(message, HasSubstr("Fix: remove one joint of the cycle"));
+}
+
+TEST_F(UrdfGraphTest, CycleBesideAValidTree) {
+  // a -> b is a tree; c -> d -> c is a separate cycle (each link has one parent joint).
+  const std::string text =
+      Robot(Link("a") + Link("b") + Link("c") + Link("d") + Revolute("j1", "a", "b") +
+            Fixed("f1", "c", "d") + Fixed("f2", "d", "c"));
+  const std::string message = ErrorOf(text);
+  EXPECT_THAT(message, HasSubstr("form a cycle: link 'c' -> 'd' -> 'c'"));
+  EXPECT_THAT(message, HasSubstr(path_ + ":" + std::to_string(LineIn(text, "<joint name=\"f2\"")) +
+                                 ": error: "));
+}
+
+TEST_F(UrdfGraphTest, JointConnectingALinkToItself) {
+  const std::string text =
+      Robot(Link("a") + Link("b") + Revolute("j1", "a", "b") + Revolute("j2", "b", "b"));
+  const std::string message = ErrorOf(text);
+  EXPECT_THAT(message, HasSubstr(path_ + ":" + std::to_string(LineIn(text, "<joint name=\"j2\"")) +
+                                 ": error: joint 'j2': "));
+  EXPECT_THAT(message, HasSubstr("parent and child are the same link 'b'"));
+  EXPECT_THAT(message, HasSubstr("Fix: connect two different links"));
+}
+
+TEST_F(UrdfGraphTest, DisconnectedLink) {
+  const std::string text = Robot(Link("a") + Link("b") + Link("c") + Link("island") +
+                                 Revolute("j1", "a", "b") + Revolute("j2", "b", "c"));
+  const std::string message = ErrorOf(text);
+  EXPECT_THAT(message,
+              HasSubstr(path_ + ":" + std::to_string(LineIn(text, "<link name=\"island\"")) +
+                        ": error: link 'island': "));
+  EXPECT_THAT(message, HasSubstr("not connected to the tree of root link 'a'"));
+  EXPECT_THAT(message, HasSubstr("2 separate trees, with roots 'a', 'island'"));
+  EXPECT_THAT(message, HasSubstr("Fix: connect 'island' to the robot with a joint"));
+}
+
+TEST_F(UrdfGraphTest, DisconnectedSubtreeIsNamedByItsRoot) {
+  // The larger tree (x -> y -> z) is the robot; a -> b is the disconnected part.
+  const std::string text =
+      Robot(Link("a") + Link("b") + Link("x") + Link("y") + Link("z") + Revolute("j1", "a", "b") +
+            Revolute("j2", "x", "y") + Revolute("j3", "y", "z"));
+  const std::string message = ErrorOf(text);
+  EXPECT_THAT(message, HasSubstr("link 'a': the link and its 1 descendant link(s) are not "
+                                 "connected to the tree of root link 'x'"));
+}
+
+TEST_F(UrdfGraphTest, JointNamingAMissingLink) {
+  for (const bool parent : {true, false}) {
+    SCOPED_TRACE(parent ? "parent" : "child");
+    const std::string text =
+        Robot(Link("a") + Link("b") + Revolute("j1", "a", "b") +
+              (parent ? Revolute("j2", "ghost", "b") : Revolute("j2", "b", "ghost")));
+    const std::string message = ErrorOf(text);
+    EXPECT_THAT(message,
+                HasSubstr(path_ + ":" + std::to_string(LineIn(text, "<joint name=\"j2\"")) +
+                          ": error: joint 'j2': "));
+    EXPECT_THAT(message, HasSubstr(std::string("the ") + (parent ? "parent" : "child") +
+                                   " link 'ghost' is not defined by any <link> (the links are "
+                                   "'a', 'b')"));
+    EXPECT_THAT(message, HasSubstr("Fix: add <link name=\"ghost\"/> or correct the link name"));
+  }
+}
+
+TEST_F(UrdfGraphTest, JointWithoutChildElement) {
+  const std::string joint =
+      "  <joint name=\"j2\" type=\"fixed\">\n    <parent link=\"b\"/>\n  </joint>\n";
+  const std::string text = Robot(Link("a") + Link("b") + Revolute("j1", "a", "b") + joint);
+  const std::string message = ErrorOf(text);
+  EXPECT_THAT(message, HasSubstr(path_ + ":" + std::to_string(LineIn(text, "<joint name=\"j2\"")) +
+                                 ": error: joint 'j2': the joint has no <child link=\"...\"/>"));
+  EXPECT_THAT(message, HasSubstr("Fix: add <child link=\"NAME\"/>"));
+}
+
+TEST_F(UrdfGraphTest, DuplicateLinkAndJointNames) {
+  const std::string links = Robot(Link("a") + Link("b") + Link("a") + Revolute("j1", "a", "b"));
+  const std::string link_message = ErrorOf(links);
+  EXPECT_THAT(link_message, HasSubstr(path_ + ":5: error: link 'a': a second link has this name "
+                                              "(the first is at line 3)"));
+  EXPECT_THAT(link_message, HasSubstr("Fix: give every <link> a unique name"));
+  const std::string joints = Robot(Link("a") + Link("b") + Link("c") + Revolute("j1", "a", "b") +
+                                   Revolute("j1", "b", "c"));
+  EXPECT_THAT(ErrorOf(joints), HasSubstr(":13: error: joint 'j1': a second joint has this name "
+                                         "(the first is at line 6)"));
+}
+
+TEST_F(UrdfGraphTest, RobotWithoutLinks) {
+  EXPECT_THAT(ErrorOf(Robot("")), HasSubstr(": error: the robot has no <link>"));
+}
+
+// A chain a0 -> a1 -> ... -> a<joints> of revolute joints j1 ... j<joints>.
+std::string LongChain(int joints) {
+  std::string body;
+  for (int i = 0; i <= joints; ++i) body += Link("a" + std::to_string(i));
+  for (int i = 1; i <= joints; ++i) {
+    body += Revolute("j" + std::to_string(i), "a" + std::to_string(i - 1), "a" + std::to_string(i));
+  }
+  return Robot(body);
+}
+
+TEST_F(UrdfLoaderTest, ChainOfSixteenJointsLoadsAndSeventeenIsRefusedWithTheLimit) {
+  const std::string sixteen = Write(LongChain(16), "sixteen.urdf");
+  EXPECT_EQ(LoadChainFromUrdf(sixteen, "a0", "a16").joints.size(), 16u);
+  const std::string text = LongChain(17);
+  const std::string path = Write(text, "seventeen.urdf");
+  EXPECT_NO_THROW(LoadRobotModel(path));  // the tree is fine; the chain is too long
+  EXPECT_EQ(LoadChainFromUrdf(path, "a1", "a17").joints.size(), 16u);
+  const std::string message = ChainErrorOf(path, "a0", "a17");
+  EXPECT_THAT(message,
+              HasSubstr(path + ":" + std::to_string(LineIn(text, "<joint name=\"j17\"")) +
+                        ": error: joint 'j17': the chain from 'a0' to 'a17' has 17 revolute "
+                        "joints, more than the 16 Reflex supports (ik::kMaxJoints"));
+  EXPECT_THAT(message, HasSubstr("Fix: choose a base and tip at most 16 revolute joints apart"));
+}
+
+TEST_F(UrdfLoaderTest, DeepChainOfFixedJointsLoads) {
+  // 3000 links deep: the tree walk uses no recursion, so depth is bounded by memory only.
+  std::string body;
+  constexpr int kDepth = 3000;
+  for (int i = 0; i <= kDepth; ++i) body += Link("a" + std::to_string(i));
+  for (int i = 1; i <= kDepth; ++i) {
+    body += Fixed("f" + std::to_string(i), "a" + std::to_string(i - 1), "a" + std::to_string(i));
+  }
+  const RobotModel model = LoadRobotModel(Write(Robot(body)));
+  ASSERT_EQ(model.links.size(), static_cast<std::size_t>(kDepth + 1));
+  EXPECT_EQ(model.links.back().name, "a" + std::to_string(kDepth));
+  EXPECT_EQ(model.links.back().parent_link_index, kDepth - 1);
+}
+
+TEST_F(UrdfLoaderTest, PathThatIsAFolder) {
+  const std::string path = folder_.string();
+  const std::string message = ModelErrorOfRobot(path);
+  EXPECT_THAT(message, HasSubstr(path + ": error: the URDF path is a folder, not a file"));
+  EXPECT_THAT(message, HasSubstr("Fix: give the path of the .urdf file itself"));
+  EXPECT_THAT(ChainErrorOf(path), HasSubstr("is a folder"));
 }
 
 TEST_F(UrdfLoaderTest, UnknownBaseLink) {
