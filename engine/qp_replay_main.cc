@@ -4,7 +4,8 @@
 //   reflex_qp_replay [--kkt] [--cold] DIR    solves every *.qp file of DIR in name order, as a
 //                                            sequence warm-started from the previous solve
 //
-// Exit status: 0 if every problem is solved to optimality, 1 if some is not (infeasible, ...),
+// Exit status: 0 if every problem is solved to optimality, 1 if some is not (infeasible,
+// unbounded, ...),
 // 2 for a usage error, a missing file or a malformed file.
 
 #include <algorithm>
@@ -24,7 +25,8 @@ constexpr char kUsage[] =
     "usage: reflex_qp_replay [--kkt] [--cold] PATH\n"
     "\n"
     "Solves reflex-qp files with Reflex's QP solver and prints, for each, the status, the\n"
-    "iterations, the objective and x (with --kkt also the KKT residuals).\n"
+    "iterations, the objective and x (with --kkt also the KKT residuals). The status is one\n"
+    "of optimal, infeasible, unbounded, max_iterations, not_convex, invalid_input.\n"
     "\n"
     "  PATH     a .qp file, or a folder: every *.qp file in it is solved in name order as a\n"
     "           sequence, each solve warm-started from the previous one's active set\n"

@@ -426,13 +426,15 @@ const JointVector& IkController::Tick(double t, const Eigen::Ref<const Eigen::Ve
   bool ok = SolveProblem(first);
   diagnostics_.first_status = diagnostics_.qp_status;
   ProblemKind used = first;
-  if (!ok) {
+  // Unbounded: the problem itself is broken (not a conflict a relaxation resolves): safe stop.
+  const auto broken = [this] { return diagnostics_.qp_status == QpStatus::kUnbounded; };
+  if (!ok && !broken()) {
     FillProblem(kRelaxedFallback, options_.relaxation.stiffness.q_high);
     ok = SolveProblem(kRelaxedFallback);
     used = kRelaxedFallback;
     diagnostics_.fallback = Fallback::kRelaxed;
   }
-  if (!ok) {
+  if (!ok && !broken()) {
     FillProblem(kSoft, options_.relaxation.stiffness.q_high);
     ok = SolveProblem(kSoft);
     used = kSoft;

@@ -32,7 +32,9 @@
 ///     extra slack s ≥ 0 shared by all collision rows, weighted by `violation_weight`, which
 ///     minimises the largest violation; the violation is reported;
 ///  4. if that fails too (numerical trouble): a safe stop, q̇ = the point of the joint bounds
-///     closest to zero.
+///     closest to zero. A solve that reports QpStatus::kUnbounded (a broken problem: every
+///     variable of a well-formed tick has finite bounds) goes straight to the safe stop, with that
+///     status in TickDiagnostics::qp_status.
 /// After the solve the command is checked against the bounds and rows it had to meet; a
 /// violation beyond `check_tolerance` is reported (TickDiagnostics::check_failed), never hidden.
 ///

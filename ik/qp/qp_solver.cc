@@ -14,6 +14,16 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // so that round-off in r does not drop constraints that do not block the step.
 constexpr double kRatioTolerance = 1e-12;
 
+// Unboundedness certificate (see qp_solver.h): the regularisation carries x when its elasticity
+// is at least this; the direction may approach a finite side of a unit-norm row by at most this
+// fraction of its length (round-off in d = Z Zᵀ x stays near 1e-11 even at κ = 1e10; a bounded
+// problem whose blocking row makes an angle below 1e-8 with d has its minimiser beyond 1e8 times
+// that row's distance, which a double-precision answer cannot locate anyway).
+constexpr double kUnboundedElasticity = 0.5;
+constexpr double kRecessionTolerance = 1e-8;
+// Power steps of the unboundedness test: 20 shrink a mixed-in direction of curvature ε by 2⁻²⁰.
+constexpr int kUnboundedPowerSteps = 20;
+
 }  // namespace
 
 const char* ToString(QpStatus status) {
@@ -28,6 +38,8 @@ const char* ToString(QpStatus status) {
       return "not_convex";
     case QpStatus::kInvalidInput:
       return "invalid_input";
+    case QpStatus::kUnbounded:
+      return "unbounded";
   }
   return "unknown";
 }
@@ -191,7 +203,6 @@ bool QpSolver::Cholesky(const Eigen::MatrixXd& H, double shift, double* min_pivo
 }
 
 bool QpSolver::Factorize(const QpProblem& problem, QpResult* result) {
-  const int n = n_;
   const Eigen::MatrixXd& H = problem.H;
   const double scale = h_scale_;  // max(1, max |H_ij|), from InputIsValid
   double min_pivot = 0.0;
@@ -201,6 +212,12 @@ bool QpSolver::Factorize(const QpProblem& problem, QpResult* result) {
     if (!Cholesky(H, options_.regularization * scale, &min_pivot)) return false;
     result->regularized = true;
   }
+  ComputeJ();
+  return true;
+}
+
+void QpSolver::ComputeJ() {
+  const int n = n_;
   // J = L⁻ᵀ (upper triangular). Row r of J is column r of L⁻¹, found by forward substitution
   // L z = e_r in axpy form (z is built in w_).
   double* z = w_.data();
@@ -218,7 +235,6 @@ bool QpSolver::Factorize(const QpProblem& problem, QpResult* result) {
   }
   // Column c of J has nonzeros in its first c + 1 rows only; RotateD and ComputeD use this.
   for (int c = 0; c < n; ++c) ext_[c] = c + 1;
-  return true;
 }
 
 // The checks of QpProblem::Validate except the finiteness of A, which PrepareConstraints
@@ -502,6 +518,140 @@ void QpSolver::ComputeWorkingSetPoint() {
   for (int i = 0; i < q; ++i) u_[i] += w[i];
 }
 
+// Makes the working set dual feasible: while an inequality multiplier is negative, drops the
+// most negative one and recomputes the point.
+void QpSolver::MakeDualFeasible() {
+  for (;;) {
+    int worst = -1;
+    double worst_u = 0.0;
+    for (int i = 0; i < q_; ++i) {
+      if (!ws_equality_[i] && u_[i] < worst_u) {
+        worst_u = u_[i];
+        worst = i;
+      }
+    }
+    if (worst < 0) return;
+    DropFromWorkingSet(worst);
+    ComputeWorkingSetPoint();
+  }
+}
+
+// Whether every equality found dependent on the working set holds at x.
+bool QpSolver::RedundantEqualitiesHold() const {
+  const double tol = options_.feasibility_tolerance;
+  for (int k = 0; k < m_ + n_; ++k) {
+    if (slot_[k] != Slot::kRedundant) continue;
+    const double v = NormalDot(k, x_.data());
+    if (std::abs(v - lo_[k]) > tol * (1.0 + std::abs(lo_[k]))) return false;
+  }
+  return true;
+}
+
+// Rebuilds the factors of the working set from scratch, undoing the round-off of every update
+// since the solve began: J from the Cholesky factor, R by adding the working set again in its
+// order (a constraint now found dependent leaves it: an inequality becomes free, an equality
+// redundant), then the exact working-set point and multipliers, made dual feasible.
+void QpSolver::Refactorize() {
+  ComputeJ();
+  const int old_q = q_;
+  q_ = 0;
+  for (int i = 0; i < old_q; ++i) {
+    // Entry i is read before AddToWorkingSet writes position q_ ≤ i.
+    const int k = ws_index_[i];
+    const double sign = ws_sign_[i];
+    const bool equality = ws_equality_[i] != 0;
+    slot_[k] = Slot::kFree;
+    if (!AddToWorkingSet(k, sign, equality, 0.0) && equality) slot_[k] = Slot::kRedundant;
+  }
+  ComputeWorkingSetPoint();
+  MakeDualFeasible();
+}
+
+// The unboundedness test of qp_solver.h on the current (regularised, optimal) working set.
+bool QpSolver::IsUnbounded(const QpProblem& problem) {
+  const int n = n_;
+  const int q = q_;
+  const double eps = options_.regularization * h_scale_;
+  const double* x = x_.data();
+  double x2 = 0.0;
+  for (int j = 0; j < n; ++j) x2 += x[j] * x[j];
+  if (!(x2 > 0.0)) return false;
+  // z = Zᵀx with Z = J's columns q..n-1 (column c is nonzero in its first ext_[c] rows).
+  double* z = w_.data();
+  double z2 = 0.0;
+  for (int c = q; c < n; ++c) {
+    const double* jc = &J_(0, c);
+    double sum = 0.0;
+    for (int i = 0; i < ext_[c]; ++i) sum += jc[i] * x[i];
+    z[c] = sum;
+    z2 += sum * sum;
+  }
+  if (!(eps * z2 >= kUnboundedElasticity * x2)) return false;
+  // Candidate directions, from x: d = Z Zᵀx, then power steps d ← Z Zᵀ d, which keep the null
+  // directions of the reduced Hessian and shrink one of curvature λ by ε / (λ + ε) per step (a
+  // direction of curvature near ε, bounded but far, may be mixed in and meet a constraint).
+  // If none certifies, the same over all of J (J Jᵀ = (H + εI)⁻¹, so the steps converge to
+  // H's own null space, whatever the working set): the regularised x may lie along a direction
+  // of the working set's null space that is bounded further out while H has an unbounded one.
+  double* d = d_.data();
+  for (int family = 0; family < 2; ++family) {
+    const int first = family == 0 ? q : 0;
+    if (family == 1 && q == 0) break;  // the same family again
+    for (int j = 0; j < n; ++j) d[j] = x[j];
+    for (int step = 0; step < kUnboundedPowerSteps; ++step) {
+      z2 = 0.0;
+      for (int c = first; c < n; ++c) {
+        const double* jc = &J_(0, c);
+        double sum = 0.0;
+        for (int i = 0; i < ext_[c]; ++i) sum += jc[i] * d[i];
+        z[c] = sum;
+        z2 += sum * sum;
+      }
+      if (!(z2 > 0.0) || !std::isfinite(z2)) break;
+      const double z_scale = 1.0 / std::sqrt(z2);
+      for (int j = 0; j < n; ++j) d[j] = 0.0;
+      for (int c = first; c < n; ++c) {
+        const double* jc = &J_(0, c);
+        const double zc = z[c] * z_scale;
+        for (int i = 0; i < ext_[c]; ++i) d[i] += jc[i] * zc;
+      }
+      if (IsRecessionOfDecrease(problem, eps)) return true;
+    }
+  }
+  return false;
+}
+
+// Whether d_ (n entries) certifies unboundedness (see qp_solver.h): curvature dᵀHd ≤ ε |d|²,
+// slope (Hx + g)ᵀd = xᵀ(Hd) + gᵀd < 0, and no finite side of any constraint approached by more
+// than kRecessionTolerance · |d|.
+bool QpSolver::IsRecessionOfDecrease(const QpProblem& problem, double eps) const {
+  const int n = n_;
+  const double* d = d_.data();
+  const double* x = x_.data();
+  double d2 = 0.0;
+  for (int j = 0; j < n; ++j) d2 += d[j] * d[j];
+  if (!(d2 > 0.0) || !std::isfinite(d2)) return false;
+  double curvature = 0.0;
+  double slope = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const double* hj = &problem.H(0, j);
+    double hd = 0.0;
+    for (int i = 0; i < n; ++i) hd += hj[i] * d[i];
+    curvature += d[j] * hd;
+    slope += x[j] * hd + problem.g[j] * d[j];
+  }
+  if (!(curvature <= eps * d2) || !(slope < 0.0)) return false;
+  const double reach = kRecessionTolerance * std::sqrt(d2);
+  for (int k = 0; k < m_ + n; ++k) {
+    if (slot_[k] == Slot::kIgnored) continue;
+    const double v = NormalDot(k, d);
+    if ((std::isfinite(lo_[k]) && v < -reach) || (std::isfinite(hi_[k]) && v > reach)) {
+      return false;
+    }
+  }
+  return true;
+}
+
 // The free constraint with the largest relative violation, or -1 if none exceeds the
 // tolerance. *sign is +1 for a violated lower side, -1 for an upper side.
 int QpSolver::FindMostViolated(double* sign) {
@@ -688,38 +838,22 @@ QpResult QpSolver::Solve(const QpProblem& problem, const QpWarmStart* warm_start
   }
   if (q_ > 0) ComputeWorkingSetPoint();
   // Make the start dual feasible: drop the most negative inequality multiplier until none is.
-  for (;;) {
-    int worst = -1;
-    double worst_u = 0.0;
-    for (int i = 0; i < q_; ++i) {
-      if (!ws_equality_[i] && u_[i] < worst_u) {
-        worst_u = u_[i];
-        worst = i;
-      }
-    }
-    if (worst < 0) break;
-    DropFromWorkingSet(worst);
-    ComputeWorkingSetPoint();
-  }
+  MakeDualFeasible();
   result.initial_active = q_;
   // Dependent equalities must hold at the minimiser over the independent ones.
-  if (has_redundant) {
-    for (int k = 0; k < nc; ++k) {
-      if (slot_[k] != Slot::kRedundant) continue;
-      const double v = NormalDot(k, x_.data());
-      if (std::abs(v - lo_[k]) > tol * (1.0 + std::abs(lo_[k]))) {
-        return finish(QpStatus::kInfeasible);
-      }
-    }
-  }
+  if (has_redundant && !RedundantEqualitiesHold()) return finish(QpStatus::kInfeasible);
 
   // Phase 3: the dual iterations.
   bool point_is_exact = true;  // x, u recomputed from the factors since the last step
+  bool factors_fresh = true;   // no working-set change since the factors were built
   for (;;) {
     double sign = 1.0;
     const int p = FindMostViolated(&sign);
     if (p < 0) {
-      if (point_is_exact) return finish(QpStatus::kOptimal);
+      if (point_is_exact) {
+        if (result.regularized && IsUnbounded(problem)) return finish(QpStatus::kUnbounded);
+        return finish(QpStatus::kOptimal);
+      }
       // Remove the drift of the incremental updates, then check once more.
       ComputeWorkingSetPoint();
       point_is_exact = true;
@@ -756,7 +890,15 @@ QpResult QpSolver::Solve(const QpProblem& problem, const QpWarmStart* warm_start
           q_ >= n || !(std::abs(dq) > options_.linear_dependence_tolerance * norm_d);
       const double violation = sign * NormalDot(p, x_.data()) - b;
       const double t2 = dependent ? kInf : std::max(0.0, -violation / (dq * dq));
-      if (dependent && blocking < 0) return finish(QpStatus::kInfeasible);
+      if (dependent && blocking < 0) {
+        if (factors_fresh) return finish(QpStatus::kInfeasible);
+        // Confirm on fresh factors and the exact point (see qp_solver.h) before the verdict.
+        Refactorize();
+        if (!RedundantEqualitiesHold()) return finish(QpStatus::kInfeasible);
+        factors_fresh = true;
+        point_is_exact = true;
+        break;
+      }
       const double t = std::min(t1, t2);
       if (!dependent) {
         const double step = t * dq;
@@ -766,6 +908,7 @@ QpResult QpSolver::Solve(const QpProblem& problem, const QpWarmStart* warm_start
       }
       for (int i = 0; i < q_; ++i) u_[i] -= t * r_[i];
       u_p += t;
+      factors_fresh = false;
       if (!dependent && t2 <= t1) {
         InstallColumn(p, sign, false, u_p);
         break;

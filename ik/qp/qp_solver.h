@@ -39,6 +39,35 @@
 /// the status is kNotConvex) and then solves with H + regularization · s · I. QpResult::regularized
 /// says so; the solution then carries a stationarity error of about regularization · s · |x|.
 ///
+/// Unboundedness: only a semidefinite H can leave the objective unbounded below, and the
+/// regularised problem always has a minimiser, however far (H = 0, g ≠ 0 and no bound gives
+/// x = −g / (regularization · s)). So when a regularised solve is about to be declared optimal,
+/// the solver measures how much of x the regularisation carries: with ε = regularization · s and
+/// Z the null-space part of the factors (the directions the working set leaves free), the
+/// elasticity e = ε |Zᵀx|² / |x|² (in [0, 1]: −(ε / |x|²) xᵀ ∂x/∂ε) is 1 when x only exists
+/// because of the shift and ≈ 0 when the problem fixes x. If e ≥ ½, the direction d = Z Zᵀ x
+/// (then up to 19 power steps d ← Z Zᵀ d, which filter out directions of curvature near ε) is
+/// checked as a certificate: curvature dᵀHd ≤ ε |d|² (no more than the shift, the solver's own
+/// zero of curvature), slope (Hx + g)ᵀd < 0, and d a recession direction of every constraint
+/// (no finite side it approaches, to 1e-8 of |d| on the unit-norm rows). Then the objective
+/// decreases along d at least to twice the distance the returned x lies at, and the status is
+/// kUnbounded; otherwise kOptimal, with the regularisation error described below (a limitation:
+/// when several directions of curvature far below ε exist and only some of them are recession
+/// directions, d mixes them and the certificate can fail). The check costs O(n² + mn) per step
+/// and runs only on regularised solves that are about to end optimal with e ≥ ½.
+///
+/// Infeasibility verdicts are taken on fresh factors: the dual method decides "infeasible"
+/// when the violated constraint is linearly dependent on the working set and no multiplier can
+/// be dropped — a test on J, R and x, which the Givens updates and the incremental steps of x
+/// make drift on ill-conditioned problems (κ(H) ≈ 1e10, many dependent active constraints).
+/// So before the verdict the solver rebuilds J from the Cholesky factor and R by adding the
+/// working set again, recomputes the working-set point and multipliers (dropping negative
+/// ones), and resumes the iterations; only a verdict reached with no working-set change since
+/// that rebuild is returned. With exact factors the verdict is a Farkas certificate: the
+/// violated normal is a combination N r of the working set with r ≤ 0 on its inequalities,
+/// and the violation at the exact working-set point is bᵀλ > 0 for the dual ray λ = (1, −r).
+/// The rebuild costs O(n³) and runs only when infeasibility is about to be declared.
+///
 /// Multiplier sign convention (as qpOASES): at a solution Hx + g = Aᵀ y_rows + y_bounds, with
 /// y > 0 when the lower side is active, y < 0 when the upper side is active, and any sign on an
 /// equality.
@@ -60,6 +89,8 @@ enum class QpStatus {
   kMaxIterations,  ///< QpSolverOptions::max_iterations reached first.
   kNotConvex,      ///< H has an eigenvalue below −convexity_tolerance · max(1, max|H_ij|).
   kInvalidInput,   ///< QpProblem::Validate fails, n < 1, or the sizes exceed the reserved ones.
+  kUnbounded,      ///< The objective decreases without bound on the feasible set (see the file
+                   ///< comment, "Unboundedness"). Appended last: the values above are recorded.
 };
 
 /// A short lower-case name for @p status, e.g. "optimal", "infeasible".
@@ -155,9 +186,10 @@ KktResiduals ComputeKktResiduals(const QpProblem& problem,
 /// Results: after Solve, x(), y_rows(), y_bounds() and active_set() describe the returned point.
 /// They are always finite. On kOptimal, x is the optimum. On kInfeasible or kMaxIterations, x is
 /// the last iterate (the minimiser over the working set at that moment), the multipliers and
-/// active set are those of that working set. On kInvalidInput or kNotConvex, x = 0, the
-/// multipliers are 0 and the active set is empty (all kInactive, sized as the problem when the
-/// sizes fit).
+/// active set are those of that working set. On kUnbounded, x is the regularised minimiser, a
+/// feasible point far along a direction of unbounded decrease, with its multipliers. On
+/// kInvalidInput or kNotConvex, x = 0, the multipliers are 0 and the active set is empty (all
+/// kInactive, sized as the problem when the sizes fit).
 ///
 /// Not thread-safe: one solver per thread.
 class QpSolver {
@@ -210,6 +242,12 @@ class QpSolver {
   void InstallColumn(int k, double sign, bool equality, double multiplier);
   void DropFromWorkingSet(int position);
   void ComputeWorkingSetPoint();
+  void ComputeJ();
+  void MakeDualFeasible();
+  bool RedundantEqualitiesHold() const;
+  void Refactorize();
+  bool IsUnbounded(const QpProblem& problem);
+  bool IsRecessionOfDecrease(const QpProblem& problem, double eps) const;
   int FindMostViolated(double* sign);
   void FinishOutputs(const QpProblem& problem, QpResult* result, bool keep_point);
   void ClearOutputs();

@@ -8,6 +8,13 @@ reflex_add_test(qp_alglib_test SOURCES qp_alglib_test.cc DEPS reflex::qp ${ALGLI
                 LABELS unit)
 target_include_directories(qp_alglib_test SYSTEM PRIVATE ${ALGLIB_INCLUDE_DIRS})
 
+# Hard problems (κ up to 1e10, n up to 300, many dependent active rows): feasible, infeasible and
+# unbounded by construction, with ALGLIB as the oracle of the optimal value.
+reflex_add_test(qp_ill_conditioned_test SOURCES qp_ill_conditioned_test.cc DEPS reflex::qp
+                ${ALGLIB_LIB} LABELS unit)
+target_include_directories(qp_ill_conditioned_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_include_directories(qp_ill_conditioned_test SYSTEM PRIVATE ${ALGLIB_INCLUDE_DIRS})
+
 # The no-allocation test compiles the solver source itself with EIGEN_RUNTIME_NO_MALLOC (the
 # macro changes Eigen's inline code, so linking reflex::qp built without it would be an ODR
 # violation), and with -UNDEBUG so that Eigen's allocation check (an eigen_assert) is armed in

@@ -34,21 +34,33 @@ std::atomic<bool> g_counting{false};
 std::atomic<long> g_new_calls{0};
 }  // namespace
 
-void* operator new(std::size_t size) {
+// Never inlined: gcc 12 otherwise pairs an inlined std::free with a call of this operator new (or
+// the reverse) and reports a false -Wmismatched-new-delete, depending on its inlining choices.
+[[gnu::noinline]] void* operator new(std::size_t size) {
   if (g_counting.load()) g_new_calls.fetch_add(1);
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }
-void* operator new[](std::size_t size) { return ::operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+[[gnu::noinline]] void* operator new[](std::size_t size) { return ::operator new(size); }
+[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
+[[gnu::noinline]] void operator delete[](void* p) noexcept { std::free(p); }
+[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+[[gnu::noinline]] void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace reflex::ik {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Unbounded along -e0: no curvature, no bound and no row on x0, g0 > 0.
+void MakeUnboundedAlongFirstVariable(QpProblem* p) {
+  p->H.row(0).setZero();
+  p->H.col(0).setZero();
+  p->A.col(0).setZero();
+  p->g(0) = 1.0;
+  p->lb(0) = -kInf;
+  p->ub(0) = kInf;
+}
 
 // Runs solver.Solve with both guards armed and returns the result; counts operator new calls.
 QpResult GuardedSolve(QpSolver* solver, const QpProblem& p, const QpWarmStart* warm,
@@ -90,8 +102,9 @@ TEST(QpNoMallocTest, SolveDoesNotAllocate) {
   for (int trial = 0; trial < 300; ++trial) {
     const test::RandomQpSpec spec = test::RandomIkSpec(rng);
     QpProblem p = test::MakeRandomFeasibleQp(rng, spec);
-    // Cover every path: optimal, infeasible, regularised, not convex, invalid input, a zero
-    // row, dependent equalities, an over-long warm start.
+    // Cover every path: optimal, infeasible (whose verdict rebuilds the factors first),
+    // regularised, unbounded (its certificate), not convex, invalid input, a zero row,
+    // dependent equalities, an over-long warm start.
     switch (trial % 8) {
       case 1:  // infeasible through a row and the bounds
         p.lb.setConstant(-1.0);
@@ -121,6 +134,9 @@ TEST(QpNoMallocTest, SolveDoesNotAllocate) {
           p.ubA(2) = p.ubA(0);
         }
         break;
+      case 6:  // unbounded
+        MakeUnboundedAlongFirstVariable(&p);
+        break;
       default:
         break;
     }
@@ -138,8 +154,8 @@ TEST(QpNoMallocTest, SolveDoesNotAllocate) {
     EXPECT_EQ(calls, 0) << "trial " << trial;
     previous = solver.active_set();
   }
-  for (QpStatus s :
-       {QpStatus::kOptimal, QpStatus::kInfeasible, QpStatus::kNotConvex, QpStatus::kInvalidInput}) {
+  for (QpStatus s : {QpStatus::kOptimal, QpStatus::kInfeasible, QpStatus::kNotConvex,
+                     QpStatus::kInvalidInput, QpStatus::kUnbounded}) {
     EXPECT_NE(std::find(seen.begin(), seen.end(), s), seen.end()) << ToString(s);
   }
 }

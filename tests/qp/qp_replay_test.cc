@@ -106,6 +106,28 @@ TEST_F(QpReplayTest, OneFileWithKkt) {
   EXPECT_NE(run.out.find("kkt: stationarity"), std::string::npos) << run.out;
 }
 
+TEST_F(QpReplayTest, UnboundedProblemIsReportedAsSuch) {
+  // H = 0, g = (1, -2), no bound: the objective falls without limit along (-1, 2). The solver
+  // once called this optimal with x = 1e10 (the regularised minimiser).
+  ik::QpProblem p;
+  p.Resize(2, 0);
+  p.g << 1, -2;
+  WriteQpFile(File("unbounded.qp"), p);
+  const ReplayRun run = RunReplay("--kkt " + Quoted(File("unbounded.qp")));
+  EXPECT_EQ(run.exit_code, 1) << run.out;  // not optimal
+  EXPECT_NE(run.out.find("unbounded.qp: status unbounded"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find(", regularized"), std::string::npos) << run.out;
+  EXPECT_EQ(run.out.find("status optimal"), std::string::npos) << run.out;
+  // Bounding the variables makes it an ordinary problem again (optimum at the corner (-1, 1)).
+  p.lb << -1, -1;
+  p.ub << 1, 1;
+  WriteQpFile(File("bounded.qp"), p);
+  const ReplayRun bounded = RunReplay(Quoted(File("bounded.qp")));
+  EXPECT_EQ(bounded.exit_code, 0) << bounded.out;
+  EXPECT_NE(bounded.out.find("status optimal"), std::string::npos) << bounded.out;
+  EXPECT_NE(bounded.out.find("x = -1 1"), std::string::npos) << bounded.out;
+}
+
 TEST_F(QpReplayTest, FolderIsASequenceInNameOrder) {
   std::mt19937_64 rng(5);
   ik::test::RandomQpSpec spec;

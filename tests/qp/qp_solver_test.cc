@@ -191,6 +191,89 @@ TEST(QpSolverTest, UnconstrainedAndInfiniteBounds) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Unbounded and bounded semidefinite problems (see "Unboundedness" in qp_solver.h).
+
+TEST(QpSolverTest, UnboundedProblemsHaveTheirOwnStatus) {
+  struct Case {
+    const char* what;
+    QpProblem p;
+  };
+  std::vector<Case> cases;
+  QpProblem p;
+  p.Resize(2, 0);  // H = 0, g = (1, -2), nothing else: the case reflex_qp_replay called optimal
+  p.g << 1, -2;
+  cases.push_back({"H = 0, no constraint", p});
+  p.H << 1, 0, 0, 0;  // curvature on x1 only; g pushes x2 to +inf
+  p.g << 0, -1;
+  cases.push_back({"semidefinite H, free null direction", p});
+  p.lb << -kInf, 0;  // a lower bound on x2 does not stop x2 growing
+  cases.push_back({"bound opening towards the null direction", p});
+  QpProblem q;
+  q.Resize(2, 1);  // minimise x1 subject to x1 + x2 >= 0: along (-1, 1) forever
+  q.g << 1, 0;
+  q.A << 1, 1;
+  q.lbA << 0;
+  cases.push_back({"row opening towards (-1, 1)", q});
+  QpProblem e;
+  e.Resize(3, 1);  // an equality x1 = x2 and g = (-1, -1, 0): along (1, 1, 0)
+  e.H(2, 2) = 1.0;
+  e.g << -1, -1, 0;
+  e.A << 1, -1, 0;
+  e.lbA << 0;
+  e.ubA << 0;
+  cases.push_back({"along an equality", e});
+  QpSolver solver(3, 1);
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    const QpResult r = solver.Solve(c.p);
+    EXPECT_EQ(r.status, QpStatus::kUnbounded) << ToString(r.status);
+    EXPECT_FALSE(r.ok());
+    EXPECT_TRUE(r.regularized);
+    EXPECT_TRUE(solver.x().allFinite());
+    // The returned x is feasible (the regularised minimiser).
+    EXPECT_LE(Kkt(c.p, solver).primal_feasibility, 1e-12);
+  }
+  EXPECT_STREQ(ToString(QpStatus::kUnbounded), "unbounded");
+}
+
+TEST(QpSolverTest, BoundedSemidefiniteProblemsStayOptimal) {
+  QpSolver solver(2, 1);
+  QpProblem p;
+  p.Resize(2, 0);  // H = 0, g = (1, -2), -1 <= x <= 1: the corner (-1, 1)
+  p.g << 1, -2;
+  p.lb << -1, -1;
+  p.ub << 1, 1;
+  QpResult r = solver.Solve(p);
+  ASSERT_EQ(r.status, QpStatus::kOptimal);
+  EXPECT_EQ(solver.x()(0), -1.0);
+  EXPECT_EQ(solver.x()(1), 1.0);
+  p.H << 1, 0, 0, 0;  // the null direction x2 blocked by the bound x2 >= 0 against g = (0, 1)
+  p.g << 0, 1;
+  p.lb << -kInf, 0;
+  p.ub << kInf, kInf;
+  r = solver.Solve(p);
+  ASSERT_EQ(r.status, QpStatus::kOptimal);
+  EXPECT_NEAR(solver.x()(1), 0.0, 1e-15);
+  QpProblem q;
+  q.Resize(2, 1);  // minimise x1 + x2 subject to x1 + x2 >= 0: flat along (1, -1), bounded below
+  q.g << 1, 1;
+  q.A << 1, 1;
+  q.lbA << 0;
+  r = solver.Solve(q);
+  ASSERT_EQ(r.status, QpStatus::kOptimal);
+  EXPECT_NEAR(r.objective, 0.0, 1e-12);
+  // g in the range of H: the minimiser exists and the regularisation hardly moves it.
+  QpProblem h;
+  h.Resize(2, 0);
+  h.H << 1, 1, 1, 1;
+  h.g << -1, -1;
+  r = solver.Solve(h);
+  ASSERT_EQ(r.status, QpStatus::kOptimal);
+  EXPECT_TRUE(r.regularized);
+  EXPECT_NEAR(r.objective, -0.5, 1e-9);
+}
+
+// ---------------------------------------------------------------------------------------------
 // Infeasible, non-convex, invalid.
 
 TEST(QpSolverTest, ContradictoryBoundAndRowIsInfeasible) {
