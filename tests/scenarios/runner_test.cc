@@ -11,6 +11,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -93,12 +94,29 @@ TEST(RunnerTest, RecordsAreByteIdenticalWithOneOrTwoThreads) {
   for (std::size_t i = 0; i < runs.size(); ++i) {
     ASSERT_TRUE(a[i].ok) << a[i].error;
     ASSERT_TRUE(b[i].ok) << b[i].error;
-    for (const char* file : {"timeseries.csv", "summary.json"}) {
+    for (const char* file :
+         {"timeseries.csv", "obstacles.csv", "joint_events.csv", "summary.json"}) {
       const std::string x = Slurp(a[i].dir / file), y = Slurp(b[i].dir / file);
-      EXPECT_FALSE(x.empty());
+      EXPECT_FALSE(x.empty()) << a[i].dir / file;  // at least the header line
       EXPECT_EQ(x, y) << a[i].dir / file;
     }
+    // What the suite keeps of a run: one value per tick, the tick count of timeseries.csv (one
+    // line a tick after the header).
+    ASSERT_NE(a[i].series, nullptr);
+    const std::string csv = Slurp(a[i].dir / "timeseries.csv");
+    const auto lines = static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n'));
+    EXPECT_EQ(a[i].series->t.size() + 1, lines);
+    EXPECT_EQ(a[i].series->m_normalised.size(), a[i].series->t.size());
+    EXPECT_EQ(a[i].series->p_hand.size(), a[i].series->t.size());
+    EXPECT_EQ(a[i].series->t, b[i].series->t);
+    EXPECT_EQ(a[i].series->m_normalised, b[i].series->m_normalised);
   }
+  // Replay (for the figures that need a whole run) gives the run again, bit for bit.
+  const std::unique_ptr<engine::Simulator> replay = Replay(a[1]);
+  std::vector<double> m;
+  for (const engine::TickRecord& k : replay->result().ticks)
+    m.push_back(k.diagnostics.m_normalised);
+  EXPECT_EQ(m, a[1].series->m_normalised);
 }
 
 TEST(RunnerTest, SecondRunReplacesTheFolderCleanlyAndLeavesNoPartialFolder) {
@@ -279,6 +297,12 @@ TEST(RunOutcomeTest, APlantFailureFailsTheRunWithItsReasonAndClaimsNoGoal) {
   EXPECT_NE(json.find("\"outcome\": \"failed\""), std::string::npos) << json;
   EXPECT_NE(json.find("\"outcome_reason\": \"ended early"), std::string::npos) << json;
   EXPECT_NE(json.find("\"goal_reached\": false"), std::string::npos) << json;
+  // Its folder holds every record file (the failed records are kept to show what happened),
+  // but the suite keeps no series of it for its figures.
+  for (const char* file : {"timeseries.csv", "obstacles.csv", "joint_events.csv", "timing.csv"}) {
+    EXPECT_TRUE(fs::exists(outcome[0].dir / file)) << file;
+  }
+  EXPECT_EQ(outcome[0].series, nullptr);
 }
 
 // A non-finite value in a record fails a run that otherwise reached its duration; a run that
