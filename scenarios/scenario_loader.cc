@@ -981,6 +981,11 @@ std::string Loader::ResolveFile(const std::string& file, const Where& w,
   fs::path p(file);
   if (p.is_relative() && !base_dir_.empty()) p = fs::path(base_dir_) / p;
   std::error_code ec;
+  if (fs::is_directory(p, ec)) {
+    Fail(w.mark, w.path,
+         "'" + Printable(p.string()) + "' is a folder, not a file; expected the path of the " +
+             what + " itself (a file in that folder?)");
+  }
   if (!fs::is_regular_file(p, ec)) {
     Fail(w.mark, w.path,
          "the file '" + Printable(p.string()) + "' does not exist; expected the path of the " +

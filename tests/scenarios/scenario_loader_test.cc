@@ -352,6 +352,10 @@ TEST(ScenarioLoaderTest, MissingFiles) {
   std::string reference = kHeader;
   reference.replace(reference.find("left_arm_manipulability.yaml"), 28, "nope.yaml");
   ExpectError(reference, "nope.yaml", "robot.manipulability_reference", "does not exist");
+  // A path that names a folder is called a folder, not a missing file.
+  std::string folder = kHeader;
+  folder.replace(folder.find("baxter.urdf"), 11, ".");
+  ExpectError(folder, "urdf:", "robot.urdf", "is a folder, not a file");
   try {
     LoadScenarioFile(kDataDir + "/does_not_exist.yaml");
     ADD_FAILURE() << "no error";
