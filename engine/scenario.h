@@ -113,6 +113,8 @@ struct Scenario {
   std::vector<world::SphereObstacle> obstacles;
   bool self_collision = false;  ///< Also keep the arm away from the robot's other bodies.
 
+  /// The controller preset the options started from ("paper" or "reflex", controller.preset).
+  std::string preset = "reflex";
   ik::ControllerOptions controller;  ///< dt is the control period T.
   /// Give the distance rows to the controller. false reproduces the paper's runs without the
   /// distance constraint: the world is still queried and the safety check still records.

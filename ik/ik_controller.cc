@@ -109,6 +109,18 @@ bool ControllerOptions::IsValid(int num_joints, std::string* error) const {
   return true;
 }
 
+ControllerOptions ControllerOptions::Reflex() { return ControllerOptions(); }
+
+ControllerOptions ControllerOptions::Paper() {
+  ControllerOptions o;
+  o.security_margin = 0.0;
+  o.activation_blend = 0.0;
+  o.joint_damper.max_acceleration = kInf;
+  o.max_feedback_speed = 0.0;
+  o.max_feedback_rate = 0.0;
+  return o;
+}
+
 namespace {
 const ControllerOptions& Validated(const ControllerOptions& options, int n) {
   std::string error;

@@ -117,6 +117,29 @@ struct ControllerOptions {
 
   /// Checks every field; on failure names the field and the expected range.
   bool IsValid(int num_joints, std::string* error) const;
+
+  /// The `paper` preset: only what Dufour and Suleiman's equations (2)–(10) contain.
+  ///  - Collision rows (5–6) as printed: μ = security_margin = 0 (the approach stops at d_s
+  ///    itself), β = activation_blend = 0 (the row switches on at d = d_i, hard).
+  ///  - Joint rows (3): the velocity damper with the URDF velocity limits and no joint
+  ///    acceleration limit (joint_damper.max_acceleration = ∞).
+  ///  - Task (2): J q̇ = ṙ with no cap on the drift feedback (max_feedback_speed/rate = 0).
+  /// Where the paper is silent, the values are Reflex's, stated here so that nothing is hidden:
+  ///  - pose feedback K = 20/s: (2) as printed integrates open loop and drifts by the
+  ///    first-order error of the sampled loop; the paper's runs "precisely track" the path, so
+  ///    some correction of ṙ is implied; K·T = 0.2 removes a fifth of the error per tick;
+  ///  - the damper's ρ_i = 0.15 rad, ρ_s = 0.02 rad, ξ = 1 rad/s (not given; [10]'s form);
+  ///  - d_i = 0.15 m, d_s = 0.03 m, ξ = 0.5 m/s for the obstacle rows (not given);
+  ///  - Q = I (given), T = 0.01 s (given), exact ∇m and H_m (the paper's central differences
+  ///    are selectable with derivatives: finite_difference);
+  ///  - ε = 1 makes Q − αT²H_m indefinite for large α; its eigenvalues are clipped at 1e-3 so
+  ///    the QP stays convex (the paper's qpOASES would stop on a non-convex QP);
+  ///  - no manipulability floor (not in the paper), the relaxation's stiffness profile and δ
+  ///    bounds as in RelaxationOptions (the paper gives neither Q_low, T_ρ nor δ±).
+  static ControllerOptions Paper();
+  /// The `reflex` preset: the defaults above (1 mm margin μ, smooth activation β = 0.2,
+  /// 10 rad/s² acceleration limit, feedback capped at 0.25 m/s and 0.5 rad/s).
+  static ControllerOptions Reflex();
 };
 
 enum class Fallback {

@@ -13,12 +13,18 @@ reflex_add_library(scenario SOURCES scenario_loader.cc
 # reflex::suite: running scenarios (threads, atomic run folders, plots, key frames) and the
 # suite report (summary.md, the paper's claims, figures 7 and 13, report.html).
 reflex_add_library(suite
-  SOURCES command.cc frames.cc runner.cc suite_report.cc
+  SOURCES claims.cc command.cc frames.cc runner.cc suite_report.cc
   PUBLIC_DEPS reflex::engine reflex::render reflex::plot reflex::scenario
 )
 target_compile_definitions(reflex_suite PRIVATE REFLEX_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 find_package(Threads REQUIRED)
 target_link_libraries(reflex_suite PRIVATE Threads::Threads)
+
+# The start-pose search for scenario 1 (scenarios/start_pose_search.h), its program and its test.
+reflex_add_library(start_pose SOURCES start_pose_search.cc
+  PUBLIC_DEPS reflex::engine PRIVATE_DEPS reflex::world)
+reflex_add_executable(reflex_find_start_pose SOURCES reflex_find_start_pose_main.cc
+  DEPS reflex::start_pose)
 
 reflex_add_executable(reflex SOURCES reflex_main.cc DEPS reflex::suite)
 foreach(family paper_scenarios moving_obstacles)

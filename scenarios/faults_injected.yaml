@@ -1,14 +1,16 @@
 name: faults_injected
 title: "Injected faults: a NaN sensor, a frozen sensor, a QP at its iteration limit, an obstacle that jumps"
 description: >
-  The hand rises 0.2 m on the rigid plant while a sphere oscillates beside the forearm, and four
-  faults are injected: the measured q reads NaN for 5 ticks at t = 1 s (the loop holds the last
-  valid measurement for 3 ticks, then commands a stop), the sensor freezes for 8 ticks at
-  t = 1.6 s (detected after 3 unchanged ticks: a 10-tick stop), the sphere jumps 15 cm towards
-  the arm at t = 3.2 s, deep into the influence zone, and right after it the configured QP is cut
-  off at its iteration limit for 20 ticks. The controller's fallbacks (relaxed, reported on every
-  tick) push the arm out of the way and give up the path, so the hand ends short of its goal;
-  the arm never comes within d_s. Every reaction is in the records (events column).
+  From initial.q the hand moves 0.15 m (the path's offset) in 4 s on the rigid plant while a
+  sphere oscillates beside the forearm, and four faults are injected (times and lengths in
+  faults): the measured q reads NaN for 5 ticks (the loop holds the last valid measurement for 3
+  ticks, then commands a stop), the sensor freezes for 8 ticks (detected after 3 unchanged
+  ticks: a 10-tick stop), the sphere jumps towards the arm, deep into the influence zone, and
+  right after it the configured QP is cut off at its iteration limit for 20 ticks. The
+  controller's relaxed fallback (reported on every tick it is used) pushes the arm out of the
+  way at the cost of the path: the hand leaves it by up to 6 cm and ends 1.6 mm from its goal
+  (the goal test asks for 1 mm); the arm never comes within d_s. Every reaction is in the
+  records (events column); the figures here are checked by reflex_metric_test.
 family: reliability
 robot:
   urdf: ../assets/baxter/baxter.urdf

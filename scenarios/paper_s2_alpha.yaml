@@ -1,11 +1,13 @@
 name: paper_s2_alpha
 title: "Paper scenario 2: a path that drives the arm towards a singularity, α swept"
 description: >
-  The paper's second scenario (its exact path is not published): from q0 = (0.3, -0.55, -0.4,
-  0.9, 0.3, 1.0, 0.2) the left hand reaches 0.22 m straight out, along the line from the
-  shoulder to the hand, in 2.5 s, so that the elbow nearly straightens (the arm's
-  stretched-out singularity), then comes back in 2.5 s (cubic segments). Strict tracking; α
-  swept. The paper reports that α raises m along the path but barely near the singularity.
+  The paper's second scenario (its exact path is not published): from initial.q the left hand
+  moves 0.35 m horizontally (the path's offset) in 2.5 s, so that the elbow nearly straightens
+  (the arm's stretched-out singularity), then comes back in 2.5 s (cubic segments) and is held
+  for 1 s. Without the manipulability term m/m_max falls from 0.42 to 0.07 at t = 1.8 s. Strict
+  tracking; α swept over the paper's values; both presets. The paper reports that α raises m
+  along the path but barely near the singularity. (The figures here are checked against the
+  α = 0 run by reflex_metric_test.)
 family: paper_scenario_2
 robot:
   urdf: ../assets/baxter/baxter.urdf
@@ -19,4 +21,5 @@ path:
     - {time: 5.0, offset: [0, 0, 0]}
 duration: 6.0
 controller:
+  preset: [paper, reflex]
   alpha: [0, 5000, 15000, 90000]

@@ -19,5 +19,6 @@ path:
     - {time: 5.0, offset: [0, 0, 0]}
 duration: 6.0
 controller:
+  preset: [paper, reflex]
   alpha: [15000, 90000]
   relaxation: {enabled: true, q_low: 1, t_rho: 0.5, t_final: 5.0}

@@ -1121,7 +1121,8 @@ Scenario Loader::Build(const YAML::Node& root) {
   const Where controller_where{
       "controller", controller_entry != nullptr ? controller_entry->key_mark : top.mark()};
   const Map ctl = Sub(top, "controller",
-                      {"period",
+                      {"preset",
+                       "period",
                        "alpha",
                        "epsilon",
                        "derivatives",
@@ -1145,6 +1146,9 @@ Scenario Loader::Build(const YAML::Node& root) {
                        "joint_damper",
                        "relaxation",
                        "qp"});
+  // The preset first (ik::ControllerOptions::Paper / Reflex); every key below overrides it.
+  Enum<std::string>(ctl, "preset", {{"reflex", "reflex"}, {"paper", "paper"}}, &s.preset);
+  c = s.preset == "paper" ? ik::ControllerOptions::Paper() : ik::ControllerOptions::Reflex();
   Positive(c.dt, Number(ctl, "period", &c.dt));
   NonNegative(c.alpha, Number(ctl, "alpha", &c.alpha));
   {

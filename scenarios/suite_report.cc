@@ -44,260 +44,7 @@ const RunOutcome* Best(const std::vector<const RunOutcome*>& runs) {
   return best;
 }
 
-// m / m_max of a run at time t (nearest tick).
-double MAt(const RunOutcome& o, double t) {
-  const auto& ticks = o.simulator->result().ticks;
-  const double dt = o.scenario.controller.dt;
-  const auto k = static_cast<std::size_t>(
-      std::clamp<long>(std::lround(t / dt), 0L, static_cast<long>(ticks.size()) - 1));
-  return ticks[k].diagnostics.m_normalised;
-}
-
-std::string Verdict(bool holds) { return holds ? "holds" : "does not hold"; }
-
-Claim NotRun(const std::string& statement, const std::string& paper) {
-  return {statement, paper, "—", "not run"};
-}
-
 }  // namespace
-
-std::vector<Claim> EvaluateClaims(const std::vector<RunOutcome>& all) {
-  std::vector<Claim> claims;
-  auto strict_first = [](const engine::RunSummary& s) { return s.epsilon == 0.0 && !s.relaxed; };
-
-  {  // Scenario 1, first order: an optimal α exists.
-    const std::string statement =
-        "Scenario 1, first order: an optimal α exists; beyond it the peak of m falls";
-    const std::string paper = "peak 0.91 at α = 5000; lower at α = 25000 (Fig. 3)";
-    const auto runs = Select(all, "paper_s1_alpha", strict_first);
-    const RunOutcome* zero = nullptr;
-    const RunOutcome* largest = nullptr;
-    for (const RunOutcome* o : runs) {
-      if (o->summary.alpha == 0.0) zero = o;
-      if (largest == nullptr || o->summary.alpha > largest->summary.alpha) largest = o;
-    }
-    const RunOutcome* best = Best(runs);
-    std::vector<const RunOutcome*> by_alpha = runs;
-    std::sort(by_alpha.begin(), by_alpha.end(), [](const RunOutcome* a, const RunOutcome* b) {
-      return a->summary.alpha < b->summary.alpha;
-    });
-    std::string peaks;
-    for (const RunOutcome* o : by_alpha) {
-      peaks += (peaks.empty() ? "peak of m/m_max: " : ", ") +
-               Format("α = %.0f ", o->summary.alpha) + Format("%.3f", o->summary.max_m_normalised);
-    }
-    if (zero == nullptr || best == nullptr) {
-      claims.push_back(NotRun(statement, paper));
-    } else {
-      const bool holds = best != largest &&
-                         best->summary.max_m_normalised > zero->summary.max_m_normalised + 0.01 &&
-                         largest->summary.max_m_normalised < best->summary.max_m_normalised;
-      claims.push_back({statement, paper, peaks, Verdict(holds)});
-    }
-  }
-
-  {  // Second order adds nothing.
-    const std::string statement =
-        "Scenario 1: the second order (ε = 1) adds nothing over the best first order, and costs "
-        "more";
-    const std::string paper = "no improvement; the Hessian needs 4n² Jacobians (Fig. 4)";
-    auto first = Select(all, "paper_s1_alpha", strict_first);
-    auto order = Select(all, "paper_s1_order");
-    std::vector<const RunOutcome*> firsts = first, seconds;
-    for (const RunOutcome* o : order) {
-      (o->summary.epsilon == 0.0 ? firsts : seconds).push_back(o);
-    }
-    const RunOutcome* b1 = Best(firsts);
-    const RunOutcome* b2 = Best(seconds);
-    if (b1 == nullptr || b2 == nullptr) {
-      claims.push_back(NotRun(statement, paper));
-    } else {
-      const bool holds = b2->summary.max_m_normalised <= b1->summary.max_m_normalised + 0.01;
-      claims.push_back({statement, paper,
-                        "best second order " + Format("%.3f", b2->summary.max_m_normalised) +
-                            " (α = " + Format("%.0f", b2->summary.alpha) +
-                            ") vs best first order " +
-                            Format("%.3f", b1->summary.max_m_normalised) +
-                            " (α = " + Format("%.0f", b1->summary.alpha) + "); median solve " +
-                            Format("%.1f", b2->solve.median * 1e6) + " µs vs " +
-                            Format("%.1f", b1->solve.median * 1e6) + " µs",
-                        Verdict(holds)});
-    }
-  }
-
-  {  // Obstacle: never below d_s, still reaches the goal; without the constraint it would.
-    const std::string statement =
-        "Scenario 1 with a sphere near the elbow: with the distance constraint the arm never "
-        "comes within d_s and still reaches the goal; without it, it does come within d_s";
-    const std::string paper = "never crosses d_s, goal reached (Fig. 5, 7)";
-    const auto with = Select(all, "paper_s1_obstacle",
-                             [](const engine::RunSummary& s) { return s.obstacle_avoidance; });
-    const auto without = Select(all, "paper_s1_obstacle",
-                                [](const engine::RunSummary& s) { return !s.obstacle_avoidance; });
-    if (with.empty() || without.empty()) {
-      claims.push_back(NotRun(statement, paper));
-    } else {
-      double min_with = 1e9, min_without = 1e9;
-      bool goals = true;
-      for (const RunOutcome* o : with) {
-        min_with = std::min(min_with, o->summary.min_distance);
-        goals = goals && o->summary.goal_reached;
-      }
-      for (const RunOutcome* o : without) {
-        min_without = std::min(min_without, o->summary.min_distance);
-      }
-      const double d_s = with.front()->summary.security_distance;
-      claims.push_back({statement, paper,
-                        "min distance " + Format("%.4f", min_with) + " m with, " +
-                            Format("%.4f", min_without) +
-                            " m without (d_s = " + Format("%.3f", d_s) + " m); goal " +
-                            (goals ? "reached" : "not reached"),
-                        Verdict(min_with >= d_s && goals && min_without < d_s)});
-    }
-  }
-
-  {  // Manipulability and avoidance compete.
-    const std::string statement =
-        "Maximising m and avoiding the obstacle compete: with the constraint the peak of m is "
-        "no higher than without it";
-    const std::string paper = "near the obstacle m falls back to the non-optimised value (Fig. 6)";
-    const auto with = Select(all, "paper_s1_obstacle", [](const engine::RunSummary& s) {
-      return s.obstacle_avoidance && s.alpha > 0;
-    });
-    const auto without = Select(all, "paper_s1_obstacle", [](const engine::RunSummary& s) {
-      return !s.obstacle_avoidance && s.alpha > 0;
-    });
-    if (with.empty() || without.empty()) {
-      claims.push_back(NotRun(statement, paper));
-    } else {
-      const double a = Best(with)->summary.max_m_normalised;
-      const double b = Best(without)->summary.max_m_normalised;
-      claims.push_back({statement, paper,
-                        "peak " + Format("%.3f", a) + " with, " + Format("%.3f", b) + " without",
-                        Verdict(a <= b + 0.005)});
-    }
-  }
-
-  {  // Relaxation in scenario 1.
-    const std::string statement =
-        "Scenario 1 relaxed: the peak of m rises by about 0.05 and m reaches 0.8 in about half "
-        "the time";
-    const std::string paper = "+0.05 (to 0.96); 0.8 in 0.87 s instead of 1.72 s (Fig. 9)";
-    const auto relaxed =
-        Select(all, "paper_s1_relaxed", [](const engine::RunSummary& s) { return s.relaxed; });
-    const auto strict =
-        Select(all, "paper_s1_relaxed", [](const engine::RunSummary& s) { return !s.relaxed; });
-    const RunOutcome* r = Best(relaxed);
-    const RunOutcome* s = Best(strict);
-    if (r == nullptr || s == nullptr) {
-      claims.push_back(NotRun(statement, paper));
-    } else {
-      const double gain = r->summary.max_m_normalised - s->summary.max_m_normalised;
-      const auto& tr = r->summary.time_to_0_8;
-      const auto& ts = s->summary.time_to_0_8;
-      std::string times = "0.8 reached in " + (tr ? Format("%.2f s", *tr) : "never") +
-                          " instead of " + (ts ? Format("%.2f s", *ts) : "never");
-      const bool faster = tr && (!ts || *tr <= 0.75 * *ts);
-      claims.push_back({statement, paper,
-                        Format("%+.3f", gain) + " (to " +
-                            Format("%.3f", r->summary.max_m_normalised) + "); " + times +
-                            (r->summary.goal_reached ? "; goal reached" : "; goal NOT reached"),
-                        Verdict(gain >= 0.02 && faster && r->summary.goal_reached)});
-    }
-  }
-
-  // Scenario 2: the m of a strict run at the moment the α = 0 run is nearest the singularity.
-  const auto s2 = Select(all, "paper_s2_alpha", strict_first);
-  const RunOutcome* s2_zero = nullptr;
-  for (const RunOutcome* o : s2) {
-    if (o->summary.alpha == 0.0) s2_zero = o;
-  }
-  {
-    const std::string statement =
-        "Scenario 2 (towards a singularity): α raises m along the path but hardly near the "
-        "singularity";
-    const std::string paper = "very slight impact near the singularity (Fig. 8)";
-    if (s2_zero == nullptr || s2.size() < 2) {
-      claims.push_back(NotRun(statement, paper));
-    } else {
-      const double t_sing = s2_zero->summary.time_of_min_m;
-      double best_mean = 0.0, best_at = 0.0;
-      for (const RunOutcome* o : s2) {
-        if (o->summary.alpha == 0.0) continue;
-        best_mean = std::max(best_mean, o->summary.mean_m_normalised);
-        best_at = std::max(best_at, MAt(*o, t_sing));
-      }
-      const double zero_at = s2_zero->summary.min_m_normalised;
-      claims.push_back(
-          {statement, paper,
-           "at t = " + Format("%.2f s", t_sing) + ": α = 0 " + Format("%.3f", zero_at) +
-               ", best α " + Format("%.3f", best_at) + "; mean m " +
-               Format("%.3f", s2_zero->summary.mean_m_normalised) + " → " +
-               Format("%.3f", best_mean),
-           Verdict(best_at - zero_at < 0.15 && best_mean >= s2_zero->summary.mean_m_normalised)});
-    }
-  }
-  {
-    const std::string statement =
-        "Scenario 2 relaxed: near the singularity m stays high, higher with larger α";
-    const std::string paper = "≈ 0.93 at α = 90000, ≈ 0.82 at α = 15000 (Fig. 11)";
-    const auto relaxed =
-        Select(all, "paper_s2_relaxed", [](const engine::RunSummary& s) { return s.relaxed; });
-    const RunOutcome* r15 = nullptr;
-    const RunOutcome* r90 = nullptr;
-    for (const RunOutcome* o : relaxed) {
-      if (o->summary.alpha == 15000.0) r15 = o;
-      if (o->summary.alpha == 90000.0) r90 = o;
-    }
-    if (s2_zero == nullptr || r15 == nullptr || r90 == nullptr) {
-      claims.push_back(NotRun(statement, paper));
-    } else {
-      const double t_sing = s2_zero->summary.time_of_min_m;
-      const double m15 = MAt(*r15, t_sing), m90 = MAt(*r90, t_sing);
-      const double m0 = s2_zero->summary.min_m_normalised;
-      claims.push_back(
-          {statement, paper,
-           "at t = " + Format("%.2f s", t_sing) + ": " + Format("%.3f", m90) + " (α = 90000), " +
-               Format("%.3f", m15) + " (α = 15000), strict α = 0 " + Format("%.3f", m0) +
-               ((r15->summary.goal_reached && r90->summary.goal_reached) ? "; goal reached"
-                                                                         : "; goal NOT reached"),
-           Verdict(m90 >= m15 - 0.02 && m15 >= m0 + 0.2 && r15->summary.goal_reached &&
-                   r90->summary.goal_reached)});
-    }
-  }
-
-  {  // Every obstacle run.
-    const std::string statement =
-        "Every run with the distance constraint (moving obstacles included) keeps the arm "
-        "outside d_s, or reports the fallback that let it in (an obstacle too fast to escape)";
-    const std::string paper = "static sphere only: never below d_s";
-    int runs = 0, kept = 0, reported = 0, hidden = 0;
-    double worst = 1e9;
-    for (const RunOutcome& o : all) {
-      if (!o.ok || o.summary.num_obstacles == 0 || !o.summary.obstacle_avoidance) continue;
-      ++runs;
-      worst = std::min(worst, o.summary.distance_margin);
-      if (o.summary.violation_samples == 0) {
-        ++kept;
-      } else if (o.summary.soft_fallbacks > 0 || o.summary.fault_ticks > 0) {
-        ++reported;
-      } else {
-        ++hidden;
-      }
-    }
-    if (runs == 0) {
-      claims.push_back(NotRun(statement, paper));
-    } else {
-      claims.push_back({statement, paper,
-                        std::to_string(runs) + " runs: " + std::to_string(kept) +
-                            " never below d_s, " + std::to_string(reported) +
-                            " below with the fallback reported, " + std::to_string(hidden) +
-                            " unreported; smallest margin " + Format("%+.4f m", worst),
-                        Verdict(hidden == 0)});
-    }
-  }
-  return claims;
-}
 
 namespace {
 
@@ -327,16 +74,6 @@ std::string RunsTable(const std::vector<RunOutcome>& all) {
        << Format("%.2e", s.max_position_error) << " | " << (s.goal_reached ? "yes" : "no") << " | "
        << s.fallback_ticks << " | " << Format("%.1f", o.tick.median * 1e6) << " | "
        << Format("%.0f", o.wall_s > 0 ? o.scenario.duration / o.wall_s : 0.0) << " |\n";
-  }
-  return md.str();
-}
-
-std::string ClaimsTable(const std::vector<Claim>& claims) {
-  std::ostringstream md;
-  md << "| claim | paper | Reflex | verdict |\n|---|---|---|---|\n";
-  for (const Claim& c : claims) {
-    md << "| " << c.statement << " | " << c.paper << " | " << c.reflex << " | **" << c.verdict
-       << "** |\n";
   }
   return md.str();
 }
@@ -500,7 +237,12 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
      << all.size() << " runs (" << failed << " failed), " << Format("%.0f", simulated)
      << " s simulated in " << Format("%.1f", elapsed_s) << " s of wall time.\n\n"
      << "## The paper's claims\n\n"
-     << ClaimsTable(claims) << "\n## All runs\n\n"
+     << "Each claim is a test on the runs (scenarios/claims.h), evaluated once per controller "
+        "preset.\n\n"
+     << ClaimsTableMarkdown(claims) << "\n### Verdicts\n\n"
+     << VerdictTableMarkdown(claims)
+     << "\n### Scenario 1: peak of m and infeasible strict ticks against α\n\n"
+     << AlphaSweepMarkdown(all) << "\n## All runs\n\n"
      << RunsTable(all);
   world::WriteFileAtomically(out / "summary.md", md.str());
 
@@ -520,6 +262,8 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
   }
   std::vector<std::pair<std::string, std::string>> figures;
   if (images) figures = WritePaperFigures(all, out);
+  std::vector<std::string> alpha_plots;
+  if (plots) alpha_plots = WriteAlphaSweepPlots(all, out.string());
 
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
@@ -535,14 +279,25 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
     << " s. Method: Dufour and Suleiman, <i>On Integrating Manipulability Index into Inverse "
        "Kinematics Solver</i>, reproduced on Baxter's left arm. Summary as Markdown: "
        "<a href=\"summary.md\">summary.md</a>.</p>\n"
-    << "<h2>The paper's claims</h2>\n<table><tr><th>claim</th><th>paper</th><th>Reflex</th>"
-       "<th>verdict</th></tr>\n";
+    << "<h2>The paper's claims</h2>\n<p>Each claim is a test on the runs, evaluated once per "
+       "controller preset (<code>paper</code>: only the paper's equations; <code>reflex</code>: "
+       "Reflex's defaults).</p>\n<table><tr><th></th><th>claim</th><th>paper</th>"
+       "<th>Reflex, <code>paper</code> preset</th><th>verdict</th><th>Reflex, <code>reflex</code> "
+       "preset</th><th>verdict</th></tr>\n";
   for (const Claim& c : claims) {
-    h << "<tr><td>" << Html(c.statement) << "</td><td>" << Html(c.paper) << "</td><td>"
-      << Html(c.reflex) << "</td><td class=\"" << (c.verdict == "holds" ? "holds" : "not")
-      << "\"><b>" << c.verdict << "</b></td></tr>\n";
+    h << "<tr><td>" << c.id << "</td><td>" << Html(c.statement) << "</td><td>" << Html(c.paper)
+      << "</td>";
+    for (const ClaimCheck* k : {&c.paper_preset, &c.reflex_preset}) {
+      h << "<td>" << Html(k->reflex)
+        << (k->cause.empty() ? "" : "<br><b>Cause:</b> " + Html(k->cause)) << "</td><td class=\""
+        << (k->verdict == "holds" ? "holds" : "not") << "\"><b>" << k->verdict << "</b></td>";
+    }
+    h << "</tr>\n";
   }
   h << "</table>\n";
+  for (const std::string& stem : alpha_plots) {
+    h << "<img src=\"" << stem << ".png\" alt=\"" << stem << "\" style=\"width:49%\">\n";
+  }
   for (const auto& [file, caption] : figures) {
     h << "<figure><img src=\"" << file << "\" alt=\"" << Html(caption) << "\"><figcaption>"
       << Html(caption) << "</figcaption></figure>\n";

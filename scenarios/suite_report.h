@@ -10,20 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "scenarios/claims.h"
 #include "scenarios/runner.h"
 
 namespace reflex::suite {
-
-/// One of the paper's findings, checked on this suite's runs.
-struct Claim {
-  std::string statement;  ///< What is claimed.
-  std::string paper;      ///< The paper's figure.
-  std::string reflex;     ///< Reflex's figure.
-  std::string verdict;    ///< "holds", "does not hold" or "not run".
-};
-
-/// Evaluates the paper's claims on the runs (by scenario name; missing ones are "not run").
-std::vector<Claim> EvaluateClaims(const std::vector<RunOutcome>& outcomes);
 
 /// Writes summary.md, the sweep plots and figures, and report.html under `out`.
 /// @param elapsed_s wall time of the whole suite, for the summary line.

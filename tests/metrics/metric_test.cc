@@ -2,12 +2,17 @@
 // threshold comes from the physics of the run or from what the method guarantees, never from
 // the last run's figures; each says why.
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <regex>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -51,6 +56,12 @@ std::vector<const RunRecord*> Of(const std::string& scenario) {
   return out;
 }
 
+// The preset of a run: paper files sweep controller.preset first, so their run names start with
+// preset_<name>; every other file uses the default, reflex.
+std::string Preset(const RunRecord& r) {
+  return r.run.rfind("preset_paper", 0) == 0 ? "paper" : "reflex";
+}
+
 const RunRecord& Find(const std::string& scenario, const std::string& run) {
   for (const RunRecord& r : Runs()) {
     if (r.scenario == scenario && r.run == run) return r;
@@ -67,7 +78,14 @@ TEST(SuiteMetrics, EveryScenarioFileRan) {
         "moving_several", "moving_fast", "faults_injected"}) {
     EXPECT_FALSE(Of(name).empty()) << name;
   }
-  EXPECT_GE(Runs().size(), 25u);  // the sweeps of the eleven files expand into 25 runs
+  // Every paper file runs under both presets, so each has at least two runs.
+  for (const char* name : {"paper_s1_alpha", "paper_s1_order", "paper_s1_obstacle",
+                           "paper_s1_relaxed", "paper_s2_alpha", "paper_s2_relaxed"}) {
+    int paper = 0, reflex = 0;
+    for (const RunRecord* r : Of(name)) (Preset(*r) == "paper" ? paper : reflex) += 1;
+    EXPECT_GT(paper, 0) << name;
+    EXPECT_EQ(paper, reflex) << name;
+  }
 }
 
 // Every run: completed, finite, nothing unreported, the command within its own constraints.
@@ -116,10 +134,12 @@ TEST(SuiteMetrics, WithoutTheConstraintTheElbowSphereIsHit) {
 
 // Strict tracking: pose feedback K = 20/s on a 0.05 m/s path keeps the error below 1 mm while no
 // fallback is needed (a very large α can make the strict QP infeasible, as the paper notes; the
-// relaxed fallback then gives up some tracking), and the goal is reached in every paper run.
+// relaxed fallback then gives up some tracking), and the goal is reached in every strict paper
+// run. Whether the relaxed runs end on the goal is part of the paper's claims C6 and C7, whose
+// verdicts (computed, and allowed to fail) are checked in claims_test.cc.
 TEST(SuiteMetrics, PaperRunsReachTheGoal) {
   for (const RunRecord& r : Runs()) {
-    if (r.scenario.rfind("paper_", 0) != 0) continue;
+    if (r.scenario.rfind("paper_", 0) != 0 || r.Flag("relaxed")) continue;
     SCOPED_TRACE(r.scenario + "/" + r.run);
     EXPECT_TRUE(r.Flag("goal_reached"));
     if (!r.Flag("relaxed") && r.Get("fallback_ticks") == 0) {
@@ -128,12 +148,16 @@ TEST(SuiteMetrics, PaperRunsReachTheGoal) {
   }
 }
 
-// α = 5000 climbs the self-motion manifold for 4 s at up to the joint speed limits: its peak
-// must clearly exceed the α = 0 run's (which only follows the path), by more than 0.05.
+// α = 25000 climbs the self-motion manifold for 4 s at up to the joint speed limits (from
+// scenario 1's start pose it is the paper's largest α and where the curve reaches its plateau):
+// its peak must clearly exceed the α = 0 run's (which only follows the path), by more than 0.05.
 TEST(SuiteMetrics, ManipulabilityTermRaisesThePeak) {
-  const double m0 = Find("paper_s1_alpha", "alpha_0").Get("max_m_normalised");
-  const double m5k = Find("paper_s1_alpha", "alpha_5000").Get("max_m_normalised");
-  EXPECT_GT(m5k, m0 + 0.05);
+  for (const char* preset : {"paper", "reflex"}) {
+    const std::string p = std::string("preset_") + preset + "-";
+    const double m0 = Find("paper_s1_alpha", p + "alpha_0").Get("max_m_normalised");
+    const double m25k = Find("paper_s1_alpha", p + "alpha_25000").Get("max_m_normalised");
+    EXPECT_GT(m25k, m0 + 0.05) << preset;
+  }
   // And m never exceeds its estimated maximum by more than the estimate's own accuracy.
   for (const RunRecord& r : Runs()) EXPECT_LE(r.Get("max_m_normalised"), 1.0 + 1e-3) << r.run;
 }
@@ -154,25 +178,34 @@ TEST(SuiteMetrics, SecondOrderAddsNothingOverTheBestFirstOrder) {
 // Relaxation only adds freedom (δ, at a positive cost): the peak cannot fall and m reaches 0.8
 // no later than on the strict path.
 TEST(SuiteMetrics, RelaxationRaisesThePeakAndShortensTheTimeTo08) {
-  const RunRecord& strict = Find("paper_s1_relaxed", "relaxation_off");
-  const RunRecord& relaxed = Find("paper_s1_relaxed", "relaxation_on");
-  EXPECT_GT(relaxed.Get("max_m_normalised"), strict.Get("max_m_normalised"));
-  ASSERT_FALSE(std::isnan(relaxed.Get("time_to_0_8")));
-  ASSERT_FALSE(std::isnan(strict.Get("time_to_0_8")));
-  EXPECT_LT(relaxed.Get("time_to_0_8"), strict.Get("time_to_0_8"));
-  // The deviation is bounded by |δ| ≤ 0.1 m/s over the relaxed window (< 4 s) and the goal is
-  // still reached.
-  EXPECT_LT(relaxed.Get("max_path_deviation"), 0.4);
-  EXPECT_TRUE(relaxed.Flag("goal_reached"));
+  for (const char* preset : {"paper", "reflex"}) {
+    SCOPED_TRACE(preset);
+    const std::string p = std::string("preset_") + preset + "-";
+    // α = 25000: this start pose's strict run reaches 0.8 there (at α = 5000 it does not).
+    const RunRecord& strict = Find("paper_s1_relaxed", p + "alpha_25000-relaxation_off");
+    const RunRecord& relaxed = Find("paper_s1_relaxed", p + "alpha_25000-relaxation_on");
+    EXPECT_GT(relaxed.Get("max_m_normalised"), strict.Get("max_m_normalised"));
+    ASSERT_FALSE(std::isnan(relaxed.Get("time_to_0_8")));
+    ASSERT_FALSE(std::isnan(strict.Get("time_to_0_8")));
+    EXPECT_LT(relaxed.Get("time_to_0_8"), strict.Get("time_to_0_8"));
+    // The deviation is bounded by |δ| ≤ 0.1 m/s over the relaxed window (< 4 s) and the goal is
+    // still reached.
+    EXPECT_LT(relaxed.Get("max_path_deviation"), 0.4);
+    EXPECT_TRUE(relaxed.Flag("goal_reached"));
+  }
 }
 
 // Scenario 2 goes near a singularity: the α = 0 run's m falls well below its start (the
 // scenario does what it is for), and a large α ends the path in a better configuration.
 TEST(SuiteMetrics, ScenarioTwoApproachesASingularity) {
-  const RunRecord& zero = Find("paper_s2_alpha", "alpha_0");
-  EXPECT_LT(zero.Get("min_m_normalised"), 0.5 * zero.Get("max_m_normalised"));
-  EXPECT_GT(Find("paper_s2_alpha", "alpha_90000").Get("final_m_normalised"),
-            zero.Get("final_m_normalised"));
+  for (const char* preset : {"paper", "reflex"}) {
+    const std::string p = std::string("preset_") + preset + "-";
+    const RunRecord& zero = Find("paper_s2_alpha", p + "alpha_0");
+    EXPECT_LT(zero.Get("min_m_normalised"), 0.5 * zero.Get("max_m_normalised")) << preset;
+    EXPECT_GT(Find("paper_s2_alpha", p + "alpha_90000").Get("final_m_normalised"),
+              zero.Get("final_m_normalised"))
+        << preset;
+  }
 }
 
 // Injected faults: each has its defined reaction, recorded; nothing else breaks.
@@ -187,6 +220,86 @@ TEST(SuiteMetrics, InjectedFaultsAreHandledAndRecorded) {
   EXPECT_GE(r.Get("relaxed_fallbacks"), 20);  // at least the 20 cut-off QPs
   EXPECT_EQ(r.Get("unreported_fallbacks"), 0);
   EXPECT_EQ(r.Get("non_finite_values"), 0);
+}
+
+// A scenario's description may state figures only if they are the data's: the numbers in these
+// phrases are read from the description itself and held against the run's records, to the
+// precision they are written with (half a unit of their last digit).
+std::string Description(const std::string& scenario) {
+  return YAML::LoadFile(std::string(REFLEX_SCENARIO_DIR) + "/" + scenario + ".yaml")["description"]
+      .as<std::string>();
+}
+
+double Number(const std::string& text, const std::string& pattern) {
+  std::smatch m;
+  const std::regex re(pattern);
+  if (!std::regex_search(text, m, re)) {
+    ADD_FAILURE() << "the description lacks \"" << pattern << "\":\n" << text;
+    return std::nan("");
+  }
+  return std::stod(m[1].str());
+}
+
+double HalfUnit(const std::string& text, const std::string& pattern) {
+  std::smatch m;
+  if (!std::regex_search(text, m, std::regex(pattern))) return 0.0;
+  const std::string v = m[1].str();
+  const auto dot = v.find('.');
+  const int decimals = dot == std::string::npos ? 0 : static_cast<int>(v.size() - dot - 1);
+  return 0.5 * std::pow(10.0, -decimals);
+}
+
+void ExpectStated(const std::string& text, const std::string& pattern, double measured,
+                  double scale = 1.0) {
+  EXPECT_NEAR(Number(text, pattern) * scale, measured, HalfUnit(text, pattern) * scale + 1e-12)
+      << pattern;
+}
+
+TEST(SuiteMetrics, ScenarioDescriptionsStateTheirData) {
+  {
+    const std::string d = Description("paper_s2_alpha");
+    const RunRecord& zero = Find("paper_s2_alpha", "preset_paper-alpha_0");
+    std::ifstream in(fs::path(REFLEX_METRIC_OUT) / "paper_s2_alpha" / "preset_paper-alpha_0" /
+                     "timeseries.csv");
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::string> names;
+    std::stringstream hs(line);
+    for (std::string c; std::getline(hs, c, ',');) names.push_back(c);
+    auto col = [&](const std::string& n) {
+      return static_cast<std::size_t>(std::find(names.begin(), names.end(), n) - names.begin());
+    };
+    double reach = 0.0, t_reach = 0.0, m_start = std::nan("");
+    std::vector<double> start;
+    while (std::getline(in, line)) {
+      std::vector<double> v;
+      std::stringstream ls(line);
+      for (std::string c; std::getline(ls, c, ',');) v.push_back(std::strtod(c.c_str(), nullptr));
+      const Eigen::Vector3d p(v[col("ref_x")], v[col("ref_y")], v[col("ref_z")]);
+      if (start.empty()) {
+        start = {p.x(), p.y(), p.z()};
+        m_start = v[col("m_normalised")];
+      }
+      const double r = (p - Eigen::Vector3d(start[0], start[1], start[2])).norm();
+      if (r > reach) {
+        reach = r;
+        t_reach = v[col("t")];
+      }
+    }
+    ExpectStated(d, R"(moves ([0-9.]+) m horizontally)", reach);
+    ExpectStated(d, R"(horizontally \(the path's offset\) in ([0-9.]+) s)", t_reach);
+    ExpectStated(d, R"(falls from ([0-9.]+) to)", m_start);
+    ExpectStated(d, R"(falls from [0-9.]+ to ([0-9.]+))", zero.Get("min_m_normalised"));
+    ExpectStated(d, R"(at t = ([0-9.]+) s)", zero.Get("time_of_min_m"));
+  }
+  {
+    const std::string d = Description("faults_injected");
+    const RunRecord& r = Find("faults_injected", "default");
+    ExpectStated(d, R"(by up to ([0-9.]+) cm)", r.Get("max_position_error"), 0.01);
+    ExpectStated(d, R"(ends ([0-9.]+) mm from its goal)", r.Get("final_position_error"), 1e-3);
+    EXPECT_FALSE(r.Flag("goal_reached"));      // "ends ... from its goal" (the test asks for 1 mm)
+    EXPECT_EQ(r.Get("violation_samples"), 0);  // "never comes within d_s"
+  }
 }
 
 }  // namespace

@@ -11,3 +11,13 @@ reflex_add_test(reflex_runner_test SOURCES runner_test.cc DEPS reflex::suite LAB
 target_compile_definitions(reflex_runner_test PRIVATE REFLEX_COMMAND="$<TARGET_FILE:reflex>"
   REFLEX_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 add_dependencies(reflex_runner_test reflex)
+
+# The controller presets and the controller.preset key.
+reflex_add_test(reflex_preset_test SOURCES preset_test.cc DEPS reflex::scenario LABELS unit)
+
+# The stored start pose of scenario 1 is what reflex_find_start_pose finds, and the paper_s1
+# scenario files start there.
+reflex_add_test(reflex_start_pose_test SOURCES start_pose_test.cc
+  DEPS reflex::start_pose reflex::scenario yaml-cpp LABELS unit)
+target_compile_definitions(reflex_start_pose_test PRIVATE
+  REFLEX_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")

@@ -1,0 +1,732 @@
+#include "scenarios/claims.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <sstream>
+
+#include "render/plot.h"
+
+namespace reflex::suite {
+namespace {
+
+using Predicate = std::function<bool(const engine::RunSummary&)>;
+using Runs = std::vector<const RunOutcome*>;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// printf-style formatting of one number (the formats are literals at every call).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wformat-nonliteral"
+std::string F(const char* format, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), format, v);
+  return buf;
+}
+#pragma GCC diagnostic pop
+
+std::string Alpha(double a) { return "α = " + F("%.0f", a); }
+
+// The completed runs of `name` under `preset` that pass `keep`, in file order.
+Runs Select(const std::vector<RunOutcome>& all, const std::string& preset, const std::string& name,
+            const Predicate& keep = nullptr) {
+  Runs out;
+  for (const RunOutcome& o : all) {
+    if (o.ok && o.simulator && o.scenario.name == name && o.scenario.preset == preset &&
+        (!keep || keep(o.summary))) {
+      out.push_back(&o);
+    }
+  }
+  return out;
+}
+
+Runs ByAlpha(Runs runs) {
+  std::stable_sort(runs.begin(), runs.end(), [](const RunOutcome* a, const RunOutcome* b) {
+    return a->summary.alpha < b->summary.alpha;
+  });
+  return runs;
+}
+
+const RunOutcome* WithAlpha(const Runs& runs, double alpha) {
+  for (const RunOutcome* o : runs) {
+    if (o->summary.alpha == alpha) return o;
+  }
+  return nullptr;
+}
+
+const RunOutcome* Best(const Runs& runs) {
+  const RunOutcome* best = nullptr;
+  for (const RunOutcome* o : runs) {
+    if (best == nullptr || o->summary.max_m_normalised > best->summary.max_m_normalised) best = o;
+  }
+  return best;
+}
+
+bool StrictFirst(const engine::RunSummary& s) { return s.epsilon == 0.0 && !s.relaxed; }
+
+const std::vector<engine::TickRecord>& Ticks(const RunOutcome& o) {
+  return o.simulator->result().ticks;
+}
+
+// m / m_max of a run at time t (nearest tick).
+double MAt(const RunOutcome& o, double t) {
+  const auto& ticks = Ticks(o);
+  const double dt = o.scenario.controller.dt;
+  const auto k = static_cast<std::size_t>(
+      std::clamp<long>(std::lround(t / dt), 0L, static_cast<long>(ticks.size()) - 1));
+  return ticks[k].diagnostics.m_normalised;
+}
+
+// max_t |m_a(t) − m_b(t)| over the common ticks.
+double MaxDifference(const RunOutcome& a, const RunOutcome& b) {
+  const auto& ta = Ticks(a);
+  const auto& tb = Ticks(b);
+  double d = 0.0;
+  for (std::size_t k = 0; k < std::min(ta.size(), tb.size()); ++k) {
+    d = std::max(d, std::abs(ta[k].diagnostics.m_normalised - tb[k].diagnostics.m_normalised));
+  }
+  return d;
+}
+
+double NearestObstacle(const engine::TickRecord& k) {
+  double d = kInf;
+  for (int j = 0; j < k.num_obstacles; ++j) d = std::min(d, k.obstacles[j].distance);
+  return d;
+}
+
+// The first tick at which a joint is within `zone` of one of its limits.
+struct LimitEntry {
+  bool found = false;
+  double t = 0.0;
+  std::string joint;
+  bool lower = false;
+};
+
+LimitEntry FirstWithin(const RunOutcome& o, double zone) {
+  const ik::KinematicChain& chain = o.simulator->chain();
+  const auto& lo = chain.lower_limits();
+  const auto& hi = chain.upper_limits();
+  for (const engine::TickRecord& k : Ticks(o)) {
+    for (int i = 0; i < chain.num_joints(); ++i) {
+      const bool low = k.q[i] - lo[i] < zone;
+      if (low || hi[i] - k.q[i] < zone) {
+        return {true, k.t, chain.description().joints[static_cast<std::size_t>(i)].name, low};
+      }
+    }
+  }
+  return {};
+}
+
+// "At its limit": held by the damper within 5 mrad of the security distance ρ_s, where it
+// stops the joint (the damper closes the gap to ρ_s at ξ/(ρ_i − ρ_s) ≈ 7.7 /s, so a joint driven
+// against its limit gets there within about 0.4 s of entering the zone).
+LimitEntry FirstAtLimit(const RunOutcome& o) {
+  return FirstWithin(o, o.scenario.controller.joint_damper.security + 0.005);
+}
+// "In its limit zone": within the damper's influence distance ρ_i, where the bounds bite.
+LimitEntry FirstInZone(const RunOutcome& o) {
+  return FirstWithin(o, o.scenario.controller.joint_damper.influence);
+}
+
+std::string Describe(const LimitEntry& e, const char* what) {
+  return e.joint + " " + what + " " + (e.lower ? "lower" : "upper") + " limit from " +
+         F("%.2f s", e.t);
+}
+
+ClaimCheck NotRun(const std::string& why) { return {"—", "not run", why}; }
+
+ClaimCheck Check(std::string figures, bool holds, std::string cause) {
+  return {std::move(figures), holds ? "holds" : "does not hold", holds ? "" : std::move(cause)};
+}
+
+void Append(std::string* list, const std::string& item) {
+  if (item.empty()) return;
+  *list += (list->empty() ? "" : "; ") + item;
+}
+
+// ---------------------------------------------------------------------------------------------
+// C1. Thresholds: the optimum must beat α = 0 by more than 0.01 (a visible gain on the paper's
+// 0–1 axis) and the largest α must peak lower than the optimum by more than 0.005, five times
+// the 1e-3 accuracy of the m_max estimate and far above the run-to-run noise (runs are
+// deterministic), so a plateau does not count as a fall.
+ClaimCheck C1(const std::vector<RunOutcome>& all, const std::string& preset) {
+  const Runs runs = ByAlpha(Select(all, preset, "paper_s1_alpha", StrictFirst));
+  if (runs.size() < 3 || runs.front()->summary.alpha != 0.0) {
+    return NotRun("needs paper_s1_alpha with α = 0 and at least two α > 0");
+  }
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < runs.size(); ++i) {
+    if (runs[i]->summary.max_m_normalised > runs[best]->summary.max_m_normalised + 1e-9) best = i;
+  }
+  const double peak = runs[best]->summary.max_m_normalised;
+  const double last = runs.back()->summary.max_m_normalised;
+  const bool interior = best != 0 && best + 1 != runs.size();
+  const bool rises = peak > runs.front()->summary.max_m_normalised + 0.01;
+  const bool falls = last < peak - 0.005;
+  const RunOutcome* onset = nullptr;
+  std::string peaks, infeasible;
+  for (const RunOutcome* o : runs) {
+    Append(&peaks, F("%.0f", o->summary.alpha) + ": " + F("%.3f", o->summary.max_m_normalised));
+    if (o->summary.infeasible_ticks > 0) {
+      if (onset == nullptr) onset = o;
+      Append(&infeasible,
+             F("%.0f", o->summary.alpha) + ": " + std::to_string(o->summary.infeasible_ticks));
+    }
+  }
+  std::string figures = "peak m/m_max by α (" + peaks + "); optimum " +
+                        Alpha(runs[best]->summary.alpha) + F(" (%.3f)", peak) + "; ";
+  figures +=
+      onset ? "infeasible strict ticks (" + infeasible + "), from " + Alpha(onset->summary.alpha)
+            : "no infeasible strict tick";
+  std::string cause;
+  if (!rises) Append(&cause, "no α beats α = 0 by more than 0.01");
+  if (best + 1 == runs.size()) {
+    Append(&cause, "the peak still rises at the largest α of the sweep");
+  } else if (!falls) {
+    // The plateau: the first α whose peak is within 0.005 of the best.
+    double from = runs[best]->summary.alpha;
+    for (const RunOutcome* o : runs) {
+      if (o->summary.max_m_normalised >= peak - 0.005) {
+        from = o->summary.alpha;
+        break;
+      }
+    }
+    Append(&cause, "no fall beyond the optimum: a plateau, every peak from " + Alpha(from) +
+                       " to " + Alpha(runs.back()->summary.alpha) +
+                       F(" within 0.005 of %.3f", peak));
+  }
+  if (!falls || !interior) {
+    // What pins the high-α curves: a joint at its limit (with six task rows and seven joints,
+    // one pinned joint fixes the configuration).
+    std::string pinned;
+    for (const RunOutcome* o : runs) {
+      if (o->summary.alpha == 0.0) continue;
+      const LimitEntry e = FirstAtLimit(*o);
+      if (e.found) Append(&pinned, Describe(e, "at its") + " (" + Alpha(o->summary.alpha) + ")");
+    }
+    Append(&cause, pinned.empty() ? "no joint at its limit in any run" : pinned);
+  }
+  if (onset == nullptr) {
+    Append(&cause, "no strict tick infeasible up to " + Alpha(runs.back()->summary.alpha));
+  }
+  return Check(figures, interior && rises && falls && onset != nullptr, cause);
+}
+
+// C2. The second-order model changes the QP's Hessian, not the reachable set: it "adds
+// nothing" if its best peak is no more than 0.01 above the best first-order peak.
+ClaimCheck C2(const std::vector<RunOutcome>& all, const std::string& preset) {
+  Runs firsts = Select(all, preset, "paper_s1_alpha", StrictFirst);
+  Runs seconds;
+  for (const RunOutcome* o : Select(all, preset, "paper_s1_order")) {
+    (o->summary.epsilon == 0.0 ? firsts : seconds).push_back(o);
+  }
+  const RunOutcome* b1 = Best(firsts);
+  const RunOutcome* b2 = Best(seconds);
+  if (b1 == nullptr || b2 == nullptr) return NotRun("needs paper_s1_alpha and paper_s1_order");
+  const double gain = b2->summary.max_m_normalised - b1->summary.max_m_normalised;
+  const std::string figures =
+      "best second order " + F("%.3f", b2->summary.max_m_normalised) + " (" +
+      Alpha(b2->summary.alpha) + "), best first order " + F("%.3f", b1->summary.max_m_normalised) +
+      " (" + Alpha(b1->summary.alpha) + "); median solve " + F("%.0f", b2->solve.median * 1e6) +
+      " µs vs " + F("%.0f", b1->solve.median * 1e6) + " µs";
+  return Check(figures, gain <= 0.01,
+               "the second order peaks higher by " + F("%.3f", gain) + " (" +
+                   Alpha(b2->summary.alpha) + ")");
+}
+
+// C3. d_s is a hard constraint of the method: no tolerance below it.
+ClaimCheck C3(const std::vector<RunOutcome>& all, const std::string& preset) {
+  const Runs with = Select(all, preset, "paper_s1_obstacle",
+                           [](const engine::RunSummary& s) { return s.obstacle_avoidance; });
+  const Runs without = Select(all, preset, "paper_s1_obstacle",
+                              [](const engine::RunSummary& s) { return !s.obstacle_avoidance; });
+  if (with.empty() || without.empty()) return NotRun("needs paper_s1_obstacle with and without");
+  double min_with = kInf, min_without = kInf;
+  std::string not_reached;
+  for (const RunOutcome* o : with) {
+    min_with = std::min(min_with, o->summary.min_distance);
+    if (!o->summary.goal_reached) Append(&not_reached, Alpha(o->summary.alpha));
+  }
+  for (const RunOutcome* o : without) min_without = std::min(min_without, o->summary.min_distance);
+  const double d_s = with.front()->summary.security_distance;
+  const std::string figures = "min distance " + F("%.4f", min_with) + " m with, " +
+                              F("%.4f", min_without) + " m without (d_s = " + F("%.3f", d_s) +
+                              " m); goal " + (not_reached.empty() ? "reached" : "not reached");
+  std::string cause;
+  if (min_with < d_s) Append(&cause, "with the constraint the arm came within d_s");
+  if (!not_reached.empty())
+    Append(&cause, "goal not reached with the constraint (" + not_reached + ")");
+  if (!(min_without < d_s)) {
+    Append(&cause, "without the constraint the arm stays outside d_s: the obstacle tests nothing");
+  }
+  return Check(figures, min_with >= d_s && not_reached.empty() && min_without < d_s, cause);
+}
+
+// C4. While the obstacle is within d_i of the arm, the distance row takes the one redundant
+// degree of freedom (seven joints, six task rows) once it binds, and the configuration is then
+// fixed by the task and the distance: m of the optimised run equals the α = 0 run's. The claim
+// holds if |m_α − m_0| ≤ 0.02 on every such tick (0.02: a line width on the paper's 0–1 axis of
+// Fig. 6, where the two curves are drawn on top of each other).
+ClaimCheck C4(const std::vector<RunOutcome>& all, const std::string& preset) {
+  const Runs with = Select(all, preset, "paper_s1_obstacle",
+                           [](const engine::RunSummary& s) { return s.obstacle_avoidance; });
+  const RunOutcome* zero = WithAlpha(with, 0.0);
+  const RunOutcome* opt = nullptr;
+  for (const RunOutcome* o : with) {
+    if (o->summary.alpha > 0.0 && (opt == nullptr || o->summary.alpha > opt->summary.alpha)) {
+      opt = o;
+    }
+  }
+  if (zero == nullptr || opt == nullptr) {
+    return NotRun("needs paper_s1_obstacle with the constraint at α = 0 and α > 0");
+  }
+  const double d_i = opt->scenario.controller.influence_distance;
+  const auto& a = Ticks(*opt);
+  const auto& b = Ticks(*zero);
+  double in_max = 0.0, in_sum = 0.0, out_sum = 0.0, worst_t = 0.0, worst_d = 0.0;
+  int in = 0, out = 0;
+  for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k) {
+    const double diff = std::abs(a[k].diagnostics.m_normalised - b[k].diagnostics.m_normalised);
+    const double d = NearestObstacle(a[k]);
+    if (d <= d_i) {
+      ++in;
+      in_sum += diff;
+      if (diff > in_max) {
+        in_max = diff;
+        worst_t = a[k].t;
+        worst_d = d;
+      }
+    } else {
+      ++out;
+      out_sum += diff;
+    }
+  }
+  if (in == 0) {
+    return Check("the obstacle never comes within d_i of the " + Alpha(opt->summary.alpha) + " run",
+                 false, "the obstacle never comes within d_i: the claim is not exercised");
+  }
+  const std::string figures = "gap between m(" + Alpha(opt->summary.alpha) +
+                              ") and m(α = 0) within d_i (" + std::to_string(in) + " ticks): max " +
+                              F("%.3f", in_max) + ", mean " + F("%.3f", in_sum / in) +
+                              "; beyond d_i: mean " + F("%.3f", out > 0 ? out_sum / out : 0.0);
+  const double t_close = opt->summary.min_distance_time;
+  const double gap_close = std::abs(MAt(*opt, t_close) - MAt(*zero, t_close));
+  return Check(figures + "; at the closest approach (" + F("t = %.2f s", t_close) + ") " +
+                   F("%.3f", gap_close),
+               in_max <= 0.02,
+               "the gap reaches " + F("%.3f", in_max) + " at " + F("t = %.2f s", worst_t) +
+                   ", the obstacle " + F("%.3f m", worst_d) + " away (d_i = " + F("%.2f m", d_i) +
+                   ")");
+}
+
+// The time of the α = 0 strict run's minimum of m in scenario 2 (the singularity).
+const RunOutcome* S2Zero(const std::vector<RunOutcome>& all, const std::string& preset) {
+  return WithAlpha(Select(all, preset, "paper_s2_alpha", StrictFirst), 0.0);
+}
+
+// C5. "Raises m along the path": the best run's mean of m over the run is above α = 0's by at
+// least 0.02 (a visible gap on a 0–1 axis); "hardly near the singularity": at the α = 0 run's
+// minimum of m the same run gains at most 0.05 (a quarter of what the relaxed form gains there
+// in the paper, 0.82 − ~0.6). Runs with fallbacks left the strict method and are excluded.
+ClaimCheck C5(const std::vector<RunOutcome>& all, const std::string& preset) {
+  const Runs runs = ByAlpha(Select(all, preset, "paper_s2_alpha", StrictFirst));
+  const RunOutcome* zero = WithAlpha(runs, 0.0);
+  if (zero == nullptr || runs.size() < 2) {
+    return NotRun("needs paper_s2_alpha with α = 0 and α > 0");
+  }
+  const double t_sing = zero->summary.time_of_min_m;
+  const double m0_sing = MAt(*zero, t_sing);
+  std::string excluded, identical, rows;
+  const RunOutcome* best = nullptr;
+  double best_gain = -kInf;
+  for (const RunOutcome* o : runs) {
+    if (o == zero) continue;
+    if (o->summary.fallback_ticks > 0) {
+      Append(&excluded, Alpha(o->summary.alpha) + " (" + std::to_string(o->summary.fallback_ticks) +
+                            " fallback ticks)");
+      continue;
+    }
+    const double gain = o->summary.mean_m_normalised - zero->summary.mean_m_normalised;
+    Append(&rows, Alpha(o->summary.alpha) + ": mean " + F("%+.3f", gain) + ", at the singularity " +
+                      F("%+.3f", MAt(*o, t_sing) - m0_sing));
+    if (MaxDifference(*o, *zero) < 1e-4) Append(&identical, Alpha(o->summary.alpha));
+    if (gain > best_gain) {
+      best_gain = gain;
+      best = o;
+    }
+  }
+  std::string figures = "singularity at " + F("t = %.2f s", t_sing) + F(" (α = 0: %.3f)", m0_sing) +
+                        "; gain over α = 0: " + (rows.empty() ? "no run kept" : rows);
+  if (!excluded.empty()) figures += "; excluded: " + excluded;
+  if (best == nullptr) return Check(figures, false, "every α > 0 run needed fallbacks");
+  const double sing_gain = MAt(*best, t_sing) - m0_sing;
+  std::string cause;
+  if (best_gain < 0.02) {
+    Append(&cause, "α does not raise m along the path (best mean gain " + F("%+.3f", best_gain) +
+                       ", " + Alpha(best->summary.alpha) + ")");
+  }
+  if (!identical.empty()) {
+    std::string why = "identical to α = 0 (m within 1e-4 at every tick): " + identical;
+    const LimitEntry e = FirstAtLimit(*zero);
+    if (e.found) why += ", with " + Describe(e, "at its") + " in the α = 0 run";
+    Append(&cause, why);
+  }
+  if (sing_gain > 0.05) {
+    Append(&cause, "near the singularity m gains " + F("%+.3f", sing_gain) + " (" +
+                       Alpha(best->summary.alpha) + ")");
+  }
+  return Check(figures, best_gain >= 0.02 && sing_gain <= 0.05, cause);
+}
+
+// The last time the hand came onto the goal to stay (position error ≤ 1 mm from then on).
+std::optional<double> OnGoalFrom(const RunOutcome& o) {
+  const auto& ticks = Ticks(o);
+  std::optional<double> t;
+  for (auto it = ticks.rbegin(); it != ticks.rend(); ++it) {
+    if (it->diagnostics.position_error > 1e-3) break;
+    t = it->t;
+  }
+  return t;
+}
+
+// C6. The paper's figures with read-off tolerances: a peak gain of at least half its +0.05,
+// 0.8 reached in at most 0.75 of the strict time (the paper: 0.87 / 1.72 = 0.51), deviations a
+// reader calls small — at most 5 cm (a quarter of the 0.2 m path) and 10° — and the hand on the
+// goal by the end of the task.
+ClaimCheck C6(const std::vector<RunOutcome>& all, const std::string& preset) {
+  // The α whose strict run peaks highest (the scenario's optimum), strict against relaxed.
+  const RunOutcome* s = Best(Select(all, preset, "paper_s1_relaxed",
+                                    [](const engine::RunSummary& x) { return !x.relaxed; }));
+  if (s == nullptr) return NotRun("needs paper_s1_relaxed, strict and relaxed");
+  const RunOutcome* r = WithAlpha(Select(all, preset, "paper_s1_relaxed",
+                                         [](const engine::RunSummary& x) { return x.relaxed; }),
+                                  s->summary.alpha);
+  if (r == nullptr) return NotRun("needs paper_s1_relaxed, strict and relaxed at the same α");
+  const engine::RunSummary& rs = r->summary;
+  const double gain = rs.max_m_normalised - s->summary.max_m_normalised;
+  const auto& tr = rs.time_to_0_8;
+  const auto& ts = s->summary.time_to_0_8;
+  const bool faster = tr && (!ts || *tr <= 0.75 * *ts);
+  const double t_task = r->scenario.controller.relaxation.stiffness.t_final;
+  const std::optional<double> on_goal = OnGoalFrom(*r);
+  const bool back = on_goal && *on_goal <= t_task + 1e-9;
+  const std::string figures =
+      Alpha(rs.alpha) + ": " + F("%+.3f", gain) + F(" (to %.3f)", rs.max_m_normalised) +
+      "; 0.8 in " + (tr ? F("%.2f s", *tr) : "never") + " instead of " +
+      (ts ? F("%.2f s", *ts) : "never") + "; deviation " + F("%.3f m", rs.max_path_deviation) +
+      ", " + F("%.1f°", rs.max_orientation_error * 180.0 / M_PI) + "; final m " +
+      F("%.3f", rs.final_m_normalised) + " (strict " + F("%.3f", s->summary.final_m_normalised) +
+      "); on the goal " + (on_goal ? "from " + F("%.2f s", *on_goal) : std::string("never")) +
+      " (task ends " + F("%.2f s", t_task) + "); max jerk " + F("%.0f rad/s³", rs.max_joint_jerk);
+  std::string cause;
+  if (gain < 0.025) Append(&cause, "peak gain " + F("%+.3f", gain) + " < +0.025");
+  if (!faster) Append(&cause, "0.8 not reached in ≤ 0.75 of the strict time");
+  if (rs.max_path_deviation > 0.05) {
+    Append(&cause, "position deviation " + F("%.3f m", rs.max_path_deviation) + " > 0.05 m");
+  }
+  if (rs.max_orientation_error > 10.0 * M_PI / 180.0) {
+    Append(&cause, "orientation deviation " + F("%.1f°", rs.max_orientation_error * 180.0 / M_PI) +
+                       " > 10°");
+  }
+  bool all_on_goal = true;  // every relaxed run of the file, whatever its α
+  for (const RunOutcome* o : Select(all, preset, "paper_s1_relaxed",
+                                    [](const engine::RunSummary& x) { return x.relaxed; })) {
+    if (o->summary.goal_reached) continue;
+    all_on_goal = false;
+    Append(&cause, Alpha(o->summary.alpha) + " relaxed ends off the goal (position error " +
+                       F("%.4f m", o->summary.final_position_error) + ", orientation error " +
+                       F("%.3f rad", o->summary.final_orientation_error) + ")");
+  }
+  if (!back) {
+    Append(&cause, on_goal ? "the hand is back on the goal only at " + F("%.2f s", *on_goal) +
+                                 ", after the task's end"
+                           : std::string("the hand does not end on the goal"));
+  }
+  return Check(figures,
+               gain >= 0.025 && faster && rs.max_path_deviation <= 0.05 &&
+                   rs.max_orientation_error <= 10.0 * M_PI / 180.0 && back && all_on_goal,
+               cause);
+}
+
+// C7. Values read off the paper's Fig. 11 ("close to 0.93", "0.82"): within 0.05 of them;
+// "increasing α increases the deviations": the larger α deviates more; and the goal is reached.
+ClaimCheck C7(const std::vector<RunOutcome>& all, const std::string& preset) {
+  const Runs relaxed = Select(all, preset, "paper_s2_relaxed",
+                              [](const engine::RunSummary& s) { return s.relaxed; });
+  const RunOutcome* r15 = WithAlpha(relaxed, 15000.0);
+  const RunOutcome* r90 = WithAlpha(relaxed, 90000.0);
+  const RunOutcome* zero = S2Zero(all, preset);
+  if (zero == nullptr || r15 == nullptr || r90 == nullptr) {
+    return NotRun("needs paper_s2_relaxed at α = 15000 and 90000 and paper_s2_alpha at α = 0");
+  }
+  const double t_sing = zero->summary.time_of_min_m;
+  const double m15 = MAt(*r15, t_sing), m90 = MAt(*r90, t_sing);
+  const double dev15 = r15->summary.max_path_deviation, dev90 = r90->summary.max_path_deviation;
+  const bool goals = r15->summary.goal_reached && r90->summary.goal_reached;
+  const std::string figures = "at " + F("t = %.2f s", t_sing) + ": " + F("%.3f", m90) +
+                              " (α = 90000), " + F("%.3f", m15) + " (α = 15000), strict α = 0 " +
+                              F("%.3f", MAt(*zero, t_sing)) + "; deviation " + F("%.3f m", dev15) +
+                              " (15000), " + F("%.3f m", dev90) + " (90000); goal " +
+                              (goals ? "reached" : "NOT reached");
+  std::string cause;
+  for (const auto& [run, m, paper] : {std::tuple{r15, m15, 0.82}, std::tuple{r90, m90, 0.93}}) {
+    if (m >= paper - 0.05) continue;
+    std::string c =
+        Alpha(run->summary.alpha) + ": " + F("%.3f", m) + " < " + F("%.2f", paper) + " − 0.05";
+    // δ at its bounds: |δ| within 1 % of the norm of the bound vector means every component
+    // is at its bound.
+    const auto& rel = run->scenario.controller.relaxation;
+    const double bound = rel.delta_upper.cwiseMin(-rel.delta_lower).norm();
+    double first = -1.0, last = -1.0;
+    for (const engine::TickRecord& k : Ticks(*run)) {
+      if (k.diagnostics.slack_norm >= 0.99 * bound) {
+        if (first < 0.0) first = k.t;
+        last = k.t;
+      }
+    }
+    if (first >= 0.0) {
+      c += ", every δ component at its bound (norm of δ within 1 % of the bounds') from " +
+           F("%.2f s", first) + " to " + F("%.2f s", last);
+    }
+    Append(&cause, c);
+  }
+  if (!(dev90 > dev15)) {
+    Append(&cause, "the deviation does not grow with α (" + F("%.3f m", dev15) + " at 15000, " +
+                       F("%.3f m", dev90) + " at 90000)");
+  }
+  if (!goals) Append(&cause, "goal not reached");
+  return Check(figures, m15 >= 0.77 && m90 >= 0.88 && dev90 > dev15 && goals, cause);
+}
+
+// C8. "Improved": the run's mean of m/m_max above the α = 0 run's of the same scenario by more
+// than 1e-3 (the accuracy of the m_max estimate; identical runs differ by 0).
+ClaimCheck C8(const std::vector<RunOutcome>& all, const std::string& preset) {
+  std::string rows, cause;
+  int checked = 0, improved = 0;
+  double alpha_max = 0.0;
+  for (const char* name : {"paper_s1_alpha", "paper_s2_alpha"}) {
+    const Runs runs = ByAlpha(Select(all, preset, name, StrictFirst));
+    const RunOutcome* zero = WithAlpha(runs, 0.0);
+    if (zero == nullptr) continue;
+    alpha_max = 250.0 / zero->scenario.controller.dt;
+    for (const RunOutcome* o : runs) {
+      if (o->summary.alpha <= 0.0 || o->summary.alpha > alpha_max) continue;
+      ++checked;
+      const double gain = o->summary.mean_m_normalised - zero->summary.mean_m_normalised;
+      if (gain > 1e-3) {
+        ++improved;
+        continue;
+      }
+      std::string c = std::string(name) + " " + Alpha(o->summary.alpha) + ": mean m " +
+                      F("%+.3f", gain) + " against α = 0 (largest gap at any tick " +
+                      F("%.4f", MaxDifference(*o, *zero)) + ")";
+      const LimitEntry e = FirstAtLimit(*o);
+      if (e.found) c += " (" + Describe(e, "at its") + ")";
+      Append(&cause, c);
+    }
+  }
+  if (checked == 0) return NotRun("needs paper_s1_alpha or paper_s2_alpha with α = 0");
+  const std::string figures =
+      std::to_string(improved) + " of " + std::to_string(checked) +
+      " strict first-order runs with 0 < α ≤ 250/T = " + F("%.0f", alpha_max) +
+      " raise the mean of m above α = 0";
+  return Check(figures, improved == checked, cause);
+}
+
+// C9. Real time: the computation of a tick must fit in the period T. The tick's median is held
+// against T, and so is the p99 of the QP solve (the part the paper's claim is about). The p99 of
+// the whole tick is reported but not tested: the suite runs on a shared, non-real-time machine
+// with several runs in parallel, where the p99 and the maximum of a 20–60 µs tick measure how
+// often the thread was preempted (up to tens of ms), not what the controller computes.
+ClaimCheck C9(const std::vector<RunOutcome>& all, const std::string& preset) {
+  double median = 0.0, p99 = 0.0, solve_p99 = 0.0, dt = 0.0;
+  int runs = 0;
+  for (const RunOutcome& o : all) {
+    if (!o.ok || o.scenario.preset != preset || o.scenario.name.rfind("paper_", 0) != 0 ||
+        !StrictFirst(o.summary)) {
+      continue;
+    }
+    ++runs;
+    dt = o.scenario.controller.dt;
+    median = std::max(median, o.tick.median);
+    p99 = std::max(p99, o.tick.p99);
+    solve_p99 = std::max(solve_p99, o.solve.p99);
+  }
+  if (runs == 0) return NotRun("needs strict first-order paper runs");
+  const std::string figures =
+      "worst of " + std::to_string(runs) + " runs: tick median " + F("%.0f µs", median * 1e6) +
+      ", QP solve p99 " + F("%.0f µs", solve_p99 * 1e6) + "; T = " + F("%.0f µs", dt * 1e6) +
+      " (tick p99 " + F("%.0f µs", p99 * 1e6) + ", preemption on a shared machine included)";
+  std::string cause;
+  if (!(median < dt)) Append(&cause, "tick median " + F("%.0f µs", median * 1e6) + " ≥ T");
+  if (!(solve_p99 < dt)) Append(&cause, "QP solve p99 " + F("%.0f µs", solve_p99 * 1e6) + " ≥ T");
+  return Check(figures, median < dt && solve_p99 < dt, cause);
+}
+
+// R1. Reflex's own claim: d_s held on every run with the constraint, or the fallback reported.
+ClaimCheck R1(const std::vector<RunOutcome>& all, const std::string& preset) {
+  int runs = 0, kept = 0, reported = 0, hidden = 0;
+  double worst = kInf;
+  for (const RunOutcome& o : all) {
+    if (!o.ok || o.scenario.preset != preset || o.summary.num_obstacles == 0 ||
+        !o.summary.obstacle_avoidance) {
+      continue;
+    }
+    ++runs;
+    worst = std::min(worst, o.summary.distance_margin);
+    if (o.summary.violation_samples == 0) {
+      ++kept;
+    } else if (o.summary.soft_fallbacks > 0 || o.summary.fault_ticks > 0) {
+      ++reported;
+    } else {
+      ++hidden;
+    }
+  }
+  if (runs == 0) return NotRun("no run with obstacles and the distance constraint");
+  return Check(std::to_string(runs) + " runs: " + std::to_string(kept) + " never below d_s, " +
+                   std::to_string(reported) + " below with the fallback reported, " +
+                   std::to_string(hidden) + " unreported; smallest margin " + F("%+.4f m", worst),
+               hidden == 0, std::to_string(hidden) + " runs below d_s without a fallback");
+}
+
+struct Definition {
+  const char* id;
+  const char* statement;
+  const char* paper;
+  ClaimCheck (*evaluate)(const std::vector<RunOutcome>&, const std::string&);
+};
+
+const Definition kClaims[] = {
+    {"C1",
+     "Scenario 1, first order: the peak of m against α has an optimum inside the sweep and "
+     "falls beyond it; too high an α makes the strict QP infeasible",
+     "0.91 at α = 5000, lower at α = 25000; infeasible when α is too high (Fig. 3)", C1},
+    {"C2", "Scenario 1: the second order (ε = 1) adds nothing over the best first order",
+     "no improvement; the Hessian costs 4n² Jacobians (Fig. 4)", C2},
+    {"C3",
+     "Scenario 1 with a sphere near the elbow: with the distance constraint never within d_s and "
+     "the goal reached; without it, within d_s",
+     "never crosses d_s, goal reached (Fig. 5, 7)", C3},
+    {"C4", "While the obstacle is within d_i, m falls back to its non-optimised value (α = 0)",
+     "near the obstacle m has the non-optimised value (Fig. 6)", C4},
+    {"C5",
+     "Scenario 2 (towards a singularity), runs without fallbacks: α raises m along the path but "
+     "hardly near the singularity",
+     "very slight impact near the singularity (Fig. 8)", C5},
+    {"C6",
+     "Scenario 1 relaxed: peak about +0.05, 0.8 reached in about half the time, small "
+     "deviations, the hand back on the goal by the task's end",
+     "+0.05 (to 0.96); 0.8 in 0.87 s instead of 1.72 s (Fig. 9, 10)", C6},
+    {"C7",
+     "Scenario 2 relaxed: near the singularity m ≈ 0.93 (α = 90000) and ≈ 0.82 (α = 15000); the "
+     "deviation grows with α",
+     "≈ 0.93 at α = 90000, 0.82 at α = 15000; deviations grow with α (Fig. 11, 12)", C7},
+    {"C8", "m is improved for every α in [0, 250/T] (strict, first order, both scenarios)",
+     "improved whatever α in [0, 250/T] (conclusion)", C8},
+    {"C9", "First order is real-time at T = 0.01 s: tick median and QP-solve p99 below T",
+     "real-time compatible (conclusion)", C9},
+    {"R1",
+     "Reflex: every run with the distance constraint (moving obstacles included) keeps the arm "
+     "outside d_s, or reports the fallback that let it in",
+     "static sphere only: never below d_s", R1},
+};
+
+std::string Cell(const ClaimCheck& c) {
+  return c.reflex + (c.cause.empty() ? "" : ". **Cause:** " + c.cause);
+}
+
+}  // namespace
+
+std::vector<Claim> EvaluateClaims(const std::vector<RunOutcome>& all) {
+  std::vector<Claim> claims;
+  for (const Definition& d : kClaims) {
+    claims.push_back(
+        {d.id, d.statement, d.paper, d.evaluate(all, "paper"), d.evaluate(all, "reflex")});
+  }
+  return claims;
+}
+
+std::string ClaimsTableMarkdown(const std::vector<Claim>& claims) {
+  std::ostringstream md;
+  md << "| | claim | paper | Reflex, `paper` preset | verdict | Reflex, `reflex` preset | "
+        "verdict |\n|---|---|---|---|---|---|---|\n";
+  for (const Claim& c : claims) {
+    md << "| " << c.id << " | " << c.statement << " | " << c.paper << " | " << Cell(c.paper_preset)
+       << " | **" << c.paper_preset.verdict << "** | " << Cell(c.reflex_preset) << " | **"
+       << c.reflex_preset.verdict << "** |\n";
+  }
+  return md.str();
+}
+
+std::string VerdictTableMarkdown(const std::vector<Claim>& claims) {
+  std::ostringstream md;
+  md << "| | claim | `paper` preset | `reflex` preset |\n|---|---|---|---|\n";
+  for (const Claim& c : claims) {
+    md << "| " << c.id << " | " << c.statement << " | " << c.paper_preset.verdict << " | "
+       << c.reflex_preset.verdict << " |\n";
+  }
+  return md.str();
+}
+
+std::string AlphaSweepMarkdown(const std::vector<RunOutcome>& all) {
+  std::ostringstream md;
+  md << "| preset | α | peak m/m_max | infeasible strict ticks | fallback ticks | first joint "
+        "within ρ_i of a limit | first joint at its limit |\n|---|---|---|---|---|---|---|\n";
+  for (const char* preset : kPresets) {
+    for (const RunOutcome* o : ByAlpha(Select(all, preset, "paper_s1_alpha", StrictFirst))) {
+      const LimitEntry e = FirstAtLimit(*o);
+      const LimitEntry z = FirstInZone(*o);
+      md << "| " << preset << " | " << F("%.0f", o->summary.alpha) << " | "
+         << F("%.3f", o->summary.max_m_normalised) << " | " << o->summary.infeasible_ticks << " | "
+         << o->summary.fallback_ticks << " | "
+         << (z.found ? Describe(z, "near its") : std::string("none")) << " | "
+         << (e.found ? Describe(e, "at its") : std::string("none")) << " |\n";
+    }
+  }
+  return md.str();
+}
+
+std::vector<std::string> WriteAlphaSweepPlots(const std::vector<RunOutcome>& all,
+                                              const std::string& dir) {
+  render::PlotSpec peak;
+  peak.title = "Scenario 1: peak of m against α (strict, first order)";
+  peak.x_label = "log10 α";
+  peak.y_label = "peak m / m_max";
+  render::PlotSpec infeasible;
+  infeasible.title = "Scenario 1: infeasible strict QP ticks against α";
+  infeasible.x_label = "log10 α";
+  infeasible.y_label = "infeasible ticks";
+  int i = 0;
+  for (const char* preset : kPresets) {
+    std::vector<double> x, y, n;
+    for (const RunOutcome* o : ByAlpha(Select(all, preset, "paper_s1_alpha", StrictFirst))) {
+      if (o->summary.alpha <= 0.0) {
+        peak.lines.push_back({o->summary.max_m_normalised,
+                              std::string("α = 0, ") + preset + " preset", false,
+                              render::PlotStyle::kDotted, render::DefaultPlotColor(i)});
+        continue;
+      }
+      x.push_back(std::log10(o->summary.alpha));
+      y.push_back(o->summary.max_m_normalised);
+      n.push_back(o->summary.infeasible_ticks);
+    }
+    if (x.empty()) continue;
+    peak.series.push_back({std::string(preset) + " preset", x, y, render::DefaultPlotColor(i)});
+    peak.series.push_back({"", x, y, render::DefaultPlotColor(i), render::PlotStyle::kMarkers});
+    infeasible.series.push_back(
+        {std::string(preset) + " preset", x, n, render::DefaultPlotColor(i)});
+    infeasible.series.push_back(
+        {"", x, n, render::DefaultPlotColor(i), render::PlotStyle::kMarkers});
+    ++i;
+  }
+  if (peak.series.empty()) return {};
+  peak.lines.push_back({std::log10(5000.0), "paper: 0.91 at α = 5000", true,
+                        render::PlotStyle::kDashed, render::PlotColor(0.5, 0.5, 0.5)});
+  const std::filesystem::path d(dir);
+  render::WritePlot(peak, d / "alpha_peak_m.png", d / "alpha_peak_m.svg");
+  render::WritePlot(infeasible, d / "alpha_infeasible.png", d / "alpha_infeasible.svg");
+  return {"alpha_peak_m", "alpha_infeasible"};
+}
+
+}  // namespace reflex::suite

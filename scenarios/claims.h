@@ -1,0 +1,68 @@
+#pragma once
+
+/// @file
+/// The paper's claims C1–C9, each stated as a test on the suite's runs and evaluated once per
+/// controller preset (`paper` and `reflex`, ik::ControllerOptions::Paper / Reflex). A verdict
+/// is computed, never written by hand; a claim that does not hold says why, from what was
+/// measured in the records (a joint inside its limit zone from a given time, δ at its bounds,
+/// runs identical to α = 0, ...). The thresholds are argued in claims.cc, beside each test.
+///
+/// Claims (the paper's section IV):
+///  C1 scenario 1, first order: peak m/m_max against α has its optimum inside the sweep and
+///     falls beyond it; too high an α makes the strict QP infeasible (Fig. 3);
+///  C2 the second order adds nothing over the best first order (Fig. 4);
+///  C3 with the distance constraint the arm never comes within d_s and reaches the goal;
+///     without it, it does come within d_s (Fig. 5);
+///  C4 while the obstacle is within d_i, m falls back to its non-optimised value (Fig. 6);
+///  C5 scenario 2: α raises m along the path but hardly near the singularity (Fig. 8), on the
+///     runs without fallbacks;
+///  C6 scenario 1 relaxed: peak +0.05, 0.8 reached in about half the time, small deviations,
+///     goal reached (Fig. 9, 10);
+///  C7 scenario 2 relaxed: near the singularity m ≈ 0.93 (α = 90000) and ≈ 0.82 (α = 15000),
+///     and the deviation grows with α (Fig. 11, 12);
+///  C8 m is improved for every α in [0, 250/T] (the conclusion);
+///  C9 the first order is real-time at T = 0.01 s: tick median and p99 against T (conclusion).
+/// R1 (Reflex's own): every run with the distance constraint keeps the arm outside d_s or
+/// reports the fallback that let it in.
+
+#include <string>
+#include <vector>
+
+#include "scenarios/runner.h"
+
+namespace reflex::suite {
+
+/// A claim evaluated on the runs of one preset.
+struct ClaimCheck {
+  std::string reflex;   ///< Reflex's figures.
+  std::string verdict;  ///< "holds", "does not hold" or "not run".
+  std::string cause;    ///< If it does not hold: what was measured that breaks it.
+};
+
+/// One of the paper's claims, under both presets.
+struct Claim {
+  std::string id;         ///< "C1" … "C9", "R1".
+  std::string statement;  ///< What is claimed, as tested.
+  std::string paper;      ///< The paper's figure.
+  ClaimCheck paper_preset, reflex_preset;
+};
+
+/// The presets, in table order.
+inline const char* const kPresets[] = {"paper", "reflex"};
+
+/// Evaluates C1–C9 and R1 on the runs (by scenario name and preset; missing: "not run").
+std::vector<Claim> EvaluateClaims(const std::vector<RunOutcome>& outcomes);
+
+/// The claims as Markdown: the full table (figures and causes) and the verdicts-only table
+/// that README.md carries verbatim (checked by reflex_readme_claims_test).
+std::string ClaimsTableMarkdown(const std::vector<Claim>& claims);
+std::string VerdictTableMarkdown(const std::vector<Claim>& claims);
+
+/// Scenario 1's α sweep per preset (peak of m, infeasible strict ticks, first joint in its limit
+/// zone) as a Markdown table, and its two plots (peak m and infeasible ticks against log10 α)
+/// under `dir` when `plots`; returns the plot stems written.
+std::string AlphaSweepMarkdown(const std::vector<RunOutcome>& outcomes);
+std::vector<std::string> WriteAlphaSweepPlots(const std::vector<RunOutcome>& outcomes,
+                                              const std::string& dir);
+
+}  // namespace reflex::suite
