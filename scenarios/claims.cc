@@ -208,7 +208,16 @@ ClaimCheck C1(const std::vector<RunOutcome>& all, const std::string& preset) {
     Append(&cause, pinned.empty() ? "no joint at its limit in any run" : pinned);
   }
   if (onset == nullptr) {
-    Append(&cause, "no strict tick infeasible up to " + Alpha(runs.back()->summary.alpha));
+    std::string s2;  // where the strict QP does become infeasible: scenario 2
+    for (const RunOutcome* o : ByAlpha(Select(all, preset, "paper_s2_alpha", StrictFirst))) {
+      if (o->summary.infeasible_ticks > 0) {
+        Append(&s2, Alpha(o->summary.alpha) + ": " + std::to_string(o->summary.infeasible_ticks));
+      }
+    }
+    Append(&cause, "no strict tick infeasible up to " + Alpha(runs.back()->summary.alpha) +
+                       (s2.empty() ? std::string(" (nor in scenario 2)")
+                                   : " (scenario 2's strict QP is infeasible on " + s2 +
+                                         " ticks, hidden by the relaxed fallback)"));
   }
   return Check(figures, interior && rises && falls && onset != nullptr, cause);
 }
@@ -344,7 +353,8 @@ ClaimCheck C5(const std::vector<RunOutcome>& all, const std::string& preset) {
     if (o == zero) continue;
     if (o->summary.fallback_ticks > 0) {
       Append(&excluded, Alpha(o->summary.alpha) + " (" + std::to_string(o->summary.fallback_ticks) +
-                            " fallback ticks)");
+                            " fallback ticks, " + std::to_string(o->summary.infeasible_ticks) +
+                            " infeasible)");
       continue;
     }
     const double gain = o->summary.mean_m_normalised - zero->summary.mean_m_normalised;
@@ -363,8 +373,11 @@ ClaimCheck C5(const std::vector<RunOutcome>& all, const std::string& preset) {
   const double sing_gain = MAt(*best, t_sing) - m0_sing;
   std::string cause;
   if (best_gain < 0.02) {
-    Append(&cause, "α does not raise m along the path (best mean gain " + F("%+.3f", best_gain) +
-                       ", " + Alpha(best->summary.alpha) + ")");
+    std::string why = "α does not raise m along the path (best mean gain " + F("%+.3f", best_gain) +
+                      ", " + Alpha(best->summary.alpha) + ")";
+    const LimitEntry z = FirstInZone(*best);
+    if (z.found) why += "; in that run " + Describe(z, "is within ρ_i of its");
+    Append(&cause, why);
   }
   if (!identical.empty()) {
     std::string why = "identical to α = 0 (m within 1e-4 at every tick): " + identical;
@@ -479,15 +492,18 @@ ClaimCheck C7(const std::vector<RunOutcome>& all, const std::string& preset) {
     const auto& rel = run->scenario.controller.relaxation;
     const double bound = rel.delta_upper.cwiseMin(-rel.delta_lower).norm();
     double first = -1.0, last = -1.0;
+    int at_bound = 0;
     for (const engine::TickRecord& k : Ticks(*run)) {
       if (k.diagnostics.slack_norm >= 0.99 * bound) {
         if (first < 0.0) first = k.t;
         last = k.t;
+        ++at_bound;
       }
     }
     if (first >= 0.0) {
-      c += ", every δ component at its bound (norm of δ within 1 % of the bounds') from " +
-           F("%.2f s", first) + " to " + F("%.2f s", last);
+      c += ", every δ component at its bound (norm of δ within 1 % of the bounds') on " +
+           std::to_string(at_bound) + " ticks between " + F("%.2f s", first) + " and " +
+           F("%.2f s", last);
     }
     Append(&cause, c);
   }
@@ -698,13 +714,12 @@ std::vector<std::string> WriteAlphaSweepPlots(const std::vector<RunOutcome>& all
   infeasible.x_label = "log10 α";
   infeasible.y_label = "infeasible ticks";
   int i = 0;
+  std::vector<double> zeros;
   for (const char* preset : kPresets) {
     std::vector<double> x, y, n;
     for (const RunOutcome* o : ByAlpha(Select(all, preset, "paper_s1_alpha", StrictFirst))) {
       if (o->summary.alpha <= 0.0) {
-        peak.lines.push_back({o->summary.max_m_normalised,
-                              std::string("α = 0, ") + preset + " preset", false,
-                              render::PlotStyle::kDotted, render::DefaultPlotColor(i)});
+        zeros.push_back(o->summary.max_m_normalised);
         continue;
       }
       x.push_back(std::log10(o->summary.alpha));
@@ -712,17 +727,31 @@ std::vector<std::string> WriteAlphaSweepPlots(const std::vector<RunOutcome>& all
       n.push_back(o->summary.infeasible_ticks);
     }
     if (x.empty()) continue;
-    peak.series.push_back({std::string(preset) + " preset", x, y, render::DefaultPlotColor(i)});
+    // The second preset dashed: where the two coincide, both stay visible.
+    const render::PlotStyle style = i == 0 ? render::PlotStyle::kSolid : render::PlotStyle::kDashed;
+    peak.series.push_back({std::string(preset) + " preset", x, y, render::DefaultPlotColor(i),
+                           style, i == 0 ? 3.0 : 1.5});
     peak.series.push_back({"", x, y, render::DefaultPlotColor(i), render::PlotStyle::kMarkers});
-    infeasible.series.push_back(
-        {std::string(preset) + " preset", x, n, render::DefaultPlotColor(i)});
+    infeasible.series.push_back({std::string(preset) + " preset", x, n, render::DefaultPlotColor(i),
+                                 style, i == 0 ? 3.0 : 1.5});
     infeasible.series.push_back(
         {"", x, n, render::DefaultPlotColor(i), render::PlotStyle::kMarkers});
     ++i;
   }
   if (peak.series.empty()) return {};
-  peak.lines.push_back({std::log10(5000.0), "paper: 0.91 at α = 5000", true,
-                        render::PlotStyle::kDashed, render::PlotColor(0.5, 0.5, 0.5)});
+  if (zeros.size() == 2 && zeros[0] == zeros[1]) zeros.pop_back();
+  for (std::size_t k = 0; k < zeros.size(); ++k) {
+    peak.lines.push_back({zeros[k],
+                          zeros.size() == 1 ? std::string("α = 0, both presets")
+                                            : std::string("α = 0, ") + kPresets[k] + " preset",
+                          false, render::PlotStyle::kDotted, render::DefaultPlotColor(int(k))});
+  }
+  peak.series.push_back({"paper: 0.91 at α = 5000",
+                         {std::log10(5000.0)},
+                         {0.91},
+                         render::PlotColor(0.0, 0.0, 0.0),
+                         render::PlotStyle::kMarkers,
+                         2.5});
   const std::filesystem::path d(dir);
   render::WritePlot(peak, d / "alpha_peak_m.png", d / "alpha_peak_m.svg");
   render::WritePlot(infeasible, d / "alpha_infeasible.png", d / "alpha_infeasible.svg");
