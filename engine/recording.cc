@@ -120,6 +120,13 @@ RunSummary Summarise(const Simulator& simulator) {
   s.min_distance = r.min_distance;
   s.min_distance_time = r.min_distance_time;
   s.distance_margin = r.min_distance - c.security_distance;
+  s.self_collision = sc.self_collision;
+  s.min_self_distance = r.min_self_distance;
+  s.min_self_distance_time = r.min_self_distance_time;
+  if (r.min_self_link >= 0 && r.min_self_body >= 0) {
+    s.min_self_pair = simulator.world().arm_link_name(r.min_self_link) + "–" +
+                      simulator.world().body_link_name(r.min_self_body);
+  }
   s.violation_samples = r.violation_samples;
   s.min_m_normalised = std::numeric_limits<double>::infinity();
   s.min_joint_margin = std::numeric_limits<double>::infinity();
@@ -197,7 +204,7 @@ std::string TimeseriesCsv(const Simulator& simulator) {
   out +=
       ",m,m_normalised,hand_x,hand_y,hand_z,hand_qw,hand_qx,hand_qy,hand_qz,ref_x,ref_y,ref_z,"
       "ref_qw,ref_qx,ref_qy,ref_qz,position_error,orientation_error,slack_norm,min_distance,"
-      "dense_min_distance,joint_margin";
+      "dense_min_distance,joint_margin,self_distance";
   for (int o = 0; o < num_obstacles; ++o) {
     const std::string& name = simulator.world().obstacle(o).name();
     for (const char* field : {"_x", "_y", "_z", "_distance"}) out += "," + name + field;
@@ -235,7 +242,8 @@ std::string TimeseriesCsv(const Simulator& simulator) {
                              d.slack_norm,
                              min_d,
                              t.dense_min_distance,
-                             t.dense_min_joint_margin};
+                             t.dense_min_joint_margin,
+                             t.self_distance};
     for (double v : values) {
       out += ',';
       Number(&out, v);
@@ -284,6 +292,10 @@ std::string SummaryJson(const RunSummary& s) {
   j.Field("min_distance_time", s.min_distance_time);
   j.Field("security_distance", s.security_distance);
   j.Field("distance_margin", s.distance_margin);
+  j.Field("self_collision", s.self_collision);
+  j.Field("min_self_distance", s.min_self_distance);
+  j.Field("min_self_distance_time", s.min_self_distance_time);
+  j.Field("min_self_pair", s.min_self_pair);
   j.Field("violation_samples", s.violation_samples);
   j.Field("max_position_error", s.max_position_error);
   j.Field("max_orientation_error", s.max_orientation_error);

@@ -10,8 +10,9 @@
 ///   ref_x … ref_qz (the reference pose); position_error [m], orientation_error [rad];
 ///   slack_norm (|δ| of the relaxed forms); min_distance (exact, to the nearest obstacle, at the
 ///   tick), dense_min_distance (the dense check's minimum over (t, t + T]), joint_margin (the
-///   dense check's smallest distance of a joint to its limit); per obstacle <name>_x, _y, _z,
-///   _distance; qp_status (of the solve used), first_status (of the configured problem),
+///   dense check's smallest distance of a joint to its limit), self_distance (exact, from the arm
+///   to the robot's other bodies, with or without self-collision rows); per obstacle <name>_x, _y,
+///   _z, _distance; qp_status (of the solve used), first_status (of the configured problem),
 ///   fallback, iterations, collision_rows, events (TickEvent bits, decimal).
 /// Numbers are printed with 10 significant digits ("inf" when no obstacle is near); the file is
 /// byte-identical for identical runs.
@@ -53,7 +54,11 @@ struct RunSummary {
   double min_distance = 0.0;          ///< Dense check and ticks, over all obstacles [m].
   double min_distance_time = 0.0;
   double security_distance = 0.0;
-  double distance_margin = 0.0;  ///< min_distance − d_s (negative: violated).
+  double distance_margin = 0.0;    ///< min_distance − d_s (negative: violated).
+  bool self_collision = false;     ///< The run had self-collision rows (robot.self_collision).
+  double min_self_distance = 0.0;  ///< Arm to the robot's other bodies, at the ticks [m].
+  double min_self_distance_time = 0.0;
+  std::string min_self_pair;  ///< "arm link–body link" at min_self_distance; empty if none.
   long violation_samples = 0;
   double max_position_error = 0.0, final_position_error = 0.0, final_orientation_error = 0.0;
   double max_orientation_error = 0.0;

@@ -231,6 +231,7 @@ void Simulator::Reset() {
   result_.timing.reserve(static_cast<std::size_t>(num_ticks_));
   result_.violations.reserve(SimulationResult::kMaxRecordedViolations);
   result_.min_distance = std::numeric_limits<double>::infinity();
+  result_.min_self_distance = std::numeric_limits<double>::infinity();
 }
 
 void Simulator::ApplyFaults(double t) {
@@ -346,6 +347,13 @@ bool Simulator::Step() {
       result_.min_distance = pair.distance;
       result_.min_distance_time = t;
     }
+  }
+  r.self_distance = world_->SelfDistance(&scratch_pair_);
+  if (r.self_distance < result_.min_self_distance) {
+    result_.min_self_distance = r.self_distance;
+    result_.min_self_distance_time = t;
+    result_.min_self_link = scratch_pair_.link;
+    result_.min_self_body = scratch_pair_.other;
   }
   for (int o = 0; o < r.num_obstacles; ++o) {
     r.obstacles[o].p_link = p_link_[o];

@@ -99,6 +99,9 @@ struct TickRecord {
   double dense_min_distance = 0.0;
   double dense_min_distance_time = 0.0;
   double dense_min_joint_margin = 0.0;
+  /// Exact distance at t from the arm to the robot's other bodies (CollisionWorld::
+  /// SelfDistance(): recorded with and without self-collision rows) [m].
+  double self_distance = 0.0;
   unsigned events = 0;    ///< TickEvent bits.
   int num_obstacles = 0;  ///< Recorded obstacles: min(scenario's, kMaxRecordedObstacles).
   std::array<ObstacleSample, kMaxRecordedObstacles> obstacles;
@@ -130,6 +133,11 @@ struct SimulationResult {
   /// The smallest distance to any obstacle seen at the ticks and by the dense check, and when.
   double min_distance = 0.0;
   double min_distance_time = 0.0;
+  /// The smallest TickRecord::self_distance, and when (+infinity: no self pair is checked).
+  double min_self_distance = 0.0;
+  double min_self_distance_time = 0.0;
+  /// The pair at min_self_distance: arm link and body link indices of the CollisionWorld.
+  int min_self_link = -1, min_self_body = -1;
   bool completed = false;  ///< The run reached its duration (no plant failure).
   std::string failure;     ///< Why it stopped early (the plant's message), else empty.
 

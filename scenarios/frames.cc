@@ -110,6 +110,16 @@ std::vector<Frame> KeyFrames(const engine::Simulator& sim) {
                     time_of(best));
       frames.push_back({"frame_min_distance", what, best});
     }
+    if (sim.scenario().self_collision ||
+        r.min_self_distance < sim.controller().options().security_distance) {
+      int closest = 0;
+      for (int k = 0; k <= last; ++k) {
+        if (r.ticks[k].self_distance < r.ticks[closest].self_distance) closest = k;
+      }
+      std::snprintf(what, sizeof(what), "closest to its own body %.3f m (t = %.2f s)",
+                    r.ticks[closest].self_distance, time_of(closest));
+      frames.push_back({"frame_min_self_distance", what, closest});
+    }
     int best = 0;
     for (int k = 0; k <= last; ++k) {
       if (r.ticks[k].diagnostics.m_normalised < r.ticks[best].diagnostics.m_normalised) best = k;

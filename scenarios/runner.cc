@@ -109,6 +109,25 @@ void WritePlots(const engine::Simulator& sim, const fs::path& dir, std::vector<s
     save(d, "distance");
   }
 
+  // With self-collision rows, or without them when the arm came within d_s of its own body.
+  if (sc.self_collision || r.min_self_distance < c.security_distance) {
+    PlotSpec d;
+    d.title = std::string("Distance to the robot's own bodies, ") +
+              (sc.self_collision ? "with" : "without") + " self-collision rows — " + RunLabel(sc);
+    d.x_label = "t / s";
+    d.y_label = "distance / m";
+    d.series.push_back(
+        Series("arm to torso, head, other arm", t, Column(r, [](const engine::TickRecord& k) {
+                 return std::isfinite(k.self_distance) ? k.self_distance
+                                                       : std::numeric_limits<double>::quiet_NaN();
+               })));
+    d.lines.push_back(
+        {c.security_distance, "d_s", false, PlotStyle::kDashed, render::PlotColor(0.8, 0.1, 0.1)});
+    d.lines.push_back(
+        {c.influence_distance, "d_i", false, PlotStyle::kDashed, render::PlotColor(0.2, 0.5, 0.2)});
+    save(d, "self_distance");
+  }
+
   render::PlotGrid path;
   path.title = "Hand path: reference and computed — " + RunLabel(sc);
   path.rows = 1;

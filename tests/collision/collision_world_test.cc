@@ -428,6 +428,28 @@ TEST(CollisionWorldTest, SelfCollisionPairsExcludeAdjacentBodies) {
       << closest.link_name << " vs " << closest.other_name;
 }
 
+// SelfDistance() measures the self pairs whether or not they give rows: a world without
+// self-collision agrees with the minimum over a self-collision world's pairs (no obstacles).
+TEST(CollisionWorldTest, SelfDistanceIsMeasuredWithoutSelfCollisionRows) {
+  BaxterFixture with(0.3, /*self_collision=*/true), without(0.3, /*self_collision=*/false);
+  std::mt19937 rng(11);
+  std::vector<ProximityPair> all;
+  for (int trial = 0; trial < 100; ++trial) {
+    const Eigen::VectorXd q = with.RandomQ(&rng);
+    with.SetQ(q);
+    without.SetQ(q);
+    with.world.ComputeAllPairs(std::numeric_limits<double>::infinity(), &all);
+    double best = std::numeric_limits<double>::infinity();
+    for (const ProximityPair& p : all) best = std::min(best, p.distance);
+    ProximityPair closest;
+    EXPECT_EQ(without.world.SelfDistance(&closest), best);
+    EXPECT_EQ(with.world.SelfDistance(), best);
+    EXPECT_EQ(closest.kind, ProximityPair::kSelf);
+    EXPECT_EQ(closest.distance, best);
+    EXPECT_EQ(without.world.MinimumDistance(), std::numeric_limits<double>::infinity());
+  }
+}
+
 TEST(CollisionWorldTest, BadOptionsNameTheField) {
   const RobotModel model = LoadRobotModel(testing::BaxterUrdfPath());
   const ik::KinematicChain chain(ExtractChain(model, "base", "left_hand"));

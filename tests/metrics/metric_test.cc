@@ -75,7 +75,7 @@ TEST(SuiteMetrics, EveryScenarioFileRan) {
   for (const char* name :
        {"paper_s1_alpha", "paper_s1_order", "paper_s1_obstacle", "paper_s1_relaxed",
         "paper_s2_alpha", "paper_s2_relaxed", "moving_crossing", "moving_intruder",
-        "moving_several", "moving_fast", "faults_injected"}) {
+        "moving_several", "moving_fast", "faults_injected", "self_collision"}) {
     EXPECT_FALSE(Of(name).empty()) << name;
   }
   // Every paper file runs under both presets, so each has at least two runs.
@@ -129,6 +129,35 @@ TEST(SuiteMetrics, WithoutTheConstraintTheElbowSphereIsHit) {
   for (const RunRecord* r : Of("paper_s1_obstacle")) {
     if (r->Flag("obstacle_avoidance")) continue;
     EXPECT_LT(r->Get("min_distance"), r->Get("security_distance")) << r->run;
+  }
+}
+
+// self_collision.yaml: the same path with and without self-collision rows. Without them nothing
+// holds the upper elbow off the torso, and the path takes it in: its distance must fall below
+// d_s (it ends about 3 cm inside the torso's box, so the margin to the threshold is ~6 cm, far
+// beyond anything the integration could move). With them the collision damper keeps every self
+// pair at d_s at every tick (the tick's linearisation error is second order in q̇·T: at the
+// elbow's < 0.2 m/s and T = 0.01 s, well under the damper's 1 mm security margin), so the
+// minimum must be ≥ d_s, and the path must still be followed: the self motion has room, no
+// fallback is needed and the goal is reached. Both runs must record the distance (a finite one:
+// Baxter's model has self pairs), and the closest pair is the elbow against the torso.
+TEST(SuiteMetrics, SelfCollisionRowsKeepTheElbowOffTheTorso) {
+  const RunRecord& off = Find("self_collision", "self_collision_off");
+  const RunRecord& on = Find("self_collision", "self_collision_on");
+  EXPECT_FALSE(off.Flag("self_collision"));
+  EXPECT_TRUE(on.Flag("self_collision"));
+  const double d_s = on.Get("security_distance");
+  ASSERT_TRUE(std::isfinite(off.Get("min_self_distance")));
+  ASSERT_TRUE(std::isfinite(on.Get("min_self_distance")));
+  EXPECT_LT(off.Get("min_self_distance"), d_s);
+  EXPECT_GE(on.Get("min_self_distance"), d_s);
+  EXPECT_EQ(on.s["min_self_pair"].as<std::string>(), "left_upper_elbow–torso");
+  EXPECT_EQ(off.s["min_self_pair"].as<std::string>(), "left_upper_elbow–torso");
+  for (const RunRecord* r : {&off, &on}) {
+    SCOPED_TRACE(r->run);
+    EXPECT_EQ(r->Get("fallback_ticks"), 0);
+    EXPECT_TRUE(r->Flag("goal_reached"));
+    EXPECT_LT(r->Get("max_position_error"), 1e-3);
   }
 }
 
@@ -299,6 +328,13 @@ TEST(SuiteMetrics, ScenarioDescriptionsStateTheirData) {
     ExpectStated(d, R"(ends ([0-9.]+) mm from its goal)", r.Get("final_position_error"), 1e-3);
     EXPECT_FALSE(r.Flag("goal_reached"));      // "ends ... from its goal" (the test asks for 1 mm)
     EXPECT_EQ(r.Get("violation_samples"), 0);  // "never comes within d_s"
+  }
+  {
+    const std::string d = Description("self_collision");
+    ExpectStated(d, R"(ends ([0-9.]+) cm inside)",
+                 -Find("self_collision", "self_collision_off").Get("min_self_distance"), 0.01);
+    ExpectStated(d, R"(upper elbow ([0-9.]+) cm from the torso)",
+                 Find("self_collision", "self_collision_on").Get("min_self_distance"), 0.01);
   }
 }
 

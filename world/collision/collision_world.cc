@@ -605,6 +605,28 @@ double CollisionWorld::MinimumDistance(ProximityPair* closest) const {
   return best;
 }
 
+double CollisionWorld::SelfDistance(ProximityPair* closest) const {
+  const Impl& m = *impl_;
+  double best = std::numeric_limits<double>::infinity();
+  NarrowphaseResult r;
+  const Impl::Geometry* best_arm = nullptr;
+  int best_body = -1;
+  for (const Impl::Geometry& g : m.arm) {
+    for (std::size_t b = 0; b < m.bodies.size(); ++b) {
+      if (m.excluded[g.link][m.bodies[b].link]) continue;
+      if (SignedDistance(*g.object, *m.bodies[b].object, kNoCut, &r) && r.distance < best) {
+        best = r.distance;
+        best_arm = &g;
+        best_body = static_cast<int>(b);
+      }
+    }
+  }
+  if (closest != nullptr && best_arm != nullptr) {
+    m.Fill(*best_arm, ProximityPair::kSelf, best_body, kNoCut, closest);
+  }
+  return best;
+}
+
 void CollisionWorld::ObstacleDistances(double* distances, Eigen::Vector3d* p_link,
                                        Eigen::Vector3d* p_obstacle, int count) const {
   const Impl& m = *impl_;

@@ -168,6 +168,13 @@ class CollisionWorld final : public LinkPoseSource {
   /// with. Writes the closest pair to `closest` if it is not null.
   double MinimumDistance(ProximityPair* closest = nullptr) const;
 
+  /// The smallest signed distance between the controlled arm and the robot's other bodies over
+  /// the self pairs that are not excluded (CollisionWorldOptions::self_collision_skip_joints,
+  /// excluded_self_pairs), exact and without the d_i cull, whether or not `self_collision` is
+  /// on: runs without self-collision rows record it too. +infinity if no pair is checked.
+  /// Writes the closest pair (kind kSelf) to `closest` if it is not null.
+  double SelfDistance(ProximityPair* closest = nullptr) const;
+
   /// The exact signed distance from the controlled arm to each obstacle (the minimum over the
   /// arm's links), without the d_i cull: distances[o] for o < num_obstacles(). For records.
   /// If `p_link` and `p_obstacle` are not null they receive the witness points of each.
