@@ -403,6 +403,12 @@ std::optional<double> OnGoalFrom(const RunOutcome& o) {
   return t;
 }
 
+// The end of a run's task: its last waypoint's time (the duration if it has none).
+double TaskEnd(const RunOutcome& o) {
+  const auto& w = o.scenario.path.waypoints;
+  return w.empty() ? o.scenario.duration : w.back().time;
+}
+
 // C6. The paper's figures with read-off tolerances: a peak gain of at least half its +0.05,
 // 0.8 reached in at most 0.75 of the strict time (the paper: 0.87 / 1.72 = 0.51), deviations a
 // reader calls small — at most 5 cm (a quarter of the 0.2 m path) and 10° — and the hand on the
@@ -421,7 +427,8 @@ ClaimCheck C6(const std::vector<RunOutcome>& all, const std::string& preset) {
   const auto& tr = rs.time_to_0_8;
   const auto& ts = s->summary.time_to_0_8;
   const bool faster = tr && (!ts || *tr <= 0.75 * *ts);
-  const double t_task = r->scenario.controller.relaxation.stiffness.t_final;
+  // The task ends at the last waypoint (the stiffness ramp may end before it).
+  const double t_task = TaskEnd(*r);
   const std::optional<double> on_goal = OnGoalFrom(*r);
   const bool back = on_goal && *on_goal <= t_task + 1e-9;
   const std::string figures =
@@ -476,12 +483,20 @@ ClaimCheck C7(const std::vector<RunOutcome>& all, const std::string& preset) {
   const double t_sing = zero->summary.time_of_min_m;
   const double m15 = MAt(*r15, t_sing), m90 = MAt(*r90, t_sing);
   const double dev15 = r15->summary.max_path_deviation, dev90 = r90->summary.max_path_deviation;
-  const bool goals = r15->summary.goal_reached && r90->summary.goal_reached;
-  const std::string figures = "at " + F("t = %.2f s", t_sing) + ": " + F("%.3f", m90) +
-                              " (α = 90000), " + F("%.3f", m15) + " (α = 15000), strict α = 0 " +
-                              F("%.3f", MAt(*zero, t_sing)) + "; deviation " + F("%.3f m", dev15) +
-                              " (15000), " + F("%.3f m", dev90) + " (90000); goal " +
-                              (goals ? "reached" : "NOT reached");
+  // On the goal by the task's end (the last waypoint), not only at the end of the run.
+  const std::optional<double> on15 = OnGoalFrom(*r15), on90 = OnGoalFrom(*r90);
+  const bool goals = r15->summary.goal_reached && r90->summary.goal_reached && on15 && on90 &&
+                     *on15 <= TaskEnd(*r15) + 1e-9 && *on90 <= TaskEnd(*r90) + 1e-9;
+  const std::string figures =
+      "at " + F("t = %.2f s", t_sing) + ": " + F("%.3f", m90) + " (α = 90000), " + F("%.3f", m15) +
+      " (α = 15000), strict α = 0 " + F("%.3f", MAt(*zero, t_sing)) + "; deviation " +
+      F("%.3f m", dev15) + " (15000), " + F("%.3f m", dev90) + " (90000); goal " +
+      (goals ? "reached" : "NOT reached") + " by " + F("%.2f s", TaskEnd(*r15)) +
+      "; max acceleration " +
+      F("%.1f",
+        std::max(r15->summary.max_joint_acceleration, r90->summary.max_joint_acceleration)) +
+      " rad/s², jerk " +
+      F("%.0f rad/s³", std::max(r15->summary.max_joint_jerk, r90->summary.max_joint_jerk));
   std::string cause;
   for (const auto& [run, m, paper] : {std::tuple{r15, m15, 0.82}, std::tuple{r90, m90, 0.93}}) {
     if (m >= paper - 0.05) continue;
@@ -511,7 +526,7 @@ ClaimCheck C7(const std::vector<RunOutcome>& all, const std::string& preset) {
     Append(&cause, "the deviation does not grow with α (" + F("%.3f m", dev15) + " at 15000, " +
                        F("%.3f m", dev90) + " at 90000)");
   }
-  if (!goals) Append(&cause, "goal not reached");
+  if (!goals) Append(&cause, "goal not reached by the task's end");
   return Check(figures, m15 >= 0.77 && m90 >= 0.88 && dev90 > dev15 && goals, cause);
 }
 

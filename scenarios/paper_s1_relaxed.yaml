@@ -3,12 +3,18 @@ title: "Paper scenario 1 with the relaxed path"
 description: >
   Scenario 1's path (from its start pose), strict and relaxed, at the paper's α = 5000 and at
   α = 25000, where this start pose's strict curve reaches its plateau (paper_s1_alpha); both
-  presets. Relaxed: the stiffness of the path constraint falls from Q_high = 1e6 to Q_low = 1
-  over T_ρ = 0.5 s and rises back over the last half second of the 4 s task (the paper gives
-  neither value; Q_low = 1 weighs a hand deviation of 1 m/s like a joint velocity of 1 rad/s),
-  |δ| ≤ 0.1 m/s and 0.2 rad/s. The paper reports a peak higher by about 0.05 and 0.8 reached in
-  about half the time (Fig. 9, 10); the claims table compares the strict and relaxed runs at the
-  α whose strict run peaks highest.
+  presets. Relaxed: the stiffness of the path constraint falls from Q_high = 1e6 to Q_low = 100
+  over T_ρ = 0.5 s and rises back to Q_high by 3.5 s, half a second before the last waypoint, so
+  that the pose feedback has the hand back on the goal by the task's end; |δ| ≤ 0.02 m/s and
+  0.04 rad/s. The paper gives none of these values; they sit at the knee of the Pareto front of
+  relaxation_sweep_s1 (peak of m against the largest deviation over Q_low, T_ρ and the δ
+  bounds), measured at α = 25000: +0.054 over the strict peak for 7.9 cm and 9.5° of deviation,
+  with no fallback and the strict run's largest jerk. Below it, the fallback-free runs gain at
+  most +0.012 (3.9 cm, 4.8°); above it, the next fallback-free run gains +0.014 more for 3.6 cm
+  and 5.6° more, and a peak of 0.96 (the paper's) costs at least 14.5 cm and 22°. Q_low matters
+  little at this α (Q_low = 1: 8.1 cm, 9.8°, the same peak). The paper reports a peak higher by about 0.05 and 0.8 reached in about half
+  the time (Fig. 9, 10); the claims table compares the strict and relaxed runs at the α whose
+  strict run peaks highest.
 family: paper_scenario_1
 robot:
   urdf: ../assets/baxter/baxter.urdf
@@ -25,4 +31,9 @@ duration: 5.0
 controller:
   preset: [paper, reflex]
   alpha: [5000, 25000]
-  relaxation: {enabled: [false, true], q_low: 1, t_rho: 0.5}
+  relaxation:
+    enabled: [false, true]
+    q_low: 100
+    t_rho: 0.5
+    t_final: 3.5
+    delta_upper: [0.02, 0.02, 0.02, 0.04, 0.04, 0.04]

@@ -1,11 +1,13 @@
 name: paper_s2_relaxed
 title: "Paper scenario 2 with the relaxed path: α = 15000 and 90000"
 description: >
-  Scenario 2 again with the slack variables: the stiffness of the path constraint falls from
-  Q_high = 1e6 to Q_low = 1 over T_ρ = 0.5 s and rises again before the end (the paper gives
-  neither value; Q_low = 1 weighs a hand deviation of 1 m/s like a joint velocity of 1 rad/s),
-  with |δ| ≤ 0.1 m/s and 0.2 rad/s. The hand may leave the path where that buys manipulability
-  and must return to the goal at the end.
+  Scenario 2 again with the slack variables, at α = 15000 and 90000, both presets, with the
+  defaults of paper_s1_relaxed: the stiffness of the path constraint falls from Q_high = 1e6 to
+  Q_low = 100 over T_ρ = 0.5 s and is back at Q_high by 4.5 s, half a second before the hand is
+  back at its start (5 s); |δ| ≤ 0.02 m/s and 0.04 rad/s. The hand may leave the path where that
+  buys manipulability and must be back on the goal by the task's end. relaxation_sweep_s2 shows
+  that this scenario's front has no knee at small deviations: the paper's m ≈ 0.82 and 0.93 near
+  the singularity take 20 to 30 cm of deviation here.
 family: paper_scenario_2
 robot:
   urdf: ../assets/baxter/baxter.urdf
@@ -21,4 +23,9 @@ duration: 6.0
 controller:
   preset: [paper, reflex]
   alpha: [15000, 90000]
-  relaxation: {enabled: true, q_low: 1, t_rho: 0.5, t_final: 5.0}
+  relaxation:
+    enabled: true
+    q_low: 100
+    t_rho: 0.5
+    t_final: 4.5
+    delta_upper: [0.02, 0.02, 0.02, 0.04, 0.04, 0.04]

@@ -1228,7 +1228,9 @@ Scenario Loader::Build(const YAML::Node& root) {
     Positive(r.stiffness.t_final, t_final_where);
     t_final_given = t_final_where.has_value();
     Eigen::VectorXd v;
+    bool lower_given = false;
     if (const auto w = Vector(relax, "delta_lower", 6, &v)) {
+      lower_given = true;
       if (!(v.array() <= 0.0).all()) {
         Fail(w->mark, w->path, "found a positive bound; expected 6 numbers <= 0");
       }
@@ -1239,6 +1241,9 @@ Scenario Loader::Build(const YAML::Node& root) {
         Fail(w->mark, w->path, "found a negative bound; expected 6 numbers >= 0");
       }
       r.delta_upper = v;
+      // Symmetric bounds by default: delta_upper alone also sets delta_lower = −delta_upper (so a
+      // sweep of the bounds is a sweep of one key).
+      if (!lower_given) r.delta_lower = -v;
     }
   }
   {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -55,13 +56,14 @@ std::string Cell(const std::optional<double>& v, const char* format) {
 std::string RunsTable(const std::vector<RunOutcome>& all) {
   std::ostringstream md;
   md << "| scenario | run | plant | α | ε | relaxed | max m/m_max | mean | t(0.8) s | min d m | "
-        "margin to d_s m | max pos. err. m | goal | fallbacks | tick median µs | × real time "
-        "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "margin to d_s m | max pos. err. m | goal | fallbacks | max q̈ rad/s² | max jerk rad/s³ | "
+        "tick median µs | × real time "
+        "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const RunOutcome& o : all) {
     const engine::RunSummary& s = o.summary;
     if (!o.ok) {
       md << "| " << o.scenario.name << " | " << o.scenario.run << " | FAILED: " << o.error
-         << " |||||||||||||\n";
+         << " |||||||||||||||\n";
       continue;
     }
     const bool obstacles = s.num_obstacles > 0;
@@ -72,7 +74,8 @@ std::string RunsTable(const std::vector<RunOutcome>& all) {
        << (obstacles ? Format("%.4f", s.min_distance) : "—") << " | "
        << (obstacles ? Format("%+.4f", s.distance_margin) : "—") << " | "
        << Format("%.2e", s.max_position_error) << " | " << (s.goal_reached ? "yes" : "no") << " | "
-       << s.fallback_ticks << " | " << Format("%.1f", o.tick.median * 1e6) << " | "
+       << s.fallback_ticks << " | " << Format("%.1f", s.max_joint_acceleration) << " | "
+       << Format("%.0f", s.max_joint_jerk) << " | " << Format("%.1f", o.tick.median * 1e6) << " | "
        << Format("%.0f", o.wall_s > 0 ? o.scenario.duration / o.wall_s : 0.0) << " |\n";
   }
   return md.str();
@@ -223,6 +226,132 @@ std::vector<std::pair<std::string, std::string>> WritePaperFigures(
 
 }  // namespace
 
+// m/m_max of a run at the tick nearest t.
+double MAtTime(const RunOutcome& o, double t) {
+  const auto& ticks = o.simulator->result().ticks;
+  double best = std::nan(""), gap = std::numeric_limits<double>::infinity();
+  for (const engine::TickRecord& k : ticks) {
+    if (std::abs(k.t - t) < gap) {
+      gap = std::abs(k.t - t);
+      best = k.diagnostics.m_normalised;
+    }
+  }
+  return best;
+}
+
+const RunOutcome* FindRun(const std::vector<RunOutcome>& all, const std::string& scenario,
+                          const std::string& run) {
+  for (const RunOutcome& o : all) {
+    if (o.ok && o.scenario.name == scenario && o.scenario.run == run) return &o;
+  }
+  return nullptr;
+}
+
+// The sensitivity sweeps of the relaxation (relaxation_sweep_s1/_s2): the figure of merit
+// against the largest position and orientation deviation, one marker per run, the Pareto front
+// of each α as a line, the strict run(s) and the chosen defaults (paper_s*_relaxed, reflex
+// preset) as their own markers, and the paper's reported values as horizontal lines (the paper
+// gives no deviation). Scenario 1: the peak of m; scenario 2: m at the time of the strict α = 0
+// run's minimum (near the singularity), as in claims C6 and C7.
+std::vector<std::string> WriteParetoPlot(const std::vector<RunOutcome>& all,
+                                         const std::vector<const RunOutcome*>& runs,
+                                         const fs::path& dir) {
+  if (runs.empty()) return {};
+  const std::string name = runs.front()->scenario.name;
+  const bool s1 = name == "relaxation_sweep_s1";
+  double t_sing = 0.0;
+  if (!s1) {
+    const RunOutcome* zero = FindRun(all, "paper_s2_alpha", "preset_reflex-alpha_0");
+    if (zero == nullptr) return {};
+    t_sing = zero->summary.time_of_min_m;
+  }
+  auto merit = [&](const RunOutcome& o) {
+    return s1 ? o.summary.max_m_normalised : MAtTime(o, t_sing);
+  };
+  std::map<double, std::vector<const RunOutcome*>> by_alpha;
+  for (const RunOutcome* o : runs) by_alpha[o->summary.alpha].push_back(o);
+  render::PlotGrid grid;
+  grid.title = std::string("Relaxation: ") + (s1 ? "peak of m" : "m near the singularity") +
+               " against the largest deviation (Q_low, T_ρ, δ bounds swept) — " + name;
+  grid.cols = 2;
+  for (int panel = 0; panel < 2; ++panel) {
+    const bool position = panel == 0;
+    auto deviation = [&](const RunOutcome& o) {
+      return position ? 100.0 * std::max(o.summary.max_path_deviation, o.summary.max_position_error)
+                      : o.summary.max_orientation_error * 180.0 / M_PI;
+    };
+    render::PlotSpec p;
+    p.x_label = position ? "largest position deviation / cm" : "largest orientation deviation / °";
+    p.y_label = s1 ? "peak m / m_max" : "m / m_max at t = " + Format("%.2f s", t_sing);
+    int i = 0;
+    for (const auto& [alpha, list] : by_alpha) {
+      const render::PlotColor color = render::DefaultPlotColor(i++);
+      std::vector<std::pair<double, double>> points;
+      for (const RunOutcome* o : list) points.push_back({deviation(*o), merit(*o)});
+      std::sort(points.begin(), points.end());
+      render::PlotSeries all_points{"α = " + Format("%g", alpha) + ", every run",
+                                    {},
+                                    {},
+                                    color,
+                                    render::PlotStyle::kMarkers,
+                                    1.2};
+      render::PlotSeries front{"α = " + Format("%g", alpha) + ", Pareto front",
+                               {},
+                               {},
+                               color,
+                               render::PlotStyle::kSolid,
+                               1.5};
+      double best = -std::numeric_limits<double>::infinity();
+      for (const auto& [x, y] : points) {
+        all_points.x.push_back(x);
+        all_points.y.push_back(y);
+        if (y > best) {  // no run deviates less and reaches more
+          best = y;
+          front.x.push_back(x);
+          front.y.push_back(y);
+        }
+      }
+      p.series.push_back(std::move(all_points));
+      p.series.push_back(std::move(front));
+      const std::string a = Format("%g", alpha);
+      const RunOutcome* strict =
+          s1 ? FindRun(all, "paper_s1_relaxed", "preset_reflex-alpha_" + a + "-relaxation_off")
+             : FindRun(all, "paper_s2_alpha", "preset_reflex-alpha_" + a);
+      const RunOutcome* chosen =
+          s1 ? FindRun(all, "paper_s1_relaxed", "preset_reflex-alpha_" + a + "-relaxation_on")
+             : FindRun(all, "paper_s2_relaxed", "preset_reflex-alpha_" + a);
+      if (strict != nullptr) {
+        p.series.push_back({"α = " + a + ", strict",
+                            {deviation(*strict)},
+                            {merit(*strict)},
+                            render::PlotColor(0, 0, 0),
+                            render::PlotStyle::kMarkers,
+                            2.5});
+      }
+      if (chosen != nullptr) {
+        p.series.push_back({"α = " + a + ", the defaults (paper_s" + (s1 ? "1" : "2") + "_relaxed)",
+                            {deviation(*chosen)},
+                            {merit(*chosen)},
+                            render::PlotColor(0.85, 0.1, 0.1),
+                            render::PlotStyle::kMarkers,
+                            2.5});
+      }
+    }
+    if (s1) {
+      p.lines.push_back({0.96, "paper: 0.96 relaxed (deviation not given)", false,
+                         render::PlotStyle::kDashed, render::PlotColor(0.4, 0.4, 0.4)});
+    } else {
+      p.lines.push_back({0.82, "paper: 0.82 at α = 15000", false, render::PlotStyle::kDashed,
+                         render::PlotColor(0.4, 0.4, 0.4)});
+      p.lines.push_back({0.93, "paper: 0.93 at α = 90000", false, render::PlotStyle::kDashed,
+                         render::PlotColor(0.4, 0.4, 0.4)});
+    }
+    grid.panels.push_back(std::move(p));
+  }
+  render::WritePlotGrid(grid, dir / "relaxation_pareto.png", dir / "relaxation_pareto.svg");
+  return {"relaxation_pareto"};
+}
+
 void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, double elapsed_s,
                       bool images, bool plots) {
   const std::vector<Claim> claims = EvaluateClaims(all);
@@ -258,6 +387,11 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
     for (const std::string& name : names) {
       if (groups[name].empty()) continue;
       sweep_plots[name] = WriteSweepPlots(groups[name], out / name);
+      if (name.rfind("relaxation_sweep_", 0) == 0) {
+        for (const std::string& stem : WriteParetoPlot(all, groups[name], out / name)) {
+          sweep_plots[name].push_back(stem);
+        }
+      }
     }
   }
   std::vector<std::pair<std::string, std::string>> figures;
@@ -311,7 +445,7 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
     }
     h << "<table><tr><th>run</th><th>plant</th><th>α</th><th>ε</th><th>relaxed</th>"
          "<th>max m/m_max</th><th>t(0.8) s</th><th>min d m</th><th>goal</th><th>fallbacks</th>"
-         "<th>files</th></tr>\n";
+         "<th>max q̈ rad/s²</th><th>max jerk rad/s³</th><th>files</th></tr>\n";
     for (const RunOutcome* o : runs) {
       const engine::RunSummary& s = o->summary;
       h << "<tr><td>" << Html(s.run) << "</td><td>" << s.plant << "</td><td>"
@@ -320,6 +454,8 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
         << "</td><td>" << Cell(s.time_to_0_8, "%.2f") << "</td><td>"
         << (s.num_obstacles > 0 ? Format("%.4f", s.min_distance) : "—") << "</td><td>"
         << (s.goal_reached ? "yes" : "no") << "</td><td>" << s.fallback_ticks << "</td><td>"
+        << Format("%.1f", s.max_joint_acceleration) << "</td><td>"
+        << Format("%.0f", s.max_joint_jerk) << "</td><td>"
         << "<a href=\"" << Html(name + "/" + s.run) << "/summary.json\">summary</a> · <a href=\""
         << Html(name + "/" + s.run) << "/timeseries.csv\">timeseries</a></td></tr>\n";
     }

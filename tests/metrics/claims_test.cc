@@ -17,6 +17,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -298,6 +299,48 @@ TEST(PaperClaims, C5ScenarioTwoRaisedAlongThePathHardlyNearTheSingularity) {
   }
 }
 
+// The last time the hand came onto the goal to stay (position error ≤ 1 mm from then on);
+// +infinity if it never did.
+double OnGoalFrom(const RunFiles& r) {
+  const Series s = ReadCsv(r.dir / "timeseries.csv");
+  double on = std::numeric_limits<double>::infinity();
+  for (std::size_t k = s.at("t").size(); k-- > 0;) {
+    if (s.at("position_error")[k] > 1e-3) break;
+    on = s.at("t")[k];
+  }
+  return on;
+}
+
+// Every relaxed run of the paper's relaxed files and of the sensitivity sweeps has its stiffness
+// ramp end half a second before the last waypoint (t_final = 3.5 s and 4.5 s). From then on the
+// pose feedback (K = 20/s) runs at full gain, but capped at max_feedback_speed = 0.25 m/s, so in
+// that half second it can take back 0.125 m: a run that deviated by at most 0.1 m must be on the
+// goal, to 1 mm, by the last waypoint (4.0 s and 5.0 s), not after it — the paper runs (the
+// defaults) and the sweep's runs up to 0.1 m. Those that deviated more (the sweep's largest δ
+// bounds, 0.15–0.32 m) may come back after it: the measured ones did by at most 0.24 s. And where
+// no fallback replaced the QP, the commanded joint acceleration stays within the joint damper's
+// 10 rad/s² cap of the reflex preset (a QP row, so only the rounding of the solve is allowed).
+TEST(PaperClaims, RelaxedRunsAreBackOnTheGoalByTheTasksEnd) {
+  int checked = 0;
+  for (const RunFiles& r : AllRuns()) {
+    const bool s1 = r.scenario == "paper_s1_relaxed" || r.scenario == "relaxation_sweep_s1";
+    const bool s2 = r.scenario == "paper_s2_relaxed" || r.scenario == "relaxation_sweep_s2";
+    if (!(s1 || s2) || !r.Flag("relaxed")) continue;
+    SCOPED_TRACE(r.scenario + "/" + r.run);
+    ++checked;
+    const bool paper = r.scenario.rfind("paper_", 0) == 0;
+    if (paper || r.Get("max_path_deviation") <= 0.1) {
+      EXPECT_LE(OnGoalFrom(r), (s1 ? 4.0 : 5.0) + 1e-9);
+    } else {
+      EXPECT_TRUE(r.Flag("goal_reached"));
+    }
+    if (r.preset == "reflex" && r.Get("fallback_ticks") == 0) {
+      EXPECT_LE(r.Get("max_joint_acceleration"), 10.0 + 1e-6);
+    }
+  }
+  EXPECT_GE(checked, 4 + 2 + 24 + 48);
+}
+
 TEST(PaperClaims, C6RelaxedScenarioOne) {
   for (const char* preset : kPresets) {
     // Strict and relaxed at the α whose strict run peaks highest.
@@ -344,9 +387,11 @@ TEST(PaperClaims, C7RelaxedScenarioTwoValuesAndDeviationGrowingWithAlpha) {
     const RunFiles* r90 = WithAlpha(relaxed, 90000);
     ASSERT_TRUE(zero && r15 && r90);
     const double t = zero->Get("time_of_min_m");
+    // On the goal by the task's end: scenario 2's last waypoint is at 5.0 s.
     const bool holds = MAt(*r15, t) >= 0.82 - 0.05 && MAt(*r90, t) >= 0.93 - 0.05 &&
                        r90->Get("max_path_deviation") > r15->Get("max_path_deviation") &&
-                       r15->Flag("goal_reached") && r90->Flag("goal_reached");
+                       r15->Flag("goal_reached") && r90->Flag("goal_reached") &&
+                       OnGoalFrom(*r15) <= 5.0 + 1e-9 && OnGoalFrom(*r90) <= 5.0 + 1e-9;
     ExpectVerdict("C7", preset, holds);
   }
 }

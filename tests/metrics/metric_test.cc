@@ -75,7 +75,8 @@ TEST(SuiteMetrics, EveryScenarioFileRan) {
   for (const char* name :
        {"paper_s1_alpha", "paper_s1_order", "paper_s1_obstacle", "paper_s1_relaxed",
         "paper_s2_alpha", "paper_s2_relaxed", "moving_crossing", "moving_intruder",
-        "moving_several", "moving_fast", "faults_injected", "self_collision"}) {
+        "moving_several", "moving_fast", "faults_injected", "self_collision",
+        "relaxation_sweep_s1", "relaxation_sweep_s2"}) {
     EXPECT_FALSE(Of(name).empty()) << name;
   }
   // Every paper file runs under both presets, so each has at least two runs.
@@ -217,9 +218,9 @@ TEST(SuiteMetrics, RelaxationRaisesThePeakAndShortensTheTimeTo08) {
     ASSERT_FALSE(std::isnan(relaxed.Get("time_to_0_8")));
     ASSERT_FALSE(std::isnan(strict.Get("time_to_0_8")));
     EXPECT_LT(relaxed.Get("time_to_0_8"), strict.Get("time_to_0_8"));
-    // The deviation is bounded by |δ| ≤ 0.1 m/s over the relaxed window (< 4 s) and the goal is
-    // still reached.
-    EXPECT_LT(relaxed.Get("max_path_deviation"), 0.4);
+    // The deviation is bounded by |δ| ≤ 0.02·√3 m/s over the relaxed window (< 3.5 s): 0.13 m;
+    // and the goal is still reached.
+    EXPECT_LT(relaxed.Get("max_path_deviation"), 0.02 * std::sqrt(3.0) * 3.5);
     EXPECT_TRUE(relaxed.Flag("goal_reached"));
   }
 }

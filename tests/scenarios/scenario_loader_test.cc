@@ -230,6 +230,25 @@ TEST(ScenarioLoaderTest, RelaxationFinalTimeDefaultsToTheLastWaypoint) {
             4.5);
 }
 
+// delta_upper alone mirrors into delta_lower (one key sweeps symmetric bounds); both given stay
+// as given.
+TEST(ScenarioLoaderTest, DeltaUpperAloneGivesSymmetricBounds) {
+  const ik::RelaxationOptions r =
+      Load(kHeader +
+           "controller: {relaxation: {delta_upper: [0.02, 0.02, 0.02, 0.04, 0.04, 0.04]}}\n")[0]
+          .controller.relaxation;
+  EXPECT_EQ(r.delta_upper(0), 0.02);
+  EXPECT_EQ(r.delta_lower(0), -0.02);
+  EXPECT_EQ(r.delta_lower(5), -0.04);
+  const ik::RelaxationOptions both =
+      Load(kHeader +
+           "controller: {relaxation: {delta_lower: [-0.1, -0.1, -0.1, -0.2, -0.2, -0.2], "
+           "delta_upper: [0.02, 0.02, 0.02, 0.04, 0.04, 0.04]}}\n")[0]
+          .controller.relaxation;
+  EXPECT_EQ(both.delta_lower(0), -0.1);
+  EXPECT_EQ(both.delta_upper(0), 0.02);
+}
+
 TEST(ScenarioLoaderTest, YamlSyntaxErrorHasItsPosition) {
   const std::string text = kHeader + "controller:\n  alpha: [1, 2\n";
   const std::string message = ErrorOf(text);
