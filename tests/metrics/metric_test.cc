@@ -75,8 +75,8 @@ TEST(SuiteMetrics, EveryScenarioFileRan) {
   for (const char* name :
        {"paper_s1_alpha", "paper_s1_order", "paper_s1_obstacle", "paper_s1_relaxed",
         "paper_s2_alpha", "paper_s2_relaxed", "moving_crossing", "moving_intruder",
-        "moving_several", "moving_fast", "faults_injected", "self_collision",
-        "relaxation_sweep_s1", "relaxation_sweep_s2"}) {
+        "moving_several", "moving_fast", "faults_injected", "self_collision", "relaxation_sweep_s1",
+        "relaxation_sweep_s2"}) {
     EXPECT_FALSE(Of(name).empty()) << name;
   }
   // Every paper file runs under both presets, so each has at least two runs.
@@ -329,6 +329,30 @@ TEST(SuiteMetrics, ScenarioDescriptionsStateTheirData) {
     ExpectStated(d, R"(ends ([0-9.]+) mm from its goal)", r.Get("final_position_error"), 1e-3);
     EXPECT_FALSE(r.Flag("goal_reached"));      // "ends ... from its goal" (the test asks for 1 mm)
     EXPECT_EQ(r.Get("violation_samples"), 0);  // "never comes within d_s"
+  }
+  {
+    // paper_s1_relaxed states its defaults' point on relaxation_sweep_s1's front (reflex preset,
+    // α = 25000) and the neighbouring fallback-free points.
+    const std::string d = Description("paper_s1_relaxed");
+    const RunRecord& strict = Find("paper_s1_relaxed", "preset_reflex-alpha_25000-relaxation_off");
+    const RunRecord& chosen = Find("paper_s1_relaxed", "preset_reflex-alpha_25000-relaxation_on");
+    ExpectStated(d, R"(\+([0-9.]+) over the strict peak)",
+                 chosen.Get("max_m_normalised") - strict.Get("max_m_normalised"));
+    ExpectStated(d, R"(for ([0-9.]+) cm and [0-9.]+° of deviation)",
+                 chosen.Get("max_path_deviation"), 0.01);
+    ExpectStated(d, R"(cm and ([0-9.]+)° of deviation)",
+                 chosen.Get("max_orientation_error") * 180.0 / M_PI);
+    EXPECT_EQ(chosen.Get("fallback_ticks"), 0);  // "with no fallback"
+    // "the strict run's largest jerk": within 1 % (the peak comes from the strict part).
+    EXPECT_NEAR(chosen.Get("max_joint_jerk"), strict.Get("max_joint_jerk"),
+                0.01 * strict.Get("max_joint_jerk"));
+    // The sweep names δ bounds by their index: 2 is (0.02, 0.04), the defaults'.
+    const RunRecord& q1 = Find("relaxation_sweep_s1", "q_low_1-t_rho_0.5-delta_upper_2");
+    ExpectStated(d, R"(Q_low = 1: ([0-9.]+) cm)", q1.Get("max_path_deviation"), 0.01);
+    ExpectStated(d, R"(Q_low = 1: [0-9.]+ cm, ([0-9.]+)°)",
+                 q1.Get("max_orientation_error") * 180.0 / M_PI);
+    // "the same peak": within 0.005 (a tenth of the paper's gain).
+    EXPECT_NEAR(q1.Get("max_m_normalised"), chosen.Get("max_m_normalised"), 0.005);
   }
   {
     const std::string d = Description("self_collision");
