@@ -28,3 +28,4 @@ controller:
   alpha: 5000
 output:
   key_frames: true
+  camera: top                  # from above, the upper elbow against the torso box
