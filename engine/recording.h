@@ -54,9 +54,10 @@ struct RunSummary {
   double min_distance = 0.0;          ///< Dense check and ticks, over all obstacles [m].
   double min_distance_time = 0.0;
   double security_distance = 0.0;
-  double distance_margin = 0.0;    ///< min_distance − d_s (negative: violated).
-  bool self_collision = false;     ///< The run had self-collision rows (robot.self_collision).
-  double min_self_distance = 0.0;  ///< Arm to the robot's other bodies, at the ticks [m].
+  double distance_margin = 0.0;  ///< min_distance − d_s (negative: violated).
+  bool self_collision = false;   ///< The run had self-collision rows (robot.self_collision).
+  /// Arm to the robot's other bodies, at the ticks and (with self rows) densely [m].
+  double min_self_distance = 0.0;
   double min_self_distance_time = 0.0;
   std::string min_self_pair;  ///< "arm link–body link" at min_self_distance; empty if none.
   long violation_samples = 0;

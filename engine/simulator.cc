@@ -411,9 +411,25 @@ void Simulator::CheckDensely(double t0, TickRecord* r) {
     chain_->ForwardKinematics(q, &monitor_data_);
     world_->SetQueryPose(monitor_data_, t, &pairs_);
     for (const world::ProximityPair& pair : pairs_) {
-      if (pair.kind != world::ProximityPair::kObstacle) continue;
       world_->PairDistance(pair, &scratch_pair_);
       const double d = scratch_pair_.distance;
+      if (pair.kind == world::ProximityPair::kSelf) {  // self rows: their own minimum
+        if (d < result_.min_self_distance) {
+          result_.min_self_distance = d;
+          result_.min_self_distance_time = t;
+          result_.min_self_link = pair.link;
+          result_.min_self_body = pair.other;
+        }
+        if (d < d_s) {
+          r->events |= kEventSecurityViolation;
+          ++result_.violation_samples;
+          if (static_cast<int>(result_.violations.size()) <
+              SimulationResult::kMaxRecordedViolations) {
+            result_.violations.push_back({t, d, -1, pair.link});
+          }
+        }
+        continue;
+      }
       if (d < best) {
         best = d;
         best_t = t;

@@ -133,7 +133,8 @@ struct SimulationResult {
   /// The smallest distance to any obstacle seen at the ticks and by the dense check, and when.
   double min_distance = 0.0;
   double min_distance_time = 0.0;
-  /// The smallest TickRecord::self_distance, and when (+infinity: no self pair is checked).
+  /// The smallest TickRecord::self_distance and, with self-collision rows, the dense check's
+  /// smallest self-pair distance, and when (+infinity: no self pair is checked).
   double min_self_distance = 0.0;
   double min_self_distance_time = 0.0;
   /// The pair at min_self_distance: arm link and body link indices of the CollisionWorld.

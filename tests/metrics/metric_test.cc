@@ -151,7 +151,8 @@ TEST(SuiteMetrics, SelfCollisionRowsKeepTheElbowOffTheTorso) {
   ASSERT_TRUE(std::isfinite(off.Get("min_self_distance")));
   ASSERT_TRUE(std::isfinite(on.Get("min_self_distance")));
   EXPECT_LT(off.Get("min_self_distance"), d_s);
-  EXPECT_GE(on.Get("min_self_distance"), d_s);
+  EXPECT_GE(on.Get("min_self_distance"), d_s);  // ticks and the dense check between them
+  EXPECT_EQ(on.Get("violation_samples"), 0);
   EXPECT_EQ(on.s["min_self_pair"].as<std::string>(), "left_upper_elbow–torso");
   EXPECT_EQ(off.s["min_self_pair"].as<std::string>(), "left_upper_elbow–torso");
   for (const RunRecord* r : {&off, &on}) {
