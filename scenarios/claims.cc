@@ -33,7 +33,7 @@ Runs Select(const std::vector<RunOutcome>& all, const std::string& preset, const
             const Predicate& keep = nullptr) {
   Runs out;
   for (const RunOutcome& o : all) {
-    if (o.ok && o.simulator && o.scenario.name == name && o.scenario.preset == preset &&
+    if (o.ok && o.series && o.scenario.name == name && o.scenario.preset == preset &&
         (!keep || keep(o.summary))) {
       out.push_back(&o);
     }
@@ -65,33 +65,23 @@ const RunOutcome* Best(const Runs& runs) {
 
 bool StrictFirst(const engine::RunSummary& s) { return s.epsilon == 0.0 && !s.relaxed; }
 
-const std::vector<engine::TickRecord>& Ticks(const RunOutcome& o) {
-  return o.simulator->result().ticks;
-}
-
 // m / m_max of a run at time t (nearest tick).
 double MAt(const RunOutcome& o, double t) {
-  const auto& ticks = Ticks(o);
+  const std::vector<double>& m = o.series->m_normalised;
   const double dt = o.scenario.controller.dt;
   const auto k = static_cast<std::size_t>(
-      std::clamp<long>(std::lround(t / dt), 0L, static_cast<long>(ticks.size()) - 1));
-  return ticks[k].diagnostics.m_normalised;
+      std::clamp<long>(std::lround(t / dt), 0L, static_cast<long>(m.size()) - 1));
+  return m[k];
 }
 
 // max_t |m_a(t) − m_b(t)| over the common ticks.
 double MaxDifference(const RunOutcome& a, const RunOutcome& b) {
-  const auto& ta = Ticks(a);
-  const auto& tb = Ticks(b);
+  const std::vector<double>& ma = a.series->m_normalised;
+  const std::vector<double>& mb = b.series->m_normalised;
   double d = 0.0;
-  for (std::size_t k = 0; k < std::min(ta.size(), tb.size()); ++k) {
-    d = std::max(d, std::abs(ta[k].diagnostics.m_normalised - tb[k].diagnostics.m_normalised));
+  for (std::size_t k = 0; k < std::min(ma.size(), mb.size()); ++k) {
+    d = std::max(d, std::abs(ma[k] - mb[k]));
   }
-  return d;
-}
-
-double NearestObstacle(const engine::TickRecord& k) {
-  double d = kInf;
-  for (int j = 0; j < k.num_obstacles; ++j) d = std::min(d, k.obstacles[j].distance);
   return d;
 }
 
@@ -103,17 +93,19 @@ struct LimitEntry {
   bool lower = false;
 };
 
+std::string JointName(const RunOutcome& o, int joint) {
+  const auto& joints = o.series->joints;
+  return joint >= 0 && joint < static_cast<int>(joints.size())
+             ? joints[static_cast<std::size_t>(joint)]
+             : "joint " + std::to_string(joint);
+}
+
+// From the series of the joint nearest its limit at each tick.
 LimitEntry FirstWithin(const RunOutcome& o, double zone) {
-  const ik::KinematicChain& chain = o.simulator->chain();
-  const auto& lo = chain.lower_limits();
-  const auto& hi = chain.upper_limits();
-  for (const engine::TickRecord& k : Ticks(o)) {
-    for (int i = 0; i < chain.num_joints(); ++i) {
-      const bool low = k.q[i] - lo[i] < zone;
-      if (low || hi[i] - k.q[i] < zone) {
-        return {true, k.t, chain.description().joints[static_cast<std::size_t>(i)].name, low};
-      }
-    }
+  const RunSeries& s = *o.series;
+  for (std::size_t k = 0; k < s.nearest_limit.size(); ++k) {
+    const RunSeries::NearestLimit& e = s.nearest_limit[k];
+    if (e.margin < zone) return {true, s.t[k], JointName(o, e.joint), e.side < 0};
   }
   return {};
 }
@@ -124,9 +116,13 @@ LimitEntry FirstWithin(const RunOutcome& o, double zone) {
 LimitEntry FirstAtLimit(const RunOutcome& o) {
   return FirstWithin(o, o.scenario.controller.joint_damper.security + 0.005);
 }
-// "In its limit zone": within the damper's influence distance ρ_i, where the bounds bite.
+// "In its limit zone": within the damper's influence distance ρ_i, where the bounds bite: the
+// run's first JointLimitEvent::kEnteredZone (the summary lists the events in time order).
 LimitEntry FirstInZone(const RunOutcome& o) {
-  return FirstWithin(o, o.scenario.controller.joint_damper.influence);
+  for (const engine::RunSummary::JointEvent& e : o.summary.joint_events) {
+    if (e.kind == "entered_zone") return {true, e.t, e.joint, e.side < 0};
+  }
+  return {};
 }
 
 std::string Describe(const LimitEntry& e, const char* what) {
@@ -291,19 +287,19 @@ ClaimCheck C4(const std::vector<RunOutcome>& all, const std::string& preset) {
     return NotRun("needs paper_s1_obstacle with the constraint at α = 0 and α > 0");
   }
   const double d_i = opt->scenario.controller.influence_distance;
-  const auto& a = Ticks(*opt);
-  const auto& b = Ticks(*zero);
+  const RunSeries& a = *opt->series;
+  const RunSeries& b = *zero->series;
   double in_max = 0.0, in_sum = 0.0, out_sum = 0.0, worst_t = 0.0, worst_d = 0.0;
   int in = 0, out = 0;
-  for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k) {
-    const double diff = std::abs(a[k].diagnostics.m_normalised - b[k].diagnostics.m_normalised);
-    const double d = NearestObstacle(a[k]);
+  for (std::size_t k = 0; k < std::min(a.t.size(), b.t.size()); ++k) {
+    const double diff = std::abs(a.m_normalised[k] - b.m_normalised[k]);
+    const double d = a.min_distance[k];
     if (d <= d_i) {
       ++in;
       in_sum += diff;
       if (diff > in_max) {
         in_max = diff;
-        worst_t = a[k].t;
+        worst_t = a.t[k];
         worst_d = d;
       }
     } else {
@@ -394,11 +390,11 @@ ClaimCheck C5(const std::vector<RunOutcome>& all, const std::string& preset) {
 
 // The last time the hand came onto the goal to stay (position error ≤ 1 mm from then on).
 std::optional<double> OnGoalFrom(const RunOutcome& o) {
-  const auto& ticks = Ticks(o);
+  const RunSeries& s = *o.series;
   std::optional<double> t;
-  for (auto it = ticks.rbegin(); it != ticks.rend(); ++it) {
-    if (it->diagnostics.position_error > 1e-3) break;
-    t = it->t;
+  for (std::size_t k = s.t.size(); k-- > 0;) {
+    if (s.position_error[k] > 1e-3) break;
+    t = s.t[k];
   }
   return t;
 }
@@ -508,10 +504,11 @@ ClaimCheck C7(const std::vector<RunOutcome>& all, const std::string& preset) {
     const double bound = rel.delta_upper.cwiseMin(-rel.delta_lower).norm();
     double first = -1.0, last = -1.0;
     int at_bound = 0;
-    for (const engine::TickRecord& k : Ticks(*run)) {
-      if (k.diagnostics.slack_norm >= 0.99 * bound) {
-        if (first < 0.0) first = k.t;
-        last = k.t;
+    const RunSeries& series = *run->series;
+    for (std::size_t k = 0; k < series.t.size(); ++k) {
+      if (series.slack_norm[k] >= 0.99 * bound) {
+        if (first < 0.0) first = series.t[k];
+        last = series.t[k];
         ++at_bound;
       }
     }
