@@ -20,6 +20,8 @@
 ///    reference evaluated over the whole duration finite (ReferencePath::FirstNonFinite): a
 ///    rotation of 1e154 rad overflows |r|² and made every tick's reference NaN;
 ///  - no obstacle within the security distance d_s of the arm at t = 0;
+///  - controller.preset "paper" or "reflex"; the relaxation's bounds delta_upper ≥ 0 and
+///    delta_lower ≤ 0, each named by its key;
 ///  - the controller's options (ik::ControllerOptions::IsValid), the plant's options (the plant's
 ///    constructor), the initial q inside the joint limits, the faults' times and obstacles.
 

@@ -129,6 +129,13 @@ RunSummary Summarise(const Simulator& simulator) {
   s.min_distance = r.min_distance;
   s.min_distance_time = r.min_distance_time;
   s.distance_margin = r.min_distance - c.security_distance;
+  s.self_collision = sc.self_collision;
+  s.min_self_distance = r.min_self_distance;
+  s.min_self_distance_time = r.min_self_distance_time;
+  if (r.min_self_link >= 0 && r.min_self_body >= 0) {
+    s.min_self_pair = simulator.world().arm_link_name(r.min_self_link) + "–" +
+                      simulator.world().body_link_name(r.min_self_body);
+  }
   s.violation_samples = r.violation_samples;
   s.joint_zone_entries = r.joint_zone_entries;
   s.joint_limit_breaches = r.joint_breaches;
@@ -248,8 +255,8 @@ void WriteTimeseriesCsv(const Simulator& simulator, std::ostream& stream) {
   out +=
       ",m,m_normalised,hand_x,hand_y,hand_z,hand_qw,hand_qx,hand_qy,hand_qz,ref_x,ref_y,ref_z,"
       "ref_qw,ref_qx,ref_qy,ref_qz,position_error,orientation_error,slack_norm,min_distance,"
-      "dense_min_distance,joint_margin,qp_status,first_status,fallback,iterations,collision_rows,"
-      "events\n";
+      "dense_min_distance,joint_margin,self_distance,qp_status,first_status,fallback,iterations,"
+      "collision_rows,events\n";
   for (const TickRecord& t : r.ticks) {
     const ik::TickDiagnostics& d = t.diagnostics;
     Number(&out, t.t);
@@ -280,7 +287,8 @@ void WriteTimeseriesCsv(const Simulator& simulator, std::ostream& stream) {
                              d.slack_norm,
                              t.min_distance,
                              t.dense_min_distance,
-                             t.dense_min_joint_margin};
+                             t.dense_min_joint_margin,
+                             t.self_distance};
     for (double v : values) {
       out += ',';
       Number(&out, v);
@@ -380,6 +388,10 @@ std::string SummaryJson(const RunSummary& s) {
   j.Field("min_distance_time", s.min_distance_time);
   j.Field("security_distance", s.security_distance);
   j.Field("distance_margin", s.distance_margin);
+  j.Field("self_collision", s.self_collision);
+  j.Field("min_self_distance", s.min_self_distance);
+  j.Field("min_self_distance_time", s.min_self_distance_time);
+  j.Field("min_self_pair", s.min_self_pair);
   j.Field("violation_samples", s.violation_samples);
   j.Field("max_position_error", s.max_position_error);
   j.Field("max_orientation_error", s.max_orientation_error);

@@ -9,7 +9,7 @@
 /// the scenario file). Every row has exactly as many fields as the header, for any number of
 /// joints and obstacles.
 ///
-/// timeseries.csv, one row per control tick, fixed width (4n + 29 fields for n joints, whatever
+/// timeseries.csv, one row per control tick, fixed width (4n + 30 fields for n joints, whatever
 /// the number of obstacles; SI units; angles in rad):
 ///   t; q_<joint> (measured), qdot_<joint> (measured), cmd_<joint> (the command held over the
 ///   tick), tau_<joint> (actuator torque, N·m); m, m_normalised (m / m_max); hand_x, hand_y,
@@ -17,10 +17,11 @@
 ///   ref_x … ref_qz (the reference pose); position_error [m], orientation_error [rad];
 ///   slack_norm (|δ| of the relaxed forms); min_distance (exact, to the nearest of all obstacles,
 ///   at the tick), dense_min_distance (the dense check's minimum over (t, t + T]), joint_margin
-///   (the dense check's smallest distance of a joint to its limit); qp_status (of the solve
-///   used), first_status (of the configured problem), fallback, iterations, collision_rows,
-///   events (TickEvent bits, decimal; 128: a joint entered its limit zone, 256: a joint was
-///   beyond its limit).
+///   (the dense check's smallest distance of a joint to its limit), self_distance (exact, from the
+///   arm to the robot's other bodies, at the tick, with or without self-collision rows);
+///   qp_status (of the solve used), first_status (of the configured problem), fallback, iterations,
+///   collision_rows, events (TickEvent bits, decimal; 128: a joint entered its limit zone, 256: a
+///   joint was beyond its limit).
 /// obstacles.csv, long format: one row per recorded obstacle per tick,
 ///   t, obstacle (index in the scenario's list), name, x, y, z (centre, m), distance (exact, m).
 ///   With at most kMaxRecordedObstacles (16) obstacles every obstacle has a row at every tick;
@@ -74,6 +75,11 @@ struct RunSummary {
   double min_distance_time = 0.0;
   double security_distance = 0.0;
   double distance_margin = 0.0;  ///< min_distance − d_s (negative: violated).
+  bool self_collision = false;   ///< The run had self-collision rows (robot.self_collision).
+  /// Arm to the robot's other bodies, at the ticks and (with self rows) densely [m].
+  double min_self_distance = 0.0;
+  double min_self_distance_time = 0.0;
+  std::string min_self_pair;  ///< "arm link–body link" at min_self_distance; empty if none.
   long violation_samples = 0;
   double max_position_error = 0.0, final_position_error = 0.0, final_orientation_error = 0.0;
   double max_orientation_error = 0.0;

@@ -210,6 +210,24 @@ Simulator::Simulator(const Scenario& scenario, bool reserve_records) : scenario_
     fail("initial.qdot", "expected nothing or " + std::to_string(n) + " finite values");
   }
 
+  if (scenario_.preset != "paper" && scenario_.preset != "reflex") {
+    fail("controller.preset", "found \"" + scenario_.preset +
+                                  "\"; expected paper or reflex (ik::ControllerOptions::Paper, "
+                                  "Reflex)");
+  }
+  {
+    // The relaxation's bounds by key (delta_upper alone sets delta_lower = −delta_upper in the
+    // loader, so a bad delta_upper is named as itself); NaN fails both comparisons.
+    const ik::RelaxationOptions& relax = scenario_.controller.relaxation;
+    if (!(relax.delta_upper.array() >= 0.0).all()) {
+      fail("controller.relaxation.delta_upper",
+           "found a negative or NaN bound; expected 6 numbers >= 0");
+    }
+    if (!(relax.delta_lower.array() <= 0.0).all()) {
+      fail("controller.relaxation.delta_lower",
+           "found a positive or NaN bound; expected 6 numbers <= 0");
+    }
+  }
   ik::ControllerOptions options = scenario_.controller;
   if (scenario_.m_max > 0.0) options.m_max = scenario_.m_max;
   std::string error;
@@ -369,6 +387,7 @@ void Simulator::Reset() {
   zone_side_ = JointVector::Zero(n);
   beyond_ = JointVector::Zero(n);
   result_.min_distance = std::numeric_limits<double>::infinity();
+  result_.min_self_distance = std::numeric_limits<double>::infinity();
 }
 
 void Simulator::ApplyFaults(double t) {
@@ -477,6 +496,13 @@ bool Simulator::Step() {
   r.p_ref = reference.X_BT.translation();
   r.R_ref = Eigen::Quaterniond(reference.X_BT.linear());
   RecordObstacles(t, &r);
+  r.self_distance = world_->SelfDistance(&scratch_pair_);
+  if (r.self_distance < result_.min_self_distance) {
+    result_.min_self_distance = r.self_distance;
+    result_.min_self_distance_time = t;
+    result_.min_self_link = scratch_pair_.link;
+    result_.min_self_body = scratch_pair_.other;
+  }
   UpdateJointZones(t, &r);
 
   // Integrate the plant over the tick with the command held.
@@ -613,9 +639,25 @@ void Simulator::CheckDensely(double t0, TickRecord* r) {
     chain_->ForwardKinematics(q, &monitor_data_);
     world_->SetQueryPose(monitor_data_, t, &pairs_);
     for (const world::ProximityPair& pair : pairs_) {
-      if (pair.kind != world::ProximityPair::kObstacle) continue;
       world_->PairDistance(pair, &scratch_pair_);
       const double d = scratch_pair_.distance;
+      if (pair.kind == world::ProximityPair::kSelf) {  // self rows: their own minimum
+        if (d < result_.min_self_distance) {
+          result_.min_self_distance = d;
+          result_.min_self_distance_time = t;
+          result_.min_self_link = pair.link;
+          result_.min_self_body = pair.other;
+        }
+        if (d < d_s) {
+          r->events |= kEventSecurityViolation;
+          ++result_.violation_samples;
+          if (static_cast<int>(result_.violations.size()) <
+              SimulationResult::kMaxRecordedViolations) {
+            result_.violations.push_back({t, d, -1, pair.link});
+          }
+        }
+        continue;
+      }
       if (d < best) {
         best = d;
         best_t = t;

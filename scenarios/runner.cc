@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <set>
@@ -116,21 +117,40 @@ void WriteStreamAtomically(const fs::path& path, const std::function<void(std::o
   }
 }
 
+static_assert(kSeriesBytesPerTick == 104, "update RunSeries' comment and README's Bounded memory");
+
 // What the suite keeps of a run (RunSeries).
-std::shared_ptr<const RunSeries> KeepSeries(const engine::SimulationResult& r) {
+std::shared_ptr<const RunSeries> KeepSeries(const engine::Simulator& sim) {
+  const engine::SimulationResult& r = sim.result();
+  const ik::KinematicChain& chain = sim.chain();
+  const auto& lo = chain.lower_limits();
+  const auto& hi = chain.upper_limits();
   auto series = std::make_shared<RunSeries>();
   const std::size_t n = r.ticks.size();
   series->t.reserve(n);
   series->m_normalised.reserve(n);
   series->min_distance.reserve(n);
+  series->position_error.reserve(n);
+  series->slack_norm.reserve(n);
   series->p_hand.reserve(n);
   series->p_ref.reserve(n);
+  series->nearest_limit.reserve(n);
+  for (const auto& joint : chain.description().joints) series->joints.push_back(joint.name);
   for (const engine::TickRecord& k : r.ticks) {
     series->t.push_back(k.t);
     series->m_normalised.push_back(k.diagnostics.m_normalised);
     series->min_distance.push_back(k.min_distance);
+    series->position_error.push_back(k.diagnostics.position_error);
+    series->slack_norm.push_back(k.diagnostics.slack_norm);
     series->p_hand.push_back(k.p_hand);
     series->p_ref.push_back(k.p_ref);
+    RunSeries::NearestLimit nearest;
+    nearest.margin = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < chain.num_joints(); ++i) {  // ties: the lower index, lower side first
+      if (k.q[i] - lo[i] < nearest.margin) nearest = {k.q[i] - lo[i], i, -1};
+      if (hi[i] - k.q[i] < nearest.margin) nearest = {hi[i] - k.q[i], i, +1};
+    }
+    series->nearest_limit.push_back(nearest);
   }
   return series;
 }
@@ -196,6 +216,25 @@ void WritePlots(const engine::Simulator& sim, const fs::path& dir, std::vector<s
     d.y_range = std::make_pair(std::min(0.0, r.min_distance - 0.01),
                                std::max(top, c.influence_distance) * 1.05 + 1e-3);
     save(d, "distance");
+  }
+
+  // With self-collision rows, or without them when the arm came within d_s of its own body.
+  if (sc.self_collision || r.min_self_distance < c.security_distance) {
+    PlotSpec d;
+    d.title = std::string("Distance to the robot's own bodies, ") +
+              (sc.self_collision ? "with" : "without") + " self-collision rows — " + RunLabel(sc);
+    d.x_label = "t / s";
+    d.y_label = "distance / m";
+    d.series.push_back(
+        Series("arm to torso, head, other arm", t, Column(r, [](const engine::TickRecord& k) {
+                 return std::isfinite(k.self_distance) ? k.self_distance
+                                                       : std::numeric_limits<double>::quiet_NaN();
+               })));
+    d.lines.push_back(
+        {c.security_distance, "d_s", false, PlotStyle::kDashed, render::PlotColor(0.8, 0.1, 0.1)});
+    d.lines.push_back(
+        {c.influence_distance, "d_i", false, PlotStyle::kDashed, render::PlotColor(0.2, 0.5, 0.2)});
+    save(d, "self_distance");
   }
 
   render::PlotGrid path;
@@ -568,7 +607,7 @@ RunOutcome RunOne(const engine::Scenario& s, const RunOptions& options, render::
     if (pending->output_error.empty()) pending->interrupted = true;
     return outcome;
   }
-  if (outcome.ok) outcome.series = KeepSeries(r);
+  if (outcome.ok) outcome.series = KeepSeries(*simulator);
   return outcome;
 }
 

@@ -1146,7 +1146,8 @@ Scenario Loader::Build(const YAML::Node& root) {
   const Where controller_where{
       "controller", controller_entry != nullptr ? controller_entry->key_mark : top.mark()};
   const Map ctl = Sub(top, "controller",
-                      {"period",
+                      {"preset",
+                       "period",
                        "alpha",
                        "epsilon",
                        "derivatives",
@@ -1170,6 +1171,9 @@ Scenario Loader::Build(const YAML::Node& root) {
                        "joint_damper",
                        "relaxation",
                        "qp"});
+  // The preset first (ik::ControllerOptions::Paper / Reflex); every key below overrides it.
+  Enum<std::string>(ctl, "preset", {{"reflex", "reflex"}, {"paper", "paper"}}, &s.preset);
+  c = s.preset == "paper" ? ik::ControllerOptions::Paper() : ik::ControllerOptions::Reflex();
   Positive(c.dt, Number(ctl, "period", &c.dt));
   NonNegative(c.alpha, Number(ctl, "alpha", &c.alpha));
   {
@@ -1249,7 +1253,9 @@ Scenario Loader::Build(const YAML::Node& root) {
     Positive(r.stiffness.t_final, t_final_where);
     t_final_given = t_final_where.has_value();
     Eigen::VectorXd v;
+    bool lower_given = false;
     if (const auto w = Vector(relax, "delta_lower", 6, &v)) {
+      lower_given = true;
       if (!(v.array() <= 0.0).all()) {
         Fail(w->mark, w->path, "found a positive bound; expected 6 numbers <= 0");
       }
@@ -1260,6 +1266,9 @@ Scenario Loader::Build(const YAML::Node& root) {
         Fail(w->mark, w->path, "found a negative bound; expected 6 numbers >= 0");
       }
       r.delta_upper = v;
+      // Symmetric bounds by default: delta_upper alone also sets delta_lower = −delta_upper (so a
+      // sweep of the bounds is a sweep of one key).
+      if (!lower_given) r.delta_lower = -v;
     }
   }
   {

@@ -150,10 +150,10 @@ TEST_P(RecordingTest, HeaderAndRowsAgreeAndNamesSurvive) {
                                           "not_convex", "invalid_input", "numerical_error",
                                           "unbounded"};
 
-  // timeseries.csv: fixed width, 4n + 29 fields, whatever the number of obstacles.
+  // timeseries.csv: fixed width, 4n + 30 fields, whatever the number of obstacles.
   const auto ts = ParseCsv(TimeseriesCsv(sim));
   ASSERT_EQ(ts.size(), r.ticks.size() + 1);
-  ASSERT_EQ(ts[0].size(), static_cast<std::size_t>(4 * n + 29));
+  ASSERT_EQ(ts[0].size(), static_cast<std::size_t>(4 * n + 30));
   const auto col = Columns(ts[0]);
   for (std::size_t k = 1; k < ts.size(); ++k) {
     ASSERT_EQ(ts[k].size(), ts[0].size()) << "row " << k;
@@ -167,6 +167,9 @@ TEST_P(RecordingTest, HeaderAndRowsAgreeAndNamesSurvive) {
     } else {
       EXPECT_NEAR(std::stod(d), r.ticks[k - 1].min_distance, 1e-9 * (1 + std::abs(std::stod(d))));
     }
+    const std::string& self = ts[k][static_cast<std::size_t>(col.at("self_distance"))];
+    EXPECT_NEAR(std::stod(self), r.ticks[k - 1].self_distance,
+                1e-9 * (1 + std::abs(r.ticks[k - 1].self_distance)));
   }
 
   // obstacles.csv: long format, 7 fields a row, min(count, 16) rows a tick.

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <regex>
 #include <sstream>
 
@@ -331,6 +332,19 @@ TEST(SimulatorLimitsTest, EveryLimitNamesItsKey) {
   s.plant = PlantKind::kRigid;
   s.plant_options.servo_time_constant = -1.0;
   EXPECT_EQ(key_of(s), "plant");
+  s = BaxterLiftScenario();
+  s.preset = "fast";
+  EXPECT_EQ(key_of(s), "controller.preset");
+  s.preset = "paper";
+  EXPECT_EQ(key_of(s), "");
+  s = BaxterLiftScenario();
+  s.controller.relaxation.delta_upper[2] = -0.01;
+  EXPECT_EQ(key_of(s), "controller.relaxation.delta_upper");
+  s.controller.relaxation.delta_upper[2] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(key_of(s), "controller.relaxation.delta_upper");
+  s = BaxterLiftScenario();
+  s.controller.relaxation.delta_lower[0] = 0.01;
+  EXPECT_EQ(key_of(s), "controller.relaxation.delta_lower");
 }
 
 }  // namespace

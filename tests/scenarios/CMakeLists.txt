@@ -20,3 +20,13 @@ reflex_add_test(reflex_render_cli_test SOURCES render_cli_test.cc DEPS reflex::r
 target_compile_definitions(reflex_render_cli_test PRIVATE
   REFLEX_RENDER_COMMAND="$<TARGET_FILE:reflex_render_cli>")
 add_dependencies(reflex_render_cli_test reflex_render_cli)
+
+# The controller presets and the controller.preset key.
+reflex_add_test(reflex_preset_test SOURCES preset_test.cc DEPS reflex::scenario LABELS unit)
+
+# The stored start pose of scenario 1 is what reflex_find_start_pose finds, and the paper_s1
+# scenario files start there.
+reflex_add_test(reflex_start_pose_test SOURCES start_pose_test.cc
+  DEPS reflex::start_pose reflex::scenario yaml-cpp LABELS unit)
+target_compile_definitions(reflex_start_pose_test PRIVATE
+  REFLEX_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
