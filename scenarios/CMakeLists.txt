@@ -6,14 +6,14 @@ reflex_add_executable(reflex_track SOURCES track_main.cc
   DEPS reflex::ik reflex::world reflex::qp_file)
 
 # reflex::scenario: the scenario file loader (YAML -> engine::Scenario, validation, sweeps).
-reflex_add_library(scenario SOURCES scenario_loader.cc
+reflex_add_library(scenario SOURCES description.cc scenario_loader.cc
   PUBLIC_DEPS reflex::engine reflex::plant reflex::collision reflex::ik
   PRIVATE_DEPS yaml-cpp reflex::world)
 
 # reflex::suite: running scenarios (threads, atomic run folders, plots, key frames) and the
 # suite report (summary.md, the paper's claims, figures 7 and 13, report.html).
 reflex_add_library(suite
-  SOURCES claims.cc command.cc frames.cc runner.cc suite_report.cc
+  SOURCES claims.cc command.cc frames.cc paper_figures.cc runner.cc suite_report.cc
   PUBLIC_DEPS reflex::engine reflex::render reflex::plot reflex::scenario
 )
 target_compile_definitions(reflex_suite PRIVATE REFLEX_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

@@ -33,7 +33,7 @@ void Usage(const std::string& program, bool family) {
       "Writes, under DIR (default out/): <scenario>/<run>/timeseries.csv, obstacles.csv,\n"
       "joint_events.csv, summary.json, timing.csv, timing.json, plots (PNG, SVG) and key\n"
       "frames (PNG); per scenario the sweep plots; and summary.md (all runs and the paper's\n"
-      "claims), figure_7.png, figure_13.png and report.html.\n\n"
+      "claims), paper/ (the paper's figures 3-13) and report.html.\n\n"
       "  --out DIR     output folder (created; each run's folder is replaced atomically)\n"
       "  --jobs N      worker threads (default: one per core)\n"
       "  --no-images   skip the rendered frames and figures (faster)\n"
@@ -105,13 +105,13 @@ void CheckOutputNames(const engine::Scenario& s) {
   std::string stem = s.name.substr(0, s.name.find('.'));
   std::transform(stem.begin(), stem.end(), stem.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  for (const char* reserved : {"summary", "report", "kinematics", "figure_7", "figure_13"}) {
+  for (const char* reserved : {"summary", "report", "kinematics", "paper"}) {
     if (stem != reserved) continue;
     bool from_key = false;
     const std::string place = NamePlace(s, &from_key);
     throw InputError(place + ": error: the scenario name '" + s.name +
                      "' collides with the suite's own outputs (summary.md, report.html, "
-                     "kinematics/, figure_7.png, figure_13.png); " +
+                     "kinematics/, paper/); " +
                      (from_key ? "give `name:` another value, e.g. '" + s.name + "_scenario'"
                                : "rename the file or give it a `name:` key, e.g. 'name: " + s.name +
                                      "_scenario'"));

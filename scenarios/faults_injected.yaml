@@ -1,15 +1,17 @@
 name: faults_injected
 title: "Injected faults: a NaN sensor, a frozen sensor, a QP at its iteration limit, an obstacle that jumps"
 description: >
-  From initial.q the hand moves 0.15 m (the path's offset) in 4 s on the rigid plant while a
+  From initial.q the hand moves {{reach_cm}} cm (the path's offset) in {{task_time}} s on the rigid plant while a
   sphere oscillates beside the forearm, and four faults are injected (times and lengths in
   faults): the measured q reads NaN for 5 ticks (the loop holds the last valid measurement for 3
   ticks, then commands a stop), the sensor freezes for 8 ticks (detected after 3 unchanged
   ticks: a 10-tick stop), the sphere jumps towards the arm, deep into the influence zone, and
   right after it the configured QP is cut off at its iteration limit for 20 ticks. The
   controller's relaxed fallback (reported on every tick it is used) pushes the arm out of the
-  way at the cost of the path: the hand leaves it by up to 6 cm and ends 1.6 mm from its goal
-  (the goal test asks for 1 mm); the arm never comes within d_s. Every reaction is in the
+  way at the cost of the path: the hand leaves it by up to {{deviation_cm@default}} cm
+  ({{fallback_ticks@default}} fallback ticks) and ends {{final_error_mm@default}} mm from its goal
+  (the goal test asks for 1 mm); the closest the arm comes to the sphere is
+  {{min_distance_cm@default}} cm (d_s = 3 cm). Every reaction is in the
   records (events column); the figures here are checked by reflex_metric_test.
 family: reliability
 robot:

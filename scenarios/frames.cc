@@ -17,7 +17,80 @@ render::Rgba DistanceColour(double d, double d_s, double d_i) {
   return render::Rgba(1.0 - 0.8 * u, 0.25 + 0.6 * u, 0.15, 1.0);
 }
 
+// Whether shape i of `a` and `b` is the same shape posed more than 5 mm apart (a robot link
+// that moved); obstacles and their shells never count.
+bool Moved(const render::Scene& a, const render::Scene& b, std::size_t i) {
+  if (i >= b.shapes.size() || a.shapes[i].name != b.shapes[i].name) return false;
+  const std::string& name = a.shapes[i].name;
+  if (name == "obstacle" || name.find("shell") != std::string::npos) return false;
+  return (a.shapes[i].X_WG.translation() - b.shapes[i].X_WG.translation()).norm() > 5e-3;
+}
+
+bool IsObstacle(const render::Shape& s) {
+  return s.name == "obstacle" || s.name.find("shell") != std::string::npos;
+}
+
 }  // namespace
+
+render::Camera ComparisonCamera(const render::Scene& a, const render::Scene& b, int width,
+                                int height) {
+  std::vector<Eigen::Vector3d> points;
+  Eigen::Vector3d largest = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < a.shapes.size(); ++i) {
+    if (!Moved(a, b, i)) continue;
+    const Eigen::Vector3d pa = a.shapes[i].X_WG.translation(), pb = b.shapes[i].X_WG.translation();
+    points.push_back(pa);
+    points.push_back(pb);
+    if ((pb - pa).norm() > largest.norm()) largest = pb - pa;
+  }
+  if (points.empty()) {
+    for (const render::Shape& s : a.shapes) {
+      if (!IsObstacle(s)) points.push_back(s.X_WG.translation());
+    }
+  }
+  render::Camera camera = render::CameraPreset("three_quarter", width, height);
+  if (points.empty()) return camera;
+  Eigen::Vector3d lo = points.front(), hi = points.front();
+  for (const Eigen::Vector3d& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  const double radius = 0.5 * (hi - lo).norm() + 0.45;
+  // From the eye towards the scene: the robot faces +x, its left arm is on +y.
+  const Eigen::Vector3d directions[] = {
+      Eigen::Vector3d(1.0, 0.0, 0.25), Eigen::Vector3d(0.0, 1.0, 0.25),
+      Eigen::Vector3d(1.0, 1.0, 0.5),  Eigen::Vector3d(1.0, 0.0, 1.0),
+      Eigen::Vector3d(0.0, 1.0, 1.0),  Eigen::Vector3d(1.0, -0.6, 0.5),
+  };
+  Eigen::Vector3d view = directions[2].normalized();
+  double best = -1.0;
+  for (const Eigen::Vector3d& d : directions) {  // ties: the first (front) wins
+    const Eigen::Vector3d u = d.normalized();
+    const double across = (largest - largest.dot(u) * u).norm();
+    if (across > best + 1e-4) {
+      best = across;
+      view = u;
+    }
+  }
+  const double half_fov = 0.5 * camera.fov_y_deg * M_PI / 180.0;
+  camera.target_W = centre;
+  camera.eye_W = centre + view * (radius / std::tan(half_fov));
+  camera.name = "comparison";
+  return camera;
+}
+
+render::Scene GhostOverlay(const render::Scene& solid, const render::Scene& ghost) {
+  render::Scene out = solid;
+  for (std::size_t i = 0; i < ghost.shapes.size(); ++i) {
+    if (i >= solid.shapes.size() || !Moved(solid, ghost, i)) continue;
+    render::Shape s = ghost.shapes[i];
+    s.rgba = render::Rgba(0.25, 0.45, 0.95, 0.38);
+    s.name += " (ghost)";
+    out.shapes.push_back(s);
+  }
+  return out;
+}
 
 std::string Caption(const engine::Simulator& sim, int k) {
   const engine::TickRecord& t = sim.result().ticks[k];

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "engine/simulator.h"
+#include "render/camera.h"
 #include "render/image.h"
 #include "render/renderer.h"
 #include "render/scene.h"
@@ -36,6 +37,18 @@ render::Image RenderTick(render::Renderer* renderer, const engine::Simulator& si
 
 /// Places images side by side (same height) with a gap of `gap` white pixels.
 render::Image SideBySide(const std::vector<render::Image>& images, int gap = 8);
+
+/// A camera for comparing two scenes of the same robot (Figs. 7 and 13): it looks at the shapes
+/// that moved between them (the same shape index and name, posed more than 5 mm apart; all robot
+/// shapes when none moved) from whichever of six directions (front, left, three-quarter, above
+/// front, …) shows the largest displacement across the image, close enough that those shapes
+/// and a 0.45 m margin fill the view.
+render::Camera ComparisonCamera(const render::Scene& a, const render::Scene& b, int width,
+                                int height);
+
+/// `solid` with the shapes of `ghost` that moved (as in ComparisonCamera) added translucent and
+/// tinted blue, so that both configurations show in one picture. Keeps solid's caption.
+render::Scene GhostOverlay(const render::Scene& solid, const render::Scene& ghost);
 
 /// The caption of tick k: scenario/run, t, m / m_max, minimum distance.
 std::string Caption(const engine::Simulator& simulator, int k);

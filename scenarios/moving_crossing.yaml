@@ -1,13 +1,14 @@
 name: moving_crossing
 title: "A sphere crosses the elbow's path while the hand rises (rigid plant)"
 description: >
-  The left hand rises 0.2 m in 4 s (cubic) from q0 = (0.3, -0.55, -0.4, 0.9, 0.3, 1.0, 0.2). A
-  sphere of radius 6 cm flies horizontally at 0.25 m/s across the region the elbow rises
+  The left hand rises {{reach_cm}} cm in {{task_time}} s (cubic) from q0 = (0.3, -0.55, -0.4, 0.9, 0.3, 1.0, 0.2). A
+  sphere of radius 6 cm flies horizontally (velocity (0.18, -0.17, 0) m/s) across the region the elbow rises
   through, above it, so that it would come within the security distance of the rising elbow;
   the distance constraint (with the obstacle's velocity fed forward) pushes the elbow out of its
-  way. For about a second no joint motion can both clear the sphere and keep the hand on its
-  path: the strict QP is infeasible, the relaxed fallback (reported on every such tick) lets the
-  hand leave the path by up to about 4 cm, and the hand returns to reach the goal. The arm is the
+  way. For {{infeasible_ticks@default}} ticks no joint motion can both clear the sphere and keep the
+  hand on its path: the strict QP is infeasible, the relaxed fallback (reported on every such
+  tick) lets the hand leave the path by up to {{deviation_cm@default}} cm, and the hand returns
+  to end {{final_error_mm@default}} mm from the goal. The arm is the
   rigid-body plant under joint velocity servos, integrated by CVODE; a film strip and a 10 fps
   frame sequence (an MP4 if ffmpeg is installed) are written.
 family: moving_obstacles

@@ -1,7 +1,7 @@
 name: moving_fast
 title: "A sphere faster than the arm can dodge: the fallback shows (rigid plant)"
 description: >
-  A sphere of radius 6 cm flies at 1.5 m/s straight through the forearm. No joint velocity
+  A sphere of radius 6 cm flies at (1.07, -1.05, 0) m/s straight through the forearm. No joint velocity
   within Baxter's limits can keep the forearm outside the security distance: the strict problem
   becomes infeasible, the relaxed fallback gives up the path, and when even that cannot keep
   every distance the collision rows are softened with their largest violation minimised. The

@@ -1,7 +1,7 @@
 name: moving_intruder
 title: "An intruder heads for the elbow (rigid plant)"
 description: >
-  While the hand rises 0.2 m, a sphere of radius 7 cm starts 0.6 m from the arm and heads for
+  While the hand rises 0.2 m, a sphere of radius 7 cm starts {{start_distance_cm@default}} cm from the arm and heads for
   the origin of left_lower_elbow at 0.12 m/s, re-aiming at it every tick and pressing on. The
   arm first uses its redundancy; once the sphere keeps coming, safety wins over the task: the
   relaxed fallback (reported) gives up the path, the elbow stays outside the security distance,

@@ -2,7 +2,7 @@ name: paper_s1_alpha
 title: "Paper scenario 1: a cubic vertical path, first order, α swept"
 description: >
   The paper's first scenario (its exact start is not published): the left hand, in front of the
-  robot, rises 0.2 m in 4 s along a cubic and is held for 1 s. The start pose is the one
+  robot, rises {{reach_cm}} cm in {{task_time}} s along a cubic and is held for 1 s. The start pose is the one
   reflex_find_start_pose found (assets/baxter/scenario1_start_pose.yaml, which lists the hand
   position, m/m_max at the start and the margin of every joint to its limits): one where the
   maximum of m over the self-motion manifold along the path lies strictly inside the joint

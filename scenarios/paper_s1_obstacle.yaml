@@ -1,7 +1,7 @@
 name: paper_s1_obstacle
 title: "Paper scenario 1 with a sphere near the elbow"
 description: >
-  Scenario 1's path (the hand rises 0.2 m in 4 s) from its start pose, with a static sphere of
+  Scenario 1's path (the hand rises {{reach_cm}} cm in {{task_time}} s) from its start pose, with a static sphere of
   radius 6 cm placed above the elbow's path, as in the paper's Fig. 5–7: without the distance
   constraint the rising elbow runs into it. Run with and without the distance constraint, and
   with and without the manipulability term (α = 0 and 5000), under both presets. The dense check

@@ -8,11 +8,19 @@ description: >
   that the pose feedback has the hand back on the goal by the task's end; |δ| ≤ 0.02 m/s and
   0.04 rad/s. The paper gives none of these values; they sit at the knee of the Pareto front of
   relaxation_sweep_s1 (peak of m against the largest deviation over Q_low, T_ρ and the δ
-  bounds), measured at α = 25000: +0.054 over the strict peak for 7.9 cm and 9.5° of deviation,
-  with no fallback and the strict run's largest jerk. Below it, the fallback-free runs gain at
-  most +0.012 (3.9 cm, 4.8°); above it, the next fallback-free run gains +0.014 more for 3.6 cm
-  and 5.6° more, and a peak of 0.96 (the paper's) costs at least 14.5 cm and 22°. Q_low matters
-  little at this α (Q_low = 1: 8.1 cm, 9.8°, the same peak). The paper reports a peak higher by about 0.05 and 0.8 reached in about half
+  bounds), measured at α = 25000 (reflex preset): a peak of
+  {{max_m@relaxation_sweep_s1/q_low_100-t_rho_0.5-delta_upper_2}} against the strict
+  {{max_m@preset_reflex-alpha_25000-relaxation_off}}, for
+  {{deviation_cm@relaxation_sweep_s1/q_low_100-t_rho_0.5-delta_upper_2}} cm and
+  {{orientation_deg@relaxation_sweep_s1/q_low_100-t_rho_0.5-delta_upper_2}}° of deviation, with
+  {{fallback_ticks@relaxation_sweep_s1/q_low_100-t_rho_0.5-delta_upper_2}} fallback ticks. The
+  sweep's tighter bounds (delta_upper_1) give
+  {{max_m@relaxation_sweep_s1/q_low_100-t_rho_0.5-delta_upper_1}}
+  ({{deviation_cm@relaxation_sweep_s1/q_low_100-t_rho_0.5-delta_upper_1}} cm); the looser ones
+  (delta_upper_3) {{max_m@relaxation_sweep_s1/q_low_100-t_rho_0.5-delta_upper_3}}
+  ({{deviation_cm@relaxation_sweep_s1/q_low_100-t_rho_0.5-delta_upper_3}} cm). Q_low matters
+  little at this α (Q_low = 1: {{max_m@relaxation_sweep_s1/q_low_1-t_rho_0.5-delta_upper_2}},
+  {{deviation_cm@relaxation_sweep_s1/q_low_1-t_rho_0.5-delta_upper_2}} cm). The paper reports a peak higher by about 0.05 and 0.8 reached in about half
   the time (Fig. 9, 10); the claims table compares the strict and relaxed runs at the α whose
   strict run peaks highest.
 family: paper_scenario_1

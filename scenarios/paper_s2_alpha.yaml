@@ -2,12 +2,12 @@ name: paper_s2_alpha
 title: "Paper scenario 2: a path that drives the arm towards a singularity, α swept"
 description: >
   The paper's second scenario (its exact path is not published): from initial.q the left hand
-  moves 0.35 m horizontally (the path's offset) in 2.5 s, so that the elbow nearly straightens
+  moves {{reach_cm}} cm horizontally (the path's offset) in 2.5 s, so that the elbow nearly straightens
   (the arm's stretched-out singularity), then comes back in 2.5 s (cubic segments) and is held
-  for 1 s. Without the manipulability term m/m_max falls from 0.42 to 0.07 at t = 1.8 s. Strict
+  for 1 s. Without the manipulability term m/m_max falls from {{start_m@preset_paper-alpha_0}} to
+  {{min_m@preset_paper-alpha_0}} at t = {{t_min_m@preset_paper-alpha_0}} s. Strict
   tracking; α swept over the paper's values; both presets. The paper reports that α raises m
-  along the path but barely near the singularity. (The figures here are checked against the
-  α = 0 run by reflex_metric_test.)
+  along the path but barely near the singularity.
 family: paper_scenario_2
 robot:
   urdf: ../assets/baxter/baxter.urdf

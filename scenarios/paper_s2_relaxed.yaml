@@ -6,8 +6,11 @@ description: >
   Q_low = 100 over T_ρ = 0.5 s and is back at Q_high by 4.5 s, half a second before the hand is
   back at its start (5 s); |δ| ≤ 0.02 m/s and 0.04 rad/s. The hand may leave the path where that
   buys manipulability and must be back on the goal by the task's end. relaxation_sweep_s2 shows
-  that this scenario's front has no knee at small deviations: the paper's m ≈ 0.82 and 0.93 near
-  the singularity take 20 to 30 cm of deviation here.
+  that this scenario's front has no knee at small deviations: these defaults deviate by
+  {{deviation_cm@preset_reflex-alpha_15000}} cm (α = 15000) and
+  {{deviation_cm@preset_reflex-alpha_90000}} cm (α = 90000), and the loosest bounds of the sweep,
+  {{deviation_cm@relaxation_sweep_s2/alpha_15000-q_low_100-t_rho_0.5-delta_upper_4}} cm and
+  {{deviation_cm@relaxation_sweep_s2/alpha_90000-q_low_100-t_rho_0.5-delta_upper_4}} cm.
 family: paper_scenario_2
 robot:
   urdf: ../assets/baxter/baxter.urdf

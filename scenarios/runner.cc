@@ -117,7 +117,7 @@ void WriteStreamAtomically(const fs::path& path, const std::function<void(std::o
   }
 }
 
-static_assert(kSeriesBytesPerTick == 104, "update RunSeries' comment and README's Bounded memory");
+static_assert(kSeriesBytesPerTick == 112, "update RunSeries' comment and README's Bounded memory");
 
 // What the suite keeps of a run (RunSeries).
 std::shared_ptr<const RunSeries> KeepSeries(const engine::Simulator& sim) {
@@ -131,6 +131,7 @@ std::shared_ptr<const RunSeries> KeepSeries(const engine::Simulator& sim) {
   series->m_normalised.reserve(n);
   series->min_distance.reserve(n);
   series->position_error.reserve(n);
+  series->orientation_error.reserve(n);
   series->slack_norm.reserve(n);
   series->p_hand.reserve(n);
   series->p_ref.reserve(n);
@@ -141,6 +142,7 @@ std::shared_ptr<const RunSeries> KeepSeries(const engine::Simulator& sim) {
     series->m_normalised.push_back(k.diagnostics.m_normalised);
     series->min_distance.push_back(k.min_distance);
     series->position_error.push_back(k.diagnostics.position_error);
+    series->orientation_error.push_back(k.diagnostics.orientation_error);
     series->slack_norm.push_back(k.diagnostics.slack_norm);
     series->p_hand.push_back(k.p_hand);
     series->p_ref.push_back(k.p_ref);

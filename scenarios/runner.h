@@ -85,16 +85,17 @@ int StopRequested();
 /// Withdraws a stop request (for a later RunAll in the same process).
 void ClearStopRequest();
 
-/// The few series of a run that the suite-level figures and claims use, one value per tick (104
+/// The few series of a run that the suite-level figures and claims use, one value per tick (112
 /// bytes per tick): what the suite keeps of a run once its files are written, instead of the
 /// whole Simulator (engine::kRecordBytesPerTick bytes per tick), so that a sweep's memory grows by
 /// far less than its records. A figure that needs the whole run (a rendered frame) replays it
 /// with Replay(): the run is deterministic.
 struct RunSeries {
   std::vector<double> t, m_normalised;
-  std::vector<double> min_distance;    ///< Exact, to the nearest obstacle; +inf without any.
-  std::vector<double> position_error;  ///< |p − p_ref| of the controller at the tick [m].
-  std::vector<double> slack_norm;      ///< |δ| of the relaxed forms.
+  std::vector<double> min_distance;       ///< Exact, to the nearest obstacle; +inf without any.
+  std::vector<double> position_error;     ///< |p − p_ref| of the controller at the tick [m].
+  std::vector<double> orientation_error;  ///< Angle of R_ref⁻¹ R_hand at the tick [rad].
+  std::vector<double> slack_norm;         ///< |δ| of the relaxed forms.
   std::vector<Eigen::Vector3d> p_hand, p_ref;
   /// The joint nearest one of its URDF limits at the tick (measured q).
   struct NearestLimit {
@@ -105,9 +106,9 @@ struct RunSeries {
   std::vector<NearestLimit> nearest_limit;
   std::vector<std::string> joints;  ///< The chain's joint names (per run, not per tick).
 };
-/// RunSeries' bytes per tick, as documented above (x86-64: 5 doubles, 2 vectors, NearestLimit).
+/// RunSeries' bytes per tick, as documented above (x86-64: 6 doubles, 2 vectors, NearestLimit).
 inline constexpr std::size_t kSeriesBytesPerTick =
-    5 * sizeof(double) + 2 * sizeof(Eigen::Vector3d) + sizeof(RunSeries::NearestLimit);
+    6 * sizeof(double) + 2 * sizeof(Eigen::Vector3d) + sizeof(RunSeries::NearestLimit);
 
 /// What one run gave.
 struct RunOutcome {

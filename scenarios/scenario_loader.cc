@@ -24,6 +24,7 @@
 #include "engine/limits.h"
 #include "engine/simulator.h"
 #include "ik/errors.h"
+#include "scenarios/description.h"
 #include "world/manipulability_reference.h"
 #include "world/robot_model.h"
 #include "world/urdf_loader.h"
@@ -1067,7 +1068,16 @@ Scenario Loader::Build(const YAML::Node& root) {
     }
   }
   Text(top, "title", &s.title, false);
-  Text(top, "description", &s.description, false);
+  if (const auto w = Text(top, "description", &s.description, false)) {
+    std::vector<Placeholder> placeholders;
+    std::size_t offset = 0;
+    const std::string error = ParseDescription(s.description, &placeholders, &offset);
+    if (!error.empty()) {  // the mark is the value's start (folded text has no exact column)
+      Fail(w->mark, w->path,
+           error + " (at '" + Printable(s.description.substr(offset, 40)) +
+               "'; see scenarios/description.h)");
+    }
+  }
   Text(top, "family", &s.family, false);
   Enum<bool>(top, "sweep", {{"product", false}, {"zip", true}}, &zip_, false);
 

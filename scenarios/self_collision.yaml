@@ -4,9 +4,9 @@ description: >
   From scenario 1's start pose the left hand moves 0.1 m back, 0.55 m to the right and 0.2 m up
   in 6 s (cubic), in front of the chest, at α = 5000 (reflex preset, kinematic plant). Without
   self-collision rows (robot.self_collision: false) nothing keeps the upper elbow off the torso:
-  it ends 3.0 cm inside the torso's collision box. With them, the arm's links and the torso,
+  it reaches {{self_penetration_cm@self_collision_off}} cm inside the torso's collision box. With them, the arm's links and the torso,
   pedestal, head and right arm (held at its zero pose) give distance rows like obstacles, and the
-  self motion keeps the upper elbow 3.1 cm from the torso (d_s = 3 cm) while the hand stays on
+  self motion keeps the arm {{min_self_distance_cm@self_collision_on}} cm from the robot's other bodies (d_s = 3 cm) while the hand stays on
   its path (no fallback, the goal reached). Both runs
   record the distance from the arm to the robot's other bodies (self_distance in
   timeseries.csv, min_self_distance and the closest pair in summary.json); the claims test

@@ -9,14 +9,13 @@
 #include <sstream>
 
 #include "render/plot.h"
-#include "render/png_writer.h"
+#include "scenarios/paper_figures.h"
 #include "world/atomic_file.h"
 
 namespace reflex::suite {
 namespace {
 
 namespace fs = std::filesystem;
-using Predicate = std::function<bool(const engine::RunSummary&)>;
 
 // printf-style formatting of one number (the formats are literals at every call).
 #pragma GCC diagnostic push
@@ -27,23 +26,6 @@ std::string Format(const char* format, double v) {
   return buf;
 }
 #pragma GCC diagnostic pop
-
-std::vector<const RunOutcome*> Select(const std::vector<RunOutcome>& all, const std::string& name,
-                                      const Predicate& keep = nullptr) {
-  std::vector<const RunOutcome*> out;
-  for (const RunOutcome& o : all) {
-    if (o.ok && o.scenario.name == name && (!keep || keep(o.summary))) out.push_back(&o);
-  }
-  return out;
-}
-
-const RunOutcome* Best(const std::vector<const RunOutcome*>& runs) {
-  const RunOutcome* best = nullptr;
-  for (const RunOutcome* o : runs) {
-    if (best == nullptr || o->summary.max_m_normalised > best->summary.max_m_normalised) best = o;
-  }
-  return best;
-}
 
 }  // namespace
 
@@ -97,12 +79,16 @@ std::string RunsTable(const std::vector<RunOutcome>& all) {
   return md.str();
 }
 
-// Sweep plots of one scenario file: m/m_max for every run, distance, hand paths.
+// Sweep plots of one scenario file: m/m_max for every run, distance, hand paths (x, y, z and the
+// orientation error against time). Legends name each run by what sets it apart (RunLabel); a
+// sweep of more than kMaxLegend runs has none (its table lists the runs).
 std::vector<std::string> WriteSweepPlots(const std::vector<const RunOutcome*>& runs,
                                          const fs::path& dir) {
+  constexpr std::size_t kMaxLegend = 12;
   std::vector<std::string> stems;
   if (runs.empty()) return stems;
   const std::string name = runs.front()->scenario.name;
+  const bool legend = runs.size() <= kMaxLegend;
   render::PlotSpec m;
   m.title = "Normalised manipulability — " + name;
   m.x_label = "t / s";
@@ -111,40 +97,46 @@ std::vector<std::string> WriteSweepPlots(const std::vector<const RunOutcome*>& r
   d.title = "Minimum distance to the obstacles — " + name;
   d.x_label = "t / s";
   d.y_label = "distance / m";
-  render::PlotSpec p;
-  p.title = "Hand path (y–z): reference and computed — " + name;
-  p.x_label = "y / m";
-  p.y_label = "z / m";
-  p.equal_aspect = true;
+  render::PlotGrid p;
+  p.title = "Hand path: reference and computed, and the orientation error — " + name;
+  p.rows = 2;
+  p.cols = 2;
+  const char* axes[] = {"x", "y", "z"};
+  for (int a = 0; a < 4; ++a) {
+    render::PlotSpec panel;
+    panel.x_label = "t / s";
+    panel.y_label = a < 3 ? std::string("hand ") + axes[a] + " / m" : "orientation error / °";
+    panel.legend = a == 0 && legend ? render::LegendPosition::kBest : render::LegendPosition::kNone;
+    p.panels.push_back(panel);
+  }
   bool obstacles = false;
   int i = 0;
   for (const RunOutcome* o : runs) {
     const RunSeries& series = *o->series;
-    const std::vector<double>& t = series.t;
-    const std::vector<double>& mn = series.m_normalised;
-    const std::vector<double>& dist = series.min_distance;
-    std::vector<double> y, z;
-    for (const Eigen::Vector3d& p_hand : series.p_hand) {
-      y.push_back(p_hand.y());
-      z.push_back(p_hand.z());
-    }
-    m.series.push_back({o->scenario.run, t, mn, render::DefaultPlotColor(i)});
+    const std::string label = legend ? RunLabel(*o, runs) : std::string();
+    const render::PlotColor colour = render::DefaultPlotColor(i++);
+    m.series.push_back({label, series.t, series.m_normalised, colour});
     if (o->summary.num_obstacles > 0) {
       obstacles = true;
-      d.series.push_back({o->scenario.run, t, dist, render::DefaultPlotColor(i)});
+      d.series.push_back({label, series.t, series.min_distance, colour});
     }
-    p.series.push_back({o->scenario.run, y, z, render::DefaultPlotColor(i)});
-    ++i;
-  }
-  {
-    std::vector<double> y, z;
-    for (const Eigen::Vector3d& p_ref : runs.front()->series->p_ref) {
-      y.push_back(p_ref.y());
-      z.push_back(p_ref.z());
+    for (int a = 0; a < 4; ++a) {
+      std::vector<double> y;
+      if (a < 3) {
+        for (const Eigen::Vector3d& v : series.p_hand) y.push_back(v[a]);
+      } else {
+        for (double e : series.orientation_error) y.push_back(e * 180.0 / M_PI);
+      }
+      p.panels[a].series.push_back({label, series.t, y, colour});
     }
-    p.series.push_back(
-        {"reference", y, z, render::PlotColor(0, 0, 0), render::PlotStyle::kDashed, 2.0});
   }
+  for (int a = 0; a < 3; ++a) {
+    std::vector<double> y;
+    for (const Eigen::Vector3d& v : runs.front()->series->p_ref) y.push_back(v[a]);
+    p.panels[a].series.push_back({"reference", runs.front()->series->t, y,
+                                  render::PlotColor(0, 0, 0), render::PlotStyle::kDashed, 2.0});
+  }
+  if (!legend) m.legend = d.legend = render::LegendPosition::kNone;
   render::WritePlot(m, dir / "sweep_manipulability.png", dir / "sweep_manipulability.svg");
   stems.push_back("sweep_manipulability");
   if (obstacles) {
@@ -156,7 +148,7 @@ std::vector<std::string> WriteSweepPlots(const std::vector<const RunOutcome*>& r
     render::WritePlot(d, dir / "sweep_distance.png", dir / "sweep_distance.svg");
     stems.push_back("sweep_distance");
   }
-  render::WritePlot(p, dir / "sweep_path.png", dir / "sweep_path.svg");
+  render::WritePlotGrid(p, dir / "sweep_path.png", dir / "sweep_path.svg", 1400, 900);
   stems.push_back("sweep_path");
   return stems;
 }
@@ -182,63 +174,6 @@ std::string Html(const std::string& text) {
     }
   }
   return out;
-}
-
-// Figures 7 and 13: the same instant side by side.
-std::vector<std::pair<std::string, std::string>> WritePaperFigures(
-    const std::vector<RunOutcome>& all, const fs::path& out) {
-  std::vector<std::pair<std::string, std::string>> figures;
-  render::Renderer renderer;
-  auto pick = [&](const std::string& name, const Predicate& keep) -> const RunOutcome* {
-    const auto runs = Select(all, name, keep);
-    return runs.empty() ? nullptr : runs.front();
-  };
-  const RunOutcome* without = pick("paper_s1_obstacle", [](const engine::RunSummary& s) {
-    return !s.obstacle_avoidance && s.alpha == 0.0;
-  });
-  const RunOutcome* with = pick("paper_s1_obstacle", [](const engine::RunSummary& s) {
-    return s.obstacle_avoidance && s.alpha == 0.0;
-  });
-  if (without != nullptr && with != nullptr) {
-    const double t = without->summary.min_distance_time;
-    const int k = static_cast<int>(std::lround(t / without->scenario.controller.dt));
-    const engine::OutputSpec& o = with->scenario.output;
-    const std::unique_ptr<engine::Simulator> sim_without = Replay(*without);
-    const std::unique_ptr<engine::Simulator> sim_with = Replay(*with);
-    const render::Image a =
-        RenderTick(&renderer, *sim_without, k, o.width, o.height,
-                   "(a) without the obstacle constraint   " + Caption(*sim_without, k));
-    const render::Image b =
-        RenderTick(&renderer, *sim_with, k, o.width, o.height,
-                   "(b) with the obstacle constraint   " + Caption(*sim_with, k));
-    render::WritePng((out / "figure_7.png").string(), SideBySide({a, b}));
-    figures.push_back({"figure_7.png", "Fig. 7: the same instant (t = " + Format("%.2f", t) +
-                                           " s) without and with the obstacle constraint"});
-  }
-  const RunOutcome* strict = pick(
-      "paper_s2_alpha", [](const engine::RunSummary& s) { return s.alpha == 0.0 && !s.relaxed; });
-  const RunOutcome* relaxed = Best(Select(all, "paper_s2_relaxed", [](const engine::RunSummary& s) {
-    return s.relaxed && s.alpha > 0.0;
-  }));
-  if (strict != nullptr && relaxed != nullptr) {
-    const std::unique_ptr<engine::Simulator> sim_strict = Replay(*strict);
-    const std::unique_ptr<engine::Simulator> sim_relaxed = Replay(*relaxed);
-    const int ka = static_cast<int>(sim_strict->result().ticks.size()) - 1;
-    const int kb = static_cast<int>(sim_relaxed->result().ticks.size()) - 1;
-    const engine::OutputSpec& o = strict->scenario.output;
-    const render::Image a =
-        RenderTick(&renderer, *sim_strict, ka, o.width, o.height,
-                   "I) no relaxation, no manipulability term   " + Caption(*sim_strict, ka));
-    const render::Image b =
-        RenderTick(&renderer, *sim_relaxed, kb, o.width, o.height,
-                   "II) relaxation and manipulability (" + relaxed->scenario.run + ")   " +
-                       Caption(*sim_relaxed, kb));
-    render::WritePng((out / "figure_13.png").string(), SideBySide({a, b}));
-    figures.push_back({"figure_13.png",
-                       "Fig. 13: final configurations of scenario 2, I) without relaxation nor "
-                       "manipulability optimisation, II) with both"});
-  }
-  return figures;
 }
 
 }  // namespace
@@ -369,6 +304,83 @@ std::vector<std::string> WriteParetoPlot(const std::vector<RunOutcome>& all,
   return {"relaxation_pareto"};
 }
 
+namespace {
+
+// The run a description's placeholder names ("RUN" of the scenario `name`, or "SCENARIO/RUN"),
+// or for a path-level key the scenario's first usable run.
+const RunOutcome* PlaceholderRun(const std::vector<RunOutcome>& all, const std::string& name,
+                                 const Placeholder& p) {
+  std::string scenario = name, run = p.run;
+  if (const std::size_t slash = run.find('/'); slash != std::string::npos) {
+    scenario = run.substr(0, slash);
+    run = run.substr(slash + 1);
+  }
+  for (const RunOutcome& o : all) {
+    if (o.ok && o.series && o.scenario.name == scenario && (run.empty() || o.scenario.run == run)) {
+      return &o;
+    }
+  }
+  return nullptr;
+}
+
+std::optional<double> PlaceholderValue(const RunOutcome& o, const std::string& key,
+                                       std::string* why) {
+  const engine::RunSummary& s = o.summary;
+  const RunSeries& series = *o.series;
+  if (key == "task_time") {
+    const auto& w = o.scenario.path.waypoints;
+    return w.empty() ? o.scenario.duration : w.back().time;
+  }
+  if (key == "reach_cm") {
+    double reach = 0.0;
+    for (const Eigen::Vector3d& p : series.p_ref)
+      reach = std::max(reach, (p - series.p_ref[0]).norm());
+    return 100.0 * reach;
+  }
+  if (key == "start_m") return series.m_normalised.empty() ? 0.0 : series.m_normalised.front();
+  if (key == "max_m") return s.max_m_normalised;
+  if (key == "min_m") return s.min_m_normalised;
+  if (key == "final_m") return s.final_m_normalised;
+  if (key == "t_min_m") return s.time_of_min_m;
+  if (key == "deviation_cm") return 100.0 * std::max(s.max_path_deviation, s.max_position_error);
+  if (key == "orientation_deg") return s.max_orientation_error * 180.0 / M_PI;
+  if (key == "final_error_mm") return 1e3 * s.final_position_error;
+  if (key == "fallback_ticks") return s.fallback_ticks;
+  if (key == "infeasible_ticks") return s.infeasible_ticks;
+  if (key == "min_distance_cm") {
+    if (s.num_obstacles == 0) *why = "the run has no obstacle";
+    if (s.num_obstacles == 0) return std::nullopt;
+    return 100.0 * s.min_distance;
+  }
+  if (key == "start_distance_cm") {
+    if (s.num_obstacles == 0 || series.min_distance.empty()) *why = "the run has no obstacle";
+    if (s.num_obstacles == 0 || series.min_distance.empty()) return std::nullopt;
+    return 100.0 * series.min_distance.front();
+  }
+  if (key == "min_self_distance_cm") return 100.0 * s.min_self_distance;
+  if (key == "self_penetration_cm") return -100.0 * s.min_self_distance;
+  *why = "no such key";
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::string ScenarioDescription(const std::vector<RunOutcome>& all, const engine::Scenario& s,
+                                std::vector<std::string>* unresolved) {
+  return scenario::ExpandDescription(
+      s.description,
+      [&](const Placeholder& p, std::string* why) -> std::optional<double> {
+        const RunOutcome* o = PlaceholderRun(all, s.name, p);
+        if (o == nullptr) {
+          *why = p.run.empty() ? "no run of " + s.name + " completed"
+                               : "no completed run '" + p.run + "'";
+          return std::nullopt;
+        }
+        return PlaceholderValue(*o, p.key, why);
+      },
+      unresolved);
+}
+
 void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, double elapsed_s,
                       bool images, bool plots) {
   const std::vector<Claim> claims = EvaluateClaims(all);
@@ -392,6 +404,52 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
                              " completed, " + std::to_string(stopped) + " stopped safely, " +
                              std::to_string(failed) + " failed), " + Format("%.1f", simulated) +
                              " s simulated";
+
+  // Group the runs by scenario (file order); the paper's scenarios first, then Reflex's own.
+  std::vector<std::string> paper_names, own_names;
+  std::map<std::string, std::vector<const RunOutcome*>> groups, listed;
+  for (const RunOutcome& o : all) {
+    if (!listed.count(o.scenario.name)) {
+      (IsPaperScenario(o.scenario) ? paper_names : own_names).push_back(o.scenario.name);
+    }
+    listed[o.scenario.name].push_back(&o);
+    if (o.ok) groups[o.scenario.name].push_back(&o);
+  }
+  std::map<std::string, std::vector<std::string>> sweep_plots;
+  if (plots) {
+    for (const auto* names : {&paper_names, &own_names}) {
+      for (const std::string& name : *names) {
+        if (groups[name].empty()) continue;
+        sweep_plots[name] = WriteSweepPlots(groups[name], out / name);
+        if (name.rfind("relaxation_sweep_", 0) == 0) {
+          for (const std::string& stem : WriteParetoPlot(all, groups[name], out / name)) {
+            sweep_plots[name].push_back(stem);
+          }
+        }
+      }
+    }
+  }
+  const std::vector<PaperFigure> figures = WritePaperFigures(all, out, plots, images);
+  auto figure_links = [&](const std::string& id, bool markdown) {
+    std::string links;
+    for (int n : FiguresOfClaim(id)) {
+      for (const PaperFigure& f : figures) {
+        if (f.number != n) continue;
+        const std::string text = "Fig. " + std::to_string(n);
+        if (markdown) {
+          links += (links.empty() ? "" : ", ") +
+                   (f.files.empty() ? text : "[" + text + "](" + f.files.front() + ")");
+        } else {
+          links += (links.empty() ? "" : ", ") + std::string("<a href=\"#") + f.anchor + "\">" +
+                   text + "</a>";
+        }
+      }
+    }
+    return links.empty() ? std::string("—") : links;
+  };
+  std::vector<std::string> unresolved;  // description placeholders the runs could not fill
+
+  // summary.md
   std::ostringstream md;
   md << "# Reflex suite summary\n\n"
      << counts << " in " << Format("%.1f", elapsed_s) << " s of wall time.\n\n"
@@ -399,58 +457,65 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
      << "Each claim is a test on the runs (scenarios/claims.h), evaluated once per controller "
         "preset.\n\n"
      << ClaimsTableMarkdown(claims) << "\n### Verdicts\n\n"
-     << VerdictTableMarkdown(claims)
-     << "\n### Scenario 1: peak of m and infeasible strict ticks against α\n\n"
+     << VerdictTableMarkdown(claims) << "\n### The paper's figures, reproduced\n\n"
+     << "| claim | figures |\n|---|---|\n";
+  for (const Claim& c : claims) md << "| " << c.id << " | " << figure_links(c.id, true) << " |\n";
+  md << "\n";
+  for (const PaperFigure& f : figures) {
+    md << "- **Fig. " << f.number << "** " << f.title << ": " << f.reading;
+    for (const std::string& file : f.files) md << " [" << file << "](" << file << ")";
+    md << "\n";
+  }
+  md << "\n### Scenario 1: peak of m and infeasible strict ticks against α\n\n"
      << AlphaSweepMarkdown(all) << "\n## All runs\n\n"
      << RunsTable(all);
 
-  // Group the runs by scenario (file order).
-  std::vector<std::string> names;
-  std::map<std::string, std::vector<const RunOutcome*>> groups, listed;
-  for (const RunOutcome& o : all) {
-    if (!listed.count(o.scenario.name)) names.push_back(o.scenario.name);
-    listed[o.scenario.name].push_back(&o);
-    if (o.ok) groups[o.scenario.name].push_back(&o);
-  }
-  std::map<std::string, std::vector<std::string>> sweep_plots;
-  if (plots) {
-    for (const std::string& name : names) {
-      if (groups[name].empty()) continue;
-      sweep_plots[name] = WriteSweepPlots(groups[name], out / name);
-      if (name.rfind("relaxation_sweep_", 0) == 0) {
-        for (const std::string& stem : WriteParetoPlot(all, groups[name], out / name)) {
-          sweep_plots[name].push_back(stem);
-        }
-      }
-    }
-  }
-  std::vector<std::pair<std::string, std::string>> figures;
-  if (images) figures = WritePaperFigures(all, out);
-  std::vector<std::string> alpha_plots;
-  if (plots) alpha_plots = WriteAlphaSweepPlots(all, out.string());
-
+  // report.html: the paper's reproduction first (claims, figures, its scenarios), then Reflex's
+  // own scenarios; a table of contents links every part.
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
     << "<title>Reflex suite report</title><style>"
     << "body{font-family:sans-serif;max-width:1400px;margin:2em auto;padding:0 1em;color:#222}"
     << "table{border-collapse:collapse;font-size:13px;margin:1em 0}"
-    << "td,th{border:1px solid #ccc;padding:3px 6px;text-align:left}th{background:#eef}"
-    << "img{max-width:100%;border:1px solid #ddd;margin:4px 0}"
+    << "td,th{border:1px solid #ccc;padding:3px 6px;text-align:left;vertical-align:top}"
+    << "th{background:#eef}img,video{max-width:100%;border:1px solid #ddd;margin:4px 0}"
     << ".thumbs img{width:32%;vertical-align:top}.holds{color:#070}.not{color:#b00}"
-    << "details{margin:.5em 0}</style></head><body>\n"
+    << "figure{margin:1em 0 2em 0}figcaption{font-size:14px;max-width:1100px}"
+    << "nav ol{margin:.2em 0}details{margin:.5em 0}</style></head><body>\n"
     << "<h1>Reflex suite report</h1>\n<p>" << counts << " in " << Format("%.1f", elapsed_s)
     << " s. Method: Dufour and Suleiman, <i>On Integrating Manipulability Index into Inverse "
        "Kinematics Solver</i>, reproduced on Baxter's left arm. Summary as Markdown: "
        "<a href=\"summary.md\">summary.md</a>.</p>\n"
-    << (failures_html.empty() ? "" : "<ul class=\"not\">" + failures_html + "</ul>\n")
-    << "<h2>The paper's claims</h2>\n<p>Each claim is a test on the runs, evaluated once per "
-       "controller preset (<code>paper</code>: only the paper's equations; <code>reflex</code>: "
-       "Reflex's defaults).</p>\n<table><tr><th></th><th>claim</th><th>paper</th>"
+    << (failures_html.empty() ? "" : "<ul class=\"not\">" + failures_html + "</ul>\n");
+  // Contents.
+  h << "<nav><h2>Contents</h2><ol>\n<li><a href=\"#paper\">The paper's reproduction</a><ol>"
+    << "<li><a href=\"#claims\">The claims, tested</a></li>"
+    << "<li><a href=\"#figures\">The paper's figures 3–13</a><ol>";
+  for (const PaperFigure& f : figures) {
+    h << "<li><a href=\"#" << f.anchor << "\">Fig. " << f.number << "</a>: " << Html(f.title)
+      << "</li>";
+  }
+  h << "</ol></li><li><a href=\"#paper-scenarios\">The paper's scenarios and sweeps</a><ol>";
+  for (const std::string& name : paper_names) {
+    h << "<li><a href=\"#" << Html(name) << "\">" << Html(name) << "</a></li>";
+  }
+  h << "</ol></li></ol></li>\n<li><a href=\"#reflex\">Reflex's own scenarios</a><ol>";
+  for (const std::string& name : own_names) {
+    h << "<li><a href=\"#" << Html(name) << "\">" << Html(name) << "</a></li>";
+  }
+  h << "</ol></li></ol></nav>\n";
+
+  // The claims.
+  h << "<h2 id=\"paper\">The paper's reproduction</h2>\n<h3 id=\"claims\">The claims, tested</h3>"
+    << "<p>Each claim is a test on the runs, evaluated once per controller preset "
+       "(<code>paper</code>: only the paper's equations; <code>reflex</code>: Reflex's "
+       "defaults). The figures column links each claim to its figures below.</p>\n"
+    << "<table><tr><th></th><th>claim</th><th>paper</th><th>figures</th>"
        "<th>Reflex, <code>paper</code> preset</th><th>verdict</th><th>Reflex, <code>reflex</code> "
        "preset</th><th>verdict</th></tr>\n";
   for (const Claim& c : claims) {
-    h << "<tr><td>" << c.id << "</td><td>" << Html(c.statement) << "</td><td>" << Html(c.paper)
-      << "</td>";
+    h << "<tr id=\"" << c.id << "\"><td>" << c.id << "</td><td>" << Html(c.statement) << "</td><td>"
+      << Html(c.paper) << "</td><td>" << figure_links(c.id, false) << "</td>";
     for (const ClaimCheck* k : {&c.paper_preset, &c.reflex_preset}) {
       h << "<td>" << Html(k->reflex)
         << (k->cause.empty() ? "" : "<br><b>Cause:</b> " + Html(k->cause)) << "</td><td class=\""
@@ -459,30 +524,52 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
     h << "</tr>\n";
   }
   h << "</table>\n";
-  for (const std::string& stem : alpha_plots) {
-    h << "<img src=\"" << stem << ".png\" alt=\"" << stem << "\" style=\"width:49%\">\n";
-  }
-  for (const auto& [file, caption] : figures) {
-    h << "<figure><img src=\"" << file << "\" alt=\"" << Html(caption) << "\"><figcaption>"
-      << Html(caption) << "</figcaption></figure>\n";
-  }
-  for (const std::string& name : names) {
-    const auto& runs = groups[name];
-    h << "<h2 id=\"" << Html(name) << "\">" << Html(name) << "</h2>\n";
-    {
-      const engine::Scenario& first = listed[name].front()->scenario;
-      h << "<p><b>" << Html(first.title) << "</b></p><p>" << Html(first.description) << "</p>\n";
+
+  // The figures.
+  h << "<h3 id=\"figures\">The paper's figures 3–13</h3>\n<p>Each figure is drawn from the "
+       "<code>paper</code> preset's runs; the paper's reported values are overlaid in purple "
+       "(\"paper: …\"). The <code>reflex</code> preset's runs are in each scenario's own plots."
+       "</p>\n";
+  for (const PaperFigure& f : figures) {
+    h << "<figure id=\"" << f.anchor << "\"><h4>Fig. " << f.number << ": " << Html(f.title)
+      << "</h4>\n";
+    for (const std::string& file : f.files) {
+      const bool png = file.size() > 4 && file.compare(file.size() - 4, 4, ".png") == 0;
+      const std::string vector = png ? file.substr(0, file.size() - 4) + ".svg" : file;
+      h << "<a href=\"" << Html(fs::exists(out / vector) ? vector : file) << "\"><img src=\""
+        << Html(file) << "\" alt=\"Fig. " << f.number << "\"></a>\n";
     }
+    h << "<figcaption><b>Paper:</b> " << Html(f.paper) << "<br><b>Reflex:</b> " << Html(f.reading)
+      << "<br>Claims: ";
+    for (std::size_t k = 0; k < f.claims.size(); ++k) {
+      h << (k ? ", " : "") << "<a href=\"#" << f.claims[k] << "\">" << f.claims[k] << "</a>";
+    }
+    h << ". Runs: ";
+    for (std::size_t k = 0; k < f.scenarios.size(); ++k) {
+      h << (k ? ", " : "") << "<a href=\"#" << Html(f.scenarios[k]) << "\">" << Html(f.scenarios[k])
+        << "</a>";
+    }
+    h << ".</figcaption></figure>\n";
+  }
+
+  // The scenarios: a section each.
+  auto section = [&](const std::string& name) {
+    const auto& runs = groups[name];
+    const engine::Scenario& first = listed[name].front()->scenario;
+    h << "<h3 id=\"" << Html(name) << "\">" << Html(name) << "</h3>\n<p><b>" << Html(first.title)
+      << "</b></p><p>" << Html(ScenarioDescription(all, first, &unresolved)) << "</p>\n";
     h << "<table><tr><th>run</th><th>outcome</th><th>plant</th><th>α</th><th>ε</th><th>relaxed</th>"
          "<th>max m/m_max</th><th>t(0.8) s</th><th>min d m</th><th>goal</th><th>fallbacks</th>"
-         "<th>max q̈ rad/s²</th><th>max jerk rad/s³</th><th>files</th></tr>\n";
+         "<th>joint at limit / beyond</th><th>max q̈ rad/s²</th><th>max jerk rad/s³</th>"
+         "<th>files</th></tr>\n";
     for (const RunOutcome* o : listed[name]) {
       const engine::RunSummary& s = o->summary;
       if (!o->ok) {  // no figures: a failed run claims nothing
-        h << "<tr><td>" << Html(o->scenario.run) << "</td><td class=\"not\" colspan=\"13\">"
+        h << "<tr><td>" << Html(o->scenario.run) << "</td><td class=\"not\" colspan=\"14\">"
           << Html(OutcomeText(*o, false)) << "</td></tr>\n";
         continue;
       }
+      const std::string base = Html(name + "/" + s.run) + "/";
       h << "<tr><td>" << Html(s.run) << "</td><td"
         << (o->outcome == Outcome::kCompleted ? "" : " class=\"not\"") << ">"
         << Html(OutcomeText(*o, false)) << "</td><td>" << s.plant << "</td><td>"
@@ -491,34 +578,56 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
         << "</td><td>" << Cell(s.time_to_0_8, "%.2f") << "</td><td>"
         << (s.num_obstacles > 0 ? Format("%.4f", s.min_distance) : "—") << "</td><td>"
         << (s.goal_reached ? "yes" : "no") << "</td><td>" << s.fallback_ticks << "</td><td>"
+        << s.joint_zone_entries << " / " << s.joint_limit_breaches << "</td><td>"
         << Format("%.1f", s.max_joint_acceleration) << "</td><td>"
-        << Format("%.0f", s.max_joint_jerk) << "</td><td>"
-        << "<a href=\"" << Html(name + "/" + s.run) << "/summary.json\">summary</a> · <a href=\""
-        << Html(name + "/" + s.run) << "/timeseries.csv\">timeseries</a></td></tr>\n";
+        << Format("%.0f", s.max_joint_jerk) << "</td><td><a href=\"" << base
+        << "summary.json\">summary</a> · <a href=\"" << base
+        << "timeseries.csv\">timeseries</a> · <a href=\"" << base
+        << "joint_events.csv\">joint events</a>"
+        << (s.num_obstacles > 0 ? " · <a href=\"" + base + "obstacles.csv\">obstacles</a>" : "")
+        << "</td></tr>\n";
     }
     h << "</table>\n";
     for (const std::string& stem : sweep_plots[name]) {
-      h << "<img src=\"" << Html(name + "/" + stem) << ".png\" alt=\"" << stem << "\">\n";
+      h << "<a href=\"" << Html(name + "/" + stem) << ".svg\"><img src=\""
+        << Html(name + "/" + stem) << ".png\" alt=\"" << stem << "\"></a>\n";
     }
     for (const RunOutcome* o : runs) {
-      h << "<details><summary>" << Html(o->scenario.run) << ": plots and key frames</summary>"
-        << "<div class=\"thumbs\">";
       const std::string base = name + "/" + o->scenario.run + "/";
+      h << "<details><summary>" << Html(o->scenario.run) << " (" << Html(RunLabel(*o, runs))
+        << "): plots and key frames</summary>";
+      h << "<div class=\"thumbs\">";
       for (const std::string& stem : o->plots) {
         h << "<a href=\"" << Html(base + stem) << ".svg\"><img src=\"" << Html(base + stem)
           << ".png\" alt=\"" << stem << "\"></a>";
       }
       for (const Frame& f : o->frames) {
-        h << "<img src=\"" << Html(base + f.name) << ".png\" alt=\"" << Html(f.what)
-          << "\" title=\"" << Html(f.what) << "\">";
+        h << "<a href=\"" << Html(base + f.name) << ".png\"><img src=\"" << Html(base + f.name)
+          << ".png\" alt=\"" << Html(f.what) << "\" title=\"" << Html(f.what) << "\"></a>";
       }
-      h << "</div></details>\n";
+      h << "</div>";
+      for (const std::string& note : o->notes) h << "<p class=\"not\">" << Html(note) << "</p>";
+      h << "</details>\n";
     }
+  };
+  h << "<h3 id=\"paper-scenarios\">The paper's scenarios and sweeps</h3>\n";
+  for (const std::string& name : paper_names) section(name);
+  h << "<h2 id=\"reflex\">Reflex's own scenarios</h2>\n";
+  for (const std::string& name : own_names) section(name);
+  if (!unresolved.empty()) {
+    h << "<p class=\"not\">Description figures that could not be measured: ";
+    for (const std::string& u : unresolved) h << Html(u) << "; ";
+    h << "</p>\n";
   }
   h << "</body></html>\n";
   // The two summaries last (each atomically), so that a failure before leaves the old ones.
   world::WriteFileAtomically(out / "summary.md", md.str());
   world::WriteFileAtomically(out / "report.html", h.str());
+}
+
+bool IsPaperScenario(const engine::Scenario& s) {
+  return s.family == "paper_scenario_1" || s.family == "paper_scenario_2" ||
+         s.family == "relaxation_sweep";
 }
 
 }  // namespace reflex::suite

@@ -253,12 +253,29 @@ TEST(SuiteMetrics, InjectedFaultsAreHandledAndRecorded) {
   EXPECT_EQ(r.Get("non_finite_values"), 0);
 }
 
-// A scenario's description may state figures only if they are the data's: the numbers in these
-// phrases are read from the description itself and held against the run's records, to the
-// precision they are written with (half a unit of their last digit).
+// A scenario's description states measured figures only through placeholders that the report
+// fills from the runs (scenarios/description.h; tests/scenarios/description_test.cc checks that
+// no file writes a measured figure as text). Here: the report filled every placeholder, and
+// the filled-in figures are the records' — read back from report.html and held against the
+// runs' summaries to the precision they are printed with (half a unit of their last digit).
+std::string Html() {
+  std::ifstream in(fs::path(REFLEX_METRIC_OUT) / "report.html");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 std::string Description(const std::string& scenario) {
-  return YAML::LoadFile(std::string(REFLEX_SCENARIO_DIR) + "/" + scenario + ".yaml")["description"]
-      .as<std::string>();
+  const std::string html = Html();
+  const std::string head = "<h3 id=\"" + scenario + "\">";
+  const std::size_t at = html.find(head);
+  if (at == std::string::npos) {
+    ADD_FAILURE() << "report.html has no section " << scenario;
+    return "";
+  }
+  const std::size_t p = html.find("</p><p>", at);  // the title's paragraph, then the description
+  const std::size_t end = html.find("</p>", p + 7);
+  return html.substr(p + 7, end - p - 7);
 }
 
 double Number(const std::string& text, const std::string& pattern) {
@@ -284,6 +301,12 @@ void ExpectStated(const std::string& text, const std::string& pattern, double me
                   double scale = 1.0) {
   EXPECT_NEAR(Number(text, pattern) * scale, measured, HalfUnit(text, pattern) * scale + 1e-12)
       << pattern;
+}
+
+TEST(SuiteMetrics, ReportFilledEveryDescriptionPlaceholder) {
+  const std::string html = Html();
+  EXPECT_EQ(html.find("not measured"), std::string::npos);
+  EXPECT_EQ(html.find("{{"), std::string::npos);
 }
 
 TEST(SuiteMetrics, ScenarioDescriptionsStateTheirData) {
@@ -317,7 +340,7 @@ TEST(SuiteMetrics, ScenarioDescriptionsStateTheirData) {
         t_reach = v[col("t")];
       }
     }
-    ExpectStated(d, R"(moves ([0-9.]+) m horizontally)", reach);
+    ExpectStated(d, R"(moves ([0-9.]+) cm horizontally)", reach, 0.01);
     ExpectStated(d, R"(horizontally \(the path's offset\) in ([0-9.]+) s)", t_reach);
     ExpectStated(d, R"(falls from ([0-9.]+) to)", m_start);
     ExpectStated(d, R"(falls from [0-9.]+ to ([0-9.]+))", zero.Get("min_m_normalised"));
@@ -328,39 +351,68 @@ TEST(SuiteMetrics, ScenarioDescriptionsStateTheirData) {
     const RunRecord& r = Find("faults_injected", "default");
     ExpectStated(d, R"(by up to ([0-9.]+) cm)", r.Get("max_position_error"), 0.01);
     ExpectStated(d, R"(ends ([0-9.]+) mm from its goal)", r.Get("final_position_error"), 1e-3);
-    EXPECT_FALSE(r.Flag("goal_reached"));      // "ends ... from its goal" (the test asks for 1 mm)
-    EXPECT_EQ(r.Get("violation_samples"), 0);  // "never comes within d_s"
+    ExpectStated(d, R"(comes to the sphere is ([0-9.]+) cm)", r.Get("min_distance"), 0.01);
+    EXPECT_FALSE(r.Flag("goal_reached"));  // "ends ... from its goal" (the test asks for 1 mm)
   }
   {
     // paper_s1_relaxed states its defaults' point on relaxation_sweep_s1's front (reflex preset,
-    // α = 25000) and the neighbouring fallback-free points.
+    // α = 25000).
     const std::string d = Description("paper_s1_relaxed");
     const RunRecord& strict = Find("paper_s1_relaxed", "preset_reflex-alpha_25000-relaxation_off");
-    const RunRecord& chosen = Find("paper_s1_relaxed", "preset_reflex-alpha_25000-relaxation_on");
-    ExpectStated(d, R"(\+([0-9.]+) over the strict peak)",
-                 chosen.Get("max_m_normalised") - strict.Get("max_m_normalised"));
+    const RunRecord& chosen = Find("relaxation_sweep_s1", "q_low_100-t_rho_0.5-delta_upper_2");
+    ExpectStated(d, R"(a peak of ([0-9.]+) against the strict)", chosen.Get("max_m_normalised"));
+    ExpectStated(d, R"(against the strict ([0-9.]+))", strict.Get("max_m_normalised"));
     ExpectStated(d, R"(for ([0-9.]+) cm and [0-9.]+° of deviation)",
-                 chosen.Get("max_path_deviation"), 0.01);
+                 std::max(chosen.Get("max_path_deviation"), chosen.Get("max_position_error")),
+                 0.01);
     ExpectStated(d, R"(cm and ([0-9.]+)° of deviation)",
                  chosen.Get("max_orientation_error") * 180.0 / M_PI);
-    EXPECT_EQ(chosen.Get("fallback_ticks"), 0);  // "with no fallback"
-    // "the strict run's largest jerk": within 1 % (the peak comes from the strict part).
-    EXPECT_NEAR(chosen.Get("max_joint_jerk"), strict.Get("max_joint_jerk"),
-                0.01 * strict.Get("max_joint_jerk"));
-    // The sweep names δ bounds by their index: 2 is (0.02, 0.04), the defaults'.
-    const RunRecord& q1 = Find("relaxation_sweep_s1", "q_low_1-t_rho_0.5-delta_upper_2");
-    ExpectStated(d, R"(Q_low = 1: ([0-9.]+) cm)", q1.Get("max_path_deviation"), 0.01);
-    ExpectStated(d, R"(Q_low = 1: [0-9.]+ cm, ([0-9.]+)°)",
-                 q1.Get("max_orientation_error") * 180.0 / M_PI);
-    // "the same peak": within 0.005 (a tenth of the paper's gain).
-    EXPECT_NEAR(q1.Get("max_m_normalised"), chosen.Get("max_m_normalised"), 0.005);
+    // The chosen defaults are that sweep point: paper_s1_relaxed's own relaxed run agrees.
+    EXPECT_NEAR(Find("paper_s1_relaxed", "preset_reflex-alpha_25000-relaxation_on")
+                    .Get("max_m_normalised"),
+                chosen.Get("max_m_normalised"), 1e-9);
   }
   {
     const std::string d = Description("self_collision");
-    ExpectStated(d, R"(ends ([0-9.]+) cm inside)",
+    ExpectStated(d, R"(reaches ([0-9.]+) cm inside)",
                  -Find("self_collision", "self_collision_off").Get("min_self_distance"), 0.01);
-    ExpectStated(d, R"(upper elbow ([0-9.]+) cm from the torso)",
+    ExpectStated(d, R"(keeps the arm ([0-9.]+) cm from)",
                  Find("self_collision", "self_collision_on").Get("min_self_distance"), 0.01);
+  }
+}
+
+// The report reads like the paper's reproduction (issue 12, items 5 and 6): a table of
+// contents, the paper's part first, each of the paper's figures 3–13 present and drawn from its
+// runs, and each claim C1–C8 linking to a figure that exists. (The legends in words are
+// tested on RunLabel in tests/scenarios/paper_figures_test.cc: the SVGs hold glyphs, not text.)
+TEST(SuiteMetrics, ReportIsThePapersReproductionFirst) {
+  const std::string html = Html();
+  const std::size_t contents = html.find("<h2>Contents</h2>");
+  const std::size_t paper = html.find("<h2 id=\"paper\">");
+  const std::size_t own = html.find("<h2 id=\"reflex\">");
+  ASSERT_NE(contents, std::string::npos);
+  ASSERT_NE(paper, std::string::npos);
+  ASSERT_NE(own, std::string::npos);
+  EXPECT_LT(contents, paper);
+  EXPECT_LT(paper, own);
+  EXPECT_LT(html.find("<h3 id=\"paper_s1_alpha\">"), own);
+  EXPECT_GT(html.find("<h3 id=\"moving_crossing\">"), own);
+  for (int n = 3; n <= 13; ++n) {
+    const std::string id = "fig" + std::to_string(n);
+    const std::size_t at = html.find("<figure id=\"" + id + "\">");
+    ASSERT_NE(at, std::string::npos) << id;
+    EXPECT_NE(html.find("href=\"#" + id + "\"", 0), std::string::npos) << id << " not linked";
+    // Every figure's runs ran: its reading has figures, not "not drawn" (the fixture runs
+    // without images and plots; tests/scenarios/runner_test.cc checks the image files).
+    const std::size_t end = html.find("</figure>", at);
+    EXPECT_EQ(html.substr(at, end - at).find("not drawn"), std::string::npos) << id;
+  }
+  for (int c = 1; c <= 8; ++c) {
+    const std::string id = "C" + std::to_string(c);
+    const std::size_t row = html.find("<tr id=\"" + id + "\">");
+    ASSERT_NE(row, std::string::npos) << id;
+    const std::string cells = html.substr(row, html.find("</tr>", row) - row);
+    EXPECT_NE(cells.find("href=\"#fig"), std::string::npos) << id << " links no figure";
   }
 }
 

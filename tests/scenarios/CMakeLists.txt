@@ -30,3 +30,14 @@ reflex_add_test(reflex_start_pose_test SOURCES start_pose_test.cc
   DEPS reflex::start_pose reflex::scenario yaml-cpp LABELS unit)
 target_compile_definitions(reflex_start_pose_test PRIVATE
   REFLEX_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+
+# Scenario descriptions: placeholders for measured figures, and no stale literal figure in any
+# scenario file (scenarios/description.h).
+reflex_add_test(reflex_description_test SOURCES description_test.cc DEPS reflex::scenario
+  LABELS unit)
+target_compile_definitions(reflex_description_test PRIVATE
+  REFLEX_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+
+# The paper's figures: runs named in words, every claim linked to its figures.
+reflex_add_test(reflex_paper_figures_test SOURCES paper_figures_test.cc DEPS reflex::suite
+  LABELS unit)

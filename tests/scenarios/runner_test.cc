@@ -226,6 +226,39 @@ TEST(ReflexCommandTest, HelpListsTheExitCodesAndUnknownFlagIsRefused) {
   EXPECT_NE(output.find("--frobnicate"), std::string::npos) << output;
 }
 
+// The paper's figures are written from the runs that ran, with images and plots: one file of
+// scenario 1 with the sphere gives Figs. 5, 6 (plots) and 7 (renders) under out/paper, linked
+// from report.html; the figures whose runs did not run say so instead of showing stale files.
+TEST(ReflexCommandTest, PaperFiguresAreWrittenFromTheRunsThatRan) {
+  const fs::path out = Fresh("paper_figures");
+  std::string output;
+  ASSERT_EQ(Reflex("run " + std::string(REFLEX_SCENARIO_DIR) + "/paper_s1_obstacle.yaml --out " +
+                       out.string() + " --quiet",
+                   &output),
+            0)
+      << output;
+  for (const char* file : {"fig5_distance.png", "fig5_distance.svg", "fig6_m.png",
+                           "fig7_configurations.png"}) {
+    EXPECT_TRUE(fs::exists(out / "paper" / file)) << file;
+  }
+  EXPECT_FALSE(fs::exists(out / "paper" / "fig3_m.png"));
+  std::ifstream in(out / "report.html");
+  std::stringstream html;
+  html << in.rdbuf();
+  const std::string h = html.str();
+  EXPECT_NE(h.find("<img src=\"paper/fig7_configurations.png\""), std::string::npos);
+  const std::size_t fig3 = h.find("<figure id=\"fig3\">");
+  ASSERT_NE(fig3, std::string::npos);
+  EXPECT_NE(h.find("not drawn: paper_s1_alpha did not run", fig3), std::string::npos);
+  // A second run into the same folder without plots leaves no stale figure behind.
+  ASSERT_EQ(Reflex("run " + std::string(REFLEX_SCENARIO_DIR) + "/paper_s1_obstacle.yaml --out " +
+                       out.string() + " --quiet --no-plots --no-images",
+                   &output),
+            0)
+      << output;
+  EXPECT_FALSE(fs::exists(out / "paper" / "fig5_distance.png"));
+}
+
 // ---- Outcomes ----------------------------------------------------------------------------------
 
 // A short kinematic scenario (0.3 s) for the command tests; `extra` is appended.

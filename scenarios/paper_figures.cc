@@ -1,0 +1,724 @@
+#include "scenarios/paper_figures.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <memory>
+#include <set>
+#include <utility>
+
+#include "render/camera.h"
+#include "render/plot.h"
+#include "render/png_writer.h"
+#include "render/renderer.h"
+#include "scenarios/claims.h"
+#include "scenarios/frames.h"
+
+namespace reflex::suite {
+namespace {
+
+namespace fs = std::filesystem;
+using Runs = std::vector<const RunOutcome*>;
+
+// The preset every figure is drawn from (see the file comment).
+constexpr const char* kFigurePreset = "paper";
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wformat-nonliteral"
+std::string F(const char* format, double v) {  // the formats are literals at every call
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), format, v);
+  return buf;
+}
+#pragma GCC diagnostic pop
+
+// The completed (or safely stopped) runs of scenario `name` under the figure preset that pass
+// `keep`, sorted by α (file order among equal α).
+template <typename Keep>
+Runs Select(const std::vector<RunOutcome>& all, const std::string& name, Keep keep) {
+  Runs runs;
+  for (const RunOutcome& o : all) {
+    if (o.ok && o.series && o.scenario.name == name && o.scenario.preset == kFigurePreset &&
+        keep(o.summary)) {
+      runs.push_back(&o);
+    }
+  }
+  std::stable_sort(runs.begin(), runs.end(), [](const RunOutcome* a, const RunOutcome* b) {
+    return a->summary.alpha < b->summary.alpha;
+  });
+  return runs;
+}
+Runs Select(const std::vector<RunOutcome>& all, const std::string& name) {
+  return Select(all, name, [](const engine::RunSummary&) { return true; });
+}
+
+const RunOutcome* WithAlpha(const Runs& runs, double alpha) {
+  for (const RunOutcome* o : runs) {
+    if (o->summary.alpha == alpha) return o;
+  }
+  return nullptr;
+}
+
+const RunOutcome* HighestPeak(const Runs& runs) {
+  const RunOutcome* best = nullptr;
+  for (const RunOutcome* o : runs) {
+    if (best == nullptr || o->summary.max_m_normalised > best->summary.max_m_normalised) best = o;
+  }
+  return best;
+}
+
+std::string AlphaText(double alpha) {
+  return alpha == 0.0 ? std::string("α = 0 (m not maximised)") : "α = " + F("%g", alpha);
+}
+
+const render::PlotColor kBlack(0.0, 0.0, 0.0);
+const render::PlotColor kGrey(0.35, 0.35, 0.35);
+const render::PlotColor kPaperColour(0.55, 0.0, 0.55);  // every "paper: …" marker and line
+
+render::PlotSeries MSeries(const RunOutcome& o, const std::string& label,
+                           const render::PlotColor& colour,
+                           render::PlotStyle style = render::PlotStyle::kSolid,
+                           double width = 1.8) {
+  return {label, o.series->t, o.series->m_normalised, colour, style, width};
+}
+
+// m/m_max of a run at the tick nearest t.
+double MAt(const RunOutcome& o, double t) {
+  const RunSeries& s = *o.series;
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < s.t.size(); ++k) {
+    if (std::abs(s.t[k] - t) < std::abs(s.t[best] - t)) best = k;
+  }
+  return s.m_normalised.empty() ? std::nan("") : s.m_normalised[best];
+}
+
+// A marker on each curve where a joint enters its limit zone (joint-limit events of the runs),
+// one legend entry for all of them; nothing if no joint did.
+void AddZoneMarkers(const Runs& runs, render::PlotSpec* spec) {
+  render::PlotSeries markers{"a joint enters its limit zone", {}, {}, kBlack,
+                             render::PlotStyle::kMarkers,     2.2};
+  for (const RunOutcome* o : runs) {
+    for (const engine::RunSummary::JointEvent& e : o->summary.joint_events) {
+      if (e.kind != "entered_zone") continue;
+      markers.x.push_back(e.t);
+      markers.y.push_back(MAt(*o, e.t));
+    }
+  }
+  if (!markers.x.empty()) spec->series.push_back(std::move(markers));
+}
+
+// A labelled point in the paper's colour, for a value the paper reports at a known x.
+render::PlotSeries PaperPoint(const std::string& label, double x, double y) {
+  return {label, {x}, {y}, kPaperColour, render::PlotStyle::kMarkers, 3.0};
+}
+// A labelled horizontal line in the paper's colour, for a value reported without an x.
+render::PlotLine PaperLine(const std::string& label, double y) {
+  return {y, label, false, render::PlotStyle::kDashed, kPaperColour, 1.4};
+}
+
+// The first time the nearest obstacle comes within `d` and the last time it is still within it.
+std::pair<double, double> WithinInterval(const RunOutcome& o, double d) {
+  double first = std::nan(""), last = std::nan("");
+  for (std::size_t k = 0; k < o.series->t.size(); ++k) {
+    if (o.series->min_distance[k] <= d) {
+      if (std::isnan(first)) first = o.series->t[k];
+      last = o.series->t[k];
+    }
+  }
+  return {first, last};
+}
+
+// The time of the last waypoint of a run's path (where the task ends; the rest is holding).
+double TaskEnd(const RunOutcome& o) {
+  const auto& waypoints = o.scenario.path.waypoints;
+  return waypoints.empty() ? o.scenario.duration : waypoints.back().time;
+}
+
+// Paths as the paper's Figs. 10 and 12 give them, in a form that can be read: the hand's x, y and
+// z against time (reference dashed black, one line per run) and the orientation error.
+render::PlotGrid PathGrid(const std::string& title,
+                          const std::vector<std::pair<const RunOutcome*, std::string>>& runs) {
+  render::PlotGrid grid;
+  grid.title = title;
+  grid.rows = 2;
+  grid.cols = 2;
+  const char* axes[] = {"x", "y", "z"};
+  const RunOutcome& first = *runs.front().first;
+  for (int a = 0; a < 4; ++a) {
+    render::PlotSpec p;
+    p.x_label = "t / s";
+    p.y_label = a < 3 ? std::string("hand ") + axes[a] + " / m" : "orientation error / °";
+    p.title =
+        a < 3 ? std::string("hand ") + axes[a] + " against time" : "orientation error against time";
+    int i = 0;
+    for (const auto& [o, label] : runs) {
+      std::vector<double> y;
+      if (a < 3) {
+        for (const Eigen::Vector3d& v : o->series->p_hand) y.push_back(v[a]);
+      } else {
+        for (double e : o->series->orientation_error) y.push_back(e * 180.0 / M_PI);
+      }
+      p.series.push_back(
+          {label, o->series->t, y, render::DefaultPlotColor(i++), render::PlotStyle::kSolid, 1.8});
+    }
+    if (a < 3) {
+      std::vector<double> y;
+      for (const Eigen::Vector3d& v : first.series->p_ref) y.push_back(v[a]);
+      p.series.push_back(
+          {"reference", first.series->t, y, kBlack, render::PlotStyle::kDashed, 2.0});
+    }
+    p.lines.push_back({TaskEnd(first), "last waypoint", true, render::PlotStyle::kDotted, kGrey});
+    p.legend = a == 0 ? render::LegendPosition::kBest : render::LegendPosition::kNone;
+    grid.panels.push_back(std::move(p));
+  }
+  return grid;
+}
+
+// The largest |p − p_ref| and orientation error of a run [m, rad].
+std::pair<double, double> Deviation(const RunOutcome& o) {
+  return {std::max(o.summary.max_path_deviation, o.summary.max_position_error),
+          o.summary.max_orientation_error};
+}
+
+std::string DeviationText(const RunOutcome& o) {
+  const auto [p, r] = Deviation(o);
+  return F("%.1f cm", 100.0 * p) + " and " + F("%.1f°", r * 180.0 / M_PI);
+}
+
+struct Writer {
+  fs::path dir;  // out/paper
+  bool plots = true, images = true;
+  std::vector<PaperFigure> figures;
+
+  PaperFigure& Add(int number, std::string title, std::string paper,
+                   std::vector<std::string> claims, std::vector<std::string> scenarios) {
+    PaperFigure f;
+    f.number = number;
+    f.anchor = "fig" + std::to_string(number);
+    f.title = std::move(title);
+    f.paper = std::move(paper);
+    f.claims = std::move(claims);
+    f.scenarios = std::move(scenarios);
+    figures.push_back(std::move(f));
+    return figures.back();
+  }
+  void Plot(PaperFigure* f, const render::PlotSpec& spec, const std::string& stem) {
+    if (!plots) return;
+    render::WritePlot(spec, dir / (stem + ".png"), dir / (stem + ".svg"), 1100, 640);
+    f->files.push_back("paper/" + stem + ".png");
+  }
+  void Grid(PaperFigure* f, const render::PlotGrid& grid, const std::string& stem) {
+    if (!plots) return;
+    render::WritePlotGrid(grid, dir / (stem + ".png"), dir / (stem + ".svg"), 1400, 900);
+    f->files.push_back("paper/" + stem + ".png");
+  }
+};
+
+std::string Missing(const std::string& what) {
+  return "not drawn: " + what + " did not run (or failed) under the " + kFigurePreset + " preset";
+}
+
+// Figs. 7 and 13: two runs at one tick each, side by side and overlaid (b opaque, a as a
+// ghost), from a camera that shows where the two configurations differ.
+void Comparison(Writer* w, PaperFigure* f, const RunOutcome& a, int ka, const std::string& label_a,
+                const RunOutcome& b, int kb, const std::string& label_b, const std::string& stem) {
+  if (!w->images) return;
+  render::Renderer renderer;
+  const std::unique_ptr<engine::Simulator> sim_a = Replay(a);
+  const std::unique_ptr<engine::Simulator> sim_b = Replay(b);
+  ka = std::clamp(ka, 0, static_cast<int>(sim_a->result().ticks.size()) - 1);
+  kb = std::clamp(kb, 0, static_cast<int>(sim_b->result().ticks.size()) - 1);
+  const engine::OutputSpec& o = b.scenario.output;
+  render::Scene scene_a = BuildScene(*sim_a, ka, Caption(*sim_a, ka));
+  render::Scene scene_b = BuildScene(*sim_b, kb, Caption(*sim_b, kb));
+  for (render::Scene* s : {&scene_a, &scene_b}) {  // d_s stays; the d_i shell would hide the arm
+    s->shapes.erase(std::remove_if(s->shapes.begin(), s->shapes.end(),
+                                   [](const render::Shape& x) { return x.name == "d_i shell"; }),
+                    s->shapes.end());
+  }
+  const render::Camera camera = ComparisonCamera(scene_a, scene_b, o.width, o.height);
+  scene_a.caption = {label_a, Caption(*sim_a, ka)};
+  scene_b.caption = {label_b, Caption(*sim_b, kb)};
+  render::Scene overlay = GhostOverlay(scene_b, scene_a);
+  overlay.caption = {"both: " + label_b + " (solid), " + label_a + " (ghost)"};
+  const render::Image ia = renderer.Render(scene_a, camera);
+  const render::Image ib = renderer.Render(scene_b, camera);
+  const render::Image io = renderer.Render(overlay, camera);
+  render::WritePng((w->dir / (stem + ".png")).string(), SideBySide({ia, ib, io}));
+  f->files.push_back("paper/" + stem + ".png");
+}
+
+}  // namespace
+
+std::vector<int> FiguresOfClaim(const std::string& id) {
+  static const std::map<std::string, std::vector<int>> figures = {
+      {"C1", {3}}, {"C2", {4}},     {"C3", {5, 7}},       {"C4", {6}},
+      {"C5", {8}}, {"C6", {9, 10}}, {"C7", {11, 12, 13}}, {"C8", {3, 8}},
+  };
+  const auto it = figures.find(id);
+  return it == figures.end() ? std::vector<int>{} : it->second;
+}
+
+std::string RunLabel(const RunOutcome& run, const std::vector<const RunOutcome*>& group) {
+  // Each attribute in words; only those that differ within the group are named.
+  using Attributes = std::vector<std::pair<std::string, std::string>>;
+  auto attributes = [](const RunOutcome& o) {
+    const engine::RunSummary& s = o.summary;
+    const ik::RelaxationOptions& r = o.scenario.controller.relaxation;
+    Attributes a;
+    a.push_back({"preset", o.scenario.preset + " preset"});
+    a.push_back({"alpha", AlphaText(s.alpha)});
+    a.push_back({"epsilon", s.epsilon == 0.0   ? std::string("first order")
+                            : s.epsilon == 1.0 ? std::string("second order")
+                                               : "ε = " + F("%g", s.epsilon)});
+    a.push_back({"relaxed", s.relaxed ? "relaxed" : "strict"});
+    a.push_back({"avoidance", s.obstacle_avoidance ? "with the distance constraint"
+                                                   : "without the distance constraint"});
+    a.push_back({"self", o.scenario.self_collision ? "with self-collision rows"
+                                                   : "without self-collision rows"});
+    a.push_back({"plant", s.plant + " plant"});
+    if (s.relaxed) {
+      a.push_back({"q_low", "Q_low = " + F("%g", r.stiffness.q_low)});
+      a.push_back({"t_rho", "T_ρ = " + F("%g", r.stiffness.t_rho) + " s"});
+      a.push_back({"delta", "|δ| ≤ " + F("%g", r.delta_upper[0]) + " m/s, " +
+                                F("%g", r.delta_upper[3]) + " rad/s"});
+    }
+    return a;
+  };
+  const Attributes mine = attributes(run);
+  std::map<std::string, std::set<std::string>> values;
+  for (const RunOutcome* o : group) {
+    for (const auto& [key, text] : attributes(*o)) values[key].insert(text);
+  }
+  std::string label;
+  for (const auto& [key, text] : mine) {
+    if (values[key].size() < 2) continue;
+    label += (label.empty() ? "" : ", ") + text;
+  }
+  return label.empty() ? run.scenario.run : label;
+}
+
+std::vector<PaperFigure> WritePaperFigures(const std::vector<RunOutcome>& all, const fs::path& out,
+                                           bool plots, bool images) {
+  Writer w;
+  w.dir = out / "paper";
+  w.plots = plots;
+  w.images = images;
+  if (plots || images) fs::create_directories(w.dir);
+  {
+    std::error_code ec;  // stale figures of an earlier suite go first, whatever is drawn now
+    for (fs::directory_iterator it(w.dir, ec), end; !ec && it != end; it.increment(ec)) {
+      const fs::path& p = it->path();
+      std::error_code ignored;
+      if (p.extension() == ".png" || p.extension() == ".svg") fs::remove(p, ignored);
+    }
+  }
+  const auto strict_first = [](const engine::RunSummary& s) {
+    return !s.relaxed && s.epsilon == 0.0;
+  };
+
+  // Fig. 3: scenario 1, first order, m against t for each α.
+  {
+    PaperFigure& f =
+        w.Add(3, "Scenario 1, first order: m/m_max against time for each α",
+              "The paper's Fig. 3: the peak of m/m_max is 0.91 at α = 5000, lower at α = 25000; "
+              "too high an α makes the QP infeasible.",
+              {"C1", "C8"}, {"paper_s1_alpha"});
+    const Runs runs = Select(all, "paper_s1_alpha", strict_first);
+    if (runs.empty()) {
+      f.reading = Missing("paper_s1_alpha");
+    } else {
+      render::PlotSpec p;
+      p.title = "Fig. 3 — scenario 1, first order (paper preset)";
+      p.x_label = "t / s";
+      p.y_label = "m / m_max";
+      int i = 0;
+      for (const RunOutcome* o : runs) {
+        p.series.push_back(MSeries(*o, AlphaText(o->summary.alpha), render::DefaultPlotColor(i++)));
+      }
+      AddZoneMarkers(runs, &p);
+      p.lines.push_back(PaperLine("paper: peak 0.91 at α = 5000", 0.91));
+      p.legend = render::LegendPosition::kBottomRight;
+      w.Plot(&f, p, "fig3_m");
+      if (plots) {
+        for (const std::string& stem : WriteAlphaSweepPlots(all, w.dir.string())) {
+          f.files.push_back("paper/" + stem + ".png");
+        }
+      }
+      const RunOutcome* best = HighestPeak(runs);
+      const RunOutcome* a5000 = WithAlpha(runs, 5000.0);
+      f.reading =
+          "Highest peak " + F("%.3f", best->summary.max_m_normalised) + " at " +
+          AlphaText(best->summary.alpha) +
+          (a5000 ? "; at α = 5000: " + F("%.3f", a5000->summary.max_m_normalised) + " (paper 0.91)"
+                 : std::string()) +
+          ". The second and third images give the peak and the infeasible strict ticks "
+          "against α for both presets.";
+    }
+  }
+
+  // Fig. 4: second order against the best first order.
+  {
+    PaperFigure& f =
+        w.Add(4, "Scenario 1, second order (ε = 1): m/m_max against time, with the first order",
+              "The paper's Fig. 4: the second order does not improve on the best first-order run.",
+              {"C2"}, {"paper_s1_order", "paper_s1_alpha"});
+    const Runs second = Select(all, "paper_s1_order");
+    const Runs first = Select(all, "paper_s1_alpha", strict_first);
+    if (second.empty() || first.empty()) {
+      f.reading = Missing(second.empty() ? "paper_s1_order" : "paper_s1_alpha");
+    } else {
+      render::PlotSpec p;
+      p.title = "Fig. 4 — scenario 1, second order against first order (paper preset)";
+      p.x_label = "t / s";
+      p.y_label = "m / m_max";
+      int i = 0;
+      for (const RunOutcome* o : second) {
+        const render::PlotColor c = render::DefaultPlotColor(i++);
+        p.series.push_back(MSeries(*o, "second order, " + AlphaText(o->summary.alpha), c));
+        if (const RunOutcome* same = WithAlpha(first, o->summary.alpha)) {
+          p.series.push_back(MSeries(*same, "first order, " + AlphaText(o->summary.alpha), c,
+                                     render::PlotStyle::kDotted, 1.6));
+        }
+      }
+      const RunOutcome* best = HighestPeak(first);
+      p.series.push_back(MSeries(*best, "best first order (" + AlphaText(best->summary.alpha) + ")",
+                                 kBlack, render::PlotStyle::kDashed, 2.4));
+      AddZoneMarkers(second, &p);
+      p.lines.push_back(PaperLine("paper: best first order 0.91 (α = 5000)", 0.91));
+      p.legend = render::LegendPosition::kBottomRight;
+      w.Plot(&f, p, "fig4_m");
+      const RunOutcome* best_second = HighestPeak(second);
+      f.reading = "Best second order " + F("%.3f", best_second->summary.max_m_normalised) + " (" +
+                  AlphaText(best_second->summary.alpha) + "), best first order " +
+                  F("%.3f", best->summary.max_m_normalised) + " (" +
+                  AlphaText(best->summary.alpha) + ").";
+    }
+  }
+
+  // Figs. 5 and 6: scenario 1 with the sphere near the elbow.
+  const Runs obstacle = Select(all, "paper_s1_obstacle");
+  {
+    PaperFigure& f = w.Add(5, "Scenario 1 with a sphere: distance to it against time",
+                           "The paper's Fig. 5: with the distance constraint the arm never "
+                           "crosses d_s and still reaches the goal.",
+                           {"C3"}, {"paper_s1_obstacle"});
+    if (obstacle.empty()) {
+      f.reading = Missing("paper_s1_obstacle");
+    } else {
+      render::PlotSpec p;
+      p.title = "Fig. 5 — minimum distance to the sphere (paper preset)";
+      p.x_label = "t / s";
+      p.y_label = "distance / m";
+      int i = 0;
+      std::string reading;
+      for (const RunOutcome* o : obstacle) {
+        const std::string label =
+            AlphaText(o->summary.alpha) +
+            (o->summary.obstacle_avoidance ? ", with the constraint" : ", without the constraint");
+        p.series.push_back(
+            {label, o->series->t, o->series->min_distance, render::DefaultPlotColor(i++),
+             o->summary.obstacle_avoidance ? render::PlotStyle::kSolid : render::PlotStyle::kDashed,
+             1.8});
+        reading += (reading.empty() ? "" : "; ") + label + ": minimum " +
+                   F("%.4f m", o->summary.min_distance);
+      }
+      const auto& c = obstacle.front()->scenario.controller;
+      p.lines.push_back({c.security_distance, "d_s (paper: never crossed with the constraint)",
+                         false, render::PlotStyle::kDashed, render::PlotColor(0.8, 0.1, 0.1)});
+      p.lines.push_back({c.influence_distance, "d_i", false, render::PlotStyle::kDashed,
+                         render::PlotColor(0.2, 0.5, 0.2)});
+      p.legend = render::LegendPosition::kBottomLeft;
+      w.Plot(&f, p, "fig5_distance");
+      f.reading = reading + " (d_s = " + F("%.3f m", c.security_distance) + ").";
+    }
+  }
+  {
+    PaperFigure& f = w.Add(6, "Scenario 1 with a sphere: m/m_max against time",
+                           "The paper's Fig. 6: far from the obstacle m rises; within d_i the "
+                           "distance constraint wins and m has its non-optimised value.",
+                           {"C4"}, {"paper_s1_obstacle"});
+    const Runs with = Select(all, "paper_s1_obstacle",
+                             [](const engine::RunSummary& s) { return s.obstacle_avoidance; });
+    const Runs without = Select(all, "paper_s1_obstacle",
+                                [](const engine::RunSummary& s) { return !s.obstacle_avoidance; });
+    if (with.empty()) {
+      f.reading = Missing("paper_s1_obstacle");
+    } else {
+      render::PlotSpec p;
+      p.title = "Fig. 6 — m/m_max with the sphere (paper preset)";
+      p.x_label = "t / s";
+      p.y_label = "m / m_max";
+      int i = 0;
+      for (const RunOutcome* o : with) {
+        p.series.push_back(MSeries(*o, AlphaText(o->summary.alpha) + ", with the constraint",
+                                   render::DefaultPlotColor(i++)));
+      }
+      for (const RunOutcome* o : without) {
+        if (o->summary.alpha == 0.0) continue;  // the α = 0 baseline is the constrained one
+        p.series.push_back(MSeries(*o, AlphaText(o->summary.alpha) + ", without the constraint",
+                                   render::DefaultPlotColor(i++), render::PlotStyle::kDashed));
+      }
+      AddZoneMarkers(with, &p);
+      const RunOutcome* optimised = with.back();
+      const double d_i = optimised->scenario.controller.influence_distance;
+      const auto [enter, leave] = WithinInterval(*optimised, d_i);
+      if (std::isfinite(enter)) {
+        p.lines.push_back({enter, "within d_i", true, render::PlotStyle::kDotted, kGrey});
+        p.lines.push_back({leave, "leaves d_i", true, render::PlotStyle::kDotted, kGrey});
+        f.reading = "With " + AlphaText(optimised->summary.alpha) +
+                    " the sphere is within d_i from " + F("%.2f s", enter) + " to " +
+                    F("%.2f s", leave) +
+                    " (dotted lines); claim C4 measures the gap to α = 0 there.";
+      } else {
+        f.reading = "The sphere never comes within d_i of the arm in the α = " +
+                    F("%g", optimised->summary.alpha) + " run.";
+      }
+      p.legend = render::LegendPosition::kBottomRight;
+      w.Plot(&f, p, "fig6_m");
+    }
+  }
+  {
+    PaperFigure& f = w.Add(7, "Scenario 1 with a sphere: the arm at the closest approach",
+                           "The paper's Fig. 7: (a) without and (b) with the obstacle "
+                           "constraint at the same instant; the elbow is pushed away from the "
+                           "green sphere while the hand keeps its pose.",
+                           {"C3"}, {"paper_s1_obstacle"});
+    const RunOutcome* without = nullptr;
+    const RunOutcome* with = nullptr;
+    for (const RunOutcome* o : obstacle) {
+      if (o->summary.alpha != 0.0) continue;
+      (o->summary.obstacle_avoidance ? with : without) = o;
+    }
+    if (without == nullptr || with == nullptr) {
+      f.reading = Missing("paper_s1_obstacle at α = 0");
+    } else {
+      const double t = without->summary.min_distance_time;
+      const int k = static_cast<int>(std::lround(t / without->scenario.controller.dt));
+      Comparison(&w, &f, *without, k, "(a) without the obstacle constraint", *with, k,
+                 "(b) with the obstacle constraint", "fig7_configurations");
+      f.reading = "At t = " + F("%.2f s", t) +
+                  " (the unconstrained run's closest approach), α = 0: (a), (b), and (b) solid "
+                  "with (a) as a ghost; the camera looks across the links that moved most.";
+    }
+  }
+
+  // Fig. 8: scenario 2, α swept.
+  const RunOutcome* s2_zero = WithAlpha(Select(all, "paper_s2_alpha", strict_first), 0.0);
+  const double t_sing = s2_zero ? s2_zero->summary.time_of_min_m : std::nan("");
+  {
+    PaperFigure& f = w.Add(8, "Scenario 2 (towards a singularity): m/m_max against time for each α",
+                           "The paper's Fig. 8: α raises m along the path but has a very slight "
+                           "impact near the singularity.",
+                           {"C5", "C8"}, {"paper_s2_alpha"});
+    const Runs runs = Select(all, "paper_s2_alpha", strict_first);
+    if (runs.empty()) {
+      f.reading = Missing("paper_s2_alpha");
+    } else {
+      render::PlotSpec p;
+      p.title = "Fig. 8 — scenario 2, strict, first order (paper preset)";
+      p.x_label = "t / s";
+      p.y_label = "m / m_max";
+      int i = 0;
+      for (const RunOutcome* o : runs) {
+        const int fallbacks = o->summary.fallback_ticks;
+        p.series.push_back(
+            MSeries(*o,
+                    AlphaText(o->summary.alpha) +
+                        (fallbacks > 0 ? " (" + std::to_string(fallbacks) + " fallback ticks)"
+                                       : std::string()),
+                    render::DefaultPlotColor(i++)));
+      }
+      AddZoneMarkers(runs, &p);
+      if (std::isfinite(t_sing)) {
+        p.lines.push_back(
+            {t_sing, "singularity (minimum of α = 0)", true, render::PlotStyle::kDotted, kGrey});
+      }
+      p.legend = render::LegendPosition::kTopRight;
+      w.Plot(&f, p, "fig8_m");
+      std::string reading = "At the singularity (t = " + F("%.2f s", t_sing) + "): ";
+      for (std::size_t k = 0; k < runs.size(); ++k) {
+        reading += (k ? ", " : "") + AlphaText(runs[k]->summary.alpha) + " " +
+                   F("%.3f", MAt(*runs[k], t_sing));
+      }
+      f.reading = reading + ". The paper gives no value for this figure.";
+    }
+  }
+
+  // Figs. 9 and 10: scenario 1 relaxed.
+  {
+    PaperFigure& f =
+        w.Add(9, "Scenario 1 relaxed: m/m_max against time, with the strict runs",
+              "The paper's Fig. 9: relaxing the path raises the peak by about 0.05, to 0.96, and "
+              "m reaches 0.80 in 0.87 s instead of 1.72 s.",
+              {"C6"}, {"paper_s1_relaxed"});
+    const Runs runs = Select(all, "paper_s1_relaxed");
+    if (runs.empty()) {
+      f.reading = Missing("paper_s1_relaxed");
+    } else {
+      render::PlotSpec p;
+      p.title = "Fig. 9 — scenario 1 relaxed and strict (paper preset)";
+      p.x_label = "t / s";
+      p.y_label = "m / m_max";
+      std::map<double, render::PlotColor> colour;
+      for (const RunOutcome* o : runs) {
+        if (!colour.count(o->summary.alpha)) {
+          colour.emplace(o->summary.alpha, render::DefaultPlotColor(int(colour.size())));
+        }
+      }
+      std::string reading;
+      for (const RunOutcome* o : runs) {
+        const bool relaxed = o->summary.relaxed;
+        p.series.push_back(
+            MSeries(*o, AlphaText(o->summary.alpha) + (relaxed ? ", relaxed" : ", strict"),
+                    colour[o->summary.alpha],
+                    relaxed ? render::PlotStyle::kSolid : render::PlotStyle::kDashed));
+        if (relaxed) {
+          reading += (reading.empty() ? "" : "; ") + AlphaText(o->summary.alpha) + ": peak " +
+                     F("%.3f", o->summary.max_m_normalised) + ", 0.8 at " +
+                     (o->summary.time_to_0_8 ? F("%.2f s", *o->summary.time_to_0_8)
+                                             : std::string("never"));
+        }
+      }
+      AddZoneMarkers(runs, &p);
+      p.lines.push_back({0.8, "m / m_max = 0.8", false, render::PlotStyle::kDotted, kGrey});
+      p.lines.push_back(PaperLine("paper: relaxed peak 0.96", 0.96));
+      p.series.push_back(PaperPoint("paper: 0.80 at 0.87 s relaxed", 0.87, 0.80));
+      p.series.push_back({"paper: 0.80 at 1.72 s strict",
+                          {1.72},
+                          {0.80},
+                          kPaperColour,
+                          render::PlotStyle::kMarkers,
+                          1.8});
+      p.legend = render::LegendPosition::kBottomRight;
+      w.Plot(&f, p, "fig9_m");
+      f.reading = reading + " (relaxed runs; the dashed curves are the strict runs at the same α).";
+    }
+  }
+  {
+    PaperFigure& f = w.Add(10, "Scenario 1 relaxed: the hand's path and orientation error",
+                           "The paper's Fig. 10: the reference and computed hand trajectories; "
+                           "small deviations, and the hand back on the goal at the end.",
+                           {"C6"}, {"paper_s1_relaxed"});
+    const Runs runs =
+        Select(all, "paper_s1_relaxed", [](const engine::RunSummary& s) { return s.relaxed; });
+    if (runs.empty()) {
+      f.reading = Missing("paper_s1_relaxed (relaxed runs)");
+    } else {
+      std::vector<std::pair<const RunOutcome*, std::string>> labelled;
+      std::string reading;
+      for (const RunOutcome* o : runs) {
+        labelled.push_back({o, AlphaText(o->summary.alpha) + ", relaxed"});
+        reading += (reading.empty() ? "Largest deviation: " : "; ") + AlphaText(o->summary.alpha) +
+                   " " + DeviationText(*o) +
+                   (o->summary.goal_reached ? ", goal reached" : ", goal NOT reached");
+      }
+      w.Grid(&f,
+             PathGrid("Fig. 10 — scenario 1 relaxed: reference and computed hand path "
+                      "(paper preset)",
+                      labelled),
+             "fig10_path");
+      f.reading = reading + ".";
+    }
+  }
+
+  // Figs. 11–13: scenario 2 relaxed.
+  const Runs s2_relaxed = Select(all, "paper_s2_relaxed");
+  {
+    PaperFigure& f =
+        w.Add(11, "Scenario 2 relaxed: m/m_max against time, with the strict runs",
+              "The paper's Fig. 11: near the singularity m/m_max ≈ 0.93 at α = 90000 and ≈ 0.82 "
+              "at α = 15000.",
+              {"C7"}, {"paper_s2_relaxed", "paper_s2_alpha"});
+    if (s2_relaxed.empty()) {
+      f.reading = Missing("paper_s2_relaxed");
+    } else {
+      render::PlotSpec p;
+      p.title = "Fig. 11 — scenario 2 relaxed and strict (paper preset)";
+      p.x_label = "t / s";
+      p.y_label = "m / m_max";
+      const Runs strict = Select(all, "paper_s2_alpha", strict_first);
+      int i = 0;
+      std::string reading = "At t = " + F("%.2f s", t_sing) + ": ";
+      for (const RunOutcome* o : s2_relaxed) {
+        const render::PlotColor c = render::DefaultPlotColor(i++);
+        p.series.push_back(MSeries(*o, AlphaText(o->summary.alpha) + ", relaxed", c));
+        if (const RunOutcome* s = WithAlpha(strict, o->summary.alpha)) {
+          p.series.push_back(MSeries(*s, AlphaText(o->summary.alpha) + ", strict", c,
+                                     render::PlotStyle::kDashed, 1.5));
+        }
+        reading += AlphaText(o->summary.alpha) + " relaxed " + F("%.3f", MAt(*o, t_sing)) + ", ";
+      }
+      if (s2_zero != nullptr) {
+        p.series.push_back(
+            MSeries(*s2_zero, "α = 0, strict (baseline)", kBlack, render::PlotStyle::kDotted, 2.0));
+        reading += "strict α = 0 " + F("%.3f", MAt(*s2_zero, t_sing));
+      }
+      AddZoneMarkers(s2_relaxed, &p);
+      if (std::isfinite(t_sing)) {
+        p.lines.push_back(
+            {t_sing, "singularity (minimum of α = 0)", true, render::PlotStyle::kDotted, kGrey});
+        p.series.push_back(
+            PaperPoint("paper: ≈ 0.93 near the singularity, α = 90000", t_sing, 0.93));
+        p.series.push_back({"paper: ≈ 0.82 near the singularity, α = 15000",
+                            {t_sing},
+                            {0.82},
+                            kPaperColour,
+                            render::PlotStyle::kMarkers,
+                            1.8});
+      }
+      p.legend = render::LegendPosition::kBottomRight;
+      w.Plot(&f, p, "fig11_m");
+      f.reading = reading +
+                  " (the paper does not give the time of its singularity; its values "
+                  "are drawn at this path's).";
+    }
+  }
+  {
+    PaperFigure& f = w.Add(12, "Scenario 2 relaxed: the hand's path and orientation error",
+                           "The paper's Fig. 12: the deviation from the reference grows with α; "
+                           "even the smaller deviation of α = 15000 gives a high m.",
+                           {"C7"}, {"paper_s2_relaxed"});
+    if (s2_relaxed.empty()) {
+      f.reading = Missing("paper_s2_relaxed");
+    } else {
+      std::vector<std::pair<const RunOutcome*, std::string>> labelled;
+      std::string reading;
+      for (const RunOutcome* o : s2_relaxed) {
+        labelled.push_back({o, AlphaText(o->summary.alpha) + ", relaxed"});
+        reading += (reading.empty() ? "Largest deviation: " : "; ") + AlphaText(o->summary.alpha) +
+                   " " + DeviationText(*o);
+      }
+      w.Grid(&f,
+             PathGrid("Fig. 12 — scenario 2 relaxed: reference and computed hand path "
+                      "(paper preset)",
+                      labelled),
+             "fig12_path");
+      f.reading = reading + ".";
+    }
+  }
+  {
+    PaperFigure& f = w.Add(13, "Scenario 2: the final configurations",
+                           "The paper's Fig. 13: I) without relaxation nor manipulability term, "
+                           "II) with both; a different arm configuration, the same hand pose.",
+                           {"C7"}, {"paper_s2_alpha", "paper_s2_relaxed"});
+    const RunOutcome* relaxed = HighestPeak(s2_relaxed);
+    if (s2_zero == nullptr || relaxed == nullptr) {
+      f.reading = Missing(s2_zero == nullptr ? "paper_s2_alpha at α = 0" : "paper_s2_relaxed");
+    } else {
+      Comparison(&w, &f, *s2_zero, std::numeric_limits<int>::max(), "I) strict, α = 0", *relaxed,
+                 std::numeric_limits<int>::max(),
+                 "II) relaxed, " + AlphaText(relaxed->summary.alpha), "fig13_configurations");
+      f.reading = "Final ticks; II) is the relaxed run with the highest peak. Final m/m_max: I) " +
+                  F("%.3f", s2_zero->summary.final_m_normalised) + ", II) " +
+                  F("%.3f", relaxed->summary.final_m_normalised) + "; final hand position error " +
+                  F("%.1f mm", 1e3 * s2_zero->summary.final_position_error) + " and " +
+                  F("%.1f mm", 1e3 * relaxed->summary.final_position_error) + ".";
+    }
+  }
+  return w.figures;
+}
+
+}  // namespace reflex::suite
