@@ -38,6 +38,10 @@ struct ManipulabilityOptions {
   /// Step δq of the paper's nested central-difference Hessian (4·n·n evaluations of m). Larger
   /// than the gradient step because its round-off grows like ε/δq².
   double hessian_step = 1e-4;
+  /// Use the fixed-size kernels where J is well conditioned (the default). False takes the
+  /// general route everywhere (J_k and ∂²J/∂q_i∂q_k formed explicitly): the reference the fast
+  /// kernels are tested against, and the route every call takes near singular configurations.
+  bool fast_kernels = true;
 };
 
 /// m from a 6×n Jacobian, using the selected rows. Never the square root of a negative number:

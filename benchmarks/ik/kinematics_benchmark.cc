@@ -1,5 +1,15 @@
 // Kinematics and manipulability derivatives of Baxter's left arm, with KDL's FK + Jacobian on
 // the same URDF as the peer. Run: build/benchmarks/ik/reflex_kinematics_benchmark
+//
+// BM_GradientRatio and BM_HessianRatio time the exact derivative and the paper's finite
+// differences alternately inside one loop, so that both sides see the same load of a shared
+// machine, and report the times per call and their ratio as counters:
+//   reflex_kinematics_benchmark --benchmark_filter=Ratio --benchmark_repetitions=5
+//     --benchmark_report_aggregates_only=true
+// (the "_median" rows give the medians over the repetitions).
+
+#include <chrono>
+#include <cstdint>
 
 #include <benchmark/benchmark.h>
 #include <kdl/chainfksolverpos_recursive.hpp>
@@ -116,6 +126,70 @@ void BM_HessianFiniteDifference(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_HessianFiniteDifference);
+
+// Runs `exact` exact_calls times, then `reference` once, per iteration, and reports the mean
+// time per call of each and reference/exact. exact_calls makes the two blocks about equally long
+// (~the expected ratio), so that the clock's own cost weighs the same on both.
+template <typename Exact, typename Reference>
+void RatioBenchmark(benchmark::State& state, int exact_calls, const Exact& exact,
+                    const Reference& reference) {
+  using Clock = std::chrono::steady_clock;
+  Clock::duration exact_time{}, reference_time{};
+  std::int64_t exact_count = 0, reference_count = 0;
+  for (auto _ : state) {
+    const Clock::time_point t0 = Clock::now();
+    for (int i = 0; i < exact_calls; ++i) exact();
+    const Clock::time_point t1 = Clock::now();
+    reference();
+    const Clock::time_point t2 = Clock::now();
+    exact_time += t1 - t0;
+    reference_time += t2 - t1;
+    exact_count += exact_calls;
+    ++reference_count;
+  }
+  const double exact_ns = std::chrono::duration<double, std::nano>(exact_time).count() /
+                          static_cast<double>(exact_count);
+  const double reference_ns = std::chrono::duration<double, std::nano>(reference_time).count() /
+                              static_cast<double>(reference_count);
+  state.counters["exact_ns"] = exact_ns;
+  state.counters["fd_ns"] = reference_ns;
+  state.counters["ratio"] = reference_ns / exact_ns;
+}
+
+void BM_GradientRatio(benchmark::State& state) {
+  ManipulabilityEvaluator eval(Chain());
+  Eigen::VectorXd q = Neutral();
+  JointVector g_exact, g_fd;
+  RatioBenchmark(
+      state, 10,
+      [&] {
+        q[0] += 1e-9;
+        benchmark::DoNotOptimize(eval.GradientExact(q, &g_exact));
+      },
+      [&] {
+        q[0] += 1e-9;
+        benchmark::DoNotOptimize(eval.GradientFiniteDifference(q, &g_fd));
+      });
+}
+BENCHMARK(BM_GradientRatio);
+
+void BM_HessianRatio(benchmark::State& state) {
+  ManipulabilityEvaluator eval(Chain());
+  Eigen::VectorXd q = Neutral();
+  JointVector g;
+  JointMatrix H_exact, H_fd;
+  RatioBenchmark(
+      state, 30,
+      [&] {
+        q[0] += 1e-9;
+        benchmark::DoNotOptimize(eval.HessianExact(q, &g, &H_exact));
+      },
+      [&] {
+        q[0] += 1e-9;
+        benchmark::DoNotOptimize(eval.HessianFiniteDifference(q, &H_fd));
+      });
+}
+BENCHMARK(BM_HessianRatio);
 
 }  // namespace
 }  // namespace reflex::ik

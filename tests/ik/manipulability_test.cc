@@ -2,6 +2,10 @@
 
 #include "ik/manipulability.h"
 
+#include <algorithm>
+#include <cstdio>
+#include <string>
+
 #include <Eigen/SVD>
 #include <gtest/gtest.h>
 
@@ -275,6 +279,87 @@ TEST(ManipulabilityRandomChainTest, GradientAndHessianOnRandomAxes) {
     const double scale = 1.0 + H.cwiseAbs().maxCoeff();
     EXPECT_LT((g - g_fd).cwiseAbs().maxCoeff(), 1e-8 * scale);
     EXPECT_LT((H - H_fd).cwiseAbs().maxCoeff(), 1e-5 * scale);
+  }
+}
+
+// The fixed-size kernels (the default) against the general route, which forms ∂J/∂q_k and
+// ∂²J/∂q_i∂q_k explicitly and evaluates the formulas of the header term by term (the route every
+// call took before the kernels existed). Compared where cond(J) ≤ 30: there the Cholesky pivots'
+// ratio is ≥ σ_min/σ_max ≥ 1/30 > kCholeskyPivotRatio, so the fast route is certainly taken. Both
+// routes work through J Jᵀ and S = (J Jᵀ)⁻¹, so each carries round-off of about
+// ε·cond(J)² ≈ 2e-13 relative in m; the Hessian's terms (b_i b_k, tr(C_i C_k), ...) are each up
+// to cond(J)² times larger than the Hessian's largest entry, and up to 4n² of them are summed,
+// hence 1e-12 for m and the gradient (one solve with S) and 1e-10 for the Hessian, all relative to
+// the largest entry. At cond(J) ≤ 100 the same comparison differs by up to 2e-10 (n = 3).
+struct KernelErrors {
+  double value = 0.0, gradient = 0.0, hessian = 0.0;
+  int compared = 0;
+};
+
+KernelErrors CompareKernels(const KinematicChain& chain, const RowCase& rc, int trials,
+                            std::mt19937_64* rng) {
+  ManipulabilityEvaluator fast(chain, {rc.rows});
+  ManipulabilityOptions reference_options{rc.rows};
+  reference_options.fast_kernels = false;
+  ManipulabilityEvaluator reference(chain, reference_options);
+  KernelErrors e;
+  for (int trial = 0; trial < trials; ++trial) {
+    const Eigen::VectorXd q = RandomQ(chain, rng);
+    const Eigen::VectorXd sigma = SingularValues(chain, q, rc.begin, rc.count);
+    if (30.0 * sigma.minCoeff() < sigma.maxCoeff()) continue;
+    ++e.compared;
+    JointVector g_fast, g_ref, g_only;
+    JointMatrix H_fast, H_ref;
+    const double m_fast = fast.HessianExact(q, &g_fast, &H_fast);
+    const double m_ref = reference.HessianExact(q, &g_ref, &H_ref);
+    const double m_grad = fast.GradientExact(q, &g_only);
+    EXPECT_EQ(m_grad, m_fast);
+    EXPECT_EQ(g_only, g_fast);
+    EXPECT_EQ(fast.Value(q), m_fast);
+    EXPECT_EQ(H_fast, H_fast.transpose());
+    e.value = std::max(e.value, std::abs(m_fast - m_ref) / m_ref);
+    e.gradient =
+        std::max(e.gradient, (g_fast - g_ref).cwiseAbs().maxCoeff() / g_ref.cwiseAbs().maxCoeff());
+    e.hessian =
+        std::max(e.hessian, (H_fast - H_ref).cwiseAbs().maxCoeff() / H_ref.cwiseAbs().maxCoeff());
+  }
+  return e;
+}
+
+TEST_F(BaxterManipulabilityTest, FixedSizeKernelsMatchTheGeneralRoute) {
+  std::mt19937_64 rng(41);
+  for (const RowCase& rc : kRowCases) {
+    const KernelErrors e = CompareKernels(chain_, rc, 300, &rng);
+    EXPECT_GT(e.compared, 100) << "rows " << rc.begin << "+" << rc.count;
+    EXPECT_LT(e.value, 1e-12) << "rows " << rc.begin << "+" << rc.count;
+    EXPECT_LT(e.gradient, 1e-12) << "rows " << rc.begin << "+" << rc.count;
+    EXPECT_LT(e.hessian, 1e-10) << "rows " << rc.begin << "+" << rc.count;
+  }
+}
+
+TEST(ManipulabilityRandomChainTest, KernelsMatchTheGeneralRouteForThreeToSixteenJoints) {
+  std::mt19937_64 rng(42);
+  for (int n = 3; n <= kMaxJoints; ++n) {
+    for (const RowCase& rc : kRowCases) {
+      if (n < rc.count) continue;  // m = 0 by construction: the general route only.
+      KernelErrors total;
+      for (int c = 0; c < 4; ++c) {
+        const KinematicChain chain(testing::RandomChain(n, 700 + 10 * n + c));
+        const KernelErrors e = CompareKernels(chain, rc, 25, &rng);
+        total.compared += e.compared;
+        total.value = std::max(total.value, e.value);
+        total.gradient = std::max(total.gradient, e.gradient);
+        total.hessian = std::max(total.hessian, e.hessian);
+      }
+      const std::string where = "n " + std::to_string(n) + " rows " + std::to_string(rc.begin) +
+                                "+" + std::to_string(rc.count);
+      EXPECT_GT(total.compared, 10) << where;
+      EXPECT_LT(total.value, 1e-12) << where;
+      EXPECT_LT(total.gradient, 1e-12) << where;
+      EXPECT_LT(total.hessian, 1e-10) << where;
+      std::printf("%s: %d configurations, max relative difference m %.1e, grad %.1e, H %.1e\n",
+                  where.c_str(), total.compared, total.value, total.gradient, total.hessian);
+    }
   }
 }
 

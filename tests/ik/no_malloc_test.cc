@@ -10,6 +10,7 @@
 
 #include "ik/ik_controller.h"
 #include "tests/ik/baxter.h"
+#include "tests/ik/test_chains.h"
 
 namespace {
 std::atomic<bool> g_counting{false};
@@ -75,6 +76,30 @@ TEST(IkNoMallocTest, KinematicsAndDerivativesDoNotAllocate) {
     }
   }
   EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_GT(sum, 0.0);
+}
+
+TEST(IkNoMallocTest, RunTimeSizedKernelsDoNotAllocate) {
+  // Chains of other lengths than Baxter's 7 joints take the kernels sized at run time (and a
+  // null space of dimension n − r > 1): 9 and 16 joints, every row selection.
+  double sum = 0.0;
+  for (int n : {9, 16}) {
+    const KinematicChain chain(testing::RandomChain(n, 900 + n));
+    const Eigen::VectorXd q = Eigen::VectorXd::Constant(n, 0.3);
+    for (ManipulabilityRows rows : {ManipulabilityRows::kAll, ManipulabilityRows::kTranslation,
+                                    ManipulabilityRows::kRotation}) {
+      ManipulabilityEvaluator eval(chain, {rows});
+      JointVector g(n);
+      JointMatrix H(n, n);
+      {
+        NoMalloc guard;
+        sum += eval.Value(q);
+        sum += eval.GradientExact(q, &g);
+        sum += eval.HessianExact(q, &g, &H);
+      }
+      EXPECT_EQ(g_allocations.load(), 0) << "n " << n << " rows " << static_cast<int>(rows);
+    }
+  }
   EXPECT_GT(sum, 0.0);
 }
 
