@@ -34,14 +34,13 @@ bool IsObstacle(const render::Shape& s) {
 
 render::Camera ComparisonCamera(const render::Scene& a, const render::Scene& b, int width,
                                 int height) {
-  std::vector<Eigen::Vector3d> points;
-  Eigen::Vector3d largest = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> points, moves;
   for (std::size_t i = 0; i < a.shapes.size(); ++i) {
     if (!Moved(a, b, i)) continue;
     const Eigen::Vector3d pa = a.shapes[i].X_WG.translation(), pb = b.shapes[i].X_WG.translation();
     points.push_back(pa);
     points.push_back(pb);
-    if ((pb - pa).norm() > largest.norm()) largest = pb - pa;
+    moves.push_back(pb - pa);
   }
   if (points.empty()) {
     for (const render::Shape& s : a.shapes) {
@@ -67,8 +66,9 @@ render::Camera ComparisonCamera(const render::Scene& a, const render::Scene& b, 
   double best = -1.0;
   for (const Eigen::Vector3d& d : directions) {  // ties: the first (front) wins
     const Eigen::Vector3d u = d.normalized();
-    const double across = (largest - largest.dot(u) * u).norm();
-    if (across > best + 1e-4) {
+    double across = 0.0;  // the squared displacements across the image, summed over the shapes
+    for (const Eigen::Vector3d& m : moves) across += (m - m.dot(u) * u).squaredNorm();
+    if (across > best * (1.0 + 1e-6) + 1e-12) {
       best = across;
       view = u;
     }

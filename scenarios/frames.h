@@ -41,7 +41,8 @@ render::Image SideBySide(const std::vector<render::Image>& images, int gap = 8);
 /// A camera for comparing two scenes of the same robot (Figs. 7 and 13): it looks at the shapes
 /// that moved between them (the same shape index and name, posed more than 5 mm apart; all robot
 /// shapes when none moved) from whichever of six directions (front, left, three-quarter, above
-/// front, …) shows the largest displacement across the image, close enough that those shapes
+/// front, …) shows the most of their displacements across the image (the sum of their squared
+/// components perpendicular to the view), close enough that those shapes
 /// and a 0.45 m margin fill the view.
 render::Camera ComparisonCamera(const render::Scene& a, const render::Scene& b, int width,
                                 int height);
