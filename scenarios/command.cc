@@ -26,6 +26,7 @@ namespace fs = std::filesystem;
 void Usage(const std::string& program, bool family) {
   std::printf(
       "usage: %s%s [--out DIR] [--jobs N] [--no-images] [--no-plots] [--quiet]\n"
+      "           [--progress auto|bar|lines]\n"
       "       %s list [DIR]\n\n"
       "Runs closed-loop scenarios of the Baxter arm (scenario files: YAML, see\n"
       "scenarios/README.md). Every file is validated before anything runs; a sweep expands\n"
@@ -39,6 +40,9 @@ void Usage(const std::string& program, bool family) {
       "  --no-images   skip the rendered frames and figures (faster)\n"
       "  --no-plots    skip the plots\n"
       "  --quiet       no progress lines (failed runs are still reported)\n"
+      "  --progress P  auto (default): a progress bar under the run lines (runs done, failed,\n"
+      "                elapsed, time left) when standard output is a terminal, plain lines\n"
+      "                otherwise; bar or lines to choose\n"
       "  list [DIR]    list the scenario files of DIR (default: the scenarios folder)\n\n"
       "Each run ends completed, stopped safely (it ran to its duration but a safety stop\n"
       "held the arm at the end) or FAILED with its reason (it ended early, e.g. the plant\n"
@@ -180,6 +184,17 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
       options.plots = false;
     } else if (a == "--quiet") {
       options.quiet = true;
+    } else if (a == "--progress") {
+      const std::string v = value();
+      if (v == "auto") {
+        options.progress = RunOptions::Progress::kAuto;
+      } else if (v == "bar") {
+        options.progress = RunOptions::Progress::kBar;
+      } else if (v == "lines") {
+        options.progress = RunOptions::Progress::kLines;
+      } else {
+        throw InputError("--progress " + v + ": expected auto, bar or lines");
+      }
     } else if (a.rfind("-", 0) == 0) {
       throw InputError(a + ": unknown flag (see --help)");
     } else {

@@ -656,6 +656,38 @@ void Commit(const std::vector<engine::Scenario>& runs, const fs::path& out,
 
 }  // namespace
 
+namespace {
+
+std::string Duration(double s) {
+  char buf[48];
+  if (!(s >= 0.0) || !std::isfinite(s)) return "?";
+  if (s < 100.0) {
+    std::snprintf(buf, sizeof(buf), "%.0f s", s);
+  } else {
+    const long total = std::lround(s);
+    std::snprintf(buf, sizeof(buf), "%ld min %02ld s", total / 60, total % 60);
+  }
+  return buf;
+}
+
+}  // namespace
+
+std::string ProgressBar(int done, int failed, int total, double elapsed_s, int width) {
+  total = std::max(total, 1);
+  done = std::clamp(done, 0, total);
+  char counts[160];
+  const std::string left =
+      done > 0 ? "~" + Duration(elapsed_s * (total - done) / done) + " left" : "~? left";
+  std::snprintf(counts, sizeof(counts), "  %d/%d runs  %d failed  %s elapsed  %s", done, total,
+                failed, Duration(elapsed_s).c_str(), left.c_str());
+  const int cells = std::max(10, width - static_cast<int>(std::string(counts).size()) - 2);
+  const int full = static_cast<int>(static_cast<long>(cells) * done / total);
+  std::string line = "[";
+  line.append(static_cast<std::size_t>(full), '#');
+  line.append(static_cast<std::size_t>(cells - full), '.');
+  return line + "]" + counts;
+}
+
 const char* ToString(Outcome outcome) {
   switch (outcome) {
     case Outcome::kCompleted:
@@ -797,6 +829,30 @@ std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
       1, std::min<int>(options.jobs > 0 ? options.jobs
                                         : static_cast<int>(std::thread::hardware_concurrency()),
                        static_cast<int>(runs.size())));
+  // The progress bar (a terminal only): drawn on the last line, cleared before every run line
+  // and redrawn after it, cleared at the end.
+  const bool bar =
+      !options.quiet &&
+      (options.progress == RunOptions::Progress::kBar ||
+       (options.progress == RunOptions::Progress::kAuto && ::isatty(STDOUT_FILENO) == 1));
+  const auto suite_start = std::chrono::steady_clock::now();
+  std::atomic<int> failed_runs{0};
+  auto draw_bar = [&](int finished) {  // under `print`
+    if (!bar) return;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - suite_start).count();
+    std::printf("\r\033[K%s", ProgressBar(finished, failed_runs.load(),
+                                          static_cast<int>(runs.size()), elapsed, 78)
+                                  .c_str());
+    std::fflush(stdout);
+  };
+  auto clear_bar = [&]() {  // under `print`
+    if (bar) std::printf("\r\033[K");
+  };
+  {
+    std::lock_guard<std::mutex> lock(print);
+    draw_bar(0);
+  }
   auto worker = [&]() {
     std::unique_ptr<render::Renderer> renderer;
     if (options.images) {
@@ -818,11 +874,16 @@ std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
       const int finished = ++done;
       std::lock_guard<std::mutex> lock(print);
       const RunOutcome& o = outcomes[i];
+      clear_bar();
       if (o.outcome == Outcome::kFailed) {  // also with --quiet
+        ++failed_runs;
+        std::fflush(stdout);
         std::fprintf(stderr, "[%3d/%zu] %-44s FAILED: %s\n", finished, runs.size(),
                      RunLabel(runs[i]).c_str(), o.error.c_str());
+        draw_bar(finished);
         continue;
       }
+      std::fflush(stdout);
       for (const std::string& note : o.notes) {
         std::fprintf(stderr, "note: %s: %s\n", RunLabel(runs[i]).c_str(), note.c_str());
       }
@@ -838,6 +899,7 @@ std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
           s.fallback_ticks, o.wall_s, o.wall_s > 0 ? runs[i].duration / o.wall_s : 0.0,
           o.outcome == Outcome::kStoppedSafely ? "\n          stopped safely: " : "",
           o.outcome == Outcome::kStoppedSafely ? o.reason.c_str() : "");
+      draw_bar(finished);
       std::fflush(stdout);
     }
   };
@@ -845,6 +907,10 @@ std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
   for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
   worker();
   for (std::thread& t : threads) t.join();
+  if (bar) {
+    std::printf("\r\033[K");
+    std::fflush(stdout);
+  }
 
   auto discard = [&]() {
     std::error_code ignored;

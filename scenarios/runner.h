@@ -52,7 +52,16 @@ struct RunOptions {
   bool plots = true;                  ///< Draw the per-run plots.
   int jobs = 0;                       ///< Worker threads; 0: one per core.
   bool quiet = false;                 ///< No progress lines.
+  /// A progress bar under the run lines (runs done, failed, elapsed, estimated time left),
+  /// redrawn in place: by default when standard output is a terminal (isatty), else plain lines.
+  enum class Progress { kAuto, kBar, kLines } progress = Progress::kAuto;
 };
+
+/// The progress bar's line for `done` of `total` runs, `failed` of them failed, after `elapsed_s`
+/// seconds, at most `width` columns (≥ 20): "[#####·····]  45/133 runs  0 failed  12 s elapsed
+/// ~24 s left". The time left is elapsed · (total − done) / done ("~? left" before the first run
+/// is done); minutes and seconds from 100 s on ("2 min 05 s").
+std::string ProgressBar(int done, int failed, int total, double elapsed_s, int width);
 
 /// How a run ended (see the file comment).
 enum class Outcome { kCompleted, kStoppedSafely, kFailed };

@@ -1,18 +1,18 @@
 // The paper's figures (scenarios/paper_figures.h): runs are named in words by what sets them
 // apart, never by their folder names, and every claim with a figure in the paper links to one.
 
+#include "scenarios/paper_figures.h"
+
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
-#include "scenarios/paper_figures.h"
-
 namespace reflex::suite {
 namespace {
 
 RunOutcome MakeRun(const std::string& folder, const std::string& preset, double alpha, bool relaxed,
-               bool avoidance) {
+                   bool avoidance) {
   RunOutcome o;
   o.scenario.run = folder;
   o.scenario.preset = preset;
@@ -25,7 +25,8 @@ RunOutcome MakeRun(const std::string& folder, const std::string& preset, double 
 
 TEST(PaperFiguresTest, RunLabelNamesOnlyWhatDiffers) {
   const RunOutcome a = MakeRun("preset_paper-obstacle_on-alpha_0", "paper", 0.0, false, true);
-  const RunOutcome b = MakeRun("preset_paper-obstacle_off-alpha_5000", "paper", 5000.0, false, false);
+  const RunOutcome b =
+      MakeRun("preset_paper-obstacle_off-alpha_5000", "paper", 5000.0, false, false);
   const std::vector<const RunOutcome*> group = {&a, &b};
   EXPECT_EQ(RunLabel(a, group), "α = 0 (m not maximised), with the distance constraint");
   EXPECT_EQ(RunLabel(b, group), "α = 5000, without the distance constraint");

@@ -237,8 +237,8 @@ TEST(ReflexCommandTest, PaperFiguresAreWrittenFromTheRunsThatRan) {
                    &output),
             0)
       << output;
-  for (const char* file : {"fig5_distance.png", "fig5_distance.svg", "fig6_m.png",
-                           "fig7_configurations.png"}) {
+  for (const char* file :
+       {"fig5_distance.png", "fig5_distance.svg", "fig6_m.png", "fig7_configurations.png"}) {
     EXPECT_TRUE(fs::exists(out / "paper" / file)) << file;
   }
   EXPECT_FALSE(fs::exists(out / "paper" / "fig3_m.png"));
@@ -259,6 +259,24 @@ TEST(ReflexCommandTest, PaperFiguresAreWrittenFromTheRunsThatRan) {
   EXPECT_FALSE(fs::exists(out / "paper" / "fig5_distance.png"));
 }
 
+// The progress bar: counts, elapsed and time left, within its width.
+TEST(ProgressBarTest, CountsElapsedAndTimeLeftWithinTheWidth) {
+  const std::string none = ProgressBar(0, 0, 4, 0.0, 78);
+  EXPECT_NE(none.find("0/4 runs  0 failed  0 s elapsed  ~? left"), std::string::npos) << none;
+  const std::string half = ProgressBar(2, 1, 4, 10.0, 78);
+  EXPECT_NE(half.find("2/4 runs  1 failed  10 s elapsed  ~10 s left"), std::string::npos) << half;
+  EXPECT_LE(half.size(), 78u);
+  const std::size_t hashes = static_cast<std::size_t>(std::count(half.begin(), half.end(), '#'));
+  const std::size_t dots = static_cast<std::size_t>(std::count(half.begin(), half.end(), '.'));
+  EXPECT_EQ(hashes, (hashes + dots) / 2);  // half the cells for half the runs
+  EXPECT_NE(ProgressBar(1, 0, 3, 150.0, 78).find("2 min 30 s elapsed  ~5 min 00 s left"),
+            std::string::npos);
+  const std::string all = ProgressBar(3, 0, 3, 5.0, 78);
+  EXPECT_EQ(std::count(all.begin(), all.begin() + static_cast<long>(all.find(']')), '.'), 0)
+      << all;  // every cell full
+  EXPECT_NE(all.find("~0 s left"), std::string::npos) << all;
+}
+
 // ---- Outcomes ----------------------------------------------------------------------------------
 
 // A short kinematic scenario (0.3 s) for the command tests; `extra` is appended.
@@ -274,6 +292,32 @@ path:
     - {time: 0.2, offset: [0, 0, 0.01]}
 duration: 0.3
 )" + extra;
+}
+
+// --progress bar draws the bar in place (carriage return, clear line) between the run lines and
+// clears it at the end; --progress lines (and a pipe with the default) never do.
+TEST(ReflexCommandTest, ProgressBarOnRequestPlainLinesOtherwise) {
+  const fs::path dir = Fresh("progress");
+  fs::create_directories(dir);
+  std::ofstream(dir / "a.yaml") << Quick("a");
+  fs::copy(fs::path(REFLEX_ASSET_DIR) / "baxter", dir / "baxter", fs::copy_options::recursive);
+  std::string output;
+  ASSERT_EQ(Reflex("run " + (dir / "a.yaml").string() + " --out " + (dir / "out").string() +
+                       " --no-images --no-plots --progress bar",
+                   &output),
+            0)
+      << output;
+  EXPECT_NE(output.find("\r\033[K[#"), std::string::npos) << output;
+  EXPECT_NE(output.find("1/1 runs  0 failed"), std::string::npos) << output;
+  EXPECT_NE(output.find("[  1/1] a"), std::string::npos) << output;  // the run line stays
+  ASSERT_EQ(Reflex("run " + (dir / "a.yaml").string() + " --out " + (dir / "out").string() +
+                       " --no-images --no-plots",
+                   &output),
+            0)
+      << output;
+  EXPECT_EQ(output.find('\r'), std::string::npos) << output;  // a pipe: plain lines
+  EXPECT_EQ(Reflex("run " + (dir / "a.yaml").string() + " --progress fancy", &output), 2);
+  EXPECT_NE(output.find("expected auto, bar or lines"), std::string::npos) << output;
 }
 
 // A folder with the Baxter assets and `files` (name → text) in it.
