@@ -22,7 +22,7 @@ SUITE_PACKAGES=(
   build-essential cmake pkg-config
   libeigen3-dev liburdfdom-dev libyaml-cpp-dev
   libsundials-dev libbullet-dev libosmesa6-dev libpng-dev
-  libplplot-dev plplot-driver-cairo fonts-dejavu-core
+  libplplot-dev plplot-driver-cairo fonts-dejavu-core libfreetype-dev libfontconfig-dev
 )
 TEST_PACKAGES=(
   "${SUITE_PACKAGES[@]}"

@@ -5,24 +5,30 @@
 #
 # Debian packages: libosmesa6-dev (OSMesa and its GL headers, GL/gl.h through mesa-common-dev)
 # and libpng-dev. libOSMesa exports the whole GL API itself, so libGL is NOT linked (linking
-# glvnd's libGL would route gl* calls away from the OSMesa context).
+# glvnd's libGL would route gl* calls away from the OSMesa context). Captions (text.h): FreeType
+# (libfreetype-dev) draws the glyphs, fontconfig (libfontconfig-dev) finds the font file by family
+# name, DejaVu Sans (fonts-dejavu-core).
 reflex_find_pkg_config(OSMESA osmesa libosmesa6-dev)
 reflex_find_package(PNG libpng-dev)
+reflex_find_package(Freetype libfreetype-dev)
+reflex_find_package(Fontconfig libfontconfig-dev)
 
 reflex_add_library(render
   SOURCES
-    bitmap_font.cc
     camera.cc
     image_diff.cc
     png_writer.cc
     renderer.cc
     scene.cc
+    text.cc
   PUBLIC_DEPS
     Eigen3::Eigen
     reflex::world
   PRIVATE_DEPS
     PkgConfig::OSMESA
     PNG::PNG
+    Freetype::Freetype
+    Fontconfig::Fontconfig
 )
 
 # The CLI: renders the Baxter URDF at given joint angles to a PNG. The target is

@@ -14,6 +14,7 @@
 #include "render/camera.h"
 #include "render/png_writer.h"
 #include "render/scene.h"
+#include "render/text.h"
 #include "world/robot_model.h"
 #include "world/urdf_loader.h"
 
@@ -33,7 +34,7 @@ constexpr const char* kUsage =
     "  --target x,y,z       free camera target (default (0.4, 0.35, 0.0))\n"
     "  --fov DEG            free camera vertical field of view in (0, 180) (default 45)\n"
     "  --urdf PATH          robot model (default: the repository's Baxter URDF)\n"
-    "  --caption TEXT       caption line (repeatable; default: preset and joint values)\n"
+    "  --caption TEXT       caption line, UTF-8 (repeatable; default: preset and joint values)\n"
     "\n"
     "Exit status: 0 written, 2 bad input (the message names the flag; nothing written),\n"
     "3 the PNG could not be written or rendering failed (the message names the path).\n";
@@ -151,6 +152,7 @@ RenderRequest ParseRenderArgs(const std::vector<std::string>& args) {
       if (r.urdf.empty()) throw InputError("--urdf: found ''; expected the path of a URDF file");
     } else if (arg == "--caption") {
       r.caption.push_back(value());
+      DecodeUtf8(r.caption.back(), "--caption");  // Refused here, before anything is loaded.
     } else {
       throw InputError("'" + arg + "': unknown argument; expected one of the flags of --help");
     }

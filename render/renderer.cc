@@ -13,7 +13,7 @@
 #include <GL/osmesa.h>
 
 #include "ik/errors.h"
-#include "render/bitmap_font.h"
+#include "render/text.h"
 
 namespace reflex::render {
 namespace {
@@ -296,6 +296,9 @@ void ValidateScene(const Scene& scene) {
     CheckColor(floor.line_rgba, "floor lines");
     CheckColor(floor.major_line_rgba, "floor major lines");
   }
+  for (size_t i = 0; i < scene.caption.size(); ++i) {
+    DecodeUtf8(scene.caption[i], "Render: caption line " + std::to_string(i + 1));
+  }
 }
 
 struct Renderer::Impl {
@@ -307,6 +310,7 @@ struct Renderer::Impl {
   Mesh cylinder_side = MakeCylinderSide();
   Mesh cylinder_caps = MakeCylinderCaps();
   Mesh box = MakeBox();
+  std::unique_ptr<Font> caption_font;  // Loaded with the first caption, then kept.
 
   Impl() {
     // RGBA colour buffer, 24-bit depth, no stencil or accumulation buffer.
@@ -411,8 +415,10 @@ struct Renderer::Impl {
                        std::to_string(options.supersample));
     }
     CheckColor(options.background, "background");
-    if (options.caption_scale < 0 || options.caption_scale > 16) {
-      throw InputError("Render: RenderOptions::caption_scale must be in [0, 16]");
+    if (options.caption_px < 0 || options.caption_px > kMaxCaptionPx) {
+      throw InputError("Render: RenderOptions::caption_px must be in [0, " +
+                       std::to_string(kMaxCaptionPx) + "] (0: CaptionSizePx(height)), got " +
+                       std::to_string(options.caption_px));
     }
     const int k = options.supersample;
     const int fb_width = camera.width * k;
@@ -425,6 +431,8 @@ struct Renderer::Impl {
                        "RenderOptions::supersample");
     }
     ValidateScene(scene);
+    const bool caption = options.draw_caption && !scene.caption.empty();
+    if (caption && caption_font == nullptr) caption_font = std::make_unique<Font>("DejaVu Sans");
 
     framebuffer.assign(static_cast<size_t>(fb_width) * fb_height * 4, 0);
     if (!OSMesaMakeCurrent(context, framebuffer.data(), GL_UNSIGNED_BYTE, fb_width, fb_height)) {
@@ -574,10 +582,11 @@ struct Renderer::Impl {
       }
     }
 
-    if (options.draw_caption && !scene.caption.empty()) {
-      const int scale =
-          options.caption_scale > 0 ? options.caption_scale : std::max(1, camera.height / 300);
-      DrawTextBlock(scene.caption, 4 * scale, 4 * scale, scale, {255, 255, 255, 255}, &image);
+    if (caption) {
+      TextBlockStyle style;
+      style.size_px = options.caption_px > 0 ? options.caption_px : CaptionSizePx(camera.height);
+      const int margin = std::max(2, style.size_px / 3);
+      DrawTextBlock(*caption_font, scene.caption, margin, margin, style, &image);
     }
     return image;
   }

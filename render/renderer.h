@@ -4,7 +4,7 @@
 /// Headless rendering of a Scene (scene.h) through OSMesa, Mesa's off-screen OpenGL, with the
 /// legacy fixed-function pipeline: two directional lights plus ambient, smooth normals,
 /// tessellated round shapes, a floor grid, polylines, translucent shapes drawn after the opaque
-/// ones (back to front), supersampling anti-aliasing and a bitmap-font caption.
+/// ones (back to front), supersampling anti-aliasing and a caption drawn with FreeType (text.h).
 ///
 /// Determinism: tessellation is fixed and nothing depends on time, so rendering the same scene
 /// twice in one process on one machine gives identical bytes. Mesa's llvmpipe rasteriser (the
@@ -15,7 +15,8 @@
 /// snapshots (tests/render) compare with a tolerance.
 ///
 /// Threading: a Renderer makes its own OSMesa context current on the calling thread for the
-/// duration of Render; use one Renderer per thread.
+/// duration of Render; use one Renderer per thread. Each Renderer loads its caption font (a
+/// FreeType face over the font file read once per process) with its first caption and keeps it.
 
 #include <memory>
 
@@ -36,10 +37,15 @@ struct RenderOptions {
   Rgba background = Rgba(0.93, 0.95, 0.97, 1.0);
   /// Whether to draw Scene::caption.
   bool draw_caption = true;
-  /// Caption glyph scale (each font pixel becomes scale x scale image pixels); 0 picks
-  /// max(1, height / 300).
-  int caption_scale = 0;
+  /// Caption text size (em size in pixels, text.h) in [0, kMaxCaptionPx]; 0 picks
+  /// CaptionSizePx(height), about height / 26 (18 px at 480). The caption is a block of
+  /// DejaVu Sans lines, white over a translucent dark box, its top-left corner size / 3 pixels
+  /// from the image's; lines wider than the image are wrapped (text.h, TextOverflow::kWrap).
+  int caption_px = 0;
 };
+
+/// Largest RenderOptions::caption_px.
+inline constexpr int kMaxCaptionPx = 256;
 
 /// Largest accepted internal (supersampled) framebuffer width or height, in pixels.
 inline constexpr int kMaxFramebufferSize = 8192;
@@ -61,8 +67,10 @@ class Renderer {
   /// @throws reflex::InputError for an invalid camera (ValidateCamera), a supersample factor
   /// outside [1, 4] or a framebuffer larger than kMaxFramebufferSize, or a scene item with a
   /// non-finite pose, point, size or colour, a negative size, a colour outside [0, 1] or a
-  /// non-positive line width (the message names the item).
-  /// @throws std::runtime_error if OSMesa cannot bind the framebuffer.
+  /// non-positive line width (the message names the item), a caption line that is not valid
+  /// UTF-8, or caption_px outside [0, kMaxCaptionPx].
+  /// @throws std::runtime_error if OSMesa cannot bind the framebuffer, or if the scene has a
+  /// caption and the font DejaVu Sans cannot be found or loaded (install fonts-dejavu-core).
   Image Render(const Scene& scene, const Camera& camera, const RenderOptions& options = {});
 
  private:

@@ -73,8 +73,9 @@ struct Scene {
   std::vector<Polyline> polylines;
   std::vector<LineSegment> segments;
   FloorGrid floor;
-  /// Lines of text drawn in the top-left corner of the image (printable ASCII; other characters
-  /// are drawn as '?').
+  /// Lines of UTF-8 text drawn in the top-left corner of the image (RenderOptions::caption_px;
+  /// any character DejaVu Sans has, e.g. "α ≥ 5000", "45°", "µs"; one it lacks is drawn as a
+  /// box). A line wider than the image is wrapped.
   std::vector<std::string> caption;
 };
 

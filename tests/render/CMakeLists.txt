@@ -1,4 +1,4 @@
-# Tests of reflex::render: unit tests (camera, scene, renderer, PNG, font) and the image snapshot
+# Tests of reflex::render: unit tests (camera, scene, renderer, PNG, text) and the image snapshot
 # tests against the goldens in tests/snapshots (ctest label `snapshot`).
 #
 # Regenerate the goldens after an intended visual change with
@@ -15,10 +15,15 @@ target_compile_definitions(reflex_render_snapshot_cases PRIVATE
   REFLEX_SNAPSHOT_OUT_DIR="${REFLEX_SNAPSHOT_OUT_DIR}")
 reflex_target_defaults(reflex_render_snapshot_cases)
 
-reflex_add_test(reflex_render_test SOURCES render_test.cc DEPS reflex::render reflex::world
+reflex_add_test(reflex_render_test SOURCES render_test.cc
+  DEPS reflex::render reflex::render_command reflex::world
   LABELS unit)
 target_compile_definitions(reflex_render_test PRIVATE
   REFLEX_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+
+# render/text.h: FreeType text, the caption font found through fontconfig.
+reflex_add_test(reflex_text_test SOURCES text_test.cc DEPS reflex::render LABELS unit)
+target_compile_definitions(reflex_text_test PRIVATE REFLEX_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
 # reflex::plot (render/plot.h); ReadPng comes from reflex::render. The demo figures land in
 # <build>/tests/render/plot_test/.

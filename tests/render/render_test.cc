@@ -1,5 +1,5 @@
 // Unit tests of reflex::render: cameras, scene building, the renderer's output and its input
-// checks, PNG round trips and errors, and the bitmap font.
+// checks (the caption among them; text.h has its own test), PNG round trips and errors.
 
 #include <cmath>
 #include <limits>
@@ -9,12 +9,13 @@
 #include <gtest/gtest.h>
 
 #include "ik/errors.h"
-#include "render/bitmap_font.h"
 #include "render/camera.h"
 #include "render/image_diff.h"
 #include "render/png_writer.h"
+#include "render/render_command.h"
 #include "render/renderer.h"
 #include "render/scene.h"
+#include "render/text.h"
 #include "world/robot_model.h"
 #include "world/urdf_loader.h"
 
@@ -181,18 +182,38 @@ TEST(RendererTest, FloorPolylinesAndSegmentsAreDrawn) {
   EXPECT_GT(diff.differing_pixels, 100);
 }
 
-TEST(RendererTest, CaptionIsDrawnTopLeft) {
+TEST(RendererTest, CaptionIsDrawnTopLeftAtTheDefaultSize) {
   Scene scene = SphereScene(Rgba(0.5, 0.5, 0.5, 1.0));
   const Image plain = SharedRenderer().Render(scene, SmallCamera());
-  scene.caption = {"Hi"};
+  scene.caption = {"H\xCE\xB1"};  // "Hα"
   const Image captioned = SharedRenderer().Render(scene, SmallCamera());
-  // The caption box starts at (4, 4); 'H' has a full-height left stem at x = 4 + 3.
-  EXPECT_EQ(captioned.pixel(7, 8)[0], 255);
-  EXPECT_NE(captioned.pixel(5, 5)[0], plain.pixel(5, 5)[0]);
+  // The caption is the text block of text.h at CaptionSizePx(48) = 10 px, its box's corner at
+  // (10 / 3, 10 / 3): the same pixels as drawing that block on the plain image.
+  Image expected = plain;
+  Font font;
+  TextBlockStyle style;
+  style.size_px = CaptionSizePx(48);
+  const TextBlock block = DrawTextBlock(font, scene.caption, 3, 3, style, &expected);
+  EXPECT_EQ(captioned.rgba, expected.rgba);
+  // And it is there: the box darkens its corner, the glyphs are near white, the rest is as before.
+  EXPECT_LT(captioned.pixel(4, 4)[0], plain.pixel(4, 4)[0] - 60);
+  int white = 0;
+  for (int y = block.y; y < block.y + block.height; ++y) {
+    for (int x = block.x; x < block.x + block.width; ++x) white += captioned.pixel(x, y)[0] > 230;
+  }
+  EXPECT_GT(white, 5);
   EXPECT_EQ(captioned.pixel(60, 40)[0], plain.pixel(60, 40)[0]);
   RenderOptions options;
   options.draw_caption = false;
   EXPECT_EQ(SharedRenderer().Render(scene, SmallCamera(), options).rgba, plain.rgba);
+  // A larger caption_px is a larger block.
+  options.draw_caption = true;
+  options.caption_px = 20;
+  const Image large = SharedRenderer().Render(scene, SmallCamera(), options);
+  const ImageComparison diff = CompareImages(large, plain, ImageTolerance{0, 0.0});
+  EXPECT_GT(diff.differing_pixels, block.width * block.height);
+  options.caption_px = kMaxCaptionPx + 1;
+  EXPECT_THROW(SharedRenderer().Render(scene, SmallCamera(), options), InputError);
 }
 
 TEST(RendererTest, SupersamplingSmoothsEdges) {
@@ -242,6 +263,9 @@ TEST(RendererTest, BadSceneItemsThrow) {
   segment.width_px = 0.0;
   scene.segments.push_back(segment);
   expect_bad(scene, "width_px");
+  scene = Scene();
+  scene.caption = {"fine", "t = 1 s \xB0"};  // Latin-1 degree sign, not UTF-8.
+  expect_bad(scene, "caption line 2: not valid UTF-8 at byte 8");
   RenderOptions options;
   options.supersample = 5;
   EXPECT_THROW(SharedRenderer().Render(Scene(), SmallCamera(), options), InputError);
@@ -250,6 +274,18 @@ TEST(RendererTest, BadSceneItemsThrow) {
   big.height = kMaxImageSize;
   options.supersample = 3;  // 12288 > kMaxFramebufferSize.
   EXPECT_THROW(SharedRenderer().Render(Scene(), big, options), InputError);
+}
+
+TEST(RenderCommandTest, CaptionMustBeUtf8) {
+  EXPECT_EQ(ParseRenderArgs({"--out", "x.png", "--caption", "\xCE\xB1 \xE2\x89\xA5 5000"}).caption,
+            std::vector<std::string>{"\xCE\xB1 \xE2\x89\xA5 5000"});
+  try {
+    ParseRenderArgs({"--out", "x.png", "--caption", "ok", "--caption", "45\xB0"});
+    FAIL() << "a Latin-1 caption was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("--caption: not valid UTF-8 at byte 2", 0), 0u)
+        << e.what();
+  }
 }
 
 TEST(RendererTest, FreeFunctionMatchesRenderer) {
@@ -295,20 +331,6 @@ TEST(PngTest, ReadErrorsNameThePath) {
   std::fclose(file);
   EXPECT_THROW(ReadPng(not_png), std::runtime_error);
   std::remove(not_png.c_str());
-}
-
-TEST(FontTest, GlyphsAreDistinctAndUnknownIsQuestionMark) {
-  for (char a = ' ' + 1; a <= '~'; ++a) {
-    bool any = false;
-    for (std::uint8_t row : Glyph(a)) any = any || row != 0;
-    EXPECT_TRUE(any) << "glyph '" << a << "' is empty";
-    for (char b = a + 1; b <= '~'; ++b) {
-      EXPECT_NE(Glyph(a), Glyph(b)) << "'" << a << "' and '" << b << "' look the same";
-    }
-  }
-  EXPECT_EQ(Glyph('\n'), Glyph('?'));
-  EXPECT_EQ(TextBlockWidth({"ab", "abcd"}, 2), (4 * kCellWidth - 1) * 2);
-  EXPECT_EQ(TextBlockHeight({"ab", "abcd"}, 1), 2 * kCellHeight - 2);
 }
 
 }  // namespace
