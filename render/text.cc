@@ -221,7 +221,7 @@ std::u32string DecodeUtf8(std::string_view text, const std::string& what) {
 }
 
 int CaptionSizePx(int image_height) {
-  return std::max(10, static_cast<int>((static_cast<long long>(image_height) + 13) / 26));
+  return std::max(13, static_cast<int>((static_cast<long long>(image_height) + 13) / 26));
 }
 
 namespace {

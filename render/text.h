@@ -142,8 +142,8 @@ TextBlock DrawTextBlock(Font& font, const std::vector<std::string>& lines, int x
 std::u32string DecodeUtf8(std::string_view text, const std::string& what = "text");
 
 /// The default caption size for an image `image_height` pixels tall: height / 26 rounded, at
-/// least 10 (18 px at 480, 42 px at 1080), so that a caption stays legible when the image is
-/// shown at 70 % of its size.
+/// least 13 (18 px at 480, 42 px at 1080, 13 px at 240), so that a caption stays legible when
+/// the image is shown at 70 % of its size (the floor: 13 px shown at 70 % is 9 px).
 int CaptionSizePx(int image_height);
 
 }  // namespace reflex::render

@@ -187,16 +187,17 @@ TEST(RendererTest, CaptionIsDrawnTopLeftAtTheDefaultSize) {
   const Image plain = SharedRenderer().Render(scene, SmallCamera());
   scene.caption = {"H\xCE\xB1"};  // "Hα"
   const Image captioned = SharedRenderer().Render(scene, SmallCamera());
-  // The caption is the text block of text.h at CaptionSizePx(48) = 10 px, its box's corner at
-  // (10 / 3, 10 / 3): the same pixels as drawing that block on the plain image.
+  // The caption is the text block of text.h at CaptionSizePx(48) = 13 px, its box's corner at
+  // (13 / 3, 13 / 3): the same pixels as drawing that block on the plain image.
   Image expected = plain;
   Font font;
   TextBlockStyle style;
   style.size_px = CaptionSizePx(48);
-  const TextBlock block = DrawTextBlock(font, scene.caption, 3, 3, style, &expected);
+  ASSERT_EQ(style.size_px, 13);
+  const TextBlock block = DrawTextBlock(font, scene.caption, 4, 4, style, &expected);
   EXPECT_EQ(captioned.rgba, expected.rgba);
   // And it is there: the box darkens its corner, the glyphs are near white, the rest is as before.
-  EXPECT_LT(captioned.pixel(4, 4)[0], plain.pixel(4, 4)[0] - 60);
+  EXPECT_LT(captioned.pixel(5, 5)[0], plain.pixel(5, 5)[0] - 60);
   int white = 0;
   for (int y = block.y; y < block.y + block.height; ++y) {
     for (int x = block.x; x < block.x + block.width; ++x) white += captioned.pixel(x, y)[0] > 230;

@@ -397,8 +397,10 @@ TEST(TextBlockTest, InvalidUtf8NamesTheLineAndDrawsNothing) {
 TEST(TextBlockTest, CaptionSizeFollowsTheImageHeight) {
   EXPECT_EQ(CaptionSizePx(480), 18);
   EXPECT_EQ(CaptionSizePx(1080), 42);
-  EXPECT_EQ(CaptionSizePx(240), 10);  // 9, raised to the legible minimum.
-  EXPECT_EQ(CaptionSizePx(1), 10);
+  EXPECT_EQ(CaptionSizePx(624), 24);
+  EXPECT_EQ(CaptionSizePx(338), 13);  // 13.0.
+  EXPECT_EQ(CaptionSizePx(240), 13);  // 9.2, raised to the legible minimum.
+  EXPECT_EQ(CaptionSizePx(1), 13);
 }
 
 }  // namespace
