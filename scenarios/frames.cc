@@ -92,16 +92,30 @@ render::Scene GhostOverlay(const render::Scene& solid, const render::Scene& ghos
   return out;
 }
 
+std::string RunInWords(const engine::Scenario& sc) {
+  char alpha[48];
+  std::snprintf(alpha, sizeof(alpha), "α = %g", sc.controller.alpha);
+  std::string words = sc.name + ": " + alpha;
+  if (sc.controller.epsilon != 0.0) words += ", second order";
+  if (sc.controller.relaxation.enabled) words += ", relaxed";
+  if (!sc.obstacles.empty()) {
+    words += sc.obstacle_avoidance ? ", with the distance constraint"
+                                   : ", without the distance constraint";
+  }
+  if (sc.self_collision) words += ", self-collision rows";
+  return words + ", " + sc.preset + " preset";
+}
+
 std::string Caption(const engine::Simulator& sim, int k) {
   const engine::TickRecord& t = sim.result().ticks[k];
   double d = std::numeric_limits<double>::infinity();
   if (t.num_obstacles > 0) d = t.min_distance;  // Of all obstacles, recorded or not.
   char line[256];
   if (std::isfinite(d)) {
-    std::snprintf(line, sizeof(line), "t = %.2f s   m/m_max = %.3f   min distance = %.3f m", t.t,
+    std::snprintf(line, sizeof(line), "t = %.2f s   m/mₘₐₓ = %.3f   min distance = %.3f m", t.t,
                   t.diagnostics.m_normalised, d);
   } else {
-    std::snprintf(line, sizeof(line), "t = %.2f s   m/m_max = %.3f", t.t,
+    std::snprintf(line, sizeof(line), "t = %.2f s   m/mₘₐₓ = %.3f", t.t,
                   t.diagnostics.m_normalised);
   }
   return line;
@@ -157,7 +171,7 @@ render::Scene BuildScene(const engine::Simulator& sim, int k, const std::string&
     segment.width_px = 3.0;
     scene.segments.push_back(segment);
   }
-  scene.caption.push_back(sc.name + " / " + sc.run);
+  scene.caption.push_back(RunInWords(sc));
   scene.caption.push_back(caption);
   return scene;
 }

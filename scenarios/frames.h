@@ -51,6 +51,10 @@ render::Camera ComparisonCamera(const render::Scene& a, const render::Scene& b, 
 /// tinted blue, so that both configurations show in one picture. Keeps solid's caption.
 render::Scene GhostOverlay(const render::Scene& solid, const render::Scene& ghost);
 
+/// A run in words for a caption: "paper_s1_obstacle: α = 5000, with the distance constraint,
+/// paper preset" (the order, relaxation, constraint and self-collision rows only when they apply).
+std::string RunInWords(const engine::Scenario& scenario);
+
 /// The caption of tick k: scenario/run, t, m / m_max, minimum distance.
 std::string Caption(const engine::Simulator& simulator, int k);
 
