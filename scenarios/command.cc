@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 
 #include "ik/errors.h"
@@ -27,6 +28,7 @@ void Usage(const std::string& program, bool family) {
   std::printf(
       "usage: %s%s [--out DIR] [--jobs N] [--no-images] [--no-plots] [--quiet]\n"
       "           [--progress auto|bar|lines]\n"
+      "       %s validate FILE...\n"
       "       %s list [DIR]\n\n"
       "Runs closed-loop scenarios of the Baxter arm (scenario files: YAML, see\n"
       "scenarios/README.md). Every file is validated before anything runs; a sweep expands\n"
@@ -43,6 +45,8 @@ void Usage(const std::string& program, bool family) {
       "  --progress P  auto (default): a progress bar under the run lines (runs done, failed,\n"
       "                elapsed, time left) when standard output is a terminal, plain lines\n"
       "                otherwise; bar or lines to choose\n"
+      "  validate      check the files as `run` would (schema, ranges, sweeps, names) and run\n"
+      "                nothing: one line per file, its first error with FILE:LINE:COL\n"
       "  list [DIR]    list the scenario files of DIR (default: the scenarios folder)\n\n"
       "Each run ends completed, stopped safely (it ran to its duration but a safety stop\n"
       "held the arm at the end) or FAILED with its reason (it ended early, e.g. the plant\n"
@@ -53,10 +57,12 @@ void Usage(const std::string& program, bool family) {
       "  0    every run completed or stopped safely\n"
       "  1    a run failed (the others' results are written)\n"
       "  2    bad input: a flag, a scenario file (FILE:LINE:COL: error: ...); nothing written\n"
+      "       (validate: a file is invalid)\n"
       "  3    an output could not be written (full disk, unwritable folder; the message names\n"
       "       the path); the previous summary.md and report.html are left in place\n"
       "  130  interrupted by SIGINT, 143 by SIGTERM (nothing new written)\n",
-      program.c_str(), family ? " [run] [FILE...]" : " run FILE...", program.c_str());
+      program.c_str(), family ? " [run] [FILE...]" : " run FILE...", program.c_str(),
+      program.c_str());
 }
 
 int List(const std::string& dir) {
@@ -129,6 +135,43 @@ void CheckOutputNames(const engine::Scenario& s) {
   }
 }
 
+// reflex validate FILE...: every file checked as `run` would (schema, ranges, sweeps, names),
+// nothing run or written; each file's verdict on its own line, its first error with its place.
+int Validate(std::vector<std::string> files, const std::vector<std::string>& default_files) {
+  for (const std::string& f : files) {
+    if (f.rfind("-", 0) == 0) throw InputError(f + ": unknown flag for validate (see --help)");
+  }
+  if (files.empty()) files = default_files;
+  if (files.empty()) throw InputError("validate: give at least one scenario file (see --help)");
+  int bad = 0;
+  std::map<std::pair<std::string, std::string>, std::string> seen;  // (name, run) -> file
+  for (const std::string& file : files) {
+    try {
+      std::vector<engine::Scenario> runs = scenario::LoadScenarioFile(file);
+      for (const engine::Scenario& s : runs) {
+        CheckOutputNames(s);
+        const auto [it, fresh] = seen.emplace(std::make_pair(s.name, s.run), file);
+        if (!fresh && it->second != file) {
+          throw InputError(file + ": error: scenario name '" + s.name + "' is also used by " +
+                           it->second + "; give one of them another `name`");
+        }
+      }
+      std::printf("%s: ok, %zu run%s (%s)\n", file.c_str(), runs.size(),
+                  runs.size() == 1 ? "" : "s", runs.empty() ? "" : runs.front().name.c_str());
+    } catch (const std::exception& e) {
+      ++bad;
+      std::fflush(stdout);
+      cli::PrintError(e.what());
+    }
+  }
+  std::fflush(stdout);
+  if (bad > 0) {
+    std::fprintf(stderr, "reflex: %d of %zu file%s invalid\n", bad, files.size(),
+                 files.size() == 1 ? "" : "s");
+  }
+  return bad > 0 ? 2 : 0;
+}
+
 int Execute(const std::vector<std::string>& args, const std::string& program,
             const std::vector<std::string>& default_files) {
   const bool family = !default_files.empty();
@@ -144,10 +187,13 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
   }
   std::size_t i = 0;
   std::string command = "run";
-  if (!args.empty() && (args[0] == "run" || args[0] == "list")) command = args[i++];
-  if (!family && args[0] != "run" && args[0] != "list") {
-    throw InputError(args[0] + ": unknown command; use `run` or `list` (see --help)");
+  if (!args.empty() && (args[0] == "run" || args[0] == "list" || args[0] == "validate")) {
+    command = args[i++];
   }
+  if (!family && args[0] != "run" && args[0] != "list" && args[0] != "validate") {
+    throw InputError(args[0] + ": unknown command; use `run`, `validate` or `list` (see --help)");
+  }
+  if (command == "validate") return Validate({args.begin() + 1, args.end()}, default_files);
   if (command == "list") {
     if (i + 1 < args.size()) throw InputError("list takes at most one folder (see --help)");
     return List(i < args.size() ? args[i]

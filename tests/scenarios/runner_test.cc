@@ -320,6 +320,33 @@ TEST(ReflexCommandTest, ProgressBarOnRequestPlainLinesOtherwise) {
   EXPECT_NE(output.find("expected auto, bar or lines"), std::string::npos) << output;
 }
 
+// reflex validate: every file checked as `run` would, one verdict per file, nothing written.
+TEST(ReflexCommandTest, ValidateChecksEveryFileAndRunsNothing) {
+  const fs::path dir = Fresh("validate");
+  fs::create_directories(dir);
+  std::ofstream(dir / "good.yaml") << Quick("good");
+  std::string bad = Quick("bad");
+  bad.replace(bad.find("duration:"), 9, "duraton:");
+  std::ofstream(dir / "bad.yaml") << bad;
+  fs::copy(fs::path(REFLEX_ASSET_DIR) / "baxter", dir / "baxter", fs::copy_options::recursive);
+  std::string output;
+  EXPECT_EQ(Reflex("validate " + (dir / "good.yaml").string(), &output), 0) << output;
+  EXPECT_NE(output.find("good.yaml: ok, 1 run"), std::string::npos) << output;
+  EXPECT_EQ(Reflex("validate " + (dir / "bad.yaml").string() + " " + (dir / "good.yaml").string(),
+                   &output),
+            2)
+      << output;
+  EXPECT_NE(output.find("bad.yaml:"), std::string::npos) << output;
+  EXPECT_NE(output.find("duraton"), std::string::npos) << output;
+  EXPECT_NE(output.find("good.yaml: ok"), std::string::npos) << output;  // the others still checked
+  EXPECT_NE(output.find("1 of 2 files invalid"), std::string::npos) << output;
+  EXPECT_EQ(Reflex("validate " + (dir / "missing.yaml").string(), &output), 2) << output;
+  std::set<std::string> entries;  // nothing run or written beside the files
+  for (const auto& e : fs::directory_iterator(dir)) entries.insert(e.path().filename().string());
+  EXPECT_EQ(entries, (std::set<std::string>{"bad.yaml", "baxter", "good.yaml"}));
+  EXPECT_FALSE(fs::exists("out/good"));
+}
+
 // A folder with the Baxter assets and `files` (name → text) in it.
 fs::path Workspace(const std::string& name, const std::map<std::string, std::string>& files) {
   const fs::path dir = Fresh(name);
