@@ -546,8 +546,12 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
     }
     h << ". Runs: ";
     for (std::size_t k = 0; k < f.scenarios.size(); ++k) {
-      h << (k ? ", " : "") << "<a href=\"#" << Html(f.scenarios[k]) << "\">" << Html(f.scenarios[k])
-        << "</a>";
+      h << (k ? ", " : "");
+      if (listed.count(f.scenarios[k])) {
+        h << "<a href=\"#" << Html(f.scenarios[k]) << "\">" << Html(f.scenarios[k]) << "</a>";
+      } else {
+        h << Html(f.scenarios[k]) << " (not run)";
+      }
     }
     h << ".</figcaption></figure>\n";
   }

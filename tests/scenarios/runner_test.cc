@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -250,6 +251,17 @@ TEST(ReflexCommandTest, PaperFiguresAreWrittenFromTheRunsThatRan) {
   const std::size_t fig3 = h.find("<figure id=\"fig3\">");
   ASSERT_NE(fig3, std::string::npos);
   EXPECT_NE(h.find("not drawn: paper_s1_alpha did not run", fig3), std::string::npos);
+  // No broken link: every file the report links exists, every in-page link has its target.
+  const std::regex link(R"re((href|src)="([^"]+)")re");
+  for (auto it = std::sregex_iterator(h.begin(), h.end(), link); it != std::sregex_iterator();
+       ++it) {
+    const std::string target = (*it)[2].str();
+    if (target[0] == '#') {
+      EXPECT_NE(h.find("id=\"" + target.substr(1) + "\""), std::string::npos) << target;
+    } else {
+      EXPECT_TRUE(fs::exists(out / target)) << target;
+    }
+  }
   // A second run into the same folder without plots leaves no stale figure behind.
   ASSERT_EQ(Reflex("run " + std::string(REFLEX_SCENARIO_DIR) + "/paper_s1_obstacle.yaml --out " +
                        out.string() + " --quiet --no-plots --no-images",
