@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "render/plot.h"
+#include "scenarios/format.h"
 
 namespace reflex::suite {
 namespace {
@@ -16,15 +17,7 @@ using Predicate = std::function<bool(const engine::RunSummary&)>;
 using Runs = std::vector<const RunOutcome*>;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// printf-style formatting of one number (the formats are literals at every call).
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wformat-nonliteral"
-std::string F(const char* format, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), format, v);
-  return buf;
-}
-#pragma GCC diagnostic pop
+const auto F = FormatNumber;
 
 std::string Alpha(double a) { return "α = " + F("%.0f", a); }
 

@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "scenarios/format.h"
+
 namespace reflex::scenario {
 
 const std::vector<DescriptionKey>& DescriptionKeys() {
@@ -102,13 +104,8 @@ std::string ExpandDescription(const std::string& text, const DescriptionResolver
     const std::optional<double> value = resolve(p, &why);
     const std::string written = p.key + (p.run.empty() ? "" : "@" + p.run);
     if (value) {
-      char buf[64];
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wformat-nonliteral"
       const DescriptionKey* key = FindKey(p.key);  // parsed: known
-      std::snprintf(buf, sizeof(buf), key != nullptr ? key->format : "%g", *value);
-#pragma GCC diagnostic pop
-      out += buf;
+      out += FormatNumber(key != nullptr ? key->format : "%g", *value);
     } else {
       out += "[not measured: " + written + ": " + why + "]";
       if (unresolved != nullptr) unresolved->push_back(written + ": " + why);

@@ -14,6 +14,7 @@
 #include "render/png_writer.h"
 #include "render/renderer.h"
 #include "scenarios/claims.h"
+#include "scenarios/format.h"
 #include "scenarios/frames.h"
 
 namespace reflex::suite {
@@ -25,14 +26,7 @@ using Runs = std::vector<const RunOutcome*>;
 // The preset every figure is drawn from (see the file comment).
 constexpr const char* kFigurePreset = "paper";
 
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wformat-nonliteral"
-std::string F(const char* format, double v) {  // the formats are literals at every call
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), format, v);
-  return buf;
-}
-#pragma GCC diagnostic pop
+const auto F = FormatNumber;
 
 // The completed (or safely stopped) runs of scenario `name` under the figure preset that pass
 // `keep`, sorted by α (file order among equal α).

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "render/plot.h"
+#include "scenarios/format.h"
 #include "scenarios/paper_figures.h"
 #include "world/atomic_file.h"
 
@@ -17,15 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// printf-style formatting of one number (the formats are literals at every call).
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wformat-nonliteral"
-std::string Format(const char* format, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), format, v);
-  return buf;
-}
-#pragma GCC diagnostic pop
+const auto Format = FormatNumber;
 
 }  // namespace
 
