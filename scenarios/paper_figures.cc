@@ -78,6 +78,15 @@ render::PlotSeries MSeries(const RunOutcome& o, const std::string& label,
   return {label, o.series->t, o.series->m_normalised, colour, style, width};
 }
 
+// A panel of m/m_max against time.
+render::PlotSpec MPanel(const std::string& title) {
+  render::PlotSpec p;
+  p.title = title;
+  p.x_label = "t / s";
+  p.y_label = "m / m_max";
+  return p;
+}
+
 // m/m_max of a run at the tick nearest t.
 double MAt(const RunOutcome& o, double t) {
   const RunSeries& s = *o.series;
@@ -324,10 +333,7 @@ std::vector<PaperFigure> WritePaperFigures(const std::vector<RunOutcome>& all, c
     if (runs.empty()) {
       f.reading = Missing("paper_s1_alpha");
     } else {
-      render::PlotSpec p;
-      p.title = "Fig. 3 — scenario 1, first order (paper preset)";
-      p.x_label = "t / s";
-      p.y_label = "m / m_max";
+      render::PlotSpec p = MPanel("Fig. 3 — scenario 1, first order (paper preset)");
       int i = 0;
       for (const RunOutcome* o : runs) {
         p.series.push_back(MSeries(*o, AlphaText(o->summary.alpha), render::DefaultPlotColor(i++)));
@@ -364,10 +370,8 @@ std::vector<PaperFigure> WritePaperFigures(const std::vector<RunOutcome>& all, c
     if (second.empty() || first.empty()) {
       f.reading = Missing(second.empty() ? "paper_s1_order" : "paper_s1_alpha");
     } else {
-      render::PlotSpec p;
-      p.title = "Fig. 4 — scenario 1, second order against first order (paper preset)";
-      p.x_label = "t / s";
-      p.y_label = "m / m_max";
+      render::PlotSpec p =
+          MPanel("Fig. 4 — scenario 1, second order against first order (paper preset)");
       int i = 0;
       for (const RunOutcome* o : second) {
         const render::PlotColor c = render::DefaultPlotColor(i++);
@@ -441,10 +445,7 @@ std::vector<PaperFigure> WritePaperFigures(const std::vector<RunOutcome>& all, c
     if (with.empty()) {
       f.reading = Missing("paper_s1_obstacle");
     } else {
-      render::PlotSpec p;
-      p.title = "Fig. 6 — m/m_max with the sphere (paper preset)";
-      p.x_label = "t / s";
-      p.y_label = "m / m_max";
+      render::PlotSpec p = MPanel("Fig. 6 — m/m_max with the sphere (paper preset)");
       int i = 0;
       for (const RunOutcome* o : with) {
         p.series.push_back(MSeries(*o, AlphaText(o->summary.alpha) + ", with the constraint",
@@ -511,10 +512,7 @@ std::vector<PaperFigure> WritePaperFigures(const std::vector<RunOutcome>& all, c
     if (runs.empty()) {
       f.reading = Missing("paper_s2_alpha");
     } else {
-      render::PlotSpec p;
-      p.title = "Fig. 8 — scenario 2, strict, first order (paper preset)";
-      p.x_label = "t / s";
-      p.y_label = "m / m_max";
+      render::PlotSpec p = MPanel("Fig. 8 — scenario 2, strict, first order (paper preset)");
       int i = 0;
       for (const RunOutcome* o : runs) {
         const int fallbacks = o->summary.fallback_ticks;
@@ -552,10 +550,7 @@ std::vector<PaperFigure> WritePaperFigures(const std::vector<RunOutcome>& all, c
     if (runs.empty()) {
       f.reading = Missing("paper_s1_relaxed");
     } else {
-      render::PlotSpec p;
-      p.title = "Fig. 9 — scenario 1 relaxed and strict (paper preset)";
-      p.x_label = "t / s";
-      p.y_label = "m / m_max";
+      render::PlotSpec p = MPanel("Fig. 9 — scenario 1 relaxed and strict (paper preset)");
       std::map<double, render::PlotColor> colour;
       for (const RunOutcome* o : runs) {
         if (!colour.count(o->summary.alpha)) {
@@ -629,10 +624,7 @@ std::vector<PaperFigure> WritePaperFigures(const std::vector<RunOutcome>& all, c
     if (s2_relaxed.empty()) {
       f.reading = Missing("paper_s2_relaxed");
     } else {
-      render::PlotSpec p;
-      p.title = "Fig. 11 — scenario 2 relaxed and strict (paper preset)";
-      p.x_label = "t / s";
-      p.y_label = "m / m_max";
+      render::PlotSpec p = MPanel("Fig. 11 — scenario 2 relaxed and strict (paper preset)");
       const Runs strict = Select(all, "paper_s2_alpha", strict_first);
       int i = 0;
       std::string reading = "At t = " + F("%.2f s", t_sing) + ": ";
