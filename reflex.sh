@@ -23,6 +23,7 @@ SUITE_PACKAGES=(
   libeigen3-dev liburdfdom-dev libyaml-cpp-dev
   libsundials-dev libbullet-dev libosmesa6-dev libpng-dev
   libplplot-dev plplot-driver-cairo fonts-dejavu-core
+  ffmpeg
 )
 TEST_PACKAGES=(
   "${SUITE_PACKAGES[@]}"

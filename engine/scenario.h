@@ -80,8 +80,15 @@ struct OutputSpec {
   std::vector<double> frame_times;
   /// A film strip of this many evenly spaced frames (0: none).
   int film_strip = 0;
-  /// A frame sequence at this rate [frames/s] (0: none), made into an MP4 if ffmpeg exists.
-  double video_fps = 0.0;
+  /// Whether the run gets an MP4 video (video.mp4, encoded by ffmpeg: scenarios/runner.h).
+  enum class Video {
+    kAuto,  ///< Only when an obstacle has a motion law other than static (HasMovingObstacle).
+    kOn,
+    kOff,
+  };
+  Video video = Video::kAuto;
+  /// The video's frame rate [frames/s], in (0, 1000].
+  double video_fps = 25.0;
   std::string camera = "three_quarter";  ///< front, side, top, three_quarter.
   int width = 640;
   int height = 480;

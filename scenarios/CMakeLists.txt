@@ -13,7 +13,7 @@ reflex_add_library(scenario SOURCES scenario_loader.cc
 # reflex::suite: running scenarios (threads, atomic run folders, plots, key frames) and the
 # suite report (summary.md, the paper's claims, figures 7 and 13, report.html).
 reflex_add_library(suite
-  SOURCES claims.cc command.cc frames.cc runner.cc suite_report.cc
+  SOURCES claims.cc command.cc frames.cc runner.cc suite_report.cc video_encoder.cc
   PUBLIC_DEPS reflex::engine reflex::render reflex::plot reflex::scenario
 )
 target_compile_definitions(reflex_suite PRIVATE REFLEX_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

@@ -8,8 +8,8 @@ description: >
   way. For about a second no joint motion can both clear the sphere and keep the hand on its
   path: the strict QP is infeasible, the relaxed fallback (reported on every such tick) lets the
   hand leave the path by up to about 4 cm, and the hand returns to reach the goal. The arm is the
-  rigid-body plant under joint velocity servos, integrated by CVODE; a film strip and a 10 fps
-  frame sequence (an MP4 if ffmpeg is installed) are written.
+  rigid-body plant under joint velocity servos, integrated by CVODE; a film strip is written,
+  and, as for every run with a moving obstacle, a video (video.mp4, 25 frames/s).
 family: moving_obstacles
 robot:
   urdf: ../assets/baxter/baxter.urdf
@@ -32,4 +32,3 @@ plant:
   type: rigid
 output:
   film_strip: 6
-  video_fps: 10

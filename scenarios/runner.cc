@@ -22,6 +22,7 @@
 #include "ik/errors.h"
 #include "render/plot.h"
 #include "render/png_writer.h"
+#include "scenarios/video_encoder.h"
 #include "world/atomic_file.h"
 
 namespace reflex::suite {
@@ -332,51 +333,33 @@ void WriteFrames(render::Renderer* renderer, const engine::Simulator& sim, const
   }
 }
 
-// The first executable called `name` on PATH, or empty.
-fs::path FindOnPath(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  if (path == nullptr) return {};
-  std::stringstream dirs(path);
-  std::string dir;
-  while (std::getline(dirs, dir, ':')) {
-    const fs::path candidate = fs::path(dir) / name;
-    if (!dir.empty() && ::access(candidate.c_str(), X_OK) == 0) return candidate;
-  }
-  return {};
+// The number of video frames of a run whose last tick is at `last_t`: one every 1 / fps seconds
+// from t = 0 up to and including last_t (1e-9 s of slack for the rounding of the tick times).
+int VideoFrameCount(double last_t, double fps) {
+  return static_cast<int>(std::floor(last_t * fps + 1e-9)) + 1;
 }
 
-// A frame sequence at the scenario's video_fps, and an MP4 from it when ffmpeg is installed.
-void WriteVideo(render::Renderer* renderer, const engine::Simulator& sim, const fs::path& dir,
-                std::vector<std::string>* notes) {
+// video.mp4 (scenarios/video_encoder.h): a frame every 1 / output.video_fps seconds of the run,
+// rendered and captioned like the key frames and piped straight to ffmpeg (no frame files). The
+// width and height are rounded up to even numbers (yuv420p halves both). Returns false, with
+// nothing left behind, when `stopping` turned true in the middle.
+// @throws VideoError (no ffmpeg, ffmpeg failed: its message) with nothing left behind.
+bool WriteVideo(render::Renderer* renderer, const engine::Simulator& sim, const fs::path& dir,
+                const std::function<bool()>& stopping) {
   const engine::OutputSpec& o = sim.scenario().output;
-  if (!(o.video_fps > 0.0)) return;
   const auto& ticks = sim.result().ticks;
   const double dt = sim.controller().options().dt;
-  const fs::path frames = dir / "frames";
-  fs::create_directories(frames);
-  int index = 0;
-  for (double t = 0.0; t <= ticks.back().t + 1e-9; t += 1.0 / o.video_fps, ++index) {
-    const int k =
-        std::min(static_cast<int>(std::lround(t / dt)), static_cast<int>(ticks.size()) - 1);
-    char name[32];
-    std::snprintf(name, sizeof(name), "frame_%05d.png", index);
-    render::WritePng((frames / name).string(),
-                     RenderTick(renderer, sim, k, o.width, o.height, Caption(sim, k)));
+  const int width = o.width + o.width % 2, height = o.height + o.height % 2;
+  const int last = static_cast<int>(ticks.size()) - 1;
+  Mp4Writer mp4(dir / "video.mp4", width, height, o.video_fps);
+  const int frames = VideoFrameCount(ticks.back().t, o.video_fps);
+  for (int i = 0; i < frames; ++i) {
+    if (stopping()) return false;  // ~Mp4Writer stops ffmpeg and removes its file
+    const int k = std::min(static_cast<int>(std::lround(i / o.video_fps / dt)), last);
+    mp4.Add(RenderTick(renderer, sim, k, width, height, Caption(sim, k)));
   }
-  const fs::path ffmpeg = FindOnPath("ffmpeg");
-  if (ffmpeg.empty()) {
-    notes->push_back("ffmpeg is not installed: the video's frames are in frames/, no MP4 made");
-    return;
-  }
-  char fps[32];
-  std::snprintf(fps, sizeof(fps), "%g", o.video_fps);
-  const std::string command = "'" + ffmpeg.string() + "' -loglevel error -y -framerate " + fps +
-                              " -i '" + (frames / "frame_%05d.png").string() +
-                              "' -pix_fmt yuv420p -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' '" +
-                              (dir / "video.mp4").string() + "'";
-  if (std::system(command.c_str()) != 0) {
-    notes->push_back("ffmpeg failed: no MP4 made (the frames are in frames/)");
-  }
+  mp4.Finish();
+  return true;
 }
 
 // The stop request of RequestStop: 0 or the signal. A lock-free atomic int, so that a signal
@@ -476,13 +459,20 @@ std::string JsonString(const std::string& text) {
 }
 
 // summary.json with the outcome appended as its last two fields.
-std::string SummaryWithOutcome(const engine::RunSummary& summary, Outcome outcome,
-                               const std::string& reason) {
-  std::string json = engine::SummaryJson(summary);
+// summary.json: the run's summary, its outcome, its video ("video.mp4" or "") and the notes on
+// what was not made and why (e.g. no video without ffmpeg).
+std::string SummaryWithOutcome(const RunOutcome& o) {
+  std::string json = engine::SummaryJson(o.summary);
   const std::size_t close = json.rfind("\n}");
   if (close == std::string::npos) return json;
-  return json.substr(0, close) + ",\n  \"outcome\": " + JsonString(ToString(outcome)) +
-         ",\n  \"outcome_reason\": " + JsonString(reason) + json.substr(close);
+  std::string notes = "[";
+  for (std::size_t i = 0; i < o.notes.size(); ++i) {
+    notes += (i == 0 ? "" : ", ") + JsonString(o.notes[i]);
+  }
+  notes += "]";
+  return json.substr(0, close) + ",\n  \"outcome\": " + JsonString(ToString(o.outcome)) +
+         ",\n  \"outcome_reason\": " + JsonString(o.reason) +
+         ",\n  \"video\": " + JsonString(o.video) + ",\n  \"notes\": " + notes + json.substr(close);
 }
 
 // Runs the loop to its duration, checking the stop flags between ticks (an atomic load: the tick
@@ -569,9 +559,6 @@ RunOutcome RunOne(const engine::Scenario& s, const RunOptions& options, render::
     WriteStreamAtomically(partial / "obstacles.csv",
                           [&](std::ostream& out) { engine::WriteObstaclesCsv(*simulator, out); });
     world::WriteFileAtomically(partial / "joint_events.csv", engine::JointEventsCsv(*simulator));
-    world::WriteFileAtomically(
-        partial / "summary.json",
-        SummaryWithOutcome(outcome.summary, outcome.outcome, outcome.reason));
     world::WriteFileAtomically(partial / "timing.csv", engine::TimingCsv(r));
     world::WriteFileAtomically(partial / "timing.json", engine::TimingJson(r));
   } catch (const std::exception& e) {
@@ -597,10 +584,27 @@ RunOutcome RunOne(const engine::Scenario& s, const RunOptions& options, render::
   if (options.plots)
     ok = stage("plots", [&]() { WritePlots(*simulator, partial, &outcome.plots); });
   if (ok && options.images && renderer != nullptr) {
-    ok = stage("key frames", [&]() {
-      WriteFrames(renderer, *simulator, partial, &outcome.frames);
-      WriteVideo(renderer, *simulator, partial, &outcome.notes);
+    ok =
+        stage("key frames", [&]() { WriteFrames(renderer, *simulator, partial, &outcome.frames); });
+  }
+  // The video. Without ffmpeg (or when it fails) the run keeps its outcome and gets a note that
+  // names the fix, printed on the console even with --quiet, in summary.json's "notes" and in
+  // RunOutcome::notes (for the report), and counted in the warning at the end of RunAll: the
+  // run's records, plots and frames are whole and its verdicts do not depend on the video, so
+  // failing the run (exit 1) would misreport the controller; but the suite promised a video, so
+  // its absence is never silent.
+  if (ok && options.images && renderer != nullptr && WantsVideo(s)) {
+    ok = stage("video", [&]() {
+      if (WriteVideo(renderer, *simulator, partial, stopping)) outcome.video = "video.mp4";
     });
+  }
+  if (ok) {
+    try {
+      world::WriteFileAtomically(partial / "summary.json", SummaryWithOutcome(outcome));
+    } catch (const std::exception& e) {
+      ok = false;
+      pending->output_error = e.what() + FreeSpace(options.out);
+    }
   }
   if (!ok) {
     abandon();
@@ -720,6 +724,23 @@ Outcome Classify(const engine::RunSummary& s, const engine::SimulationResult& r,
 }
 
 fs::path RunFolder(const fs::path& out, const engine::Scenario& s) { return out / s.name / s.run; }
+
+bool HasMovingObstacle(const engine::Scenario& s) {
+  return std::any_of(s.obstacles.begin(), s.obstacles.end(),
+                     [](const world::SphereObstacle& o) { return !o.motion().IsStatic(); });
+}
+
+bool WantsVideo(const engine::Scenario& s) {
+  switch (s.output.video) {
+    case engine::OutputSpec::Video::kOn:
+      return true;
+    case engine::OutputSpec::Video::kOff:
+      return false;
+    case engine::OutputSpec::Video::kAuto:
+      break;
+  }
+  return HasMovingObstacle(s);
+}
 
 int RemoveLeftovers(const fs::path& out) {
   int removed = 0;
@@ -869,6 +890,20 @@ std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
   } catch (...) {
     discard();
     throw;
+  }
+  // A promised video that was not made is repeated at the end, where it is not lost among the
+  // progress lines (each run's note above says why).
+  int missing = 0, wanted = 0;
+  for (const RunOutcome& o : outcomes) {
+    if (!options.images || o.dir.empty() || !WantsVideo(o.scenario)) continue;
+    ++wanted;
+    if (o.video.empty()) ++missing;
+  }
+  if (missing > 0) {
+    std::fprintf(stderr,
+                 "warning: %d of the %d videos (video.mp4) were not made; the notes above say why "
+                 "and how to fix it\n",
+                 missing, wanted);
   }
   return outcomes;
 }

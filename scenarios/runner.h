@@ -6,8 +6,10 @@
 /// Per run, in OUT/<scenario>/<run>/: timeseries.csv, obstacles.csv, joint_events.csv,
 /// summary.json (engine/recording.h, plus the run's `outcome` and `outcome_reason`), timing.csv,
 /// timing.json, and unless disabled the plots
-/// (manipulability, distance, path, joints, solver; PNG and SVG) and the key frames (PNG), and
-/// the marker file `.reflex-run` that says Reflex made the folder.
+/// (manipulability, distance, path, joints, solver; PNG and SVG), the key frames (PNG) and, when
+/// WantsVideo(), video.mp4 (scenarios/video_encoder.h; without ffmpeg, or when it fails, a note
+/// instead: RunOutcome::notes, summary.json's "notes"), and the marker file `.reflex-run` that
+/// says Reflex made the folder. summary.json is written last, with "video" and "notes".
 ///
 /// How the folders change (the output folder holds exactly what the new summary lists):
 ///  1. At the start, the leftovers of a killed Reflex (hidden `.<run>.partial-<pid>` folders and
@@ -119,6 +121,9 @@ struct RunOutcome {
   std::filesystem::path dir;
   std::vector<Frame> frames;       ///< Key frames written (frame.name + ".png").
   std::vector<std::string> plots;  ///< Plot stems written (stem + ".png" / ".svg").
+  /// The run's MP4 in `dir` ("video.mp4"), or empty when none was made (WantsVideo() false,
+  /// images off, or the encoder missing or failing: then a note says why).
+  std::string video;
   std::vector<std::string> notes;  ///< What was skipped and why (e.g. no ffmpeg for the video).
   Outcome outcome = Outcome::kFailed;
   std::string reason;  ///< Why it failed or stopped safely (empty when completed).
@@ -143,6 +148,11 @@ std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
 /// that needs the whole run.
 /// @throws std::exception as engine::Simulator.
 std::unique_ptr<engine::Simulator> Replay(const RunOutcome& outcome);
+
+/// Whether an obstacle of `s` has a motion law other than static.
+bool HasMovingObstacle(const engine::Scenario& s);
+/// Whether the run of `s` gets a video: output.video on, or auto and HasMovingObstacle(s).
+bool WantsVideo(const engine::Scenario& s);
 
 /// The folder of one run: OUT/<scenario>/<run>.
 std::filesystem::path RunFolder(const std::filesystem::path& out, const engine::Scenario& s);

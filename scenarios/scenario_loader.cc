@@ -1618,8 +1618,8 @@ Scenario Loader::Build(const YAML::Node& root) {
   // Output.
   {
     const Map out = Sub(top, "output",
-                        {"key_frames", "frame_times", "film_strip", "video_fps", "camera", "width",
-                         "height", "shells"});
+                        {"key_frames", "frame_times", "film_strip", "video", "video_fps", "camera",
+                         "width", "height", "shells"});
     engine::OutputSpec& o = s.output;
     Bool(out, "key_frames", &o.key_frames);
     Eigen::VectorXd times;
@@ -1636,9 +1636,25 @@ Scenario Loader::Build(const YAML::Node& root) {
     }
     Integer(out, "film_strip", 0, 1000, &o.film_strip);
     {
+      std::string video;
+      if (const auto w = Text(out, "video", &video, false)) {
+        if (video == "auto") {
+          o.video = engine::OutputSpec::Video::kAuto;
+        } else if (video == "true" || video == "True" || video == "TRUE") {
+          o.video = engine::OutputSpec::Video::kOn;
+        } else if (video == "false" || video == "False" || video == "FALSE") {
+          o.video = engine::OutputSpec::Video::kOff;
+        } else {
+          Fail(w->mark, w->path,
+               "found '" + Printable(video) + "'" + Suggestion(video, {"auto", "true", "false"}) +
+                   "; expected auto (a video when an obstacle moves), true or false");
+        }
+      }
+    }
+    {
       const auto w = Number(out, "video_fps", &o.video_fps);
-      Check(o.video_fps >= 0.0 && o.video_fps <= 1000.0, o.video_fps, w,
-            "a frame rate in [0, 1000] (0: no video)");
+      Check(o.video_fps > 0.0 && o.video_fps <= 1000.0, o.video_fps, w,
+            "a frame rate in (0, 1000] frames/s (to switch the video off, write video: false)");
     }
     const auto camera_where = Text(out, "camera", &o.camera);
     if (camera_where && o.camera != "front" && o.camera != "side" && o.camera != "top" &&

@@ -14,6 +14,11 @@ target_compile_definitions(reflex_runner_test PRIVATE REFLEX_COMMAND="$<TARGET_F
   REFLEX_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 add_dependencies(reflex_runner_test reflex)
 
+# The runs' videos (video.mp4 through ffmpeg; ffprobe checks them): by default for moving
+# obstacles, output.video, no ffmpeg or a failing one, odd sizes, a folder name with quotes.
+reflex_add_test(reflex_video_test SOURCES video_test.cc DEPS reflex::suite reflex::render
+  LABELS unit)
+
 # reflex_render's command line: exit codes and messages, nothing written on bad input.
 reflex_add_test(reflex_render_cli_test SOURCES render_cli_test.cc DEPS reflex::render_command
   reflex::render LABELS unit)

@@ -712,5 +712,26 @@ TEST(ScenarioLoaderTest, Utf8ByteOrderMarkIsSkipped) {
   EXPECT_NE(message.find("does not start with a key"), std::string::npos) << message;
 }
 
+// output.video: auto (the default: a video when an obstacle moves), true or false; the frame rate
+// defaults to 25 frames/s and must be > 0 (the video is switched off by video: false).
+TEST(ScenarioLoaderTest, OutputVideoIsAutoTrueOrFalseWithAPositiveFrameRate) {
+  using Video = engine::OutputSpec::Video;
+  const Scenario defaults = Load(kHeader)[0];
+  EXPECT_EQ(defaults.output.video, Video::kAuto);
+  EXPECT_EQ(defaults.output.video_fps, 25.0);
+  EXPECT_EQ(Load(kHeader + "output: {video: true}\n")[0].output.video, Video::kOn);
+  EXPECT_EQ(Load(kHeader + "output: {video: false}\n")[0].output.video, Video::kOff);
+  EXPECT_EQ(Load(kHeader + "output: {video: auto}\n")[0].output.video, Video::kAuto);
+  EXPECT_EQ(Load(kHeader + "output: {video_fps: 12.5}\n")[0].output.video_fps, 12.5);
+  ExpectError(kHeader + "output:\n  video: yes please\n", "video: yes", "output.video",
+              "expected auto (a video when an obstacle moves), true or false");
+  ExpectError(kHeader + "output:\n  video: aut\n", "video: aut", "output.video", "'auto'");
+  ExpectError(kHeader + "output:\n  video: [true]\n", "video: [", "output.video", "found a list");
+  ExpectError(kHeader + "output:\n  video_fps: 0\n", "video_fps", "output.video_fps",
+              "write video: false");
+  ExpectError(kHeader + "output:\n  video_fps: 1001\n", "video_fps", "output.video_fps",
+              "(0, 1000]");
+}
+
 }  // namespace
 }  // namespace reflex::scenario

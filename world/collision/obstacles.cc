@@ -38,6 +38,7 @@ class StaticMotion final : public MotionLaw {
  public:
   explicit StaticMotion(const Eigen::Vector3d& p) : p_(p) {}
   MotionState Evaluate(double) const override { return {p_, Eigen::Vector3d::Zero()}; }
+  bool IsStatic() const override { return true; }
   std::unique_ptr<MotionLaw> Clone() const override {
     return std::make_unique<StaticMotion>(*this);
   }

@@ -50,6 +50,9 @@ class MotionLaw {
     (void)links;
   }
 
+  /// Whether this is the static law (MakeStaticMotion), which never moves the obstacle.
+  virtual bool IsStatic() const { return false; }
+
   /// An independent copy (with the current state of a stateful law).
   virtual std::unique_ptr<MotionLaw> Clone() const = 0;
 
