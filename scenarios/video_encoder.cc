@@ -125,7 +125,8 @@ Mp4Writer::Mp4Writer(fs::path path, int width, int height, double fps)
   // thread blocks writing frames). Every descriptor is close-on-exec, so that the ffmpeg of
   // another worker thread inherits none of them (an inherited write end would keep this
   // ffmpeg's input open for ever).
-  std::string log_template = (path_.parent_path() / ".ffmpeg-log-XXXXXX").string();
+  const fs::path folder = path_.has_parent_path() ? path_.parent_path() : fs::path(".");
+  std::string log_template = (folder / ".ffmpeg-log-XXXXXX").string();
   std::vector<char> log_name(log_template.begin(), log_template.end());
   log_name.push_back('\0');
   log_fd_ = ::mkostemp(log_name.data(), O_CLOEXEC);
