@@ -458,7 +458,6 @@ std::string JsonString(const std::string& text) {
   return out + "\"";
 }
 
-// summary.json with the outcome appended as its last two fields.
 // summary.json: the run's summary, its outcome, its video ("video.mp4" or "") and the notes on
 // what was not made and why (e.g. no video without ffmpeg).
 std::string SummaryWithOutcome(const RunOutcome& o) {
