@@ -10,6 +10,7 @@
 
 #include "render/plot.h"
 #include "scenarios/format.h"
+#include "scenarios/frames.h"
 #include "scenarios/paper_figures.h"
 #include "world/atomic_file.h"
 
@@ -392,6 +393,14 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
                        ": " + Html(o.reason) + "</li>";
     }
   }
+  std::string notes_md, notes_html;  // what a run skipped and why (e.g. no ffmpeg for its video)
+  for (const RunOutcome& o : all) {
+    for (const std::string& note : o.notes) {
+      notes_md += "- note: " + o.scenario.name + " / " + o.scenario.run + ": " + note + "\n";
+      notes_html += "<li>note: " + Html(o.scenario.name + " / " + o.scenario.run) + ": " +
+                    Html(note) + "</li>";
+    }
+  }
   const std::string counts = std::to_string(all.size()) + (all.size() == 1 ? " run (" : " runs (") +
                              std::to_string(static_cast<int>(all.size()) - failed - stopped) +
                              " completed, " + std::to_string(stopped) + " stopped safely, " +
@@ -446,7 +455,8 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
   std::ostringstream md;
   md << "# Reflex suite summary\n\n"
      << counts << " in " << Format("%.1f", elapsed_s) << " s of wall time.\n\n"
-     << failures_md << (failures_md.empty() ? "" : "\n") << "## The paper's claims\n\n"
+     << failures_md << notes_md << (failures_md.empty() && notes_md.empty() ? "" : "\n")
+     << "## The paper's claims\n\n"
      << "Each claim is a test on the runs (scenarios/claims.h), evaluated once per controller "
         "preset.\n\n"
      << ClaimsTableMarkdown(claims) << "\n### Verdicts\n\n"
@@ -479,7 +489,8 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
     << " s. Method: Dufour and Suleiman, <i>On Integrating Manipulability Index into Inverse "
        "Kinematics Solver</i>, reproduced on Baxter's left arm. Summary as Markdown: "
        "<a href=\"summary.md\">summary.md</a>.</p>\n"
-    << (failures_html.empty() ? "" : "<ul class=\"not\">" + failures_html + "</ul>\n");
+    << (failures_html.empty() ? "" : "<ul class=\"not\">" + failures_html + "</ul>\n")
+    << (notes_html.empty() ? "" : "<ul class=\"not\">" + notes_html + "</ul>\n");
   // Contents.
   h << "<nav><h2>Contents</h2><ol>\n<li><a href=\"#paper\">The paper's reproduction</a><ol>"
     << "<li><a href=\"#claims\">The claims, tested</a></li>"
@@ -588,6 +599,14 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
     for (const std::string& stem : sweep_plots[name]) {
       h << "<a href=\"" << Html(name + "/" + stem) << ".svg\"><img src=\""
         << Html(name + "/" + stem) << ".png\" alt=\"" << stem << "\"></a>\n";
+    }
+    for (const RunOutcome* o : runs) {  // the videos in view, not folded away
+      if (o->video.empty()) continue;
+      const std::string file = Html(name + "/" + o->scenario.run + "/" + o->video);
+      h << "<figure><video controls preload=\"metadata\" width=\"" << o->scenario.output.width
+        << "\" src=\"" << file << "\"></video><figcaption>" << Html(o->scenario.run) << " ("
+        << Html(RunInWords(o->scenario)) << "): <a href=\"" << file << "\">" << Html(o->video)
+        << "</a></figcaption></figure>\n";
     }
     for (const RunOutcome* o : runs) {
       const std::string base = name + "/" + o->scenario.run + "/";

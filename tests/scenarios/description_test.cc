@@ -130,7 +130,8 @@ std::set<double> Inputs(const std::string& file_text, const std::string& descrip
   const ik::ControllerOptions& c = s.controller;
   for (double v : {c.security_distance, c.influence_distance, c.relaxation.stiffness.q_high,
                    c.relaxation.stiffness.q_low, c.relaxation.stiffness.t_rho, s.duration,
-                   static_cast<double>(s.safety_substeps), static_cast<double>(runs.size())}) {
+                   static_cast<double>(s.safety_substeps), static_cast<double>(runs.size()),
+                   s.output.video_fps}) {
     inputs.insert(std::abs(v));
   }
   for (int i = 0; i < s.q0.size(); ++i) inputs.insert(std::abs(s.q0[i]));
