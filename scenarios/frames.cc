@@ -34,14 +34,13 @@ bool IsObstacle(const render::Shape& s) {
 
 render::Camera ComparisonCamera(const render::Scene& a, const render::Scene& b, int width,
                                 int height) {
-  std::vector<Eigen::Vector3d> points;
-  Eigen::Vector3d largest = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> points, moves;
   for (std::size_t i = 0; i < a.shapes.size(); ++i) {
     if (!Moved(a, b, i)) continue;
     const Eigen::Vector3d pa = a.shapes[i].X_WG.translation(), pb = b.shapes[i].X_WG.translation();
     points.push_back(pa);
     points.push_back(pb);
-    if ((pb - pa).norm() > largest.norm()) largest = pb - pa;
+    moves.push_back(pb - pa);
   }
   if (points.empty()) {
     for (const render::Shape& s : a.shapes) {
@@ -67,8 +66,9 @@ render::Camera ComparisonCamera(const render::Scene& a, const render::Scene& b, 
   double best = -1.0;
   for (const Eigen::Vector3d& d : directions) {  // ties: the first (front) wins
     const Eigen::Vector3d u = d.normalized();
-    const double across = (largest - largest.dot(u) * u).norm();
-    if (across > best + 1e-4) {
+    double across = 0.0;  // the squared displacements across the image, summed over the shapes
+    for (const Eigen::Vector3d& m : moves) across += (m - m.dot(u) * u).squaredNorm();
+    if (across > best * (1.0 + 1e-6) + 1e-12) {
       best = across;
       view = u;
     }
@@ -92,16 +92,30 @@ render::Scene GhostOverlay(const render::Scene& solid, const render::Scene& ghos
   return out;
 }
 
+std::string RunInWords(const engine::Scenario& sc) {
+  char alpha[48];
+  std::snprintf(alpha, sizeof(alpha), "α = %g", sc.controller.alpha);
+  std::string words = sc.name + ": " + alpha;
+  if (sc.controller.epsilon != 0.0) words += ", second order";
+  if (sc.controller.relaxation.enabled) words += ", relaxed";
+  if (!sc.obstacles.empty()) {
+    words += sc.obstacle_avoidance ? ", with the distance constraint"
+                                   : ", without the distance constraint";
+  }
+  if (sc.self_collision) words += ", self-collision rows";
+  return words + ", " + sc.preset + " preset";
+}
+
 std::string Caption(const engine::Simulator& sim, int k) {
   const engine::TickRecord& t = sim.result().ticks[k];
   double d = std::numeric_limits<double>::infinity();
   if (t.num_obstacles > 0) d = t.min_distance;  // Of all obstacles, recorded or not.
   char line[256];
   if (std::isfinite(d)) {
-    std::snprintf(line, sizeof(line), "t = %.2f s   m/m_max = %.3f   min distance = %.3f m", t.t,
+    std::snprintf(line, sizeof(line), "t = %.2f s   m/mₘₐₓ = %.3f   min distance = %.3f m", t.t,
                   t.diagnostics.m_normalised, d);
   } else {
-    std::snprintf(line, sizeof(line), "t = %.2f s   m/m_max = %.3f", t.t,
+    std::snprintf(line, sizeof(line), "t = %.2f s   m/mₘₐₓ = %.3f", t.t,
                   t.diagnostics.m_normalised);
   }
   return line;
@@ -157,7 +171,7 @@ render::Scene BuildScene(const engine::Simulator& sim, int k, const std::string&
     segment.width_px = 3.0;
     scene.segments.push_back(segment);
   }
-  scene.caption.push_back(sc.name + " / " + sc.run);
+  scene.caption.push_back(RunInWords(sc));
   scene.caption.push_back(caption);
   return scene;
 }
