@@ -455,8 +455,21 @@ TEST(PaperClaims, ReadmeClaimsTableIsTheSuites) {
   const auto b = text.find(end);
   ASSERT_NE(a, std::string::npos) << "README.md lacks the claims markers";
   ASSERT_NE(b, std::string::npos);
-  const std::string table = text.substr(a + begin.size(), b - a - begin.size());
-  EXPECT_EQ(table, Summary().verdict_table)
+  std::string table = text.substr(a + begin.size(), b - a - begin.size());
+  std::string suite = Summary().verdict_table;
+#if defined(__SANITIZE_ADDRESS__)
+  // C9 is a wall-time claim (tick median and QP p99 against T = 10 ms). Under AddressSanitizer
+  // the code runs several times slower, on a machine that also runs other tests: the suite's C9
+  // verdict there says how the instrumented build performs, not Reflex (the normal build checks
+  // it). Every other row must match.
+  auto drop_c9 = [](std::string* s) {
+    const auto at = s->find("| C9 |");
+    if (at != std::string::npos) s->erase(at, s->find('\n', at) + 1 - at);
+  };
+  drop_c9(&table);
+  drop_c9(&suite);
+#endif
+  EXPECT_EQ(table, suite)
       << "README.md's claims table differs from summary.md's; copy the table under "
          "\"### Verdicts\" of out/summary.md into README.md";
 }
