@@ -528,7 +528,7 @@ std::vector<PaperFigure> WritePaperFigures(const std::vector<RunOutcome>& all, c
         p.lines.push_back(
             {t_sing, "singularity (minimum of α = 0)", true, render::PlotStyle::kDotted, kGrey});
       }
-      p.legend = render::LegendPosition::kTopRight;
+      p.legend = render::LegendPosition::kBest;
       w.Plot(&f, p, "fig8_m");
       std::string reading = "At the singularity (t = " + F("%.2f s", t_sing) + "): ";
       for (std::size_t k = 0; k < runs.size(); ++k) {
