@@ -368,9 +368,9 @@ TEST(SuiteMetrics, ScenarioDescriptionsStateTheirData) {
     ExpectStated(d, R"(cm and ([0-9.]+)° of deviation)",
                  chosen.Get("max_orientation_error") * 180.0 / M_PI);
     // The chosen defaults are that sweep point: paper_s1_relaxed's own relaxed run agrees.
-    EXPECT_NEAR(Find("paper_s1_relaxed", "preset_reflex-alpha_25000-relaxation_on")
-                    .Get("max_m_normalised"),
-                chosen.Get("max_m_normalised"), 1e-9);
+    EXPECT_NEAR(
+        Find("paper_s1_relaxed", "preset_reflex-alpha_25000-relaxation_on").Get("max_m_normalised"),
+        chosen.Get("max_m_normalised"), 1e-9);
   }
   {
     const std::string d = Description("self_collision");
