@@ -161,16 +161,12 @@ struct FixedLdlt {
     }
   }
 
-  // Xᵀ ← Xᵀ A⁻¹, i.e. the same solve on X = Xtᵀ, with Xt stored as it is (n × R).
+  // Xᵀ ← Xᵀ A⁻¹, i.e. the same solve on X = Xtᵀ, with Xt stored as it is (n × R): SolveInPlace
+  // on a transposed view (its row operations are column operations on Xt, no copy).
   template <typename Derived>
   void SolveInPlaceTransposed(Eigen::MatrixBase<Derived>& Xt) const {
-    for (int i = 1; i < R; ++i) {
-      for (int k = 0; k < i; ++k) Xt.col(i) -= L(i, k) * Xt.col(k);
-    }
-    for (int i = 0; i < R; ++i) Xt.col(i) *= d_inv[i];
-    for (int i = R - 2; i >= 0; --i) {
-      for (int k = i + 1; k < R; ++k) Xt.col(i) -= L(k, i) * Xt.col(k);
-    }
+    Eigen::Transpose<Derived> X(Xt.derived());
+    SolveInPlace(X);
   }
 };
 
