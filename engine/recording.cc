@@ -442,36 +442,48 @@ std::string SummaryJson(const RunSummary& s) {
 }
 
 std::string TimingCsv(const SimulationResult& r) {
-  std::string out = "t,solve_us,control_us,plant_us,monitor_us,tick_us\n";
+  std::string out = "t";
+  for (const TickPhase& phase : kTickPhases) {
+    out += ',';
+    out += phase.name;
+    out += "_us";
+  }
+  out += '\n';
   for (std::size_t k = 0; k < r.timing.size(); ++k) {
     const TickTiming& t = r.timing[k];
     Number(&out, r.ticks[k].t);
-    for (double v : {t.solve_s, t.control_s, t.plant_s, t.monitor_s, t.tick_s}) {
+    for (const TickPhase& phase : kTickPhases) {
       out += ',';
-      Number(&out, v * 1e6);
+      Number(&out, t.*phase.field * 1e6);
     }
     out += '\n';
   }
   return out;
 }
 
+std::array<TimeStats, kTickPhases.size()> PhaseStats(const SimulationResult& r) {
+  std::array<TimeStats, kTickPhases.size()> stats;
+  std::vector<double> v;
+  v.reserve(r.timing.size());
+  for (std::size_t p = 0; p < kTickPhases.size(); ++p) {
+    v.clear();
+    for (const TickTiming& t : r.timing) v.push_back(t.*kTickPhases[p].field);
+    stats[p] = Stats(v);
+  }
+  return stats;
+}
+
 std::string TimingJson(const SimulationResult& r) {
   Json j;
-  auto add = [&](const char* name, double TickTiming::*field) {
-    std::vector<double> v;
-    v.reserve(r.timing.size());
-    for (const TickTiming& t : r.timing) v.push_back(t.*field);
-    const TimeStats s = Stats(v);
-    const std::string base(name);
+  const std::array<TimeStats, kTickPhases.size()> stats = PhaseStats(r);
+  for (std::size_t p = 0; p < kTickPhases.size(); ++p) {
+    const TimeStats& s = stats[p];
+    const std::string base(kTickPhases[p].name);
     j.Field((base + "_median_us").c_str(), s.median * 1e6);
     j.Field((base + "_p99_us").c_str(), s.p99 * 1e6);
     j.Field((base + "_max_us").c_str(), s.max * 1e6);
-  };
-  add("solve", &TickTiming::solve_s);
-  add("control", &TickTiming::control_s);
-  add("plant", &TickTiming::plant_s);
-  add("monitor", &TickTiming::monitor_s);
-  add("tick", &TickTiming::tick_s);
+    j.Field((base + "_p99_over_median").c_str(), s.median > 0.0 ? s.p99 / s.median : 0.0);
+  }
   double total = 0.0;
   for (const TickTiming& t : r.timing) total += t.tick_s;
   j.Field("total_s", total);

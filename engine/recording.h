@@ -39,6 +39,7 @@
 /// summary.json: the run's figures (RunSummary), also byte-identical for identical runs.
 /// timing.csv / timing.json: wall-clock times (not deterministic, so kept apart).
 
+#include <array>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -134,9 +135,14 @@ std::string ObstaclesCsv(const Simulator& simulator);
 std::string JointEventsCsv(const Simulator& simulator);
 const char* ToString(JointLimitEvent::Kind kind);
 std::string SummaryJson(const RunSummary& summary);
-/// Wall times per tick, and their statistics.
+/// Wall times per tick, one column per phase of kTickPhases (µs).
 std::string TimingCsv(const SimulationResult& result);
+/// Per phase of kTickPhases: `<phase>_median_us`, `<phase>_p99_us`, `<phase>_max_us` and
+/// `<phase>_p99_over_median`; then `total_s`, the sum of the ticks' wall times.
 std::string TimingJson(const SimulationResult& result);
+/// Median (the ⌈n/2⌉-th smallest), p99 (the ⌈0.99 n⌉-th smallest) and maximum; zeros when empty.
 TimeStats Stats(std::vector<double> seconds);
+/// Stats() of every phase of kTickPhases over the run's ticks, in kTickPhases' order.
+std::array<TimeStats, kTickPhases.size()> PhaseStats(const SimulationResult& result);
 
 }  // namespace reflex::engine

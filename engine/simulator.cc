@@ -1,7 +1,9 @@
 #include "engine/simulator.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <sstream>
 #include <utility>
@@ -19,10 +21,6 @@ namespace reflex::engine {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double Seconds(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
-}
 
 // An obstacle displaced by `offset` from time `t_jump` on (the kObstacleJump fault).
 class JumpMotion final : public world::MotionLaw {
@@ -459,12 +457,21 @@ void Simulator::Measure(double t, unsigned* events) {
   qdot_good_ = qdot;
 }
 
+double Simulator::Now() const {
+  if (timing_clock_ == TimingClock::kThreadCpu) {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  }
+  return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+}
+
 bool Simulator::Step() {
   if (done_ || k_ >= num_ticks_) {
     done_ = true;
     return false;
   }
-  const Clock::time_point start = Clock::now();
+  const double start = Now();
   const double t = k_ * dt_;
   TickRecord& r = result_.ticks.emplace_back();
   TickTiming& timing = result_.timing.emplace_back();
@@ -476,14 +483,16 @@ bool Simulator::Step() {
   chain_->ForwardKinematics(q_meas_, &data_);
   world_->Update(data_);
   world_->SetObstaclesTime(t);
+  const double world_end = Now();
   world_->ComputeProximity(&pairs_);
   world_->MakeCollisionRows(data_, pairs_, &rows_);
+  const double distances_end = Now();
 
   const ik::TipReference reference = path_->Evaluate(t);
   const int num_rows = scenario_.obstacle_avoidance ? static_cast<int>(rows_.size()) : 0;
   const JointVector& command = controller_->Tick(t, q_meas_, reference, rows_.data(), num_rows);
   r.command = (r.events & kEventSafeStop) ? zero_ : command;
-  const Clock::time_point controlled = Clock::now();
+  const double controlled = Now();
 
   // Record the tick.
   r.q = q_meas_;
@@ -506,9 +515,9 @@ bool Simulator::Step() {
   UpdateJointZones(t, &r);
 
   // Integrate the plant over the tick with the command held.
-  const Clock::time_point plant_start = Clock::now();
+  const double plant_start = Now();
   const PlantStepStatus status = plant_->Step(r.command, dt_);
-  const Clock::time_point plant_end = Clock::now();
+  const double plant_end = Now();
   r.tau = plant_->tau();
   last_command_ = r.command;
   if (!status.ok()) {
@@ -521,11 +530,14 @@ bool Simulator::Step() {
   } else {
     CheckDensely(t, &r);
   }
-  const Clock::time_point end = Clock::now();
-  timing.control_s = Seconds(start, controlled);
-  timing.plant_s = Seconds(plant_start, plant_end);
-  timing.monitor_s = Seconds(plant_end, end);
-  timing.tick_s = Seconds(start, end);
+  const double end = Now();
+  timing.world_s = (world_end - start);
+  timing.distances_s = (distances_end - world_end);
+  timing.controller_s = (controlled - distances_end);
+  timing.record_s = (plant_start - controlled);
+  timing.plant_s = (plant_end - plant_start);
+  timing.check_s = (end - plant_end);
+  timing.tick_s = (end - start);
   ++k_;
   if (k_ >= num_ticks_ && !done_) {
     result_.completed = true;

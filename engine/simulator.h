@@ -147,14 +147,37 @@ struct TickRecord {
   std::array<ObstacleSample, kMaxRecordedObstacles> obstacles;
 };
 
-/// Wall times of one tick (not deterministic, so kept apart from TickRecord).
+/// Times of one tick (not deterministic, so kept apart from TickRecord), one per phase of Step();
+/// the phases add up to tick_s up to the clock reads between them. Wall-clock time by default,
+/// or the thread's CPU time (Simulator::set_timing_clock), which leaves out the time the thread
+/// waited preempted; solve_s is the controller's own wall-clock measurement in both cases.
 struct TickTiming {
-  double solve_s = 0.0;    ///< The controller's QP solves.
-  double control_s = 0.0;  ///< Steps 1–3 (measurement, world, distances, controller).
-  double plant_s = 0.0;    ///< Step 5.
-  double monitor_s = 0.0;  ///< Step 6.
-  double tick_s = 0.0;     ///< The whole tick, recording included.
+  double world_s = 0.0;       ///< Steps 1–2a: measurement, FK, world update, obstacles' motion.
+  double distances_s = 0.0;   ///< Step 2b: ComputeProximity and MakeCollisionRows.
+  double controller_s = 0.0;  ///< Step 3: the reference and IkController::Tick (solves included).
+  double solve_s = 0.0;       ///< Of controller_s, the QP solves.
+  double record_s = 0.0;      ///< Step 4: recording, obstacle and self distances, joint zones.
+  double plant_s = 0.0;       ///< Step 5.
+  double check_s = 0.0;       ///< Step 6: the between-tick safety check.
+  double tick_s = 0.0;        ///< The whole tick.
 };
+
+/// The phases of TickTiming by name, in the order of the tick (timing.csv, timing.json, the
+/// suite's phase table and the latency benchmark use this list).
+struct TickPhase {
+  const char* name;
+  double TickTiming::*field;
+};
+inline constexpr std::array<TickPhase, 8> kTickPhases = {{
+    {"world", &TickTiming::world_s},
+    {"distances", &TickTiming::distances_s},
+    {"controller", &TickTiming::controller_s},
+    {"solve", &TickTiming::solve_s},
+    {"record", &TickTiming::record_s},
+    {"plant", &TickTiming::plant_s},
+    {"check", &TickTiming::check_s},
+    {"tick", &TickTiming::tick_s},
+}};
 
 /// A dip below the security distance found by the dense check.
 struct SecurityViolation {
@@ -237,6 +260,12 @@ class Simulator {
   /// Number of ticks of the whole run.
   int num_ticks() const { return num_ticks_; }
 
+  /// The clock of TickTiming: wall-clock time (steady_clock; the default) or the calling
+  /// thread's CPU time (CLOCK_THREAD_CPUTIME_ID: a tick preempted by another process does not
+  /// look slow; each read is a system call, ~0.1–0.5 µs, against ~20 ns).
+  enum class TimingClock { kWall, kThreadCpu };
+  void set_timing_clock(TimingClock clock) { timing_clock_ = clock; }
+
  private:
   Simulator(const Scenario& scenario, bool reserve_records);
   void BuildWorld();
@@ -261,6 +290,8 @@ class Simulator {
   int num_ticks_ = 0;
   int k_ = 0;
   bool done_ = false;
+  TimingClock timing_clock_ = TimingClock::kWall;
+  double Now() const;  // in seconds, on timing_clock_
   ik::KinematicsData data_, monitor_data_;
   std::vector<world::ProximityPair> pairs_;
   std::vector<ik::CollisionRow> rows_;

@@ -529,16 +529,13 @@ RunOutcome RunOne(const engine::Scenario& s, const RunOptions& options, render::
     outcome.error = outcome.reason;
     outcome.summary.goal_reached = false;  // a run that did not complete claims no goal
   }
-  auto stats = [&](double engine::TickTiming::*field) {
-    std::vector<double> v;
-    v.reserve(r.timing.size());
-    for (const engine::TickTiming& t : r.timing) v.push_back(t.*field);
-    return engine::Stats(v);
-  };
-  outcome.tick = stats(&engine::TickTiming::tick_s);
-  outcome.solve = stats(&engine::TickTiming::solve_s);
-  outcome.plant = stats(&engine::TickTiming::plant_s);
-  outcome.monitor = stats(&engine::TickTiming::monitor_s);
+  outcome.phases = engine::PhaseStats(r);
+  for (std::size_t p = 0; p < engine::kTickPhases.size(); ++p) {
+    if (engine::kTickPhases[p].field == &engine::TickTiming::tick_s)
+      outcome.tick = outcome.phases[p];
+    if (engine::kTickPhases[p].field == &engine::TickTiming::solve_s)
+      outcome.solve = outcome.phases[p];
+  }
 
   // Writing: a file that cannot be written is an output error (the suite stops, exit 3).
   const fs::path partial = PartialFolder(options.out, s);

@@ -33,6 +33,7 @@
 ///    safe-stop fallback): the motion was ended by a safety reaction; the reason gives when.
 ///  - completed: it ran to its duration and its last tick was not a safety stop.
 
+#include <array>
 #include <cstddef>
 #include <filesystem>
 #include <functional>
@@ -126,7 +127,9 @@ struct RunOutcome {
   engine::Scenario scenario;
   std::shared_ptr<const RunSeries> series;  ///< Kept for suite-level figures (null if !ok).
   engine::RunSummary summary;
-  engine::TimeStats tick, solve, plant, monitor;
+  engine::TimeStats tick, solve;  ///< Wall time of the whole tick and of its QP solves.
+  /// Every phase of the tick, in engine::kTickPhases' order (the suite's phase table).
+  std::array<engine::TimeStats, engine::kTickPhases.size()> phases;
   double wall_s = 0.0;  ///< Simulation wall time (without files, plots, images).
   std::filesystem::path dir;
   std::vector<Frame> frames;       ///< Key frames written (frame.name + ".png").

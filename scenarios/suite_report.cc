@@ -170,6 +170,55 @@ std::string Html(const std::string& text) {
   return out;
 }
 
+constexpr const char* kPhaseIntro =
+    "Wall time of each phase of the control tick (engine::TickTiming), in µs: median / p99 / "
+    "max over the run's ticks. world: measurement, kinematics, world update and obstacle motion; "
+    "distances: proximity pairs and constraint rows; controller: the reference and the QP "
+    "controller (solve: its QP solves); record: the tick's records; plant: the plant's "
+    "integration over the tick; check: the between-tick safety check. Runs share the machine's "
+    "cores, so these are the suite's conditions, not a benchmark (see README, Benchmarks).";
+
+// The wall time of each phase of the tick per run (engine::kTickPhases; µs, "median / p99 /
+// max"), and the largest p99/median of the phases that take ≥ 1 µs at the median (a phase
+// of a few hundred nanoseconds has a p99 dominated by the clock and the scheduler). Failed
+// runs are left out: their timings cover an incomplete run.
+std::string PhaseTable(const std::vector<RunOutcome>& all, bool markdown) {
+  std::ostringstream t;
+  const char* open = markdown ? "| " : "<tr><td>";
+  const char* sep = markdown ? " | " : "</td><td>";
+  const char* close = markdown ? " |\n" : "</td></tr>\n";
+  if (markdown) {
+    t << "| scenario | run";
+    for (const engine::TickPhase& p : engine::kTickPhases) t << " | " << p.name;
+    t << " | worst p99/median |\n|---|---";
+    for (std::size_t p = 0; p < engine::kTickPhases.size(); ++p) t << "|---";
+    t << "|---|\n";
+  } else {
+    t << "<table><tr><th>scenario</th><th>run</th>";
+    for (const engine::TickPhase& p : engine::kTickPhases) t << "<th>" << p.name << "</th>";
+    t << "<th>worst p99/median</th></tr>\n";
+  }
+  for (const RunOutcome& o : all) {
+    if (!o.ok) continue;
+    t << open << (markdown ? o.scenario.name : Html(o.scenario.name)) << sep
+      << (markdown ? o.scenario.run : Html(o.scenario.run));
+    double worst = 0.0;
+    std::string worst_phase = "—";
+    for (std::size_t p = 0; p < engine::kTickPhases.size(); ++p) {
+      const engine::TimeStats& st = o.phases[p];
+      t << sep << Format("%.1f", st.median * 1e6) << " / " << Format("%.1f", st.p99 * 1e6) << " / "
+        << Format("%.0f", st.max * 1e6);
+      if (st.median >= 1e-6 && st.p99 / st.median > worst) {
+        worst = st.p99 / st.median;
+        worst_phase = engine::kTickPhases[p].name;
+      }
+    }
+    t << sep << (worst > 0.0 ? Format("%.2f", worst) + " (" + worst_phase + ")" : "—") << close;
+  }
+  if (!markdown) t << "</table>\n";
+  return t.str();
+}
+
 }  // namespace
 
 // m/m_max of a run at the tick nearest t.
@@ -471,7 +520,9 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
   }
   md << "\n### Scenario 1: peak of m and infeasible strict ticks against α\n\n"
      << AlphaSweepMarkdown(all) << "\n## All runs\n\n"
-     << RunsTable(all);
+     << RunsTable(all) << "\n## Tick phases\n\n"
+     << kPhaseIntro << "\n\n"
+     << PhaseTable(all, true);
 
   // report.html: the paper's reproduction first (claims, figures, its scenarios), then Reflex's
   // own scenarios; a table of contents links every part.
@@ -507,7 +558,7 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
   for (const std::string& name : own_names) {
     h << "<li><a href=\"#" << Html(name) << "\">" << Html(name) << "</a></li>";
   }
-  h << "</ol></li></ol></nav>\n";
+  h << "</ol></li>\n<li><a href=\"#phases\">Tick phases</a></li></ol></nav>\n";
 
   // The claims.
   h << "<h2 id=\"paper\">The paper's reproduction</h2>\n<h3 id=\"claims\">The claims, tested</h3>"
@@ -630,6 +681,8 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
   for (const std::string& name : paper_names) section(name);
   h << "<h2 id=\"reflex\">Reflex's own scenarios</h2>\n";
   for (const std::string& name : own_names) section(name);
+  h << "<h2 id=\"phases\">Tick phases</h2>\n<p>" << Html(kPhaseIntro) << "</p>\n"
+    << PhaseTable(all, false);
   if (!unresolved.empty()) {
     h << "<p class=\"not\">Description figures that could not be measured: ";
     for (const std::string& u : unresolved) h << Html(u) << "; ";

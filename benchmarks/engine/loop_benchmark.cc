@@ -165,9 +165,9 @@ void BM_Tick(benchmark::State& state, PlantKind plant_kind, int far) {
   auto harvest = [&]() {
     const SimulationResult& r = sim->result();
     for (const TickTiming& t : r.timing) {
-      control.push_back(t.control_s * 1e6);
+      control.push_back((t.world_s + t.distances_s + t.controller_s) * 1e6);
       plant.push_back(t.plant_s * 1e6);
-      monitor.push_back(t.monitor_s * 1e6);
+      monitor.push_back(t.check_s * 1e6);
       tick.push_back(t.tick_s * 1e6);
     }
     for (const TickRecord& t : r.ticks) rows += t.diagnostics.collision_rows;

@@ -296,6 +296,49 @@ TEST(CollisionWorldTest, BroadphaseCullingLeavesResultUnchanged) {
   EXPECT_LT(candidates, 200 * 7 * 60 / 2);
 }
 
+// ObstacleDistances() skips the narrowphase of arm geometries whose bounding box is farther from
+// the sphere's than the best distance so far: each obstacle's distance must still be the exact
+// minimum over all its pairs (ComputeAllPairs without a cut), with its witness points, for 60
+// spheres at random places (some overlapping the arm) over 200 random configurations.
+TEST(CollisionWorldTest, ObstacleDistancesAreTheExactMinimumOverThePairs) {
+  BaxterFixture f(0.3);
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Eigen::Vector3d> positions(60);
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    f.world.AddObstacle(SphereObstacle("s" + std::to_string(i), 0.03 + 0.05 * (u(rng) + 1),
+                                       std::make_unique<PointerMotion>(&positions[i])));
+  }
+  std::vector<ProximityPair> all;
+  std::vector<double> d(positions.size());
+  std::vector<Eigen::Vector3d> p_link(positions.size()), p_obstacle(positions.size());
+  int overlapping = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    f.SetQ(f.RandomQ(&rng));
+    for (auto& p : positions) p = Eigen::Vector3d(0.6 + 0.8 * u(rng), 0.5 + 0.9 * u(rng), u(rng));
+    f.world.SetObstaclesTime(0.01 * trial);
+    f.world.ObstacleDistances(d.data(), p_link.data(), p_obstacle.data());
+    f.world.ComputeAllPairs(std::numeric_limits<double>::infinity(), &all);
+    for (std::size_t o = 0; o < positions.size(); ++o) {
+      double best = std::numeric_limits<double>::infinity();
+      const ProximityPair* winner = nullptr;
+      for (const ProximityPair& p : all) {
+        if (p.kind != ProximityPair::kObstacle || p.other != static_cast<int>(o)) continue;
+        if (p.distance < best) {
+          best = p.distance;
+          winner = &p;
+        }
+      }
+      ASSERT_NE(winner, nullptr);
+      EXPECT_EQ(d[o], best) << "trial " << trial << ", obstacle " << o;
+      EXPECT_EQ(p_link[o], winner->p_BP1) << "trial " << trial << ", obstacle " << o;
+      EXPECT_EQ(p_obstacle[o], winner->p_BP2) << "trial " << trial << ", obstacle " << o;
+      overlapping += best < 0.0;
+    }
+  }
+  EXPECT_GT(overlapping, 0);  // penetrations are covered, where no box gap can prune
+}
+
 TEST(CollisionWorldTest, RowsCarryPointJacobianAndObstacleVelocity) {
   BaxterFixture f(0.5);
   f.SetQ(Neutral());
@@ -430,11 +473,15 @@ TEST(CollisionWorldTest, SelfCollisionPairsExcludeAdjacentBodies) {
 
 // SelfDistance() measures the self pairs whether or not they give rows: a world without
 // self-collision agrees with the minimum over a self-collision world's pairs (no obstacles).
+// SelfDistance() skips the narrowphase of pairs whose bounding boxes are farther apart than the
+// best distance so far: its minimum and its pair must still be the exact ones, on 1,000 random
+// configurations (some in self-contact: negative distances).
 TEST(CollisionWorldTest, SelfDistanceIsMeasuredWithoutSelfCollisionRows) {
   BaxterFixture with(0.3, /*self_collision=*/true), without(0.3, /*self_collision=*/false);
   std::mt19937 rng(11);
   std::vector<ProximityPair> all;
-  for (int trial = 0; trial < 100; ++trial) {
+  int in_contact = 0;
+  for (int trial = 0; trial < 1000; ++trial) {
     const Eigen::VectorXd q = with.RandomQ(&rng);
     with.SetQ(q);
     without.SetQ(q);
@@ -446,8 +493,15 @@ TEST(CollisionWorldTest, SelfDistanceIsMeasuredWithoutSelfCollisionRows) {
     EXPECT_EQ(with.world.SelfDistance(), best);
     EXPECT_EQ(closest.kind, ProximityPair::kSelf);
     EXPECT_EQ(closest.distance, best);
+    const bool pair_found = std::any_of(all.begin(), all.end(), [&](const ProximityPair& p) {
+      return p.distance == best && p.link_name == closest.link_name &&
+             p.other_name == closest.other_name;
+    });
+    EXPECT_TRUE(pair_found) << closest.link_name << " vs " << closest.other_name;
     EXPECT_EQ(without.world.MinimumDistance(), std::numeric_limits<double>::infinity());
+    in_contact += best < 0.0;
   }
+  EXPECT_GT(in_contact, 0);  // the campaign reaches self-contact, where no box gap can prune
 }
 
 TEST(CollisionWorldTest, BadOptionsNameTheField) {

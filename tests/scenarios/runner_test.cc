@@ -33,6 +33,7 @@
 #include "scenarios/command.h"
 #include "scenarios/frames.h"
 #include "scenarios/scenario_loader.h"
+#include "scenarios/suite_report.h"
 
 namespace reflex::suite {
 namespace {
@@ -118,6 +119,59 @@ TEST(RunnerTest, RecordsAreByteIdenticalWithOneOrTwoThreads) {
   for (const engine::TickRecord& k : replay->result().ticks)
     m.push_back(k.diagnostics.m_normalised);
   EXPECT_EQ(m, a[1].series->m_normalised);
+}
+
+// The tick's phases (engine::kTickPhases) in every run's timing.csv and timing.json and in the
+// suite's summary.md: the six consecutive phases tile the tick (the same clock reads end one and
+// start the next), the solves lie within the controller's phase, and each phase's statistics
+// are ordered (median ≤ p99 ≤ max).
+TEST(RunnerTest, TickPhasesTileTheTickAndAreSummarisedPerRun) {
+  const auto runs = Load();
+  RunOptions options;
+  options.out = Fresh("phases");
+  options.images = options.plots = false;
+  options.quiet = true;
+  const auto outcomes = RunAll(runs, options);
+  WriteSuiteReport(outcomes, options.out, 1.0, false, false);
+  const std::string md = Slurp(options.out / "summary.md");
+  const auto table = md.find("## Tick phases");
+  ASSERT_NE(table, std::string::npos) << md;
+  for (const RunOutcome& o : outcomes) {
+    ASSERT_TRUE(o.ok) << o.error;
+    EXPECT_NE(md.find("| " + o.scenario.name + " | " + o.scenario.run + " | ", table),
+              std::string::npos)
+        << o.scenario.run;
+    std::istringstream csv(Slurp(o.dir / "timing.csv"));
+    std::string line;
+    std::getline(csv, line);
+    EXPECT_EQ(line,
+              "t,world_us,distances_us,controller_us,solve_us,record_us,plant_us,check_us,tick_us");
+    int rows = 0;
+    while (std::getline(csv, line)) {
+      std::vector<double> v;
+      std::istringstream fields(line);
+      for (std::string f; std::getline(fields, f, ',');) v.push_back(std::stod(f));
+      ASSERT_EQ(v.size(), 9u) << line;
+      const double tiled = v[1] + v[2] + v[3] + v[5] + v[6] + v[7];
+      // 10 significant digits per value: the sum is exact to well under a nanosecond.
+      EXPECT_NEAR(tiled, v[8], 1e-3 + 1e-8 * v[8]) << line;
+      EXPECT_LE(v[4], v[3] + 1e-3) << line;  // solve within controller
+      for (std::size_t k = 1; k < v.size(); ++k) EXPECT_GE(v[k], 0.0) << line;
+      ++rows;
+    }
+    EXPECT_EQ(rows, o.summary.ticks);
+    const std::string json = Slurp(o.dir / "timing.json");
+    for (std::size_t p = 0; p < engine::kTickPhases.size(); ++p) {
+      const std::string name = engine::kTickPhases[p].name;
+      for (const char* suffix : {"_median_us", "_p99_us", "_max_us", "_p99_over_median"}) {
+        EXPECT_NE(json.find("\"" + name + suffix + "\""), std::string::npos) << name << suffix;
+      }
+      const engine::TimeStats& st = o.phases[p];
+      EXPECT_LE(st.median, st.p99) << name;
+      EXPECT_LE(st.p99, st.max) << name;
+    }
+    EXPECT_EQ(o.tick.max, o.phases.back().max);
+  }
 }
 
 TEST(RunnerTest, SecondRunReplacesTheFolderCleanlyAndLeavesNoPartialFolder) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <utility>
 
@@ -111,6 +112,36 @@ bool SignedDistance(const btCollisionObject& a, const btCollisionObject& b, doub
   result->p2 = collector.m_pointInWorld;
   result->p1 = result->p2 + result->n * result->distance;
   return true;
+}
+
+// An axis-aligned box holding an object's shape with its margin (Bullet's getAabb).
+struct Box {
+  btVector3 min, max;
+};
+
+Box BoxOf(const btCollisionObject& o) {
+  Box b;
+  o.getCollisionShape()->getAabb(o.getWorldTransform(), b.min, b.max);
+  return b;
+}
+
+// A lower bound of the distance SignedDistance() reports for two objects in boxes a and b: the
+// gap between the boxes (a point of one shape and a point of the other are at least that far
+// apart), or −∞ when the boxes touch (the shapes may then overlap by any depth). GJK stops
+// within its tolerance of the true distance, so the bound is lowered by kBoxBoundSlack.
+constexpr double kBoxBoundSlack = 1e-9;
+
+double BoxGapLowerBound(const Box& a, const Box& b) {
+  double squared = 0.0;
+  bool apart = false;
+  for (int k = 0; k < 3; ++k) {
+    const double gap = std::max(b.min[k] - a.max[k], a.min[k] - b.max[k]);
+    if (gap > 0.0) {
+      squared += gap * gap;
+      apart = true;
+    }
+  }
+  return apart ? std::sqrt(squared) - kBoxBoundSlack : -std::numeric_limits<double>::infinity();
 }
 
 }  // namespace
@@ -278,6 +309,10 @@ struct CollisionWorld::Impl {
   std::vector<std::vector<char>> excluded;  // [arm link][body link]
   std::vector<Geometry> arm;
   std::vector<Geometry> bodies;
+  // SelfDistance()'s boxes: the bodies' (they never move: set at construction) and the arm's
+  // (scratch, refreshed by every call; sized at construction so that no call allocates).
+  std::vector<Box> body_boxes;
+  mutable std::vector<Box> arm_boxes;
   std::vector<std::unique_ptr<Obstacle>> obstacles;
 
   std::map<std::string, int> pose_index;  // Link name → index into link_poses.
@@ -433,6 +468,9 @@ CollisionWorld::CollisionWorld(const RobotModel& model, const ik::KinematicChain
     m.AddObject(m.bodies[i].object.get(), kBodyObject, static_cast<int>(i), kBodyGroup,
                 m.options.self_collision ? kArmGroup : 0);
   }
+  m.body_boxes.clear();
+  for (const Impl::Geometry& b : m.bodies) m.body_boxes.push_back(BoxOf(*b.object));
+  m.arm_boxes.resize(m.arm.size());
   m.ReserveOutput();
   Update(data);
 }
@@ -606,46 +644,99 @@ double CollisionWorld::MinimumDistance(ProximityPair* closest) const {
 }
 
 double CollisionWorld::SelfDistance(ProximityPair* closest) const {
+  // The exact minimum over every arm × body pair that is not excluded, as the plain loop over
+  // the pairs in order would find it (the first pair in that order at the smallest distance),
+  // with the narrowphase run only on pairs whose box gap does not prove them farther than the
+  // best so far: the pair with the smallest gap first, as a seed, then every pair in order.
+  // Replacing on (distance, pair order) keeps the plain loop's choice among equal distances.
   const Impl& m = *impl_;
+  const std::size_t num_bodies = m.bodies.size();
+  for (std::size_t a = 0; a < m.arm.size(); ++a) m.arm_boxes[a] = BoxOf(*m.arm[a].object);
+  auto included = [&](std::size_t a, std::size_t b) {
+    return !m.excluded[m.arm[a].link][m.bodies[b].link];
+  };
   double best = std::numeric_limits<double>::infinity();
+  std::size_t best_index = std::numeric_limits<std::size_t>::max();  // a * num_bodies + b
   NarrowphaseResult r;
-  const Impl::Geometry* best_arm = nullptr;
-  int best_body = -1;
-  for (const Impl::Geometry& g : m.arm) {
-    for (std::size_t b = 0; b < m.bodies.size(); ++b) {
-      if (m.excluded[g.link][m.bodies[b].link]) continue;
-      if (SignedDistance(*g.object, *m.bodies[b].object, kNoCut, &r) && r.distance < best) {
-        best = r.distance;
-        best_arm = &g;
-        best_body = static_cast<int>(b);
+  auto evaluate = [&](std::size_t a, std::size_t b) {
+    const std::size_t index = a * num_bodies + b;
+    if (!SignedDistance(*m.arm[a].object, *m.bodies[b].object, kNoCut, &r)) return;
+    if (r.distance < best || (r.distance == best && index < best_index)) {
+      best = r.distance;
+      best_index = index;
+    }
+  };
+  // The seed: the included pair with the smallest box gap.
+  double seed_gap = std::numeric_limits<double>::infinity();
+  std::size_t seed = std::numeric_limits<std::size_t>::max();
+  for (std::size_t a = 0; a < m.arm.size(); ++a) {
+    for (std::size_t b = 0; b < num_bodies; ++b) {
+      if (!included(a, b)) continue;
+      const double gap = BoxGapLowerBound(m.arm_boxes[a], m.body_boxes[b]);
+      if (seed == std::numeric_limits<std::size_t>::max() || gap < seed_gap) {
+        seed_gap = gap;
+        seed = a * num_bodies + b;
       }
     }
   }
-  if (closest != nullptr && best_arm != nullptr) {
-    m.Fill(*best_arm, ProximityPair::kSelf, best_body, kNoCut, closest);
+  if (seed != std::numeric_limits<std::size_t>::max())
+    evaluate(seed / num_bodies, seed % num_bodies);
+  for (std::size_t a = 0; a < m.arm.size(); ++a) {
+    for (std::size_t b = 0; b < num_bodies; ++b) {
+      if (!included(a, b) || a * num_bodies + b == seed) continue;
+      // Its distance is at least the gap: beyond the best, it can neither win nor tie.
+      if (BoxGapLowerBound(m.arm_boxes[a], m.body_boxes[b]) > best) continue;
+      evaluate(a, b);
+    }
+  }
+  if (closest != nullptr && best_index != std::numeric_limits<std::size_t>::max()) {
+    m.Fill(m.arm[best_index / num_bodies], ProximityPair::kSelf,
+           static_cast<int>(best_index % num_bodies), kNoCut, closest);
   }
   return best;
 }
 
 void CollisionWorld::ObstacleDistances(double* distances, Eigen::Vector3d* p_link,
                                        Eigen::Vector3d* p_obstacle, int count) const {
+  // Per obstacle, the exact minimum over the arm's geometries as a plain loop in order finds it
+  // (the first geometry at the smallest distance), with the narrowphase skipped for geometries
+  // whose box gap proves them farther than the best so far (seeded with the smallest gap), as
+  // in SelfDistance().
   const Impl& m = *impl_;
   NarrowphaseResult r;
+  for (std::size_t a = 0; a < m.arm.size(); ++a) m.arm_boxes[a] = BoxOf(*m.arm[a].object);
   const std::size_t n = count < 0 ? m.obstacles.size()
                                   : std::min(m.obstacles.size(), static_cast<std::size_t>(count));
   for (std::size_t o = 0; o < n; ++o) {
+    const btCollisionObject& sphere = *m.obstacles[o]->object;
+    const Box box = BoxOf(sphere);
     double best = std::numeric_limits<double>::infinity();
-    const Impl::Geometry* best_arm = nullptr;
-    for (const Impl::Geometry& g : m.arm) {
-      if (SignedDistance(*g.object, *m.obstacles[o]->object, kNoCut, &r) && r.distance < best) {
-        best = r.distance;
-        best_arm = &g;
+    std::size_t best_arm = m.arm.size();
+    std::size_t seed = m.arm.size();
+    double seed_gap = std::numeric_limits<double>::infinity();
+    for (std::size_t a = 0; a < m.arm.size(); ++a) {
+      const double gap = BoxGapLowerBound(m.arm_boxes[a], box);
+      if (seed == m.arm.size() || gap < seed_gap) {
+        seed_gap = gap;
+        seed = a;
       }
     }
+    auto evaluate = [&](std::size_t a) {
+      if (!SignedDistance(*m.arm[a].object, sphere, kNoCut, &r)) return;
+      if (r.distance < best || (r.distance == best && a < best_arm)) {
+        best = r.distance;
+        best_arm = a;
+      }
+    };
+    if (seed < m.arm.size()) evaluate(seed);
+    for (std::size_t a = 0; a < m.arm.size(); ++a) {
+      if (a == seed || BoxGapLowerBound(m.arm_boxes[a], box) > best) continue;
+      evaluate(a);
+    }
     distances[o] = best;
-    if (p_link != nullptr && p_obstacle != nullptr && best_arm != nullptr) {
+    if (p_link != nullptr && p_obstacle != nullptr && best_arm < m.arm.size()) {
       ProximityPair pair;
-      m.Fill(*best_arm, ProximityPair::kObstacle, static_cast<int>(o), kNoCut, &pair);
+      m.Fill(m.arm[best_arm], ProximityPair::kObstacle, static_cast<int>(o), kNoCut, &pair);
       p_link[o] = pair.p_BP1;
       p_obstacle[o] = pair.p_BP2;
     }
