@@ -11,8 +11,13 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
 # ccache, when installed, is used as the compiler launcher; the base folder makes its hits
-# independent of where the checkout is.
+# independent of where the checkout is (paths on the command lines are rewritten relative to it,
+# and no absolute path is a macro: cmake/ReflexHelpers.cmake, reflex_path_definitions), and
+# CCACHE_NOHASHDIR lets the -g builds (sanitizer, fuzz) hit too: the debug information of an
+# object from the cache then names the build folder it was first compiled in (a sanitizer's
+# stack trace may show that folder; the file and line within the repository are right).
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
+export CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-true}
 
 # Debian 12 packages, per command. The main job needs only the first list; the tests add the test
 # frameworks and the independent implementations they check against; the CI stages add Google

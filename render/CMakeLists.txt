@@ -38,8 +38,8 @@ reflex_add_library(render_command SOURCES render_command.cc PUBLIC_DEPS reflex::
   PRIVATE_DEPS reflex::world)
 reflex_add_executable(reflex_render_cli SOURCES reflex_render_main.cc DEPS reflex::render_command)
 set_target_properties(reflex_render_cli PROPERTIES OUTPUT_NAME reflex_render)
-target_compile_definitions(reflex_render_cli PRIVATE
-  REFLEX_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets")
+reflex_path_definitions(reflex_render_cli
+  REFLEX_ASSET_DIR "${PROJECT_SOURCE_DIR}/assets")
 
 # reflex::plot: line plots of number series (render/plot.h) as PNG and SVG through PLplot's cairo
 # drivers. A target of its own, so that plotting needs neither OSMesa nor the world library: it

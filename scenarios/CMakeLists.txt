@@ -17,7 +17,8 @@ reflex_add_library(suite
     video_encoder.cc
   PUBLIC_DEPS reflex::engine reflex::render reflex::plot reflex::scenario
 )
-target_compile_definitions(reflex_suite PRIVATE REFLEX_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+reflex_path_definitions(reflex_suite
+  REFLEX_SCENARIO_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 find_package(Threads REQUIRED)
 target_link_libraries(reflex_suite PRIVATE Threads::Threads)
 
@@ -30,6 +31,6 @@ reflex_add_executable(reflex_find_start_pose SOURCES reflex_find_start_pose_main
 reflex_add_executable(reflex SOURCES reflex_main.cc DEPS reflex::suite)
 foreach(family paper_scenarios moving_obstacles)
   reflex_add_executable(reflex_${family} SOURCES ${family}_main.cc DEPS reflex::suite)
-  target_compile_definitions(reflex_${family} PRIVATE
-    REFLEX_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  reflex_path_definitions(reflex_${family}
+  REFLEX_SCENARIO_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 endforeach()

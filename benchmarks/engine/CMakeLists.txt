@@ -3,5 +3,5 @@ reflex_add_benchmark(reflex_loop_benchmark SOURCES loop_benchmark.cc DEPS reflex
 # Tail latency: p50/p99/max of every phase of the tick over a 10 s scenario file's run.
 reflex_add_benchmark(reflex_latency_benchmark SOURCES latency_benchmark.cc
   DEPS reflex::engine reflex::scenario)
-target_compile_definitions(reflex_latency_benchmark PRIVATE
-  REFLEX_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+reflex_path_definitions(reflex_latency_benchmark
+  REFLEX_SCENARIO_DIR "${PROJECT_SOURCE_DIR}/scenarios")

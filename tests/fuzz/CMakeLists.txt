@@ -32,9 +32,9 @@ if(REFLEX_BUILD_TESTS)
   endforeach()
   list(REMOVE_DUPLICATES deps)
   reflex_add_test(reflex_fuzz_regression_test SOURCES ${sources} DEPS ${deps} LABELS unit)
-  target_compile_definitions(reflex_fuzz_regression_test PRIVATE
-    REFLEX_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-    REFLEX_FUZZ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+  reflex_path_definitions(reflex_fuzz_regression_test
+  REFLEX_FUZZ_DIR "${CMAKE_CURRENT_SOURCE_DIR}"
+  REFLEX_FUZZ_SCENARIO_DIR "${PROJECT_SOURCE_DIR}/scenarios")
 endif()
 
 if(REFLEX_FUZZ)
@@ -44,9 +44,9 @@ if(REFLEX_FUZZ)
       SOURCES fuzz_main.cc fuzz_target.cc cli_sandbox.cc ${name}_fuzz.cc
       DEPS ${REFLEX_FUZZ_DEPS_${name}})
     target_link_options(reflex_fuzz_${name} PRIVATE -fsanitize=fuzzer)
-    target_compile_definitions(reflex_fuzz_${name} PRIVATE
-      REFLEX_FUZZ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios"
-      REFLEX_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets")
+    reflex_path_definitions(reflex_fuzz_${name}
+  REFLEX_FUZZ_SCENARIO_DIR "${PROJECT_SOURCE_DIR}/scenarios"
+  REFLEX_ASSET_DIR "${PROJECT_SOURCE_DIR}/assets")
     add_dependencies(reflex_fuzzers reflex_fuzz_${name})
   endforeach()
   # For reflex.sh: the target names, one a line.

@@ -16,8 +16,9 @@ set_tests_properties(metric_suite_run PROPERTIES FIXTURES_SETUP metric_suite
 
 add_executable(reflex_metric_test metric_test.cc)
 target_link_libraries(reflex_metric_test PRIVATE yaml-cpp Eigen3::Eigen GTest::gtest GTest::gtest_main)
-target_compile_definitions(reflex_metric_test PRIVATE REFLEX_METRIC_OUT="${REFLEX_METRIC_OUT}"
-  REFLEX_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+reflex_path_definitions(reflex_metric_test
+  REFLEX_METRIC_OUT "${REFLEX_METRIC_OUT}"
+  REFLEX_SCENARIO_DIR "${PROJECT_SOURCE_DIR}/scenarios")
 reflex_target_defaults(reflex_metric_test)
 gtest_discover_tests(reflex_metric_test DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS metric FIXTURES_REQUIRED metric_suite)
@@ -26,8 +27,9 @@ gtest_discover_tests(reflex_metric_test DISCOVERY_TIMEOUT 60
 # claims table against summary.md's.
 add_executable(reflex_claims_test claims_test.cc)
 target_link_libraries(reflex_claims_test PRIVATE yaml-cpp GTest::gtest GTest::gtest_main)
-target_compile_definitions(reflex_claims_test PRIVATE REFLEX_METRIC_OUT="${REFLEX_METRIC_OUT}"
-  REFLEX_README="${PROJECT_SOURCE_DIR}/README.md")
+reflex_path_definitions(reflex_claims_test
+  REFLEX_METRIC_OUT "${REFLEX_METRIC_OUT}"
+  REFLEX_README "${PROJECT_SOURCE_DIR}/README.md")
 reflex_target_defaults(reflex_claims_test)
 gtest_discover_tests(reflex_claims_test DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS metric FIXTURES_REQUIRED metric_suite)

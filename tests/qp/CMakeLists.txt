@@ -32,8 +32,8 @@ target_include_directories(qp_file_test PRIVATE ${PROJECT_SOURCE_DIR})
 
 reflex_add_test(qp_replay_test SOURCES qp_replay_test.cc DEPS reflex::qp_file LABELS unit)
 target_include_directories(qp_replay_test PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(qp_replay_test PRIVATE
-                           REFLEX_QP_REPLAY="$<TARGET_FILE:reflex_qp_replay>")
+reflex_path_definitions(qp_replay_test
+  REFLEX_QP_REPLAY "$<TARGET_FILE:reflex_qp_replay>")
 add_dependencies(qp_replay_test reflex_qp_replay)
 
 # Random-QP campaign (≥ 100,000 problems, ~10 s CPU in Release): statuses against ground truth

@@ -9,26 +9,28 @@ set(REFLEX_SNAPSHOT_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/snapshot_failures)
 
 add_library(reflex_render_snapshot_cases STATIC snapshot_cases.cc)
 target_link_libraries(reflex_render_snapshot_cases PUBLIC reflex::render reflex::world)
-target_compile_definitions(reflex_render_snapshot_cases PRIVATE
-  REFLEX_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets"
-  REFLEX_SNAPSHOT_DIR="${REFLEX_SNAPSHOT_DIR}"
-  REFLEX_SNAPSHOT_OUT_DIR="${REFLEX_SNAPSHOT_OUT_DIR}")
+reflex_path_definitions(reflex_render_snapshot_cases
+  REFLEX_ASSET_DIR "${PROJECT_SOURCE_DIR}/assets"
+  REFLEX_SNAPSHOT_DIR "${REFLEX_SNAPSHOT_DIR}"
+  REFLEX_SNAPSHOT_OUT_DIR "${REFLEX_SNAPSHOT_OUT_DIR}")
 reflex_target_defaults(reflex_render_snapshot_cases)
 
 reflex_add_test(reflex_render_test SOURCES render_test.cc
   DEPS reflex::render reflex::render_command reflex::world
   LABELS unit)
-target_compile_definitions(reflex_render_test PRIVATE
-  REFLEX_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+reflex_path_definitions(reflex_render_test
+  REFLEX_TEST_OUT_DIR "${CMAKE_CURRENT_BINARY_DIR}")
 
 # render/text.h: FreeType text, the caption font found through fontconfig.
 reflex_add_test(reflex_text_test SOURCES text_test.cc DEPS reflex::render LABELS unit)
-target_compile_definitions(reflex_text_test PRIVATE REFLEX_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+reflex_path_definitions(reflex_text_test
+  REFLEX_TEST_OUT_DIR "${CMAKE_CURRENT_BINARY_DIR}")
 
 # reflex::plot (render/plot.h); ReadPng comes from reflex::render. The demo figures land in
 # <build>/tests/render/plot_test/.
 reflex_add_test(reflex_plot_test SOURCES plot_test.cc DEPS reflex::plot reflex::render LABELS unit)
-target_compile_definitions(reflex_plot_test PRIVATE REFLEX_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+reflex_path_definitions(reflex_plot_test
+  REFLEX_TEST_OUT_DIR "${CMAKE_CURRENT_BINARY_DIR}")
 
 reflex_add_test(reflex_render_snapshot_test SOURCES snapshot_test.cc
   DEPS reflex_render_snapshot_cases LABELS snapshot)

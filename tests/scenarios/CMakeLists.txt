@@ -2,16 +2,17 @@
 # line and key path of the message), sweeps in product and zip modes, on the Baxter asset.
 reflex_add_test(reflex_scenario_loader_test SOURCES scenario_loader_test.cc
   DEPS reflex::scenario LABELS unit)
-target_compile_definitions(reflex_scenario_loader_test PRIVATE
-  REFLEX_SCENARIO_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+reflex_path_definitions(reflex_scenario_loader_test
+  REFLEX_SCENARIO_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # The runner and the reflex command: determinism across thread counts, atomic run folders, the
 # key frame rendered twice, bad input refused; run outcomes and exit codes, SIGINT/SIGTERM, a
 # killed run's leftovers, reruns, colliding names, a full disk (a tmpfs when run as root) and
 # /dev/full.
 reflex_add_test(reflex_runner_test SOURCES runner_test.cc DEPS reflex::suite LABELS unit)
-target_compile_definitions(reflex_runner_test PRIVATE REFLEX_COMMAND="$<TARGET_FILE:reflex>"
-  REFLEX_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+reflex_path_definitions(reflex_runner_test
+  REFLEX_COMMAND "$<TARGET_FILE:reflex>"
+  REFLEX_SCENARIO_DIR "${PROJECT_SOURCE_DIR}/scenarios")
 add_dependencies(reflex_runner_test reflex)
 
 # The runs' videos (video.mp4 through ffmpeg; ffprobe checks them): by default for moving
@@ -22,8 +23,8 @@ reflex_add_test(reflex_video_test SOURCES video_test.cc DEPS reflex::suite refle
 # reflex_render's command line: exit codes and messages, nothing written on bad input.
 reflex_add_test(reflex_render_cli_test SOURCES render_cli_test.cc DEPS reflex::render_command
   reflex::render LABELS unit)
-target_compile_definitions(reflex_render_cli_test PRIVATE
-  REFLEX_RENDER_COMMAND="$<TARGET_FILE:reflex_render_cli>")
+reflex_path_definitions(reflex_render_cli_test
+  REFLEX_RENDER_COMMAND "$<TARGET_FILE:reflex_render_cli>")
 add_dependencies(reflex_render_cli_test reflex_render_cli)
 
 # The controller presets and the controller.preset key.
@@ -33,15 +34,15 @@ reflex_add_test(reflex_preset_test SOURCES preset_test.cc DEPS reflex::scenario 
 # scenario files start there.
 reflex_add_test(reflex_start_pose_test SOURCES start_pose_test.cc
   DEPS reflex::start_pose reflex::scenario yaml-cpp LABELS unit)
-target_compile_definitions(reflex_start_pose_test PRIVATE
-  REFLEX_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+reflex_path_definitions(reflex_start_pose_test
+  REFLEX_SCENARIO_DIR "${PROJECT_SOURCE_DIR}/scenarios")
 
 # Scenario descriptions: placeholders for measured figures, and no stale literal figure in any
 # scenario file (scenarios/description.h).
 reflex_add_test(reflex_description_test SOURCES description_test.cc DEPS reflex::scenario
   LABELS unit)
-target_compile_definitions(reflex_description_test PRIVATE
-  REFLEX_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+reflex_path_definitions(reflex_description_test
+  REFLEX_SCENARIO_DIR "${PROJECT_SOURCE_DIR}/scenarios")
 
 # The paper's figures: runs named in words, every claim linked to its figures.
 reflex_add_test(reflex_paper_figures_test SOURCES paper_figures_test.cc DEPS reflex::suite
