@@ -147,7 +147,13 @@ IkController::IkController(const KinematicChain& chain, const ControllerOptions&
            QpSolver(NumVars(n_, 2), kTaskRows + options_.max_collision_rows + 1, options_.qp),
            QpSolver(NumVars(n_, 3), kTaskRows + options_.max_collision_rows + 1, options_.qp)}} {
   const int rows = kTaskRows + options_.max_collision_rows + 1;
-  for (int k = 0; k < 4; ++k) problems_[k].Resize(NumVars(n_, k), rows);
+  for (int k = 0; k < 4; ++k) {
+    problems_[k].Resize(NumVars(n_, k), rows);
+    warm_[k].rows.reserve(rows);
+    warm_[k].bounds.reserve(NumVars(n_, k));
+    solved_keys_[k].assign(options_.max_collision_rows, -1);
+  }
+  collision_key_.assign(options_.max_collision_rows, -1);
   J_.setZero(6, n_);
   grad_.setZero(n_);
   hessian_.setZero(n_, n_);
@@ -172,7 +178,9 @@ void IkController::Reset() {
   used_problem_ = kStrict;
 }
 
-const QpProblem& IkController::last_problem() const { return problems_[used_problem_]; }
+QpProblem IkController::last_problem() const {
+  return QpProblemView(problems_[used_problem_], num_rows_[used_problem_]).ToProblem();
+}
 
 void IkController::BuildCommon(const TipReference& reference, const CollisionRow* rows,
                                int num_rows, double t) {
@@ -278,6 +286,8 @@ void IkController::BuildCommon(const TipReference& reference, const CollisionRow
     collision_b_[slot] = o.collision_gain * ((d - ds - o.security_margin) / (di - ds) + phi) -
                          row.normal.dot(row.obstacle_velocity);
     collision_dist_[slot] = d;
+    // Keys ≥ 0 are the caller's pair ids; rows without one are keyed by their index, below 0.
+    collision_key_[slot] = row.id >= 0 ? row.id : -1 - r;
   }
   diagnostics_.collision_rows = num_collision_;
 
@@ -313,32 +323,59 @@ void IkController::FillProblem(ProblemKind kind, double slack_weight) {
     p.lb[n + 6] = 0.0;
     p.ub[n + 6] = kInf;
   }
-  // Rows: task, collision, floor.
-  p.A.setZero();
+  // Rows, only those in use: task, collision, floor (rows 0–5, 6 … 5 + c, 6 + c).
+  const int m = kTaskRows + num_collision_ + (floor_active_ ? 1 : 0);
+  num_rows_[kind] = m;
+  p.A.topRows(m).setZero();
   p.A.block(0, 0, kTaskRows, n) = J_;
   if (kind != kStrict) p.A.block(0, n, 6, 6).setIdentity();
   p.lbA.head(kTaskRows) = task_rhs_;
   p.ubA.head(kTaskRows) = task_rhs_;
-  const int R = o.max_collision_rows;
-  for (int r = 0; r < R; ++r) {
+  for (int r = 0; r < num_collision_; ++r) {
     const int row = kTaskRows + r;
+    p.A.row(row).head(n) = collision_A_.row(r);
+    if (kind == kSoft) p.A(row, n + 6) = -1.0;
     p.lbA[row] = -kInf;
-    if (r < num_collision_) {
-      p.A.row(row).head(n) = collision_A_.row(r);
-      if (kind == kSoft) p.A(row, n + 6) = -1.0;
-      p.ubA[row] = collision_b_[r];
-    } else {
-      p.ubA[row] = kInf;
-    }
+    p.ubA[row] = collision_b_[r];
   }
-  const int floor_row = kTaskRows + R;
   if (floor_active_) {
+    const int floor_row = kTaskRows + num_collision_;
     p.A.row(floor_row).head(n) = grad_.transpose();  // ∇mᵀ q̇ ≥ −λ (m − m_min)/T
     p.lbA[floor_row] = floor_lower_;
-  } else {
-    p.lbA[floor_row] = -kInf;
+    p.ubA[floor_row] = kInf;
   }
-  p.ubA[floor_row] = kInf;
+}
+
+const QpWarmStart& IkController::CarriedWarmStart(ProblemKind kind) {
+  // The last optimal solve's active set, mapped onto this tick's rows (see the header comment).
+  const QpWarmStart& last = solvers_[kind].active_set();
+  const std::vector<int>& keys = solved_keys_[kind];
+  const int last_collision =
+      static_cast<int>(last.rows.size()) - kTaskRows - (solved_floor_[kind] ? 1 : 0);
+  QpWarmStart& warm = warm_[kind];
+  const int m = num_rows_[kind];
+  warm.rows.resize(m);  // within the capacity reserved at construction
+  warm.bounds.assign(last.bounds.begin(), last.bounds.end());
+  for (int r = 0; r < kTaskRows; ++r) warm.rows[r] = last.rows[r];
+  for (int r = 0; r < num_collision_; ++r) {
+    const int key = collision_key_[r];
+    QpSide side = QpSide::kInactive;
+    if (r < last_collision && keys[r] == key) {
+      side = last.rows[kTaskRows + r];  // the common case: the same pairs in the same order
+    } else {
+      for (int j = 0; j < last_collision; ++j) {
+        if (keys[j] == key) {
+          side = last.rows[kTaskRows + j];
+          break;
+        }
+      }
+    }
+    warm.rows[kTaskRows + r] = side;
+  }
+  if (floor_active_) {
+    warm.rows[m - 1] = solved_floor_[kind] ? last.rows.back() : QpSide::kInactive;
+  }
+  return warm;
 }
 
 void IkController::SetConfiguredProblemIterationLimit(int max_iterations) {
@@ -361,12 +398,22 @@ bool IkController::SolveProblem(ProblemKind kind) {
     return false;
   }
   QpSolver& solver = solvers_[kind];
-  const QpWarmStart* warm = has_warm_start_[kind] ? &solver.active_set() : nullptr;
-  const QpResult result = solver.Solve(problems_[kind], warm);
+  const QpWarmStart* warm = has_warm_start_[kind] ? &CarriedWarmStart(kind) : nullptr;
+  const auto start = std::chrono::steady_clock::now();
+  const QpResult result = solver.Solve(QpProblemView(problems_[kind], num_rows_[kind]), warm);
+  diagnostics_.solve_time_s +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   diagnostics_.iterations += result.iterations;
   diagnostics_.qp_status = result.status;
   diagnostics_.active_constraints = result.num_active;
+  diagnostics_.qp_rows = num_rows_[kind];
   has_warm_start_[kind] = result.status == QpStatus::kOptimal;
+  if (has_warm_start_[kind]) {
+    // What the active set's rows refer to, for the next tick's CarriedWarmStart.
+    std::copy(collision_key_.begin(), collision_key_.begin() + num_collision_,
+              solved_keys_[kind].begin());
+    solved_floor_[kind] = floor_active_;
+  }
   if (result.status != QpStatus::kOptimal) return false;
   const auto x = solver.x();
   if (!x.allFinite()) return false;
@@ -410,7 +457,6 @@ void IkController::SafeStop() {
 const JointVector& IkController::Tick(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
                                       const TipReference& reference, const CollisionRow* rows,
                                       int num_rows) {
-  const auto start = std::chrono::steady_clock::now();
   diagnostics_ = TickDiagnostics{};
   bool finite = q.size() == n_ && q.allFinite() && std::isfinite(t) &&
                 reference.X_BT.matrix().allFinite() && reference.V.allFinite() && num_rows >= 0 &&
@@ -460,8 +506,6 @@ const JointVector& IkController::Tick(double t, const Eigen::Ref<const Eigen::Ve
   }
   if (!command_.allFinite()) SafeStop();
   previous_command_ = command_;
-  diagnostics_.solve_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return command_;
 }
 

@@ -38,12 +38,26 @@
 /// After the solve the command is checked against the bounds and rows it had to meet; a
 /// violation beyond `check_tolerance` is reported (TickDiagnostics::check_failed), never hidden.
 ///
+/// QP size: each tick's QP has exactly the rows it needs: the 6 task rows, one row per collision
+/// pair with d < d_i (at most max_collision_rows) and the floor row when the floor is on; no
+/// padding. The storage is allocated at construction for the largest case and only the rows in
+/// use are filled and solved (QpProblemView), so the size changes from tick to tick without
+/// allocation.
+///
+/// Warm start: each of the four problems is warm-started from the active set of its own last
+/// optimal solve, carried over row by row: task rows and bounds by position, the floor row if it
+/// was there, and each collision row by its pair (CollisionRow::id when ≥ 0, else its index in
+/// the caller's array), so a pair that enters or leaves the influence zone does not shift the
+/// others' sides. A new pair starts inactive. (Any warm start gives the same optimum; a good one
+/// saves iterations.)
+///
 /// Real time: Tick() does not allocate, throw or do I/O. The QP of the last tick is available
 /// through last_problem() for dumping by the caller.
 
 #include <array>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 
@@ -158,7 +172,8 @@ struct TickDiagnostics {
   QpStatus qp_status = QpStatus::kOptimal;     ///< Status of the solve whose x was used.
   QpStatus first_status = QpStatus::kOptimal;  ///< Status of the configured problem.
   int iterations = 0;                          ///< QP iterations over every solve of the tick.
-  int active_constraints = 0;
+  int active_constraints = 0;  ///< Working-set size of the last solve (rows and bounds).
+  int qp_rows = 0;             ///< General rows of the last QP solved (no padding), 0 if none.
   int collision_rows = 0;  ///< Rows with d ≤ d_i given to the QP.
   double min_distance = std::numeric_limits<double>::infinity();  ///< Over the rows given.
   double slack_norm = 0.0;                                        ///< |δ| (relaxed forms), else 0.
@@ -173,7 +188,9 @@ struct TickDiagnostics {
   bool check_failed = false;     ///< The command broke a constraint it had to meet.
   double check_violation = 0.0;  ///< Largest such violation.
   bool invalid_input = false;    ///< Non-finite q, reference or row: safe stop.
-  double solve_time_s = 0.0;     ///< Wall time of the QP solves (not deterministic).
+  /// Wall time of the tick's QP solves (every Solve call, fallbacks included; not the QP
+  /// assembly nor the derivatives) [s]. Not deterministic.
+  double solve_time_s = 0.0;
 };
 
 /// The tip reference at time t: pose X_BT_ref and twist V_ref = [v; ω] in B.
@@ -206,8 +223,9 @@ class IkController {
 
   const JointVector& command() const { return command_; }
   const TickDiagnostics& diagnostics() const { return diagnostics_; }
-  /// The QP whose solution was used on the last tick (for --dump-qp).
-  const QpProblem& last_problem() const;
+  /// A copy of the QP whose solution was used on the last tick, with exactly the rows solved
+  /// (for --dump-qp and tests). Allocates: not for the real-time loop.
+  QpProblem last_problem() const;
   const ControllerOptions& options() const { return options_; }
   const KinematicChain& chain() const { return chain_; }
   /// The tip pose at the q of the last tick.
@@ -219,6 +237,7 @@ class IkController {
   void BuildCommon(const TipReference& reference, const CollisionRow* rows, int num_rows, double t);
   void FillProblem(ProblemKind kind, double slack_weight);
   bool SolveProblem(ProblemKind kind);
+  const QpWarmStart& CarriedWarmStart(ProblemKind kind);
   double CheckCommand(ProblemKind kind) const;
   void SafeStop();
 
@@ -241,14 +260,21 @@ class IkController {
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic> collision_A_;
   Eigen::VectorXd collision_b_;
   Eigen::VectorXd collision_dist_;
+  std::vector<int> collision_key_;  // the pair of each collision row (see the file comment)
   int num_collision_ = 0;
   bool floor_active_ = false;
   double floor_lower_ = 0.0;
   double relax_weight_ = 0.0;
 
+  // Per problem kind: storage for the most rows, the rows in use this tick, and what the last
+  // optimal solve's active set refers to (its collision rows' pairs, whether it had the floor).
   std::array<QpProblem, 4> problems_;
+  std::array<int, 4> num_rows_{};
   std::array<QpSolver, 4> solvers_;
   std::array<bool, 4> has_warm_start_{};
+  std::array<QpWarmStart, 4> warm_;
+  std::array<std::vector<int>, 4> solved_keys_;
+  std::array<bool, 4> solved_floor_{};
   bool cut_configured_ = false;  // SetConfiguredProblemIterationLimit(0)
   int used_problem_ = kStrict;
 

@@ -152,6 +152,70 @@ void BM_QpSolverWarm(benchmark::State& state) {
   ReportCounters(state, iterations, active, solves, failures);
 }
 
+// The controller's QP before and after issue 16: every tick's QP had kPaddedRows rows (6 task,
+// 40 collision, 1 floor), the rows of pairs not in use and the floor row being all-zero with
+// infinite bounds; now only the rows in use are solved, as a view of the first rows of the same
+// storage (QpProblemView, leading dimension kPaddedRows, as in ik::IkController). Both variants
+// solve the same tick, warm-started from their own previous solve, alternately in one timing
+// loop, so that both see the same load: counters padded_ns and unpadded_ns (wall time per solve,
+// medians over repetitions with --benchmark_repetitions) and ratio = padded_ns / unpadded_ns.
+// The iteration counts and objectives of the two must agree (zero rows change nothing but the
+// work): `mismatches` counts ticks where they do not (0 expected).
+constexpr int kPaddedRows = 6 + 40 + 1;
+
+void BM_PaddingRatio(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int rows = static_cast<int>(state.range(1));
+  const std::vector<QpProblem> ticks = MakeIkSequence(n, rows, 42);
+  const int m = kTask + rows;
+  // The same ticks in kPaddedRows-row storage: zero rows after the first m.
+  std::vector<QpProblem> padded;
+  for (const QpProblem& p : ticks) {
+    QpProblem q;
+    q.Resize(n, kPaddedRows);
+    q.H = p.H;
+    q.g = p.g;
+    q.lb = p.lb;
+    q.ub = p.ub;
+    q.A.topRows(m) = p.A;
+    q.lbA.head(m) = p.lbA;
+    q.ubA.head(m) = p.ubA;
+    padded.push_back(std::move(q));
+  }
+  QpSolver padded_solver(n, kPaddedRows);
+  QpSolver unpadded_solver(n, kPaddedRows);
+  (void)padded_solver.Solve(padded.back());
+  (void)unpadded_solver.Solve(QpProblemView(padded.back(), m));
+  QpProblem work = padded.back();
+  double padded_s = 0, unpadded_s = 0, solves = 0, mismatches = 0, iterations = 0;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    work = padded[k];  // same sizes: no allocation
+    Clock::time_point t0 = Clock::now();
+    const QpResult a = padded_solver.Solve(work, &padded_solver.active_set());
+    Clock::time_point t1 = Clock::now();
+    benchmark::DoNotOptimize(a.objective);
+    padded_s += Seconds(t0, t1);
+    work = padded[k];
+    t0 = Clock::now();
+    const QpResult b =
+        unpadded_solver.Solve(QpProblemView(work, m), &unpadded_solver.active_set());
+    t1 = Clock::now();
+    benchmark::DoNotOptimize(b.objective);
+    unpadded_s += Seconds(t0, t1);
+    state.SetIterationTime(Seconds(t0, t1));
+    mismatches += (a.iterations != b.iterations || a.objective != b.objective || !a.ok());
+    iterations += b.iterations;
+    solves += 1;
+    k = (k + 1) % ticks.size();
+  }
+  state.counters["padded_ns"] = 1e9 * padded_s / solves;
+  state.counters["unpadded_ns"] = 1e9 * unpadded_s / solves;
+  state.counters["ratio"] = padded_s / unpadded_s;
+  state.counters["qp_iters"] = iterations / solves;
+  state.counters["mismatches"] = mismatches;
+}
+
 // The problem in ALGLIB's types, converted once outside the timed loop.
 struct AlglibProblem {
   alglib::real_2d_array H, A;
@@ -241,6 +305,8 @@ void IkSizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_QpSolverCold)->Apply(IkSizes)->UseManualTime();
 BENCHMARK(BM_QpSolverWarm)->Apply(IkSizes)->UseManualTime();
+BENCHMARK(BM_PaddingRatio)->Args({7, 14})->Args({13, 4})->Args({13, 14})->ArgNames({"n", "ineq_rows"})
+    ->UseManualTime();
 BENCHMARK(BM_AlglibDenseIpm)->Apply(IkSizes)->UseManualTime();
 BENCHMARK(BM_AlglibBleicWarm)->Apply(IkSizes)->UseManualTime();
 

@@ -60,6 +60,73 @@ struct QpProblem {
   bool Validate(std::string* error) const;
 };
 
+/// A read-only view of a QpProblem, or of its first rows, which is what QpSolver::Solve reads.
+/// It copies no data: its members refer to the problem's storage (A's rows keep the problem's
+/// leading dimension), so the problem must outlive the view and keep its sizes.
+///
+/// The first-rows form lets a caller keep one problem allocated at the largest number of rows it
+/// will ever need and solve, tick by tick, only the rows in use (ik::IkController does so: no
+/// padding rows, no allocation).
+struct QpProblemView {
+  using MatrixRef = Eigen::Ref<const Eigen::MatrixXd>;
+  using VectorRef = Eigen::Ref<const Eigen::VectorXd>;
+
+  /// The whole of @p problem, as it is (an inconsistent problem stays inconsistent, and the
+  /// solver says so). Implicit, so that a QpProblem is accepted wherever a view is.
+  QpProblemView(const QpProblem& problem)  // NOLINT(google-explicit-constructor)
+      : H(problem.H),
+        g(problem.g),
+        A(problem.A),
+        lbA(problem.lbA),
+        ubA(problem.ubA),
+        lb(problem.lb),
+        ub(problem.ub) {}
+
+  /// The first @p num_rows rows of @p problem (A, lbA and ubA), with all of H, g, lb and ub.
+  /// @pre 0 ≤ num_rows ≤ the number of rows of A, lbA and ubA (checked: num_rows is clamped
+  ///   into that range, so an out-of-range count can never read outside the storage; callers
+  ///   compare num_rows() with what they asked for if they cannot rule it out).
+  QpProblemView(const QpProblem& problem, int num_rows)
+      : H(problem.H),
+        g(problem.g),
+        A(problem.A.topRows(ClampRows(problem, num_rows))),
+        lbA(problem.lbA.head(ClampRows(problem, num_rows))),
+        ubA(problem.ubA.head(ClampRows(problem, num_rows))),
+        lb(problem.lb),
+        ub(problem.ub) {}
+
+  MatrixRef H;    ///< n × n.
+  VectorRef g;    ///< n.
+  MatrixRef A;    ///< m × n (outer stride: the viewed problem's row count).
+  VectorRef lbA;  ///< m.
+  VectorRef ubA;  ///< m.
+  VectorRef lb;   ///< n.
+  VectorRef ub;   ///< n.
+
+  int num_vars() const { return static_cast<int>(g.size()); }
+  int num_rows() const { return static_cast<int>(lbA.size()); }
+
+  /// A QpProblem holding a copy of the viewed data (allocates; for dumps and tests).
+  QpProblem ToProblem() const {
+    QpProblem p;
+    p.H = H;
+    p.g = g;
+    p.A = A;
+    p.lbA = lbA;
+    p.ubA = ubA;
+    p.lb = lb;
+    p.ub = ub;
+    return p;
+  }
+
+ private:
+  static Eigen::Index ClampRows(const QpProblem& problem, int num_rows) {
+    const Eigen::Index most =
+        std::min({problem.A.rows(), problem.lbA.size(), problem.ubA.size()});
+    return std::clamp<Eigen::Index>(num_rows, 0, most);
+  }
+};
+
 // ---------------------------------------------------------------------------------------------
 // Implementation (inline: the check is small and used by the solver and by file readers).
 

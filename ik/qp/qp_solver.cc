@@ -68,7 +68,7 @@ double KktResiduals::Max() const {
                   std::max(dual_feasibility, complementarity));
 }
 
-KktResiduals ComputeKktResiduals(const QpProblem& problem,
+KktResiduals ComputeKktResiduals(const QpProblemView& problem,
                                  const Eigen::Ref<const Eigen::VectorXd>& x,
                                  const Eigen::Ref<const Eigen::VectorXd>& y_rows,
                                  const Eigen::Ref<const Eigen::VectorXd>& y_bounds) {
@@ -145,6 +145,8 @@ void QpSolver::Reserve(int max_vars, int max_rows) {
   J_.setZero(nv, nv);
   R_.setZero(nv, nv);
   ext_.assign(nv, 0);
+  beg_.assign(nv, 0);
+  l_end_.assign(nv, 0);
   l_inv_diag_.setZero(nv);
   r_inv_diag_.setZero(nv);
   rot_c_.setZero(nv);
@@ -177,7 +179,7 @@ void QpSolver::Reserve(int max_vars, int max_rows) {
 
 // Cholesky of the lower triangle of H + shift·I into L_ (lower). Returns false when a pivot is
 // not positive (or NaN). Left-looking, column by column.
-bool QpSolver::Cholesky(const Eigen::MatrixXd& H, double shift, double* min_pivot) {
+bool QpSolver::Cholesky(const QpProblemView::MatrixRef& H, double shift, double* min_pivot) {
   const int n = n_;
   *min_pivot = kInf;
   for (int j = 0; j < n; ++j) {
@@ -186,9 +188,11 @@ bool QpSolver::Cholesky(const Eigen::MatrixXd& H, double shift, double* min_pivo
     lj[j] += shift;
     for (int k = 0; k < j; ++k) {
       const double* lk = &L_(0, k);
+      if (l_end_[k] <= j) continue;  // column k is zero from row j on
       const double ljk = lk[j];
       if (ljk == 0.0) continue;
-      for (int i = j; i < n; ++i) lj[i] -= lk[i] * ljk;
+      const int end = l_end_[k];
+      for (int i = j; i < end; ++i) lj[i] -= lk[i] * ljk;
     }
     const double pivot = lj[j];
     if (!(pivot > 0.0)) return false;
@@ -197,13 +201,18 @@ bool QpSolver::Cholesky(const Eigen::MatrixXd& H, double shift, double* min_pivo
     lj[j] = root;
     const double inv = 1.0 / root;
     l_inv_diag_[j] = inv;
-    for (int i = j + 1; i < n; ++i) lj[i] *= inv;
+    int end = j + 1;
+    for (int i = j + 1; i < n; ++i) {
+      lj[i] *= inv;
+      if (lj[i] != 0.0) end = i + 1;
+    }
+    l_end_[j] = end;
   }
   return true;
 }
 
-bool QpSolver::Factorize(const QpProblem& problem, QpResult* result) {
-  const Eigen::MatrixXd& H = problem.H;
+bool QpSolver::Factorize(const QpProblemView& problem, QpResult* result) {
+  const QpProblemView::MatrixRef& H = problem.H;
   const double scale = h_scale_;  // max(1, max |H_ij|), from InputIsValid
   double min_pivot = 0.0;
   if (!Cholesky(H, 0.0, &min_pivot) || min_pivot < options_.regularization * scale) {
@@ -220,27 +229,35 @@ void QpSolver::ComputeJ() {
   const int n = n_;
   // J = L⁻ᵀ (upper triangular). Row r of J is column r of L⁻¹, found by forward substitution
   // L z = e_r in axpy form (z is built in w_).
+  // Zeros of L (its column k ends at row l_end_[k]) are skipped, so a block-diagonal H (a
+  // diagonal slack block) costs only its blocks.
   double* z = w_.data();
+  for (int c = 0; c < n; ++c) beg_[c] = c;
   for (int r = 0; r < n; ++r) {
-    for (int i = 0; i < n; ++i) z[i] = 0.0;
+    for (int i = r; i < n; ++i) z[i] = 0.0;
     z[r] = 1.0;
     for (int k = r; k < n; ++k) {
+      if (z[k] == 0.0) continue;
       const double* lk = &L_(0, k);
       const double zk = z[k] * l_inv_diag_[k];
       z[k] = zk;
-      for (int i = k + 1; i < n; ++i) z[i] -= zk * lk[i];
+      const int end = l_end_[k];
+      for (int i = k + 1; i < end; ++i) z[i] -= zk * lk[i];
     }
     for (int c = 0; c < r; ++c) J_(r, c) = 0.0;
-    for (int c = r; c < n; ++c) J_(r, c) = z[c];
+    for (int c = r; c < n; ++c) {
+      J_(r, c) = z[c];
+      if (z[c] != 0.0 && beg_[c] == c) beg_[c] = std::min(beg_[c], r);
+    }
   }
-  // Column c of J has nonzeros in its first c + 1 rows only; RotateD and ComputeD use this.
+  // Column c of J has nonzeros in rows beg_[c] … c only; RotateD and ComputeD use this.
   for (int c = 0; c < n; ++c) ext_[c] = c + 1;
 }
 
 // The checks of QpProblem::Validate except the finiteness of A, which PrepareConstraints
 // checks while it computes the row norms; fused into few passes because Solve runs them on
 // every tick. Also sets h_scale_.
-bool QpSolver::InputIsValid(const QpProblem& p) {
+bool QpSolver::InputIsValid(const QpProblemView& p) {
   const Eigen::Index n = n_;
   const Eigen::Index m = m_;
   if (p.H.rows() != n || p.H.cols() != n || p.A.rows() != m || p.A.cols() != n ||
@@ -266,7 +283,7 @@ bool QpSolver::InputIsValid(const QpProblem& p) {
   if (!std::isfinite(sum) && !p.g.allFinite()) return false;
   h_scale_ = std::max(1.0, h_max);
   if (asymmetry > 1e-9 * h_scale_) return false;
-  auto bounds_ok = [](const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+  auto bounds_ok = [](const QpProblemView::VectorRef& lo, const QpProblemView::VectorRef& hi) {
     for (Eigen::Index i = 0; i < lo.size(); ++i) {
       // Rejects NaN on either side, lo > hi, lo = +inf and hi = −inf.
       if (!(lo[i] <= hi[i]) || lo[i] == kInf || hi[i] == -kInf) return false;
@@ -276,15 +293,17 @@ bool QpSolver::InputIsValid(const QpProblem& p) {
   return bounds_ok(p.lbA, p.ubA) && bounds_ok(p.lb, p.ub);
 }
 
-bool QpSolver::PrepareConstraints(const QpProblem& problem) {
+bool QpSolver::PrepareConstraints(const QpProblemView& problem) {
   const int n = n_;
   const int m = m_;
-  // The rows are used in place (a_, column-major with leading dimension m), scaled on the fly.
+  // The rows are used in place (a_, column-major with leading dimension lda_ ≥ m: a view of the
+  // first rows of a larger problem keeps that problem's), scaled on the fly.
   a_ = problem.A.data();
+  lda_ = m > 0 ? static_cast<std::ptrdiff_t>(problem.A.outerStride()) : 0;
   double* norm2 = row_inv_norm_.data();
   for (int i = 0; i < m; ++i) norm2[i] = 0.0;
   for (int j = 0; j < n; ++j) {
-    const double* aj = a_ + static_cast<std::ptrdiff_t>(j) * m;
+    const double* aj = a_ + static_cast<std::ptrdiff_t>(j) * lda_;
     for (int i = 0; i < m; ++i) norm2[i] += aj[i] * aj[i];
   }
   for (int i = 0; i < m; ++i) {
@@ -319,7 +338,7 @@ double QpSolver::NormalDot(int k, const double* v) const {
   if (k >= m_) return v[k - m_];
   const double* a = a_ + k;
   double sum = 0.0;
-  for (int j = 0; j < n_; ++j) sum += a[static_cast<std::ptrdiff_t>(j) * m_] * v[j];
+  for (int j = 0; j < n_; ++j) sum += a[static_cast<std::ptrdiff_t>(j) * lda_] * v[j];
   return sum * row_inv_norm_[k];
 }
 
@@ -335,12 +354,12 @@ void QpSolver::ComputeD(int k, double sign) {
   // Gather the scaled row into r_ (free here: r_ is recomputed after every ComputeD).
   double* a = r_.data();
   const double scale = sign * row_inv_norm_[k];
-  for (int j = 0; j < n; ++j) a[j] = a_[k + static_cast<std::ptrdiff_t>(j) * m_] * scale;
+  for (int j = 0; j < n; ++j) a[j] = a_[k + static_cast<std::ptrdiff_t>(j) * lda_] * scale;
   for (int c = 0; c < n; ++c) {
     const double* jc = &J_(0, c);
     const int e = ext_[c];
     double sum = 0.0;
-    for (int j = 0; j < e; ++j) sum += jc[j] * a[j];
+    for (int j = beg_[c]; j < e; ++j) sum += jc[j] * a[j];
     d[c] = sum;
   }
 }
@@ -380,10 +399,13 @@ double QpSolver::RotateD() {
     const double c = cs[k];
     const double s = sn[k];
     double* j1 = &J_(0, k);
+    const int b = std::min(beg_[q], beg_[k]);
     const int e = std::max(ext_[q], ext_[k]);
+    beg_[q] = b;
+    beg_[k] = b;
     ext_[q] = e;
     ext_[k] = e;
-    for (int i = 0; i < e; ++i) {
+    for (int i = b; i < e; ++i) {
       const double t0 = j0[i];
       const double t1 = j1[i];
       j0[i] = c * t0 + s * t1;
@@ -460,10 +482,13 @@ void QpSolver::DropFromWorkingSet(int position) {
     }
     double* j0 = &J_(0, c);
     double* j1 = &J_(0, c + 1);
+    const int first = std::min(beg_[c], beg_[c + 1]);
     const int e = std::max(ext_[c], ext_[c + 1]);
+    beg_[c] = first;
+    beg_[c + 1] = first;
     ext_[c] = e;
     ext_[c + 1] = e;
-    for (int i = 0; i < e; ++i) {
+    for (int i = first; i < e; ++i) {
       const double t0 = j0[i];
       const double t1 = j1[i];
       j0[i] = cs * t0 + sn * t1;
@@ -492,7 +517,7 @@ void QpSolver::ComputeWorkingSetPoint() {
     const double* ji = &J_(0, i);
     const double yi = w[i];
     const int e = ext_[i];
-    for (int j = 0; j < e; ++j) x[j] += ji[j] * yi;
+    for (int j = beg_[i]; j < e; ++j) x[j] += ji[j] * yi;
   }
   BackSolveR(q, w, u_.data());
   // One step of iterative refinement: when |x_unc| ≫ |x| (an ill-conditioned or regularised H)
@@ -512,7 +537,7 @@ void QpSolver::ComputeWorkingSetPoint() {
     const double* ji = &J_(0, i);
     const double yi = y[i];
     const int e = ext_[i];
-    for (int j = 0; j < e; ++j) x[j] += ji[j] * yi;
+    for (int j = beg_[i]; j < e; ++j) x[j] += ji[j] * yi;
   }
   BackSolveR(q, y, w);
   for (int i = 0; i < q; ++i) u_[i] += w[i];
@@ -568,7 +593,7 @@ void QpSolver::Refactorize() {
 }
 
 // The unboundedness test of qp_solver.h on the current (regularised, optimal) working set.
-bool QpSolver::IsUnbounded(const QpProblem& problem) {
+bool QpSolver::IsUnbounded(const QpProblemView& problem) {
   const int n = n_;
   const int q = q_;
   const double eps = options_.regularization * h_scale_;
@@ -582,7 +607,7 @@ bool QpSolver::IsUnbounded(const QpProblem& problem) {
   for (int c = q; c < n; ++c) {
     const double* jc = &J_(0, c);
     double sum = 0.0;
-    for (int i = 0; i < ext_[c]; ++i) sum += jc[i] * x[i];
+    for (int i = beg_[c]; i < ext_[c]; ++i) sum += jc[i] * x[i];
     z[c] = sum;
     z2 += sum * sum;
   }
@@ -603,7 +628,7 @@ bool QpSolver::IsUnbounded(const QpProblem& problem) {
       for (int c = first; c < n; ++c) {
         const double* jc = &J_(0, c);
         double sum = 0.0;
-        for (int i = 0; i < ext_[c]; ++i) sum += jc[i] * d[i];
+        for (int i = beg_[c]; i < ext_[c]; ++i) sum += jc[i] * d[i];
         z[c] = sum;
         z2 += sum * sum;
       }
@@ -613,7 +638,7 @@ bool QpSolver::IsUnbounded(const QpProblem& problem) {
       for (int c = first; c < n; ++c) {
         const double* jc = &J_(0, c);
         const double zc = z[c] * z_scale;
-        for (int i = 0; i < ext_[c]; ++i) d[i] += jc[i] * zc;
+        for (int i = beg_[c]; i < ext_[c]; ++i) d[i] += jc[i] * zc;
       }
       if (IsRecessionOfDecrease(problem, eps)) return true;
     }
@@ -624,7 +649,7 @@ bool QpSolver::IsUnbounded(const QpProblem& problem) {
 // Whether d_ (n entries) certifies unboundedness (see qp_solver.h): curvature dᵀHd ≤ ε |d|²,
 // slope (Hx + g)ᵀd = xᵀ(Hd) + gᵀd < 0, and no finite side of any constraint approached by more
 // than kRecessionTolerance · |d|.
-bool QpSolver::IsRecessionOfDecrease(const QpProblem& problem, double eps) const {
+bool QpSolver::IsRecessionOfDecrease(const QpProblemView& problem, double eps) const {
   const int n = n_;
   const double* d = d_.data();
   const double* x = x_.data();
@@ -634,7 +659,7 @@ bool QpSolver::IsRecessionOfDecrease(const QpProblem& problem, double eps) const
   double curvature = 0.0;
   double slope = 0.0;
   for (int j = 0; j < n; ++j) {
-    const double* hj = &problem.H(0, j);
+    const double* hj = problem.H.col(j).data();
     double hd = 0.0;
     for (int i = 0; i < n; ++i) hd += hj[i] * d[i];
     curvature += d[j] * hd;
@@ -663,7 +688,7 @@ int QpSolver::FindMostViolated(double* sign) {
   double* ax = ax_.data();
   for (int i = 0; i < m; ++i) ax[i] = 0.0;
   for (int j = 0; j < n; ++j) {
-    const double* aj = a_ + static_cast<std::ptrdiff_t>(j) * m;
+    const double* aj = a_ + static_cast<std::ptrdiff_t>(j) * lda_;
     const double xj = x_[j];
     for (int i = 0; i < m; ++i) ax[i] += aj[i] * xj;
   }
@@ -702,7 +727,7 @@ void QpSolver::ClearOutputs() {
   q_ = 0;
 }
 
-void QpSolver::FinishOutputs(const QpProblem& problem, QpResult* result, bool keep_point) {
+void QpSolver::FinishOutputs(const QpProblemView& problem, QpResult* result, bool keep_point) {
   const int n = n_;
   const int m = m_;
   if (keep_point && !x_.head(n).allFinite()) keep_point = false;
@@ -747,7 +772,7 @@ void QpSolver::FinishOutputs(const QpProblem& problem, QpResult* result, bool ke
   }
 }
 
-QpResult QpSolver::Solve(const QpProblem& problem, const QpWarmStart* warm_start) {
+QpResult QpSolver::Solve(const QpProblemView& problem, const QpWarmStart* warm_start) {
   QpResult result;
   const int n = problem.num_vars();
   const int m = problem.num_rows();
@@ -788,13 +813,13 @@ QpResult QpSolver::Solve(const QpProblem& problem, const QpWarmStart* warm_start
     for (int c = 0; c < n; ++c) {
       const double* jc = &J_(0, c);
       double sum = 0.0;
-      for (int i = 0; i <= c; ++i) sum += jc[i] * problem.g[i];
+      for (int i = beg_[c]; i <= c; ++i) sum += jc[i] * problem.g[i];
       t[c] = sum;
     }
     x_unc_.head(n).setZero();
     for (int c = 0; c < n; ++c) {
       const double* jc = &J_(0, c);
-      for (int i = 0; i <= c; ++i) x_unc_[i] -= jc[i] * t[c];
+      for (int i = beg_[c]; i <= c; ++i) x_unc_[i] -= jc[i] * t[c];
     }
     x_.head(n) = x_unc_.head(n);
   }
@@ -904,7 +929,7 @@ QpResult QpSolver::Solve(const QpProblem& problem, const QpWarmStart* warm_start
         const double step = t * dq;
         const double* jq = &J_(0, q_);
         const int e = ext_[q_];
-        for (int j = 0; j < e; ++j) x_[j] += step * jq[j];
+        for (int j = beg_[q_]; j < e; ++j) x_[j] += step * jq[j];
       }
       for (int i = 0; i < q_; ++i) u_[i] -= t * r_[i];
       u_p += t;

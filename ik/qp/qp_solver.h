@@ -72,6 +72,7 @@
 /// y > 0 when the lower side is active, y < 0 when the upper side is active, and any sign on an
 /// equality.
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -173,7 +174,7 @@ struct KktResiduals {
 ///  - complementarity = max_i (|y_i| |A_i|∞ / S) · (|slack of the side y_i points at| / D_i).
 /// Allocates temporaries; meant for tests and diagnostics, not for the control tick.
 /// @pre problem.Validate(nullptr), x has n entries, y_rows m, y_bounds n.
-KktResiduals ComputeKktResiduals(const QpProblem& problem,
+KktResiduals ComputeKktResiduals(const QpProblemView& problem,
                                  const Eigen::Ref<const Eigen::VectorXd>& x,
                                  const Eigen::Ref<const Eigen::VectorXd>& y_rows,
                                  const Eigen::Ref<const Eigen::VectorXd>& y_bounds);
@@ -208,7 +209,7 @@ class QpSolver {
   ///   of it from the previous tick; nullptr for a cold start. It is ignored if its sizes differ
   ///   from the problem's, and it may be any active set at all: it only speeds things up when it
   ///   is close to the optimal one. It may alias this solver's own active_set().
-  QpResult Solve(const QpProblem& problem, const QpWarmStart* warm_start = nullptr);
+  QpResult Solve(const QpProblemView& problem, const QpWarmStart* warm_start = nullptr);
 
   /// The returned point (n entries).
   Eigen::Ref<const Eigen::VectorXd> x() const { return x_.head(n_); }
@@ -230,10 +231,10 @@ class QpSolver {
   // State of one constraint (rows 0..m-1, then bounds m..m+n-1) during a solve.
   enum class Slot : std::int8_t { kFree, kActive, kRedundant, kIgnored };
 
-  bool Factorize(const QpProblem& problem, QpResult* result);
-  bool Cholesky(const Eigen::MatrixXd& H, double shift, double* min_pivot);
-  bool InputIsValid(const QpProblem& problem);
-  bool PrepareConstraints(const QpProblem& problem);
+  bool Factorize(const QpProblemView& problem, QpResult* result);
+  bool Cholesky(const QpProblemView::MatrixRef& H, double shift, double* min_pivot);
+  bool InputIsValid(const QpProblemView& problem);
+  bool PrepareConstraints(const QpProblemView& problem);
   double NormalDot(int k, const double* v) const;
   void ComputeD(int k, double sign);
   double RotateD();
@@ -246,10 +247,10 @@ class QpSolver {
   void MakeDualFeasible();
   bool RedundantEqualitiesHold() const;
   void Refactorize();
-  bool IsUnbounded(const QpProblem& problem);
-  bool IsRecessionOfDecrease(const QpProblem& problem, double eps) const;
+  bool IsUnbounded(const QpProblemView& problem);
+  bool IsRecessionOfDecrease(const QpProblemView& problem, double eps) const;
   int FindMostViolated(double* sign);
-  void FinishOutputs(const QpProblem& problem, QpResult* result, bool keep_point);
+  void FinishOutputs(const QpProblemView& problem, QpResult* result, bool keep_point);
   void ClearOutputs();
 
   QpSolverOptions options_;
@@ -270,11 +271,15 @@ class QpSolver {
   Eigen::VectorXd r_inv_diag_;  // 1 / R(i, i), i < q_
   Eigen::VectorXd rot_c_;       // Givens parameters of RotateD
   Eigen::VectorXd rot_s_;
-  // Column c of J_ may be nonzero in its first ext_[c] rows only (J_ starts upper triangular).
+  // Column c of J_ may be nonzero in rows beg_[c] … ext_[c] − 1 only (J_ starts upper
+  // triangular, and block diagonal when H is); column k of L_ in rows k … l_end_[k] − 1.
+  std::vector<int> beg_;
   std::vector<int> ext_;
+  std::vector<int> l_end_;
   // The rows of A, used in place during a solve (column-major, leading dimension m_), and
   // their inverse Euclidean norms (0 for an all-zero row).
   const double* a_ = nullptr;
+  std::ptrdiff_t lda_ = 0;
   Eigen::VectorXd row_inv_norm_;
   // Normalised bounds of every constraint (max_rows_ + max_vars_).
   Eigen::VectorXd lo_;
