@@ -198,6 +198,17 @@ RunSummary Summarise(const Simulator& simulator) {
       }
     }
   }
+  {
+    // The QP figures (RunSummary::QpFigures).
+    std::vector<double> iterations, rows, active;
+    for (const TickRecord& t : r.ticks) {
+      iterations.push_back(t.diagnostics.iterations);
+      rows.push_back(t.diagnostics.qp_rows);
+      active.push_back(t.diagnostics.active_constraints);
+    }
+    const TimeStats it = Stats(iterations), ro = Stats(rows), ac = Stats(active);
+    s.qp = {it.median, it.p99, ro.median, ro.max, ac.median, ac.max};
+  }
   if (!r.ticks.empty()) {
     s.mean_m_normalised = sum_m / static_cast<double>(r.ticks.size());
     const ik::TickDiagnostics& last = r.ticks.back().diagnostics;
@@ -256,7 +267,7 @@ void WriteTimeseriesCsv(const Simulator& simulator, std::ostream& stream) {
       ",m,m_normalised,hand_x,hand_y,hand_z,hand_qw,hand_qx,hand_qy,hand_qz,ref_x,ref_y,ref_z,"
       "ref_qw,ref_qx,ref_qy,ref_qz,position_error,orientation_error,slack_norm,min_distance,"
       "dense_min_distance,joint_margin,self_distance,qp_status,first_status,fallback,iterations,"
-      "collision_rows,events\n";
+      "collision_rows,qp_rows,qp_active,events\n";
   for (const TickRecord& t : r.ticks) {
     const ik::TickDiagnostics& d = t.diagnostics;
     Number(&out, t.t);
@@ -300,6 +311,7 @@ void WriteTimeseriesCsv(const Simulator& simulator, std::ostream& stream) {
     out += ',';
     out += ik::ToString(d.fallback);
     out += ',' + std::to_string(d.iterations) + ',' + std::to_string(d.collision_rows) + ',' +
+           std::to_string(d.qp_rows) + ',' + std::to_string(d.active_constraints) + ',' +
            std::to_string(t.events) + '\n';
     Drain(&out, stream);
   }
@@ -438,6 +450,13 @@ std::string SummaryJson(const RunSummary& s) {
   j.Field("max_joint_jerk", s.max_joint_jerk);
   j.Field("max_joint_speed_ratio", s.max_joint_speed_ratio);
   j.Field("max_iterations", s.max_iterations);
+  // The QP block (issue 16 item 5).
+  j.Field("qp_median_iterations", s.qp.median_iterations);
+  j.Field("qp_p99_iterations", s.qp.p99_iterations);
+  j.Field("qp_median_rows", s.qp.median_rows);
+  j.Field("qp_max_rows", s.qp.max_rows);
+  j.Field("qp_median_active", s.qp.median_active);
+  j.Field("qp_max_active", s.qp.max_active);
   return j.Finish();
 }
 

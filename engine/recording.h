@@ -9,7 +9,7 @@
 /// the scenario file). Every row has exactly as many fields as the header, for any number of
 /// joints and obstacles.
 ///
-/// timeseries.csv, one row per control tick, fixed width (4n + 30 fields for n joints, whatever
+/// timeseries.csv, one row per control tick, fixed width (4n + 32 fields for n joints, whatever
 /// the number of obstacles; SI units; angles in rad):
 ///   t; q_<joint> (measured), qdot_<joint> (measured), cmd_<joint> (the command held over the
 ///   tick), tau_<joint> (actuator torque, N·m); m, m_normalised (m / m_max); hand_x, hand_y,
@@ -19,9 +19,12 @@
 ///   at the tick), dense_min_distance (the dense check's minimum over (t, t + T]), joint_margin
 ///   (the dense check's smallest distance of a joint to its limit), self_distance (exact, from the
 ///   arm to the robot's other bodies, at the tick, with or without self-collision rows);
-///   qp_status (of the solve used), first_status (of the configured problem), fallback, iterations,
-///   collision_rows, events (TickEvent bits, decimal; 128: a joint entered its limit zone, 256: a
-///   joint was beyond its limit).
+///   qp_status (of the solve used), first_status (of the configured problem), fallback, iterations
+///   (QP iterations over the tick's solves), collision_rows, qp_rows (general rows of the last QP
+///   solved: 6 task rows, the collision rows, the floor row if on; no padding), qp_active (its
+///   working-set size, rows and bounds), events (TickEvent bits, decimal; 128: a joint entered its
+///   limit zone, 256: a joint was beyond its limit). The QP's solve time per tick is timing.csv's
+///   solve_us.
 /// obstacles.csv, long format: one row per recorded obstacle per tick,
 ///   t, obstacle (index in the scenario's list), name, x, y, z (centre, m), distance (exact, m).
 ///   With at most kMaxRecordedObstacles (16) obstacles every obstacle has a row at every tick;
@@ -114,6 +117,15 @@ struct RunSummary {
   double max_joint_jerk = 0.0;          ///< [rad/s³].
   double max_joint_speed_ratio = 0.0;   ///< max |q̇_cmd,i| / q̇_max,i.
   int max_iterations = 0;
+  /// The QP over the ticks (summary.json's qp_* block): nearest-rank median and 99th percentile
+  /// and the maximum of the iterations per tick, of the QP's rows (qp_rows) and of its
+  /// working-set size (qp_active). Deterministic; the solve times are in timing.json (solve_*).
+  struct QpFigures {
+    double median_iterations = 0.0, p99_iterations = 0.0;
+    double median_rows = 0.0, max_rows = 0.0;
+    double median_active = 0.0, max_active = 0.0;
+  };
+  QpFigures qp;
 };
 
 /// Computes the figures of a finished run.

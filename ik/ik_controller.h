@@ -174,7 +174,7 @@ struct TickDiagnostics {
   int iterations = 0;                          ///< QP iterations over every solve of the tick.
   int active_constraints = 0;  ///< Working-set size of the last solve (rows and bounds).
   int qp_rows = 0;             ///< General rows of the last QP solved (no padding), 0 if none.
-  int collision_rows = 0;  ///< Rows with d ≤ d_i given to the QP.
+  int collision_rows = 0;      ///< Rows with d ≤ d_i given to the QP.
   double min_distance = std::numeric_limits<double>::infinity();  ///< Over the rows given.
   double slack_norm = 0.0;                                        ///< |δ| (relaxed forms), else 0.
   double collision_violation = 0.0;  ///< The shared slack s of fallback 3 [m/s].

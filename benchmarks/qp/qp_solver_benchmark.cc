@@ -198,8 +198,7 @@ void BM_PaddingRatio(benchmark::State& state) {
     padded_s += Seconds(t0, t1);
     work = padded[k];
     t0 = Clock::now();
-    const QpResult b =
-        unpadded_solver.Solve(QpProblemView(work, m), &unpadded_solver.active_set());
+    const QpResult b = unpadded_solver.Solve(QpProblemView(work, m), &unpadded_solver.active_set());
     t1 = Clock::now();
     benchmark::DoNotOptimize(b.objective);
     unpadded_s += Seconds(t0, t1);
@@ -305,7 +304,11 @@ void IkSizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_QpSolverCold)->Apply(IkSizes)->UseManualTime();
 BENCHMARK(BM_QpSolverWarm)->Apply(IkSizes)->UseManualTime();
-BENCHMARK(BM_PaddingRatio)->Args({7, 14})->Args({13, 4})->Args({13, 14})->ArgNames({"n", "ineq_rows"})
+BENCHMARK(BM_PaddingRatio)
+    ->Args({7, 14})
+    ->Args({13, 4})
+    ->Args({13, 14})
+    ->ArgNames({"n", "ineq_rows"})
     ->UseManualTime();
 BENCHMARK(BM_AlglibDenseIpm)->Apply(IkSizes)->UseManualTime();
 BENCHMARK(BM_AlglibBleicWarm)->Apply(IkSizes)->UseManualTime();

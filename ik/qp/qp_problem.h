@@ -121,8 +121,7 @@ struct QpProblemView {
 
  private:
   static Eigen::Index ClampRows(const QpProblem& problem, int num_rows) {
-    const Eigen::Index most =
-        std::min({problem.A.rows(), problem.lbA.size(), problem.ubA.size()});
+    const Eigen::Index most = std::min({problem.A.rows(), problem.lbA.size(), problem.ubA.size()});
     return std::clamp<Eigen::Index>(num_rows, 0, most);
   }
 };

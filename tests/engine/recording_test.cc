@@ -150,10 +150,10 @@ TEST_P(RecordingTest, HeaderAndRowsAgreeAndNamesSurvive) {
                                           "not_convex", "invalid_input", "numerical_error",
                                           "unbounded"};
 
-  // timeseries.csv: fixed width, 4n + 30 fields, whatever the number of obstacles.
+  // timeseries.csv: fixed width, 4n + 32 fields, whatever the number of obstacles.
   const auto ts = ParseCsv(TimeseriesCsv(sim));
   ASSERT_EQ(ts.size(), r.ticks.size() + 1);
-  ASSERT_EQ(ts[0].size(), static_cast<std::size_t>(4 * n + 30));
+  ASSERT_EQ(ts[0].size(), static_cast<std::size_t>(4 * n + 32));
   const auto col = Columns(ts[0]);
   for (std::size_t k = 1; k < ts.size(); ++k) {
     ASSERT_EQ(ts[k].size(), ts[0].size()) << "row " << k;

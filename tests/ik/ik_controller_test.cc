@@ -304,6 +304,136 @@ TEST_F(IkControllerTest, KeepsTheElbowOutsideTheSecurityDistanceOfAStaticSphere)
   EXPECT_LT(Run(&blind, 2.5, {sphere}).min_distance, options.security_distance);
 }
 
+TEST_F(IkControllerTest, QpHasExactlyTheRowsInUseAndTheSolutionOfThePaddedQp) {
+  // Pairs at several distances, some beyond d_i = 0.15 m, changing from tick to tick, and the
+  // floor on: each QP has 6 task rows, one row per pair with d < d_i in the caller's order, and
+  // the floor row, nothing else. Its solution is that of the QP padded with all-zero rows of
+  // infinite bounds to the old fixed size (6 + max_collision_rows + 1), solved by a fresh solver
+  // from cold: 1e-9 rad/s, the solver's tolerances on a problem of unit scale.
+  ControllerOptions options;
+  options.alpha = 5000;
+  options.manipulability_floor = 1e-6;  // below m everywhere here: a row, never binding
+  IkController controller(chain_, options);
+  const Eigen::Vector3d elbow = ElbowAtStart();
+  Eigen::VectorXd q = q0_;
+  int ticks_with_rows = 0, row_counts_seen = 0, last_count = -1;
+  for (int k = 0; k < 60; ++k) {
+    const double t = 0.02 * k;
+    chain_.ForwardKinematics(q, &data_);
+    std::vector<CollisionRow> rows;
+    for (int o = 0; o < 5; ++o) {
+      // Spheres whose gaps to the elbow sweep through d_i at different times.
+      const double gap = 0.05 + 0.04 * o + 0.1 * std::sin(0.15 * k + o);
+      SphereObstacle sphere{elbow + Eigen::Vector3d(0, 0.18 + gap, 0.02 * o), {}, 0.08};
+      rows.push_back(PointRow(chain_, data_, 3, Eigen::Vector3d::Zero(), 0.1, sphere));
+      rows.back().id = 100 + o;
+    }
+    const JointVector cmd =
+        controller.Tick(t, q, path_.At(t), rows.data(), static_cast<int>(rows.size()));
+    const TickDiagnostics& d = controller.diagnostics();
+    // Some ticks fall back to the relaxed problem (the pairs block the path): the same rows.
+    ASSERT_NE(d.fallback, Fallback::kSafeStop) << "tick " << k;
+    std::vector<const CollisionRow*> in_use;
+    for (const CollisionRow& r : rows) {
+      if (r.distance < options.influence_distance) in_use.push_back(&r);
+    }
+    const int c = static_cast<int>(in_use.size());
+    ASSERT_EQ(d.collision_rows, c) << "tick " << k;
+    ASSERT_EQ(d.qp_rows, 6 + c + 1) << "tick " << k;
+    const QpProblem p = controller.last_problem();
+    ASSERT_EQ(p.num_rows(), d.qp_rows) << "tick " << k;
+    for (int r = 0; r < c; ++r) {
+      const Eigen::RowVectorXd a = -(in_use[r]->normal.transpose() * in_use[r]->J_p1);
+      EXPECT_LE((p.A.row(6 + r) - a).cwiseAbs().maxCoeff(), 1e-15) << "tick " << k;
+    }
+    // The floor row is last: ∇mᵀ q̇ ≥ a finite bound, no upper side.
+    EXPECT_TRUE(std::isfinite(p.lbA[6 + c])) << "tick " << k;
+    EXPECT_TRUE(std::isinf(p.ubA[6 + c])) << "tick " << k;
+    EXPECT_GT(p.A.row(6 + c).norm(), 0.0) << "tick " << k;
+    QpProblem padded;
+    const int padded_rows = 6 + options.max_collision_rows + 1;
+    padded.Resize(p.num_vars(), padded_rows);
+    padded.H = p.H;
+    padded.g = p.g;
+    padded.lb = p.lb;
+    padded.ub = p.ub;
+    padded.A.topRows(p.num_rows()) = p.A;
+    padded.lbA.head(p.num_rows()) = p.lbA;
+    padded.ubA.head(p.num_rows()) = p.ubA;
+    QpSolver fresh(p.num_vars(), padded_rows);
+    ASSERT_EQ(fresh.Solve(padded).status, QpStatus::kOptimal) << "tick " << k;
+    EXPECT_LE((fresh.x().head(7) - cmd).cwiseAbs().maxCoeff(), 1e-9) << "tick " << k;
+    ticks_with_rows += c > 0;
+    row_counts_seen += c != last_count;
+    last_count = c;
+    q += 0.01 * cmd;
+  }
+  // The test has teeth: rows were in use, and their number changed several times.
+  EXPECT_GT(ticks_with_rows, 20);
+  EXPECT_GT(row_counts_seen, 5);
+}
+
+TEST_F(IkControllerTest, WarmStartFollowsEachPairWhenTheRowSetChanges) {
+  // One pair binds (its row is active); then a new, non-binding pair comes first in the
+  // caller's list. The warm start follows the rows by pair id, so the active row keeps its side
+  // and the solve needs no iteration; keyed by position instead (rows without ids), the new row
+  // inherits the active side and the binding one must be found again. The optimum, hence the
+  // command, is the same either way. Relaxed, so that the binding pair cannot make the
+  // configured problem infeasible (no fallback: one problem, one warm start).
+  ControllerOptions options;
+  options.relaxation.enabled = true;
+  IkController by_id(chain_, options);
+  IkController by_index(chain_, options);
+  chain_.ForwardKinematics(q0_, &data_);
+  const double t = 1.0;  // mid-path: the hand moves at its fastest
+  // The elbow's velocity without obstacles; a pair whose normal opposes it at d = d_s + 2 mm
+  // (bound ξ · 2/120 mm/s ≈ 8 mm/s) binds if the elbow moves faster than that.
+  IkController free_run(chain_, options);
+  for (int k = 0; k < 10; ++k) free_run.Tick(t, q0_, path_.At(t), nullptr, 0);
+  Jacobian J;
+  const Eigen::Vector3d elbow = data_.X_BJ[3].translation();
+  chain_.PointJacobian(data_, 3, elbow, &J);
+  const Eigen::Vector3d v = J.topRows<3>() * free_run.command();
+  ASSERT_GT(v.norm(), 0.02) << "the elbow must move for a row to bind";
+  CollisionRow binding;
+  binding.distance = options.security_distance + options.security_margin + 2e-3;
+  binding.normal = -v.normalized();
+  binding.J_p1 = J.topRows<3>();
+  binding.id = 7;
+  CollisionRow newcomer = binding;
+  newcomer.distance = 0.14;  // inside d_i, in the smooth-activation band: a loose bound
+  newcomer.normal = v.normalized();
+  newcomer.id = 9;
+  auto without_ids = [](std::vector<CollisionRow> rows) {
+    for (CollisionRow& r : rows) r.id = -1;
+    return rows;
+  };
+  const std::vector<CollisionRow> before = {binding};
+  const std::vector<CollisionRow> after = {newcomer, binding};
+  for (int k = 0; k < 10; ++k) {
+    by_id.Tick(t, q0_, path_.At(t), before.data(), 1);
+    by_index.Tick(t, q0_, path_.At(t), without_ids(before).data(), 1);
+  }
+  ASSERT_EQ(by_id.diagnostics().fallback, Fallback::kNone);
+  ASSERT_EQ(by_id.diagnostics().iterations, 0) << "settled";
+  {
+    // The pair's row is active at the optimum (the test has teeth).
+    const QpProblem p = by_id.last_problem();
+    QpSolver fresh(p.num_vars(), p.num_rows());
+    ASSERT_EQ(fresh.Solve(p).status, QpStatus::kOptimal);
+    ASSERT_EQ(fresh.active_set().rows[6], QpSide::kUpper);
+  }
+  const JointVector a = by_id.Tick(t, q0_, path_.At(t), after.data(), 2);
+  const TickDiagnostics da = by_id.diagnostics();
+  const JointVector b = by_index.Tick(t, q0_, path_.At(t), without_ids(after).data(), 2);
+  const TickDiagnostics db = by_index.diagnostics();
+  EXPECT_EQ(da.qp_rows, 8);
+  EXPECT_EQ(db.qp_rows, 8);
+  EXPECT_EQ(da.iterations, 0);
+  EXPECT_GE(db.iterations, 1);
+  EXPECT_LE((a - b).cwiseAbs().maxCoeff(), 1e-12);
+}
+
 TEST_F(IkControllerTest, MovingSphereIsAvoidedUsingItsVelocity) {
   ControllerOptions options;
   IkController controller(chain_, options);

@@ -132,12 +132,17 @@ TEST(IkNoMallocTest, ControllerTickDoesNotAllocate) {
     rows[r].normal = Eigen::Vector3d(0, 1, 0);
     rows[r].obstacle_velocity = Eigen::Vector3d(0, -0.05, 0);
   }
+  for (int r = 0; r < 4; ++r) rows[r].id = 10 + r;
   double sum = 0.0;
   {
     NoMalloc guard;
     for (int k = 0; k < 20; ++k) {
-      sum += controller.Tick(0.01 * k, q, reference, rows.data(), 4).sum();
-      sum += fd_controller.Tick(0.01 * k, q, reference, rows.data(), 4).sum();
+      // The QP's row count changes from tick to tick (0 to 4 pairs given, one of them crossing
+      // d_i): its rows are resized within the storage reserved at construction.
+      const int given = k % 5;
+      rows[0].distance = 0.12 + 0.01 * (k % 7);
+      sum += controller.Tick(0.01 * k, q, reference, rows.data(), given).sum();
+      sum += fd_controller.Tick(0.01 * k, q, reference, rows.data(), given).sum();
     }
   }
   EXPECT_EQ(g_allocations.load(), 0);

@@ -63,7 +63,7 @@ void MakeUnboundedAlongFirstVariable(QpProblem* p) {
 }
 
 // Runs solver.Solve with both guards armed and returns the result; counts operator new calls.
-QpResult GuardedSolve(QpSolver* solver, const QpProblem& p, const QpWarmStart* warm,
+QpResult GuardedSolve(QpSolver* solver, const QpProblemView& p, const QpWarmStart* warm,
                       long* new_calls) {
   g_new_calls = 0;
   g_counting = true;
@@ -158,6 +158,35 @@ TEST(QpNoMallocTest, SolveDoesNotAllocate) {
                      QpStatus::kInvalidInput, QpStatus::kUnbounded}) {
     EXPECT_NE(std::find(seen.begin(), seen.end(), s), seen.end()) << ToString(s);
   }
+}
+
+// The controller's use: one problem allocated for the most rows, solved tick by tick as a view
+// of its first m rows, m changing (a cold start when it does, warm otherwise). No allocation,
+// and the view itself (Eigen::Ref onto blocks of the storage) copies nothing.
+TEST(QpNoMallocTest, SolvingTheFirstRowsOfALargerProblemDoesNotAllocate) {
+  std::mt19937_64 rng(5);
+  test::RandomQpSpec spec;
+  spec.n = 13;
+  spec.m = 47;
+  spec.num_equalities = 6;
+  const QpProblem storage = test::MakeRandomFeasibleQp(rng, spec);
+  QpSolver solver(13, 47);
+  int solved = 0;
+  for (int k = 0; k < 40; ++k) {
+    const int m = 6 + (k / 3) % 42;  // 6 … 47 rows, each count three ticks in a row
+    long calls = -1;
+    g_new_calls = 0;
+    g_counting = true;
+    Eigen::internal::set_is_malloc_allowed(false);
+    const QpProblemView view(storage, m);
+    g_counting = false;
+    Eigen::internal::set_is_malloc_allowed(true);
+    EXPECT_EQ(g_new_calls.load(), 0) << "the view, tick " << k;
+    const QpResult r = GuardedSolve(&solver, view, &solver.active_set(), &calls);
+    EXPECT_EQ(calls, 0) << "tick " << k;
+    solved += r.ok();
+  }
+  EXPECT_EQ(solved, 40);  // a feasible problem's first rows are feasible
 }
 
 }  // namespace

@@ -800,3 +800,78 @@ TEST(QpSolverTest, WarmStartOfWrongSizeIsIgnored) {
 
 }  // namespace
 }  // namespace reflex::ik
+
+namespace reflex::ik {
+namespace {
+
+// A view of the first m rows of a larger problem (the controller's storage) is solved exactly
+// as the compact m-row problem and as the problem padded with all-zero rows of infinite bounds:
+// the zero rows are ignored, the others are processed in the same order, so the three give
+// bitwise the same x, iterations and active set, cold and warm. Random IK-like problems with
+// equalities, two-sided rows and bounds.
+TEST(QpSolverTest, ViewOfTheFirstRowsSolvesLikeTheCompactAndThePaddedProblem) {
+  std::mt19937_64 rng(77);
+  constexpr int kStorageRows = 70;
+  QpSolver compact_solver(20, kStorageRows), view_solver(20, kStorageRows),
+      padded_solver(20, kStorageRows);
+  int optimal = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const test::RandomQpSpec spec = test::RandomIkSpec(rng);
+    const QpProblem compact = test::MakeRandomFeasibleQp(rng, spec);
+    const int n = compact.num_vars(), m = compact.num_rows();
+    QpProblem storage;  // compact in its first m rows, garbage after them
+    storage.Resize(n, kStorageRows);
+    storage.H = compact.H;
+    storage.g = compact.g;
+    storage.lb = compact.lb;
+    storage.ub = compact.ub;
+    storage.A.setConstant(std::numeric_limits<double>::quiet_NaN());
+    storage.A.topRows(m) = compact.A;
+    storage.lbA.head(m) = compact.lbA;
+    storage.ubA.head(m) = compact.ubA;
+    QpProblem padded = storage;  // zero rows of infinite bounds after the first m
+    padded.A.bottomRows(kStorageRows - m).setZero();
+    padded.lbA.tail(kStorageRows - m).setConstant(-kInf);
+    padded.ubA.tail(kStorageRows - m).setConstant(kInf);
+    const QpProblemView view(storage, m);
+    ASSERT_EQ(view.num_rows(), m);
+    ASSERT_EQ(view.num_vars(), n);
+    for (int pass = 0; pass < 2; ++pass) {  // cold, then warm from each one's own active set
+      const bool warm = pass == 1;
+      const QpWarmStart compact_ws = compact_solver.active_set();
+      const QpWarmStart view_ws = view_solver.active_set();
+      const QpWarmStart padded_ws = padded_solver.active_set();
+      const QpResult a = compact_solver.Solve(compact, warm ? &compact_ws : nullptr);
+      const QpResult b = view_solver.Solve(view, warm ? &view_ws : nullptr);
+      const QpResult c = padded_solver.Solve(padded, warm ? &padded_ws : nullptr);
+      ASSERT_EQ(a.status, b.status) << "trial " << trial;
+      ASSERT_EQ(a.status, c.status) << "trial " << trial;
+      EXPECT_EQ(a.iterations, b.iterations) << "trial " << trial;
+      EXPECT_EQ(a.iterations, c.iterations) << "trial " << trial;
+      EXPECT_TRUE(compact_solver.x() == view_solver.x()) << "trial " << trial;
+      EXPECT_TRUE(compact_solver.x() == padded_solver.x()) << "trial " << trial;
+      EXPECT_TRUE(compact_solver.y_rows() == view_solver.y_rows()) << "trial " << trial;
+      EXPECT_TRUE(compact_solver.y_rows() == padded_solver.y_rows().head(m)) << "trial " << trial;
+      EXPECT_TRUE(compact_solver.active_set().rows == view_solver.active_set().rows);
+      optimal += a.ok();
+    }
+  }
+  EXPECT_GT(optimal, 550);  // feasible by construction: optimal, so the comparison has teeth
+}
+
+TEST(QpSolverTest, ViewRowCountIsClampedIntoTheStorage) {
+  QpProblem p;
+  p.Resize(3, 5);
+  EXPECT_EQ(QpProblemView(p, 2).num_rows(), 2);
+  EXPECT_EQ(QpProblemView(p, 0).num_rows(), 0);
+  EXPECT_EQ(QpProblemView(p, 9).num_rows(), 5);
+  EXPECT_EQ(QpProblemView(p, -1).num_rows(), 0);
+  EXPECT_EQ(QpProblemView(p).num_rows(), 5);
+  const QpProblem copy = QpProblemView(p, 2).ToProblem();
+  EXPECT_EQ(copy.num_rows(), 2);
+  EXPECT_EQ(copy.A.rows(), 2);
+  EXPECT_TRUE(copy.Validate(nullptr));
+}
+
+}  // namespace
+}  // namespace reflex::ik
