@@ -128,10 +128,16 @@ void BM_QpSolverCold(benchmark::State& state) {
   ReportCounters(state, iterations, active, solves, failures);
 }
 
+// Warm over the sequence; with range(2) = 1 every tick has the first tick's H (the controller's
+// first-order QP, whose cost Q = I and slack weight do not change from tick to tick: the solver
+// then reuses its factorisation of H).
 void BM_QpSolverWarm(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const int rows = static_cast<int>(state.range(1));
-  const std::vector<QpProblem> ticks = MakeIkSequence(n, rows, 42);
+  std::vector<QpProblem> ticks = MakeIkSequence(n, rows, 42);
+  if (state.range(2) != 0) {
+    for (QpProblem& p : ticks) p.H = ticks.front().H;
+  }
   QpSolver solver(n, kTask + rows);
   (void)solver.Solve(ticks.back());
   std::size_t k = 0;
@@ -303,7 +309,16 @@ void IkSizes(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK(BM_QpSolverCold)->Apply(IkSizes)->UseManualTime();
-BENCHMARK(BM_QpSolverWarm)->Apply(IkSizes)->UseManualTime();
+void WarmSizes(benchmark::internal::Benchmark* b) {
+  for (int n : {7, 13}) {
+    for (int rows : {14, 40}) b->Args({n, rows, 0});
+  }
+  b->Args({7, 14, 1});
+  b->Args({13, 14, 1});
+  b->ArgNames({"n", "ineq_rows", "constant_H"});
+}
+
+BENCHMARK(BM_QpSolverWarm)->Apply(WarmSizes)->UseManualTime();
 BENCHMARK(BM_PaddingRatio)
     ->Args({7, 14})
     ->Args({13, 4})

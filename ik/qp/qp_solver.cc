@@ -129,6 +129,7 @@ void QpSolver::set_options(const QpSolverOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("QpSolverOptions: " + error);
   options_ = options;
+  factored_n_ = -1;  // the tolerances decide the factorisation
 }
 
 void QpSolver::Reserve(int max_vars, int max_rows) {
@@ -146,6 +147,10 @@ void QpSolver::Reserve(int max_vars, int max_rows) {
   R_.setZero(nv, nv);
   ext_.assign(nv, 0);
   beg_.assign(nv, 0);
+  beg0_.assign(nv, 0);
+  H_factored_.setZero(nv, nv);
+  J0_.setZero(nv, nv);
+  factored_n_ = -1;
   l_end_.assign(nv, 0);
   l_inv_diag_.setZero(nv);
   r_inv_diag_.setZero(nv);
@@ -213,6 +218,29 @@ bool QpSolver::Cholesky(const QpProblemView::MatrixRef& H, double shift, double*
 
 bool QpSolver::Factorize(const QpProblemView& problem, QpResult* result) {
   const QpProblemView::MatrixRef& H = problem.H;
+  const int n = n_;
+  // The same H as the last factorisation (bitwise, e.g. a controller's constant cost from tick
+  // to tick): its factors are reused, J from the copy of L⁻ᵀ kept then (the working-set updates
+  // of that solve rotated J_ itself). The results are bitwise those of a new factorisation.
+  if (factored_n_ == n) {
+    bool same = true;
+    for (int j = 0; j < n && same; ++j) {
+      const double* hj = H.col(j).data();
+      const double* cj = &H_factored_(0, j);
+      for (int i = j; i < n; ++i) same = same && hj[i] == cj[i];
+    }
+    if (same) {
+      for (int c = 0; c < n; ++c) {
+        for (int i = 0; i <= c; ++i) J_(i, c) = J0_(i, c);
+        for (int i = c + 1; i < n; ++i) J_(i, c) = 0.0;
+        beg_[c] = beg0_[c];
+        ext_[c] = c + 1;
+      }
+      result->regularized = factored_regularized_;
+      return true;
+    }
+  }
+  factored_n_ = -1;
   const double scale = h_scale_;  // max(1, max |H_ij|), from InputIsValid
   double min_pivot = 0.0;
   if (!Cholesky(H, 0.0, &min_pivot) || min_pivot < options_.regularization * scale) {
@@ -222,6 +250,15 @@ bool QpSolver::Factorize(const QpProblemView& problem, QpResult* result) {
     result->regularized = true;
   }
   ComputeJ();
+  // Keep what a solve with the same H needs: its lower triangle (InputIsValid has checked the
+  // symmetry), J = L⁻ᵀ and its sparsity, and whether it was regularised.
+  for (int j = 0; j < n; ++j) {
+    for (int i = j; i < n; ++i) H_factored_(i, j) = H(i, j);
+    for (int i = 0; i <= j; ++i) J0_(i, j) = J_(i, j);
+    beg0_[j] = beg_[j];
+  }
+  factored_regularized_ = result->regularized;
+  factored_n_ = n;
   return true;
 }
 

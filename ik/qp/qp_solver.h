@@ -276,6 +276,14 @@ class QpSolver {
   std::vector<int> beg_;
   std::vector<int> ext_;
   std::vector<int> l_end_;
+  // The last factorisation, reused by a solve whose H is bitwise the same (Factorize):
+  // the lower triangle of that H, J = L⁻ᵀ before any working-set update, its beg_, and
+  // whether H was regularised. factored_n_ < 0: none.
+  Eigen::MatrixXd H_factored_;
+  Eigen::MatrixXd J0_;
+  std::vector<int> beg0_;
+  bool factored_regularized_ = false;
+  int factored_n_ = -1;
   // The rows of A, used in place during a solve (column-major, leading dimension m_), and
   // their inverse Euclidean norms (0 for an all-zero row).
   const double* a_ = nullptr;

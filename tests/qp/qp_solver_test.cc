@@ -859,6 +859,52 @@ TEST(QpSolverTest, ViewOfTheFirstRowsSolvesLikeTheCompactAndThePaddedProblem) {
   EXPECT_GT(optimal, 550);  // feasible by construction: optimal, so the comparison has teeth
 }
 
+// The factorisation of H is reused when the next problem has bitwise the same H (a controller's
+// constant cost): the result must be bitwise that of a fresh solver, whatever came between
+// (other H, other sizes, a regularised or non-convex H, new options), cold and warm.
+TEST(QpSolverTest, ReusedFactorisationGivesBitwiseTheFreshResult) {
+  std::mt19937_64 rng(91);
+  QpSolver reusing(20, 60);
+  int reused = 0;
+  QpProblem previous;
+  for (int trial = 0; trial < 400; ++trial) {
+    const test::RandomQpSpec spec = test::RandomIkSpec(rng);
+    QpProblem p = test::MakeRandomFeasibleQp(rng, spec);
+    const int kind = trial % 5;
+    if (kind != 0 && previous.num_vars() > 0) {
+      // The previous H with new rows, bounds and g (feasible: x = 0 satisfies the rows here).
+      test::RandomQpSpec same = spec;
+      same.n = previous.num_vars();
+      p = test::MakeRandomFeasibleQp(rng, same);
+      p.H = previous.H;
+      ++reused;
+    }
+    if (kind == 3) p.H(0, 0) = 0.0, p.H.row(0).setZero(), p.H.col(0).setZero();  // semidefinite
+    if (kind == 4 && trial % 10 == 4) {
+      QpSolverOptions o;
+      o.max_iterations = 500;
+      reusing.set_options(o);
+    }
+    const QpWarmStart warm = reusing.active_set();
+    const bool sizes_match = static_cast<int>(warm.rows.size()) == p.num_rows() &&
+                             static_cast<int>(warm.bounds.size()) == p.num_vars();
+    for (const QpWarmStart* ws :
+         {static_cast<const QpWarmStart*>(nullptr), sizes_match ? &warm : nullptr}) {
+      QpSolver fresh(20, 60, reusing.options());
+      const QpResult a = reusing.Solve(p, ws);
+      const QpResult b = fresh.Solve(p, ws);
+      ASSERT_EQ(a.status, b.status) << "trial " << trial;
+      EXPECT_EQ(a.iterations, b.iterations) << "trial " << trial;
+      EXPECT_EQ(a.regularized, b.regularized) << "trial " << trial;
+      EXPECT_TRUE(reusing.x() == fresh.x()) << "trial " << trial;
+      EXPECT_TRUE(reusing.y_rows() == fresh.y_rows()) << "trial " << trial;
+      EXPECT_TRUE(reusing.y_bounds() == fresh.y_bounds()) << "trial " << trial;
+    }
+    previous = p;
+  }
+  EXPECT_GT(reused, 300);
+}
+
 TEST(QpSolverTest, ViewRowCountIsClampedIntoTheStorage) {
   QpProblem p;
   p.Resize(3, 5);
