@@ -2,6 +2,8 @@
 // Baxter's left arm, with 0, 4 and 20 collision rows, for the paper's variants: exact and
 // finite-difference gradient, first and second order. Run build/benchmarks/ik/
 // reflex_controller_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// Counters per tick, from the controller's diagnostics: solve_ns (wall time of the QP solves
+// alone), qp_iters, qp_rows (the QP's rows: 6 task + the collision rows in use, no padding).
 
 #include <vector>
 
@@ -34,6 +36,7 @@ void RunTicks(benchmark::State& state, ControllerOptions options) {
   std::vector<CollisionRow> rows(num_rows);
   Jacobian J;
   int k = 0;
+  double solve_s = 0.0, iterations = 0.0, qp_rows = 0.0;
   for (auto _ : state) {
     const double t = 0.01 * (k % 200);
     TipReference ref;
@@ -54,12 +57,20 @@ void RunTicks(benchmark::State& state, ControllerOptions options) {
     state.ResumeTiming();
     const JointVector& cmd = controller.Tick(t, q, ref, rows.data(), num_rows);
     benchmark::DoNotOptimize(cmd.data());
+    const TickDiagnostics& d = controller.diagnostics();
+    solve_s += d.solve_time_s;
+    iterations += d.iterations;
+    qp_rows += d.qp_rows;
     q += 0.01 * cmd;
     if (++k % 200 == 0) {
       q << 0.3, -0.55, -0.4, 0.9, 0.3, 1.0, 0.2;
       controller.Reset();
     }
   }
+  const double ticks = static_cast<double>(state.iterations());
+  state.counters["solve_ns"] = 1e9 * solve_s / ticks;
+  state.counters["qp_iters"] = iterations / ticks;
+  state.counters["qp_rows"] = qp_rows / ticks;
 }
 
 void BM_Tick_ExactFirstOrder(benchmark::State& state) { RunTicks(state, {}); }
