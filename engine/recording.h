@@ -117,9 +117,10 @@ struct RunSummary {
   double max_joint_jerk = 0.0;          ///< [rad/s³].
   double max_joint_speed_ratio = 0.0;   ///< max |q̇_cmd,i| / q̇_max,i.
   int max_iterations = 0;
-  /// The QP over the ticks (summary.json's qp_* block): nearest-rank median and 99th percentile
-  /// and the maximum of the iterations per tick, of the QP's rows (qp_rows) and of its
-  /// working-set size (qp_active). Deterministic; the solve times are in timing.json (solve_*).
+  /// The QP over the ticks (summary.json's qp_* block, nearest-rank statistics as Stats): the
+  /// median and 99th percentile of the iterations per tick (their maximum is max_iterations),
+  /// the median and maximum of the QP's rows (qp_rows) and of its working-set size (qp_active).
+  /// Deterministic; the solve times are in timing.json (solve_*).
   struct QpFigures {
     double median_iterations = 0.0, p99_iterations = 0.0;
     double median_rows = 0.0, max_rows = 0.0;
