@@ -1,5 +1,7 @@
 #include "engine/simulator.h"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -269,7 +271,8 @@ TEST(SimulatorLimitsTest, MasslessLinksAreRefusedAtSetUpNotAtTheFirstTick) {
       std::regex_replace(text.str(), std::regex("<mass value=\"[^\"]*\""), "<mass value=\"0\"");
   urdf = std::regex_replace(urdf, std::regex("(i[xyz][xyz])=\"[^\"]*\""), "$1=\"0\"");
   ASSERT_NE(urdf, text.str());
-  const std::string path = ::testing::TempDir() + "/reflex_massless_baxter.urdf";
+  const std::string path =
+      ::testing::TempDir() + "/reflex_massless_baxter_" + std::to_string(::getpid()) + ".urdf";
   std::ofstream(path) << urdf;
   Scenario s = BaxterLiftScenario(PlantKind::kRigid);
   EXPECT_NO_THROW(Simulator::Check(s));

@@ -3,6 +3,8 @@
 // joint), an output that cannot be written exits 3 naming the path, and nothing is written in
 // either case; a good command line writes the PNG at the size asked for.
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -19,7 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path Fresh(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("reflex_render_cli_" + name);
+  const fs::path dir = fs::path(::testing::TempDir()) /
+                       ("reflex_render_cli_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

@@ -75,7 +75,8 @@ std::vector<engine::Scenario> Load() {
 }
 
 fs::path Fresh(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("reflex_runner_" + name);
+  const fs::path dir =
+      fs::path(::testing::TempDir()) / ("reflex_runner_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;
 }

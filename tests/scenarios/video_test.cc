@@ -76,7 +76,8 @@ std::vector<engine::Scenario> Load(const std::string& text) {
 }
 
 fs::path Fresh(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("reflex_video_" + name);
+  const fs::path dir =
+      fs::path(::testing::TempDir()) / ("reflex_video_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;
 }
