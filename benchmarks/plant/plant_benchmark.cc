@@ -2,6 +2,8 @@
 // ships without its headers in Debian 12's libbullet-extras-dev, so KDL is the side-by-side
 // reference) and one 10 ms plant step (rigid and series-elastic) on Baxter's left arm.
 
+#include <algorithm>
+#include <ctime>
 #include <random>
 #include <string>
 
@@ -156,25 +158,38 @@ void RunPlantTick(benchmark::State& state, PlantType* plant, bool changing) {
                                                       benchmark::Counter::kAvgIterations);
 }
 
-// One 10 ms step of a CVODE plant; arguments: command changing (0/1) and the configuration,
-// cumulative: 0 the old defaults (rtol 1e-8, atol 1e-10 on every state, difference-quotient
-// Jacobian, CVODE's initial step), 1 + the analytic Jacobian, 2 + the default tolerances and
-// initial step (rtol 1e-6, atol 1e-8 rad / 1e-6 rad/s, h0 = 0.1 ms), 3 + the servo-response
-// predictor (rigid only): the defaults.
-template <typename PlantType>
-void RunDynamicPlantStep(benchmark::State& state) {
+// The plant options of a configuration, cumulative: 0 the oldest defaults (rtol 1e-8, atol 1e-10
+// on every state, difference-quotient Jacobian, CVODE's initial step), 1 + the analytic
+// Jacobian, 2 + the tolerances and initial step of 2026-12-16 (rtol 1e-6, atol 1e-8 rad /
+// 1e-6 rad/s, h0 = 0.1 ms), 3 + the servo-response predictor (rigid only; the previous
+// defaults: CVODE restarted at every command change, SUNDIALS' dense LU), 4 today's defaults
+// (rigid: continuation across command changes; both: the structured linear solver, rate
+// tolerance 3e-7 rad/s).
+DynamicPlantOptions ConfigOptions(int config) {
   DynamicPlantOptions options;
   options.nominal_q = Neutral();
-  const int config = static_cast<int>(state.range(1));
+  if (config >= 4) return options;
   if (config < 2) {
     options.cvode.relative_tolerance = 1e-8;
     options.cvode.absolute_tolerance = 1e-10;
     options.rate_tolerance_factor = 1.0;
     options.cvode.initial_step = 0.0;
+  } else {
+    options.rate_tolerance_factor = 100.0;
   }
   options.cvode.use_system_jacobian = config >= 1;
   options.servo_response_predictor = config >= 3;
-  PlantType plant(world::LoadChainFromUrdf(UrdfPath()), options);
+  options.continue_across_command_changes = false;
+  options.cvode.structured_linear_solver = false;
+  return options;
+}
+
+// One 10 ms step of a CVODE plant; arguments: command changing (0/1) and the configuration
+// (ConfigOptions).
+template <typename PlantType>
+void RunDynamicPlantStep(benchmark::State& state) {
+  PlantType plant(world::LoadChainFromUrdf(UrdfPath()),
+                  ConfigOptions(static_cast<int>(state.range(1))));
   RunPlantTick(state, &plant, state.range(0) != 0);
 }
 
@@ -185,8 +200,10 @@ BENCHMARK(BM_RigidPlantStep10ms)
     ->Args({1, 1})
     ->Args({1, 2})
     ->Args({1, 3})
+    ->Args({1, 4})
     ->Args({0, 0})
     ->Args({0, 3})
+    ->Args({0, 4})
     ->Unit(benchmark::kMicrosecond);
 
 void BM_SeriesElasticPlantStep10ms(benchmark::State& state) {
@@ -197,9 +214,77 @@ BENCHMARK(BM_SeriesElasticPlantStep10ms)
     ->Args({1, 0})
     ->Args({1, 1})
     ->Args({1, 2})
+    ->Args({1, 4})
     ->Args({0, 0})
     ->Args({0, 2})
+    ->Args({0, 4})
     ->Unit(benchmark::kMicrosecond);
+
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Side by side in one timing loop (the machine is shared: compare within the run): each
+// iteration steps plant a (configuration old_config) and plant b (today's defaults) through
+// the same 10 ms tick of the benchmark's changing command, timing each with the thread's CPU
+// clock. Counters: a_us and b_us per tick, ratio = a / b, and each plant's internal steps,
+// restarts and continuations per tick.
+template <typename A, typename B>
+void RunRatio(benchmark::State& state, int old_config) {
+  A a(world::LoadChainFromUrdf(UrdfPath()), ConfigOptions(old_config));
+  B b(world::LoadChainFromUrdf(UrdfPath()), ConfigOptions(4));
+  a.Reset(Neutral(), Eigen::VectorXd::Zero(7));
+  b.Reset(Neutral(), Eigen::VectorXd::Zero(7));
+  Eigen::VectorXd command(7);
+  command << 0.2, -0.1, 0.3, 0.2, -0.3, 0.3, 0.4;
+  double a_seconds = 0.0, b_seconds = 0.0;
+  long ticks = 0;
+  for (auto _ : state) {
+    const Eigen::VectorXd c = std::cos(0.05 * static_cast<double>(ticks)) * command;
+    const double t0 = ThreadCpuSeconds();
+    const PlantStepStatus sa = a.Step(c, 0.01);
+    const double t1 = ThreadCpuSeconds();
+    const PlantStepStatus sb = b.Step(c, 0.01);
+    const double t2 = ThreadCpuSeconds();
+    if (!sa.ok() || !sb.ok()) {
+      state.SkipWithError((sa.message + sb.message).c_str());
+      break;
+    }
+    a_seconds += t1 - t0;
+    b_seconds += t2 - t1;
+    if (++ticks % 2000 == 0) {
+      a.Reset(Neutral(), Eigen::VectorXd::Zero(7));
+      b.Reset(Neutral(), Eigen::VectorXd::Zero(7));
+    }
+  }
+  const double n = static_cast<double>(std::max(1L, ticks));
+  state.counters["a_us"] = 1e6 * a_seconds / n;
+  state.counters["b_us"] = 1e6 * b_seconds / n;
+  state.counters["ratio"] = b_seconds > 0.0 ? a_seconds / b_seconds : 0.0;
+  const PlantStatistics x = a.statistics(), y = b.statistics();
+  state.counters["a_steps"] = static_cast<double>(x.steps) / n;
+  state.counters["b_steps"] = static_cast<double>(y.steps) / n;
+  state.counters["b_restarts"] = static_cast<double>(y.reinitializations) / n;
+  state.counters["b_continued"] = static_cast<double>(y.continuations) / n;
+}
+
+// Rigid: the previous defaults (config 3) vs today's.
+void BM_RigidPlantStepRatio(benchmark::State& state) { RunRatio<RigidPlant, RigidPlant>(state, 3); }
+BENCHMARK(BM_RigidPlantStepRatio)->Unit(benchmark::kMicrosecond);
+
+// Series-elastic: the previous defaults (config 2) vs today's.
+void BM_SeriesElasticPlantStepRatio(benchmark::State& state) {
+  RunRatio<SeriesElasticPlant, SeriesElasticPlant>(state, 2);
+}
+BENCHMARK(BM_SeriesElasticPlantStepRatio)->Unit(benchmark::kMicrosecond);
+
+// The goal's ratio: today's series-elastic step (a) over today's rigid step (b), ≤ 3.
+void BM_SeriesElasticOverRigidRatio(benchmark::State& state) {
+  RunRatio<SeriesElasticPlant, RigidPlant>(state, 4);
+}
+BENCHMARK(BM_SeriesElasticOverRigidRatio)->Unit(benchmark::kMicrosecond);
 
 void BM_KinematicPlantStep10ms(benchmark::State& state) {
   KinematicPlant plant(7);

@@ -10,6 +10,8 @@
 #include <type_traits>
 #include <vector>
 
+#include <Eigen/Core>
+#include <Eigen/LU>
 #include <cvode/cvode.h>
 #include <cvode/cvode_ls.h>
 #include <nvector/nvector_serial.h>
@@ -48,6 +50,79 @@ using LinearSolverPtr =
 
 }  // namespace
 
+// The structured linear solver (see CvodeOptions::structured_linear_solver): position states p
+// with f_p = y_{j(p)} have Newton rows x_p − γ x_{j(p)} = b_p, so x_p = b_p + γ x_{j(p)}; the
+// other rows r become Σ_c (A_rc + γ Σ_{p: j(p) = c} A_rp) x_c = b_r − Σ_p A_rp b_p, an m × m
+// system factorised by a partial-pivoting LU in fixed-capacity storage (no heap after set-up).
+struct StructuredSolver {
+  static constexpr int kMax = 64;
+  using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMax, kMax>;
+  using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMax, 1>;
+  int n = 0, m = 0;
+  std::vector<int> positions;   // The eliminated states p.
+  std::vector<int> partner;     // j(p) per entry of positions.
+  std::vector<int> kept;        // The remaining states, in order.
+  std::vector<int> kept_index;  // Per state: its index among kept, or −1.
+  double gamma = 0.0;
+  Matrix reduced;
+  Eigen::PartialPivLU<Matrix> lu;
+  Vector rhs, solution;
+  long setups = 0;
+
+  static SUNLinearSolver_Type GetType(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
+  static SUNLinearSolver_ID GetId(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
+  static int Initialize(SUNLinearSolver) { return SUNLS_SUCCESS; }
+  static int Setup(SUNLinearSolver S, SUNMatrix A) {
+    auto* self = static_cast<StructuredSolver*>(S->content);
+    const int m = self->m;
+    // A = I − γJ with J's row p = e_{j(p)}: γ = −A(p, j(p)).
+    self->gamma = -SM_ELEMENT_D(A, self->positions[0], self->partner[0]);
+    const double gamma = self->gamma;
+    for (int c = 0; c < m; ++c) {
+      const double* col = SM_COLUMN_D(A, self->kept[c]);
+      for (int r = 0; r < m; ++r) self->reduced(r, c) = col[self->kept[r]];
+    }
+    for (size_t k = 0; k < self->positions.size(); ++k) {
+      const double* col = SM_COLUMN_D(A, self->positions[k]);
+      const int c = self->kept_index[self->partner[k]];
+      for (int r = 0; r < m; ++r) self->reduced(r, c) += gamma * col[self->kept[r]];
+    }
+    self->lu.compute(self->reduced);
+    ++self->setups;
+    // A singular reduced matrix means a singular A: a recoverable failure, as for the dense LU.
+    const double pivot = self->lu.matrixLU().diagonal().cwiseAbs().minCoeff();
+    return pivot > 0.0 && std::isfinite(pivot) ? SUNLS_SUCCESS : SUNLS_LUFACT_FAIL;
+  }
+  static int Solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype /*tol*/) {
+    auto* self = static_cast<StructuredSolver*>(S->content);
+    const int m = self->m;
+    const double* bd = N_VGetArrayPointer(b);
+    double* xd = N_VGetArrayPointer(x);
+    for (int r = 0; r < m; ++r) self->rhs[r] = bd[self->kept[r]];
+    for (size_t k = 0; k < self->positions.size(); ++k) {
+      const int p = self->positions[k];
+      const double* col = SM_COLUMN_D(A, p);
+      const double bp = bd[p];
+      for (int r = 0; r < m; ++r) self->rhs[r] -= col[self->kept[r]] * bp;
+    }
+    self->solution = self->lu.solve(self->rhs);
+    // x may alias b: read every b_p before writing.
+    for (size_t k = 0; k < self->positions.size(); ++k) {
+      const int p = self->positions[k];
+      const double bp = bd[p];
+      xd[p] = bp + self->gamma * self->solution[self->kept_index[self->partner[k]]];
+    }
+    for (int r = 0; r < m; ++r) xd[self->kept[r]] = self->solution[r];
+    return self->solution.allFinite() ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;
+  }
+  static int Free(SUNLinearSolver S) {
+    // The content is owned by the Impl; only SUNDIALS' empty shell is freed here.
+    S->content = nullptr;
+    SUNLinSolFreeEmpty(S);
+    return SUNLS_SUCCESS;
+  }
+};
+
 struct CvodeIntegrator::Impl {
   OdeSystem* system = nullptr;
   int n = 0;
@@ -63,6 +138,7 @@ struct CvodeIntegrator::Impl {
   bool have_cache = false;
   bool reuse_next = false;
   bool use_jacobian = false;  // The system's Jacobian() instead of difference quotients.
+  StructuredSolver structured;
 
   static int Rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
     auto* self = static_cast<Impl*>(user_data);
@@ -182,7 +258,46 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem* system, const CvodeOptions& options)
   Check(CVodeSVtolerances(mem, options.relative_tolerance, atol.get()), "CVodeSVtolerances");
   d.A.reset(SUNDenseMatrix(d.n, d.n, ctx));
   if (!d.A) throw std::runtime_error("CvodeIntegrator: SUNDenseMatrix failed.");
-  d.linear_solver.reset(SUNLinSol_Dense(d.y.get(), d.A.get(), ctx));
+  StructuredSolver& ss = d.structured;
+  ss.n = d.n;
+  ss.kept_index.assign(d.n, -1);
+  std::vector<bool> is_rate(d.n, false);
+  for (int i = 0; i < d.n; ++i) {
+    const int j = system->RateStateOf(i);
+    if (j < 0) continue;
+    if (j >= d.n || j == i || system->RateStateOf(j) >= 0 || is_rate[j]) {
+      throw InputError(
+          "CvodeIntegrator: RateStateOf must pair each position state with a "
+          "distinct non-position state.");
+    }
+    is_rate[j] = true;
+    ss.positions.push_back(i);
+    ss.partner.push_back(j);
+  }
+  for (int i = 0; i < d.n; ++i) {
+    if (system->RateStateOf(i) >= 0) continue;
+    ss.kept_index[i] = static_cast<int>(ss.kept.size());
+    ss.kept.push_back(i);
+  }
+  ss.m = static_cast<int>(ss.kept.size());
+  if (options.structured_linear_solver && !ss.positions.empty() && ss.m <= StructuredSolver::kMax) {
+    ss.reduced.setZero(ss.m, ss.m);
+    ss.rhs.setZero(ss.m);
+    ss.solution.setZero(ss.m);
+    ss.lu = Eigen::PartialPivLU<StructuredSolver::Matrix>(ss.m);
+    SUNLinearSolver LS = SUNLinSolNewEmpty(ctx);
+    if (LS == nullptr) throw std::runtime_error("CvodeIntegrator: SUNLinSolNewEmpty failed.");
+    LS->content = &ss;
+    LS->ops->gettype = &StructuredSolver::GetType;
+    LS->ops->getid = &StructuredSolver::GetId;
+    LS->ops->initialize = &StructuredSolver::Initialize;
+    LS->ops->setup = &StructuredSolver::Setup;
+    LS->ops->solve = &StructuredSolver::Solve;
+    LS->ops->free = &StructuredSolver::Free;
+    d.linear_solver.reset(LS);
+  } else {
+    d.linear_solver.reset(SUNLinSol_Dense(d.y.get(), d.A.get(), ctx));
+  }
   if (!d.linear_solver) throw std::runtime_error("CvodeIntegrator: SUNLinSol_Dense failed.");
   Check(CVodeSetLinearSolver(mem, d.linear_solver.get(), d.A.get()), "CVodeSetLinearSolver");
   Check(CVodeSetJacFn(mem, &Impl::Jacobian), "CVodeSetJacFn");

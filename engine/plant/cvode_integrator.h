@@ -49,6 +49,12 @@ class OdeSystem {
   virtual bool Jacobian(double /*t*/, const double* /*y*/, const double* /*fy*/, double* /*J*/) {
     return false;
   }
+  /// For a position state i whose right-hand side is exactly another state (f_i(t, y) = y_j,
+  /// e.g. q̇ = v), j; else −1 (the default). If the system names such pairs, the structured
+  /// linear solver (CvodeOptions::structured_linear_solver) eliminates the position states from
+  /// every Newton system. The Jacobian's rows i must then be the unit rows e_j (the plants'
+  /// analytic ones are; a difference quotient of f_i = y_j is exact too).
+  virtual int RateStateOf(int /*i*/) const { return -1; }
   /// Writes per-state absolute tolerances to atol (size() entries) given the scalar one of
   /// CvodeOptions. The default uses the scalar for every state.
   virtual void AbsoluteTolerances(double scalar_atol, double* atol) const {
@@ -69,6 +75,12 @@ struct CvodeOptions {
   double initial_step = 1e-4;
   /// Use the system's Jacobian() if it has one (else difference quotients).
   bool use_system_jacobian = true;
+  /// Solve CVODE's Newton systems (I − γJ) x = b with the position states eliminated (see
+  /// OdeSystem::RateStateOf): x_i = b_i + γ x_j for each pair, and a dense LU of the remaining
+  /// m × m system (m = 7 for the rigid arm, 14 for the series-elastic one, instead of 14 and
+  /// 28). Exact: the same solution as SUNDIALS' dense LU up to rounding. False, or a system
+  /// without pairs: SUNDIALS' dense LU of the whole matrix.
+  bool structured_linear_solver = true;
 };
 
 /// CVODE (BDF + Newton + dense LU) on an OdeSystem.

@@ -88,6 +88,7 @@ PlantStatistics DynamicPlant::statistics() const {
   s.rhs_evaluations += integrator_->num_rhs_evaluations();
   s.jacobian_evaluations += integrator_->num_jacobian_evaluations();
   s.reinitializations = reinitializations_;
+  s.continuations = continuations_;
   return s;
 }
 
@@ -195,7 +196,12 @@ PlantStepStatus DynamicPlant::Step(const Eigen::Ref<const Eigen::VectorXd>& comm
     return status;
   };
   if (!y_.allFinite()) return fail(PlantStepStatus::Code::kNonFiniteState, 0, t0);
-  if (need_reinit_ || (changed && options_.reinitialize_on_command_change)) {
+  bool restart = need_reinit_ || (changed && options_.reinitialize_on_command_change);
+  if (restart && !need_reinit_ && ContinueIntegration(t0, last_command_)) {
+    restart = false;
+    ++continuations_;
+  }
+  if (restart) {
     // CVodeReInit zeroes CVODE's counters: bank them first.
     banked_.steps += integrator_->num_steps();
     banked_.rhs_evaluations += integrator_->num_rhs_evaluations();

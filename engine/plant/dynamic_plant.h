@@ -110,13 +110,17 @@ struct DynamicPlantOptions {
   CvodeOptions cvode;
   /// 1/s: the absolute tolerance of the rate states (q̇, θ̇) is
   /// cvode.absolute_tolerance · rate_tolerance_factor, rad/s.
-  double rate_tolerance_factor = 100.0;
+  double rate_tolerance_factor = 30.0;
   /// Samples per step recorded for SampleWithinLastStep (1…kMaxStepSamples).
   int num_step_samples = 20;
   /// See the file comment.
   bool reinitialize_on_command_change = true;
   /// RigidPlant: integrate the deviation from the servo-response predictor (see rigid_plant.h).
   bool servo_response_predictor = true;
+  /// RigidPlant with the predictor: at a command change, re-base the predictor so that it
+  /// absorbs the jump of the acceleration and continue the integration instead of restarting
+  /// CVODE (see rigid_plant.h, "Continuation across command changes"). False: restart.
+  bool continue_across_command_changes = true;
 };
 
 /// Integrator statistics, cumulative since construction.
@@ -125,6 +129,7 @@ struct PlantStatistics {
   long rhs_evaluations = 0;
   long jacobian_evaluations = 0;
   long reinitializations = 0;
+  long continuations = 0;  ///< Command changes integrated through without a restart.
 };
 
 /// Base of the CVODE plants. The state vector y is laid out by the subclass.
@@ -175,11 +180,21 @@ class DynamicPlant : public Plant, protected OdeSystem {
   virtual bool BeginIntegration(double t0, const double* y0, double* u0);
   /// The physical state y at time t from the integration variables u (default: y = u).
   virtual void PhysicalState(double t, const double* u, double* y) const;
+  /// Called at a tick boundary t0 where the command changed from previous_command to command_
+  /// (the physical state y_ is continuous there), instead of a restart: a plant whose
+  /// integration variables can be kept valid across the jump (RigidPlant's predictor) updates
+  /// its change of variables and returns true, and CVODE continues with its history. The
+  /// default returns false: restart.
+  virtual bool ContinueIntegration(double /*t0*/, const JointVector& /*previous_command*/) {
+    return false;
+  }
 
   int size() const override { return num_states_; }
   /// Angle states (even blocks of n: q, θ) get cvode.absolute_tolerance, rate states (odd
   /// blocks: q̇, θ̇) that times rate_tolerance_factor.
   void AbsoluteTolerances(double scalar_atol, double* atol) const override;
+  /// Angle states (even blocks: q, θ) have the next block's rates as their derivatives.
+  int RateStateOf(int i) const override { return (i / n_) % 2 == 0 ? i + n_ : -1; }
 
   /// The reference position q_ref(t) = q_ref at tick start + q̇_cmd (t − tick start).
   void ReferencePosition(double t, JointVector* q_ref) const;
@@ -212,6 +227,7 @@ class DynamicPlant : public Plant, protected OdeSystem {
   JointVector last_command_;
   bool need_reinit_ = true;
   long reinitializations_ = 0;
+  long continuations_ = 0;
   PlantStatistics banked_;  // Counters of CVODE runs before the last CVodeReInit.
 };
 

@@ -175,6 +175,55 @@ bool RigidPlant::BeginIntegration(double t0, const double* y0, double* u0) {
   return true;
 }
 
+bool RigidPlant::ContinueIntegration(double t0, const JointVector& previous_command) {
+  if (!predictor_active_ || !options_.continue_across_command_changes) return false;
+  JointVector q, v, q_hat, v_hat, a_hat;
+  JointState(y_.data(), &q, &v);
+  Predictor(t0, &q_hat, &v_hat, &a_hat);
+  // CVODE weighs u's error by rtol·|u| + atol. Keep rtol·|u| within a tenth of atol, so that
+  // the tolerance stays on the error of q and q̇ (a model the plant has left, e.g. after
+  // clipping at a restart, drifts away linearly): restart (re-base) otherwise.
+  const double rtol = options_.cvode.relative_tolerance;
+  const double atol_q = options_.cvode.absolute_tolerance;
+  const double atol_v = atol_q * options_.rate_tolerance_factor;
+  if (rtol * (q - q_hat).cwiseAbs().maxCoeff() > 0.1 * atol_q ||
+      rtol * (v - v_hat).cwiseAbs().maxCoeff() > 0.1 * atol_v) {
+    return false;
+  }
+  // The modes at q(t0) (stale ones are exact too but cost more steps, see the file comment);
+  // this also leaves M(q(t0)) in M_ and its factor in llt_.
+  if (!ComputeServoModes(q)) return false;
+  // The jump of q̈ at (t0, y(t0)): only τ changes with the command, so Δq̈ = M⁻¹ Δτ with Δτ
+  // the difference of the clipped servo torques under the new and the old command.
+  // ComputeServoModes factorised M(q) for the decentralised PD; the other modes need it here.
+  const bool have_mass =
+      options_.servo == ServoMode::kGravityCompensatedPd && ((kv_ + damping_).array() > 0.0).all();
+  if (!have_mass) {
+    dynamics_.MassMatrix(q, &M_);
+    llt_.compute(M_);
+    if (llt_.info() != Eigen::Success) return false;
+  }
+  JointVector b, g, tau_new, tau_old;
+  if (options_.servo == ServoMode::kComputedTorque) dynamics_.Bias(q, v, &b);
+  if (options_.servo == ServoMode::kGravityCompensatedPd) dynamics_.GravityTorques(q, &g);
+  ServoTorqueFromTerms(t0, q, v, b, g, M_, true, &tau_new);
+  const JointVector new_command = command_;
+  command_ = previous_command;
+  ServoTorqueFromTerms(t0, q, v, b, g, M_, true, &tau_old);
+  command_ = new_command;
+  JointVector jump = tau_new - tau_old;
+  llt_.solveInPlace(jump);
+  // The new predictor starts where the old one is at t0, with its acceleration jumping by
+  // exactly the plant's: u = y − ŷ and u̇ stay continuous, so CVODE's history stays valid.
+  const JointVector alpha = modes_inverse_ * (a_hat + jump);
+  if (!alpha.allFinite() || !q_hat.allFinite() || !v_hat.allFinite()) return false;
+  origin_t_ = t0;
+  origin_q_ = q_hat;
+  origin_v_ = v_hat;
+  alpha_ = alpha;
+  return true;
+}
+
 void RigidPlant::Predictor(double t, JointVector* q_hat, JointVector* v_hat,
                            JointVector* a_hat) const {
   const double tau = t - origin_t_;

@@ -63,6 +63,7 @@ class RigidPlant final : public DynamicPlant {
   void ActuatorTorque(double t, const double* y, JointVector* tau) override;
   bool BeginIntegration(double t0, const double* y0, double* u0) override;
   void PhysicalState(double t, const double* u, double* y) const override;
+  bool ContinueIntegration(double t0, const JointVector& previous_command) override;
 
  private:
   // ServoTorque given b(q, q̇), g(q) and M(q) (only those the servo mode uses are read).
