@@ -416,6 +416,165 @@ TEST(RigidPlantTest, AnalyticAndDifferenceQuotientJacobiansGiveTheSameSolution) 
   EXPECT_LT((analytic.qdot() - quotient.qdot()).cwiseAbs().maxCoeff(), 1e-5);
 }
 
+// Continuation across command changes re-bases the predictor instead of restarting CVODE; the
+// plant's equations are unchanged, so at tight tolerances the trajectory must be the restarted
+// one's (to the integration error, ≈ 1e-10), through torque clipping (the effort-limit
+// command) and both servo modes. It must actually continue (else the test checks nothing).
+TEST(RigidPlantTest, ContinuationAcrossCommandChangesIsAnExactChangeOfVariables) {
+  for (ServoMode servo : {ServoMode::kGravityCompensatedPd, ServoMode::kComputedTorque}) {
+    SCOPED_TRACE(static_cast<int>(servo));
+    DynamicPlantOptions options;
+    options.servo = servo;
+    options.cvode.relative_tolerance = 1e-11;
+    options.cvode.absolute_tolerance = 1e-13;
+    options.rate_tolerance_factor = 1.0;
+    options.cvode.max_steps = 100000;
+    RigidPlant continued(testing::BaxterLeftArm(), options);
+    options.continue_across_command_changes = false;
+    RigidPlant restarted(testing::BaxterLeftArm(), options);
+    continued.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+    restarted.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+    Eigen::VectorXd command(7);
+    command << 1.5, -1.5, 1.5, 1.5, -4, 4, 4;
+    for (int k = 0; k < 40; ++k) {
+      const Eigen::VectorXd c =
+          (k < 20 ? 0.1 * std::cos(0.3 * k) : (k < 30 ? 1.0 : -0.5 - 0.01 * k)) * command;
+      ASSERT_TRUE(continued.Step(c, kTick).ok());
+      ASSERT_TRUE(restarted.Step(c, kTick).ok());
+      EXPECT_LT((continued.q() - restarted.q()).cwiseAbs().maxCoeff(), 1e-8) << k;
+      EXPECT_LT((continued.qdot() - restarted.qdot()).cwiseAbs().maxCoeff(), 1e-6) << k;
+      JointVector q_a, q_b;
+      ASSERT_TRUE(continued.SampleWithinLastStep(0.37, &q_a));
+      ASSERT_TRUE(restarted.SampleWithinLastStep(0.37, &q_b));
+      EXPECT_LT((q_a - q_b).cwiseAbs().maxCoeff(), 1e-8) << k;
+    }
+    EXPECT_GT(continued.statistics().continuations, 10);
+    EXPECT_EQ(restarted.statistics().continuations, 0);
+  }
+}
+
+// The default rigid plant on the benchmark's command (changing every tick) continues through
+// the command changes: after the first ticks (a restart from rest; then one re-base, since
+// the clipped start leaves the predictor's asymptote off by more than rtol·|u| allows), every
+// boundary is continued, and CVODE needs fewer internal steps than when it restarts (measured
+// when written: 7.3 against 9.1 per tick).
+TEST(RigidPlantTest, DefaultPlantContinuesThroughASmoothCommand) {
+  DynamicPlantOptions options;
+  options.nominal_q = testing::BaxterNeutral();
+  RigidPlant continued(testing::BaxterLeftArm(), options);
+  options.continue_across_command_changes = false;
+  RigidPlant restarted(testing::BaxterLeftArm(), options);
+  continued.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+  restarted.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+  Eigen::VectorXd command(7);
+  command << 0.2, -0.1, 0.3, 0.2, -0.3, 0.3, 0.4;
+  for (int k = 0; k < 200; ++k) {
+    ASSERT_TRUE(continued.Step(std::cos(0.05 * k) * command, kTick).ok());
+    ASSERT_TRUE(restarted.Step(std::cos(0.05 * k) * command, kTick).ok());
+  }
+  const PlantStatistics c = continued.statistics(), r = restarted.statistics();
+  EXPECT_LE(c.reinitializations, 3);
+  EXPECT_GE(c.continuations, 196);
+  EXPECT_LT(c.steps, r.steps);
+  RecordProperty("steps_continued", std::to_string(c.steps));
+  RecordProperty("steps_restarted", std::to_string(r.steps));
+}
+
+// The structured Newton solver (position states eliminated) solves the same linear systems as
+// SUNDIALS' dense LU, so both integrate to the same trajectory: at tight tolerances (errors
+// ≈ 1e-10) the two plants agree to 1e-8 rad and 1e-6 rad/s, for both plants.
+template <typename PlantType>
+void ExpectStructuredSolverMatchesDenseLu() {
+  DynamicPlantOptions options;
+  options.cvode.relative_tolerance = 1e-10;
+  options.cvode.absolute_tolerance = 1e-12;
+  options.rate_tolerance_factor = 1.0;
+  options.cvode.max_steps = 100000;
+  PlantType structured(testing::BaxterLeftArm(), options);
+  options.cvode.structured_linear_solver = false;
+  PlantType dense(testing::BaxterLeftArm(), options);
+  structured.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+  dense.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+  Eigen::VectorXd command(7);
+  command << 0.3, -0.2, 0.4, 0.5, -0.6, 0.7, 0.8;
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::VectorXd c = std::cos(0.2 * k) * command;
+    ASSERT_TRUE(structured.Step(c, kTick).ok());
+    ASSERT_TRUE(dense.Step(c, kTick).ok());
+    EXPECT_LT((structured.q() - dense.q()).cwiseAbs().maxCoeff(), 1e-8) << k;
+    EXPECT_LT((structured.qdot() - dense.qdot()).cwiseAbs().maxCoeff(), 1e-6) << k;
+  }
+}
+
+TEST(RigidPlantTest, StructuredLinearSolverMatchesTheDenseLu) {
+  ExpectStructuredSolverMatchesDenseLu<RigidPlant>();
+}
+
+TEST(SeriesElasticPlantTest, StructuredLinearSolverMatchesTheDenseLu) {
+  ExpectStructuredSolverMatchesDenseLu<SeriesElasticPlant>();
+}
+
+// The structured solver on its own, on a system with a known solution: two damped oscillators
+// x_i'' = −k_i x_i − c_i x_i' (states x_0, x_1, v_0, v_1, position i paired with rate i + 2),
+// with and without the elimination, against the exact solution at tight tolerances.
+class Oscillators final : public OdeSystem {
+ public:
+  int size() const override { return 4; }
+  bool Rhs(double /*t*/, const double* y, double* ydot) override {
+    for (int i = 0; i < 2; ++i) {
+      ydot[i] = y[i + 2];
+      ydot[i + 2] = -k[i] * y[i] - c[i] * y[i + 2];
+    }
+    return true;
+  }
+  int RateStateOf(int i) const override { return i < 2 ? i + 2 : -1; }
+  // x(t) for x(0) = 1, x'(0) = 0 (underdamped).
+  double Exact(int i, double t) const {
+    const double s = c[i] / 2, w = std::sqrt(k[i] - s * s);
+    return std::exp(-s * t) * (std::cos(w * t) + s / w * std::sin(w * t));
+  }
+  double k[2] = {400.0, 90000.0};  // 20 and 300 rad/s.
+  double c[2] = {4.0, 60.0};       // ζ = 0.1.
+};
+
+TEST(CvodeIntegratorTest, StructuredLinearSolverSolvesAKnownSystem) {
+  for (bool structured : {true, false}) {
+    SCOPED_TRACE(structured);
+    Oscillators system;
+    CvodeOptions options;
+    options.relative_tolerance = 1e-10;
+    options.absolute_tolerance = 1e-12;
+    options.max_steps = 100000;
+    options.structured_linear_solver = structured;
+    CvodeIntegrator integrator(&system, options);
+    const double y0[4] = {1.0, 1.0, 0.0, 0.0};
+    ASSERT_EQ(integrator.Reinitialize(0.0, y0), 0);
+    double y[4], t = 0.0;
+    for (double tout : {0.05, 0.1, 0.3}) {
+      ASSERT_GE(integrator.Advance(tout, tout, options.max_steps, y, &t), 0);
+      // Global error at these tolerances over ≤ 100 periods: ≲ 1e-8.
+      EXPECT_NEAR(y[0], system.Exact(0, t), 1e-8) << tout;
+      EXPECT_NEAR(y[1], system.Exact(1, t), 1e-8) << tout;
+    }
+  }
+}
+
+// A pairing that is not one-to-one is refused when the integrator is set up.
+TEST(CvodeIntegratorTest, RejectsAnInvalidRatePairing) {
+  class BadPairs final : public OdeSystem {
+   public:
+    int size() const override { return 3; }
+    bool Rhs(double, const double* y, double* ydot) override {
+      ydot[0] = y[2];
+      ydot[1] = y[2];
+      ydot[2] = -y[0];
+      return true;
+    }
+    int RateStateOf(int i) const override { return i < 2 ? 2 : -1; }  // Two positions, one rate.
+  } system;
+  EXPECT_THROW(CvodeIntegrator(&system, CvodeOptions()), InputError);
+}
+
 TEST(RigidPlantTest, CvodeTooMuchWorkIsReportedByName) {
   DynamicPlantOptions options;
   options.cvode.max_steps = 1;
