@@ -19,6 +19,11 @@
 /// continuous and only the held command changes, which enters f but not ∂f/∂y except through torque
 /// clipping); CVODE's own rules (slow Newton convergence, 50 steps) then refresh it.
 ///
+/// Linear solver: SUNDIALS' dense LU of the whole N × N Newton matrix I − γJ, or (default, if
+/// the system names its position/rate pairs, OdeSystem::RateStateOf) a custom SUNLinearSolver
+/// that eliminates the position states from it and factorises the remaining N/2 × N/2 system
+/// with a partial-pivoting LU (Eigen, fixed-capacity storage): exact, an 8 times smaller LU.
+///
 /// Tolerances: rtol is scalar; the absolute tolerance is per state (CVodeSVtolerances), from
 /// OdeSystem::AbsoluteTolerances (by default the scalar absolute_tolerance for every state).
 ///

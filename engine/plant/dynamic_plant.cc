@@ -26,7 +26,7 @@ void CheckGainVector(const JointVector& v, int n, const char* name) {
 }  // namespace
 
 DynamicPlant::DynamicPlant(const ik::ChainDescription& chain, const DynamicPlantOptions& options,
-                           int num_states)
+                           int num_states, double default_rate_tolerance_factor)
     : Plant(static_cast<int>(chain.joints.size()), options.num_step_samples),
       num_states_(num_states),
       options_(options),
@@ -39,8 +39,13 @@ DynamicPlant::DynamicPlant(const ik::ChainDescription& chain, const DynamicPlant
   if (!(options.friction_velocity_scale > 0.0) || !std::isfinite(options.friction_velocity_scale)) {
     throw InputError("DynamicPlantOptions: friction_velocity_scale must be finite and positive.");
   }
-  if (!(options.rate_tolerance_factor > 0.0) || !std::isfinite(options.rate_tolerance_factor)) {
-    throw InputError("DynamicPlantOptions: rate_tolerance_factor must be finite and positive.");
+  if (!(options.rate_tolerance_factor >= 0.0) || !std::isfinite(options.rate_tolerance_factor)) {
+    throw InputError(
+        "DynamicPlantOptions: rate_tolerance_factor must be finite and positive (or 0 for the "
+        "plant's default).");
+  }
+  if (options_.rate_tolerance_factor == 0.0) {
+    options_.rate_tolerance_factor = default_rate_tolerance_factor;
   }
   CheckGainVector(options.kv, n_, "kv");
   CheckGainVector(options.kp, n_, "kp");

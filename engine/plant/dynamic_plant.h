@@ -7,15 +7,17 @@
 /// Tick boundaries. The velocity command is held constant over a tick, so a command change is a
 /// discontinuity of the right-hand side at the tick boundary. Every tick sets CVODE's stop time
 /// to the tick end (CVodeSetStopTime + CV_NORMAL), so no internal step ever straddles a
-/// boundary. If the command changed (bitwise) since the last tick, the integrator is restarted
-/// with CVodeReInit at the boundary (BDF restarts at order 1, with its own initial-step
-/// estimate), because the Nordsieck history from before the jump would otherwise be used to
-/// predict across it and the error test would reject steps until the history is flushed. If the
-/// command did not change (holding a pose, constant-velocity segments), the integration just
-/// continues with its current order and step size. Option reinitialize_on_command_change =
-/// false continues across every boundary: measured, it is not cheaper (the error test rejects
-/// steps after the jump until the history is flushed) and it is 10–100 times less accurate at
-/// the same tolerances, so the default stays on.
+/// boundary. If the command changed (bitwise) since the last tick, the plant either continues
+/// (ContinueIntegration: RigidPlant with its predictor, option continue_across_command_changes)
+/// or restarts CVODE with CVodeReInit at the boundary (BDF restarts at order 1 with a small
+/// first step). A plain continuation would be wrong-footed: CVODE's Nordsieck history would
+/// extrapolate the solution's derivatives across the jump of ẏ, so the error test rejects steps
+/// until the history is flushed, and its error estimate is unreliable at the kink (option
+/// reinitialize_on_command_change = false does that; measured not cheaper and 10–100 times less
+/// accurate). RigidPlant's continuation instead re-bases its predictor so that the integrated
+/// deviation u and its derivative u̇ stay continuous through the jump (rigid_plant.h), which is
+/// what BDF's history needs; CVODE keeps its order and step size. If the command did not change
+/// (holding a pose, constant-velocity segments), the integration just continues.
 ///
 /// Cost of a restart. After each command change the servo modes (time constants from 5 ms for
 /// the shoulder down to ≈ 0.7 ms for the light wrist, whose URDF damping dominates its inertia)
@@ -24,18 +26,33 @@
 /// about it (figures: Baxter's left arm, the benchmark's command; see README):
 ///  - RigidPlant integrates the deviation from a servo-response predictor, an exact change of
 ///    variables that removes the transient from what CVODE integrates (see rigid_plant.h): 3–5
-///    times fewer internal steps at equal accuracy. Not done for the series-elastic plant (its
+///    times fewer internal steps at equal accuracy; and it continues through command changes
+///    instead of restarting (7.3 instead of 9.1 internal steps per tick on the benchmark's
+///    command, at equal or better accuracy). Neither is done for the series-elastic plant (its
 ///    spring modes would need the exponential of the full 28-state linearisation).
+///  - CVODE's Newton systems are solved with the angle states eliminated (q = b_q + γ q̇ from
+///    the rows q̇ = v; CvodeOptions::structured_linear_solver): a 7 × 7 LU for the rigid arm and
+///    14 × 14 for the series-elastic one instead of SUNDIALS' dense 14 × 14 and 28 × 28
+///    (measured: the series-elastic step 2 times faster).
 ///  - Both plants give CVODE an analytic Jacobian (the 14 or 28 right-hand sides of a
 ///    difference quotient cost about as much as 10 internal steps).
-///  - Tolerances: rtol 1e-6 and absolute 1e-8 rad on angles, 1e-6 rad/s on rates
-///    (rate_tolerance_factor = 100 s⁻¹: a velocity error e held over the 5 ms servo time
-///    constant and more moves the arm by ≈ e·5 ms ... e·10 ms, so the rate tolerance is the
-///    angle tolerance over 10 ms). Against a tight reference over 1 s of closed-loop-like
-///    commands replayed open loop: q within 2.4e-7 rad, q̇ within 6.6e-6 rad/s (rigid; the test
-///    DefaultTolerancesStayWithinTheDocumentedBoundOfATightReference asserts 1e-6 rad and
-///    3e-5 rad/s). The old defaults (rtol 1e-8, atol 1e-10) were 100 times more accurate than
-///    any use of the plant needs, at 5–10 times the cost.
+///  - Tolerances: rtol 1e-6 and absolute 1e-8 rad on angles; on rates 3e-7 rad/s for the rigid
+///    plant, 1e-6 rad/s for the series-elastic one (rate_tolerance_factor 30 and 100 s⁻¹). Why:
+///    a local velocity error e is damped by the servo modes, the slowest of which (Baxter's s0,
+///    λ ≈ 87 s⁻¹) lets it move the joint by e/λ ≈ e · 11.5 ms, 1.15 atol at 100 s⁻¹ and 0.35
+///    atol at 30 s⁻¹. 100 s⁻¹ is enough when CVODE restarts at every command change (the
+///    series-elastic plant: q within 8.1e-8 rad of the reference below; 30 s⁻¹ costs it 19 %
+///    more steps for no gain in q); the rigid plant's continuation has a less reliable error
+///    estimate right after each re-based boundary, and at 100 s⁻¹ its velocity errors added up
+///    to 3.1e-6 rad over the 1 s tracking sequence, above the test's bound: hence 30 s⁻¹. What the
+///    angle error means: 1e-6 rad per joint moves a point at Baxter's ≈ 1 m reach by ≤ 7 µm over
+///    the 7 joints, 1/4000 of the default security distance d_s = 0.03 m and far below the
+///    controller's 1e-4 m drift budget and any joint-limit margin. Against a tight reference
+///    over 1 s of closed-loop-like commands replayed open loop (no feedback corrects the
+///    errors): q within 1.9e-7 rad, q̇ within 1.6e-6 rad/s (rigid), 8.1e-8 rad and 4.6e-6 rad/s
+///    (series-elastic); the test DefaultTolerancesStayWithinTheDocumentedBoundOfATightReference
+///    asserts 1e-6 rad and 3e-5 rad/s. The old defaults (rtol 1e-8, atol 1e-10) were 100 times
+///    more accurate than any use of the plant needs, at 5–10 times the cost.
 ///  - The first step after a restart is cvode.initial_step = 0.1 ms (2 % of the servo time
 ///    constant) instead of CVODE's estimate, which costs extra right-hand sides per restart.
 ///  - Not kept: a lower BDF order limit (2 or 3: as many or more steps); a larger
@@ -109,8 +126,10 @@ struct DynamicPlantOptions {
   /// cvode.absolute_tolerance applies to the angle states (q, θ), rad.
   CvodeOptions cvode;
   /// 1/s: the absolute tolerance of the rate states (q̇, θ̇) is
-  /// cvode.absolute_tolerance · rate_tolerance_factor, rad/s.
-  double rate_tolerance_factor = 30.0;
+  /// cvode.absolute_tolerance · rate_tolerance_factor, rad/s. 0: the plant's default, 30 s⁻¹
+  /// for RigidPlant (which continues through command changes), 100 s⁻¹ for SeriesElasticPlant
+  /// (which restarts at each; see the file comment).
+  double rate_tolerance_factor = 0.0;
   /// Samples per step recorded for SampleWithinLastStep (1…kMaxStepSamples).
   int num_step_samples = 20;
   /// See the file comment.
@@ -159,8 +178,9 @@ class DynamicPlant : public Plant, protected OdeSystem {
 
   /// @throws std::exception (reflex::ModelError, reflex::InputError) if the chain or an option
   /// is unusable.
+  /// @param default_rate_tolerance_factor Used when options.rate_tolerance_factor is 0.
   DynamicPlant(const ik::ChainDescription& chain, const DynamicPlantOptions& options,
-               int num_states);
+               int num_states, double default_rate_tolerance_factor);
 
   /// Must be called at the end of the subclass constructor (needs the virtual size()).
   void CreateIntegrator();

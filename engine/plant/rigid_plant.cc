@@ -5,7 +5,7 @@
 namespace reflex::engine {
 
 RigidPlant::RigidPlant(const ik::ChainDescription& chain, const DynamicPlantOptions& options)
-    : DynamicPlant(chain, options, 2 * static_cast<int>(chain.joints.size())) {
+    : DynamicPlant(chain, options, 2 * static_cast<int>(chain.joints.size()), 30.0) {
   M_.setZero(n_, n_);
   llt_.compute(JointMatrix::Identity(n_, n_));
   CreateIntegrator();

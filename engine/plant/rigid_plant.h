@@ -26,6 +26,26 @@
 /// the decomposition but cost more steps); per right-hand side: 7 exponentials and three 7 × 7
 /// products. Held commands continue with the predictor of the last restart (still exact).
 ///
+/// Continuation across command changes (option continue_across_command_changes, on by
+/// default). At a boundary t₀ where the command changes, instead of restarting CVODE the
+/// predictor is re-based: its new origin is the old predictor's own (q̂, q̂̇)(t₀), and its new
+/// initial acceleration is the old q̂̈(t₀) plus the plant's exact jump Δq̈ = M(q)⁻¹ Δτ (Δτ the
+/// change of the clipped servo torque at the state y(t₀) under the new and the old command:
+/// nothing else in q̈ depends on the command), with the modes recomputed at q(t₀). Then u = y −
+/// ŷ is continuous at t₀ (ŷ is) and so is u̇ (ṗ = w, and ẇ = q̈ − q̂̈ jumps by Δq̈ − Δq̈ = 0), so
+/// CVODE's history of u stays a valid polynomial model and it continues with its order and step
+/// size; only the second derivative of w has a small kink (the Coriolis terms' share of the
+/// response and the change of A between ticks), which CVODE's error test sees and handles. It
+/// remains an exact change of variables (the test
+/// ContinuationAcrossCommandChangesIsAnExactChangeOfVariables compares it with restarts). The
+/// predictor now follows its own linear model rather than the plant, so u can drift (after
+/// clipping at a restart the model's asymptote is off, and u grows linearly): when rtol·|u|
+/// exceeds a tenth of atol (|p| > 1e-3 rad or |w| > 3e-2 rad/s with the defaults) the plant
+/// restarts instead, so the tolerances keep acting on the error of q and q̇. Measured on the
+/// benchmark's command: 7.3 internal steps per tick instead of 9.1, ~10 right-hand sides, one
+/// LU factorisation per tick instead of one per step. Keeping the modes of the last restart
+/// instead of recomputing them (7 × 7 eigen-decomposition per tick) cost 17 steps per tick.
+///
 /// Jacobian (for CVODE's Newton iteration; equal for u and y since the predictor depends on t
 /// only): ∂q̇/∂q̇ = 1, ∂q̈/∂q ≈ M⁻¹ ∂(τ − g)/∂q, ∂q̈/∂q̇ ≈ M⁻¹ ∂(τ − D q̇ − f(q̇))/∂q̇, with the
 /// Coriolis and ∂M/∂q terms dropped (they are O(|q̇|) against K_v); for a clipped joint τ is

@@ -28,7 +28,7 @@ void CheckPositive(const JointVector& v, int n, const char* name, bool allow_zer
 SeriesElasticPlant::SeriesElasticPlant(const ik::ChainDescription& chain,
                                        const DynamicPlantOptions& options,
                                        const SeriesElasticOptions& sea)
-    : DynamicPlant(chain, options, 4 * static_cast<int>(chain.joints.size())) {
+    : DynamicPlant(chain, options, 4 * static_cast<int>(chain.joints.size()), 100.0) {
   if (options.servo == ServoMode::kComputedTorque) {
     throw InputError(
         "SeriesElasticPlant: ServoMode::kComputedTorque is not supported; use "

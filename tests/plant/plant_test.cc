@@ -327,14 +327,16 @@ TrajectoryError ErrorAgainstReference(const DynamicPlantOptions& options,
   return error;
 }
 
-// The default tolerances (rtol 1e-6, atol 1e-8 rad on angles, 1e-6 rad/s on rates) against the
+// The default tolerances (rtol 1e-6, atol 1e-8 rad on angles, 3e-7 (rigid) or 1e-6 rad/s on
+// rates) against the
 // reference. CVODE holds each internal step's local error to about the tolerances (WRMS norm);
-// with 10–20 steps per tick over 100 ticks and no feedback to correct them, the errors add up to
+// with 5–50 steps per tick over 100 ticks and no feedback to correct them, the errors add up to
 // O(10²) times the angle tolerance at worst. Bounds: 1e-6 rad in q (1 µm at Baxter's 1 m reach,
-// a hundredth of the controller's 1e-4 m drift budget) and 3e-5 rad/s in q̇ (30 times the rate
+// a hundredth of the controller's 1e-4 m drift budget) and 3e-5 rad/s in q̇ (30–100 times the rate
 // tolerance; the velocity error of a tick end does not accumulate, the servo damps it within
-// the tick). Measured when written: q 2.3e-7 / 2.1e-7 rad, q̇ 6.6e-6 / 1.9e-6 rad/s (rigid),
-// q 2.7e-8 / 8.1e-8 rad, q̇ 4.0e-6 / 4.6e-6 rad/s (series-elastic).
+// the tick). Measured when written: q 1.1e-7 / 1.9e-7 rad, q̇ 1.3e-6 / 1.6e-6 rad/s (rigid,
+// continuing through the command changes), q 2.7e-8 / 8.1e-8 rad, q̇ 4.0e-6 / 4.6e-6 rad/s
+// (series-elastic).
 TEST(RigidPlantTest, DefaultTolerancesStayWithinTheDocumentedBoundOfATightReference) {
   DynamicPlantOptions options;
   options.nominal_q = testing::BaxterNeutral();
