@@ -42,8 +42,9 @@
 /// clipping at a restart the model's asymptote is off, and u grows linearly): when rtol·|u|
 /// exceeds a tenth of atol (|p| > 1e-3 rad or |w| > 3e-2 rad/s with the defaults) the plant
 /// restarts instead, so the tolerances keep acting on the error of q and q̇. Measured on the
-/// benchmark's command: 7.3 internal steps per tick instead of 9.1, ~10 right-hand sides, one
-/// LU factorisation per tick instead of one per step. Keeping the modes of the last restart
+/// benchmark's command: 7.3 internal steps per tick instead of 9.1, 9.7 right-hand sides instead
+/// of 12.2, and about 1.3 Newton-matrix factorisations per tick (counted at a rate tolerance of
+/// 1e-6 rad/s) instead of one at most steps. Keeping the modes of the last restart
 /// instead of recomputing them (7 × 7 eigen-decomposition per tick) cost 17 steps per tick.
 ///
 /// Jacobian (for CVODE's Newton iteration; equal for u and y since the predictor depends on t
