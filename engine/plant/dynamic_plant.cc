@@ -26,7 +26,7 @@ void CheckGainVector(const JointVector& v, int n, const char* name) {
 }  // namespace
 
 DynamicPlant::DynamicPlant(const ik::ChainDescription& chain, const DynamicPlantOptions& options,
-                           int num_states)
+                           int num_states, double default_rate_tolerance_factor)
     : Plant(static_cast<int>(chain.joints.size()), options.num_step_samples),
       num_states_(num_states),
       options_(options),
@@ -39,8 +39,13 @@ DynamicPlant::DynamicPlant(const ik::ChainDescription& chain, const DynamicPlant
   if (!(options.friction_velocity_scale > 0.0) || !std::isfinite(options.friction_velocity_scale)) {
     throw InputError("DynamicPlantOptions: friction_velocity_scale must be finite and positive.");
   }
-  if (!(options.rate_tolerance_factor > 0.0) || !std::isfinite(options.rate_tolerance_factor)) {
-    throw InputError("DynamicPlantOptions: rate_tolerance_factor must be finite and positive.");
+  if (!(options.rate_tolerance_factor >= 0.0) || !std::isfinite(options.rate_tolerance_factor)) {
+    throw InputError(
+        "DynamicPlantOptions: rate_tolerance_factor must be finite and positive (or 0 for the "
+        "plant's default).");
+  }
+  if (options_.rate_tolerance_factor == 0.0) {
+    options_.rate_tolerance_factor = default_rate_tolerance_factor;
   }
   CheckGainVector(options.kv, n_, "kv");
   CheckGainVector(options.kp, n_, "kp");
@@ -88,6 +93,7 @@ PlantStatistics DynamicPlant::statistics() const {
   s.rhs_evaluations += integrator_->num_rhs_evaluations();
   s.jacobian_evaluations += integrator_->num_jacobian_evaluations();
   s.reinitializations = reinitializations_;
+  s.continuations = continuations_;
   return s;
 }
 
@@ -195,7 +201,12 @@ PlantStepStatus DynamicPlant::Step(const Eigen::Ref<const Eigen::VectorXd>& comm
     return status;
   };
   if (!y_.allFinite()) return fail(PlantStepStatus::Code::kNonFiniteState, 0, t0);
-  if (need_reinit_ || (changed && options_.reinitialize_on_command_change)) {
+  bool restart = need_reinit_ || (changed && options_.reinitialize_on_command_change);
+  if (restart && !need_reinit_ && ContinueIntegration(t0, last_command_)) {
+    restart = false;
+    ++continuations_;
+  }
+  if (restart) {
     // CVodeReInit zeroes CVODE's counters: bank them first.
     banked_.steps += integrator_->num_steps();
     banked_.rhs_evaluations += integrator_->num_rhs_evaluations();
