@@ -9,6 +9,7 @@ add_subdirectory(plant)
 
 reflex_add_library(engine
   SOURCES
+    interval_check.cc
     recording.cc
     reference_path.cc
     simulator.cc

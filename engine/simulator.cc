@@ -39,6 +39,11 @@ class JumpMotion final : public world::MotionLaw {
     return std::make_unique<JumpMotion>(inner_->Clone(), t_jump_, offset_);
   }
   void Validate(const std::string& name) const override { inner_->Validate(name); }
+  world::MotionBound BoundOver(double t0, double t1) const override {
+    world::MotionBound b = inner_->BoundOver(t0, t1);
+    if (t_jump_ >= t0 && t_jump_ <= t1) b.continuous = false;  // The teleport.
+    return b;
+  }
 
  private:
   std::unique_ptr<world::MotionLaw> inner_;
@@ -303,6 +308,8 @@ Simulator::Simulator(const Scenario& scenario, bool reserve_records) : scenario_
   p_link_.assign(num_obstacles, Eigen::Vector3d::Zero());
   p_obstacle_.assign(num_obstacles, Eigen::Vector3d::Zero());
   order_.assign(num_obstacles, 0);
+  interval_check_ = std::make_unique<IntervalCheck>(
+      *chain_, world_.get(), options.security_distance, scenario_.safety_substeps);
 
   // An obstacle that starts within d_s is a scenario error, not something to recover from.
   world_->Update(data_);
@@ -621,6 +628,66 @@ void Simulator::CheckJointLimits(double t, const JointVector& q, TickRecord* r) 
   }
 }
 
+// Records what the certified check evaluates, as the sampled check records its samples.
+class Simulator::CheckObserver final : public IntervalCheck::Observer {
+ public:
+  CheckObserver(Simulator* sim, TickRecord* r, double t0, double d_s)
+      : sim_(sim), r_(r), t0_(t0), d_s_(d_s) {}
+  void Evaluated(const world::ProximityPair& pair, double t, double d, bool bound_only) override {
+    if (!(t > t0_)) {
+      // The tick's start belongs to the previous tick's interval (t_{k−1}, t_k], whose check
+      // reported any dip there: it counts in the minimum only at or above d_s, so that a tick is
+      // flagged exactly when its minimum is below d_s.
+      if (d >= d_s_ && pair.kind == world::ProximityPair::kObstacle && d < best) {
+        best = d;
+        best_t = t;
+      }
+      return;
+    }
+    // A possible dip (a lower bound within 1e-9 m of d_s) is recorded just below d_s.
+    if (bound_only) d = std::min(d, std::nextafter(d_s_, -1.0));
+    sim_->RecordDistance(pair, t, d, d_s_, r_, &best, &best_t);
+  }
+  double best = std::numeric_limits<double>::infinity();
+  double best_t = 0.0;
+
+ private:
+  Simulator* sim_;
+  TickRecord* r_;
+  double t0_, d_s_;
+};
+
+void Simulator::RecordDistance(const world::ProximityPair& pair, double t, double d, double d_s,
+                               TickRecord* r, double* best, double* best_t) {
+  if (pair.kind == world::ProximityPair::kSelf) {  // self rows: their own minimum
+    if (d < result_.min_self_distance) {
+      result_.min_self_distance = d;
+      result_.min_self_distance_time = t;
+      result_.min_self_link = pair.link;
+      result_.min_self_body = pair.other;
+    }
+    if (d < d_s) {
+      r->events |= kEventSecurityViolation;
+      ++result_.violation_samples;
+      if (static_cast<int>(result_.violations.size()) < SimulationResult::kMaxRecordedViolations) {
+        result_.violations.push_back({t, d, -1, pair.link});
+      }
+    }
+    return;
+  }
+  if (d < *best) {
+    *best = d;
+    *best_t = t;
+  }
+  if (d < d_s) {
+    r->events |= kEventSecurityViolation;
+    ++result_.violation_samples;
+    if (static_cast<int>(result_.violations.size()) < SimulationResult::kMaxRecordedViolations) {
+      result_.violations.push_back({t, d, pair.other, pair.link});
+    }
+  }
+}
+
 void Simulator::CheckDensely(double t0, TickRecord* r) {
   const double d_s = controller_->options().security_distance;
   const int S = scenario_.safety_substeps;
@@ -631,46 +698,17 @@ void Simulator::CheckDensely(double t0, TickRecord* r) {
   JointVector q;
   for (int j = 1; j <= S; ++j) {
     const double s = static_cast<double>(j) / S;
-    const double t = t0 + s * dt_;
     if (!plant_->SampleWithinLastStep(s, &q)) break;
     margin = std::min(margin, JointMargin(*chain_, q));
-    CheckJointLimits(t, q, r);
-    if (pairs_.empty()) continue;
-    chain_->ForwardKinematics(q, &monitor_data_);
-    world_->SetQueryPose(monitor_data_, t, &pairs_);
-    for (const world::ProximityPair& pair : pairs_) {
-      world_->PairDistance(pair, &scratch_pair_);
-      const double d = scratch_pair_.distance;
-      if (pair.kind == world::ProximityPair::kSelf) {  // self rows: their own minimum
-        if (d < result_.min_self_distance) {
-          result_.min_self_distance = d;
-          result_.min_self_distance_time = t;
-          result_.min_self_link = pair.link;
-          result_.min_self_body = pair.other;
-        }
-        if (d < d_s) {
-          r->events |= kEventSecurityViolation;
-          ++result_.violation_samples;
-          if (static_cast<int>(result_.violations.size()) <
-              SimulationResult::kMaxRecordedViolations) {
-            result_.violations.push_back({t, d, -1, pair.link});
-          }
-        }
-        continue;
-      }
-      if (d < best) {
-        best = d;
-        best_t = t;
-      }
-      if (d < d_s) {
-        r->events |= kEventSecurityViolation;
-        ++result_.violation_samples;
-        if (static_cast<int>(result_.violations.size()) <
-            SimulationResult::kMaxRecordedViolations) {
-          result_.violations.push_back({t, d, pair.other, pair.link});
-        }
-      }
-    }
+    CheckJointLimits(t0 + s * dt_, q, r);
+  }
+  if (safety_check_ == SafetyCheck::kSampled) {
+    CheckDenselySampled(t0, r, &best, &best_t);
+  } else {
+    CheckObserver observer(this, r, t0, d_s);
+    interval_check_->Run(*plant_, t0, dt_, q_meas_, pairs_, scenario_.self_collision, &observer);
+    best = observer.best;
+    best_t = observer.best_t;
   }
   r->dense_min_distance = best;
   r->dense_min_distance_time = best_t;
@@ -678,6 +716,23 @@ void Simulator::CheckDensely(double t0, TickRecord* r) {
   if (best < result_.min_distance) {
     result_.min_distance = best;
     result_.min_distance_time = best_t;
+  }
+}
+
+void Simulator::CheckDenselySampled(double t0, TickRecord* r, double* best, double* best_t) {
+  const double d_s = controller_->options().security_distance;
+  const int S = scenario_.safety_substeps;
+  JointVector q;
+  for (int j = 1; j <= S && !pairs_.empty(); ++j) {
+    const double s = static_cast<double>(j) / S;
+    const double t = t0 + s * dt_;
+    if (!plant_->SampleWithinLastStep(s, &q)) break;
+    chain_->ForwardKinematics(q, &monitor_data_);
+    world_->SetQueryPose(monitor_data_, t, &pairs_);
+    for (const world::ProximityPair& pair : pairs_) {
+      world_->PairDistance(pair, &scratch_pair_);
+      RecordDistance(pair, t, scratch_pair_.distance, d_s, r, best, best_t);
+    }
   }
 }
 

@@ -15,15 +15,18 @@
 ///     recorded ones: see kMaxRecordedObstacles); a joint that enters its limit zone is a
 ///     JointLimitEvent;
 ///  5. Plant::Step(q̇_cmd, T);
-///  6. the dense safety check: at `safety_substeps` equally spaced instants of (t_k, t_k + T] the
-///     plant's state within the step (Plant::SampleWithinLastStep) and the obstacles' positions
-///     give the true distance of every link–obstacle pair that was within d_i at t_k; every dip
-///     below d_s is recorded with its time, size, link and obstacle. A pair farther than d_i at
-///     both ends of a tick cannot come within d_s in between unless the pair approaches at more
-///     than 2 (d_i − d_s) / T (24 m/s with the defaults), far above anything the arm or the
-///     scenarios' obstacles do; the pair's end state is checked exactly at the next tick. The
-///     same samples (and the tick itself) check every joint against its URDF limits: a joint
-///     beyond one starts a breach JointLimitEvent.
+///  6. the dense safety check over [t_k, t_k + T] (SafetyCheck::kCertified, the default:
+///     engine/interval_check.h): from the plant's dense output (Plant::SampleWithinLastStep), the
+///     chain's geometry and the obstacles' motion bounds, it proves d ≥ d_s over the whole tick
+///     for every link–obstacle pair (and link–body pair with self-collision rows), running the
+///     narrowphase only where the bound cannot (conservative advancement); every evaluated dip
+///     below d_s is recorded with its time, size, link and obstacle, and so is a possible dip the
+///     bound cannot rule out (within 1e-9 m of d_s; not seen in the tests). dense_min_distance is
+///     the smallest evaluated distance (the tick's own distances included). SafetyCheck::kSampled
+///     is the former check, kept for comparison: the distances of the pairs within d_i at t_k at
+///     `safety_substeps` equally spaced instants of (t_k, t_k + T]. Either way, `safety_substeps`
+///     equally spaced instants (and the tick itself) check every joint against its URDF limits: a
+///     joint beyond one starts a breach JointLimitEvent.
 ///
 /// Measurement faults (defined reactions, each recorded in TickRecord::events):
 ///  - a non-finite measured q or q̇: the last valid measurement is held for up to
@@ -54,6 +57,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "engine/interval_check.h"
 #include "engine/limits.h"
 #include "engine/plant/plant.h"
 #include "engine/reference_path.h"
@@ -199,6 +203,9 @@ static_assert(static_cast<long>(kRecordBytesPerTick) * kMaxTicks <= kMaxRunRecor
 
 class Simulator {
  public:
+  /// The between-tick check of step 6 (see the file comment).
+  enum class SafetyCheck { kCertified, kSampled };
+
   static constexpr int kMaxHeldTicks = 3;
   static constexpr int kFrozenTicks = 3;
   static constexpr int kFrozenStopTicks = 10;
@@ -236,6 +243,11 @@ class Simulator {
   const Plant& plant() const { return *plant_; }
   /// Number of ticks of the whole run.
   int num_ticks() const { return num_ticks_; }
+  /// Chooses the between-tick check (kCertified unless set; takes effect at the next Step()).
+  void set_safety_check(SafetyCheck check) { safety_check_ = check; }
+  SafetyCheck safety_check() const { return safety_check_; }
+  /// The certified check's counts at the last tick.
+  const IntervalCheck::Stats& interval_check_stats() const { return interval_check_->stats(); }
 
  private:
   Simulator(const Scenario& scenario, bool reserve_records);
@@ -246,6 +258,10 @@ class Simulator {
   void Measure(double t, unsigned* events);
   bool FaultActive(const FaultSpec& fault, double t) const;
   void CheckDensely(double t0, TickRecord* record);
+  void CheckDenselySampled(double t0, TickRecord* record, double* best, double* best_t);
+  void RecordDistance(const world::ProximityPair& pair, double t, double d, double d_s,
+                      TickRecord* record, double* best, double* best_t);
+  class CheckObserver;
   void ApplyFaults(double t);
 
   Scenario scenario_;
@@ -255,6 +271,8 @@ class Simulator {
   std::unique_ptr<ReferencePath> path_;
   std::unique_ptr<ik::IkController> controller_;
   std::unique_ptr<Plant> plant_;
+  std::unique_ptr<IntervalCheck> interval_check_;
+  SafetyCheck safety_check_ = SafetyCheck::kCertified;
   std::vector<std::unique_ptr<world::MotionLaw>> initial_motions_;
 
   double dt_ = 0.01;

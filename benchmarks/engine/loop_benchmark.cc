@@ -368,6 +368,75 @@ void BM_TickComposed(benchmark::State& state, PlantKind plant_kind, int far,
   state.counters["query_pose_us"] = Median(parts.query_pose);
 }
 
+// BM_CheckRatio/<plant>/<obstacles>: the certified between-tick check against the former sampled
+// one, side by side in one timing loop: two Simulators of the same scenario, one per check, are
+// stepped alternately (the check only records, so both follow the same trajectory bit for bit),
+// and a ComposedLoop of the same scenario is stepped with them for the controller's time.
+// Counters (medians over the ticks): certified_us and sampled_us (TickTiming::monitor_s: the
+// check, joint samples included), ratio = sampled / certified, tick_us (the whole kinematic tick
+// with the certified check), controller_us (reference + IkController::Tick, from the
+// ComposedLoop), check_share = certified_us / tick_us (goal ≤ 0.1), tick_over_controller =
+// tick_us / controller_us (goal ≤ 2), evaluations = mean narrowphase evaluations per tick of the
+// certified check.
+void BM_CheckRatio(benchmark::State& state, PlantKind plant_kind, int far) {
+  const Scenario s = TickScenario(plant_kind, far);
+  std::unique_ptr<Simulator> certified, sampled;
+  try {
+    certified = std::make_unique<Simulator>(s);
+    sampled = std::make_unique<Simulator>(s);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  sampled->set_safety_check(Simulator::SafetyCheck::kSampled);
+  const Simulator owner(LiftScenario(s.plant, 1.0));  // Owns the model and chain.
+  ComposedLoop loop(s, owner);
+  std::vector<double> a, b, tick, controller;
+  double evaluations = 0.0;
+  long ticks = 0;
+  auto harvest = [&]() {
+    const SimulationResult& x = certified->result();
+    const SimulationResult& y = sampled->result();
+    for (std::size_t k = 0; k < x.timing.size() && k < y.timing.size(); ++k) {
+      a.push_back(x.timing[k].monitor_s * 1e6);
+      b.push_back(y.timing[k].monitor_s * 1e6);
+      tick.push_back(x.timing[k].tick_s * 1e6);
+    }
+  };
+  double min_distance = std::numeric_limits<double>::infinity();
+  for (auto _ : state) {
+    const bool more = certified->Step();
+    sampled->Step();
+    evaluations += certified->interval_check_stats().evaluations;
+    ++ticks;
+    const bool loop_more = loop.Step(false, &min_distance);
+    if (!more || !loop_more) {
+      state.PauseTiming();
+      if (!certified->result().completed || loop.failed()) {
+        state.SkipWithError("plant failure");
+        break;
+      }
+      harvest();
+      certified->Reset();
+      sampled->Reset();
+      loop.Reset();
+      state.ResumeTiming();
+    }
+  }
+  harvest();
+  const std::vector<double>& c = loop.parts().controller;
+  controller.assign(c.begin(), c.end());
+  const double ma = Median(a), mb = Median(b), mt = Median(tick), mc = Median(controller);
+  state.counters["certified_us"] = ma;
+  state.counters["sampled_us"] = mb;
+  state.counters["ratio"] = ma > 0.0 ? mb / ma : 0.0;
+  state.counters["tick_us"] = mt;
+  state.counters["controller_us"] = mc;
+  state.counters["check_share"] = mt > 0.0 ? ma / mt : 0.0;
+  state.counters["tick_over_controller"] = mc > 0.0 ? mt / mc : 0.0;
+  state.counters["evaluations"] = ticks > 0 ? evaluations / static_cast<double>(ticks) : 0.0;
+}
+
 // A whole 10 s run (Reset + Run; no files, no images) with the 4 near obstacles per iteration.
 void BM_Scenario10s(benchmark::State& state, PlantKind plant_kind) {
   constexpr double kDuration = 10.0;
@@ -418,6 +487,15 @@ int RegisterBenchmarks() {
             ->UseRealTime()
             ->Unit(benchmark::kMicrosecond);
       }
+    }
+  }
+  for (PlantKind plant : kPlants) {
+    for (int far : {0, kFarObstacles}) {
+      const std::string name =
+          std::string("BM_CheckRatio/") + ToString(plant) + "/" + ObstaclesName(far);
+      benchmark::RegisterBenchmark(name.c_str(), BM_CheckRatio, plant, far)
+          ->UseRealTime()
+          ->Unit(benchmark::kMicrosecond);
     }
   }
   for (PlantKind plant : kPlants) {

@@ -18,3 +18,8 @@ reflex_add_test(reflex_simulator_alloc_test SOURCES simulator_alloc_test.cc
 # The records as files: timeseries.csv, obstacles.csv and joint_events.csv read back with an
 # RFC 4180 reader (0, 1, 16, 17, 4096 obstacles, hostile names); joint-limit events.
 reflex_add_test(reflex_recording_test SOURCES recording_test.cc DEPS reflex::engine LABELS unit)
+
+# The certified between-tick check against the sampled one at 10 and at 1000 instants per tick, on
+# worlds where fast spheres graze the arm between the instants.
+reflex_add_test(reflex_interval_check_test SOURCES interval_check_test.cc DEPS reflex::engine
+  LABELS unit)

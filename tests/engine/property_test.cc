@@ -154,6 +154,9 @@ constexpr double kRigidLagDip = 2e-3;              // [m], servo lag, see the fi
 constexpr double kKktTolerance = 1e-8;             // as tests/qp/qp_campaign_test.cc
 constexpr double kCommandTolerance = 1e-7;         // [rad/s], cold re-solve vs the command
 constexpr int kMaxReportedFailures = 25;
+// The brute-force reference of the certified between-tick check: the sampled check at this many
+// instants per tick (the 100-sample brute force).
+constexpr int kBruteForceSamples = 100;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kProbe = 1e-3;  // radius of the placement probes [m]
 
@@ -501,6 +504,9 @@ class Campaign {
 // --- Statistics ------------------------------------------------------------------------------
 
 struct Stats {
+  // Ticks with a dip: certified check, sampled at 10 and at 100 instants, certified only.
+  long certified_dip_ticks = 0, sampled_dip_ticks = 0, brute_dip_ticks = 0,
+       certified_only_ticks = 0;
   int runs = 0, kinematic = 0, rigid = 0, relaxed = 0, second_order = 0, fast_runs = 0;
   long obstacles = 0;
   std::array<long, kNumLaws> laws_slow{}, laws_fast{};
@@ -729,6 +735,7 @@ class Checker {
       Fail(index, "ticks recorded: " + std::to_string(result.ticks.size()));
     }
     CheckViolations(index, c, *sim);
+    CompareChecks(index, c, *sim);
     stats_.runs_with_rows += any_rows;
     stats_.runs_binding += any_binding;
     stats_.runs_with_fallback += any_fallback;
@@ -841,7 +848,8 @@ class Checker {
     bool slow_run_violation = false, fast_run_violation = false;
     int last_tick = -1;
     for (const SecurityViolation& v : result.violations) {
-      const int k = static_cast<int>(std::ceil(v.t / kT - 1e-6)) - 1;
+      // Violations are in (t_k, t_k + T] (the certified check may evaluate just after t_k).
+      const int k = static_cast<int>(std::ceil(v.t / kT - 1e-9)) - 1;
       if (k < 0 || k >= K || v.obstacle < 0 || v.obstacle >= static_cast<int>(c.obstacles.size()) ||
           !(v.distance < d_s)) {
         Fail(index, "malformed violation at t = " + std::to_string(v.t));
@@ -899,6 +907,43 @@ class Checker {
     stats_.fast_violation_runs += fast_run_violation;
   }
 
+  // The certified between-tick check (the Simulator's default) against brute force: the same run
+  // with the sampled check at the scenario's safety_substeps (10) and at 100 instants per tick
+  // (the check only records, so the three runs follow the same trajectory bit for bit). Every
+  // tick on which either sampled check sees a dip below d_s must be flagged by the certified one.
+  void CompareChecks(std::uint64_t index, const RunCase& c, const Simulator& certified) {
+    Simulator sampled(c.scenario);
+    sampled.set_safety_check(Simulator::SafetyCheck::kSampled);
+    Scenario brute_scenario = c.scenario;
+    brute_scenario.safety_substeps = kBruteForceSamples;
+    Simulator brute(brute_scenario);
+    brute.set_safety_check(Simulator::SafetyCheck::kSampled);
+    const std::vector<TickRecord>& a = certified.result().ticks;
+    const std::vector<TickRecord>& b = sampled.Run().ticks;
+    const std::vector<TickRecord>& x = brute.Run().ticks;
+    if (a.size() != b.size() || a.size() != x.size()) {
+      Fail(index, "check comparison: the runs differ in length");
+      return;
+    }
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      const bool flag = (a[k].events & kEventSecurityViolation) != 0;
+      const bool flag10 = (b[k].events & kEventSecurityViolation) != 0;
+      const bool flag100 = (x[k].events & kEventSecurityViolation) != 0;
+      if (!(a[k].q == x[k].q) || !(a[k].command == x[k].command)) {
+        Fail(index, "check comparison: the runs diverge at tick " + std::to_string(k));
+        return;
+      }
+      stats_.certified_dip_ticks += flag;
+      stats_.sampled_dip_ticks += flag10;
+      stats_.brute_dip_ticks += flag100;
+      stats_.certified_only_ticks += flag && !flag10 && !flag100;
+      if ((flag10 || flag100) && !flag) {
+        Fail(index, "tick " + std::to_string(k) + ": the " + (flag100 ? "100" : "10") +
+                        "-sample check sees a dip below d_s that the certified check misses");
+      }
+    }
+  }
+
   Campaign& campaign_;
   Stats& stats_;
 };
@@ -947,6 +992,11 @@ void PrintSummary(const Stats& s, double scale) {
       s.failures);
   std::printf("  joint-limit events: %ld zone entries, %ld breaches (%ld ticks)\n", s.zone_entries,
               s.breaches, s.breach_ticks);
+  std::printf(
+      "  between-tick checks, ticks with a dip: certified %ld, sampled (10) %ld, brute force "
+      "(%d) %ld, certified only %ld\n",
+      s.certified_dip_ticks, s.sampled_dip_ticks, kBruteForceSamples, s.brute_dip_ticks,
+      s.certified_only_ticks);
   for (const auto& [kind, count] : s.failure_kinds) {
     std::printf("  failures of kind '%s...': %d\n", kind.c_str(), count);
   }
@@ -1019,6 +1069,10 @@ TEST(ClosedLoopPropertyTest, RandomRunsKeepEveryInvariant) {
     EXPECT_GT(stats.fallbacks[static_cast<std::size_t>(ik::Fallback::kRelaxed)], 100);
     EXPECT_GT(stats.fallbacks[static_cast<std::size_t>(ik::Fallback::kSoftConstraints)], 100);
     EXPECT_GT(stats.fast_violation_runs, 0);
+    // The check comparison is not vacuous: both brute-force checks see dips (today: see the
+    // summary line "between-tick checks").
+    EXPECT_GT(stats.sampled_dip_ticks, 0);
+    EXPECT_GT(stats.brute_dip_ticks, 0);
   }
 }
 

@@ -121,6 +121,8 @@ TEST(SimulatorTest, DenseCheckSeesBetweenTheTicks) {
   Scenario s = WithSphereAboveForearm(BaxterLiftScenario());
   s.obstacle_avoidance = false;
   Simulator sim(s);
+  // The former sampled check: its samples are the same instants at every tick.
+  sim.set_safety_check(Simulator::SafetyCheck::kSampled);
   const SimulationResult& r = sim.Run();
   // The dense check covers (t_k, t_k + T], so its minimum is at most the distance at the next
   // tick (same GJK query, on the interpolated end state: equal to rounding).
@@ -136,6 +138,22 @@ TEST(SimulatorTest, DenseCheckSeesBetweenTheTicks) {
   // And it is a real check: it is the only one to see the true minimum whenever the distance
   // turns round within a tick. Here it turns once (a minimum of d(t) at 9 mm).
   EXPECT_GE(interior, 1);
+
+  // The certified check (the default) flags every tick the sampled one flags, and its minimum
+  // over the run is at most the sampled one's (it evaluates where the distance is smallest).
+  Simulator certified(s);
+  const SimulationResult& c = certified.Run();
+  ASSERT_EQ(c.ticks.size(), r.ticks.size());
+  int flagged = 0;
+  for (std::size_t k = 0; k < r.ticks.size(); ++k) {
+    const bool sampled_flag = (r.ticks[k].events & kEventSecurityViolation) != 0;
+    flagged += sampled_flag;
+    if (sampled_flag) {
+      EXPECT_TRUE(c.ticks[k].events & kEventSecurityViolation) << k;
+    }
+  }
+  EXPECT_GT(flagged, 0);
+  EXPECT_LE(c.min_distance, r.min_distance + 1e-9);
 }
 
 TEST(SimulatorTest, NonFiniteMeasurementIsHeldThenStopped) {

@@ -113,6 +113,20 @@ bool SignedDistance(const btCollisionObject& a, const btCollisionObject& b, doub
   return true;
 }
 
+// A sphere that contains the shape (local frame): exact for spheres and capsules, the AABB's
+// circumscribed sphere otherwise.
+void BoundingSphere(const btConvexShape& shape, btVector3* centre, double* radius) {
+  if (const auto* sphere = dynamic_cast<const btSphereShape*>(&shape)) {
+    centre->setZero();
+    *radius = sphere->getRadius();
+  } else if (const auto* capsule = dynamic_cast<const btCapsuleShape*>(&shape)) {
+    centre->setZero();
+    *radius = capsule->getRadius() + capsule->getHalfHeight();
+  } else {
+    shape.getBoundingSphere(*centre, *radius);
+  }
+}
+
 }  // namespace
 
 struct CollisionWorld::Impl {
@@ -120,6 +134,8 @@ struct CollisionWorld::Impl {
     int link = -1;   // Arm link (arm geometry) or body link (body geometry).
     int frame = -1;  // Chain frame (arm geometry only).
     Eigen::Isometry3d X_FG = Eigen::Isometry3d::Identity();
+    btVector3 bound_centre{0, 0, 0};  // A sphere containing the shape, in its own frame.
+    double bound_radius = 0.0;
     std::unique_ptr<btConvexShape> shape;
     std::unique_ptr<btCollisionObject> object;
   };
@@ -127,6 +143,7 @@ struct CollisionWorld::Impl {
     explicit Obstacle(SphereObstacle o) : obstacle(std::move(o)) {}
     SphereObstacle obstacle;
     MotionState state;
+    double speed_bound = 0.0;  // MotionLaw::BoundOver over all times (+inf: none).
     std::unique_ptr<btSphereShape> shape;
     std::unique_ptr<btCollisionObject> object;
   };
@@ -258,7 +275,18 @@ struct CollisionWorld::Impl {
     scratch_capacity = std::max<std::size_t>(n, 16);
   }
 
+  static double SpeedBound(const MotionLaw& law) {
+    const double inf = std::numeric_limits<double>::infinity();
+    const MotionBound b = law.BoundOver(-inf, inf);
+    return b.continuous && std::isfinite(b.speed) ? b.speed : inf;
+  }
+  void UpdateMaxSpeed() {
+    max_speed = 0.0;
+    for (const auto& o : obstacles) max_speed = std::max(max_speed, o->speed_bound);
+  }
+
   const ik::KinematicChain* chain = nullptr;
+  double max_speed = 0.0;
   CollisionWorldOptions options;
   double d_i = 0.0;
   double time = 0.0;
@@ -374,6 +402,7 @@ CollisionWorld::CollisionWorld(const RobotModel& model, const ik::KinematicChain
         g.frame = attached[i]->frame;
         g.X_FG = attached[i]->X_FL * p.X_LG;
         g.shape = MakeShape(p, link.name);
+        BoundingSphere(*g.shape, &g.bound_centre, &g.bound_radius);
         m.arm.push_back(std::move(g));
       }
     } else {
@@ -458,6 +487,8 @@ int CollisionWorld::AddObstacle(SphereObstacle obstacle) {
   X.setIdentity();
   X.setOrigin(ToBullet(entry->state.p_BSo));
   entry->object->setWorldTransform(X);
+  entry->speed_bound = Impl::SpeedBound(entry->obstacle.motion());
+  m.max_speed = std::max(m.max_speed, entry->speed_bound);
   m.obstacles.push_back(std::move(entry));
   m.AddObject(m.obstacles.back()->object.get(), kObstacleObject, index, kObstacleGroup, kArmGroup);
   m.ReserveOutput();
@@ -474,6 +505,8 @@ void CollisionWorld::SetObstacleMotion(int index, std::unique_ptr<MotionLaw> mot
       SphereObstacle(o.obstacle.name(), o.obstacle.radius(), std::move(motion), o.obstacle.rgba());
   o.obstacle.mutable_motion().Advance(m.time, *this);
   o.state = o.obstacle.StateAt(m.time);
+  o.speed_bound = Impl::SpeedBound(o.obstacle.motion());
+  m.UpdateMaxSpeed();
   m.PlaceObstacle(&o);
 }
 
@@ -674,6 +707,92 @@ void CollisionWorld::SetQueryPose(const ik::KinematicsData& data, double t,
     last = p.other;
     move(*m.obstacles[p.other]);
   }
+}
+
+void CollisionWorld::SetLinkQueryPose(int link, const ik::KinematicsData& data) {
+  Impl& m = *impl_;
+  for (Impl::Geometry& g : m.arm) {
+    if (g.link == link) g.object->setWorldTransform(ToBullet(data.X_BJ[g.frame] * g.X_FG));
+  }
+}
+
+void CollisionWorld::SetObstacleQueryTime(int index, double t) {
+  Impl::Obstacle& o = *impl_->obstacles[static_cast<std::size_t>(index)];
+  o.state = o.obstacle.StateAt(t);
+  btTransform X;
+  X.setIdentity();
+  X.setOrigin(ToBullet(o.state.p_BSo));
+  o.object->setWorldTransform(X);
+}
+
+int CollisionWorld::PrimitiveDistances(const ProximityPair& pair, PrimitiveDistance* out,
+                                       int capacity) const {
+  const Impl& m = *impl_;
+  int count = 0;
+  auto emit = [&](const Impl::Geometry& g, const btCollisionObject& other) {
+    if (count < capacity) {
+      PrimitiveDistance& e = out[count];
+      NarrowphaseResult r;
+      if (SignedDistance(*g.object, other, kNoCut, &r)) {
+        e.distance = r.distance;
+        e.n_B = ToEigen(r.n);
+      } else {
+        e.distance = std::numeric_limits<double>::quiet_NaN();
+      }
+      e.p_BC = ToEigen(g.object->getWorldTransform() * g.bound_centre);
+      e.radius = g.bound_radius;
+    }
+    ++count;
+  };
+  for (const Impl::Geometry& g : m.arm) {
+    if (g.link != pair.link) continue;
+    if (pair.kind == ProximityPair::kObstacle) {
+      emit(g, *m.obstacles[static_cast<std::size_t>(pair.other)]->object);
+    } else {
+      for (const Impl::Geometry& b : m.bodies) {
+        if (b.link == pair.other) emit(g, *b.object);
+      }
+    }
+  }
+  return count;
+}
+
+int CollisionWorld::max_primitive_pairs() const {
+  const Impl& m = *impl_;
+  int worst_arm = 0, worst_body = 1;
+  for (std::size_t link = 0; link < m.arm_link_names.size(); ++link) {
+    int c = 0;
+    for (const Impl::Geometry& g : m.arm) c += g.link == static_cast<int>(link);
+    worst_arm = std::max(worst_arm, c);
+  }
+  for (std::size_t link = 0; link < m.body_link_names.size(); ++link) {
+    int c = 0;
+    for (const Impl::Geometry& g : m.bodies) c += g.link == static_cast<int>(link);
+    worst_body = std::max(worst_body, c);
+  }
+  return worst_arm * worst_body;
+}
+
+bool CollisionWorld::self_pair_checked(int arm_link, int body_link) const {
+  const Impl& m = *impl_;
+  return m.options.self_collision &&
+         !m.excluded[static_cast<std::size_t>(arm_link)][static_cast<std::size_t>(body_link)];
+}
+
+double CollisionWorld::obstacle_speed_bound(int index) const {
+  return impl_->obstacles[static_cast<std::size_t>(index)]->speed_bound;
+}
+
+double CollisionWorld::max_obstacle_speed() const { return impl_->max_speed; }
+
+double CollisionWorld::arm_link_extent(int link) const {
+  const Impl& m = *impl_;
+  double extent = 0.0;
+  for (const Impl::Geometry& g : m.arm) {
+    if (g.link != link) continue;
+    extent = std::max(extent, (g.X_FG * ToEigen(g.bound_centre)).norm() + g.bound_radius);
+  }
+  return extent;
 }
 
 void CollisionWorld::PairDistance(const ProximityPair& pair, ProximityPair* result) const {

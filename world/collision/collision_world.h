@@ -83,6 +83,18 @@ struct ProximityPair {
   static constexpr int kSelfIdBase = 1 << 20;
 };
 
+/// The distance between one primitive of a pair's arm link and its obstacle (or one primitive of
+/// its body link), for the certified between-tick check (CollisionWorld::PrimitiveDistances).
+struct PrimitiveDistance {
+  /// Signed distance [m]; NaN if the narrowphase gave no result.
+  double distance = 0.0;
+  /// Unit normal from the obstacle (body primitive) towards the arm primitive.
+  Eigen::Vector3d n_B = Eigen::Vector3d::UnitZ();
+  /// The arm primitive's bounding sphere: centre in B, radius [m].
+  Eigen::Vector3d p_BC = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+};
+
 /// The Bullet collision world: the robot's collision primitives and spherical obstacles.
 ///
 /// Shapes: spheres are btSphereShape and capsules btCapsuleShapeZ, both exact (Bullet's margin
@@ -194,6 +206,31 @@ class CollisionWorld final : public LinkPoseSource {
   /// body of `pair` at the current transforms, written to *result with its witness points.
   /// @pre `pair` came from this world.
   void PairDistance(const ProximityPair& pair, ProximityPair* result) const;
+
+  /// Moves only the collision objects of arm link `link` to `data` (for PrimitiveDistances()),
+  /// like SetQueryPose() for that link.
+  void SetLinkQueryPose(int link, const ik::KinematicsData& data);
+  /// Moves only obstacle `index` to time t for queries, like SetQueryPose() for that obstacle.
+  void SetObstacleQueryTime(int index, double t);
+
+  /// Every primitive-to-primitive distance of `pair` at the current transforms: for each
+  /// primitive of arm link pair.link, against the obstacle (kObstacle) or against each primitive
+  /// of body link pair.other (kSelf). Writes at most `capacity` entries; returns how many there
+  /// are (at most max_primitive_pairs()). Does not allocate.
+  int PrimitiveDistances(const ProximityPair& pair, PrimitiveDistance* out, int capacity) const;
+  /// The largest count PrimitiveDistances() can return.
+  int max_primitive_pairs() const;
+  /// Whether ComputeProximity() reports arm link `arm_link` against body link `body_link`
+  /// (self_collision on and the pair not excluded).
+  bool self_pair_checked(int arm_link, int body_link) const;
+  /// A bound of obstacle `index`'s speed at all times (MotionLaw::BoundOver over the whole
+  /// line; +inf if its law gives none or can jump), and the largest over the obstacles (0 without
+  /// any).
+  double obstacle_speed_bound(int index) const;
+  double max_obstacle_speed() const;
+  /// An upper bound of the distance from the origin of arm link `link`'s chain frame to any point
+  /// of the link's collision primitives [m] (configuration independent).
+  double arm_link_extent(int link) const;
 
   /// Turns pairs into controller rows: distance, normal, obstacle velocity v_BP2, id, and
   /// J_p1 = the linear rows of chain.PointJacobian(data, frame, p_BP1).

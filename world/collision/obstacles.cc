@@ -38,6 +38,7 @@ class StaticMotion final : public MotionLaw {
  public:
   explicit StaticMotion(const Eigen::Vector3d& p) : p_(p) {}
   MotionState Evaluate(double) const override { return {p_, Eigen::Vector3d::Zero()}; }
+  MotionBound BoundOver(double, double) const override { return {0.0, 0.0, 0.0, true}; }
   bool IsStatic() const override { return true; }
   std::unique_ptr<MotionLaw> Clone() const override {
     return std::make_unique<StaticMotion>(*this);
@@ -53,6 +54,7 @@ class ConstantVelocityMotion final : public MotionLaw {
   ConstantVelocityMotion(const Eigen::Vector3d& p0, const Eigen::Vector3d& v, double t0)
       : p0_(p0), v_(v), t0_(t0) {}
   MotionState Evaluate(double t) const override { return {p0_ + v_ * (t - t0_), v_}; }
+  MotionBound BoundOver(double, double) const override { return {v_.norm(), 0.0, 0.0, true}; }
   std::unique_ptr<MotionLaw> Clone() const override {
     return std::make_unique<ConstantVelocityMotion>(*this);
   }
@@ -79,6 +81,12 @@ class LinearOscillation final : public MotionLaw {
     const double theta = omega * t + phase_;
     return {centre_ + amplitude_ * std::sin(theta) * axis_,
             amplitude_ * omega * std::cos(theta) * axis_};
+  }
+  MotionBound BoundOver(double, double) const override {
+    // |v| = |A| ω |cos|, |a| = |A| ω² |sin| (the axis is a unit vector).
+    const double omega = kTwoPi * std::abs(frequency_);
+    const double a = std::abs(amplitude_);
+    return {a * omega, a * omega * omega, 0.0, true};
   }
   std::unique_ptr<MotionLaw> Clone() const override {
     return std::make_unique<LinearOscillation>(*this);
@@ -113,6 +121,12 @@ class CircularMotion final : public MotionLaw {
     const double theta = omega * t + phase_;
     const double c = std::cos(theta), s = std::sin(theta);
     return {centre_ + radius_ * (c * u_ + s * w_), radius_ * omega * (-s * u_ + c * w_)};
+  }
+  MotionBound BoundOver(double, double) const override {
+    // u and w are orthonormal: |v| = r ω, |a| = r ω².
+    const double omega = kTwoPi * std::abs(frequency_);
+    const double r = std::abs(radius_);
+    return {r * omega, r * omega * omega, 0.0, true};
   }
   std::unique_ptr<MotionLaw> Clone() const override {
     return std::make_unique<CircularMotion>(*this);
@@ -176,6 +190,61 @@ class WaypointMotion final : public MotionLaw {
             (dh00 * p0 + dh10 * m0 + dh01 * p1 + dh11 * m1) / h};
   }
 
+  MotionBound BoundOver(double t0, double t1) const override {
+    const int n = static_cast<int>(positions_.size());
+    MotionBound b{0.0, 0.0, 0.0, true};
+    if (n < 2 || times_.size() != positions_.size()) return b;  // At rest.
+    // Waypoints in [t0, t1] and the segments k (times_[k], times_[k + 1]) that meet it.
+    const int lo =
+        static_cast<int>(std::lower_bound(times_.begin(), times_.end(), t0) - times_.begin());
+    const int hi =
+        static_cast<int>(std::upper_bound(times_.begin(), times_.end(), t1) - times_.begin()) - 1;
+    const int k_begin = std::max(lo - 1, 0), k_end = std::min(hi, n - 2);
+    if (interpolation_ == WaypointInterpolation::kPiecewiseLinear) {
+      // Piecewise-constant velocity, 0 before the first and after the last waypoint; a jump at
+      // every waypoint in [t0, t1] (the one at t0 too: Evaluate() takes the right-hand side, or
+      // 0 at the first waypoint).
+      auto velocity = [&](int k) -> Eigen::Vector3d {  // Of segment k; 0 outside.
+        if (k < 0 || k > n - 2) return Eigen::Vector3d::Zero();
+        return (positions_[k + 1] - positions_[k]) / (times_[k + 1] - times_[k]);
+      };
+      for (int k = k_begin; k <= k_end; ++k) {
+        if (times_[k] <= t1 && times_[k + 1] >= t0) b.speed = std::max(b.speed, velocity(k).norm());
+      }
+      for (int i = std::max(lo, 0); i <= hi && i < n; ++i) {
+        b.velocity_jumps += (velocity(i) - velocity(i - 1)).norm();
+      }
+      return b;
+    }
+    // Catmull–Rom: C¹ (zero tangents at the ends), so no jump; per segment the velocity is a
+    // quadratic and the acceleration a linear function of s ∈ [0, 1], bounded per component by
+    // their extremes.
+    for (int k = k_begin; k <= k_end; ++k) {
+      if (!(times_[k] <= t1 && times_[k + 1] >= t0)) continue;
+      const double h = times_[k + 1] - times_[k];
+      const Eigen::Vector3d m0 = tangents_[k] * h, m1 = tangents_[k + 1] * h;
+      const Eigen::Vector3d dp = positions_[k + 1] - positions_[k];
+      // dp/ds = m0 + B s + C s², d²p/ds² = B + 2 C s.
+      const Eigen::Vector3d B = 6.0 * dp - 4.0 * m0 - 2.0 * m1;
+      const Eigen::Vector3d C = -6.0 * dp + 3.0 * m0 + 3.0 * m1;
+      double speed2 = 0.0, acceleration2 = 0.0;
+      for (int c = 0; c < 3; ++c) {
+        double v = std::max(std::abs(m0[c]), std::abs(m0[c] + B[c] + C[c]));
+        if (C[c] != 0.0) {
+          const double s = -B[c] / (2.0 * C[c]);
+          if (s > 0.0 && s < 1.0) v = std::max(v, std::abs(m0[c] + s * (B[c] + C[c] * s)));
+        }
+        const double a = std::max(std::abs(B[c]), std::abs(B[c] + 2.0 * C[c]));
+        speed2 += v * v;
+        acceleration2 += a * a;
+      }
+      // 1 + 1e-12 covers the rounding of the extremes.
+      b.speed = std::max(b.speed, std::sqrt(speed2) / h * (1.0 + 1e-12));
+      b.acceleration = std::max(b.acceleration, std::sqrt(acceleration2) / (h * h) * (1.0 + 1e-12));
+    }
+    return b;
+  }
+
   std::unique_ptr<MotionLaw> Clone() const override {
     return std::make_unique<WaypointMotion>(*this);
   }
@@ -216,6 +285,14 @@ class IntruderMotion final : public MotionLaw {
     }
     const Eigen::Vector3d heading = (aim_ - p_k_) / remaining;
     return {p_k_ + travel * heading, speed_ * heading};
+  }
+
+  MotionBound BoundOver(double, double t1) const override {
+    // A straight line at `speed`, then at rest from the aimed-at point on: the stop is the only
+    // velocity jump, of size `speed`, if it can happen by t1.
+    const double remaining = (aim_ - p_k_).norm();
+    const bool stops = speed_ * std::max(0.0, t1 - t_k_) >= remaining;
+    return {speed_, 0.0, stops ? speed_ : 0.0, true};
   }
 
   void Advance(double t, const LinkPoseSource& links) override {

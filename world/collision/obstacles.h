@@ -11,6 +11,8 @@
 /// straight line at its speed. Its motion is therefore evaluated from the arm state at the last
 /// update.
 
+#include <cmath>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -24,6 +26,27 @@ namespace reflex::world {
 struct MotionState {
   Eigen::Vector3d p_BSo = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_BSo = Eigen::Vector3d::Zero();
+};
+
+/// Bounds on an obstacle centre's motion over a closed time interval [t0, t1], for the
+/// certified between-tick safety check (engine/interval_check.h):
+///  - |v(t)| ≤ speed for every t in [t0, t1];
+///  - v is absolutely continuous on [t0, t1] apart from finitely many jumps, with |dv/dt| ≤
+///    acceleration where it is differentiable, and the jumps' magnitudes |v(t⁺) − v(t⁻)| sum to at
+///    most velocity_jumps (a jump at t0 or t1 counts, and so does the difference between
+///    Evaluate(t0).v_BSo and the velocity just after t0);
+///  - continuous: the position is continuous on [t0, t1] (false: a teleport, which no speed
+///    bound covers).
+/// A law that cannot bound itself gives infinities (the default): the check then samples it.
+struct MotionBound {
+  double speed = std::numeric_limits<double>::infinity();
+  double acceleration = std::numeric_limits<double>::infinity();
+  double velocity_jumps = std::numeric_limits<double>::infinity();
+  bool continuous = false;
+  bool finite() const {
+    return continuous && std::isfinite(speed) && std::isfinite(acceleration) &&
+           std::isfinite(velocity_jumps);
+  }
 };
 
 /// Where the robot's links are, for laws that react to the robot.
@@ -48,6 +71,14 @@ class MotionLaw {
   virtual void Advance(double t, const LinkPoseSource& links) {
     (void)t;
     (void)links;
+  }
+
+  /// Bounds of the motion that Evaluate() describes over [t0, t1] (t0 ≤ t1), from the law's
+  /// current state (a stateful law: until its next Advance()). Must not allocate.
+  virtual MotionBound BoundOver(double t0, double t1) const {
+    (void)t0;
+    (void)t1;
+    return {};
   }
 
   /// Whether this is the static law (MakeStaticMotion), which never moves the obstacle.
