@@ -35,6 +35,7 @@ class JumpMotion final : public world::MotionLaw {
     return s;
   }
   void Advance(double t, const world::LinkPoseSource& links) override { inner_->Advance(t, links); }
+  bool IsStateful() const override { return inner_->IsStateful(); }
   std::unique_ptr<world::MotionLaw> Clone() const override {
     return std::make_unique<JumpMotion>(inner_->Clone(), t_jump_, offset_);
   }

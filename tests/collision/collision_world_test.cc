@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -294,6 +295,115 @@ TEST(CollisionWorldTest, BroadphaseCullingLeavesResultUnchanged) {
   EXPECT_GT(total_rows, 200);
   // The cull does cut: fewer narrowphase candidates than the 7 × 60 pairs per trial.
   EXPECT_LT(candidates, 200 * 7 * 60 / 2);
+}
+
+// ObstacleDistances and SelfDistance run the narrowphase only where the bounding spheres cannot
+// rule a pair out: the distances, witness points and closest pairs must be the full loop's,
+// bit for bit (the all-pairs run, with self-collision pairs, is that loop).
+TEST(CollisionWorldTest, PrunedDistancesEqualTheFullLoop) {
+  BaxterFixture f(0.3, /*self_collision=*/true);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Eigen::Vector3d> positions(40);
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    f.world.AddObstacle(SphereObstacle("s" + std::to_string(i), 0.03 + 0.05 * (u(rng) + 1),
+                                       std::make_unique<PointerMotion>(&positions[i])));
+  }
+  std::vector<ProximityPair> all;
+  std::vector<double> distances(positions.size());
+  std::vector<Eigen::Vector3d> p_link(positions.size()), p_obstacle(positions.size());
+  for (int trial = 0; trial < 200; ++trial) {
+    f.SetQ(f.RandomQ(&rng));
+    for (auto& p : positions) p = Eigen::Vector3d(0.6 + 1.2 * u(rng), 0.5 + 1.2 * u(rng), u(rng));
+    f.world.SetObstaclesTime(0.01 * trial);
+    f.world.ObstacleDistances(distances.data(), p_link.data(), p_obstacle.data());
+    f.world.ComputeAllPairs(std::numeric_limits<double>::infinity(), &all);
+    std::vector<const ProximityPair*> nearest(positions.size(), nullptr);
+    const ProximityPair* self = nullptr;
+    for (const ProximityPair& p : all) {
+      if (p.kind == ProximityPair::kSelf) {
+        if (self == nullptr || p.distance < self->distance) self = &p;
+        continue;
+      }
+      const ProximityPair*& n = nearest[static_cast<std::size_t>(p.other)];
+      if (n == nullptr || p.distance < n->distance) n = &p;
+    }
+    for (std::size_t o = 0; o < positions.size(); ++o) {
+      ASSERT_NE(nearest[o], nullptr);
+      EXPECT_EQ(distances[o], nearest[o]->distance) << trial << " " << o;
+      EXPECT_EQ(p_link[o], nearest[o]->p_BP1) << trial << " " << o;
+      EXPECT_EQ(p_obstacle[o], nearest[o]->p_BP2) << trial << " " << o;
+    }
+    ProximityPair closest;
+    ASSERT_NE(self, nullptr);
+    EXPECT_EQ(f.world.SelfDistance(&closest), self->distance) << trial;
+    EXPECT_EQ(closest.link, self->link);
+    EXPECT_EQ(closest.other, self->other);
+    EXPECT_EQ(closest.p_BP1, self->p_BP1);
+    ProximityPair min_pair;
+    const double min = f.world.MinimumDistance(&min_pair);
+    double expected = std::numeric_limits<double>::infinity();
+    for (const ProximityPair& p : all) expected = std::min(expected, p.distance);
+    EXPECT_EQ(min, expected);
+  }
+}
+
+// Far obstacles (beyond d_i of the arm's reach sphere) are left where they were by
+// SetObstaclesTime until they may come near; the proximity pairs, rows and every distance query
+// must be those of a world that moves every obstacle every time (the all-pairs run).
+TEST(CollisionWorldTest, LazyFarObstaclesLeaveEveryQueryUnchanged) {
+  BaxterFixture f(0.15);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  // Static ones far and near, fast ones that sweep in from far away, slow circles far out.
+  for (int i = 0; i < 30; ++i) {
+    const Eigen::Vector3d dir = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    f.world.AddObstacle(SphereObstacle("static" + std::to_string(i), 0.05,
+                                       MakeStaticMotion((0.5 + 2.5 * (u(rng) + 1)) * dir)));
+  }
+  for (int i = 0; i < 20; ++i) {
+    const Eigen::Vector3d dir = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    const Eigen::Vector3d start = 4.0 * dir + Eigen::Vector3d(0.6, 0.3, 0.0);
+    f.world.AddObstacle(SphereObstacle("fast" + std::to_string(i), 0.05,
+                                       MakeConstantVelocityMotion(start, -2.0 * dir)));
+  }
+  for (int i = 0; i < 10; ++i) {
+    f.world.AddObstacle(SphereObstacle(
+        "circle" + std::to_string(i), 0.05,
+        MakeCircularMotion(Eigen::Vector3d(0.6, 0.3, 0.0), Eigen::Vector3d(u(rng), u(rng), 1.0),
+                           0.4 + 1.5 * (u(rng) + 1), 0.3, u(rng))));
+  }
+  std::vector<ProximityPair> culled, all;
+  std::vector<double> distances(static_cast<std::size_t>(f.world.num_obstacles()));
+  int pairs_seen = 0;
+  const Eigen::VectorXd q0 = f.RandomQ(&rng);
+  for (int k = 0; k < 400; ++k) {
+    const double t = 0.01 * k;
+    // A slow arm motion.
+    f.SetQ(q0 + std::sin(t) * 0.3 * Eigen::VectorXd::Ones(7));
+    f.world.SetObstaclesTime(t);
+    f.world.ComputeProximity(&culled);
+    f.world.ComputeAllPairs(0.15, &all);
+    ASSERT_EQ(culled.size(), all.size()) << "tick " << k;
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      EXPECT_EQ(culled[i].id, all[i].id);
+      EXPECT_EQ(culled[i].distance, all[i].distance);
+      EXPECT_EQ(culled[i].v_BP2, all[i].v_BP2);
+    }
+    pairs_seen += static_cast<int>(all.size());
+    f.world.ObstacleDistances(distances.data());
+    std::vector<double> expected(distances.size(), std::numeric_limits<double>::infinity());
+    f.world.ComputeAllPairs(std::numeric_limits<double>::infinity(), &all);
+    for (const ProximityPair& p : all) {
+      double& e = expected[static_cast<std::size_t>(p.other)];
+      e = std::min(e, p.distance);
+    }
+    for (int o = 0; o < f.world.num_obstacles(); ++o) {
+      EXPECT_EQ(f.world.obstacle_state(o).p_BSo, f.world.obstacle(o).StateAt(t).p_BSo) << o;
+      EXPECT_EQ(distances[static_cast<std::size_t>(o)], expected[static_cast<std::size_t>(o)]);
+    }
+  }
+  EXPECT_GT(pairs_seen, 10);  // the fast ones do come near
 }
 
 TEST(CollisionWorldTest, RowsCarryPointJacobianAndObstacleVelocity) {

@@ -88,7 +88,7 @@ std::unique_ptr<btConvexShape> MakeShape(const Primitive& primitive, const std::
 // A is the arm link, B the obstacle or body. Returns false when B is farther than max_distance.
 struct NarrowphaseResult {
   double distance = 0.0;
-  btVector3 p1, p2, n;  // on A, on B, unit from B to A
+  btVector3 p1{0, 0, 0}, p2{0, 0, 0}, n{0, 0, 1};  // on A, on B, unit from B to A
 };
 
 bool SignedDistance(const btCollisionObject& a, const btCollisionObject& b, double max_distance,
@@ -136,6 +136,11 @@ struct CollisionWorld::Impl {
     Eigen::Isometry3d X_FG = Eigen::Isometry3d::Identity();
     btVector3 bound_centre{0, 0, 0};  // A sphere containing the shape, in its own frame.
     double bound_radius = 0.0;
+    // Arm geometry, at the last Update(): the bounding sphere's centre in B and the AABB grown
+    // by d_i (the broadphase's), for the obstacle culling and the pruned distances. Body
+    // geometry: its fixed bounding centre.
+    Eigen::Vector3d c_B = Eigen::Vector3d::Zero();
+    btVector3 aabb_lo{0, 0, 0}, aabb_hi{0, 0, 0};
     std::unique_ptr<btConvexShape> shape;
     std::unique_ptr<btCollisionObject> object;
   };
@@ -144,6 +149,13 @@ struct CollisionWorld::Impl {
     SphereObstacle obstacle;
     MotionState state;
     double speed_bound = 0.0;  // MotionLaw::BoundOver over all times (+inf: none).
+    bool stateful = false;     // MotionLaw::IsStateful(): advanced at every SetObstaclesTime().
+    // Lazy update (SetObstaclesTime): the obstacle is far, i.e. farther than d_i from the arm's
+    // reach sphere, for every time in [far_from, far_until); `stale` while state and transform
+    // are those of an earlier time (refreshed on demand by Fresh()).
+    double far_from = std::numeric_limits<double>::infinity();
+    double far_until = -std::numeric_limits<double>::infinity();
+    bool stale = false;
     std::unique_ptr<btSphereShape> shape;
     std::unique_ptr<btCollisionObject> object;
   };
@@ -183,12 +195,43 @@ struct CollisionWorld::Impl {
     broadphase.setAabb(object->getBroadphaseHandle(), lo - grow, hi + grow, &dispatcher);
   }
 
-  void PlaceObstacle(Obstacle* o) {
+  // Puts obstacle `o` at its law's state at the obstacles time, and decides how long it stays
+  // far: |c − o_0| − r − R_arm > d_i means no arm point is within d_i of it (every arm point is
+  // within R_arm of o_0 in every configuration), and the centre moves at most speed_bound·Δt.
+  void PlaceObstacle(Obstacle* o) const {
+    o->state = o->obstacle.StateAt(time);
     btTransform X;
     X.setIdentity();
     X.setOrigin(ToBullet(o->state.p_BSo));
     o->object->setWorldTransform(X);
-    SetAabb(o->object.get(), 0.0);
+    o->stale = false;
+    const double gap =
+        (o->state.p_BSo - reach_centre).norm() - o->obstacle.radius() - reach_radius - d_i;
+    if (gap > 0.0 && std::isfinite(o->speed_bound) && !o->stateful) {
+      o->far_from = time;
+      o->far_until = o->speed_bound > 0.0 ? time + gap / o->speed_bound
+                                          : std::numeric_limits<double>::infinity();
+    } else {
+      o->far_from = std::numeric_limits<double>::infinity();
+      o->far_until = -std::numeric_limits<double>::infinity();
+    }
+  }
+  bool Far(const Obstacle& o) const { return time >= o.far_from && time < o.far_until; }
+  // Brings a lazily skipped obstacle to the obstacles time.
+  const Obstacle& Fresh(int index) const {
+    Obstacle& o = *obstacles[static_cast<std::size_t>(index)];
+    if (o.stale) {
+      o.state = o.obstacle.StateAt(time);
+      btTransform X;
+      X.setIdentity();
+      X.setOrigin(ToBullet(o.state.p_BSo));
+      o.object->setWorldTransform(X);
+      o.stale = false;
+    }
+    return o;
+  }
+  void FreshAll() const {
+    for (std::size_t o = 0; o < obstacles.size(); ++o) Fresh(static_cast<int>(o));
   }
 
   // Narrowphase of arm geometry `g` against obstacle or body geometry; appends or merges a pair.
@@ -258,6 +301,106 @@ struct CollisionWorld::Impl {
     }
   }
 
+  // The smallest signed distance over the (arm geometry, object) pairs that `use(i, j)` admits,
+  // for i over the arm geometries and j < num_objects (object(j), its bounding centre and
+  // radius), exactly as the double loop over (i, j) in that order would find it (the first
+  // pair with the smallest distance wins), but running the narrowphase only where the bounding
+  // spheres' lower bound |c_i − c_j| − ρ_i − ρ_j (≤ the signed distance, penetration included:
+  // separating the spheres separates the shapes) does not exceed an upper bound of the minimum
+  // (the narrowphase of the pair with the smallest lower bound) by kPruneMargin. GJK converges to
+  // the distance from above, so a pair skipped this way cannot be the first minimum.
+  template <typename Object, typename Use>
+  bool PrunedMinimum(int num_objects, Object object, Use use, double* best, int* best_i,
+                     int* best_j, NarrowphaseResult* best_r) const {
+    constexpr double kPruneMargin = 1e-6;
+    const std::size_t needed = arm.size() * static_cast<std::size_t>(num_objects);
+    if (prune_scratch.size() < needed) return false;  // Not reserved (not the case).
+    double lb_min = std::numeric_limits<double>::infinity();
+    int first = -1;
+    for (std::size_t i = 0; i < arm.size(); ++i) {
+      for (int j = 0; j < num_objects; ++j) {
+        double& lb =
+            prune_scratch[i * static_cast<std::size_t>(num_objects) + static_cast<std::size_t>(j)];
+        if (!use(static_cast<int>(i), j)) {
+          lb = std::numeric_limits<double>::quiet_NaN();
+          continue;
+        }
+        const btCollisionObject* b;
+        Eigen::Vector3d c;
+        double rho;
+        object(j, &b, &c, &rho);
+        lb = (arm[i].c_B - c).norm() - arm[i].bound_radius - rho;
+        if (lb < lb_min) {
+          lb_min = lb;
+          first = static_cast<int>(i * static_cast<std::size_t>(num_objects)) + j;
+        }
+      }
+    }
+    if (first < 0) return false;
+    NarrowphaseResult r0;
+    const btCollisionObject* b0;
+    Eigen::Vector3d c0;
+    double rho0;
+    object(first % num_objects, &b0, &c0, &rho0);
+    const bool ok0 = SignedDistance(*arm[static_cast<std::size_t>(first / num_objects)].object, *b0,
+                                    kNoCut, &r0);
+    const double ub = ok0 ? r0.distance : std::numeric_limits<double>::infinity();
+    bool found = false;
+    for (std::size_t i = 0; i < arm.size(); ++i) {
+      for (int j = 0; j < num_objects; ++j) {
+        const int k = static_cast<int>(i * static_cast<std::size_t>(num_objects)) + j;
+        const double lb = prune_scratch[static_cast<std::size_t>(k)];
+        if (std::isnan(lb)) continue;
+        NarrowphaseResult r;
+        bool ok;
+        if (k == first) {
+          r = r0;
+          ok = ok0;
+        } else {
+          if (lb > ub + kPruneMargin) continue;
+          const btCollisionObject* b;
+          Eigen::Vector3d c;
+          double rho;
+          object(j, &b, &c, &rho);
+          ok = SignedDistance(*arm[i].object, *b, kNoCut, &r);
+        }
+        if (ok && r.distance < *best) {
+          *best = r.distance;
+          *best_i = static_cast<int>(i);
+          *best_j = j;
+          *best_r = r;
+          found = true;
+        }
+      }
+    }
+    return found;
+  }
+
+  // The exact distance from the arm to obstacle o (the minimum over the arm's geometries, as
+  // the full loop gives it) and, if asked, its witness points.
+  void ObstacleDistance(int o, double* distance, Eigen::Vector3d* p_link,
+                        Eigen::Vector3d* p_obstacle) const {
+    const Obstacle& obstacle = Fresh(o);
+    double best = std::numeric_limits<double>::infinity();
+    NarrowphaseResult r;
+    int best_arm = -1, unused = -1;
+    PrunedMinimum(
+        1,
+        [&](int, const btCollisionObject** b, Eigen::Vector3d* c, double* rho) {
+          *b = obstacle.object.get();
+          *c = obstacle.state.p_BSo;
+          *rho = obstacle.obstacle.radius();
+        },
+        [](int, int) { return true; }, &best, &best_arm, &unused, &r);
+    *distance = best;
+    if (p_link != nullptr && p_obstacle != nullptr && best_arm >= 0) {
+      ProximityPair pair;
+      Write(arm[static_cast<std::size_t>(best_arm)], ProximityPair::kObstacle, o, r, &pair);
+      *p_link = pair.p_BP1;
+      *p_obstacle = pair.p_BP2;
+    }
+  }
+
   bool SelfPairChecked(const Geometry& a, const Geometry& b) const {
     return options.self_collision && !excluded[a.link][b.link];
   }
@@ -273,6 +416,7 @@ struct CollisionWorld::Impl {
   void ReserveOutput() {
     const std::size_t n = arm_link_names.size() * (obstacles.size() + body_link_names.size());
     scratch_capacity = std::max<std::size_t>(n, 16);
+    prune_scratch.resize(arm.size() * std::max<std::size_t>(bodies.size(), 1));
   }
 
   static double SpeedBound(const MotionLaw& law) {
@@ -287,6 +431,12 @@ struct CollisionWorld::Impl {
 
   const ik::KinematicChain* chain = nullptr;
   double max_speed = 0.0;
+  // Every arm point is within reach_radius of reach_centre (the origin of the chain's first
+  // joint, fixed in B) in every configuration (see the constructor).
+  Eigen::Vector3d reach_centre = Eigen::Vector3d::Zero();
+  double reach_radius = 0.0;
+  std::vector<int> near;  // Obstacles not far at the last SetObstaclesTime(), in index order.
+  mutable std::vector<double> prune_scratch;  // PrunedMinimum's lower bounds.
   CollisionWorldOptions options;
   double d_i = 0.0;
   double time = 0.0;
@@ -415,6 +565,7 @@ CollisionWorld::CollisionWorld(const RobotModel& model, const ik::KinematicChain
         Impl::Geometry g;
         g.link = body_index[i];
         g.shape = MakeShape(p, link.name);
+        BoundingSphere(*g.shape, &g.bound_centre, &g.bound_radius);
         g.object = std::make_unique<btCollisionObject>();
         g.object->setCollisionShape(g.shape.get());
         g.object->setWorldTransform(ToBullet(m.link_poses[pose] * p.X_LG));
@@ -449,7 +600,18 @@ CollisionWorld::CollisionWorld(const RobotModel& model, const ik::KinematicChain
   // Bullet objects. The arm starts at the chain's zero configuration until the first Update().
   ik::KinematicsData data = chain.MakeData();
   chain.ForwardKinematics(Eigen::VectorXd::Zero(chain.num_joints()), &data);
-  const int arm_mask = kObstacleGroup | (m.options.self_collision ? kBodyGroup : 0);
+  // The reach sphere: |o_{k+1} − o_k| is fixed (both points are fixed in frame k), so a point of
+  // a primitive on frame f is within Σ_{k<f} |o_{k+1} − o_k| + |X_FG c_G| + ρ_G of o_0.
+  m.reach_centre = data.origin_B.col(0);
+  for (const Impl::Geometry& g : m.arm) {
+    double r = (g.X_FG * ToEigen(g.bound_centre)).norm() + g.bound_radius;
+    for (int k = 0; k < g.frame; ++k) r += (data.origin_B.col(k + 1) - data.origin_B.col(k)).norm();
+    m.reach_radius = std::max(m.reach_radius, r * (1.0 + 1e-12) + 1e-12);
+  }
+  for (Impl::Geometry& g : m.bodies) {
+    g.c_B = ToEigen(g.object->getWorldTransform() * g.bound_centre);
+  }
+  const int arm_mask = m.options.self_collision ? kBodyGroup : 0;
   for (std::size_t i = 0; i < m.arm.size(); ++i) {
     Impl::Geometry& g = m.arm[i];
     g.object = std::make_unique<btCollisionObject>();
@@ -482,15 +644,16 @@ int CollisionWorld::AddObstacle(SphereObstacle obstacle) {
   entry->object->setCollisionShape(entry->shape.get());
   entry->object->setCollisionFlags(btCollisionObject::CF_KINEMATIC_OBJECT);
   entry->obstacle.mutable_motion().Advance(m.time, *this);
-  entry->state = entry->obstacle.StateAt(m.time);
-  btTransform X;
-  X.setIdentity();
-  X.setOrigin(ToBullet(entry->state.p_BSo));
-  entry->object->setWorldTransform(X);
+  entry->object->setUserIndex(index);
+  entry->object->setUserIndex2(kObstacleObject);
   entry->speed_bound = Impl::SpeedBound(entry->obstacle.motion());
+  entry->stateful = entry->obstacle.motion().IsStateful();
   m.max_speed = std::max(m.max_speed, entry->speed_bound);
+  m.PlaceObstacle(entry.get());
   m.obstacles.push_back(std::move(entry));
-  m.AddObject(m.obstacles.back()->object.get(), kObstacleObject, index, kObstacleGroup, kArmGroup);
+  // Obstacles are not in the Bullet broadphase: ComputeProximity culls them itself.
+  m.near.reserve(m.obstacles.size());
+  if (!m.Far(*m.obstacles.back())) m.near.push_back(index);
   m.ReserveOutput();
   return index;
 }
@@ -504,10 +667,14 @@ void CollisionWorld::SetObstacleMotion(int index, std::unique_ptr<MotionLaw> mot
   o.obstacle =
       SphereObstacle(o.obstacle.name(), o.obstacle.radius(), std::move(motion), o.obstacle.rgba());
   o.obstacle.mutable_motion().Advance(m.time, *this);
-  o.state = o.obstacle.StateAt(m.time);
   o.speed_bound = Impl::SpeedBound(o.obstacle.motion());
+  o.stateful = o.obstacle.motion().IsStateful();
   m.UpdateMaxSpeed();
   m.PlaceObstacle(&o);
+  m.near.clear();
+  for (std::size_t i = 0; i < m.obstacles.size(); ++i) {
+    if (!m.Far(*m.obstacles[i])) m.near.push_back(static_cast<int>(i));
+  }
 }
 
 int CollisionWorld::num_obstacles() const { return static_cast<int>(impl_->obstacles.size()); }
@@ -517,14 +684,22 @@ const SphereObstacle& CollisionWorld::obstacle(int index) const {
 }
 
 const MotionState& CollisionWorld::obstacle_state(int index) const {
-  return impl_->obstacles.at(index)->state;
+  if (index < 0 || index >= static_cast<int>(impl_->obstacles.size())) {
+    FailInput("collision world: no obstacle " + std::to_string(index));
+  }
+  return impl_->Fresh(index).state;
 }
 
 void CollisionWorld::Update(const ik::KinematicsData& data) {
   Impl& m = *impl_;
   for (Impl::Geometry& g : m.arm) {
     g.object->setWorldTransform(ToBullet(data.X_BJ[g.frame] * g.X_FG));
-    m.SetAabb(g.object.get(), m.d_i);
+    g.object->getCollisionShape()->getAabb(g.object->getWorldTransform(), g.aabb_lo, g.aabb_hi);
+    const btVector3 grow(m.d_i, m.d_i, m.d_i);
+    g.aabb_lo -= grow;
+    g.aabb_hi += grow;
+    m.broadphase.setAabb(g.object->getBroadphaseHandle(), g.aabb_lo, g.aabb_hi, &m.dispatcher);
+    g.c_B = ToEigen(g.object->getWorldTransform() * g.bound_centre);
   }
   for (const Impl::MovingLink& l : m.moving_links) {
     m.link_poses[l.pose] = data.X_BJ[l.frame] * l.X_FL;
@@ -535,13 +710,19 @@ void CollisionWorld::SetObstaclesTime(double t) {
   Impl& m = *impl_;
   if (!std::isfinite(t)) FailInput("collision world: obstacles time must be finite");
   m.time = t;
-  for (auto& o : m.obstacles) {
-    o->obstacle.mutable_motion().Advance(t, *this);
-    o->state = o->obstacle.StateAt(t);
-    // Every obstacle's AABB is set again, moved or not: skipping the static ones lets Bullet's
-    // Dbvt move them to its fixed tree, which allocates tree nodes long after the warm-up (seen
-    // in collision_alloc_test), and costs only ~25 ns per obstacle to avoid.
-    m.PlaceObstacle(o.get());
+  // A far obstacle (see PlaceObstacle) is left where it was until it may come near: it cannot
+  // be within d_i of the arm, so no pair, row or cull needs it; Fresh() brings it to t when a
+  // query does. Stateful laws are advanced every time (their path depends on it).
+  m.near.clear();
+  for (std::size_t i = 0; i < m.obstacles.size(); ++i) {
+    Impl::Obstacle& o = *m.obstacles[i];
+    if (o.stateful) o.obstacle.mutable_motion().Advance(t, *this);
+    if (m.Far(o)) {
+      o.stale = true;
+      continue;
+    }
+    m.PlaceObstacle(&o);
+    if (!m.Far(o)) m.near.push_back(static_cast<int>(i));
   }
 }
 
@@ -568,13 +749,25 @@ void CollisionWorld::ComputeProximity(std::vector<ProximityPair>* pairs) {
     if (a->getUserIndex2() != kArmObject) continue;
     const Impl::Geometry& g = m.arm[a->getUserIndex()];
     ++m.last_candidates;
-    if (b->getUserIndex2() == kObstacleObject) {
-      m.Evaluate(g, ProximityPair::kObstacle, b->getUserIndex(), m.d_i, pairs);
-    } else if (b->getUserIndex2() == kBodyObject) {
+    if (b->getUserIndex2() == kBodyObject) {
       const Impl::Geometry& body = m.bodies[b->getUserIndex()];
       if (m.SelfPairChecked(g, body)) {
         m.Evaluate(g, ProximityPair::kSelf, b->getUserIndex(), m.d_i, pairs);
       }
+    }
+  }
+  // Obstacles: the same AABB cull as the broadphase's (the arm's AABBs grown by d_i against the
+  // sphere's exact AABB), over the obstacles that are not far (the far ones are farther than d_i
+  // from any arm point, see SetObstaclesTime).
+  for (const int o : m.near) {
+    const Impl::Obstacle& obstacle = *m.obstacles[static_cast<std::size_t>(o)];
+    const btVector3 c = ToBullet(obstacle.state.p_BSo);
+    const double r = obstacle.obstacle.radius();
+    const btVector3 lo = c - btVector3(r, r, r), hi = c + btVector3(r, r, r);
+    for (const Impl::Geometry& g : m.arm) {
+      if (!TestAabbAgainstAabb2(g.aabb_lo, g.aabb_hi, lo, hi)) continue;
+      ++m.last_candidates;
+      m.Evaluate(g, ProximityPair::kObstacle, o, m.d_i, pairs);
     }
   }
   // Keep only pairs strictly inside d_i (the narrowphase cut is inclusive).
@@ -589,6 +782,7 @@ void CollisionWorld::ComputeAllPairs(double max_distance, std::vector<ProximityP
   pairs->clear();
   if (pairs->capacity() < m.scratch_capacity) pairs->reserve(m.scratch_capacity);
   const double cut = std::isfinite(max_distance) ? max_distance : kNoCut;
+  m.FreshAll();
   for (const Impl::Geometry& g : m.arm) {
     for (std::size_t o = 0; o < m.obstacles.size(); ++o) {
       m.Evaluate(g, ProximityPair::kObstacle, static_cast<int>(o), cut, pairs);
@@ -612,6 +806,7 @@ double CollisionWorld::MinimumDistance(ProximityPair* closest) const {
   const Impl::Geometry* best_arm = nullptr;
   int best_other = -1;
   ProximityPair::Kind best_kind = ProximityPair::kObstacle;
+  m.FreshAll();
   for (const Impl::Geometry& g : m.arm) {
     for (std::size_t o = 0; o < m.obstacles.size(); ++o) {
       if (SignedDistance(*g.object, *m.obstacles[o]->object, kNoCut, &r) && r.distance < best) {
@@ -642,20 +837,22 @@ double CollisionWorld::SelfDistance(ProximityPair* closest) const {
   const Impl& m = *impl_;
   double best = std::numeric_limits<double>::infinity();
   NarrowphaseResult r;
-  const Impl::Geometry* best_arm = nullptr;
-  int best_body = -1;
-  for (const Impl::Geometry& g : m.arm) {
-    for (std::size_t b = 0; b < m.bodies.size(); ++b) {
-      if (m.excluded[g.link][m.bodies[b].link]) continue;
-      if (SignedDistance(*g.object, *m.bodies[b].object, kNoCut, &r) && r.distance < best) {
-        best = r.distance;
-        best_arm = &g;
-        best_body = static_cast<int>(b);
-      }
-    }
-  }
-  if (closest != nullptr && best_arm != nullptr) {
-    m.Fill(*best_arm, ProximityPair::kSelf, best_body, kNoCut, closest);
+  int best_arm = -1, best_body = -1;
+  m.PrunedMinimum(
+      static_cast<int>(m.bodies.size()),
+      [&](int j, const btCollisionObject** b, Eigen::Vector3d* c, double* rho) {
+        const Impl::Geometry& body = m.bodies[static_cast<std::size_t>(j)];
+        *b = body.object.get();
+        *c = body.c_B;
+        *rho = body.bound_radius;
+      },
+      [&](int i, int j) {
+        return !m.excluded[m.arm[static_cast<std::size_t>(i)].link]
+                          [m.bodies[static_cast<std::size_t>(j)].link];
+      },
+      &best, &best_arm, &best_body, &r);
+  if (closest != nullptr && best_arm >= 0) {
+    m.Write(m.arm[static_cast<std::size_t>(best_arm)], ProximityPair::kSelf, best_body, r, closest);
   }
   return best;
 }
@@ -667,31 +864,21 @@ void CollisionWorld::ObstacleDistances(double* distances, Eigen::Vector3d* p_lin
   const std::size_t n = count < 0 ? m.obstacles.size()
                                   : std::min(m.obstacles.size(), static_cast<std::size_t>(count));
   for (std::size_t o = 0; o < n; ++o) {
-    double best = std::numeric_limits<double>::infinity();
-    const Impl::Geometry* best_arm = nullptr;
-    for (const Impl::Geometry& g : m.arm) {
-      if (SignedDistance(*g.object, *m.obstacles[o]->object, kNoCut, &r) && r.distance < best) {
-        best = r.distance;
-        best_arm = &g;
-      }
-    }
-    distances[o] = best;
-    if (p_link != nullptr && p_obstacle != nullptr && best_arm != nullptr) {
-      ProximityPair pair;
-      m.Fill(*best_arm, ProximityPair::kObstacle, static_cast<int>(o), kNoCut, &pair);
-      p_link[o] = pair.p_BP1;
-      p_obstacle[o] = pair.p_BP2;
-    }
+    m.ObstacleDistance(static_cast<int>(o), &distances[o], p_link != nullptr ? &p_link[o] : nullptr,
+                       p_obstacle != nullptr ? &p_obstacle[o] : nullptr);
   }
 }
 
 void CollisionWorld::SetQueryPose(const ik::KinematicsData& data, double t,
                                   const std::vector<ProximityPair>* pairs) {
   Impl& m = *impl_;
-  for (Impl::Geometry& g : m.arm)
+  for (Impl::Geometry& g : m.arm) {
     g.object->setWorldTransform(ToBullet(data.X_BJ[g.frame] * g.X_FG));
+    g.c_B = ToEigen(g.object->getWorldTransform() * g.bound_centre);
+  }
   auto move = [&](Impl::Obstacle& o) {
     o.state = o.obstacle.StateAt(t);
+    o.stale = false;  // At the query time until the next SetObstaclesTime().
     btTransform X;
     X.setIdentity();
     X.setOrigin(ToBullet(o.state.p_BSo));
@@ -701,6 +888,7 @@ void CollisionWorld::SetQueryPose(const ik::KinematicsData& data, double t,
     for (auto& o : m.obstacles) move(*o);
     return;
   }
+  // The others stay (or are brought on demand) at the obstacles time.
   int last = -1;  // pairs are sorted by (kind, other): each obstacle once
   for (const ProximityPair& p : *pairs) {
     if (p.kind != ProximityPair::kObstacle || p.other == last) continue;
@@ -712,13 +900,16 @@ void CollisionWorld::SetQueryPose(const ik::KinematicsData& data, double t,
 void CollisionWorld::SetLinkQueryPose(int link, const ik::KinematicsData& data) {
   Impl& m = *impl_;
   for (Impl::Geometry& g : m.arm) {
-    if (g.link == link) g.object->setWorldTransform(ToBullet(data.X_BJ[g.frame] * g.X_FG));
+    if (g.link != link) continue;
+    g.object->setWorldTransform(ToBullet(data.X_BJ[g.frame] * g.X_FG));
+    g.c_B = ToEigen(g.object->getWorldTransform() * g.bound_centre);
   }
 }
 
 void CollisionWorld::SetObstacleQueryTime(int index, double t) {
   Impl::Obstacle& o = *impl_->obstacles[static_cast<std::size_t>(index)];
   o.state = o.obstacle.StateAt(t);
+  o.stale = false;
   btTransform X;
   X.setIdentity();
   X.setOrigin(ToBullet(o.state.p_BSo));
@@ -729,6 +920,7 @@ int CollisionWorld::PrimitiveDistances(const ProximityPair& pair, PrimitiveDista
                                        int capacity) const {
   const Impl& m = *impl_;
   int count = 0;
+  if (pair.kind == ProximityPair::kObstacle) m.Fresh(pair.other);
   auto emit = [&](const Impl::Geometry& g, const btCollisionObject& other) {
     if (count < capacity) {
       PrimitiveDistance& e = out[count];
@@ -799,6 +991,7 @@ void CollisionWorld::PairDistance(const ProximityPair& pair, ProximityPair* resu
   const Impl& m = *impl_;
   result->distance = std::numeric_limits<double>::infinity();
   const int other = pair.kind == ProximityPair::kObstacle ? pair.other : -1;
+  if (other >= 0) m.Fresh(other);
   for (const Impl::Geometry& g : m.arm) {
     if (g.link != pair.link) continue;
     if (pair.kind == ProximityPair::kObstacle) {

@@ -295,6 +295,8 @@ class IntruderMotion final : public MotionLaw {
     return {speed_, 0.0, stops ? speed_ : 0.0, true};
   }
 
+  bool IsStateful() const override { return true; }
+
   void Advance(double t, const LinkPoseSource& links) override {
     const Eigen::Isometry3d* X_BL = links.FindLinkPose(target_link_);
     if (X_BL == nullptr) {

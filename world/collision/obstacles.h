@@ -81,6 +81,10 @@ class MotionLaw {
     return {};
   }
 
+  /// Whether Advance() changes the law's state (the intruder): then CollisionWorld advances it
+  /// at every SetObstaclesTime(), near or far.
+  virtual bool IsStateful() const { return false; }
+
   /// Whether this is the static law (MakeStaticMotion), which never moves the obstacle.
   virtual bool IsStatic() const { return false; }
 
