@@ -18,16 +18,6 @@ double QuadraticHorizon(double m, double s, double Y) {
   return s >= 0.0 ? (s + root) / Y : 2.0 * m / (root - s);
 }
 
-// Max |p(u)| on [0, 1] for p(u) = c0 + c1 u + c2 u².
-double QuadraticMax(double c0, double c1, double c2) {
-  double m = std::max(std::abs(c0), std::abs(c0 + c1 + c2));
-  if (c2 != 0.0) {
-    const double u = -c1 / (2.0 * c2);
-    if (u > 0.0 && u < 1.0) m = std::max(m, std::abs(c0 + u * (c1 + c2 * u)));
-  }
-  return m;
-}
-
 }  // namespace
 
 IntervalCheck::IntervalCheck(const ik::KinematicChain& chain, world::CollisionWorld* world,
@@ -58,7 +48,9 @@ IntervalCheck::IntervalCheck(const ik::KinematicChain& chain, world::CollisionWo
     s.v = JointVector::Zero(n_);
     s.a = JointVector::Zero(n_);
   }
-  node_q_ = node_v_ = tick_v_ = tick_a_ = q_ = qdot_ = JointVector::Zero(n_);
+  tick_v_ = tick_a_ = q_ = qdot_ = JointVector::Zero(n_);
+  for (JointVector& q : nodes_q_) q = JointVector::Zero(n_);
+  for (JointVector& v : nodes_v_) v = JointVector::Zero(n_);
   primitives_.resize(static_cast<std::size_t>(std::max(1, world->max_primitive_pairs())));
   listed_.assign(static_cast<std::size_t>(links) *
                      static_cast<std::size_t>(world->num_obstacles() + world->num_body_links()),
@@ -73,29 +65,46 @@ void IntervalCheck::ReadPlant(const Plant& plant) {
   const int N = plant.num_step_samples();
   num_segments_ = N;
   const double h = dt_ / N;
-  JointVector q0 = JointVector::Zero(n_), v0 = JointVector::Zero(n_);
-  plant.SampleWithinLastStep(0.0, &q0, &v0);
+  const double inv_h = 1.0 / h, inv_h2 = inv_h * inv_h;
+  plant.SampleWithinLastStep(0.0, &nodes_q_[0], &nodes_v_[0]);
   tick_v_.setZero();
   tick_a_.setZero();
   for (int k = 0; k < N; ++k) {
-    plant.SampleWithinLastStep(static_cast<double>(k + 1) / N, &node_q_, &node_v_);
-    Segment& seg = segments_[static_cast<std::size_t>(k)];
+    const std::size_t u = static_cast<std::size_t>(k);
+    plant.SampleWithinLastStep(static_cast<double>(k + 1) / N, &nodes_q_[u + 1], &nodes_v_[u + 1]);
+    // Hermite segment on u ∈ [0, 1]: dq/du = p(u) = m0 + b u + c u², d²q/du² = b + 2 c u. p is
+    // its chord m0 + (b + c) u minus c u (1 − u), so |p| ≤ max(|p(0)|, |p(1)|) + |c| / 4
+    // (exact when c = 0, as on the kinematic plant); |d²q/du²| is largest at an end.
+    const JointVector& q0 = nodes_q_[u];
+    const JointVector& q1 = nodes_q_[u + 1];
+    const JointVector& v0 = nodes_v_[u];
+    const JointVector& v1 = nodes_v_[u + 1];
+    Segment& seg = segments_[u];
     for (int j = 0; j < n_; ++j) {
-      // Hermite segment on u ∈ [0, 1]: dq/du = h v0 + b u + c u², d²q/du² = b + 2 c u.
-      const double D = node_q_[j] - q0[j];
-      const double m0 = h * v0[j], m1 = h * node_v_[j];
+      const double D = q1[j] - q0[j], m0 = h * v0[j], m1 = h * v1[j];
       const double b = 6.0 * D - 4.0 * m0 - 2.0 * m1;
       const double c = -6.0 * D + 3.0 * m0 + 3.0 * m1;
-      const double v = QuadraticMax(m0, b, c) / h;
-      const double a = std::max(std::abs(b), std::abs(b + 2.0 * c)) / (h * h);
-      seg.v[j] = v * (1.0 + 1e-9) + 1e-9;
-      seg.a[j] = a * (1.0 + 1e-9) + 1e-9;
+      const double v = std::max(std::abs(m0), std::abs(m0 + b + c)) + 0.25 * std::abs(c);
+      const double a = std::max(std::abs(b), std::abs(b + 2.0 * c));
+      seg.v[j] = v * inv_h * (1.0 + 1e-9) + 1e-9;
+      seg.a[j] = a * inv_h2 * (1.0 + 1e-9) + 1e-9;
     }
     tick_v_ = tick_v_.cwiseMax(seg.v);
     tick_a_ = tick_a_.cwiseMax(seg.a);
-    q0 = node_q_;
-    v0 = node_v_;
   }
+}
+
+const JointVector* IntervalCheck::Node(const Plant& plant, double s) const {
+  // s = j / S is node k = j N / S when that is an integer (the same double: both are the
+  // correctly rounded value of the same fraction), so the plant's interpolant gave it already.
+  const int N = num_segments_;
+  const double x = s * N;
+  const double k = std::round(x);
+  if (N <= 0 || k < 0 || k > N || static_cast<double>(static_cast<int>(k)) / N != s) {
+    return nullptr;
+  }
+  (void)plant;
+  return &nodes_q_[static_cast<std::size_t>(k)];
 }
 
 void IntervalCheck::JointBounds(double s0, double s1, JointVector* v, JointVector* a) const {

@@ -10,9 +10,10 @@
 /// SampleWithinLastStep, engine/plant/plant.h) is, by its contract, the piecewise cubic Hermite
 /// interpolant of (q, q̇) recorded at the num_step_samples() + 1 equally spaced nodes of the
 /// tick. The check reads the nodes back (the interpolant at s = k/N is the node, to rounding) and
-/// bounds, per Hermite segment and joint j, |q̇_j| by the exact maximum of the segment's quadratic
-/// derivative (its ends and its vertex) and |q̈_j| by the larger end of its linear second
-/// derivative, each enlarged by 1e-9 relative + 1e-9 absolute for the rounding of the read-back.
+/// bounds, per Hermite segment and joint j, |q̇_j| by its quadratic derivative's larger end plus a
+/// quarter of its u² coefficient (the quadratic is its chord minus c·u(1 − u); exact for a linear
+/// segment) and |q̈_j| by the larger end of its linear second derivative, each enlarged by 1e-9
+/// relative + 1e-9 absolute for the rounding of the read-back.
 /// Over a sub-interval the bounds V_j, A_j are the maxima over the segments it meets. (A test,
 /// IntervalCheckTest.JointBoundsHoldOnEveryPlant, checks them against the sampled interpolant of
 /// each plant, so a plant whose dense output stops being this interpolant fails it.)
@@ -121,6 +122,10 @@ class IntervalCheck {
 
   const Stats& stats() const { return stats_; }
 
+  /// After Run(): the plant's q at fraction s of the step if s is one of the nodes the check read
+  /// (Plant::SampleWithinLastStep(s) exactly), else nullptr.
+  const JointVector* Node(const Plant& plant, double s) const;
+
  private:
   struct Point {  // One evaluation of one pair.
     double s = 0.0;
@@ -161,7 +166,8 @@ class IntervalCheck {
   // The dense output of the last step.
   int num_segments_ = 0;
   std::array<Segment, kMaxStepSamples> segments_;
-  JointVector node_q_, node_v_, tick_v_, tick_a_;
+  std::array<JointVector, kMaxStepSamples + 1> nodes_q_, nodes_v_;
+  JointVector tick_v_, tick_a_;
   // Evaluation scratch: the configuration at cached_s_.
   double cached_s_ = -1.0;
   ik::KinematicsData data_;

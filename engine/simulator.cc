@@ -694,22 +694,30 @@ void Simulator::CheckDensely(double t0, TickRecord* r) {
   const int S = scenario_.safety_substeps;
   double best = std::numeric_limits<double>::infinity();
   double best_t = t0;
+  bool certified = false;
+  if (safety_check_ == SafetyCheck::kSampled) {
+    CheckDenselySampled(t0, r, &best, &best_t);
+  } else {
+    CheckObserver observer(this, r, t0, d_s);
+    certified = interval_check_->Run(*plant_, t0, dt_, q_meas_, pairs_, scenario_.self_collision,
+                                     &observer);
+    best = observer.best;
+    best_t = observer.best_t;
+  }
+  // The joints at the tick and at the safety_substeps instants (the certified check read the
+  // plant's nodes already: the same values when the instants are nodes).
   double margin = JointMargin(*chain_, q_meas_);
   CheckJointLimits(t0, q_meas_, r);
   JointVector q;
   for (int j = 1; j <= S; ++j) {
     const double s = static_cast<double>(j) / S;
-    if (!plant_->SampleWithinLastStep(s, &q)) break;
-    margin = std::min(margin, JointMargin(*chain_, q));
-    CheckJointLimits(t0 + s * dt_, q, r);
-  }
-  if (safety_check_ == SafetyCheck::kSampled) {
-    CheckDenselySampled(t0, r, &best, &best_t);
-  } else {
-    CheckObserver observer(this, r, t0, d_s);
-    interval_check_->Run(*plant_, t0, dt_, q_meas_, pairs_, scenario_.self_collision, &observer);
-    best = observer.best;
-    best_t = observer.best_t;
+    const JointVector* node = certified ? interval_check_->Node(*plant_, s) : nullptr;
+    if (node == nullptr) {
+      if (!plant_->SampleWithinLastStep(s, &q)) break;
+      node = &q;
+    }
+    margin = std::min(margin, JointMargin(*chain_, *node));
+    CheckJointLimits(t0 + s * dt_, *node, r);
   }
   r->dense_min_distance = best;
   r->dense_min_distance_time = best_t;

@@ -375,9 +375,10 @@ void BM_TickComposed(benchmark::State& state, PlantKind plant_kind, int far,
 // Counters (medians over the ticks): certified_us and sampled_us (TickTiming::monitor_s: the
 // check, joint samples included), ratio = sampled / certified, tick_us (the whole kinematic tick
 // with the certified check), controller_us (reference + IkController::Tick, from the
-// ComposedLoop), check_share = certified_us / tick_us (goal ≤ 0.1), tick_over_controller =
-// tick_us / controller_us (goal ≤ 2), evaluations = mean narrowphase evaluations per tick of the
-// certified check.
+// ComposedLoop), control_us (TickTiming::control_s: measurement, world, distances and controller,
+// the "controller" figure), check_share = certified_us / tick_us (goal ≤ 0.1),
+// tick_over_control = tick_us / control_us (goal ≤ 2), tick_over_controller = tick_us /
+// controller_us, evaluations = mean narrowphase evaluations per tick of the certified check.
 void BM_CheckRatio(benchmark::State& state, PlantKind plant_kind, int far) {
   const Scenario s = TickScenario(plant_kind, far);
   std::unique_ptr<Simulator> certified, sampled;
@@ -391,7 +392,7 @@ void BM_CheckRatio(benchmark::State& state, PlantKind plant_kind, int far) {
   sampled->set_safety_check(Simulator::SafetyCheck::kSampled);
   const Simulator owner(LiftScenario(s.plant, 1.0));  // Owns the model and chain.
   ComposedLoop loop(s, owner);
-  std::vector<double> a, b, tick, controller;
+  std::vector<double> a, b, tick, control, controller;
   double evaluations = 0.0;
   long ticks = 0;
   auto harvest = [&]() {
@@ -401,6 +402,7 @@ void BM_CheckRatio(benchmark::State& state, PlantKind plant_kind, int far) {
       a.push_back(x.timing[k].monitor_s * 1e6);
       b.push_back(y.timing[k].monitor_s * 1e6);
       tick.push_back(x.timing[k].tick_s * 1e6);
+      control.push_back(x.timing[k].control_s * 1e6);
     }
   };
   double min_distance = std::numeric_limits<double>::infinity();
@@ -434,6 +436,9 @@ void BM_CheckRatio(benchmark::State& state, PlantKind plant_kind, int far) {
   state.counters["controller_us"] = mc;
   state.counters["check_share"] = mt > 0.0 ? ma / mt : 0.0;
   state.counters["tick_over_controller"] = mc > 0.0 ? mt / mc : 0.0;
+  const double mk = Median(control);
+  state.counters["control_us"] = mk;
+  state.counters["tick_over_control"] = mk > 0.0 ? mt / mk : 0.0;
   state.counters["evaluations"] = ticks > 0 ? evaluations / static_cast<double>(ticks) : 0.0;
 }
 
