@@ -546,27 +546,17 @@ void Simulator::RecordObstacles(double t, TickRecord* r) {
   const int num = world_->num_obstacles();
   r->min_distance = std::numeric_limits<double>::infinity();
   if (num == 0) return;
-  world_->ObstacleDistances(distances_.data(), p_link_.data(), p_obstacle_.data());
-  for (int o = 0; o < num; ++o) {
-    order_[static_cast<std::size_t>(o)] = o;
-    r->min_distance = std::min(r->min_distance, distances_[static_cast<std::size_t>(o)]);
-  }
-  if (num > kMaxRecordedObstacles) {
-    // The nearest ones (ties by index, so the choice is deterministic), then in index order.
-    auto nearer = [this](int a, int b) {
-      const double da = distances_[static_cast<std::size_t>(a)];
-      const double db = distances_[static_cast<std::size_t>(b)];
-      return da < db || (da == db && a < b);
-    };
-    std::nth_element(order_.begin(), order_.begin() + (kMaxRecordedObstacles - 1), order_.end(),
-                     nearer);
-    std::sort(order_.begin(), order_.begin() + kMaxRecordedObstacles);
-  }
-  r->num_obstacles = std::min(num, kMaxRecordedObstacles);
+  // The kMaxRecordedObstacles nearest (ties by index, so the choice is deterministic) in index
+  // order, and the nearest of all: CollisionWorld::NearestObstacles gives exactly what the exact
+  // distance of every obstacle and this selection would, without measuring the far ones.
+  std::array<int, kMaxRecordedObstacles> index{};
+  r->num_obstacles =
+      world_->NearestObstacles(kMaxRecordedObstacles, index.data(), distances_.data(),
+                               p_link_.data(), p_obstacle_.data(), &r->min_distance);
   for (int j = 0; j < r->num_obstacles; ++j) {
-    const int o = order_[static_cast<std::size_t>(j)];
-    const std::size_t u = static_cast<std::size_t>(o);
-    ObstacleSample& sample = r->obstacles[static_cast<std::size_t>(j)];
+    const std::size_t u = static_cast<std::size_t>(j);
+    const int o = index[u];
+    ObstacleSample& sample = r->obstacles[u];
     sample.index = o;
     sample.p_link = p_link_[u];
     sample.p_obstacle = p_obstacle_[u];

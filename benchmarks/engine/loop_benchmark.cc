@@ -442,6 +442,53 @@ void BM_CheckRatio(benchmark::State& state, PlantKind plant_kind, int far) {
   state.counters["evaluations"] = ticks > 0 ? evaluations / static_cast<double>(ticks) : 0.0;
 }
 
+// BM_FarRatio/<plant>: the tick with 4 near obstacles against the same tick with 1,000 far ones
+// added, side by side in one timing loop (two Simulators stepped alternately). Counters (medians
+// of TickTiming::tick_s): near_us, far_us, ratio = far_us / near_us (goal ≤ 1.2), epochs = the
+// far world's NearestObstacles epochs per tick.
+void BM_FarRatio(benchmark::State& state, PlantKind plant_kind) {
+  std::unique_ptr<Simulator> near, far;
+  try {
+    near = std::make_unique<Simulator>(TickScenario(plant_kind, 0));
+    far = std::make_unique<Simulator>(TickScenario(plant_kind, kFarObstacles));
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  std::vector<double> a, b;
+  long ticks = 0;
+  auto harvest = [&]() {
+    for (const TickTiming& t : near->result().timing) a.push_back(t.tick_s * 1e6);
+    for (const TickTiming& t : far->result().timing) b.push_back(t.tick_s * 1e6);
+  };
+  const int epochs_before = far->world().selection_epochs();
+  for (auto _ : state) {
+    const bool more = near->Step();
+    far->Step();
+    ++ticks;
+    if (!more) {
+      state.PauseTiming();
+      if (!near->result().completed || !far->result().completed) {
+        state.SkipWithError("plant failure");
+        break;
+      }
+      harvest();
+      near->Reset();
+      far->Reset();
+      state.ResumeTiming();
+    }
+  }
+  harvest();
+  const double ma = Median(a), mb = Median(b);
+  state.counters["near_us"] = ma;
+  state.counters["far_us"] = mb;
+  state.counters["ratio"] = ma > 0.0 ? mb / ma : 0.0;
+  state.counters["epochs"] =
+      ticks > 0 ? static_cast<double>(far->world().selection_epochs() - epochs_before) /
+                      static_cast<double>(ticks)
+                : 0.0;
+}
+
 // A whole 10 s run (Reset + Run; no files, no images) with the 4 near obstacles per iteration.
 void BM_Scenario10s(benchmark::State& state, PlantKind plant_kind) {
   constexpr double kDuration = 10.0;
@@ -502,6 +549,12 @@ int RegisterBenchmarks() {
           ->UseRealTime()
           ->Unit(benchmark::kMicrosecond);
     }
+  }
+  for (PlantKind plant : kPlants) {
+    const std::string name = std::string("BM_FarRatio/") + ToString(plant);
+    benchmark::RegisterBenchmark(name.c_str(), BM_FarRatio, plant)
+        ->UseRealTime()
+        ->Unit(benchmark::kMicrosecond);
   }
   for (PlantKind plant : kPlants) {
     const std::string name = std::string("BM_Scenario10s/") + ToString(plant);

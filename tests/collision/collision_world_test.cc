@@ -5,7 +5,9 @@
 #include "world/collision/collision_world.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <string>
@@ -404,6 +406,71 @@ TEST(CollisionWorldTest, LazyFarObstaclesLeaveEveryQueryUnchanged) {
     }
   }
   EXPECT_GT(pairs_seen, 10);  // the fast ones do come near
+}
+
+// NearestObstacles against the exact distance of every obstacle and the selection of the k
+// nearest (ties by index): the same obstacles, distances and witness points bit for bit, and the
+// same minimum, over a moving arm among 300 obstacles (static, slow and fast ones, some coming
+// near); and it is lazy: far fewer epochs than calls.
+TEST(CollisionWorldTest, NearestObstaclesAreTheExactNearest) {
+  BaxterFixture f(0.15);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 300; ++i) {
+    const Eigen::Vector3d dir = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    const std::string name = "o" + std::to_string(i);
+    if (i % 3 == 0) {
+      f.world.AddObstacle(
+          SphereObstacle(name, 0.05, MakeStaticMotion((0.4 + 2.0 * (u(rng) + 1)) * dir)));
+    } else if (i % 3 == 1) {
+      f.world.AddObstacle(SphereObstacle(
+          name, 0.05,
+          MakeConstantVelocityMotion(3.0 * dir + Eigen::Vector3d(0.6, 0.3, 0), -1.0 * dir)));
+    } else {
+      f.world.AddObstacle(
+          SphereObstacle(name, 0.03,
+                         MakeLinearOscillation((1.0 + u(rng)) * dir,
+                                               Eigen::Vector3d(u(rng), u(rng), u(rng)), 0.3, 0.2)));
+    }
+  }
+  constexpr int k = 16;
+  const int n = f.world.num_obstacles();
+  std::vector<double> all(static_cast<std::size_t>(n));
+  std::vector<Eigen::Vector3d> all_link(all.size()), all_obstacle(all.size());
+  std::array<int, k> index{};
+  std::array<double, k> distance{};
+  std::array<Eigen::Vector3d, k> p_link, p_obstacle;
+  const Eigen::VectorXd q0 = f.RandomQ(&rng);
+  constexpr int kCalls = 600;
+  for (int call = 0; call < kCalls; ++call) {
+    const double t = 0.01 * call;
+    f.SetQ(q0 + 0.4 * std::sin(0.7 * t) * Eigen::VectorXd::Ones(7));
+    f.world.SetObstaclesTime(t);
+    double min_distance = 0.0;
+    ASSERT_EQ(f.world.NearestObstacles(k, index.data(), distance.data(), p_link.data(),
+                                       p_obstacle.data(), &min_distance),
+              k);
+    f.world.ObstacleDistances(all.data(), all_link.data(), all_obstacle.data());
+    std::vector<int> order(static_cast<std::size_t>(n), 0);
+    ASSERT_EQ(order.size(), all.size());
+    for (int o = 0; o < n; ++o) order[static_cast<std::size_t>(o)] = o;
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      const double da = all[static_cast<std::size_t>(a)], db = all[static_cast<std::size_t>(b)];
+      return da < db || (da == db && a < b);
+    });
+    EXPECT_EQ(min_distance, all[static_cast<std::size_t>(order.front())]) << call;
+    std::vector<int> expected(order.begin(), order.begin() + k);
+    std::sort(expected.begin(), expected.end());
+    for (int j = 0; j < k; ++j) {
+      const std::size_t o = static_cast<std::size_t>(expected[static_cast<std::size_t>(j)]);
+      ASSERT_EQ(index[static_cast<std::size_t>(j)], expected[static_cast<std::size_t>(j)]) << call;
+      EXPECT_EQ(distance[static_cast<std::size_t>(j)], all[o]);
+      EXPECT_EQ(p_link[static_cast<std::size_t>(j)], all_link[o]);
+      EXPECT_EQ(p_obstacle[static_cast<std::size_t>(j)], all_obstacle[o]);
+    }
+  }
+  EXPECT_LT(f.world.selection_epochs(), kCalls / 4);
+  std::printf("NearestObstacles: %d epochs in %d calls\n", f.world.selection_epochs(), kCalls);
 }
 
 TEST(CollisionWorldTest, RowsCarryPointJacobianAndObstacleVelocity) {

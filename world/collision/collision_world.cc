@@ -115,6 +115,24 @@ bool SignedDistance(const btCollisionObject& a, const btCollisionObject& b, doub
 
 // A sphere that contains the shape (local frame): exact for spheres and capsules, the AABB's
 // circumscribed sphere otherwise.
+// The capsule containing the shape (see Geometry::core_half).
+void CoreCapsule(const btConvexShape& shape, btVector3* centre, double* half, double* radius) {
+  centre->setZero();
+  *half = 0.0;
+  if (const auto* sphere = dynamic_cast<const btSphereShape*>(&shape)) {
+    *radius = sphere->getRadius();
+  } else if (const auto* capsule = dynamic_cast<const btCapsuleShapeZ*>(&shape)) {
+    *half = capsule->getHalfHeight();
+    *radius = capsule->getRadius();
+  } else if (const auto* cylinder = dynamic_cast<const btCylinderShapeZ*>(&shape)) {
+    const btVector3 h = cylinder->getHalfExtentsWithMargin();
+    *half = h.z();
+    *radius = std::max(h.x(), h.y());
+  } else {
+    shape.getBoundingSphere(*centre, *radius);
+  }
+}
+
 void BoundingSphere(const btConvexShape& shape, btVector3* centre, double* radius) {
   if (const auto* sphere = dynamic_cast<const btSphereShape*>(&shape)) {
     centre->setZero();
@@ -141,6 +159,26 @@ struct CollisionWorld::Impl {
     // geometry: its fixed bounding centre.
     Eigen::Vector3d c_B = Eigen::Vector3d::Zero();
     btVector3 aabb_lo{0, 0, 0}, aabb_hi{0, 0, 0};
+    // A capsule containing the shape, for the pruning lower bounds: a core segment (a point when
+    // core_half = 0) of half length core_half along local z about core_centre, and a radius.
+    // Exact for spheres and capsules; for a Z cylinder, the capsule of its axis and radius;
+    // otherwise the bounding sphere. core_a_B, core_b_B: its ends in B at the current pose.
+    btVector3 core_centre{0, 0, 0};
+    double core_half = 0.0, core_radius = 0.0;
+    Eigen::Vector3d core_a_B = Eigen::Vector3d::Zero(), core_b_B = Eigen::Vector3d::Zero();
+    void Place() {
+      const btTransform& X = object->getWorldTransform();
+      c_B = ToEigen(X * bound_centre);
+      core_a_B = ToEigen(X * (core_centre - btVector3(0, 0, core_half)));
+      core_b_B = ToEigen(X * (core_centre + btVector3(0, 0, core_half)));
+    }
+    // A lower bound of the signed distance between this shape and a ball (p, rho).
+    double LowerBound(const Eigen::Vector3d& p, double rho) const {
+      const Eigen::Vector3d ab = core_b_B - core_a_B;
+      const double len2 = ab.squaredNorm();
+      const double s = len2 > 0.0 ? std::clamp((p - core_a_B).dot(ab) / len2, 0.0, 1.0) : 0.0;
+      return (p - (core_a_B + s * ab)).norm() - core_radius - rho - 1e-12;
+    }
     std::unique_ptr<btConvexShape> shape;
     std::unique_ptr<btCollisionObject> object;
   };
@@ -149,13 +187,7 @@ struct CollisionWorld::Impl {
     SphereObstacle obstacle;
     MotionState state;
     double speed_bound = 0.0;  // MotionLaw::BoundOver over all times (+inf: none).
-    bool stateful = false;     // MotionLaw::IsStateful(): advanced at every SetObstaclesTime().
-    // Lazy update (SetObstaclesTime): the obstacle is far, i.e. farther than d_i from the arm's
-    // reach sphere, for every time in [far_from, far_until); `stale` while state and transform
-    // are those of an earlier time (refreshed on demand by Fresh()).
-    double far_from = std::numeric_limits<double>::infinity();
-    double far_until = -std::numeric_limits<double>::infinity();
-    bool stale = false;
+    int index = -1;
     std::unique_ptr<btSphereShape> shape;
     std::unique_ptr<btCollisionObject> object;
   };
@@ -199,34 +231,36 @@ struct CollisionWorld::Impl {
   // far: |c − o_0| − r − R_arm > d_i means no arm point is within d_i of it (every arm point is
   // within R_arm of o_0 in every configuration), and the centre moves at most speed_bound·Δt.
   void PlaceObstacle(Obstacle* o) const {
+    const std::size_t i = static_cast<std::size_t>(o->index);
     o->state = o->obstacle.StateAt(time);
     btTransform X;
     X.setIdentity();
     X.setOrigin(ToBullet(o->state.p_BSo));
     o->object->setWorldTransform(X);
-    o->stale = false;
+    stale[i] = 0;
     const double gap =
         (o->state.p_BSo - reach_centre).norm() - o->obstacle.radius() - reach_radius - d_i;
-    if (gap > 0.0 && std::isfinite(o->speed_bound) && !o->stateful) {
-      o->far_from = time;
-      o->far_until = o->speed_bound > 0.0 ? time + gap / o->speed_bound
+    if (gap > 0.0 && std::isfinite(o->speed_bound) && !stateful[i]) {
+      far_from[i] = time;
+      far_until[i] = o->speed_bound > 0.0 ? time + gap / o->speed_bound
                                           : std::numeric_limits<double>::infinity();
     } else {
-      o->far_from = std::numeric_limits<double>::infinity();
-      o->far_until = -std::numeric_limits<double>::infinity();
+      far_from[i] = std::numeric_limits<double>::infinity();
+      far_until[i] = -std::numeric_limits<double>::infinity();
     }
   }
-  bool Far(const Obstacle& o) const { return time >= o.far_from && time < o.far_until; }
+  bool Far(std::size_t i) const { return time >= far_from[i] && time < far_until[i]; }
   // Brings a lazily skipped obstacle to the obstacles time.
   const Obstacle& Fresh(int index) const {
-    Obstacle& o = *obstacles[static_cast<std::size_t>(index)];
-    if (o.stale) {
+    const std::size_t i = static_cast<std::size_t>(index);
+    Obstacle& o = *obstacles[i];
+    if (stale[i]) {
       o.state = o.obstacle.StateAt(time);
       btTransform X;
       X.setIdentity();
       X.setOrigin(ToBullet(o.state.p_BSo));
       o.object->setWorldTransform(X);
-      o.stale = false;
+      stale[i] = 0;
     }
     return o;
   }
@@ -329,7 +363,7 @@ struct CollisionWorld::Impl {
         Eigen::Vector3d c;
         double rho;
         object(j, &b, &c, &rho);
-        lb = (arm[i].c_B - c).norm() - arm[i].bound_radius - rho;
+        lb = arm[i].LowerBound(c, rho);
         if (lb < lb_min) {
           lb_min = lb;
           first = static_cast<int>(i * static_cast<std::size_t>(num_objects)) + j;
@@ -424,18 +458,130 @@ struct CollisionWorld::Impl {
     const MotionBound b = law.BoundOver(-inf, inf);
     return b.continuous && std::isfinite(b.speed) ? b.speed : inf;
   }
-  void UpdateMaxSpeed() {
+  void UpdateMaxSpeed() const {
     max_speed = 0.0;
     for (const auto& o : obstacles) max_speed = std::max(max_speed, o->speed_bound);
+    max_speed_dirty = false;
+  }
+  void RebuildNear() {
+    near.clear();
+    for (std::size_t i = 0; i < obstacles.size(); ++i) {
+      if (!Far(i)) near.push_back(static_cast<int>(i));
+    }
+    near_dirty = false;
   }
 
   const ik::KinematicChain* chain = nullptr;
-  double max_speed = 0.0;
+  mutable double max_speed = 0.0;
+  mutable bool max_speed_dirty = false;
+  bool near_dirty = false;
   // Every arm point is within reach_radius of reach_centre (the origin of the chain's first
   // joint, fixed in B) in every configuration (see the constructor).
   Eigen::Vector3d reach_centre = Eigen::Vector3d::Zero();
   double reach_radius = 0.0;
   std::vector<int> near;  // Obstacles not far at the last SetObstaclesTime(), in index order.
+  // Per obstacle, contiguous for SetObstaclesTime's loop: the obstacle is far (farther than d_i
+  // from the arm's reach sphere) for every time in [far_from, far_until); stale while its state
+  // and transform are those of an earlier time (Fresh() brings them to the obstacles time);
+  // stateful: MotionLaw::IsStateful(), advanced at every SetObstaclesTime().
+  mutable std::vector<double> far_from, far_until;
+  mutable std::vector<char> stale, stateful;
+
+  // NearestObstacles' selection (see there): the candidates, chosen at the last epoch, and what
+  // bounds every other obstacle's distance since then.
+  struct Selection {
+    bool valid = false;
+    double time = 0.0;   // The epoch.
+    double theta = 0.0;  // Smallest distance lower bound at the epoch among the non-candidates.
+    double speed = 0.0;  // Largest speed bound among the non-candidates.
+    std::vector<int> candidates;
+    std::vector<Eigen::Vector3d> c_B;  // Per arm geometry at the epoch: bounding centre,
+    std::vector<Eigen::Matrix3d> R_B;  // and rotation.
+    std::vector<double> lb;            // Scratch, per candidate.
+    std::vector<double> epoch_lb;      // Per obstacle: its lower bound at the epoch.
+    std::vector<int> order;            // Scratch.
+    std::vector<double> exact;         // Per candidate: exact distance (NaN: not computed).
+    std::vector<double> kbuf;          // Scratch: the exact distances so far.
+    std::vector<Eigen::Vector3d> p_link, p_obstacle;
+    int epochs = 0;
+  };
+  mutable Selection selection;
+  void InvalidateSelection() {
+    selection.valid = false;
+    const std::size_t n = obstacles.size();
+    selection.lb.reserve(n);
+    selection.epoch_lb.reserve(n);
+    selection.order.reserve(n);
+    selection.candidates.reserve(n);
+    selection.exact.reserve(n);
+    selection.kbuf.resize(n);
+    selection.p_link.reserve(n);
+    selection.p_obstacle.reserve(n);
+    selection.c_B.resize(arm.size());
+    selection.R_B.resize(arm.size());
+  }
+  // A lower bound of obstacle o's distance to the arm at the current transforms: the arm
+  // geometries' bounding spheres.
+  double LowerBound(int o) const {
+    const Obstacle& obstacle = Fresh(o);
+    double lb = std::numeric_limits<double>::infinity();
+    for (const Geometry& g : arm) {
+      lb = std::min(lb, g.LowerBound(obstacle.state.p_BSo, obstacle.obstacle.radius()));
+    }
+    return lb;
+  }
+  // Every arm point has moved at most this far since the epoch: per geometry, its bounding
+  // centre's displacement plus its radius times ‖ΔR‖_F (≥ the spectral norm).
+  double ArmDisplacement() const {
+    double d = 0.0;
+    for (std::size_t i = 0; i < arm.size(); ++i) {
+      const btMatrix3x3& b = arm[i].object->getWorldTransform().getBasis();
+      Eigen::Matrix3d R;
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) R(r, c) = b[r][c];
+      }
+      d = std::max(d, (arm[i].c_B - selection.c_B[i]).norm() +
+                          arm[i].bound_radius * (R - selection.R_B[i]).norm());
+    }
+    return d * (1.0 + 1e-12) + 1e-12;
+  }
+  // A new epoch: lower bounds of every obstacle, the `count` smallest become the candidates.
+  void Epoch(int count) const {
+    Selection& e = selection;
+    const int n = static_cast<int>(obstacles.size());
+    e.epoch_lb.resize(static_cast<std::size_t>(n));
+    e.order.resize(static_cast<std::size_t>(n));
+    for (int o = 0; o < n; ++o) {
+      e.epoch_lb[static_cast<std::size_t>(o)] = LowerBound(o);
+      e.order[static_cast<std::size_t>(o)] = o;
+    }
+    count = std::min(count, n);
+    auto by_bound = [&](int a, int b) {
+      const double la = e.epoch_lb[static_cast<std::size_t>(a)];
+      const double lb = e.epoch_lb[static_cast<std::size_t>(b)];
+      return la < lb || (la == lb && a < b);
+    };
+    if (count < n)
+      std::nth_element(e.order.begin(), e.order.begin() + count, e.order.end(), by_bound);
+    e.candidates.assign(e.order.begin(), e.order.begin() + count);
+    e.theta = std::numeric_limits<double>::infinity();
+    e.speed = 0.0;
+    for (int i = count; i < n; ++i) {
+      const int o = e.order[static_cast<std::size_t>(i)];
+      e.theta = std::min(e.theta, e.epoch_lb[static_cast<std::size_t>(o)]);
+      e.speed = std::max(e.speed, obstacles[static_cast<std::size_t>(o)]->speed_bound);
+    }
+    for (std::size_t i = 0; i < arm.size(); ++i) {
+      e.c_B[i] = arm[i].c_B;
+      const btMatrix3x3& b = arm[i].object->getWorldTransform().getBasis();
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) e.R_B[i](r, c) = b[r][c];
+      }
+    }
+    e.time = time;
+    e.valid = true;
+    ++e.epochs;
+  }
   mutable std::vector<double> prune_scratch;  // PrunedMinimum's lower bounds.
   CollisionWorldOptions options;
   double d_i = 0.0;
@@ -553,6 +699,7 @@ CollisionWorld::CollisionWorld(const RobotModel& model, const ik::KinematicChain
         g.X_FG = attached[i]->X_FL * p.X_LG;
         g.shape = MakeShape(p, link.name);
         BoundingSphere(*g.shape, &g.bound_centre, &g.bound_radius);
+        CoreCapsule(*g.shape, &g.core_centre, &g.core_half, &g.core_radius);
         m.arm.push_back(std::move(g));
       }
     } else {
@@ -609,7 +756,7 @@ CollisionWorld::CollisionWorld(const RobotModel& model, const ik::KinematicChain
     m.reach_radius = std::max(m.reach_radius, r * (1.0 + 1e-12) + 1e-12);
   }
   for (Impl::Geometry& g : m.bodies) {
-    g.c_B = ToEigen(g.object->getWorldTransform() * g.bound_centre);
+    g.Place();
   }
   const int arm_mask = m.options.self_collision ? kBodyGroup : 0;
   for (std::size_t i = 0; i < m.arm.size(); ++i) {
@@ -647,13 +794,18 @@ int CollisionWorld::AddObstacle(SphereObstacle obstacle) {
   entry->object->setUserIndex(index);
   entry->object->setUserIndex2(kObstacleObject);
   entry->speed_bound = Impl::SpeedBound(entry->obstacle.motion());
-  entry->stateful = entry->obstacle.motion().IsStateful();
+  entry->index = index;
   m.max_speed = std::max(m.max_speed, entry->speed_bound);
+  m.stateful.push_back(entry->obstacle.motion().IsStateful() ? 1 : 0);
+  m.stale.push_back(0);
+  m.far_from.push_back(std::numeric_limits<double>::infinity());
+  m.far_until.push_back(-std::numeric_limits<double>::infinity());
   m.PlaceObstacle(entry.get());
   m.obstacles.push_back(std::move(entry));
   // Obstacles are not in the Bullet broadphase: ComputeProximity culls them itself.
   m.near.reserve(m.obstacles.size());
-  if (!m.Far(*m.obstacles.back())) m.near.push_back(index);
+  if (!m.Far(static_cast<std::size_t>(index))) m.near.push_back(index);
+  m.InvalidateSelection();
   m.ReserveOutput();
   return index;
 }
@@ -668,13 +820,11 @@ void CollisionWorld::SetObstacleMotion(int index, std::unique_ptr<MotionLaw> mot
       SphereObstacle(o.obstacle.name(), o.obstacle.radius(), std::move(motion), o.obstacle.rgba());
   o.obstacle.mutable_motion().Advance(m.time, *this);
   o.speed_bound = Impl::SpeedBound(o.obstacle.motion());
-  o.stateful = o.obstacle.motion().IsStateful();
-  m.UpdateMaxSpeed();
+  m.stateful[static_cast<std::size_t>(index)] = o.obstacle.motion().IsStateful() ? 1 : 0;
+  m.max_speed_dirty = true;
   m.PlaceObstacle(&o);
-  m.near.clear();
-  for (std::size_t i = 0; i < m.obstacles.size(); ++i) {
-    if (!m.Far(*m.obstacles[i])) m.near.push_back(static_cast<int>(i));
-  }
+  m.near_dirty = true;  // The near list is rebuilt when next needed.
+  m.selection.valid = false;
 }
 
 int CollisionWorld::num_obstacles() const { return static_cast<int>(impl_->obstacles.size()); }
@@ -699,7 +849,7 @@ void CollisionWorld::Update(const ik::KinematicsData& data) {
     g.aabb_lo -= grow;
     g.aabb_hi += grow;
     m.broadphase.setAabb(g.object->getBroadphaseHandle(), g.aabb_lo, g.aabb_hi, &m.dispatcher);
-    g.c_B = ToEigen(g.object->getWorldTransform() * g.bound_centre);
+    g.Place();
   }
   for (const Impl::MovingLink& l : m.moving_links) {
     m.link_poses[l.pose] = data.X_BJ[l.frame] * l.X_FL;
@@ -714,15 +864,16 @@ void CollisionWorld::SetObstaclesTime(double t) {
   // be within d_i of the arm, so no pair, row or cull needs it; Fresh() brings it to t when a
   // query does. Stateful laws are advanced every time (their path depends on it).
   m.near.clear();
-  for (std::size_t i = 0; i < m.obstacles.size(); ++i) {
-    Impl::Obstacle& o = *m.obstacles[i];
-    if (o.stateful) o.obstacle.mutable_motion().Advance(t, *this);
-    if (m.Far(o)) {
-      o.stale = true;
+  m.near_dirty = false;
+  const std::size_t n = m.obstacles.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (m.stateful[i]) m.obstacles[i]->obstacle.mutable_motion().Advance(t, *this);
+    if (m.Far(i)) {
+      m.stale[i] = 1;
       continue;
     }
-    m.PlaceObstacle(&o);
-    if (!m.Far(o)) m.near.push_back(static_cast<int>(i));
+    m.PlaceObstacle(m.obstacles[i].get());
+    if (!m.Far(i)) m.near.push_back(static_cast<int>(i));
   }
 }
 
@@ -759,6 +910,7 @@ void CollisionWorld::ComputeProximity(std::vector<ProximityPair>* pairs) {
   // Obstacles: the same AABB cull as the broadphase's (the arm's AABBs grown by d_i against the
   // sphere's exact AABB), over the obstacles that are not far (the far ones are farther than d_i
   // from any arm point, see SetObstaclesTime).
+  if (m.near_dirty) m.RebuildNear();
   for (const int o : m.near) {
     const Impl::Obstacle& obstacle = *m.obstacles[static_cast<std::size_t>(o)];
     const btVector3 c = ToBullet(obstacle.state.p_BSo);
@@ -833,6 +985,102 @@ double CollisionWorld::MinimumDistance(ProximityPair* closest) const {
   return best;
 }
 
+int CollisionWorld::NearestObstacles(int k, int* index, double* distance, Eigen::Vector3d* p_link,
+                                     Eigen::Vector3d* p_obstacle, double* min_distance) const {
+  const Impl& m = *impl_;
+  const int n = static_cast<int>(m.obstacles.size());
+  *min_distance = std::numeric_limits<double>::infinity();
+  if (n == 0 || k <= 0) return 0;
+  if (n <= k) {
+    for (int o = 0; o < n; ++o) {
+      index[o] = o;
+      m.ObstacleDistance(o, &distance[o], &p_link[o], &p_obstacle[o]);
+      *min_distance = std::min(*min_distance, distance[o]);
+    }
+    return n;
+  }
+  Impl::Selection& e = m.selection;
+  const int count = 2 * k;  // Candidates per epoch.
+  for (int attempt = 0;; ++attempt) {
+    if (!e.valid || m.time < e.time) m.Epoch(count);
+    const std::size_t c = e.candidates.size();
+    // The candidates' current lower bounds, then exact distances in increasing bound order
+    // until k are exact and the next bound exceeds the k-th exact distance.
+    e.lb.resize(c);
+    e.order.resize(c);
+    e.exact.assign(c, std::numeric_limits<double>::quiet_NaN());
+    e.p_link.resize(c);
+    e.p_obstacle.resize(c);
+    // Bounds from the epoch: lb_epoch − δ − v_o (t − t_epoch) (no narrowphase, no geometry).
+    const double delta = m.ArmDisplacement();
+    for (std::size_t i = 0; i < c; ++i) {
+      const std::size_t o = static_cast<std::size_t>(e.candidates[i]);
+      e.lb[i] = e.epoch_lb[o] - delta - m.obstacles[o]->speed_bound * (m.time - e.time);
+      e.order[i] = static_cast<int>(i);
+    }
+    std::sort(e.order.begin(), e.order.end(), [&](int a, int b) {
+      return e.lb[static_cast<std::size_t>(a)] < e.lb[static_cast<std::size_t>(b)];
+    });
+    // The k-th smallest exact distance so far (+inf until there are k).
+    int num_exact = 0;
+    double kth = std::numeric_limits<double>::infinity();
+    for (std::size_t next = 0; next < c; ++next) {
+      const std::size_t i = static_cast<std::size_t>(e.order[next]);
+      if (num_exact >= k && e.lb[i] > kth) break;
+      m.ObstacleDistance(e.candidates[i], &e.exact[i], &e.p_link[i], &e.p_obstacle[i]);
+      e.kbuf[static_cast<std::size_t>(num_exact++)] = e.exact[i];
+      if (num_exact >= k) {
+        std::nth_element(e.kbuf.begin(), e.kbuf.begin() + (k - 1), e.kbuf.begin() + num_exact);
+        kth = e.kbuf[static_cast<std::size_t>(k - 1)];
+      }
+    }
+    // Every other obstacle: at least θ at the epoch, minus the arm's and its own motion since.
+    const double others = e.theta - delta - e.speed * (m.time - e.time);
+    if (num_exact >= k && others > kth) {
+      if (attempt > 1) e.valid = false;  // The full set: a new epoch next time.
+      break;
+    }
+    if (attempt > 0) {
+      // A fresh epoch did not suffice (more than 2k obstacles within reach of the k-th): the
+      // exact distance of every obstacle.
+      e.candidates.resize(static_cast<std::size_t>(n));
+      for (int o = 0; o < n; ++o) e.candidates[static_cast<std::size_t>(o)] = o;
+      e.theta = std::numeric_limits<double>::infinity();
+      e.speed = 0.0;
+      continue;
+    }
+    e.valid = false;
+  }
+  // The k nearest of the exact ones (ties by index), in index order.
+  const std::size_t c = e.candidates.size();
+  e.order.clear();
+  for (std::size_t i = 0; i < c; ++i) {
+    if (!std::isnan(e.exact[i])) e.order.push_back(static_cast<int>(i));
+  }
+  auto nearer = [&](int a, int b) {
+    const double da = e.exact[static_cast<std::size_t>(a)],
+                 db = e.exact[static_cast<std::size_t>(b)];
+    const int ia = e.candidates[static_cast<std::size_t>(a)],
+              ib = e.candidates[static_cast<std::size_t>(b)];
+    return da < db || (da == db && ia < ib);
+  };
+  std::nth_element(e.order.begin(), e.order.begin() + (k - 1), e.order.end(), nearer);
+  std::sort(e.order.begin(), e.order.begin() + k, [&](int a, int b) {
+    return e.candidates[static_cast<std::size_t>(a)] < e.candidates[static_cast<std::size_t>(b)];
+  });
+  for (int j = 0; j < k; ++j) {
+    const std::size_t i = static_cast<std::size_t>(e.order[static_cast<std::size_t>(j)]);
+    index[j] = e.candidates[i];
+    distance[j] = e.exact[i];
+    p_link[j] = e.p_link[i];
+    p_obstacle[j] = e.p_obstacle[i];
+    *min_distance = std::min(*min_distance, e.exact[i]);
+  }
+  return k;
+}
+
+int CollisionWorld::selection_epochs() const { return impl_->selection.epochs; }
+
 double CollisionWorld::SelfDistance(ProximityPair* closest) const {
   const Impl& m = *impl_;
   double best = std::numeric_limits<double>::infinity();
@@ -874,11 +1122,11 @@ void CollisionWorld::SetQueryPose(const ik::KinematicsData& data, double t,
   Impl& m = *impl_;
   for (Impl::Geometry& g : m.arm) {
     g.object->setWorldTransform(ToBullet(data.X_BJ[g.frame] * g.X_FG));
-    g.c_B = ToEigen(g.object->getWorldTransform() * g.bound_centre);
+    g.Place();
   }
   auto move = [&](Impl::Obstacle& o) {
     o.state = o.obstacle.StateAt(t);
-    o.stale = false;  // At the query time until the next SetObstaclesTime().
+    m.stale[static_cast<std::size_t>(o.index)] = 0;  // At the query time until SetObstaclesTime().
     btTransform X;
     X.setIdentity();
     X.setOrigin(ToBullet(o.state.p_BSo));
@@ -902,14 +1150,14 @@ void CollisionWorld::SetLinkQueryPose(int link, const ik::KinematicsData& data) 
   for (Impl::Geometry& g : m.arm) {
     if (g.link != link) continue;
     g.object->setWorldTransform(ToBullet(data.X_BJ[g.frame] * g.X_FG));
-    g.c_B = ToEigen(g.object->getWorldTransform() * g.bound_centre);
+    g.Place();
   }
 }
 
 void CollisionWorld::SetObstacleQueryTime(int index, double t) {
   Impl::Obstacle& o = *impl_->obstacles[static_cast<std::size_t>(index)];
   o.state = o.obstacle.StateAt(t);
-  o.stale = false;
+  impl_->stale[static_cast<std::size_t>(index)] = 0;
   btTransform X;
   X.setIdentity();
   X.setOrigin(ToBullet(o.state.p_BSo));
@@ -975,7 +1223,10 @@ double CollisionWorld::obstacle_speed_bound(int index) const {
   return impl_->obstacles[static_cast<std::size_t>(index)]->speed_bound;
 }
 
-double CollisionWorld::max_obstacle_speed() const { return impl_->max_speed; }
+double CollisionWorld::max_obstacle_speed() const {
+  if (impl_->max_speed_dirty) impl_->UpdateMaxSpeed();
+  return impl_->max_speed;
+}
 
 double CollisionWorld::arm_link_extent(int link) const {
   const Impl& m = *impl_;

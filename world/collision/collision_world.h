@@ -194,6 +194,24 @@ class CollisionWorld final : public LinkPoseSource {
   void ObstacleDistances(double* distances, Eigen::Vector3d* p_link = nullptr,
                          Eigen::Vector3d* p_obstacle = nullptr, int count = -1) const;
 
+  /// The k obstacles nearest to the arm at the current transforms (ties by index) in increasing
+  /// index order: index[j], their exact distances (ObstacleDistances' values, bit for bit) and
+  /// witness points; *min_distance the smallest distance of all obstacles (+inf without any).
+  /// Returns min(k, num_obstacles()). The result is the one the exact distance of every obstacle
+  /// followed by the selection gives, at a cost independent of the obstacles far from the k-th:
+  /// at an epoch every obstacle gets a lower bound (the arm geometries' bounding spheres) and the
+  /// 2k smallest become candidates; then, per call, only the candidates are bounded and refined
+  /// (exact distances in increasing bound order until k are exact and the next bound exceeds the
+  /// k-th), and every other obstacle's distance is at least θ − δ − v·(t − t_epoch) (θ the
+  /// smallest bound among them at the epoch, δ how far any arm point has moved since, v their
+  /// largest speed bound): while that exceeds the k-th distance none of them can be among the k
+  /// nearest nor the nearest; otherwise a new epoch (and if even that fails, every obstacle is
+  /// refined). Does not allocate after AddObstacle().
+  int NearestObstacles(int k, int* index, double* distances, Eigen::Vector3d* p_link,
+                       Eigen::Vector3d* p_obstacle, double* min_distance) const;
+  /// Epochs of NearestObstacles so far (for tests and benchmarks).
+  int selection_epochs() const;
+
   /// Moves the arm's objects to `data` and the obstacles to time t for direct distance queries
   /// (PairDistance) only: no broadphase update, and stateful laws are evaluated on their current
   /// straight segment, not advanced. The dense safety check uses it between control ticks; call
