@@ -125,6 +125,9 @@ class IntervalCheck {
   /// After Run(): the plant's q at fraction s of the step if s is one of the nodes the check read
   /// (Plant::SampleWithinLastStep(s) exactly), else nullptr.
   const JointVector* Node(const Plant& plant, double s) const;
+  /// After Run(): the bounds V_j ≥ |q̇_j| and A_j ≥ |q̈_j| of the dense output over the fractions
+  /// [s0, s1] of the step (see the file comment).
+  void JointBounds(double s0, double s1, JointVector* v, JointVector* a) const;
 
  private:
   struct Point {  // One evaluation of one pair.
@@ -139,7 +142,6 @@ class IntervalCheck {
   };
 
   void ReadPlant(const Plant& plant);
-  void JointBounds(double s0, double s1, JointVector* v, JointVector* a) const;
   bool Evaluate(const Plant& plant, const world::ProximityPair& pair, double s, Point* point);
   // The bounds over [p.s, s_other] (either order): L the first-order rate, Y the second-order
   // coefficient, J the obstacle's velocity jumps (all +inf if the obstacle gives no bound).

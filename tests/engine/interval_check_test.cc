@@ -16,7 +16,11 @@
 // made non-vacuous by requiring dips, and ticks where only the fine brute force sees the dip
 // (between the 10 instants).
 
+#include "engine/interval_check.h"
+
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <random>
 #include <string>
@@ -203,6 +207,61 @@ TEST(IntervalCheckTest, FindsEveryDipTheBruteForceFindsOnGrazingWorlds) {
   EXPECT_GT(total.fine_only, 0);
   // The bound never had to give up on a gap (the header's claim).
   EXPECT_EQ(total.possible_dips, 0);
+}
+
+// The joint bounds the certification rests on hold for every plant's dense output: over random
+// sub-intervals of every tick, every finite-difference slope of q (an average of q̇) is within
+// V_j and every second difference (an average of q̈) within A_j.
+TEST(IntervalCheckTest, JointBoundsHoldOnEveryPlant) {
+  for (PlantKind plant : {PlantKind::kKinematic, PlantKind::kRigid, PlantKind::kSeriesElastic}) {
+    Scenario s = testing::BaxterLiftScenario(plant);
+    s.duration = 1.0;
+    Simulator sim(s);
+    world::CollisionWorldOptions options;
+    options.influence_distance = s.controller.influence_distance;
+    world::CollisionWorld world(sim.model(), sim.chain(), options);
+    IntervalCheck check(sim.chain(), &world, s.controller.security_distance, s.safety_substeps);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+    const double T = s.controller.dt;
+    const int n = sim.chain().num_joints();
+    int checked = 0;
+    double worst_v = 0.0, worst_a = 0.0;  // The largest slope / bound ratios (A > 1 rad/s²).
+    sim.Reset();
+    while (sim.Step()) {
+      const double t0 = sim.result().ticks.back().t;
+      ASSERT_TRUE(check.Run(sim.plant(), t0, T, sim.result().ticks.back().q, {}, false, nullptr));
+      for (int trial = 0; trial < 20; ++trial) {
+        double s0 = uniform(rng), s1 = uniform(rng);
+        if (s0 > s1) std::swap(s0, s1);
+        JointVector V, A;
+        check.JointBounds(s0, s1, &V, &A);
+        constexpr int kPoints = 64;
+        JointVector q_prev, q, q_next;
+        const double h = (s1 - s0) / kPoints;
+        if (!(h > 1e-4)) continue;  // h·T ≥ 1 µs: the differences' rounding stays tiny.
+        for (int i = 1; i < kPoints; ++i) {
+          ASSERT_TRUE(sim.plant().SampleWithinLastStep(s0 + (i - 1) * h, &q_prev));
+          ASSERT_TRUE(sim.plant().SampleWithinLastStep(s0 + i * h, &q));
+          ASSERT_TRUE(sim.plant().SampleWithinLastStep(s0 + (i + 1) * h, &q_next));
+          for (int j = 0; j < n; ++j) {
+            const double slope = std::abs(q_next[j] - q[j]) / (h * T);
+            const double second = std::abs(q_next[j] - 2.0 * q[j] + q_prev[j]) / (h * h * T * T);
+            // Rounding of the differences: ~1e-15 rad, over h·T ≥ 1e-6 s (≤ 1e-9 rad/s) and
+            // (h·T)² ≥ 1e-12 s² (≤ 1e-3 rad/s²).
+            EXPECT_LE(slope, V[j] + 1e-8) << ToString(plant) << " joint " << j;
+            EXPECT_LE(second, A[j] + 1e-2) << ToString(plant) << " joint " << j;
+            if (V[j] > 1e-6) worst_v = std::max(worst_v, slope / V[j]);
+            if (A[j] > 1.0) worst_a = std::max(worst_a, second / A[j]);
+            ++checked;
+          }
+        }
+      }
+    }
+    EXPECT_GT(checked, 1000);
+    std::printf("%s: %d differences, largest slope / V %.3f, second difference / A %.3f\n",
+                ToString(plant), checked, worst_v, worst_a);
+  }
 }
 
 }  // namespace
