@@ -11,8 +11,9 @@
 ///    10 samples per tick to bound what happens between the ticks (engine/simulator.h), and more
 ///    than 1000 per tick only costs time (each sub-step is a forward kinematics and one distance
 ///    query per nearby pair);
-///  - at most kMaxObstacles obstacles: every tick computes the exact distance of every obstacle
-///    to the arm for the records (4096 × 13 arm bodies = 53 248 narrow-phase queries per tick);
+///  - at most kMaxObstacles obstacles: the records' nearest-16 selection refreshes a lower bound
+///    of every obstacle's distance at its epochs (CollisionWorld::NearestObstacles), and the
+///    far-obstacle scan of every tick is linear in them;
 ///  - duration: at least one tick (llround(duration / T) ≥ 1) and at most kMaxTicks ticks, so
 ///    that one run's records stay bounded in memory (kRecordBytesPerTick bytes per tick,
 ///    engine/simulator.h);

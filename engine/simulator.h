@@ -11,8 +11,9 @@
 ///     MakeCollisionRows;
 ///  3. the hand reference at t_k and IkController::Tick → q̇_cmd;
 ///  4. record everything at t_k (state, command, controller diagnostics, hand pose and
-///     reference, the exact distance of every obstacle, and the position and distance of the
-///     recorded ones: see kMaxRecordedObstacles); a joint that enters its limit zone is a
+///     reference, the exact distance of the nearest obstacle, and the position and exact distance
+///     of the recorded ones: see kMaxRecordedObstacles; CollisionWorld::NearestObstacles finds
+///     them without measuring the far obstacles); a joint that enters its limit zone is a
 ///     JointLimitEvent;
 ///  5. Plant::Step(q̇_cmd, T);
 ///  6. the dense safety check over [t_k, t_k + T] (SafetyCheck::kCertified, the default:

@@ -2,6 +2,8 @@
 // obstacles nearly free. Run with
 //   --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
+#include <array>
+#include <chrono>
 #include <memory>
 #include <random>
 #include <string>
@@ -144,6 +146,60 @@ void BM_Tick_4NearMoving(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Tick_4NearMoving);
+
+// The records' query, side by side in one timing loop on a slowly moving arm: NearestObstacles(16)
+// with the 4 near obstacles alone (near_ns) and with `far` far ones added (far_ns, ratio =
+// far_ns / near_ns), and, on the world with the far ones, the exact distance of every obstacle
+// (ObstacleDistances, what the records computed before NearestObstacles; all_ns, and
+// all_over_nearest = all_ns / far_ns). Each side runs SetObstaclesTime first (every obstacle's
+// lazy update), as a tick does.
+void BM_NearestRatio(benchmark::State& state) {
+  const int far = static_cast<int>(state.range(0));
+  Scene a, b;
+  a.AddNear(false);
+  b.AddNear(false);
+  b.AddFar(far, 3);
+  std::vector<double> all(static_cast<std::size_t>(b.world.num_obstacles()));
+  std::array<int, 16> index{};
+  std::array<double, 16> distance{};
+  std::array<Eigen::Vector3d, 16> p_link, p_obstacle;
+  Eigen::VectorXd q = a.q0;
+  double t = 0.0, near_s = 0.0, far_s = 0.0, all_s = 0.0;
+  using Clock = std::chrono::steady_clock;
+  auto seconds = [](Clock::time_point x, Clock::time_point y) {
+    return std::chrono::duration<double>(y - x).count();
+  };
+  for (auto _ : state) {
+    t += 0.01;
+    q(0) = a.q0(0) + 0.1 * std::sin(t);
+    a.SetQ(q);
+    b.SetQ(q);
+    double min_distance = 0.0;
+    const Clock::time_point t0 = Clock::now();
+    a.world.SetObstaclesTime(t);
+    a.world.NearestObstacles(16, index.data(), distance.data(), p_link.data(), p_obstacle.data(),
+                             &min_distance);
+    const Clock::time_point t1 = Clock::now();
+    b.world.SetObstaclesTime(t);
+    b.world.NearestObstacles(16, index.data(), distance.data(), p_link.data(), p_obstacle.data(),
+                             &min_distance);
+    const Clock::time_point t2 = Clock::now();
+    b.world.ObstacleDistances(all.data());
+    const Clock::time_point t3 = Clock::now();
+    benchmark::DoNotOptimize(min_distance);
+    near_s += seconds(t0, t1);
+    far_s += seconds(t1, t2);
+    all_s += seconds(t2, t3);
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["near_ns"] = 1e9 * near_s / n;
+  state.counters["far_ns"] = 1e9 * far_s / n;
+  state.counters["ratio"] = near_s > 0.0 ? far_s / near_s : 0.0;
+  state.counters["all_ns"] = 1e9 * all_s / n;
+  state.counters["all_over_nearest"] = far_s > 0.0 ? all_s / far_s : 0.0;
+  state.counters["epochs"] = b.world.selection_epochs() / n;
+}
+BENCHMARK(BM_NearestRatio)->Arg(1000)->UseRealTime();
 
 }  // namespace
 }  // namespace reflex::world

@@ -111,10 +111,23 @@ struct PrimitiveDistance {
 /// p_BP2 = centre + radius · n and p_BP1 = p_BP2 + d · n, because EPA leaves ~1e-8 m of
 /// tangential error in its points (its d and n are exact to 1e-9).
 ///
-/// Culling: a btCollisionWorld over a btDbvtBroadphase holds every object. The AABBs of the
-/// controlled arm's objects are inflated by d_i (obstacles and bodies use their exact AABBs), so
-/// only pairs whose AABBs come within d_i reach the narrowphase; collision filter groups keep
-/// obstacle–obstacle, body–body and obstacle–body pairs out of the pair cache.
+/// Culling: a btCollisionWorld over a btDbvtBroadphase holds the arm's and the bodies' objects
+/// (arm–body pairs); the AABBs of the controlled arm's objects are inflated by d_i, so only pairs
+/// whose AABBs come within d_i reach the narrowphase. Obstacles are not in the broadphase: every
+/// arm point lies within the reach sphere (centre o_0, the first joint's origin, radius R_arm,
+/// the chain's lengths plus the primitives' extents) in every configuration, so an obstacle whose
+/// centre is farther than R_arm + r + d_i from o_0 is far: SetObstaclesTime() leaves it where it
+/// was until it may come near (its distance margin over its law's speed bound,
+/// MotionLaw::BoundOver), and ComputeProximity() tests the arm's inflated AABBs against the exact
+/// AABBs of the other obstacles only. Queries bring a skipped obstacle to the obstacles time on
+/// demand, so every result is the one of a world that moves every obstacle every time (tests:
+/// LazyFarObstaclesLeaveEveryQueryUnchanged). Stateful laws (the intruder) are advanced every
+/// time.
+///
+/// Exact distances (ObstacleDistances, SelfDistance, NearestObstacles) run the narrowphase only
+/// on the pairs whose bounding capsules' lower bound does not rule them out against an upper
+/// bound of the minimum; the result is the full loop's bit for bit (the first pair in loop order
+/// with the smallest GJK distance; tests: PrunedDistancesEqualTheFullLoop).
 ///
 /// Allocation: after construction and AddObstacle(), Update(), SetObstaclesTime(),
 /// ComputeProximity(), MakeCollisionRows() and MinimumDistance() do not allocate once the output
