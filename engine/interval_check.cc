@@ -390,9 +390,11 @@ bool IntervalCheck::Run(const Plant& plant, double t0, double dt, const JointVec
   if (num_obstacles > 0 &&
       !(start - (u_max + world_->max_obstacle_speed()) * dt >= d_s_ + kEpsilon)) {
     for (int o = 0; o < num_obstacles; ++o) {
-      if (start - (u_max + world_->obstacle_speed_bound(o)) * dt >= d_s_ + kEpsilon) continue;
+      // Without the proximity list, the distance to the arm's reach sphere bounds the start.
+      const double start_o = start_measured ? start : world_->reach_gap(o);
+      if (start_o - (u_max + world_->obstacle_speed_bound(o)) * dt >= d_s_ + kEpsilon) continue;
       const world::MotionBound b = world_->obstacle(o).motion().BoundOver(t0, t1);
-      if (b.finite() && start - (u_max + b.speed) * dt >= d_s_ + kEpsilon) continue;
+      if (b.finite() && start_o - (u_max + b.speed) * dt >= d_s_ + kEpsilon) continue;
       for (int l = 0; l < links; ++l) {
         extra_pair_.kind = world::ProximityPair::kObstacle;
         extra_pair_.link = l;
@@ -402,7 +404,7 @@ bool IntervalCheck::Run(const Plant& plant, double t0, double dt, const JointVec
         extra_pair_.link_name = world_->arm_link_name(l);
         extra_pair_.other_name = world_->obstacle(o).name();
         if (listed(extra_pair_)) continue;
-        check(extra_pair_, start);
+        check(extra_pair_, start_measured ? start : -kInf);
       }
     }
   }

@@ -67,9 +67,11 @@
 /// same state at its end), and the dip continues into this tick when the evaluation at
 /// s = kMinStep is below d_s too. Pairs farther than d_i at the tick (not in
 /// the proximity list) are certified at once when d_i − (max_ℓ U_ℓ + V_o) T ≥ d_s + ε, else
-/// checked like the others. An obstacle whose law cannot bound itself (infinite bounds, a
-/// teleport such as the obstacle_jump fault within the tick) is sampled at the safety_substeps
-/// instants, as the sampled check does.
+/// checked like the others (after a sensor fault, when the plant did not start from the
+/// measured q that the list is for, the obstacle's distance to the arm's reach sphere,
+/// CollisionWorld::reach_gap, replaces d_i). An obstacle whose law cannot bound itself (infinite
+/// bounds, a teleport such as the obstacle_jump fault within the tick) is sampled at the
+/// safety_substeps instants, as the sampled check does.
 ///
 /// Guarantee: every instant t of the tick where a monitored pair has d(t) < d_s lies in an
 /// interval the check did not certify, so the tick is reported (an evaluated dip or a possible

@@ -1228,6 +1228,12 @@ double CollisionWorld::max_obstacle_speed() const {
   return impl_->max_speed;
 }
 
+double CollisionWorld::reach_gap(int index) const {
+  const Impl& m = *impl_;
+  const Impl::Obstacle& o = m.Fresh(index);
+  return (o.state.p_BSo - m.reach_centre).norm() - o.obstacle.radius() - m.reach_radius;
+}
+
 double CollisionWorld::arm_link_extent(int link) const {
   const Impl& m = *impl_;
   double extent = 0.0;

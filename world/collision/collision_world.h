@@ -259,6 +259,9 @@ class CollisionWorld final : public LinkPoseSource {
   /// any).
   double obstacle_speed_bound(int index) const;
   double max_obstacle_speed() const;
+  /// A lower bound of obstacle `index`'s distance to the arm at the obstacles time, valid in
+  /// every arm configuration: its distance to the arm's reach sphere (see "Culling").
+  double reach_gap(int index) const;
   /// An upper bound of the distance from the origin of arm link `link`'s chain frame to any point
   /// of the link's collision primitives [m] (configuration independent).
   double arm_link_extent(int link) const;
