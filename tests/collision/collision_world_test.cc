@@ -5,7 +5,10 @@
 #include "world/collision/collision_world.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -296,47 +299,178 @@ TEST(CollisionWorldTest, BroadphaseCullingLeavesResultUnchanged) {
   EXPECT_LT(candidates, 200 * 7 * 60 / 2);
 }
 
-// ObstacleDistances() skips the narrowphase of arm geometries whose bounding box is farther from
-// the sphere's than the best distance so far: each obstacle's distance must still be the exact
-// minimum over all its pairs (ComputeAllPairs without a cut), with its witness points, for 60
-// spheres at random places (some overlapping the arm) over 200 random configurations.
-TEST(CollisionWorldTest, ObstacleDistancesAreTheExactMinimumOverThePairs) {
-  BaxterFixture f(0.3);
-  std::mt19937 rng(17);
+// ObstacleDistances and SelfDistance run the narrowphase only where the bounding spheres cannot
+// rule a pair out: the distances, witness points and closest pairs must be the full loop's,
+// bit for bit (the all-pairs run, with self-collision pairs, is that loop).
+TEST(CollisionWorldTest, PrunedDistancesEqualTheFullLoop) {
+  BaxterFixture f(0.3, /*self_collision=*/true);
+  std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<Eigen::Vector3d> positions(60);
+  std::vector<Eigen::Vector3d> positions(40);
   for (std::size_t i = 0; i < positions.size(); ++i) {
     f.world.AddObstacle(SphereObstacle("s" + std::to_string(i), 0.03 + 0.05 * (u(rng) + 1),
                                        std::make_unique<PointerMotion>(&positions[i])));
   }
   std::vector<ProximityPair> all;
-  std::vector<double> d(positions.size());
+  std::vector<double> distances(positions.size());
   std::vector<Eigen::Vector3d> p_link(positions.size()), p_obstacle(positions.size());
-  int overlapping = 0;
   for (int trial = 0; trial < 200; ++trial) {
     f.SetQ(f.RandomQ(&rng));
-    for (auto& p : positions) p = Eigen::Vector3d(0.6 + 0.8 * u(rng), 0.5 + 0.9 * u(rng), u(rng));
+    for (auto& p : positions) p = Eigen::Vector3d(0.6 + 1.2 * u(rng), 0.5 + 1.2 * u(rng), u(rng));
     f.world.SetObstaclesTime(0.01 * trial);
-    f.world.ObstacleDistances(d.data(), p_link.data(), p_obstacle.data());
+    f.world.ObstacleDistances(distances.data(), p_link.data(), p_obstacle.data());
     f.world.ComputeAllPairs(std::numeric_limits<double>::infinity(), &all);
-    for (std::size_t o = 0; o < positions.size(); ++o) {
-      double best = std::numeric_limits<double>::infinity();
-      const ProximityPair* winner = nullptr;
-      for (const ProximityPair& p : all) {
-        if (p.kind != ProximityPair::kObstacle || p.other != static_cast<int>(o)) continue;
-        if (p.distance < best) {
-          best = p.distance;
-          winner = &p;
-        }
+    std::vector<const ProximityPair*> nearest(positions.size(), nullptr);
+    const ProximityPair* self = nullptr;
+    for (const ProximityPair& p : all) {
+      if (p.kind == ProximityPair::kSelf) {
+        if (self == nullptr || p.distance < self->distance) self = &p;
+        continue;
       }
-      ASSERT_NE(winner, nullptr);
-      EXPECT_EQ(d[o], best) << "trial " << trial << ", obstacle " << o;
-      EXPECT_EQ(p_link[o], winner->p_BP1) << "trial " << trial << ", obstacle " << o;
-      EXPECT_EQ(p_obstacle[o], winner->p_BP2) << "trial " << trial << ", obstacle " << o;
-      overlapping += best < 0.0;
+      const ProximityPair*& n = nearest[static_cast<std::size_t>(p.other)];
+      if (n == nullptr || p.distance < n->distance) n = &p;
+    }
+    for (std::size_t o = 0; o < positions.size(); ++o) {
+      ASSERT_NE(nearest[o], nullptr);
+      EXPECT_EQ(distances[o], nearest[o]->distance) << trial << " " << o;
+      EXPECT_EQ(p_link[o], nearest[o]->p_BP1) << trial << " " << o;
+      EXPECT_EQ(p_obstacle[o], nearest[o]->p_BP2) << trial << " " << o;
+    }
+    ProximityPair closest;
+    ASSERT_NE(self, nullptr);
+    EXPECT_EQ(f.world.SelfDistance(&closest), self->distance) << trial;
+    EXPECT_EQ(closest.link, self->link);
+    EXPECT_EQ(closest.other, self->other);
+    EXPECT_EQ(closest.p_BP1, self->p_BP1);
+    ProximityPair min_pair;
+    const double min = f.world.MinimumDistance(&min_pair);
+    double expected = std::numeric_limits<double>::infinity();
+    for (const ProximityPair& p : all) expected = std::min(expected, p.distance);
+    EXPECT_EQ(min, expected);
+  }
+}
+
+// Far obstacles (beyond d_i of the arm's reach sphere) are left where they were by
+// SetObstaclesTime until they may come near; the proximity pairs, rows and every distance query
+// must be those of a world that moves every obstacle every time (the all-pairs run).
+TEST(CollisionWorldTest, LazyFarObstaclesLeaveEveryQueryUnchanged) {
+  BaxterFixture f(0.15);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  // Static ones far and near, fast ones that sweep in from far away, slow circles far out.
+  for (int i = 0; i < 30; ++i) {
+    const Eigen::Vector3d dir = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    f.world.AddObstacle(SphereObstacle("static" + std::to_string(i), 0.05,
+                                       MakeStaticMotion((0.5 + 2.5 * (u(rng) + 1)) * dir)));
+  }
+  for (int i = 0; i < 20; ++i) {
+    const Eigen::Vector3d dir = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    const Eigen::Vector3d start = 4.0 * dir + Eigen::Vector3d(0.6, 0.3, 0.0);
+    f.world.AddObstacle(SphereObstacle("fast" + std::to_string(i), 0.05,
+                                       MakeConstantVelocityMotion(start, -2.0 * dir)));
+  }
+  for (int i = 0; i < 10; ++i) {
+    f.world.AddObstacle(SphereObstacle(
+        "circle" + std::to_string(i), 0.05,
+        MakeCircularMotion(Eigen::Vector3d(0.6, 0.3, 0.0), Eigen::Vector3d(u(rng), u(rng), 1.0),
+                           0.4 + 1.5 * (u(rng) + 1), 0.3, u(rng))));
+  }
+  std::vector<ProximityPair> culled, all;
+  std::vector<double> distances(static_cast<std::size_t>(f.world.num_obstacles()));
+  int pairs_seen = 0;
+  const Eigen::VectorXd q0 = f.RandomQ(&rng);
+  for (int k = 0; k < 400; ++k) {
+    const double t = 0.01 * k;
+    // A slow arm motion.
+    f.SetQ(q0 + std::sin(t) * 0.3 * Eigen::VectorXd::Ones(7));
+    f.world.SetObstaclesTime(t);
+    f.world.ComputeProximity(&culled);
+    f.world.ComputeAllPairs(0.15, &all);
+    ASSERT_EQ(culled.size(), all.size()) << "tick " << k;
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      EXPECT_EQ(culled[i].id, all[i].id);
+      EXPECT_EQ(culled[i].distance, all[i].distance);
+      EXPECT_EQ(culled[i].v_BP2, all[i].v_BP2);
+    }
+    pairs_seen += static_cast<int>(all.size());
+    f.world.ObstacleDistances(distances.data());
+    std::vector<double> expected(distances.size(), std::numeric_limits<double>::infinity());
+    f.world.ComputeAllPairs(std::numeric_limits<double>::infinity(), &all);
+    for (const ProximityPair& p : all) {
+      double& e = expected[static_cast<std::size_t>(p.other)];
+      e = std::min(e, p.distance);
+    }
+    for (int o = 0; o < f.world.num_obstacles(); ++o) {
+      EXPECT_EQ(f.world.obstacle_state(o).p_BSo, f.world.obstacle(o).StateAt(t).p_BSo) << o;
+      EXPECT_EQ(distances[static_cast<std::size_t>(o)], expected[static_cast<std::size_t>(o)]);
     }
   }
-  EXPECT_GT(overlapping, 0);  // penetrations are covered, where no box gap can prune
+  EXPECT_GT(pairs_seen, 10);  // the fast ones do come near
+}
+
+// NearestObstacles against the exact distance of every obstacle and the selection of the k
+// nearest (ties by index): the same obstacles, distances and witness points bit for bit, and the
+// same minimum, over a moving arm among 300 obstacles (static, slow and fast ones, some coming
+// near); and it is lazy: far fewer epochs than calls.
+TEST(CollisionWorldTest, NearestObstaclesAreTheExactNearest) {
+  BaxterFixture f(0.15);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 300; ++i) {
+    const Eigen::Vector3d dir = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    const std::string name = "o" + std::to_string(i);
+    if (i % 3 == 0) {
+      f.world.AddObstacle(
+          SphereObstacle(name, 0.05, MakeStaticMotion((0.4 + 2.0 * (u(rng) + 1)) * dir)));
+    } else if (i % 3 == 1) {
+      f.world.AddObstacle(SphereObstacle(
+          name, 0.05,
+          MakeConstantVelocityMotion(3.0 * dir + Eigen::Vector3d(0.6, 0.3, 0), -1.0 * dir)));
+    } else {
+      f.world.AddObstacle(
+          SphereObstacle(name, 0.03,
+                         MakeLinearOscillation((1.0 + u(rng)) * dir,
+                                               Eigen::Vector3d(u(rng), u(rng), u(rng)), 0.3, 0.2)));
+    }
+  }
+  constexpr int k = 16;
+  const int n = f.world.num_obstacles();
+  std::vector<double> all(static_cast<std::size_t>(n));
+  std::vector<Eigen::Vector3d> all_link(all.size()), all_obstacle(all.size());
+  std::array<int, k> index{};
+  std::array<double, k> distance{};
+  std::array<Eigen::Vector3d, k> p_link, p_obstacle;
+  const Eigen::VectorXd q0 = f.RandomQ(&rng);
+  constexpr int kCalls = 600;
+  for (int call = 0; call < kCalls; ++call) {
+    const double t = 0.01 * call;
+    f.SetQ(q0 + 0.4 * std::sin(0.7 * t) * Eigen::VectorXd::Ones(7));
+    f.world.SetObstaclesTime(t);
+    double min_distance = 0.0;
+    ASSERT_EQ(f.world.NearestObstacles(k, index.data(), distance.data(), p_link.data(),
+                                       p_obstacle.data(), &min_distance),
+              k);
+    f.world.ObstacleDistances(all.data(), all_link.data(), all_obstacle.data());
+    std::vector<int> order(static_cast<std::size_t>(n), 0);
+    ASSERT_EQ(order.size(), all.size());
+    for (int o = 0; o < n; ++o) order[static_cast<std::size_t>(o)] = o;
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      const double da = all[static_cast<std::size_t>(a)], db = all[static_cast<std::size_t>(b)];
+      return da < db || (da == db && a < b);
+    });
+    EXPECT_EQ(min_distance, all[static_cast<std::size_t>(order.front())]) << call;
+    std::vector<int> expected(order.begin(), order.begin() + k);
+    std::sort(expected.begin(), expected.end());
+    for (int j = 0; j < k; ++j) {
+      const std::size_t o = static_cast<std::size_t>(expected[static_cast<std::size_t>(j)]);
+      ASSERT_EQ(index[static_cast<std::size_t>(j)], expected[static_cast<std::size_t>(j)]) << call;
+      EXPECT_EQ(distance[static_cast<std::size_t>(j)], all[o]);
+      EXPECT_EQ(p_link[static_cast<std::size_t>(j)], all_link[o]);
+      EXPECT_EQ(p_obstacle[static_cast<std::size_t>(j)], all_obstacle[o]);
+    }
+  }
+  EXPECT_LT(f.world.selection_epochs(), kCalls / 4);
+  std::printf("NearestObstacles: %d epochs in %d calls\n", f.world.selection_epochs(), kCalls);
 }
 
 TEST(CollisionWorldTest, RowsCarryPointJacobianAndObstacleVelocity) {

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <sstream>
 #include <utility>
 
@@ -89,7 +88,7 @@ std::unique_ptr<btConvexShape> MakeShape(const Primitive& primitive, const std::
 // A is the arm link, B the obstacle or body. Returns false when B is farther than max_distance.
 struct NarrowphaseResult {
   double distance = 0.0;
-  btVector3 p1, p2, n;  // on A, on B, unit from B to A
+  btVector3 p1{0, 0, 0}, p2{0, 0, 0}, n{0, 0, 1};  // on A, on B, unit from B to A
 };
 
 bool SignedDistance(const btCollisionObject& a, const btCollisionObject& b, double max_distance,
@@ -114,34 +113,36 @@ bool SignedDistance(const btCollisionObject& a, const btCollisionObject& b, doub
   return true;
 }
 
-// An axis-aligned box holding an object's shape with its margin (Bullet's getAabb).
-struct Box {
-  btVector3 min, max;
-};
-
-Box BoxOf(const btCollisionObject& o) {
-  Box b;
-  o.getCollisionShape()->getAabb(o.getWorldTransform(), b.min, b.max);
-  return b;
+// A sphere that contains the shape (local frame): exact for spheres and capsules, the AABB's
+// circumscribed sphere otherwise.
+// The capsule containing the shape (see Geometry::core_half).
+void CoreCapsule(const btConvexShape& shape, btVector3* centre, double* half, double* radius) {
+  centre->setZero();
+  *half = 0.0;
+  if (const auto* sphere = dynamic_cast<const btSphereShape*>(&shape)) {
+    *radius = sphere->getRadius();
+  } else if (const auto* capsule = dynamic_cast<const btCapsuleShapeZ*>(&shape)) {
+    *half = capsule->getHalfHeight();
+    *radius = capsule->getRadius();
+  } else if (const auto* cylinder = dynamic_cast<const btCylinderShapeZ*>(&shape)) {
+    const btVector3 h = cylinder->getHalfExtentsWithMargin();
+    *half = h.z();
+    *radius = std::max(h.x(), h.y());
+  } else {
+    shape.getBoundingSphere(*centre, *radius);
+  }
 }
 
-// A lower bound of the distance SignedDistance() reports for two objects in boxes a and b: the
-// gap between the boxes (a point of one shape and a point of the other are at least that far
-// apart), or −∞ when the boxes touch (the shapes may then overlap by any depth). GJK stops
-// within its tolerance of the true distance, so the bound is lowered by kBoxBoundSlack.
-constexpr double kBoxBoundSlack = 1e-9;
-
-double BoxGapLowerBound(const Box& a, const Box& b) {
-  double squared = 0.0;
-  bool apart = false;
-  for (int k = 0; k < 3; ++k) {
-    const double gap = std::max(b.min[k] - a.max[k], a.min[k] - b.max[k]);
-    if (gap > 0.0) {
-      squared += gap * gap;
-      apart = true;
-    }
+void BoundingSphere(const btConvexShape& shape, btVector3* centre, double* radius) {
+  if (const auto* sphere = dynamic_cast<const btSphereShape*>(&shape)) {
+    centre->setZero();
+    *radius = sphere->getRadius();
+  } else if (const auto* capsule = dynamic_cast<const btCapsuleShape*>(&shape)) {
+    centre->setZero();
+    *radius = capsule->getRadius() + capsule->getHalfHeight();
+  } else {
+    shape.getBoundingSphere(*centre, *radius);
   }
-  return apart ? std::sqrt(squared) - kBoxBoundSlack : -std::numeric_limits<double>::infinity();
 }
 
 }  // namespace
@@ -151,6 +152,33 @@ struct CollisionWorld::Impl {
     int link = -1;   // Arm link (arm geometry) or body link (body geometry).
     int frame = -1;  // Chain frame (arm geometry only).
     Eigen::Isometry3d X_FG = Eigen::Isometry3d::Identity();
+    btVector3 bound_centre{0, 0, 0};  // A sphere containing the shape, in its own frame.
+    double bound_radius = 0.0;
+    // Arm geometry, at the last Update(): the bounding sphere's centre in B and the AABB grown
+    // by d_i (the broadphase's), for the obstacle culling and the pruned distances. Body
+    // geometry: its fixed bounding centre.
+    Eigen::Vector3d c_B = Eigen::Vector3d::Zero();
+    btVector3 aabb_lo{0, 0, 0}, aabb_hi{0, 0, 0};
+    // A capsule containing the shape, for the pruning lower bounds: a core segment (a point when
+    // core_half = 0) of half length core_half along local z about core_centre, and a radius.
+    // Exact for spheres and capsules; for a Z cylinder, the capsule of its axis and radius;
+    // otherwise the bounding sphere. core_a_B, core_b_B: its ends in B at the current pose.
+    btVector3 core_centre{0, 0, 0};
+    double core_half = 0.0, core_radius = 0.0;
+    Eigen::Vector3d core_a_B = Eigen::Vector3d::Zero(), core_b_B = Eigen::Vector3d::Zero();
+    void Place() {
+      const btTransform& X = object->getWorldTransform();
+      c_B = ToEigen(X * bound_centre);
+      core_a_B = ToEigen(X * (core_centre - btVector3(0, 0, core_half)));
+      core_b_B = ToEigen(X * (core_centre + btVector3(0, 0, core_half)));
+    }
+    // A lower bound of the signed distance between this shape and a ball (p, rho).
+    double LowerBound(const Eigen::Vector3d& p, double rho) const {
+      const Eigen::Vector3d ab = core_b_B - core_a_B;
+      const double len2 = ab.squaredNorm();
+      const double s = len2 > 0.0 ? std::clamp((p - core_a_B).dot(ab) / len2, 0.0, 1.0) : 0.0;
+      return (p - (core_a_B + s * ab)).norm() - core_radius - rho - 1e-12;
+    }
     std::unique_ptr<btConvexShape> shape;
     std::unique_ptr<btCollisionObject> object;
   };
@@ -158,6 +186,8 @@ struct CollisionWorld::Impl {
     explicit Obstacle(SphereObstacle o) : obstacle(std::move(o)) {}
     SphereObstacle obstacle;
     MotionState state;
+    double speed_bound = 0.0;  // MotionLaw::BoundOver over all times (+inf: none).
+    int index = -1;
     std::unique_ptr<btSphereShape> shape;
     std::unique_ptr<btCollisionObject> object;
   };
@@ -197,12 +227,45 @@ struct CollisionWorld::Impl {
     broadphase.setAabb(object->getBroadphaseHandle(), lo - grow, hi + grow, &dispatcher);
   }
 
-  void PlaceObstacle(Obstacle* o) {
+  // Puts obstacle `o` at its law's state at the obstacles time, and decides how long it stays
+  // far: |c − o_0| − r − R_arm > d_i means no arm point is within d_i of it (every arm point is
+  // within R_arm of o_0 in every configuration), and the centre moves at most speed_bound·Δt.
+  void PlaceObstacle(Obstacle* o) const {
+    const std::size_t i = static_cast<std::size_t>(o->index);
+    o->state = o->obstacle.StateAt(time);
     btTransform X;
     X.setIdentity();
     X.setOrigin(ToBullet(o->state.p_BSo));
     o->object->setWorldTransform(X);
-    SetAabb(o->object.get(), 0.0);
+    stale[i] = 0;
+    const double gap =
+        (o->state.p_BSo - reach_centre).norm() - o->obstacle.radius() - reach_radius - d_i;
+    if (gap > 0.0 && std::isfinite(o->speed_bound) && !stateful[i]) {
+      far_from[i] = time;
+      far_until[i] = o->speed_bound > 0.0 ? time + gap / o->speed_bound
+                                          : std::numeric_limits<double>::infinity();
+    } else {
+      far_from[i] = std::numeric_limits<double>::infinity();
+      far_until[i] = -std::numeric_limits<double>::infinity();
+    }
+  }
+  bool Far(std::size_t i) const { return time >= far_from[i] && time < far_until[i]; }
+  // Brings a lazily skipped obstacle to the obstacles time.
+  const Obstacle& Fresh(int index) const {
+    const std::size_t i = static_cast<std::size_t>(index);
+    Obstacle& o = *obstacles[i];
+    if (stale[i]) {
+      o.state = o.obstacle.StateAt(time);
+      btTransform X;
+      X.setIdentity();
+      X.setOrigin(ToBullet(o.state.p_BSo));
+      o.object->setWorldTransform(X);
+      stale[i] = 0;
+    }
+    return o;
+  }
+  void FreshAll() const {
+    for (std::size_t o = 0; o < obstacles.size(); ++o) Fresh(static_cast<int>(o));
   }
 
   // Narrowphase of arm geometry `g` against obstacle or body geometry; appends or merges a pair.
@@ -272,6 +335,106 @@ struct CollisionWorld::Impl {
     }
   }
 
+  // The smallest signed distance over the (arm geometry, object) pairs that `use(i, j)` admits,
+  // for i over the arm geometries and j < num_objects (object(j), its bounding centre and
+  // radius), exactly as the double loop over (i, j) in that order would find it (the first
+  // pair with the smallest distance wins), but running the narrowphase only where the bounding
+  // spheres' lower bound |c_i − c_j| − ρ_i − ρ_j (≤ the signed distance, penetration included:
+  // separating the spheres separates the shapes) does not exceed an upper bound of the minimum
+  // (the narrowphase of the pair with the smallest lower bound) by kPruneMargin. GJK converges to
+  // the distance from above, so a pair skipped this way cannot be the first minimum.
+  template <typename Object, typename Use>
+  bool PrunedMinimum(int num_objects, Object object, Use use, double* best, int* best_i,
+                     int* best_j, NarrowphaseResult* best_r) const {
+    constexpr double kPruneMargin = 1e-6;
+    const std::size_t needed = arm.size() * static_cast<std::size_t>(num_objects);
+    if (prune_scratch.size() < needed) return false;  // Not reserved (not the case).
+    double lb_min = std::numeric_limits<double>::infinity();
+    int first = -1;
+    for (std::size_t i = 0; i < arm.size(); ++i) {
+      for (int j = 0; j < num_objects; ++j) {
+        double& lb =
+            prune_scratch[i * static_cast<std::size_t>(num_objects) + static_cast<std::size_t>(j)];
+        if (!use(static_cast<int>(i), j)) {
+          lb = std::numeric_limits<double>::quiet_NaN();
+          continue;
+        }
+        const btCollisionObject* b;
+        Eigen::Vector3d c;
+        double rho;
+        object(j, &b, &c, &rho);
+        lb = arm[i].LowerBound(c, rho);
+        if (lb < lb_min) {
+          lb_min = lb;
+          first = static_cast<int>(i * static_cast<std::size_t>(num_objects)) + j;
+        }
+      }
+    }
+    if (first < 0) return false;
+    NarrowphaseResult r0;
+    const btCollisionObject* b0;
+    Eigen::Vector3d c0;
+    double rho0;
+    object(first % num_objects, &b0, &c0, &rho0);
+    const bool ok0 = SignedDistance(*arm[static_cast<std::size_t>(first / num_objects)].object, *b0,
+                                    kNoCut, &r0);
+    const double ub = ok0 ? r0.distance : std::numeric_limits<double>::infinity();
+    bool found = false;
+    for (std::size_t i = 0; i < arm.size(); ++i) {
+      for (int j = 0; j < num_objects; ++j) {
+        const int k = static_cast<int>(i * static_cast<std::size_t>(num_objects)) + j;
+        const double lb = prune_scratch[static_cast<std::size_t>(k)];
+        if (std::isnan(lb)) continue;
+        NarrowphaseResult r;
+        bool ok;
+        if (k == first) {
+          r = r0;
+          ok = ok0;
+        } else {
+          if (lb > ub + kPruneMargin) continue;
+          const btCollisionObject* b;
+          Eigen::Vector3d c;
+          double rho;
+          object(j, &b, &c, &rho);
+          ok = SignedDistance(*arm[i].object, *b, kNoCut, &r);
+        }
+        if (ok && r.distance < *best) {
+          *best = r.distance;
+          *best_i = static_cast<int>(i);
+          *best_j = j;
+          *best_r = r;
+          found = true;
+        }
+      }
+    }
+    return found;
+  }
+
+  // The exact distance from the arm to obstacle o (the minimum over the arm's geometries, as
+  // the full loop gives it) and, if asked, its witness points.
+  void ObstacleDistance(int o, double* distance, Eigen::Vector3d* p_link,
+                        Eigen::Vector3d* p_obstacle) const {
+    const Obstacle& obstacle = Fresh(o);
+    double best = std::numeric_limits<double>::infinity();
+    NarrowphaseResult r;
+    int best_arm = -1, unused = -1;
+    PrunedMinimum(
+        1,
+        [&](int, const btCollisionObject** b, Eigen::Vector3d* c, double* rho) {
+          *b = obstacle.object.get();
+          *c = obstacle.state.p_BSo;
+          *rho = obstacle.obstacle.radius();
+        },
+        [](int, int) { return true; }, &best, &best_arm, &unused, &r);
+    *distance = best;
+    if (p_link != nullptr && p_obstacle != nullptr && best_arm >= 0) {
+      ProximityPair pair;
+      Write(arm[static_cast<std::size_t>(best_arm)], ProximityPair::kObstacle, o, r, &pair);
+      *p_link = pair.p_BP1;
+      *p_obstacle = pair.p_BP2;
+    }
+  }
+
   bool SelfPairChecked(const Geometry& a, const Geometry& b) const {
     return options.self_collision && !excluded[a.link][b.link];
   }
@@ -287,9 +450,139 @@ struct CollisionWorld::Impl {
   void ReserveOutput() {
     const std::size_t n = arm_link_names.size() * (obstacles.size() + body_link_names.size());
     scratch_capacity = std::max<std::size_t>(n, 16);
+    prune_scratch.resize(arm.size() * std::max<std::size_t>(bodies.size(), 1));
+  }
+
+  static double SpeedBound(const MotionLaw& law) {
+    const double inf = std::numeric_limits<double>::infinity();
+    const MotionBound b = law.BoundOver(-inf, inf);
+    return b.continuous && std::isfinite(b.speed) ? b.speed : inf;
+  }
+  void UpdateMaxSpeed() const {
+    max_speed = 0.0;
+    for (const auto& o : obstacles) max_speed = std::max(max_speed, o->speed_bound);
+    max_speed_dirty = false;
+  }
+  void RebuildNear() {
+    near.clear();
+    for (std::size_t i = 0; i < obstacles.size(); ++i) {
+      if (!Far(i)) near.push_back(static_cast<int>(i));
+    }
+    near_dirty = false;
   }
 
   const ik::KinematicChain* chain = nullptr;
+  mutable double max_speed = 0.0;
+  mutable bool max_speed_dirty = false;
+  bool near_dirty = false;
+  // Every arm point is within reach_radius of reach_centre (the origin of the chain's first
+  // joint, fixed in B) in every configuration (see the constructor).
+  Eigen::Vector3d reach_centre = Eigen::Vector3d::Zero();
+  double reach_radius = 0.0;
+  std::vector<int> near;  // Obstacles not far at the last SetObstaclesTime(), in index order.
+  // Per obstacle, contiguous for SetObstaclesTime's loop: the obstacle is far (farther than d_i
+  // from the arm's reach sphere) for every time in [far_from, far_until); stale while its state
+  // and transform are those of an earlier time (Fresh() brings them to the obstacles time);
+  // stateful: MotionLaw::IsStateful(), advanced at every SetObstaclesTime().
+  mutable std::vector<double> far_from, far_until;
+  mutable std::vector<char> stale, stateful;
+
+  // NearestObstacles' selection (see there): the candidates, chosen at the last epoch, and what
+  // bounds every other obstacle's distance since then.
+  struct Selection {
+    bool valid = false;
+    double time = 0.0;   // The epoch.
+    double theta = 0.0;  // Smallest distance lower bound at the epoch among the non-candidates.
+    double speed = 0.0;  // Largest speed bound among the non-candidates.
+    std::vector<int> candidates;
+    std::vector<Eigen::Vector3d> c_B;  // Per arm geometry at the epoch: bounding centre,
+    std::vector<Eigen::Matrix3d> R_B;  // and rotation.
+    std::vector<double> lb;            // Scratch, per candidate.
+    std::vector<double> epoch_lb;      // Per obstacle: its lower bound at the epoch.
+    std::vector<int> order;            // Scratch.
+    std::vector<double> exact;         // Per candidate: exact distance (NaN: not computed).
+    std::vector<double> kbuf;          // Scratch: the exact distances so far.
+    std::vector<Eigen::Vector3d> p_link, p_obstacle;
+    int epochs = 0;
+  };
+  mutable Selection selection;
+  void InvalidateSelection() {
+    selection.valid = false;
+    const std::size_t n = obstacles.size();
+    selection.lb.reserve(n);
+    selection.epoch_lb.reserve(n);
+    selection.order.reserve(n);
+    selection.candidates.reserve(n);
+    selection.exact.reserve(n);
+    selection.kbuf.resize(n);
+    selection.p_link.reserve(n);
+    selection.p_obstacle.reserve(n);
+    selection.c_B.resize(arm.size());
+    selection.R_B.resize(arm.size());
+  }
+  // A lower bound of obstacle o's distance to the arm at the current transforms: the arm
+  // geometries' bounding spheres.
+  double LowerBound(int o) const {
+    const Obstacle& obstacle = Fresh(o);
+    double lb = std::numeric_limits<double>::infinity();
+    for (const Geometry& g : arm) {
+      lb = std::min(lb, g.LowerBound(obstacle.state.p_BSo, obstacle.obstacle.radius()));
+    }
+    return lb;
+  }
+  // Every arm point has moved at most this far since the epoch: per geometry, its bounding
+  // centre's displacement plus its radius times ‖ΔR‖_F (≥ the spectral norm).
+  double ArmDisplacement() const {
+    double d = 0.0;
+    for (std::size_t i = 0; i < arm.size(); ++i) {
+      const btMatrix3x3& b = arm[i].object->getWorldTransform().getBasis();
+      Eigen::Matrix3d R;
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) R(r, c) = b[r][c];
+      }
+      d = std::max(d, (arm[i].c_B - selection.c_B[i]).norm() +
+                          arm[i].bound_radius * (R - selection.R_B[i]).norm());
+    }
+    return d * (1.0 + 1e-12) + 1e-12;
+  }
+  // A new epoch: lower bounds of every obstacle, the `count` smallest become the candidates.
+  void Epoch(int count) const {
+    Selection& e = selection;
+    const int n = static_cast<int>(obstacles.size());
+    e.epoch_lb.resize(static_cast<std::size_t>(n));
+    e.order.resize(static_cast<std::size_t>(n));
+    for (int o = 0; o < n; ++o) {
+      e.epoch_lb[static_cast<std::size_t>(o)] = LowerBound(o);
+      e.order[static_cast<std::size_t>(o)] = o;
+    }
+    count = std::min(count, n);
+    auto by_bound = [&](int a, int b) {
+      const double la = e.epoch_lb[static_cast<std::size_t>(a)];
+      const double lb = e.epoch_lb[static_cast<std::size_t>(b)];
+      return la < lb || (la == lb && a < b);
+    };
+    if (count < n)
+      std::nth_element(e.order.begin(), e.order.begin() + count, e.order.end(), by_bound);
+    e.candidates.assign(e.order.begin(), e.order.begin() + count);
+    e.theta = std::numeric_limits<double>::infinity();
+    e.speed = 0.0;
+    for (int i = count; i < n; ++i) {
+      const int o = e.order[static_cast<std::size_t>(i)];
+      e.theta = std::min(e.theta, e.epoch_lb[static_cast<std::size_t>(o)]);
+      e.speed = std::max(e.speed, obstacles[static_cast<std::size_t>(o)]->speed_bound);
+    }
+    for (std::size_t i = 0; i < arm.size(); ++i) {
+      e.c_B[i] = arm[i].c_B;
+      const btMatrix3x3& b = arm[i].object->getWorldTransform().getBasis();
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) e.R_B[i](r, c) = b[r][c];
+      }
+    }
+    e.time = time;
+    e.valid = true;
+    ++e.epochs;
+  }
+  mutable std::vector<double> prune_scratch;  // PrunedMinimum's lower bounds.
   CollisionWorldOptions options;
   double d_i = 0.0;
   double time = 0.0;
@@ -309,10 +602,6 @@ struct CollisionWorld::Impl {
   std::vector<std::vector<char>> excluded;  // [arm link][body link]
   std::vector<Geometry> arm;
   std::vector<Geometry> bodies;
-  // SelfDistance()'s boxes: the bodies' (they never move: set at construction) and the arm's
-  // (scratch, refreshed by every call; sized at construction so that no call allocates).
-  std::vector<Box> body_boxes;
-  mutable std::vector<Box> arm_boxes;
   std::vector<std::unique_ptr<Obstacle>> obstacles;
 
   std::map<std::string, int> pose_index;  // Link name → index into link_poses.
@@ -409,6 +698,8 @@ CollisionWorld::CollisionWorld(const RobotModel& model, const ik::KinematicChain
         g.frame = attached[i]->frame;
         g.X_FG = attached[i]->X_FL * p.X_LG;
         g.shape = MakeShape(p, link.name);
+        BoundingSphere(*g.shape, &g.bound_centre, &g.bound_radius);
+        CoreCapsule(*g.shape, &g.core_centre, &g.core_half, &g.core_radius);
         m.arm.push_back(std::move(g));
       }
     } else {
@@ -421,6 +712,7 @@ CollisionWorld::CollisionWorld(const RobotModel& model, const ik::KinematicChain
         Impl::Geometry g;
         g.link = body_index[i];
         g.shape = MakeShape(p, link.name);
+        BoundingSphere(*g.shape, &g.bound_centre, &g.bound_radius);
         g.object = std::make_unique<btCollisionObject>();
         g.object->setCollisionShape(g.shape.get());
         g.object->setWorldTransform(ToBullet(m.link_poses[pose] * p.X_LG));
@@ -455,7 +747,18 @@ CollisionWorld::CollisionWorld(const RobotModel& model, const ik::KinematicChain
   // Bullet objects. The arm starts at the chain's zero configuration until the first Update().
   ik::KinematicsData data = chain.MakeData();
   chain.ForwardKinematics(Eigen::VectorXd::Zero(chain.num_joints()), &data);
-  const int arm_mask = kObstacleGroup | (m.options.self_collision ? kBodyGroup : 0);
+  // The reach sphere: |o_{k+1} − o_k| is fixed (both points are fixed in frame k), so a point of
+  // a primitive on frame f is within Σ_{k<f} |o_{k+1} − o_k| + |X_FG c_G| + ρ_G of o_0.
+  m.reach_centre = data.origin_B.col(0);
+  for (const Impl::Geometry& g : m.arm) {
+    double r = (g.X_FG * ToEigen(g.bound_centre)).norm() + g.bound_radius;
+    for (int k = 0; k < g.frame; ++k) r += (data.origin_B.col(k + 1) - data.origin_B.col(k)).norm();
+    m.reach_radius = std::max(m.reach_radius, r * (1.0 + 1e-12) + 1e-12);
+  }
+  for (Impl::Geometry& g : m.bodies) {
+    g.Place();
+  }
+  const int arm_mask = m.options.self_collision ? kBodyGroup : 0;
   for (std::size_t i = 0; i < m.arm.size(); ++i) {
     Impl::Geometry& g = m.arm[i];
     g.object = std::make_unique<btCollisionObject>();
@@ -468,9 +771,6 @@ CollisionWorld::CollisionWorld(const RobotModel& model, const ik::KinematicChain
     m.AddObject(m.bodies[i].object.get(), kBodyObject, static_cast<int>(i), kBodyGroup,
                 m.options.self_collision ? kArmGroup : 0);
   }
-  m.body_boxes.clear();
-  for (const Impl::Geometry& b : m.bodies) m.body_boxes.push_back(BoxOf(*b.object));
-  m.arm_boxes.resize(m.arm.size());
   m.ReserveOutput();
   Update(data);
 }
@@ -491,13 +791,21 @@ int CollisionWorld::AddObstacle(SphereObstacle obstacle) {
   entry->object->setCollisionShape(entry->shape.get());
   entry->object->setCollisionFlags(btCollisionObject::CF_KINEMATIC_OBJECT);
   entry->obstacle.mutable_motion().Advance(m.time, *this);
-  entry->state = entry->obstacle.StateAt(m.time);
-  btTransform X;
-  X.setIdentity();
-  X.setOrigin(ToBullet(entry->state.p_BSo));
-  entry->object->setWorldTransform(X);
+  entry->object->setUserIndex(index);
+  entry->object->setUserIndex2(kObstacleObject);
+  entry->speed_bound = Impl::SpeedBound(entry->obstacle.motion());
+  entry->index = index;
+  m.max_speed = std::max(m.max_speed, entry->speed_bound);
+  m.stateful.push_back(entry->obstacle.motion().IsStateful() ? 1 : 0);
+  m.stale.push_back(0);
+  m.far_from.push_back(std::numeric_limits<double>::infinity());
+  m.far_until.push_back(-std::numeric_limits<double>::infinity());
+  m.PlaceObstacle(entry.get());
   m.obstacles.push_back(std::move(entry));
-  m.AddObject(m.obstacles.back()->object.get(), kObstacleObject, index, kObstacleGroup, kArmGroup);
+  // Obstacles are not in the Bullet broadphase: ComputeProximity culls them itself.
+  m.near.reserve(m.obstacles.size());
+  if (!m.Far(static_cast<std::size_t>(index))) m.near.push_back(index);
+  m.InvalidateSelection();
   m.ReserveOutput();
   return index;
 }
@@ -511,8 +819,12 @@ void CollisionWorld::SetObstacleMotion(int index, std::unique_ptr<MotionLaw> mot
   o.obstacle =
       SphereObstacle(o.obstacle.name(), o.obstacle.radius(), std::move(motion), o.obstacle.rgba());
   o.obstacle.mutable_motion().Advance(m.time, *this);
-  o.state = o.obstacle.StateAt(m.time);
+  o.speed_bound = Impl::SpeedBound(o.obstacle.motion());
+  m.stateful[static_cast<std::size_t>(index)] = o.obstacle.motion().IsStateful() ? 1 : 0;
+  m.max_speed_dirty = true;
   m.PlaceObstacle(&o);
+  m.near_dirty = true;  // The near list is rebuilt when next needed.
+  m.selection.valid = false;
 }
 
 int CollisionWorld::num_obstacles() const { return static_cast<int>(impl_->obstacles.size()); }
@@ -522,14 +834,22 @@ const SphereObstacle& CollisionWorld::obstacle(int index) const {
 }
 
 const MotionState& CollisionWorld::obstacle_state(int index) const {
-  return impl_->obstacles.at(index)->state;
+  if (index < 0 || index >= static_cast<int>(impl_->obstacles.size())) {
+    FailInput("collision world: no obstacle " + std::to_string(index));
+  }
+  return impl_->Fresh(index).state;
 }
 
 void CollisionWorld::Update(const ik::KinematicsData& data) {
   Impl& m = *impl_;
   for (Impl::Geometry& g : m.arm) {
     g.object->setWorldTransform(ToBullet(data.X_BJ[g.frame] * g.X_FG));
-    m.SetAabb(g.object.get(), m.d_i);
+    g.object->getCollisionShape()->getAabb(g.object->getWorldTransform(), g.aabb_lo, g.aabb_hi);
+    const btVector3 grow(m.d_i, m.d_i, m.d_i);
+    g.aabb_lo -= grow;
+    g.aabb_hi += grow;
+    m.broadphase.setAabb(g.object->getBroadphaseHandle(), g.aabb_lo, g.aabb_hi, &m.dispatcher);
+    g.Place();
   }
   for (const Impl::MovingLink& l : m.moving_links) {
     m.link_poses[l.pose] = data.X_BJ[l.frame] * l.X_FL;
@@ -540,13 +860,20 @@ void CollisionWorld::SetObstaclesTime(double t) {
   Impl& m = *impl_;
   if (!std::isfinite(t)) FailInput("collision world: obstacles time must be finite");
   m.time = t;
-  for (auto& o : m.obstacles) {
-    o->obstacle.mutable_motion().Advance(t, *this);
-    o->state = o->obstacle.StateAt(t);
-    // Every obstacle's AABB is set again, moved or not: skipping the static ones lets Bullet's
-    // Dbvt move them to its fixed tree, which allocates tree nodes long after the warm-up (seen
-    // in collision_alloc_test), and costs only ~25 ns per obstacle to avoid.
-    m.PlaceObstacle(o.get());
+  // A far obstacle (see PlaceObstacle) is left where it was until it may come near: it cannot
+  // be within d_i of the arm, so no pair, row or cull needs it; Fresh() brings it to t when a
+  // query does. Stateful laws are advanced every time (their path depends on it).
+  m.near.clear();
+  m.near_dirty = false;
+  const std::size_t n = m.obstacles.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (m.stateful[i]) m.obstacles[i]->obstacle.mutable_motion().Advance(t, *this);
+    if (m.Far(i)) {
+      m.stale[i] = 1;
+      continue;
+    }
+    m.PlaceObstacle(m.obstacles[i].get());
+    if (!m.Far(i)) m.near.push_back(static_cast<int>(i));
   }
 }
 
@@ -573,13 +900,26 @@ void CollisionWorld::ComputeProximity(std::vector<ProximityPair>* pairs) {
     if (a->getUserIndex2() != kArmObject) continue;
     const Impl::Geometry& g = m.arm[a->getUserIndex()];
     ++m.last_candidates;
-    if (b->getUserIndex2() == kObstacleObject) {
-      m.Evaluate(g, ProximityPair::kObstacle, b->getUserIndex(), m.d_i, pairs);
-    } else if (b->getUserIndex2() == kBodyObject) {
+    if (b->getUserIndex2() == kBodyObject) {
       const Impl::Geometry& body = m.bodies[b->getUserIndex()];
       if (m.SelfPairChecked(g, body)) {
         m.Evaluate(g, ProximityPair::kSelf, b->getUserIndex(), m.d_i, pairs);
       }
+    }
+  }
+  // Obstacles: the same AABB cull as the broadphase's (the arm's AABBs grown by d_i against the
+  // sphere's exact AABB), over the obstacles that are not far (the far ones are farther than d_i
+  // from any arm point, see SetObstaclesTime).
+  if (m.near_dirty) m.RebuildNear();
+  for (const int o : m.near) {
+    const Impl::Obstacle& obstacle = *m.obstacles[static_cast<std::size_t>(o)];
+    const btVector3 c = ToBullet(obstacle.state.p_BSo);
+    const double r = obstacle.obstacle.radius();
+    const btVector3 lo = c - btVector3(r, r, r), hi = c + btVector3(r, r, r);
+    for (const Impl::Geometry& g : m.arm) {
+      if (!TestAabbAgainstAabb2(g.aabb_lo, g.aabb_hi, lo, hi)) continue;
+      ++m.last_candidates;
+      m.Evaluate(g, ProximityPair::kObstacle, o, m.d_i, pairs);
     }
   }
   // Keep only pairs strictly inside d_i (the narrowphase cut is inclusive).
@@ -594,6 +934,7 @@ void CollisionWorld::ComputeAllPairs(double max_distance, std::vector<ProximityP
   pairs->clear();
   if (pairs->capacity() < m.scratch_capacity) pairs->reserve(m.scratch_capacity);
   const double cut = std::isfinite(max_distance) ? max_distance : kNoCut;
+  m.FreshAll();
   for (const Impl::Geometry& g : m.arm) {
     for (std::size_t o = 0; o < m.obstacles.size(); ++o) {
       m.Evaluate(g, ProximityPair::kObstacle, static_cast<int>(o), cut, pairs);
@@ -617,6 +958,7 @@ double CollisionWorld::MinimumDistance(ProximityPair* closest) const {
   const Impl::Geometry* best_arm = nullptr;
   int best_other = -1;
   ProximityPair::Kind best_kind = ProximityPair::kObstacle;
+  m.FreshAll();
   for (const Impl::Geometry& g : m.arm) {
     for (std::size_t o = 0; o < m.obstacles.size(); ++o) {
       if (SignedDistance(*g.object, *m.obstacles[o]->object, kNoCut, &r) && r.distance < best) {
@@ -643,113 +985,148 @@ double CollisionWorld::MinimumDistance(ProximityPair* closest) const {
   return best;
 }
 
-double CollisionWorld::SelfDistance(ProximityPair* closest) const {
-  // The exact minimum over every arm × body pair that is not excluded, as the plain loop over
-  // the pairs in order would find it (the first pair in that order at the smallest distance),
-  // with the narrowphase run only on pairs whose box gap does not prove them farther than the
-  // best so far: the pair with the smallest gap first, as a seed, then every pair in order.
-  // Replacing on (distance, pair order) keeps the plain loop's choice among equal distances.
+int CollisionWorld::NearestObstacles(int k, int* index, double* distance, Eigen::Vector3d* p_link,
+                                     Eigen::Vector3d* p_obstacle, double* min_distance) const {
   const Impl& m = *impl_;
-  const std::size_t num_bodies = m.bodies.size();
-  for (std::size_t a = 0; a < m.arm.size(); ++a) m.arm_boxes[a] = BoxOf(*m.arm[a].object);
-  auto included = [&](std::size_t a, std::size_t b) {
-    return !m.excluded[m.arm[a].link][m.bodies[b].link];
-  };
-  double best = std::numeric_limits<double>::infinity();
-  std::size_t best_index = std::numeric_limits<std::size_t>::max();  // a * num_bodies + b
-  NarrowphaseResult r;
-  auto evaluate = [&](std::size_t a, std::size_t b) {
-    const std::size_t index = a * num_bodies + b;
-    if (!SignedDistance(*m.arm[a].object, *m.bodies[b].object, kNoCut, &r)) return;
-    if (r.distance < best || (r.distance == best && index < best_index)) {
-      best = r.distance;
-      best_index = index;
+  const int n = static_cast<int>(m.obstacles.size());
+  *min_distance = std::numeric_limits<double>::infinity();
+  if (n == 0 || k <= 0) return 0;
+  if (n <= k) {
+    for (int o = 0; o < n; ++o) {
+      index[o] = o;
+      m.ObstacleDistance(o, &distance[o], &p_link[o], &p_obstacle[o]);
+      *min_distance = std::min(*min_distance, distance[o]);
     }
-  };
-  // The seed: the included pair with the smallest box gap.
-  double seed_gap = std::numeric_limits<double>::infinity();
-  std::size_t seed = std::numeric_limits<std::size_t>::max();
-  for (std::size_t a = 0; a < m.arm.size(); ++a) {
-    for (std::size_t b = 0; b < num_bodies; ++b) {
-      if (!included(a, b)) continue;
-      const double gap = BoxGapLowerBound(m.arm_boxes[a], m.body_boxes[b]);
-      if (seed == std::numeric_limits<std::size_t>::max() || gap < seed_gap) {
-        seed_gap = gap;
-        seed = a * num_bodies + b;
+    return n;
+  }
+  Impl::Selection& e = m.selection;
+  const int count = 2 * k;  // Candidates per epoch.
+  for (int attempt = 0;; ++attempt) {
+    if (!e.valid || m.time < e.time) m.Epoch(count);
+    const std::size_t c = e.candidates.size();
+    // The candidates' current lower bounds, then exact distances in increasing bound order
+    // until k are exact and the next bound exceeds the k-th exact distance.
+    e.lb.resize(c);
+    e.order.resize(c);
+    e.exact.assign(c, std::numeric_limits<double>::quiet_NaN());
+    e.p_link.resize(c);
+    e.p_obstacle.resize(c);
+    // Bounds from the epoch: lb_epoch − δ − v_o (t − t_epoch) (no narrowphase, no geometry).
+    const double delta = m.ArmDisplacement();
+    for (std::size_t i = 0; i < c; ++i) {
+      const std::size_t o = static_cast<std::size_t>(e.candidates[i]);
+      e.lb[i] = e.epoch_lb[o] - delta - m.obstacles[o]->speed_bound * (m.time - e.time);
+      e.order[i] = static_cast<int>(i);
+    }
+    std::sort(e.order.begin(), e.order.end(), [&](int a, int b) {
+      return e.lb[static_cast<std::size_t>(a)] < e.lb[static_cast<std::size_t>(b)];
+    });
+    // The k-th smallest exact distance so far (+inf until there are k).
+    int num_exact = 0;
+    double kth = std::numeric_limits<double>::infinity();
+    for (std::size_t next = 0; next < c; ++next) {
+      const std::size_t i = static_cast<std::size_t>(e.order[next]);
+      if (num_exact >= k && e.lb[i] > kth) break;
+      m.ObstacleDistance(e.candidates[i], &e.exact[i], &e.p_link[i], &e.p_obstacle[i]);
+      e.kbuf[static_cast<std::size_t>(num_exact++)] = e.exact[i];
+      if (num_exact >= k) {
+        std::nth_element(e.kbuf.begin(), e.kbuf.begin() + (k - 1), e.kbuf.begin() + num_exact);
+        kth = e.kbuf[static_cast<std::size_t>(k - 1)];
       }
     }
-  }
-  if (seed != std::numeric_limits<std::size_t>::max())
-    evaluate(seed / num_bodies, seed % num_bodies);
-  for (std::size_t a = 0; a < m.arm.size(); ++a) {
-    for (std::size_t b = 0; b < num_bodies; ++b) {
-      if (!included(a, b) || a * num_bodies + b == seed) continue;
-      // Its distance is at least the gap: beyond the best, it can neither win nor tie.
-      if (BoxGapLowerBound(m.arm_boxes[a], m.body_boxes[b]) > best) continue;
-      evaluate(a, b);
+    // Every other obstacle: at least θ at the epoch, minus the arm's and its own motion since.
+    const double others = e.theta - delta - e.speed * (m.time - e.time);
+    if (num_exact >= k && others > kth) {
+      if (attempt > 1) e.valid = false;  // The full set: a new epoch next time.
+      break;
     }
+    if (attempt > 0) {
+      // A fresh epoch did not suffice (more than 2k obstacles within reach of the k-th): the
+      // exact distance of every obstacle.
+      e.candidates.resize(static_cast<std::size_t>(n));
+      for (int o = 0; o < n; ++o) e.candidates[static_cast<std::size_t>(o)] = o;
+      e.theta = std::numeric_limits<double>::infinity();
+      e.speed = 0.0;
+      continue;
+    }
+    e.valid = false;
   }
-  if (closest != nullptr && best_index != std::numeric_limits<std::size_t>::max()) {
-    m.Fill(m.arm[best_index / num_bodies], ProximityPair::kSelf,
-           static_cast<int>(best_index % num_bodies), kNoCut, closest);
+  // The k nearest of the exact ones (ties by index), in index order.
+  const std::size_t c = e.candidates.size();
+  e.order.clear();
+  for (std::size_t i = 0; i < c; ++i) {
+    if (!std::isnan(e.exact[i])) e.order.push_back(static_cast<int>(i));
+  }
+  auto nearer = [&](int a, int b) {
+    const double da = e.exact[static_cast<std::size_t>(a)],
+                 db = e.exact[static_cast<std::size_t>(b)];
+    const int ia = e.candidates[static_cast<std::size_t>(a)],
+              ib = e.candidates[static_cast<std::size_t>(b)];
+    return da < db || (da == db && ia < ib);
+  };
+  std::nth_element(e.order.begin(), e.order.begin() + (k - 1), e.order.end(), nearer);
+  std::sort(e.order.begin(), e.order.begin() + k, [&](int a, int b) {
+    return e.candidates[static_cast<std::size_t>(a)] < e.candidates[static_cast<std::size_t>(b)];
+  });
+  for (int j = 0; j < k; ++j) {
+    const std::size_t i = static_cast<std::size_t>(e.order[static_cast<std::size_t>(j)]);
+    index[j] = e.candidates[i];
+    distance[j] = e.exact[i];
+    p_link[j] = e.p_link[i];
+    p_obstacle[j] = e.p_obstacle[i];
+    *min_distance = std::min(*min_distance, e.exact[i]);
+  }
+  return k;
+}
+
+int CollisionWorld::selection_epochs() const { return impl_->selection.epochs; }
+
+double CollisionWorld::SelfDistance(ProximityPair* closest) const {
+  const Impl& m = *impl_;
+  double best = std::numeric_limits<double>::infinity();
+  NarrowphaseResult r;
+  int best_arm = -1, best_body = -1;
+  m.PrunedMinimum(
+      static_cast<int>(m.bodies.size()),
+      [&](int j, const btCollisionObject** b, Eigen::Vector3d* c, double* rho) {
+        const Impl::Geometry& body = m.bodies[static_cast<std::size_t>(j)];
+        *b = body.object.get();
+        *c = body.c_B;
+        *rho = body.bound_radius;
+      },
+      [&](int i, int j) {
+        return !m.excluded[m.arm[static_cast<std::size_t>(i)].link]
+                          [m.bodies[static_cast<std::size_t>(j)].link];
+      },
+      &best, &best_arm, &best_body, &r);
+  if (closest != nullptr && best_arm >= 0) {
+    m.Write(m.arm[static_cast<std::size_t>(best_arm)], ProximityPair::kSelf, best_body, r, closest);
   }
   return best;
 }
 
 void CollisionWorld::ObstacleDistances(double* distances, Eigen::Vector3d* p_link,
                                        Eigen::Vector3d* p_obstacle, int count) const {
-  // Per obstacle, the exact minimum over the arm's geometries as a plain loop in order finds it
-  // (the first geometry at the smallest distance), with the narrowphase skipped for geometries
-  // whose box gap proves them farther than the best so far (seeded with the smallest gap), as
-  // in SelfDistance().
   const Impl& m = *impl_;
   NarrowphaseResult r;
-  for (std::size_t a = 0; a < m.arm.size(); ++a) m.arm_boxes[a] = BoxOf(*m.arm[a].object);
   const std::size_t n = count < 0 ? m.obstacles.size()
                                   : std::min(m.obstacles.size(), static_cast<std::size_t>(count));
   for (std::size_t o = 0; o < n; ++o) {
-    const btCollisionObject& sphere = *m.obstacles[o]->object;
-    const Box box = BoxOf(sphere);
-    double best = std::numeric_limits<double>::infinity();
-    std::size_t best_arm = m.arm.size();
-    std::size_t seed = m.arm.size();
-    double seed_gap = std::numeric_limits<double>::infinity();
-    for (std::size_t a = 0; a < m.arm.size(); ++a) {
-      const double gap = BoxGapLowerBound(m.arm_boxes[a], box);
-      if (seed == m.arm.size() || gap < seed_gap) {
-        seed_gap = gap;
-        seed = a;
-      }
-    }
-    auto evaluate = [&](std::size_t a) {
-      if (!SignedDistance(*m.arm[a].object, sphere, kNoCut, &r)) return;
-      if (r.distance < best || (r.distance == best && a < best_arm)) {
-        best = r.distance;
-        best_arm = a;
-      }
-    };
-    if (seed < m.arm.size()) evaluate(seed);
-    for (std::size_t a = 0; a < m.arm.size(); ++a) {
-      if (a == seed || BoxGapLowerBound(m.arm_boxes[a], box) > best) continue;
-      evaluate(a);
-    }
-    distances[o] = best;
-    if (p_link != nullptr && p_obstacle != nullptr && best_arm < m.arm.size()) {
-      ProximityPair pair;
-      m.Fill(m.arm[best_arm], ProximityPair::kObstacle, static_cast<int>(o), kNoCut, &pair);
-      p_link[o] = pair.p_BP1;
-      p_obstacle[o] = pair.p_BP2;
-    }
+    m.ObstacleDistance(static_cast<int>(o), &distances[o], p_link != nullptr ? &p_link[o] : nullptr,
+                       p_obstacle != nullptr ? &p_obstacle[o] : nullptr);
   }
 }
 
 void CollisionWorld::SetQueryPose(const ik::KinematicsData& data, double t,
                                   const std::vector<ProximityPair>* pairs) {
   Impl& m = *impl_;
-  for (Impl::Geometry& g : m.arm)
+  for (Impl::Geometry& g : m.arm) {
     g.object->setWorldTransform(ToBullet(data.X_BJ[g.frame] * g.X_FG));
+    g.Place();
+  }
   auto move = [&](Impl::Obstacle& o) {
     o.state = o.obstacle.StateAt(t);
+    m.stale[static_cast<std::size_t>(o.index)] = 0;  // At the query time until SetObstaclesTime().
     btTransform X;
     X.setIdentity();
     X.setOrigin(ToBullet(o.state.p_BSo));
@@ -759,6 +1136,7 @@ void CollisionWorld::SetQueryPose(const ik::KinematicsData& data, double t,
     for (auto& o : m.obstacles) move(*o);
     return;
   }
+  // The others stay (or are brought on demand) at the obstacles time.
   int last = -1;  // pairs are sorted by (kind, other): each obstacle once
   for (const ProximityPair& p : *pairs) {
     if (p.kind != ProximityPair::kObstacle || p.other == last) continue;
@@ -767,10 +1145,110 @@ void CollisionWorld::SetQueryPose(const ik::KinematicsData& data, double t,
   }
 }
 
+void CollisionWorld::SetLinkQueryPose(int link, const ik::KinematicsData& data) {
+  Impl& m = *impl_;
+  for (Impl::Geometry& g : m.arm) {
+    if (g.link != link) continue;
+    g.object->setWorldTransform(ToBullet(data.X_BJ[g.frame] * g.X_FG));
+    g.Place();
+  }
+}
+
+void CollisionWorld::SetObstacleQueryTime(int index, double t) {
+  Impl::Obstacle& o = *impl_->obstacles[static_cast<std::size_t>(index)];
+  o.state = o.obstacle.StateAt(t);
+  impl_->stale[static_cast<std::size_t>(index)] = 0;
+  btTransform X;
+  X.setIdentity();
+  X.setOrigin(ToBullet(o.state.p_BSo));
+  o.object->setWorldTransform(X);
+}
+
+int CollisionWorld::PrimitiveDistances(const ProximityPair& pair, PrimitiveDistance* out,
+                                       int capacity) const {
+  const Impl& m = *impl_;
+  int count = 0;
+  if (pair.kind == ProximityPair::kObstacle) m.Fresh(pair.other);
+  auto emit = [&](const Impl::Geometry& g, const btCollisionObject& other) {
+    if (count < capacity) {
+      PrimitiveDistance& e = out[count];
+      NarrowphaseResult r;
+      if (SignedDistance(*g.object, other, kNoCut, &r)) {
+        e.distance = r.distance;
+        e.n_B = ToEigen(r.n);
+      } else {
+        e.distance = std::numeric_limits<double>::quiet_NaN();
+      }
+      e.p_BC = ToEigen(g.object->getWorldTransform() * g.bound_centre);
+      e.radius = g.bound_radius;
+    }
+    ++count;
+  };
+  for (const Impl::Geometry& g : m.arm) {
+    if (g.link != pair.link) continue;
+    if (pair.kind == ProximityPair::kObstacle) {
+      emit(g, *m.obstacles[static_cast<std::size_t>(pair.other)]->object);
+    } else {
+      for (const Impl::Geometry& b : m.bodies) {
+        if (b.link == pair.other) emit(g, *b.object);
+      }
+    }
+  }
+  return count;
+}
+
+int CollisionWorld::max_primitive_pairs() const {
+  const Impl& m = *impl_;
+  int worst_arm = 0, worst_body = 1;
+  for (std::size_t link = 0; link < m.arm_link_names.size(); ++link) {
+    int c = 0;
+    for (const Impl::Geometry& g : m.arm) c += g.link == static_cast<int>(link);
+    worst_arm = std::max(worst_arm, c);
+  }
+  for (std::size_t link = 0; link < m.body_link_names.size(); ++link) {
+    int c = 0;
+    for (const Impl::Geometry& g : m.bodies) c += g.link == static_cast<int>(link);
+    worst_body = std::max(worst_body, c);
+  }
+  return worst_arm * worst_body;
+}
+
+bool CollisionWorld::self_pair_checked(int arm_link, int body_link) const {
+  const Impl& m = *impl_;
+  return m.options.self_collision &&
+         !m.excluded[static_cast<std::size_t>(arm_link)][static_cast<std::size_t>(body_link)];
+}
+
+double CollisionWorld::obstacle_speed_bound(int index) const {
+  return impl_->obstacles[static_cast<std::size_t>(index)]->speed_bound;
+}
+
+double CollisionWorld::max_obstacle_speed() const {
+  if (impl_->max_speed_dirty) impl_->UpdateMaxSpeed();
+  return impl_->max_speed;
+}
+
+double CollisionWorld::reach_gap(int index) const {
+  const Impl& m = *impl_;
+  const Impl::Obstacle& o = m.Fresh(index);
+  return (o.state.p_BSo - m.reach_centre).norm() - o.obstacle.radius() - m.reach_radius;
+}
+
+double CollisionWorld::arm_link_extent(int link) const {
+  const Impl& m = *impl_;
+  double extent = 0.0;
+  for (const Impl::Geometry& g : m.arm) {
+    if (g.link != link) continue;
+    extent = std::max(extent, (g.X_FG * ToEigen(g.bound_centre)).norm() + g.bound_radius);
+  }
+  return extent;
+}
+
 void CollisionWorld::PairDistance(const ProximityPair& pair, ProximityPair* result) const {
   const Impl& m = *impl_;
   result->distance = std::numeric_limits<double>::infinity();
   const int other = pair.kind == ProximityPair::kObstacle ? pair.other : -1;
+  if (other >= 0) m.Fresh(other);
   for (const Impl::Geometry& g : m.arm) {
     if (g.link != pair.link) continue;
     if (pair.kind == ProximityPair::kObstacle) {

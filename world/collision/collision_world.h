@@ -83,6 +83,18 @@ struct ProximityPair {
   static constexpr int kSelfIdBase = 1 << 20;
 };
 
+/// The distance between one primitive of a pair's arm link and its obstacle (or one primitive of
+/// its body link), for the certified between-tick check (CollisionWorld::PrimitiveDistances).
+struct PrimitiveDistance {
+  /// Signed distance [m]; NaN if the narrowphase gave no result.
+  double distance = 0.0;
+  /// Unit normal from the obstacle (body primitive) towards the arm primitive.
+  Eigen::Vector3d n_B = Eigen::Vector3d::UnitZ();
+  /// The arm primitive's bounding sphere: centre in B, radius [m].
+  Eigen::Vector3d p_BC = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+};
+
 /// The Bullet collision world: the robot's collision primitives and spherical obstacles.
 ///
 /// Shapes: spheres are btSphereShape and capsules btCapsuleShapeZ, both exact (Bullet's margin
@@ -99,10 +111,23 @@ struct ProximityPair {
 /// p_BP2 = centre + radius · n and p_BP1 = p_BP2 + d · n, because EPA leaves ~1e-8 m of
 /// tangential error in its points (its d and n are exact to 1e-9).
 ///
-/// Culling: a btCollisionWorld over a btDbvtBroadphase holds every object. The AABBs of the
-/// controlled arm's objects are inflated by d_i (obstacles and bodies use their exact AABBs), so
-/// only pairs whose AABBs come within d_i reach the narrowphase; collision filter groups keep
-/// obstacle–obstacle, body–body and obstacle–body pairs out of the pair cache.
+/// Culling: a btCollisionWorld over a btDbvtBroadphase holds the arm's and the bodies' objects
+/// (arm–body pairs); the AABBs of the controlled arm's objects are inflated by d_i, so only pairs
+/// whose AABBs come within d_i reach the narrowphase. Obstacles are not in the broadphase: every
+/// arm point lies within the reach sphere (centre o_0, the first joint's origin, radius R_arm,
+/// the chain's lengths plus the primitives' extents) in every configuration, so an obstacle whose
+/// centre is farther than R_arm + r + d_i from o_0 is far: SetObstaclesTime() leaves it where it
+/// was until it may come near (its distance margin over its law's speed bound,
+/// MotionLaw::BoundOver), and ComputeProximity() tests the arm's inflated AABBs against the exact
+/// AABBs of the other obstacles only. Queries bring a skipped obstacle to the obstacles time on
+/// demand, so every result is the one of a world that moves every obstacle every time (tests:
+/// LazyFarObstaclesLeaveEveryQueryUnchanged). Stateful laws (the intruder) are advanced every
+/// time.
+///
+/// Exact distances (ObstacleDistances, SelfDistance, NearestObstacles) run the narrowphase only
+/// on the pairs whose bounding capsules' lower bound does not rule them out against an upper
+/// bound of the minimum; the result is the full loop's bit for bit (the first pair in loop order
+/// with the smallest GJK distance; tests: PrunedDistancesEqualTheFullLoop).
 ///
 /// Allocation: after construction and AddObstacle(), Update(), SetObstaclesTime(),
 /// ComputeProximity(), MakeCollisionRows() and MinimumDistance() do not allocate once the output
@@ -182,6 +207,24 @@ class CollisionWorld final : public LinkPoseSource {
   void ObstacleDistances(double* distances, Eigen::Vector3d* p_link = nullptr,
                          Eigen::Vector3d* p_obstacle = nullptr, int count = -1) const;
 
+  /// The k obstacles nearest to the arm at the current transforms (ties by index) in increasing
+  /// index order: index[j], their exact distances (ObstacleDistances' values, bit for bit) and
+  /// witness points; *min_distance the smallest distance of all obstacles (+inf without any).
+  /// Returns min(k, num_obstacles()). The result is the one the exact distance of every obstacle
+  /// followed by the selection gives, at a cost independent of the obstacles far from the k-th:
+  /// at an epoch every obstacle gets a lower bound (the arm geometries' bounding spheres) and the
+  /// 2k smallest become candidates; then, per call, only the candidates are bounded and refined
+  /// (exact distances in increasing bound order until k are exact and the next bound exceeds the
+  /// k-th), and every other obstacle's distance is at least θ − δ − v·(t − t_epoch) (θ the
+  /// smallest bound among them at the epoch, δ how far any arm point has moved since, v their
+  /// largest speed bound): while that exceeds the k-th distance none of them can be among the k
+  /// nearest nor the nearest; otherwise a new epoch (and if even that fails, every obstacle is
+  /// refined). Does not allocate after AddObstacle().
+  int NearestObstacles(int k, int* index, double* distances, Eigen::Vector3d* p_link,
+                       Eigen::Vector3d* p_obstacle, double* min_distance) const;
+  /// Epochs of NearestObstacles so far (for tests and benchmarks).
+  int selection_epochs() const;
+
   /// Moves the arm's objects to `data` and the obstacles to time t for direct distance queries
   /// (PairDistance) only: no broadphase update, and stateful laws are evaluated on their current
   /// straight segment, not advanced. The dense safety check uses it between control ticks; call
@@ -194,6 +237,34 @@ class CollisionWorld final : public LinkPoseSource {
   /// body of `pair` at the current transforms, written to *result with its witness points.
   /// @pre `pair` came from this world.
   void PairDistance(const ProximityPair& pair, ProximityPair* result) const;
+
+  /// Moves only the collision objects of arm link `link` to `data` (for PrimitiveDistances()),
+  /// like SetQueryPose() for that link.
+  void SetLinkQueryPose(int link, const ik::KinematicsData& data);
+  /// Moves only obstacle `index` to time t for queries, like SetQueryPose() for that obstacle.
+  void SetObstacleQueryTime(int index, double t);
+
+  /// Every primitive-to-primitive distance of `pair` at the current transforms: for each
+  /// primitive of arm link pair.link, against the obstacle (kObstacle) or against each primitive
+  /// of body link pair.other (kSelf). Writes at most `capacity` entries; returns how many there
+  /// are (at most max_primitive_pairs()). Does not allocate.
+  int PrimitiveDistances(const ProximityPair& pair, PrimitiveDistance* out, int capacity) const;
+  /// The largest count PrimitiveDistances() can return.
+  int max_primitive_pairs() const;
+  /// Whether ComputeProximity() reports arm link `arm_link` against body link `body_link`
+  /// (self_collision on and the pair not excluded).
+  bool self_pair_checked(int arm_link, int body_link) const;
+  /// A bound of obstacle `index`'s speed at all times (MotionLaw::BoundOver over the whole
+  /// line; +inf if its law gives none or can jump), and the largest over the obstacles (0 without
+  /// any).
+  double obstacle_speed_bound(int index) const;
+  double max_obstacle_speed() const;
+  /// A lower bound of obstacle `index`'s distance to the arm at the obstacles time, valid in
+  /// every arm configuration: its distance to the arm's reach sphere (see "Culling").
+  double reach_gap(int index) const;
+  /// An upper bound of the distance from the origin of arm link `link`'s chain frame to any point
+  /// of the link's collision primitives [m] (configuration independent).
+  double arm_link_extent(int link) const;
 
   /// Turns pairs into controller rows: distance, normal, obstacle velocity v_BP2, id, and
   /// J_p1 = the linear rows of chain.PointJacobian(data, frame, p_BP1).
