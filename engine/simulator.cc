@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <limits>
 #include <sstream>
 #include <utility>
@@ -465,12 +464,7 @@ void Simulator::Measure(double t, unsigned* events) {
   qdot_good_ = qdot;
 }
 
-double Simulator::Now() const {
-  if (timing_clock_ == TimingClock::kThreadCpu) {
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-  }
+double Simulator::Now() {
   return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
 }
 

@@ -152,10 +152,9 @@ struct TickRecord {
   std::array<ObstacleSample, kMaxRecordedObstacles> obstacles;
 };
 
-/// Times of one tick (not deterministic, so kept apart from TickRecord), one per phase of Step();
-/// the phases add up to tick_s up to the clock reads between them. Wall-clock time by default,
-/// or the thread's CPU time (Simulator::set_timing_clock), which leaves out the time the thread
-/// waited preempted; solve_s is the controller's own wall-clock measurement in both cases.
+/// Wall times of one tick (not deterministic, so kept apart from TickRecord), one per phase of
+/// Step() (steady_clock): the six phases other than solve_s tile the tick (each clock read ends
+/// one phase and starts the next), solve_s is the controller's own measurement within its phase.
 struct TickTiming {
   double world_s = 0.0;       ///< Steps 1–2a: measurement, FK, world update, obstacles' motion.
   double distances_s = 0.0;   ///< Step 2b: ComputeProximity and MakeCollisionRows.
@@ -273,12 +272,6 @@ class Simulator {
   /// The certified check's counts at the last tick.
   const IntervalCheck::Stats& interval_check_stats() const { return interval_check_->stats(); }
 
-  /// The clock of TickTiming: wall-clock time (steady_clock; the default) or the calling
-  /// thread's CPU time (CLOCK_THREAD_CPUTIME_ID: a tick preempted by another process does not
-  /// look slow; each read is a system call, ~0.1–0.5 µs, against ~20 ns).
-  enum class TimingClock { kWall, kThreadCpu };
-  void set_timing_clock(TimingClock clock) { timing_clock_ = clock; }
-
  private:
   Simulator(const Scenario& scenario, bool reserve_records);
   void BuildWorld();
@@ -309,8 +302,7 @@ class Simulator {
   int num_ticks_ = 0;
   int k_ = 0;
   bool done_ = false;
-  TimingClock timing_clock_ = TimingClock::kWall;
-  double Now() const;  // in seconds, on timing_clock_
+  static double Now();  // steady_clock, in seconds
   ik::KinematicsData data_, monitor_data_;
   std::vector<world::ProximityPair> pairs_;
   std::vector<ik::CollisionRow> rows_;

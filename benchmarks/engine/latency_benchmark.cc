@@ -4,23 +4,27 @@
 //
 // The scenario is scenarios/moving_several.yaml (four spheres moving around the arm while the
 // hand rises 0.2 m: oscillating, circling, drifting and static), with its duration set to 10 s
-// and its plant replaced by the one benchmarked; one benchmark iteration is one whole run (1,000
-// ticks), and the counters are that run's order statistics from the Simulator's own TickTiming
-// (the same numbers every run's timing.json holds). Goal (issue 16, item 6): the tick's
-// p99 ≤ 2× its median (counter tick_p99_over_p50).
+// (1,000 ticks) and its plant replaced by the one benchmarked. One benchmark iteration is one
+// whole run, timed by the Simulator's own TickTiming (the numbers every run's timing.json holds);
+// each benchmark makes kRuns runs. Goal (issue 16, item 6): the tick's p99 ≤ 2× its median.
 //
-// Each plant runs twice: `wall` times the phases by the wall clock (what timing.json holds),
-// `thread_cpu` by the thread's CPU time, which leaves out the time the benchmark waited while
-// another process had the core: on a shared machine the wall-clock tail is mostly the
-// scheduler's (a preempted tick lasts a time slice, milliseconds), the CPU-time tail is the
-// tick's own (more QP iterations, more integrator steps, more pairs near).
+// Counters, per phase:
+//  - <phase>_p50_us, <phase>_p99_us, <phase>_max_us: over every tick of every run (what a loop
+//    on this machine sees);
+//  - <phase>_min_p50_us, <phase>_min_p99_us, <phase>_min_max_us: the same statistics of each
+//    tick's smallest time over the runs. The runs are bit-identical (the same QPs, the same
+//    integrator steps, the same pairs), so the minimum keeps what the tick itself costs and
+//    drops what happened to it on this machine (an interrupt, a preemption by another process,
+//    a cache flushed meanwhile), which strikes a different tick in every run;
+//  - tick_p99_over_p50 and tick_min_p99_over_p50: the goal's ratio, both ways.
 //
 // Run:
-//   build/benchmarks/engine/reflex_latency_benchmark --benchmark_repetitions=5
-//     --benchmark_report_aggregates_only=true   (one command line)
-// The aggregates' median row gives the median over the repetitions of each counter.
+//   build/benchmarks/engine/reflex_latency_benchmark
 
+#include <algorithm>
+#include <array>
 #include <exception>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,6 +39,8 @@
 namespace reflex::engine {
 namespace {
 
+constexpr int kRuns = 7;
+
 Scenario TenSecondScenario(PlantKind plant) {
   std::vector<Scenario> runs =
       scenario::LoadScenarioFile(std::string(REFLEX_SCENARIO_DIR) + "/moving_several.yaml");
@@ -44,7 +50,7 @@ Scenario TenSecondScenario(PlantKind plant) {
   return s;
 }
 
-void BM_TickPhases(benchmark::State& state, PlantKind plant, Simulator::TimingClock clock) {
+void BM_TickPhases(benchmark::State& state, PlantKind plant) {
   std::unique_ptr<Simulator> sim;
   try {
     sim = std::make_unique<Simulator>(TenSecondScenario(plant));
@@ -52,38 +58,59 @@ void BM_TickPhases(benchmark::State& state, PlantKind plant, Simulator::TimingCl
     state.SkipWithError(e.what());
     return;
   }
-  sim->set_timing_clock(clock);
+  SimulationResult all;           // every tick of every run (timing only)
+  std::vector<TickTiming> least;  // per tick, each phase's smallest time over the runs
   for (auto _ : state) {
     const SimulationResult& r = sim->Run();
     if (!r.completed) {
       state.SkipWithError(("the run did not complete: " + r.failure).c_str());
       return;
     }
+    state.PauseTiming();
+    if (least.empty()) {
+      least = r.timing;
+    } else {
+      for (std::size_t k = 0; k < least.size() && k < r.timing.size(); ++k) {
+        for (const TickPhase& p : kTickPhases) {
+          least[k].*p.field = std::min(least[k].*p.field, r.timing[k].*p.field);
+        }
+      }
+    }
+    all.timing.insert(all.timing.end(), r.timing.begin(), r.timing.end());
+    state.ResumeTiming();
   }
-  const auto stats = PhaseStats(sim->result());
+  SimulationResult minima;
+  minima.timing = least;
+  const auto raw = PhaseStats(all);
+  const auto intrinsic = PhaseStats(minima);
   for (std::size_t p = 0; p < kTickPhases.size(); ++p) {
     const std::string name = kTickPhases[p].name;
-    state.counters[name + "_p50_us"] = stats[p].median * 1e6;
-    state.counters[name + "_p99_us"] = stats[p].p99 * 1e6;
-    state.counters[name + "_max_us"] = stats[p].max * 1e6;
-    if (name == "tick") state.counters["tick_p99_over_p50"] = stats[p].p99 / stats[p].median;
+    state.counters[name + "_p50_us"] = raw[p].median * 1e6;
+    state.counters[name + "_p99_us"] = raw[p].p99 * 1e6;
+    state.counters[name + "_max_us"] = raw[p].max * 1e6;
+    state.counters[name + "_min_p50_us"] = intrinsic[p].median * 1e6;
+    state.counters[name + "_min_p99_us"] = intrinsic[p].p99 * 1e6;
+    state.counters[name + "_min_max_us"] = intrinsic[p].max * 1e6;
+    if (name == "tick") {
+      state.counters["tick_p99_over_p50"] = raw[p].p99 / raw[p].median;
+      state.counters["tick_min_p99_over_p50"] = intrinsic[p].p99 / intrinsic[p].median;
+    }
   }
-  state.counters["ticks"] = static_cast<double>(sim->result().timing.size());
+  state.counters["ticks"] = static_cast<double>(least.size());
 }
 
-#define REFLEX_TICK_PHASES(plant, kind)                                                          \
-  BENCHMARK_CAPTURE(BM_TickPhases, plant / wall, kind, Simulator::TimingClock::kWall)            \
-      ->Unit(benchmark::kMillisecond)                                                            \
-      ->Iterations(1)                                                                            \
-      ->UseRealTime();                                                                           \
-  BENCHMARK_CAPTURE(BM_TickPhases, plant / thread_cpu, kind, Simulator::TimingClock::kThreadCpu) \
-      ->Unit(benchmark::kMillisecond)                                                            \
-      ->Iterations(1)                                                                            \
-      ->UseRealTime()
-
-REFLEX_TICK_PHASES(kinematic, PlantKind::kKinematic);
-REFLEX_TICK_PHASES(rigid, PlantKind::kRigid);
-REFLEX_TICK_PHASES(series_elastic, PlantKind::kSeriesElastic);
+BENCHMARK_CAPTURE(BM_TickPhases, kinematic, PlantKind::kKinematic)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(kRuns)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_TickPhases, rigid, PlantKind::kRigid)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(kRuns)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_TickPhases, series_elastic, PlantKind::kSeriesElastic)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(kRuns)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace reflex::engine
