@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string_view>
 
 namespace reflex::engine {
 namespace {
@@ -387,6 +388,17 @@ bool IntervalCheck::Run(const Plant& plant, double t0, double dt, const JointVec
   // Without that (the plant did not start from the measured q: a sensor fault), every pair is
   // checked from its own evaluation at s = 0.
   const double start = start_measured ? d_i : -kInf;
+  // The pair (kind, link l, other) not in the proximity list, at the influence distance.
+  auto set_extra = [&](world::ProximityPair::Kind kind, int l, int other,
+                       std::string_view other_name) {
+    extra_pair_.kind = kind;
+    extra_pair_.link = l;
+    extra_pair_.frame = link_frame_[static_cast<std::size_t>(l)];
+    extra_pair_.other = other;
+    extra_pair_.distance = d_i;
+    extra_pair_.link_name = world_->arm_link_name(l);
+    extra_pair_.other_name = other_name;
+  };
   if (num_obstacles > 0 &&
       !(start - (u_max + world_->max_obstacle_speed()) * dt >= d_s_ + kEpsilon)) {
     for (int o = 0; o < num_obstacles; ++o) {
@@ -396,13 +408,7 @@ bool IntervalCheck::Run(const Plant& plant, double t0, double dt, const JointVec
       const world::MotionBound b = world_->obstacle(o).motion().BoundOver(t0, t1);
       if (b.finite() && start_o - (u_max + b.speed) * dt >= d_s_ + kEpsilon) continue;
       for (int l = 0; l < links; ++l) {
-        extra_pair_.kind = world::ProximityPair::kObstacle;
-        extra_pair_.link = l;
-        extra_pair_.frame = link_frame_[static_cast<std::size_t>(l)];
-        extra_pair_.other = o;
-        extra_pair_.distance = d_i;
-        extra_pair_.link_name = world_->arm_link_name(l);
-        extra_pair_.other_name = world_->obstacle(o).name();
+        set_extra(world::ProximityPair::kObstacle, l, o, world_->obstacle(o).name());
         if (listed(extra_pair_)) continue;
         check(extra_pair_, start_measured ? start : -kInf);
       }
@@ -412,13 +418,7 @@ bool IntervalCheck::Run(const Plant& plant, double t0, double dt, const JointVec
     for (int l = 0; l < links; ++l) {
       for (int b = 0; b < bodies; ++b) {
         if (!world_->self_pair_checked(l, b)) continue;
-        extra_pair_.kind = world::ProximityPair::kSelf;
-        extra_pair_.link = l;
-        extra_pair_.frame = link_frame_[static_cast<std::size_t>(l)];
-        extra_pair_.other = b;
-        extra_pair_.distance = d_i;
-        extra_pair_.link_name = world_->arm_link_name(l);
-        extra_pair_.other_name = world_->body_link_name(b);
+        set_extra(world::ProximityPair::kSelf, l, b, world_->body_link_name(b));
         if (listed(extra_pair_)) continue;
         check(extra_pair_, start);
       }

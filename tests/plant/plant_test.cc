@@ -365,36 +365,52 @@ TEST(SeriesElasticPlantTest, DefaultTolerancesStayWithinTheDocumentedBoundOfATig
   }
 }
 
+// Tight tolerances for comparing two formulations of the same rigid plant: they must follow the
+// same trajectory to the integration error (≈ 1e-10).
+DynamicPlantOptions TightOptions(ServoMode servo) {
+  DynamicPlantOptions options;
+  options.servo = servo;
+  options.cvode.relative_tolerance = 1e-11;
+  options.cvode.absolute_tolerance = 1e-13;
+  options.rate_tolerance_factor = 1.0;
+  options.cvode.max_steps = 100000;
+  return options;
+}
+
+// Steps plants a and b through the same commands (scale(k) times the effort-limit test's command,
+// which clips the torques) and expects the same state after every tick and within it.
+template <typename Scale>
+void ExpectSameTrajectory(RigidPlant* a, RigidPlant* b, int ticks, Scale scale) {
+  a->Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+  b->Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+  Eigen::VectorXd command(7);
+  command << 1.5, -1.5, 1.5, 1.5, -4, 4, 4;
+  for (int k = 0; k < ticks; ++k) {
+    const Eigen::VectorXd c = scale(k) * command;
+    ASSERT_TRUE(a->Step(c, kTick).ok());
+    ASSERT_TRUE(b->Step(c, kTick).ok());
+    EXPECT_LT((a->q() - b->q()).cwiseAbs().maxCoeff(), 1e-8) << k;
+    EXPECT_LT((a->qdot() - b->qdot()).cwiseAbs().maxCoeff(), 1e-6) << k;
+    JointVector q_a, q_b;
+    ASSERT_TRUE(a->SampleWithinLastStep(0.37, &q_a));
+    ASSERT_TRUE(b->SampleWithinLastStep(0.37, &q_b));
+    EXPECT_LT((q_a - q_b).cwiseAbs().maxCoeff(), 1e-8) << k;
+  }
+}
+
 // The servo-response predictor is a change of variables, not an approximation: at tight
 // tolerances the plant with and without it follows the same trajectory (to the integration
 // error, ≈ 1e-10), including under torque clipping (the command of the effort-limit test).
 TEST(RigidPlantTest, ServoResponsePredictorIsAnExactChangeOfVariables) {
   for (ServoMode servo : {ServoMode::kGravityCompensatedPd, ServoMode::kComputedTorque}) {
-    DynamicPlantOptions options;
-    options.servo = servo;
-    options.cvode.relative_tolerance = 1e-11;
-    options.cvode.absolute_tolerance = 1e-13;
-    options.rate_tolerance_factor = 1.0;
-    options.cvode.max_steps = 100000;
+    SCOPED_TRACE(static_cast<int>(servo));
+    DynamicPlantOptions options = TightOptions(servo);
     RigidPlant with(testing::BaxterLeftArm(), options);
     options.servo_response_predictor = false;
     RigidPlant without(testing::BaxterLeftArm(), options);
-    with.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
-    without.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
-    Eigen::VectorXd command(7);
-    command << 1.5, -1.5, 1.5, 1.5, -4, 4, 4;
-    for (int k = 0; k < 30; ++k) {
-      const Eigen::VectorXd c =
-          (k < 10 ? 0.1 * std::cos(0.3 * k) : (k < 20 ? 1.0 : -1.0)) * command;
-      ASSERT_TRUE(with.Step(c, kTick).ok());
-      ASSERT_TRUE(without.Step(c, kTick).ok());
-      EXPECT_LT((with.q() - without.q()).cwiseAbs().maxCoeff(), 1e-8) << k;
-      EXPECT_LT((with.qdot() - without.qdot()).cwiseAbs().maxCoeff(), 1e-6) << k;
-      JointVector q_a, q_b;
-      ASSERT_TRUE(with.SampleWithinLastStep(0.37, &q_a));
-      ASSERT_TRUE(without.SampleWithinLastStep(0.37, &q_b));
-      EXPECT_LT((q_a - q_b).cwiseAbs().maxCoeff(), 1e-8) << k;
-    }
+    ExpectSameTrajectory(&with, &without, 30, [](int k) {
+      return k < 10 ? 0.1 * std::cos(0.3 * k) : (k < 20 ? 1.0 : -1.0);
+    });
   }
 }
 
@@ -425,31 +441,13 @@ TEST(RigidPlantTest, AnalyticAndDifferenceQuotientJacobiansGiveTheSameSolution) 
 TEST(RigidPlantTest, ContinuationAcrossCommandChangesIsAnExactChangeOfVariables) {
   for (ServoMode servo : {ServoMode::kGravityCompensatedPd, ServoMode::kComputedTorque}) {
     SCOPED_TRACE(static_cast<int>(servo));
-    DynamicPlantOptions options;
-    options.servo = servo;
-    options.cvode.relative_tolerance = 1e-11;
-    options.cvode.absolute_tolerance = 1e-13;
-    options.rate_tolerance_factor = 1.0;
-    options.cvode.max_steps = 100000;
+    DynamicPlantOptions options = TightOptions(servo);
     RigidPlant continued(testing::BaxterLeftArm(), options);
     options.continue_across_command_changes = false;
     RigidPlant restarted(testing::BaxterLeftArm(), options);
-    continued.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
-    restarted.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
-    Eigen::VectorXd command(7);
-    command << 1.5, -1.5, 1.5, 1.5, -4, 4, 4;
-    for (int k = 0; k < 40; ++k) {
-      const Eigen::VectorXd c =
-          (k < 20 ? 0.1 * std::cos(0.3 * k) : (k < 30 ? 1.0 : -0.5 - 0.01 * k)) * command;
-      ASSERT_TRUE(continued.Step(c, kTick).ok());
-      ASSERT_TRUE(restarted.Step(c, kTick).ok());
-      EXPECT_LT((continued.q() - restarted.q()).cwiseAbs().maxCoeff(), 1e-8) << k;
-      EXPECT_LT((continued.qdot() - restarted.qdot()).cwiseAbs().maxCoeff(), 1e-6) << k;
-      JointVector q_a, q_b;
-      ASSERT_TRUE(continued.SampleWithinLastStep(0.37, &q_a));
-      ASSERT_TRUE(restarted.SampleWithinLastStep(0.37, &q_b));
-      EXPECT_LT((q_a - q_b).cwiseAbs().maxCoeff(), 1e-8) << k;
-    }
+    ExpectSameTrajectory(&continued, &restarted, 40, [](int k) {
+      return k < 20 ? 0.1 * std::cos(0.3 * k) : (k < 30 ? 1.0 : -0.5 - 0.01 * k);
+    });
     EXPECT_GT(continued.statistics().continuations, 10);
     EXPECT_EQ(restarted.statistics().continuations, 0);
   }
