@@ -344,7 +344,8 @@ TEST_F(IkControllerTest, QpHasExactlyTheRowsInUseAndTheSolutionOfThePaddedQp) {
     ASSERT_EQ(p.num_rows(), d.qp_rows) << "tick " << k;
     for (int r = 0; r < c; ++r) {
       const Eigen::RowVectorXd a = -(in_use[r]->normal.transpose() * in_use[r]->J_p1);
-      EXPECT_LE((p.A.row(6 + r) - a).cwiseAbs().maxCoeff(), 1e-15) << "tick " << k;
+      // The joint-velocity columns (a relaxed fallback adds slack columns after them).
+      EXPECT_LE((p.A.row(6 + r).head(a.size()) - a).cwiseAbs().maxCoeff(), 1e-15) << "tick " << k;
     }
     // The floor row is last: ∇mᵀ q̇ ≥ a finite bound, no upper side.
     EXPECT_TRUE(std::isfinite(p.lbA[6 + c])) << "tick " << k;
