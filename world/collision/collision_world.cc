@@ -20,9 +20,9 @@ namespace {
 static_assert(sizeof(btScalar) == sizeof(double),
               "Reflex needs Bullet's double-precision build (BT_USE_DOUBLE_PRECISION)");
 
-// Broadphase filter groups: the arm meets obstacles and (optionally) bodies; nothing else pairs.
+// Broadphase filter groups: the arm meets (optionally) the bodies; nothing else pairs (the
+// obstacles are not in Bullet's broadphase: the world culls them itself).
 constexpr int kArmGroup = 1 << 6;
-constexpr int kObstacleGroup = 1 << 7;
 constexpr int kBodyGroup = 1 << 8;
 
 // What a btCollisionObject's user index 2 says it is; user index 1 is its index in that list.
