@@ -2,72 +2,29 @@
 
 /// @file
 /// The common part of the CVODE-integrated plants (RigidPlant, SeriesElasticPlant): options,
-/// servo gains, the tick loop with sub-step sampling, and error reporting.
+/// servo gains, the tick loop with sub-step sampling, and error reporting. Units: SI (rad, rad/s,
+/// N·m, s); joint vectors are ordered as the chain's joints (ik::ChainDescription).
 ///
-/// Tick boundaries. The velocity command is held constant over a tick, so a command change is a
-/// discontinuity of the right-hand side at the tick boundary. Every tick sets CVODE's stop time
-/// to the tick end (CVodeSetStopTime + CV_NORMAL), so no internal step ever straddles a
-/// boundary. If the command changed (bitwise) since the last tick, the plant either continues
-/// (ContinueIntegration: RigidPlant with its predictor, option continue_across_command_changes)
-/// or restarts CVODE with CVodeReInit at the boundary (BDF restarts at order 1 with a small
-/// first step). A plain continuation would be wrong-footed: CVODE's Nordsieck history would
-/// extrapolate the solution's derivatives across the jump of ẏ, so the error test rejects steps
-/// until the history is flushed, and its error estimate is unreliable at the kink (option
-/// reinitialize_on_command_change = false does that; measured not cheaper and 10–100 times less
-/// accurate). RigidPlant's continuation instead re-bases its predictor so that the integrated
-/// deviation u and its derivative u̇ stay continuous through the jump (rigid_plant.h), which is
-/// what BDF's history needs; CVODE keeps its order and step size. If the command did not change
-/// (holding a pose, constant-velocity segments), the integration just continues.
+/// Contract of Step(command, dt):
+///  - Pre: Reset was called. A wrong size, a non-finite command or a dt that is not finite and
+///    positive is reported as PlantStepStatus::Code::kInvalidInput (nothing is stepped).
+///  - The command is held constant over [t, t + dt]. CVODE's stop time is the tick end, so no
+///    internal step straddles a tick boundary. At a boundary where the command changed (bitwise)
+///    the plant either continues (ContinueIntegration: RigidPlant's re-based predictor, option
+///    continue_across_command_changes) or restarts CVODE with CVodeReInit (BDF from order 1, first
+///    step cvode.initial_step). An unchanged command continues the integration.
+///  - Post on success: the state at t + dt, and num_step_samples samples of (q, q̇) inside the
+///    step for Plant::SampleWithinLastStep (CVode called at each sample time in CV_NORMAL mode:
+///    no extra internal steps). At most cvode.max_steps internal steps per tick, summed over
+///    the tick's CVode calls; a failure (too many steps, non-finite state, CVODE error) is
+///    returned as a PlantStepStatus, never thrown.
 ///
-/// Cost of a restart. After each command change the servo modes (time constants from 5 ms for
-/// the shoulder down to ≈ 0.7 ms for the light wrist, whose URDF damping dominates its inertia)
-/// relax to the new command. Resolving that transient from order 1 and a small step is what
-/// made a tick with a changing command cost 50–100 internal steps at rtol 1e-8. What is done
-/// about it (figures: Baxter's left arm, the benchmark's command; see README):
-///  - RigidPlant integrates the deviation from a servo-response predictor, an exact change of
-///    variables that removes the transient from what CVODE integrates (see rigid_plant.h): 3–5
-///    times fewer internal steps at equal accuracy; and it continues through command changes
-///    instead of restarting (7.3 instead of 9.1 internal steps per tick on the benchmark's
-///    command, at equal or better accuracy). Neither is done for the series-elastic plant (its
-///    spring modes would need the exponential of the full 28-state linearisation).
-///  - CVODE's Newton systems are solved with the angle states eliminated (q = b_q + γ q̇ from
-///    the rows q̇ = v; CvodeOptions::structured_linear_solver): a 7 × 7 LU for the rigid arm and
-///    14 × 14 for the series-elastic one instead of SUNDIALS' dense 14 × 14 and 28 × 28
-///    (measured: the series-elastic step 2 times faster).
-///  - Both plants give CVODE an analytic Jacobian (the 14 or 28 right-hand sides of a
-///    difference quotient cost about as much as 10 internal steps).
-///  - Tolerances: rtol 1e-6 and absolute 1e-8 rad on angles; on rates 3e-7 rad/s for the rigid
-///    plant, 1e-6 rad/s for the series-elastic one (rate_tolerance_factor 30 and 100 s⁻¹). Why:
-///    a local velocity error e is damped by the servo modes, the slowest of which (Baxter's s0,
-///    λ ≈ 87 s⁻¹) lets it move the joint by e/λ ≈ e · 11.5 ms, 1.15 atol at 100 s⁻¹ and 0.35
-///    atol at 30 s⁻¹. 100 s⁻¹ is enough when CVODE restarts at every command change (the
-///    series-elastic plant: q within 8.1e-8 rad of the reference below; 30 s⁻¹ costs it 19 %
-///    more steps for no gain in q); the rigid plant's continuation has a less reliable error
-///    estimate right after each re-based boundary, and at 100 s⁻¹ its velocity errors added up
-///    to 3.1e-6 rad over the 1 s tracking sequence, above the test's bound: hence 30 s⁻¹. What the
-///    angle error means: 1e-6 rad per joint moves a point at Baxter's ≈ 1 m reach by ≤ 7 µm over
-///    the 7 joints, 1/4000 of the default security distance d_s = 0.03 m and far below the
-///    controller's 1e-4 m drift budget and any joint-limit margin. Against a tight reference
-///    over 1 s of closed-loop-like commands replayed open loop (no feedback corrects the
-///    errors): q within 1.9e-7 rad, q̇ within 1.6e-6 rad/s (rigid), 8.1e-8 rad and 4.6e-6 rad/s
-///    (series-elastic); the test DefaultTolerancesStayWithinTheDocumentedBoundOfATightReference
-///    asserts 1e-6 rad and 3e-5 rad/s. The old defaults (rtol 1e-8, atol 1e-10) were 100 times
-///    more accurate than any use of the plant needs, at 5–10 times the cost.
-///  - The first step after a restart is cvode.initial_step = 0.1 ms (2 % of the servo time
-///    constant) instead of CVODE's estimate, which costs extra right-hand sides per restart.
-///  - Not kept: a lower BDF order limit (2 or 3: as many or more steps); a larger
-///    CVodeSetDeltaGammaMaxLSetup (2 instead of 0.3: fewer LU factorisations, 5 % more steps,
-///    5–8 % faster, within the noise of a shared machine); a larger first step (0.2–1 ms: a step
-///    or two fewer, but up to 1.7e-6 rad error on the tracking sequence); sampling the dense
-///    output with CVodeGetDky instead of CVode calls (no measurable gain).
-///  - The right-hand sides compute b(q, q̇), g(q) and M(q) with one set of joint rotations.
-///
-/// Sub-step sampling: a tick is split into num_step_samples equal intervals; CVode is called
-/// with tout at each interval end, which in CV_NORMAL mode costs no extra internal steps (CVODE
-/// steps past tout up to the stop time and interpolates its dense output there). The samples
-/// feed Plant::SampleWithinLastStep.
-///
-/// The per-tick limit of internal steps is cvode.max_steps, summed over the tick's CVode calls.
+/// Accuracy: rtol 1e-6; absolute tolerance 1e-8 rad on angles and, on rates, that times
+/// rate_tolerance_factor (30 s⁻¹ rigid, 100 s⁻¹ series-elastic). Over 1 s of closed-loop-like
+/// commands replayed open loop, q stays within 1e-6 rad and q̇ within 3e-5 rad/s of a
+/// tight-tolerance reference (asserted by DefaultTolerancesStayWithinTheDocumentedBoundOfATight-
+/// Reference). Why these values, the alternatives that were measured and not kept, and the cost
+/// of the restarts: docs/design/plants.md.
 
 #include <cmath>
 #include <memory>

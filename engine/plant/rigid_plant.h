@@ -15,16 +15,11 @@
 /// series for small λτ. CVODE integrates the deviation u = (p, w) = (q − q̂, q̇ − q̂̇), which
 /// starts at 0 with zero derivative:
 ///   ṗ = w,   ẇ = q̈(t, q̂ + p, q̂̇ + w) − q̂̈(t).
-/// This is an exact change of variables for any A (the plant's trajectory is the same, the test
-/// ServoResponsePredictorIsAnExactChangeOfVariables checks it): A only decides how much is left
-/// for CVODE. What is left is the effect of M(q) changing, Coriolis terms and clipping, small
-/// and smooth, so CVODE needs no small steps to resolve the 0.7 ms wrist transient after each
-/// command change: measured, 3–5 times fewer internal steps than integrating (q, q̇) at the same
-/// accuracy. The absolute tolerances then act on the deviation, i.e. directly on the error of
-/// q and q̇ (rtol·|u| is negligible). Costs per restart: one right-hand side and the 7 × 7
-/// eigen-decomposition (recomputed at every restart: keeping A while q moves 0.01 rad saved
-/// the decomposition but cost more steps); per right-hand side: 7 exponentials and three 7 × 7
-/// products. Held commands continue with the predictor of the last restart (still exact).
+/// This is an exact change of variables for any A: the plant's trajectory is the same (test
+/// ServoResponsePredictorIsAnExactChangeOfVariables); A only decides how much is left for CVODE
+/// (the effect of M(q) changing, Coriolis terms and clipping). The absolute tolerances then act
+/// on the deviation, i.e. directly on the error of q and q̇. Held commands continue with the
+/// predictor of the last restart (still exact).
 ///
 /// Continuation across command changes (option continue_across_command_changes, on by
 /// default). At a boundary t₀ where the command changes, instead of restarting CVODE the
@@ -32,26 +27,19 @@
 /// initial acceleration is the old q̂̈(t₀) plus the plant's exact jump Δq̈ = M(q)⁻¹ Δτ (Δτ the
 /// change of the clipped servo torque at the state y(t₀) under the new and the old command:
 /// nothing else in q̈ depends on the command), with the modes recomputed at q(t₀). Then u = y −
-/// ŷ is continuous at t₀ (ŷ is) and so is u̇ (ṗ = w, and ẇ = q̈ − q̂̈ jumps by Δq̈ − Δq̈ = 0), so
-/// CVODE's history of u stays a valid polynomial model and it continues with its order and step
-/// size; only the second derivative of w has a small kink (the Coriolis terms' share of the
-/// response and the change of A between ticks), which CVODE's error test sees and handles. It
-/// remains an exact change of variables (the test
-/// ContinuationAcrossCommandChangesIsAnExactChangeOfVariables compares it with restarts). The
-/// predictor now follows its own linear model rather than the plant, so u can drift (after
-/// clipping at a restart the model's asymptote is off, and u grows linearly): when rtol·|u|
-/// exceeds a tenth of atol (|p| > 1e-3 rad or |w| > 3e-2 rad/s with the defaults) the plant
-/// restarts instead, so the tolerances keep acting on the error of q and q̇. Measured on the
-/// benchmark's command: 7.3 internal steps per tick instead of 9.1, 9.7 right-hand sides instead
-/// of 12.2, and about 1.3 Newton-matrix factorisations per tick (counted at a rate tolerance of
-/// 1e-6 rad/s) instead of one at most steps. Keeping the modes of the last restart
-/// instead of recomputing them (7 × 7 eigen-decomposition per tick) cost 17 steps per tick.
+/// ŷ and u̇ are continuous at t₀, so CVODE's history of u stays valid and it keeps its order and
+/// step size. It remains an exact change of variables (test
+/// ContinuationAcrossCommandChangesIsAnExactChangeOfVariables). Postcondition that keeps the
+/// tolerances meaningful: when rtol·|u| exceeds a tenth of atol (|p| > 1e-3 rad or |w| > 3e-2
+/// rad/s with the defaults) the plant restarts instead.
 ///
 /// Jacobian (for CVODE's Newton iteration; equal for u and y since the predictor depends on t
 /// only): ∂q̇/∂q̇ = 1, ∂q̈/∂q ≈ M⁻¹ ∂(τ − g)/∂q, ∂q̈/∂q̇ ≈ M⁻¹ ∂(τ − D q̇ − f(q̇))/∂q̇, with the
 /// Coriolis and ∂M/∂q terms dropped (they are O(|q̇|) against K_v); for a clipped joint τ is
 /// constant and the gravity stiffness ∂g/∂q (by forward differences of g, n gravity sweeps)
 /// enters.
+///
+/// Measured costs (steps per tick, what was tried and not kept): docs/design/plants.md.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
