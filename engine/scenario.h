@@ -105,8 +105,11 @@ struct Scenario {
   std::string family;       ///< Group of related scenarios (e.g. "paper_scenario_1").
 
   std::string urdf;  ///< Path of the robot's URDF (resolved against the scenario file).
-  std::string base_link = "base";
-  std::string tip_link = "left_hand";
+  /// The chain: from `base_link` (empty: the URDF's root link) to `tip_link` (e.g. "left_hand"
+  /// on Baxter, the flange "panda_link8" on the Panda; the scenario loader takes both from the
+  /// manipulability reference when the file does not name them).
+  std::string base_link;
+  std::string tip_link;
   /// Joints off the chain (the other arm, head_pan) by name, held at these angles.
   std::map<std::string, double> fixed_joints;
   /// m_max for the normalised index (from the stored manipulability reference); > 0.

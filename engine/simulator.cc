@@ -192,6 +192,11 @@ Simulator::Simulator(const Scenario& scenario, bool reserve_records) : scenario_
   }
 
   model_ = std::make_unique<world::RobotModel>(world::LoadRobotModel(scenario_.urdf));
+  if (scenario_.base_link.empty()) scenario_.base_link = model_->links.front().name;
+  if (scenario_.tip_link.empty()) {
+    fail("robot.tip", "found no tip link; expected the name of the chain's tip link in " +
+                          scenario_.urdf + " (e.g. left_hand on Baxter, panda_link8 on the Panda)");
+  }
   chain_ = std::make_unique<ik::KinematicChain>(
       world::ExtractChain(*model_, scenario_.base_link, scenario_.tip_link));
   const int n = chain_->num_joints();

@@ -1,5 +1,6 @@
 #include "render/camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -12,20 +13,16 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// The presets aim at kPresetTarget, between the left-arm workspace centre (0.6, 0.5, 0.2) and
-// the pedestal, so that both the arm and the robot it belongs to are in the frame. The left arm
-// plus a 0.5 m margin and the whole robot (floor at z = -0.93 to the head at z = +0.9) fit in a
-// sphere of about 1.4 m radius around it; with a 45 degree vertical field of view (and 4:3
-// images) a distance of 3.6 m keeps that sphere inside the frame.
-constexpr double kPresetDistance = 3.6;
-const Eigen::Vector3d kPresetTarget(0.4, 0.35, 0.0);
-
 Camera MakePreset(const std::string& name, const Eigen::Vector3d& direction,
-                  const Eigen::Vector3d& up, const Eigen::Vector3d& target, int width, int height) {
+                  const Eigen::Vector3d& up, const Framing& framing, int width, int height) {
   Camera camera;
   camera.name = name;
-  camera.target_W = target;
-  camera.eye_W = target + kPresetDistance * direction.normalized();
+  camera.target_W = framing.center_W;
+  // The sphere fits in the smaller of the vertical and horizontal half fields of view.
+  const double tan_y = std::tan(0.5 * 45.0 * kPi / 180.0);
+  const double tan_half = std::min(tan_y, tan_y * std::max(width, 1) / std::max(height, 1));
+  const double distance = framing.radius / std::sin(std::atan(tan_half));
+  camera.eye_W = framing.center_W + distance * direction.normalized();
   camera.up_W = up;
   camera.fov_y_deg = 45.0;
   camera.width = width;
@@ -37,8 +34,29 @@ Camera MakePreset(const std::string& name, const Eigen::Vector3d& direction,
 
 std::vector<std::string> CameraPresetNames() { return {"front", "side", "top", "three_quarter"}; }
 
-Camera CameraPreset(const std::string& name, int width, int height) {
-  const Eigen::Vector3d& target = kPresetTarget;
+Framing FramePoints(const std::vector<Eigen::Vector3d>& points_W, double margin) {
+  if (points_W.empty()) throw InputError("FramePoints: no points to frame");
+  if (!(margin >= 0.0) || !std::isfinite(margin)) {
+    throw InputError("FramePoints: the margin must be finite and >= 0, got " +
+                     std::to_string(margin));
+  }
+  Eigen::Vector3d lo = points_W.front(), hi = points_W.front();
+  for (const Eigen::Vector3d& p : points_W) {
+    if (!p.allFinite()) throw InputError("FramePoints: a point is not finite");
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  Framing framing;
+  framing.center_W = 0.5 * (lo + hi);
+  framing.radius = std::max(0.05, 0.5 * (hi - lo).norm() + margin);
+  return framing;
+}
+
+Camera CameraPreset(const std::string& name, const Framing& framing, int width, int height) {
+  if (!framing.center_W.allFinite() || !(framing.radius > 0.0) || !std::isfinite(framing.radius)) {
+    throw InputError("CameraPreset: the framing must have a finite centre and a finite radius > 0");
+  }
+  const Framing& target = framing;
   Camera camera;
   if (name == "front") {
     camera = MakePreset(name, Eigen::Vector3d(1.0, 0.0, 0.15), Eigen::Vector3d::UnitZ(), target,

@@ -2,7 +2,8 @@
 
 /// @file
 /// Pinhole cameras for the renderer: a free camera (eye, target, up, vertical field of view and
-/// image size) and named presets framing Baxter's left-arm workspace.
+/// image size) and named presets that frame a region given by the caller (a sphere: e.g. the
+/// robot and the hand's path, computed from the robot model and the run, see FramePoints).
 
 #include <string>
 #include <vector>
@@ -28,23 +29,31 @@ struct Camera {
 /// Largest accepted output width or height, in pixels.
 inline constexpr int kMaxImageSize = 4096;
 
-/// The centre of Baxter's left-arm workspace in `base`.
-inline const Eigen::Vector3d kLeftArmWorkspaceCenter(0.6, 0.5, 0.2);
+/// What a preset camera must show: a sphere in W.
+struct Framing {
+  Eigen::Vector3d center_W = Eigen::Vector3d::Zero();
+  double radius = 1.0;  ///< [m], finite and > 0.
+};
+
+/// The sphere around the bounding box of `points_W` (its centre, half its diagonal) grown by
+/// `margin` [m] (>= 0); a radius of at least 0.05 m.
+/// @throws reflex::InputError if `points_W` is empty or holds a non-finite point, or margin < 0.
+Framing FramePoints(const std::vector<Eigen::Vector3d>& points_W, double margin);
 
 /// The names accepted by CameraPreset: "front", "side", "top", "three_quarter".
 std::vector<std::string> CameraPresetNames();
 
-/// A preset camera framing Baxter's left-arm workspace (kLeftArmWorkspaceCenter) together with
-/// the robot: it looks at (0.4, 0.35, 0.0) in `base`, between that centre and the pedestal, from
-/// 3.6 m with a 45 degree vertical field of view, so that the whole left arm with a 0.5 m margin,
-/// the pedestal and the head are in view at 4:3:
+/// A preset camera (45 degree vertical field of view) looking at the framing's centre from the
+/// distance at which the sphere fits in the image's smaller field of view. Directions in W, whose
+/// x is the robot's front and z up (the URDF convention; for Baxter's base the left arm is +y):
 /// - "front": from +x (in front of the robot), looking back at it;
 /// - "side": from +y (the robot's left), looking along -y;
 /// - "top": from above, looking down, with the robot's +x pointing up in the image;
-/// - "three_quarter": from the front right and above, which shows the left arm in profile.
-/// @throws reflex::InputError if `name` is not a preset (the message lists the valid names) or
-/// the size is invalid (see ValidateCamera).
-Camera CameraPreset(const std::string& name, int width = 640, int height = 480);
+/// - "three_quarter": from the front right and above.
+/// @throws reflex::InputError if `name` is not a preset (the message lists the valid names), the
+/// framing is not finite with radius > 0, or the size is invalid (see ValidateCamera).
+Camera CameraPreset(const std::string& name, const Framing& framing, int width = 640,
+                    int height = 480);
 
 /// Checks a camera: finite vectors, eye != target, up not parallel to the view direction,
 /// 0 < fov_y_deg < 180, 0 < near_m < far_m, and 1 <= width, height <= kMaxImageSize.

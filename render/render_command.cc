@@ -31,7 +31,7 @@ constexpr const char* kUsage =
     "  --right a,b,...,g    the same for the right arm\n"
     "  --joint NAME=VALUE   any joint by name (repeatable; other joints are 0)\n"
     "  --eye x,y,z          free camera instead of a preset: eye position in base\n"
-    "  --target x,y,z       free camera target (default (0.4, 0.35, 0.0))\n"
+    "  --target x,y,z       free camera target (default: the centre of the robot's framing)\n"
     "  --fov DEG            free camera vertical field of view in (0, 180) (default 45)\n"
     "  --urdf PATH          robot model (default: the repository's Baxter URDF)\n"
     "  --caption TEXT       caption line, UTF-8 (repeatable; default: preset and joint values)\n"
@@ -171,6 +171,7 @@ int RenderMain(const std::vector<std::string>& args, const std::string& default_
   world::RobotModel model;
   std::vector<Eigen::Isometry3d> X_WL;
   Camera camera;
+  Scene scene;
   try {
     r = ParseRenderArgs(args);
     if (r.help) {
@@ -183,13 +184,18 @@ int RenderMain(const std::vector<std::string>& args, const std::string& default_
     } catch (const std::exception& e) {
       throw InputError(std::string("--joint/--left/--right/--neutral: ") + e.what());
     }
+    // The floor under the robot's base and a framing of the posed robot, from the model.
+    AddRobot(model, X_WL, &scene);
+    scene.floor = FloorUnder(model, X_WL);
+    const Framing framing = FrameScene(scene, 0.1);
     try {
       if (r.eye.empty()) {
-        camera = CameraPreset(r.preset, r.width, r.height);
+        camera = CameraPreset(r.preset, framing, r.width, r.height);
       } else {
         camera.name = "free";
         camera.eye_W = Eigen::Vector3d(r.eye[0], r.eye[1], r.eye[2]);
-        camera.target_W = Eigen::Vector3d(r.target[0], r.target[1], r.target[2]);
+        camera.target_W = r.target.empty() ? framing.center_W
+                                           : Eigen::Vector3d(r.target[0], r.target[1], r.target[2]);
         camera.fov_y_deg = r.fov;
         camera.width = r.width;
         camera.height = r.height;
@@ -224,8 +230,6 @@ int RenderMain(const std::vector<std::string>& args, const std::string& default_
                  3);
   }
   try {
-    Scene scene;
-    AddRobot(model, X_WL, &scene);
     if (r.caption.empty()) {
       r.caption.push_back(model.name + " - " +
                           (r.eye.empty() ? r.preset : std::string("free camera")));

@@ -28,8 +28,8 @@ struct RenderRequest {
   RenderOptions options;
   std::map<std::string, double> joints;
   std::vector<std::string> caption;
-  std::vector<double> eye;  ///< Empty: the preset's camera.
-  std::vector<double> target = {0.4, 0.35, 0.0};
+  std::vector<double> eye;     ///< Empty: the preset's camera.
+  std::vector<double> target;  ///< Empty: the centre of the robot's framing.
   double fov = 45.0;
 };
 

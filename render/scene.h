@@ -7,14 +7,17 @@
 /// Renderer (renderer.h), in the spirit of MuJoCo's mjv/mjr split and Drake's RenderEngine, which
 /// also receives poses only.
 ///
-/// Frames: W is the world (render) frame, z up. For Baxter scenes W is Baxter's `base` frame,
-/// whose origin is about 0.93 m above the floor, so the floor is at z = -0.93.
+/// Frames: W is the world (render) frame, z up: the robot's root link frame in Reflex's scenes.
+/// The floor's height comes from the robot model (FloorUnder: the lowest point of the robot's
+/// base, e.g. z = -0.925 under Baxter's pedestal, whose `base` is about 0.93 m up, and z = 0 for
+/// the Panda's panda_link0).
 
 #include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
 
+#include "render/camera.h"
 #include "world/robot_model.h"
 
 namespace reflex::render {
@@ -57,11 +60,11 @@ struct LineSegment {
 /// The floor: a light plane at height `z` with a square grid of lines on it.
 struct FloorGrid {
   bool enabled = true;
-  double z = -0.93;          ///< Height of the floor in W (Baxter's base is 0.93 m up).
+  double z = 0.0;            ///< Height of the floor in W (see FloorUnder).
   double half_extent = 4.0;  ///< The grid covers [-half_extent, half_extent]^2 around (cx, cy).
   double spacing = 0.25;     ///< Distance between grid lines, m.
   int major_every = 4;       ///< Every n-th line is drawn darker.
-  Eigen::Vector2d center = Eigen::Vector2d(0.3, 0.3);
+  Eigen::Vector2d center = Eigen::Vector2d(0.0, 0.0);
   Rgba plane_rgba = Rgba(0.86, 0.86, 0.84, 1.0);
   Rgba line_rgba = Rgba(0.70, 0.70, 0.68, 1.0);
   Rgba major_line_rgba = Rgba(0.55, 0.55, 0.53, 1.0);
@@ -78,6 +81,20 @@ struct Scene {
   /// box). A line wider than the image is wrapped.
   std::vector<std::string> caption;
 };
+
+/// The floor under a robot: at the lowest point of the geometry (visual and collision) of its base,
+/// the root link and every link fixed to it through fixed joints only, centred under the root;
+/// at the root's origin if that base has no geometry. The other fields keep their defaults.
+/// @throws reflex::InputError if X_WL.size() != model.links.size().
+FloorGrid FloorUnder(const world::RobotModel& model, const std::vector<Eigen::Isometry3d>& X_WL);
+
+/// The lowest z in W of a primitive of a link posed at X_WL (a sphere, box, cylinder or capsule).
+double LowestPoint(const world::Primitive& primitive, const Eigen::Isometry3d& X_WL);
+
+/// The framing of every shape of `scene` (a ball around each: its bounding radius) and of the
+/// floor's point under the grid's centre when the floor is enabled, grown by `margin` [m]; see
+/// FramePoints (camera.h). An empty scene frames the origin.
+Framing FrameScene(const Scene& scene, double margin);
 
 /// Appends a sphere of `radius` centred at p_W.
 void AddSphere(const Eigen::Vector3d& p_W, double radius, const Rgba& rgba, Scene* scene,

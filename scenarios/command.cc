@@ -30,7 +30,7 @@ void Usage(const std::string& program, bool family) {
       "           [--progress auto|bar|lines]\n"
       "       %s validate FILE...\n"
       "       %s list [DIR]\n\n"
-      "Runs closed-loop scenarios of the Baxter arm (scenario files: YAML, see\n"
+      "Runs closed-loop scenarios of robot arms (scenario files: YAML, see\n"
       "scenarios/README.md). Every file is validated before anything runs; a sweep expands\n"
       "into one run per value, and the runs share the machine's cores.\n\n"
       "Writes, under DIR (default out/): <scenario>/<run>/timeseries.csv, obstacles.csv,\n"

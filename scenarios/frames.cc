@@ -47,7 +47,7 @@ render::Camera ComparisonCamera(const render::Scene& a, const render::Scene& b, 
       if (!IsObstacle(s)) points.push_back(s.X_WG.translation());
     }
   }
-  render::Camera camera = render::CameraPreset("three_quarter", width, height);
+  render::Camera camera = render::CameraPreset("three_quarter", render::Framing(), width, height);
   if (points.empty()) return camera;
   Eigen::Vector3d lo = points.front(), hi = points.front();
   for (const Eigen::Vector3d& p : points) {
@@ -130,7 +130,9 @@ render::Scene BuildScene(const engine::Simulator& sim, int k, const std::string&
   std::map<std::string, double> joints = sc.fixed_joints;
   const ik::ChainDescription& chain = sim.chain().description();
   for (int i = 0; i < sim.chain().num_joints(); ++i) joints[chain.joints[i].name] = t.q[i];
-  render::AddRobot(model, world::ComputeLinkPoses(model, joints), &scene);
+  const std::vector<Eigen::Isometry3d> X_WL = world::ComputeLinkPoses(model, joints);
+  render::AddRobot(model, X_WL, &scene);
+  scene.floor = render::FloorUnder(model, X_WL);
   const double d_i = sim.controller().options().influence_distance;
   const double d_s = sim.controller().options().security_distance;
   for (int o = 0; o < t.num_obstacles; ++o) {
@@ -232,9 +234,54 @@ std::vector<Frame> KeyFrames(const engine::Simulator& sim) {
   return frames;
 }
 
+render::Framing RunFraming(const engine::Simulator& sim) {
+  const engine::Scenario& sc = sim.scenario();
+  const world::RobotModel& model = sim.model();
+  const engine::SimulationResult& r = sim.result();
+  const ik::ChainDescription& chain = sim.chain().description();
+  std::vector<Eigen::Vector3d> points;
+  const auto add_ball = [&points](const Eigen::Vector3d& c, double radius) {
+    for (int axis = 0; axis < 3; ++axis) {
+      points.push_back(c + radius * Eigen::Vector3d::Unit(axis));
+      points.push_back(c - radius * Eigen::Vector3d::Unit(axis));
+    }
+  };
+  const int last = static_cast<int>(r.ticks.size()) - 1;
+  for (int k : {0, std::max(0, last)}) {
+    std::map<std::string, double> joints = sc.fixed_joints;
+    for (int i = 0; i < sim.chain().num_joints(); ++i) {
+      joints[chain.joints[i].name] = last >= 0 ? r.ticks[k].q[i] : sc.q0[i];
+    }
+    const std::vector<Eigen::Isometry3d> X_WL = world::ComputeLinkPoses(model, joints);
+    for (const ik::AttachedLink& attached : chain.attached_links) {
+      const int l = model.FindLink(attached.name);
+      if (l < 0) continue;
+      for (const world::Primitive& p : model.links[l].visual) {
+        // A ball around the primitive: its half-diagonal bounds every shape type.
+        const double half = p.type == world::Primitive::kBox      ? 0.5 * p.size.norm()
+                            : p.type == world::Primitive::kSphere ? p.size(0)
+                                                                  : p.size(0) + 0.5 * p.size(1);
+        add_ball(X_WL[l] * p.X_LG.translation(), half);
+      }
+      points.push_back(X_WL[l].translation());
+    }
+  }
+  for (const engine::TickRecord& t : r.ticks) {
+    points.push_back(t.p_ref);
+    for (int o = 0; o < t.num_obstacles; ++o) {
+      const engine::ObstacleSample& s = t.obstacles[o];
+      if (s.distance < sim.controller().options().influence_distance) {
+        add_ball(s.p_BSo, sim.world().obstacle(s.index).radius());
+      }
+    }
+  }
+  return render::FramePoints(points, 0.1);
+}
+
 render::Image RenderTick(render::Renderer* renderer, const engine::Simulator& sim, int k, int width,
                          int height, const std::string& caption) {
-  const render::Camera camera = render::CameraPreset(sim.scenario().output.camera, width, height);
+  const render::Camera camera =
+      render::CameraPreset(sim.scenario().output.camera, RunFraming(sim), width, height);
   return renderer->Render(BuildScene(sim, k, caption), camera);
 }
 

@@ -31,7 +31,14 @@ struct Frame {
 /// obstacles), minimum m, and any extra times.
 std::vector<Frame> KeyFrames(const engine::Simulator& simulator);
 
-/// Renders tick k with the run's camera and size.
+/// What a run's camera frames, from the robot model and the run's records: the geometry of the
+/// chain's links and of the links fixed to its base (for Baxter the torso and pedestal, not the
+/// other arm or the head) at the first and the last tick, the hand's reference path, and the
+/// obstacles while they are within the influence distance d_i of the arm, with a 0.1 m margin.
+/// So the camera follows the robot and the task, with nothing of Baxter's built in.
+render::Framing RunFraming(const engine::Simulator& simulator);
+
+/// Renders tick k with the run's camera (its preset, RunFraming) and size.
 render::Image RenderTick(render::Renderer* renderer, const engine::Simulator& simulator, int k,
                          int width, int height, const std::string& caption);
 

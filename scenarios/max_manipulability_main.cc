@@ -6,6 +6,7 @@
 #include <exception>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "ik/errors.h"
 #include "ik/max_manipulability.h"
@@ -24,8 +25,9 @@ gradient ascent, and writes the result as YAML (through a temporary file and a r
 options:
   --urdf FILE        robot description (required)
   --out FILE         where to write the YAML (required)
-  --base LINK        chain base link (default: base)
-  --tip LINK         chain tip link (default: left_hand)
+  --base LINK        chain base link (default: the URDF's root link)
+  --tip LINK         chain tip link (default: the only leaf link below the base, if there is
+                     one; required otherwise, e.g. --tip left_hand for Baxter's left arm)
   --starts N         random starts (default: 256)
   --iterations N     ascent iterations per start (default: 400)
   --seed N           seed of the generator (default: 1)
@@ -41,11 +43,36 @@ int ParsePositive(const std::string& flag, const std::string& value) {
   return static_cast<int>(v);
 }
 
+// The only leaf link of the subtree of `base`, for a default --tip.
+std::string OnlyLeafBelow(const reflex::world::RobotModel& model, const std::string& base,
+                          const std::string& urdf) {
+  const int b = model.FindLink(base);
+  if (b < 0) throw reflex::InputError("--base " + base + ": no such link in " + urdf);
+  std::vector<bool> below(model.links.size(), false), has_child(model.links.size(), false);
+  below[b] = true;
+  for (std::size_t i = 0; i < model.links.size(); ++i) {  // parents come first
+    const int parent = model.links[i].parent_link_index;
+    if (parent >= 0) has_child[parent] = true;
+    if (parent >= 0 && below[parent]) below[i] = true;
+  }
+  std::vector<std::string> leaves;
+  for (std::size_t i = 0; i < model.links.size(); ++i) {
+    if (below[i] && !has_child[i]) leaves.push_back(model.links[i].name);
+  }
+  if (leaves.size() != 1) {
+    std::string names;
+    for (const std::string& l : leaves) names += (names.empty() ? "" : ", ") + l;
+    throw reflex::InputError(urdf + " has " + std::to_string(leaves.size()) + " leaf links below " +
+                             base + " (" + names + "); name the chain's tip with --tip LINK");
+  }
+  return leaves.front();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   return reflex::cli::RunMain([&]() -> int {
-    std::string urdf, out, base = "base", tip = "left_hand";
+    std::string urdf, out, base, tip;
     reflex::ik::MaxManipulabilityOptions options;
     options.starts = 256;
     std::map<std::string, std::string> flags;
@@ -66,7 +93,10 @@ int main(int argc, char** argv) {
       options.seed = static_cast<std::uint64_t>(ParsePositive("--seed", flags["seed"]));
     }
     if (urdf.empty() || out.empty()) throw reflex::InputError("--urdf and --out are required");
-    const reflex::ik::KinematicChain chain(reflex::world::LoadChainFromUrdf(urdf, base, tip));
+    const reflex::world::RobotModel model = reflex::world::LoadRobotModel(urdf);
+    if (base.empty()) base = model.links.front().name;
+    if (tip.empty()) tip = OnlyLeafBelow(model, base, urdf);
+    const reflex::ik::KinematicChain chain(reflex::world::ExtractChain(model, base, tip));
     reflex::world::ManipulabilityReference ref;
     const std::filesystem::path out_dir = std::filesystem::absolute(out).parent_path();
     ref.urdf = std::filesystem::relative(std::filesystem::absolute(urdf), out_dir).string();

@@ -1104,9 +1104,19 @@ Scenario Loader::Build(const YAML::Node& root) {
 
   s.urdf = ResolveFile(urdf_file, urdf_where, "robot's URDF file");
   RobotData& robot_data = LoadRobot(s.urdf, urdf_where);
+  if (!base_where || !tip_where) {
+    // Without robot.base or robot.tip, the chain is the one the stored manipulability reference
+    // was computed for (it names its base and tip links).
+    const world::ManipulabilityReference& ref = LoadReference(
+        ResolveFile(reference_file, reference_where, "stored manipulability reference (YAML)"),
+        reference_where);
+    if (!base_where) s.base_link = ref.base_link;
+    if (!tip_where) s.tip_link = ref.tip_link;
+  }
   const world::RobotModel& model = robot_data.model;
-  CheckLink(model, s.base_link, base_where ? *base_where : Where{robot.Path("base"), robot.mark()});
-  const Where tip_at = tip_where ? *tip_where : Where{robot.Path("tip"), robot.mark()};
+  // A link taken from the reference is reported at the reference's key.
+  CheckLink(model, s.base_link, base_where ? *base_where : reference_where);
+  const Where tip_at = tip_where ? *tip_where : reference_where;
   CheckLink(model, s.tip_link, tip_at);
   const ik::ChainDescription& chain = LoadChain(&robot_data, s.base_link, s.tip_link, tip_at);
   const int n = static_cast<int>(chain.joints.size());

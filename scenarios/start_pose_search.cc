@@ -70,6 +70,9 @@ engine::Scenario StartPoseScenario(const StartPoseSearchOptions& o, const Eigen:
   s.name = "start_pose_search";
   s.run = "alpha_" + Num(alpha);
   s.urdf = o.urdf;
+  const world::ManipulabilityReference ref = world::ReadManipulabilityReference(o.reference);
+  s.base_link = ref.base_link;  // The chain the stored estimate was computed for.
+  s.tip_link = ref.tip_link;
   s.m_max = m_max;
   s.q0 = q0;
   s.path.scaling = engine::TimeScaling::kCubic;

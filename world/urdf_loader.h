@@ -48,9 +48,8 @@ namespace reflex::world {
 /// comment), if a link name is unknown, if the tip is not a descendant of the base, if a joint on
 /// the chain is neither revolute nor fixed (prismatic, continuous, floating, planar), if the
 /// chain has no revolute joint, or if it has more than ik::kMaxJoints (16) revolute joints.
-ik::ChainDescription LoadChainFromUrdf(const std::string& urdf_path,
-                                       const std::string& base_link = "base",
-                                       const std::string& tip_link = "left_hand");
+ik::ChainDescription LoadChainFromUrdf(const std::string& urdf_path, const std::string& base_link,
+                                       const std::string& tip_link);
 
 /// Extracts the chain from `base_link` to `tip_link` of an already loaded model, exactly as
 /// LoadChainFromUrdf does (use it to take both arms from one load).

@@ -55,7 +55,7 @@ const States& RandomStates() {
 }
 
 void BM_InverseDynamics_Reflex(benchmark::State& state) {
-  const RigidBodyDynamics dyn(world::LoadChainFromUrdf(UrdfPath()));
+  const RigidBodyDynamics dyn(world::LoadChainFromUrdf(UrdfPath(), "base", "left_hand"));
   const States& s = RandomStates();
   JointVector tau;
   size_t k = 0;
@@ -68,7 +68,7 @@ void BM_InverseDynamics_Reflex(benchmark::State& state) {
 BENCHMARK(BM_InverseDynamics_Reflex);
 
 void BM_MassMatrix_Reflex(benchmark::State& state) {
-  const RigidBodyDynamics dyn(world::LoadChainFromUrdf(UrdfPath()));
+  const RigidBodyDynamics dyn(world::LoadChainFromUrdf(UrdfPath(), "base", "left_hand"));
   const States& s = RandomStates();
   JointMatrix M;
   size_t k = 0;
@@ -188,7 +188,7 @@ DynamicPlantOptions ConfigOptions(int config) {
 // (ConfigOptions).
 template <typename PlantType>
 void RunDynamicPlantStep(benchmark::State& state) {
-  PlantType plant(world::LoadChainFromUrdf(UrdfPath()),
+  PlantType plant(world::LoadChainFromUrdf(UrdfPath(), "base", "left_hand"),
                   ConfigOptions(static_cast<int>(state.range(1))));
   RunPlantTick(state, &plant, state.range(0) != 0);
 }
@@ -233,8 +233,8 @@ double ThreadCpuSeconds() {
 // restarts and continuations per tick.
 template <typename A, typename B>
 void RunRatio(benchmark::State& state, int old_config) {
-  A a(world::LoadChainFromUrdf(UrdfPath()), ConfigOptions(old_config));
-  B b(world::LoadChainFromUrdf(UrdfPath()), ConfigOptions(4));
+  A a(world::LoadChainFromUrdf(UrdfPath(), "base", "left_hand"), ConfigOptions(old_config));
+  B b(world::LoadChainFromUrdf(UrdfPath(), "base", "left_hand"), ConfigOptions(4));
   a.Reset(Neutral(), Eigen::VectorXd::Zero(7));
   b.Reset(Neutral(), Eigen::VectorXd::Zero(7));
   Eigen::VectorXd command(7);

@@ -39,7 +39,7 @@ void RenderFrame(benchmark::State& state, int supersample, bool extras) {
     }
     scene.polylines.push_back(path);
   }
-  const rr::Camera camera = rr::CameraPreset("three_quarter", 640, 480);
+  const rr::Camera camera = rr::CameraPreset("three_quarter", rr::FrameScene(scene, 0.1), 640, 480);
   rr::RenderOptions options;
   options.supersample = supersample;
   rr::Renderer renderer;

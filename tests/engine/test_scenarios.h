@@ -14,6 +14,8 @@ inline Scenario BaxterLiftScenario(PlantKind plant = PlantKind::kKinematic) {
   Scenario s;
   s.name = "test_lift";
   s.urdf = std::string(REFLEX_ASSET_DIR) + "/baxter/baxter.urdf";
+  s.base_link = "base";
+  s.tip_link = "left_hand";
   s.m_max = 0.14017060321863059;  // assets/baxter/left_arm_manipulability.yaml, rows: all
   s.q0.resize(7);
   s.q0 << 0.3, -0.55, -0.4, 0.9, 0.3, 1.0, 0.2;

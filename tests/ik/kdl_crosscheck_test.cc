@@ -1,5 +1,10 @@
 // Reflex's forward kinematics and Jacobians against Orocos KDL reading the same URDF through
-// kdl_parser: an independent implementation of both the parsing and the kinematics.
+// kdl_parser: an independent implementation of both the parsing and the kinematics, on both
+// robots (Baxter and the Panda).
+
+#include <cstdio>
+#include <ostream>
+#include <string>
 
 #include <gtest/gtest.h>
 #include <kdl/chainfksolverpos_recursive.hpp>
@@ -9,25 +14,30 @@
 
 #include "ik/kinematic_chain.h"
 #include "tests/ik/baxter.h"
+#include "tests/ik/panda.h"
 #include "tests/ik/test_chains.h"
 
 namespace reflex::ik {
 namespace {
 
 struct TipCase {
+  std::string urdf;
   const char* base;
   const char* tip;
 };
+
+// Names the test instances by their chain (gtest would print the struct's bytes).
+void PrintTo(const TipCase& tc, std::ostream* os) { *os << tc.base << "->" << tc.tip; }
 
 class KdlCrossCheckTest : public ::testing::TestWithParam<TipCase> {};
 
 TEST_P(KdlCrossCheckTest, ForwardKinematicsAndJacobianAgreeAt250RandomConfigurations) {
   const TipCase tc = GetParam();
   KDL::Tree tree;
-  ASSERT_TRUE(kdl_parser::treeFromFile(testing::BaxterUrdfPath(), tree));
+  ASSERT_TRUE(kdl_parser::treeFromFile(tc.urdf, tree));
   KDL::Chain kdl_chain;
   ASSERT_TRUE(tree.getChain(tc.base, tc.tip, kdl_chain));
-  const KinematicChain chain(world::LoadChainFromUrdf(testing::BaxterUrdfPath(), tc.base, tc.tip));
+  const KinematicChain chain(world::LoadChainFromUrdf(tc.urdf, tc.base, tc.tip));
   ASSERT_EQ(static_cast<int>(kdl_chain.getNrOfJoints()), chain.num_joints());
 
   KDL::ChainFkSolverPos_recursive fk(kdl_chain);
@@ -61,16 +71,25 @@ TEST_P(KdlCrossCheckTest, ForwardKinematicsAndJacobianAgreeAt250RandomConfigurat
       for (int c = 0; c < n; ++c) worst_J = std::max(worst_J, std::abs(J_kdl(r, c) - J(r, c)));
     }
   }
+  std::printf("%s -> %s: worst |Δp| %.2g m, |ΔR| %.2g, |ΔJ| %.2g over 250 configurations\n",
+              tc.base, tc.tip, worst_p, worst_R, worst_J);
   EXPECT_LT(worst_p, 1e-10);
   EXPECT_LT(worst_R, 1e-10);
   EXPECT_LT(worst_J, 1e-10);
 }
 
-INSTANTIATE_TEST_SUITE_P(Baxter, KdlCrossCheckTest,
-                         ::testing::Values(TipCase{"base", "left_hand"},
-                                           TipCase{"base", "right_hand"},
-                                           TipCase{"base", "left_gripper"},
-                                           TipCase{"torso", "left_wrist"}));
+INSTANTIATE_TEST_SUITE_P(
+    Baxter, KdlCrossCheckTest,
+    ::testing::Values(TipCase{testing::BaxterUrdfPath(), "base", "left_hand"},
+                      TipCase{testing::BaxterUrdfPath(), "base", "right_hand"},
+                      TipCase{testing::BaxterUrdfPath(), "base", "left_gripper"},
+                      TipCase{testing::BaxterUrdfPath(), "torso", "left_wrist"}));
+
+// The second robot: the Panda's base to its flange, and to its last moving link.
+INSTANTIATE_TEST_SUITE_P(
+    Panda, KdlCrossCheckTest,
+    ::testing::Values(TipCase{testing::PandaUrdfPath(), "panda_link0", "panda_link8"},
+                      TipCase{testing::PandaUrdfPath(), "panda_link0", "panda_link7"}));
 
 }  // namespace
 }  // namespace reflex::ik

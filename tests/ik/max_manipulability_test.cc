@@ -1,6 +1,6 @@
-// The stored maximum-manipulability estimate of Baxter's left arm: it is current (rerunning the
-// estimator with the stored settings finds the same value), it is attained at its stored q, and
-// no configuration sampled within the limits beats it.
+// The stored maximum-manipulability estimates of Baxter's left arm and of the Panda: each is
+// current (rerunning the estimator with the stored settings finds the same value), it is
+// attained at its stored q, and no configuration sampled within the limits beats it.
 
 #include "ik/max_manipulability.h"
 
@@ -8,6 +8,7 @@
 
 #include "ik/errors.h"
 #include "tests/ik/baxter.h"
+#include "tests/ik/panda.h"
 #include "tests/ik/test_chains.h"
 #include "world/manipulability_reference.h"
 
@@ -17,6 +18,16 @@ namespace {
 const std::string kReference =
     std::string(REFLEX_ASSET_DIR) + "/baxter/left_arm_manipulability.yaml";
 
+struct Stored {
+  std::string urdf, reference;
+};
+
+std::vector<Stored> StoredEstimates() {
+  return {{testing::BaxterUrdfPath(), kReference},
+          {testing::PandaUrdfPath(),
+           std::string(REFLEX_ASSET_DIR) + "/panda/panda_manipulability.yaml"}};
+}
+
 ManipulabilityRows RowsByName(const std::string& name) {
   if (name == "translation") return ManipulabilityRows::kTranslation;
   if (name == "rotation") return ManipulabilityRows::kRotation;
@@ -24,27 +35,29 @@ ManipulabilityRows RowsByName(const std::string& name) {
 }
 
 TEST(MaxManipulabilityTest, StoredEstimateIsAttainedWithinLimitsAndUnbeatenBySampling) {
-  const auto ref = world::ReadManipulabilityReference(kReference);
-  const KinematicChain chain(
-      world::LoadChainFromUrdf(testing::BaxterUrdfPath(), ref.base_link, ref.tip_link));
-  ASSERT_EQ(ref.estimates.size(), 3u);
-  std::mt19937_64 rng(99);
-  for (const auto& e : ref.estimates) {
-    ManipulabilityEvaluator eval(chain, {RowsByName(e.rows)});
-    ASSERT_EQ(static_cast<int>(e.q_best.size()), chain.num_joints());
-    const Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(e.q_best.data(), 7);
-    EXPECT_TRUE((q.array() >= chain.lower_limits().array()).all());
-    EXPECT_TRUE((q.array() <= chain.upper_limits().array()).all());
-    EXPECT_NEAR(eval.Value(q), e.m_max, 1e-12 * e.m_max) << e.rows;
-    double best_sample = 0.0;
-    for (int s = 0; s < 20000; ++s) {
-      Eigen::VectorXd qs(7);
-      for (int i = 0; i < 7; ++i) {
-        qs[i] = testing::Uniform(&rng, chain.lower_limits()[i], chain.upper_limits()[i]);
+  for (const Stored& stored : StoredEstimates()) {
+    SCOPED_TRACE(stored.reference);
+    const auto ref = world::ReadManipulabilityReference(stored.reference);
+    const KinematicChain chain(world::LoadChainFromUrdf(stored.urdf, ref.base_link, ref.tip_link));
+    ASSERT_EQ(ref.estimates.size(), 3u);
+    std::mt19937_64 rng(99);
+    for (const auto& e : ref.estimates) {
+      ManipulabilityEvaluator eval(chain, {RowsByName(e.rows)});
+      ASSERT_EQ(static_cast<int>(e.q_best.size()), chain.num_joints());
+      const Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(e.q_best.data(), 7);
+      EXPECT_TRUE((q.array() >= chain.lower_limits().array()).all());
+      EXPECT_TRUE((q.array() <= chain.upper_limits().array()).all());
+      EXPECT_NEAR(eval.Value(q), e.m_max, 1e-12 * e.m_max) << e.rows;
+      double best_sample = 0.0;
+      for (int s = 0; s < 20000; ++s) {
+        Eigen::VectorXd qs(7);
+        for (int i = 0; i < 7; ++i) {
+          qs[i] = testing::Uniform(&rng, chain.lower_limits()[i], chain.upper_limits()[i]);
+        }
+        best_sample = std::max(best_sample, eval.Value(qs));
       }
-      best_sample = std::max(best_sample, eval.Value(qs));
+      EXPECT_LE(best_sample, e.m_max) << e.rows;
     }
-    EXPECT_LE(best_sample, e.m_max) << e.rows;
   }
 }
 
@@ -57,18 +70,20 @@ TEST(MaxManipulabilityTest, RotationEstimateReachesTheBoundForUnitAxes) {
 }
 
 TEST(MaxManipulabilityTest, StoredEstimateIsCurrent) {
-  const auto ref = world::ReadManipulabilityReference(kReference);
-  const KinematicChain chain(
-      world::LoadChainFromUrdf(testing::BaxterUrdfPath(), ref.base_link, ref.tip_link));
-  ManipulabilityEvaluator eval(chain);
-  MaxManipulabilityOptions options;
-  options.seed = ref.seed;
-  options.starts = ref.starts;
-  options.max_iterations = ref.max_iterations;
-  const MaxManipulabilityResult result = EstimateMaxManipulability(&eval, options);
-  // The same seeded starts converge to the same local maximum; a change to the URDF or to the
-  // kinematics moves it, and then the asset must be regenerated (see assets/baxter/README.md).
-  EXPECT_NEAR(result.m_max, ref.Find("all").m_max, 1e-7 * result.m_max);
+  for (const Stored& stored : StoredEstimates()) {
+    SCOPED_TRACE(stored.reference);
+    const auto ref = world::ReadManipulabilityReference(stored.reference);
+    const KinematicChain chain(world::LoadChainFromUrdf(stored.urdf, ref.base_link, ref.tip_link));
+    ManipulabilityEvaluator eval(chain);
+    MaxManipulabilityOptions options;
+    options.seed = ref.seed;
+    options.starts = ref.starts;
+    options.max_iterations = ref.max_iterations;
+    const MaxManipulabilityResult result = EstimateMaxManipulability(&eval, options);
+    // The same seeded starts converge to the same local maximum; a change to the URDF or to the
+    // kinematics moves it, and then the asset must be regenerated (see assets/baxter/README.md).
+    EXPECT_NEAR(result.m_max, ref.Find("all").m_max, 1e-7 * result.m_max);
+  }
 }
 
 TEST(MaxManipulabilityTest, AscentFindsTheKnownMaximumOfAPlanarArm) {

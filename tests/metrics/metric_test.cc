@@ -76,7 +76,7 @@ TEST(SuiteMetrics, EveryScenarioFileRan) {
        {"paper_s1_alpha", "paper_s1_order", "paper_s1_obstacle", "paper_s1_relaxed",
         "paper_s2_alpha", "paper_s2_relaxed", "moving_crossing", "moving_intruder",
         "moving_several", "moving_fast", "faults_injected", "self_collision", "relaxation_sweep_s1",
-        "relaxation_sweep_s2"}) {
+        "relaxation_sweep_s2", "panda_moving_crossing", "panda_moving_several"}) {
     EXPECT_FALSE(Of(name).empty()) << name;
   }
   // Every paper file runs under both presets, so each has at least two runs.
@@ -123,6 +123,22 @@ TEST(SuiteMetrics, DistanceNeverBelowSecurityDistanceWithTheConstraint) {
     EXPECT_GE(r.Get("min_distance"), r.Get("security_distance"));
   }
   EXPECT_GE(checked, 5);
+}
+
+// The second robot (assets/panda/panda.urdf): its moving obstacles come close enough that the
+// collision rows bind (the closest approach within 5 mm of d_s; the rows aim at d_s + 1 mm),
+// the arm never enters d_s, and the flange still reaches its goal.
+TEST(SuiteMetrics, PandaMovingObstaclesBindTheCollisionRows) {
+  for (const char* name : {"panda_moving_crossing", "panda_moving_several"}) {
+    const RunRecord& r = Find(name, "default");
+    SCOPED_TRACE(name);
+    EXPECT_TRUE(r.Flag("completed"));
+    EXPECT_GE(r.Get("num_obstacles"), 1);
+    EXPECT_EQ(r.Get("violation_samples"), 0);
+    EXPECT_GE(r.Get("min_distance"), r.Get("security_distance"));
+    EXPECT_LT(r.Get("min_distance"), r.Get("security_distance") + 0.005);
+    EXPECT_TRUE(r.Flag("goal_reached"));
+  }
 }
 
 // Without the constraint the sphere near the elbow is hit: the scenario really tests something.
@@ -397,6 +413,8 @@ TEST(SuiteMetrics, ReportIsThePapersReproductionFirst) {
   EXPECT_LT(paper, own);
   EXPECT_LT(html.find("<h3 id=\"paper_s1_alpha\">"), own);
   EXPECT_GT(html.find("<h3 id=\"moving_crossing\">"), own);
+  EXPECT_GT(html.find("<h3 id=\"panda_moving_crossing\">"), own);
+  EXPECT_GT(html.find("<h3 id=\"panda_moving_several\">"), own);
   for (int n = 3; n <= 13; ++n) {
     const std::string id = "fig" + std::to_string(n);
     const std::size_t at = html.find("<figure id=\"" + id + "\">");

@@ -6,6 +6,7 @@
 #include "engine/plant/rigid_body_dynamics.h"
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include <Eigen/Cholesky>
@@ -129,6 +130,36 @@ TEST(RigidBodyDynamicsTest, BaxterLeftArmAgreesWithKdlAt250RandomStates) {
   EXPECT_LT(w.mass, kRelTol);
   EXPECT_LT(w.gravity, kRelTol);
   EXPECT_LT(w.coriolis, kRelTol);
+}
+
+// The second robot: the Panda (assets/panda/panda.urdf) from panda_link0 to its flange
+// panda_link8, which carries no mass, so KDL's chain to the flange holds the same bodies.
+TEST(RigidBodyDynamicsTest, PandaAgreesWithKdlAt250RandomStates) {
+  const std::string urdf = std::string(REFLEX_ASSET_DIR) + "/panda/panda.urdf";
+  KDL::Tree tree;
+  ASSERT_TRUE(kdl_parser::treeFromFile(urdf, tree));
+  KDL::Chain kdl_chain;
+  ASSERT_TRUE(tree.getChain("panda_link0", "panda_link8", kdl_chain));
+  const ik::ChainDescription chain = world::LoadChainFromUrdf(urdf, "panda_link0", "panda_link8");
+  const RigidBodyDynamics dyn(chain);
+  Eigen::VectorXd lower(7), upper(7);
+  for (int i = 0; i < 7; ++i) {
+    lower[i] = chain.joints[i].limits.lower;
+    upper[i] = chain.joints[i].limits.upper;
+  }
+  const Worst w = CompareWithKdl(kdl_chain, dyn, 250, 7, lower, upper);
+  std::printf("Panda vs KDL, worst relative difference: ID %.2g, M %.2g, g %.2g, C q̇ %.2g\n", w.id,
+              w.mass, w.gravity, w.coriolis);
+  EXPECT_LT(w.id, kRelTol);
+  EXPECT_LT(w.mass, kRelTol);
+  EXPECT_LT(w.gravity, kRelTol);
+  EXPECT_LT(w.coriolis, kRelTol);
+  // The mass matrix at the ready pose is positive definite (the rigid plant needs it).
+  Eigen::VectorXd ready(7);
+  ready << 0, -M_PI / 4, 0, -3 * M_PI / 4, 0, M_PI / 2, M_PI / 4;
+  JointMatrix M;
+  dyn.MassMatrix(ready, &M);
+  EXPECT_EQ(Eigen::LLT<Eigen::MatrixXd>(Eigen::MatrixXd(M)).info(), Eigen::Success);
 }
 
 TEST(RigidBodyDynamicsTest, RandomChainsWithArbitraryAxesAgreeWithKdlAt400RandomStates) {

@@ -1,9 +1,11 @@
 // Unit tests of reflex::render: cameras, scene building, the renderer's output and its input
 // checks (the caption among them; text.h has its own test), PNG round trips and errors.
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -33,6 +35,14 @@ Camera SmallCamera() {
   return camera;
 }
 
+// Baxter's left-arm workspace and the robot (the snapshots' framing).
+Framing BaxterFraming() {
+  Framing framing;
+  framing.center_W = Eigen::Vector3d(0.4, 0.35, 0.0);
+  framing.radius = 1.4;
+  return framing;
+}
+
 Scene SphereScene(const Rgba& rgba) {
   Scene scene;
   scene.floor.enabled = false;
@@ -49,7 +59,7 @@ TEST(CameraTest, PresetsAreValidAndNamed) {
   const std::vector<std::string> names = CameraPresetNames();
   ASSERT_EQ(names.size(), 4u);
   for (const std::string& name : names) {
-    const Camera camera = CameraPreset(name, 320, 240);
+    const Camera camera = CameraPreset(name, BaxterFraming(), 320, 240);
     EXPECT_EQ(camera.name, name);
     EXPECT_EQ(camera.width, 320);
     EXPECT_EQ(camera.height, 240);
@@ -59,7 +69,7 @@ TEST(CameraTest, PresetsAreValidAndNamed) {
 
 TEST(CameraTest, UnknownPresetListsValidNames) {
   try {
-    CameraPreset("isometric");
+    CameraPreset("isometric", BaxterFraming());
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     const std::string message = e.what();
@@ -73,10 +83,10 @@ TEST(CameraTest, UnknownPresetListsValidNames) {
 TEST(CameraTest, PresetsSeeTheLeftArmWorkspace) {
   // The workspace centre and the neutral hand project inside the image, away from the border.
   for (const std::string& name : CameraPresetNames()) {
-    const Camera camera = CameraPreset(name, 640, 480);
+    const Camera camera = CameraPreset(name, BaxterFraming(), 640, 480);
     const Eigen::Matrix4d pv = ProjectionMatrix(camera) * ViewMatrix(camera);
     for (const Eigen::Vector3d& p :
-         {kLeftArmWorkspaceCenter, Eigen::Vector3d(0.634, 0.829, 0.219),
+         {Eigen::Vector3d(0.6, 0.5, 0.2), Eigen::Vector3d(0.634, 0.829, 0.219),
           Eigen::Vector3d(0.797, 0.992, 0.321), Eigen::Vector3d(0.0, 0.0, -0.93)}) {
       const Eigen::Vector4d clip = pv * p.homogeneous();
       ASSERT_GT(clip(3), 0.0) << name;
@@ -84,6 +94,57 @@ TEST(CameraTest, PresetsSeeTheLeftArmWorkspace) {
       EXPECT_LT(std::abs(clip(1) / clip(3)), 0.85) << name << " " << p.transpose();
     }
   }
+}
+
+TEST(CameraTest, PresetsFitTheFramingSphere) {
+  // The sphere's silhouette fits inside the image, and fills it along the smaller side.
+  Framing framing;
+  framing.center_W = Eigen::Vector3d(0.2, -0.1, 0.4);
+  framing.radius = 0.6;
+  for (const auto& [width, height] : std::vector<std::pair<int, int>>{{640, 480}, {300, 600}}) {
+    for (const std::string& name : CameraPresetNames()) {
+      const Camera camera = CameraPreset(name, framing, width, height);
+      EXPECT_TRUE(camera.target_W.isApprox(framing.center_W)) << name;
+      const double distance = (camera.eye_W - camera.target_W).norm();
+      const double tan_y = std::tan(22.5 * M_PI / 180.0);
+      const double tan_half = std::min(tan_y, tan_y * width / height);
+      EXPECT_NEAR(framing.radius / distance, std::sin(std::atan(tan_half)), 1e-12) << name;
+    }
+  }
+  EXPECT_THROW(CameraPreset("front", Framing{Eigen::Vector3d::Zero(), 0.0}), InputError);
+  EXPECT_THROW(CameraPreset("front", Framing{Eigen::Vector3d(kNan, 0, 0), 1.0}), InputError);
+}
+
+TEST(CameraTest, FramePointsBoundsThePointsBox) {
+  const Framing f = FramePoints({Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 2, 2)}, 0.5);
+  EXPECT_TRUE(f.center_W.isApprox(Eigen::Vector3d(0.5, 1.0, 1.0)));
+  EXPECT_DOUBLE_EQ(f.radius, 1.5 + 0.5);
+  EXPECT_THROW(FramePoints({}, 0.1), InputError);
+  EXPECT_THROW(FramePoints({Eigen::Vector3d(kNan, 0, 0)}, 0.1), InputError);
+  EXPECT_THROW(FramePoints({Eigen::Vector3d::Zero()}, -1.0), InputError);
+}
+
+// The floor comes from the robot model: the lowest point of its base (the root link and the
+// links fixed to it), not the arm's.
+TEST(SceneTest, FloorUnderTheRobotsBase) {
+  const world::RobotModel baxter =
+      world::LoadRobotModel(std::string(REFLEX_ASSET_DIR) + "/baxter/baxter.urdf");
+  const FloorGrid b = FloorUnder(baxter, world::ComputeLinkPoses(baxter, {{"left_s1", 1.0}}));
+  EXPECT_NEAR(b.z, -0.785 - 0.14, 1e-12);  // The pedestal's foot box, 0.28 m tall at z -0.785.
+  const world::RobotModel panda =
+      world::LoadRobotModel(std::string(REFLEX_ASSET_DIR) + "/panda/panda.urdf");
+  // At joint 2 = 1.5 and joint 4 = -3 the arm reaches below its base; the floor stays at z = 0.
+  const FloorGrid p = FloorUnder(
+      panda, world::ComputeLinkPoses(panda, {{"panda_joint2", 1.5}, {"panda_joint4", -3.0}}));
+  EXPECT_NEAR(p.z, 0.0, 1e-12);
+  EXPECT_TRUE(p.center.isApprox(Eigen::Vector2d::Zero()));
+  world::Primitive capsule;
+  capsule.type = world::Primitive::kCapsule;
+  capsule.size = Eigen::Vector3d(0.1, 0.4, 0.0);
+  capsule.X_LG =
+      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()) * Eigen::Isometry3d::Identity();
+  EXPECT_NEAR(LowestPoint(capsule, Eigen::Isometry3d::Identity()), -0.1, 1e-12);  // lying down
+  EXPECT_THROW(FloorUnder(panda, {}), InputError);
 }
 
 TEST(CameraTest, BadCamerasThrow) {
@@ -95,7 +156,7 @@ TEST(CameraTest, BadCamerasThrow) {
     EXPECT_THROW(ValidateCamera(camera), InputError) << width << "x" << height;
     EXPECT_THROW(SharedRenderer().Render(Scene(), camera), InputError);
   }
-  EXPECT_THROW(CameraPreset("front", 0, 240), InputError);
+  EXPECT_THROW(CameraPreset("front", BaxterFraming(), 0, 240), InputError);
   Camera camera = SmallCamera();
   camera.eye_W(0) = kNan;
   EXPECT_THROW(ValidateCamera(camera), InputError);
@@ -161,6 +222,7 @@ TEST(RendererTest, TranslucentShapeBlendsWithWhatIsBehind) {
 
 TEST(RendererTest, FloorPolylinesAndSegmentsAreDrawn) {
   Scene scene;
+  scene.floor.z = -0.93;
   Camera camera = SmallCamera();
   camera.eye_W = Eigen::Vector3d(2.0, 0.0, 1.5);
   camera.target_W = Eigen::Vector3d(0.12, 0.12, -0.93);  // Between grid lines.

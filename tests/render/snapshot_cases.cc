@@ -17,7 +17,7 @@ SnapshotCase MakeCase(const std::string& name, Scene scene, const std::string& p
   SnapshotCase snapshot;
   snapshot.name = name + "_" + preset;
   snapshot.scene = std::move(scene);
-  snapshot.camera = CameraPreset(preset, kSnapshotWidth, kSnapshotHeight);
+  snapshot.camera = CameraPreset(preset, BaxterSnapshotFraming(), kSnapshotWidth, kSnapshotHeight);
   return snapshot;
 }
 
@@ -28,6 +28,15 @@ Rgba DistanceColour(double distance, double d_s, double d_i) {
 }
 
 }  // namespace
+
+Framing BaxterSnapshotFraming() {
+  // The goldens were drawn with this framing: Baxter's left-arm workspace and the robot, seen
+  // from 3.6 m with the 45 degree field of view (at 4:3 the sphere's radius is 3.6 sin 22.5°).
+  Framing framing;
+  framing.center_W = Eigen::Vector3d(0.4, 0.35, 0.0);
+  framing.radius = 3.6 * std::sin(22.5 * 3.14159265358979323846 / 180.0);
+  return framing;
+}
 
 world::RobotModel LoadBaxter() {
   return world::LoadRobotModel(std::string(REFLEX_ASSET_DIR) + "/baxter/baxter.urdf");
@@ -40,6 +49,9 @@ Scene BaxterScene(const world::RobotModel& model, const std::vector<double>& q_l
   for (size_t i = 0; i < 7 && i < q_left.size(); ++i) joints[kLeftArmJoints[i]] = q_left[i];
   Scene scene;
   AddRobot(model, world::ComputeLinkPoses(model, joints), &scene);
+  scene.floor.z =
+      -0.93;  // As the goldens were drawn (FloorUnder gives -0.925, the pedestal's foot).
+  scene.floor.center = Eigen::Vector2d(0.3, 0.3);
   return scene;
 }
 

@@ -36,6 +36,9 @@ struct SnapshotCase {
 /// Baxter's URDF from the repository's assets.
 world::RobotModel LoadBaxter();
 
+/// The framing the snapshot goldens of Baxter were drawn with.
+Framing BaxterSnapshotFraming();
+
 /// The left arm joint positions (left_s0, left_s1, left_e0, left_e1, left_w0, left_w1, left_w2)
 /// of the "neutral" pose.
 std::vector<double> NeutralLeftArm();

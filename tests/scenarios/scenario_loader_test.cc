@@ -191,8 +191,11 @@ TEST(ScenarioLoaderTest, DefaultsAreTheStructDefaults) {
   EXPECT_EQ(s.name, "test");  // The stem of the source name.
   EXPECT_EQ(s.run, "default");
   EXPECT_EQ(s.source, "test.yaml");
-  EXPECT_EQ(s.base_link, d.base_link);
-  EXPECT_EQ(s.tip_link, d.tip_link);
+  // Without robot.base and robot.tip, the chain is the manipulability reference's.
+  EXPECT_TRUE(d.base_link.empty());
+  EXPECT_TRUE(d.tip_link.empty());
+  EXPECT_EQ(s.base_link, "base");
+  EXPECT_EQ(s.tip_link, "left_hand");
   EXPECT_TRUE(s.fixed_joints.empty());
   EXPECT_FALSE(s.self_collision);
   EXPECT_NEAR(s.m_max, 0.14017060321863059, 1e-15);  // The estimate for all six rows.

@@ -4,3 +4,6 @@ reflex_add_test(reflex_baxter_urdf_test SOURCES baxter_urdf_test.cc DEPS reflex:
   LABELS unit)
 reflex_add_test(reflex_urdf_loader_test SOURCES urdf_loader_test.cc DEPS reflex::world GTest::gmock
   LABELS unit)
+# The Panda asset against the numbers of its facts sheet (copied into the test as data).
+reflex_add_test(reflex_panda_urdf_test SOURCES panda_urdf_test.cc DEPS reflex::world reflex::ik
+  LABELS unit)
