@@ -367,6 +367,35 @@ TEST(ScenarioLoaderTest, UnknownLinksAndJoints) {
   ExpectError(fixed, "right_s9", "robot.fixed_joints.right_s9", "not a joint of the URDF");
 }
 
+// Any arm: the Panda's chain (panda_link0 -> panda_link8) comes from its manipulability
+// reference, as Baxter's does, and so does its m_max; a tip that is not the reference's is
+// refused at the reference.
+TEST(ScenarioLoaderTest, ThePandasChainComesFromItsReference) {
+  const std::string text =
+      "robot:\n"
+      "  urdf: panda.urdf\n"
+      "  manipulability_reference: panda_manipulability.yaml\n"
+      "initial:\n"
+      "  q: [0, -0.785, 0, -2.356, 0, 1.571, 0.785]\n"
+      "duration: 1.0\n";
+  const std::string panda_dir = std::string(REFLEX_ASSET_DIR) + "/panda";
+  const std::vector<Scenario> runs = LoadScenarioFromString(text, "panda.yaml", panda_dir);
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0].base_link, "panda_link0");
+  EXPECT_EQ(runs[0].tip_link, "panda_link8");
+  EXPECT_NEAR(runs[0].m_max, 0.13170079049606817, 1e-15);
+  std::string wrong_tip = text;
+  wrong_tip.insert(wrong_tip.find("  manipulability_reference"), "  tip: panda_link7\n");
+  try {
+    LoadScenarioFromString(wrong_tip, "panda.yaml", panda_dir);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("robot.manipulability_reference"), std::string::npos) << message;
+    EXPECT_NE(message.find("panda_link8"), std::string::npos) << message;
+  }
+}
+
 TEST(ScenarioLoaderTest, MissingFiles) {
   std::string urdf = kHeader;
   urdf.replace(urdf.find("baxter.urdf"), 11, "nope.urdf");
