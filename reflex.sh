@@ -34,6 +34,7 @@ TEST_PACKAGES=(
   "${SUITE_PACKAGES[@]}"
   libgtest-dev libgmock-dev
   liborocos-kdl-dev libkdl-parser-dev libalglib-dev
+  slurm-wlm munge
 )
 CI_PACKAGES=(
   "${TEST_PACKAGES[@]}"

@@ -2,8 +2,6 @@ reflex_add_executable(reflex_max_manipulability SOURCES max_manipulability_main.
   DEPS reflex::ik reflex::world)
 reflex_add_executable(reflex_kinematics_report SOURCES kinematics_report_main.cc
   DEPS reflex::ik reflex::world)
-reflex_add_executable(reflex_track SOURCES track_main.cc
-  DEPS reflex::ik reflex::world reflex::qp_file)
 
 # reflex::scenario: the scenario file loader (YAML -> engine::Scenario, validation, sweeps).
 reflex_add_library(scenario SOURCES description.cc scenario_loader.cc
@@ -13,9 +11,10 @@ reflex_add_library(scenario SOURCES description.cc scenario_loader.cc
 # reflex::suite: running scenarios (threads, atomic run folders, plots, key frames) and the
 # suite report (summary.md, the paper's claims, figures 7 and 13, report.html).
 reflex_add_library(suite
-  SOURCES claims.cc command.cc frames.cc paper_figures.cc runner.cc suite_report.cc
-    video_encoder.cc
+  SOURCES claims.cc command.cc frames.cc paper_figures.cc run_record.cc runner.cc
+    suite_report.cc video_encoder.cc
   PUBLIC_DEPS reflex::engine reflex::render reflex::plot reflex::scenario
+  PRIVATE_DEPS yaml-cpp reflex::qp_file
 )
 reflex_path_definitions(reflex_suite
   REFLEX_SCENARIO_DIR "${CMAKE_CURRENT_SOURCE_DIR}")

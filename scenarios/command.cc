@@ -15,6 +15,7 @@
 
 #include "ik/errors.h"
 #include "scenarios/cli_util.h"
+#include "scenarios/run_record.h"
 #include "scenarios/runner.h"
 #include "scenarios/scenario_loader.h"
 #include "scenarios/suite_report.h"
@@ -27,8 +28,9 @@ namespace fs = std::filesystem;
 void Usage(const std::string& program, bool family) {
   std::printf(
       "usage: %s%s [--out DIR] [--jobs N] [--no-images] [--no-plots] [--quiet]\n"
-      "           [--progress auto|bar|lines]\n"
+      "           [--progress auto|bar|lines] [--shard K/N] [--dump-qp DIR]\n"
       "       %s validate FILE...\n"
+      "       %s report DIR... [--out OUT] [--no-images] [--no-plots] [--quiet]\n"
       "       %s list [DIR]\n\n"
       "Runs closed-loop scenarios of the Baxter arm (scenario files: YAML, see\n"
       "scenarios/README.md). Every file is validated before anything runs; a sweep expands\n"
@@ -46,6 +48,17 @@ void Usage(const std::string& program, bool family) {
       "  --progress P  auto (default): a progress bar under the run lines (runs done, failed,\n"
       "                elapsed, time left) when standard output is a terminal, plain lines\n"
       "                otherwise; bar or lines to choose\n"
+      "  --shard K/N   run only the K-th of N parts of the expanded runs (1 <= K <= N): the\n"
+      "                runs sorted by scenario file path, then in each file's expansion order,\n"
+      "                the i-th (from 0) going to part i mod N + 1; the same files give the same\n"
+      "                parts on any machine. Merge the parts' folders with `report`\n"
+      "  --dump-qp DIR also write every tick's QP as DIR/<scenario>/<run>/tick_<k>.qp (the\n"
+      "                reflex-qp format; replay with reflex_qp_replay)\n"
+      "  report DIR... merge the run folders of output folders written anywhere (other\n"
+      "                machines, shards) into OUT (default out/): copies the runs there and\n"
+      "                writes the sweep plots, the paper's figures, summary.md and report.html\n"
+      "                as `run` does for the same runs; the scenario files must be where the\n"
+      "                runs were made and unchanged\n"
       "  validate      check the files as `run` would (schema, ranges, sweeps, names) and run\n"
       "                nothing: one line per file, its first error with FILE:LINE:COL\n"
       "  list [DIR]    list the scenario files of DIR (default: the scenarios folder)\n\n"
@@ -63,7 +76,7 @@ void Usage(const std::string& program, bool family) {
       "       the path); the previous summary.md and report.html are left in place\n"
       "  130  interrupted by SIGINT, 143 by SIGTERM (nothing new written)\n",
       program.c_str(), family ? " [run] [FILE...]" : " run FILE...", program.c_str(),
-      program.c_str());
+      program.c_str(), program.c_str());
 }
 
 int List(const std::string& dir) {
@@ -173,6 +186,30 @@ int Validate(std::vector<std::string> files, const std::vector<std::string>& def
   return bad > 0 ? 2 : 0;
 }
 
+// The K-th of N parts of the expanded runs (see --help), in their order; `expansion` gets the
+// names of every run (their folders are kept by step 3 of runner.h).
+std::vector<engine::Scenario> Shard(std::vector<engine::Scenario> runs, int k, int n,
+                                    std::vector<std::pair<std::string, std::string>>* expansion) {
+  std::vector<std::pair<std::pair<std::string, std::size_t>, std::size_t>> order;
+  std::map<std::string, std::size_t> in_file;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    std::error_code ec;
+    const std::string file = fs::absolute(runs[i].source, ec).lexically_normal().string();
+    order.push_back({{file, in_file[file]++}, i});
+    expansion->emplace_back(runs[i].name, runs[i].run);
+  }
+  std::sort(order.begin(), order.end());
+  std::vector<bool> mine(runs.size(), false);
+  for (std::size_t j = 0; j < order.size(); ++j) {
+    if (static_cast<int>(j % static_cast<std::size_t>(n)) == k - 1) mine[order[j].second] = true;
+  }
+  std::vector<engine::Scenario> part;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    if (mine[i]) part.push_back(std::move(runs[i]));
+  }
+  return part;
+}
+
 int Execute(const std::vector<std::string>& args, const std::string& program,
             const std::vector<std::string>& default_files) {
   const bool family = !default_files.empty();
@@ -188,11 +225,39 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
   }
   std::size_t i = 0;
   std::string command = "run";
-  if (!args.empty() && (args[0] == "run" || args[0] == "list" || args[0] == "validate")) {
+  if (!args.empty() &&
+      (args[0] == "run" || args[0] == "list" || args[0] == "validate" || args[0] == "report")) {
     command = args[i++];
   }
-  if (!family && args[0] != "run" && args[0] != "list" && args[0] != "validate") {
-    throw InputError(args[0] + ": unknown command; use `run`, `validate` or `list` (see --help)");
+  if (!family && args[0] != "run" && args[0] != "list" && args[0] != "validate" &&
+      args[0] != "report") {
+    throw InputError(args[0] +
+                     ": unknown command; use `run`, `validate`, `report` or `list` (see --help)");
+  }
+  if (command == "report") {
+    fs::path out = "out";
+    bool images = true, plots = true, quiet = false;
+    std::vector<fs::path> dirs;
+    for (; i < args.size(); ++i) {
+      const std::string& a = args[i];
+      if (a == "--out") {
+        if (i + 1 >= args.size() || args[i + 1].empty()) {
+          throw InputError("--out: expected a folder name; e.g. --out out");
+        }
+        out = args[++i];
+      } else if (a == "--no-images") {
+        images = false;
+      } else if (a == "--no-plots") {
+        plots = false;
+      } else if (a == "--quiet") {
+        quiet = true;
+      } else if (a.rfind("-", 0) == 0) {
+        throw InputError(a + ": unknown flag for report (see --help)");
+      } else {
+        dirs.emplace_back(a);
+      }
+    }
+    return MergeReport(dirs, out, images, plots, quiet);
   }
   if (command == "validate") return Validate({args.begin() + 1, args.end()}, default_files);
   if (command == "list") {
@@ -205,6 +270,7 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
   }
   RunOptions options;
   std::vector<std::string> files;
+  long shard = 0, shards = 0;
   for (; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&]() -> std::string {
@@ -242,6 +308,24 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
       } else {
         throw InputError("--progress " + v + ": expected auto, bar or lines");
       }
+    } else if (a == "--shard") {
+      const std::string v = value();
+      char* end = nullptr;
+      errno = 0;
+      shard = std::strtol(v.c_str(), &end, 10);
+      const bool slash = end != v.c_str() && *end == '/';
+      const char* rest = slash ? end + 1 : end;
+      shards = slash ? std::strtol(rest, &end, 10) : 0;
+      if (!slash || end == rest || *end != '\0' || errno != 0 || shards < 1 || shards > 100000 ||
+          shard < 1 || shard > shards) {
+        throw InputError("--shard " + v +
+                         ": expected K/N with whole numbers 1 <= K <= N <= 100000, e.g. 2/8");
+      }
+    } else if (a == "--dump-qp") {
+      options.dump_qp = value();
+      if (options.dump_qp.empty()) {
+        throw InputError("--dump-qp: expected a folder name, found ''; e.g. --dump-qp out/qp");
+      }
     } else if (a.rfind("-", 0) == 0) {
       throw InputError(a + ": unknown flag (see --help)");
     } else {
@@ -266,7 +350,25 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
       runs.push_back(std::move(s));
     }
   }
+  const std::size_t expanded = runs.size();
+  if (shards > 0) {
+    runs = Shard(std::move(runs), static_cast<int>(shard), static_cast<int>(shards),
+                 &options.expansion);
+    if (runs.empty()) {
+      throw InputError(
+          "--shard " + std::to_string(shard) + "/" + std::to_string(shards) +
+          ": the files expand into " + std::to_string(expanded) +
+          " runs only, so this part has none; choose N <= " + std::to_string(expanded));
+    }
+  }
   std::error_code ec;
+  if (!options.dump_qp.empty()) {
+    try {
+      cli::PrepareOutputDir(options.dump_qp);
+    } catch (const std::exception& e) {
+      throw OutputError(e.what());
+    }
+  }
   const bool out_existed = fs::exists(options.out, ec);
   try {
     cli::PrepareOutputDir(options.out);
@@ -274,9 +376,13 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
     throw OutputError(e.what());
   }
   if (!options.quiet) {
-    std::printf("reflex: %zu run%s from %zu file%s into %s\n", runs.size(),
-                runs.size() == 1 ? "" : "s", files.size(), files.size() == 1 ? "" : "s",
-                options.out.string().c_str());
+    const std::string part = shards > 0 ? " (part " + std::to_string(shard) + "/" +
+                                              std::to_string(shards) + " of " +
+                                              std::to_string(expanded) + ")"
+                                        : "";
+    std::printf("reflex: %zu run%s%s from %zu file%s into %s\n", runs.size(),
+                runs.size() == 1 ? "" : "s", part.c_str(), files.size(),
+                files.size() == 1 ? "" : "s", options.out.string().c_str());
     std::fflush(stdout);
   }
   const auto start = std::chrono::steady_clock::now();

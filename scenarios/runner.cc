@@ -19,9 +19,11 @@
 #include <sstream>
 #include <thread>
 
+#include "engine/qp_file.h"
 #include "ik/errors.h"
 #include "render/plot.h"
 #include "render/png_writer.h"
+#include "scenarios/run_record.h"
 #include "scenarios/video_encoder.h"
 #include "world/atomic_file.h"
 
@@ -478,15 +480,24 @@ std::string SummaryWithOutcome(const RunOutcome& o) {
 
 // Runs the loop to its duration, checking the stop flags between ticks (an atomic load: the tick
 // itself stays free of I/O and allocation). False when stopped.
-bool Simulate(engine::Simulator* simulator, const std::atomic<bool>& abort) {
+// With `dump` not empty, every tick's QP is written there between the ticks (--dump-qp), as
+// tick_<k>.qp for the k-th record (the row of timeseries.csv, from 0).
+bool Simulate(engine::Simulator* simulator, const std::atomic<bool>& abort, const fs::path& dump) {
   simulator->Reset();
-  while (simulator->Step()) {
+  for (;;) {
+    const std::size_t before = simulator->result().ticks.size();
+    const bool more = simulator->Step();
+    if (!dump.empty() && simulator->result().ticks.size() > before) {
+      char name[32];
+      std::snprintf(name, sizeof(name), "tick_%05zu.qp", before);
+      engine::WriteQpFile((dump / name).string(), simulator->controller().last_problem());
+    }
+    if (!more) return true;
     if (g_stop_signal.load(std::memory_order_relaxed) != 0 ||
         abort.load(std::memory_order_relaxed)) {
       return false;
     }
   }
-  return true;
 }
 
 // What RunAll needs besides the outcome.
@@ -515,8 +526,28 @@ RunOutcome RunOne(const engine::Scenario& s, const RunOptions& options, render::
     fail(e.what());
     return outcome;
   }
+  fs::path dump;
+  if (!options.dump_qp.empty()) {
+    dump = RunFolder(options.dump_qp, s);
+    try {
+      std::error_code ec;
+      fs::remove_all(dump, ec);
+      fs::create_directories(dump);
+    } catch (const std::exception& e) {
+      pending->output_error = dump.string() + ": error: cannot create the QP dump folder (" +
+                              e.what() + "); choose a writable folder with --dump-qp";
+      return outcome;
+    }
+  }
   const auto start = std::chrono::steady_clock::now();
-  if (!Simulate(simulator.get(), abort)) {
+  bool simulated = false;
+  try {
+    simulated = Simulate(simulator.get(), abort, dump);
+  } catch (const std::exception& e) {  // only a QP file can throw here
+    pending->output_error = e.what() + FreeSpace(options.dump_qp);
+    return outcome;
+  }
+  if (!simulated) {
     pending->interrupted = true;
     return outcome;
   }
@@ -596,8 +627,10 @@ RunOutcome RunOne(const engine::Scenario& s, const RunOptions& options, render::
       if (WriteVideo(renderer, *simulator, partial, stopping)) outcome.video = "video.mp4";
     });
   }
+  if (outcome.ok) outcome.series = KeepSeries(*simulator);
   if (ok) {
     try {
+      world::WriteFileAtomically(partial / kRunRecord, RunRecordYaml(outcome));
       world::WriteFileAtomically(partial / "summary.json", SummaryWithOutcome(outcome));
     } catch (const std::exception& e) {
       ok = false;
@@ -609,13 +642,13 @@ RunOutcome RunOne(const engine::Scenario& s, const RunOptions& options, render::
     if (pending->output_error.empty()) pending->interrupted = true;
     return outcome;
   }
-  if (outcome.ok) outcome.series = KeepSeries(*simulator);
   return outcome;
 }
 
 // Step 3 of the file comment: the hidden folders into place, then the stale run folders out.
-void Commit(const std::vector<engine::Scenario>& runs, const fs::path& out,
+void Commit(const std::vector<engine::Scenario>& runs, const RunOptions& options,
             std::vector<RunOutcome>* outcomes, std::vector<Pending>* pending) {
+  const fs::path& out = options.out;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const fs::path final_dir = RunFolder(out, runs[i]);
     std::error_code ec;
@@ -636,6 +669,9 @@ void Commit(const std::vector<engine::Scenario>& runs, const fs::path& out,
   }
   std::map<std::string, std::set<std::string>> expansion;
   for (const engine::Scenario& s : runs) expansion[s.name].insert(s.run);
+  for (const auto& [name, run] : options.expansion) {  // a shard: keep the other shards' runs
+    if (expansion.count(name)) expansion[name].insert(run);
+  }
   for (const auto& [name, names] : expansion) {
     std::error_code ec;
     for (fs::directory_iterator it(out / name, ec), end; !ec && it != end; it.increment(ec)) {
@@ -950,7 +986,7 @@ std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
     throw Interrupted(signal);
   }
   try {
-    Commit(runs, options.out, &outcomes, &pending);
+    Commit(runs, options, &outcomes, &pending);
   } catch (...) {
     discard();
     throw;

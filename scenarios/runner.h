@@ -40,6 +40,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/recording.h"
@@ -58,6 +59,14 @@ struct RunOptions {
   /// A progress bar under the run lines (runs done, failed, elapsed, estimated time left),
   /// redrawn in place: by default when standard output is a terminal (isatty), else plain lines.
   enum class Progress { kAuto, kBar, kLines } progress = Progress::kAuto;
+  /// When not empty (`--dump-qp DIR`): every tick's QP (the one whose solution the tick used,
+  /// ik::IkController::last_problem) in the reflex-qp replay format (engine/qp_file.h), as
+  /// DIR/<scenario>/<run>/tick_<k>.qp (k from 0, five digits), written between the ticks by the
+  /// runner, never inside the tick. The run's folder in DIR is emptied first.
+  std::filesystem::path dump_qp;
+  /// The (scenario, run) names of the whole expansion when `runs` is a part of it (`--shard`):
+  /// step 3 of the file comment then keeps the folders of the other parts. Empty: `runs` is all.
+  std::vector<std::pair<std::string, std::string>> expansion;
 };
 
 /// The progress bar's line for `done` of `total` runs, `failed` of them failed, after `elapsed_s`
@@ -172,6 +181,9 @@ std::filesystem::path RunFolder(const std::filesystem::path& out, const engine::
 
 /// Removes what a killed Reflex left in `out` (step 1 above); returns how many entries.
 int RemoveLeftovers(const std::filesystem::path& out);
+
+/// The file of every run folder that `reflex report` merges from (scenarios/run_record.h).
+inline constexpr const char* kRunRecord = "record.yaml";
 
 /// The marker file of every run folder Reflex makes.
 inline constexpr const char* kRunMarker = ".reflex-run";

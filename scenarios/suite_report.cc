@@ -425,7 +425,7 @@ std::string ScenarioDescription(const std::vector<RunOutcome>& all, const engine
 }
 
 void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, double elapsed_s,
-                      bool images, bool plots) {
+                      bool images, bool plots, int merged_from) {
   const std::vector<Claim> claims = EvaluateClaims(all);
   // Outcomes: every run that did not complete is listed first, FAILED ones by name.
   int failed = 0, stopped = 0;
@@ -455,6 +455,15 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
                              " completed, " + std::to_string(stopped) + " stopped safely, " +
                              std::to_string(failed) + " failed), " + Format("%.1f", simulated) +
                              " s simulated";
+
+  double run_wall = 0.0;  // the runs' own simulation wall times
+  for (const RunOutcome& o : all) run_wall += o.wall_s;
+  const std::string wall = merged_from > 0
+                               ? ", merged by `reflex report` from " + std::to_string(merged_from) +
+                                     " folder" + (merged_from == 1 ? "" : "s") + " in " +
+                                     Format("%.1f", elapsed_s) + " s (the runs' simulations took " +
+                                     Format("%.1f", run_wall) + " s of wall time)"
+                               : " in " + Format("%.1f", elapsed_s) + " s of wall time";
 
   // Group the runs by scenario (file order); the paper's scenarios first, then Reflex's own.
   std::vector<std::string> paper_names, own_names;
@@ -503,7 +512,7 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
   // summary.md
   std::ostringstream md;
   md << "# Reflex suite summary\n\n"
-     << counts << " in " << Format("%.1f", elapsed_s) << " s of wall time.\n\n"
+     << counts << wall << ".\n\n"
      << failures_md << notes_md << (failures_md.empty() && notes_md.empty() ? "" : "\n")
      << "## The paper's claims\n\n"
      << "Each claim is a test on the runs (scenarios/claims.h), evaluated once per controller "
@@ -536,8 +545,8 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
     << ".thumbs img{width:32%;vertical-align:top}.holds{color:#070}.not{color:#b00}"
     << "figure{margin:1em 0 2em 0}figcaption{font-size:14px;max-width:1100px}"
     << "nav ol{margin:.2em 0}details{margin:.5em 0}</style></head><body>\n"
-    << "<h1>Reflex suite report</h1>\n<p>" << counts << " in " << Format("%.1f", elapsed_s)
-    << " s. Method: Dufour and Suleiman, <i>On Integrating Manipulability Index into Inverse "
+    << "<h1>Reflex suite report</h1>\n<p>" << counts << wall
+    << ". Method: Dufour and Suleiman, <i>On Integrating Manipulability Index into Inverse "
        "Kinematics Solver</i>, reproduced on Baxter's left arm. Summary as Markdown: "
        "<a href=\"summary.md\">summary.md</a>.</p>\n"
     << (failures_html.empty() ? "" : "<ul class=\"not\">" + failures_html + "</ul>\n")

@@ -33,7 +33,9 @@ std::string ScenarioDescription(const std::vector<RunOutcome>& outcomes,
                                 const engine::Scenario& scenario,
                                 std::vector<std::string>* unresolved);
 
+/// @param merged_from > 0: the runs were merged by `reflex report` from that many folders, and
+///   elapsed_s is the merge's own time (the summary line says so).
 void WriteSuiteReport(const std::vector<RunOutcome>& outcomes, const std::filesystem::path& out,
-                      double elapsed_s, bool images, bool plots);
+                      double elapsed_s, bool images, bool plots, int merged_from = 0);
 
 }  // namespace reflex::suite

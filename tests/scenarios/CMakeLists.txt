@@ -47,3 +47,12 @@ reflex_path_definitions(reflex_description_test
 # The paper's figures: runs named in words, every claim linked to its figures.
 reflex_add_test(reflex_paper_figures_test SOURCES paper_figures_test.cc DEPS reflex::suite
   LABELS unit)
+
+# Sweeps past one machine and the QPs of any run: --shard K/N, `reflex report DIR...` (the merged
+# runs equal the local ones exactly), --dump-qp replayed by reflex_qp_replay.
+reflex_add_test(reflex_sweep_test SOURCES sweep_test.cc DEPS reflex::suite LABELS unit)
+reflex_path_definitions(reflex_sweep_test
+  REFLEX_COMMAND "$<TARGET_FILE:reflex>"
+  REFLEX_QP_REPLAY "$<TARGET_FILE:reflex_qp_replay>"
+  REFLEX_SCENARIO_DIR "${PROJECT_SOURCE_DIR}/scenarios")
+add_dependencies(reflex_sweep_test reflex reflex_qp_replay)
