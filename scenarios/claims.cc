@@ -5,8 +5,14 @@
 #include <cstdio>
 #include <functional>
 #include <limits>
+#include <map>
+#include <set>
 #include <sstream>
+#include <stdexcept>
 
+#include <yaml-cpp/yaml.h>
+
+#include "ik/errors.h"
 #include "render/plot.h"
 #include "scenarios/format.h"
 
@@ -129,6 +135,12 @@ ClaimCheck Check(std::string figures, bool holds, std::string cause) {
   return {std::move(figures), holds ? "holds" : "does not hold", holds ? "" : std::move(cause)};
 }
 
+std::string Join(const std::vector<std::string>& items, const char* separator) {
+  std::string out;
+  for (const std::string& item : items) out += (out.empty() ? "" : separator) + item;
+  return out;
+}
+
 void Append(std::string* list, const std::string& item) {
   if (item.empty()) return;
   *list += (list->empty() ? "" : "; ") + item;
@@ -139,10 +151,13 @@ void Append(std::string* list, const std::string& item) {
 // 0–1 axis) and the largest α must peak lower than the optimum by more than 0.005, five times
 // the 1e-3 accuracy of the m_max estimate and far above the run-to-run noise (runs are
 // deterministic), so a plateau does not count as a fall.
-ClaimCheck C1(const std::vector<RunOutcome>& all, const std::string& preset) {
-  const Runs runs = ByAlpha(Select(all, preset, "paper_s1_alpha", StrictFirst));
+ClaimCheck C1(const std::vector<RunOutcome>& all, const std::string& preset,
+              const ClaimSpec& spec) {
+  const std::string& sweep = spec.Scenario("sweep");
+  const double min_gain = spec.Threshold("min_gain"), min_fall = spec.Threshold("min_fall");
+  const Runs runs = ByAlpha(Select(all, preset, sweep, StrictFirst));
   if (runs.size() < 3 || runs.front()->summary.alpha != 0.0) {
-    return NotRun("needs paper_s1_alpha with α = 0 and at least two α > 0");
+    return NotRun("needs " + sweep + " with α = 0 and at least two α > 0");
   }
   std::size_t best = 0;
   for (std::size_t i = 1; i < runs.size(); ++i) {
@@ -151,8 +166,8 @@ ClaimCheck C1(const std::vector<RunOutcome>& all, const std::string& preset) {
   const double peak = runs[best]->summary.max_m_normalised;
   const double last = runs.back()->summary.max_m_normalised;
   const bool interior = best != 0 && best + 1 != runs.size();
-  const bool rises = peak > runs.front()->summary.max_m_normalised + 0.01;
-  const bool falls = last < peak - 0.005;
+  const bool rises = peak > runs.front()->summary.max_m_normalised + min_gain;
+  const bool falls = last < peak - min_fall;
   const RunOutcome* onset = nullptr;
   std::string peaks, infeasible;
   for (const RunOutcome* o : runs) {
@@ -169,21 +184,21 @@ ClaimCheck C1(const std::vector<RunOutcome>& all, const std::string& preset) {
       onset ? "infeasible strict ticks (" + infeasible + "), from " + Alpha(onset->summary.alpha)
             : "no infeasible strict tick";
   std::string cause;
-  if (!rises) Append(&cause, "no α beats α = 0 by more than 0.01");
+  if (!rises) Append(&cause, "no α beats α = 0 by more than " + F("%g", min_gain));
   if (best + 1 == runs.size()) {
     Append(&cause, "the peak still rises at the largest α of the sweep");
   } else if (!falls) {
-    // The plateau: the first α whose peak is within 0.005 of the best.
+    // The plateau: the first α whose peak is within min_fall of the best.
     double from = runs[best]->summary.alpha;
     for (const RunOutcome* o : runs) {
-      if (o->summary.max_m_normalised >= peak - 0.005) {
+      if (o->summary.max_m_normalised >= peak - min_fall) {
         from = o->summary.alpha;
         break;
       }
     }
     Append(&cause, "no fall beyond the optimum: a plateau, every peak from " + Alpha(from) +
-                       " to " + Alpha(runs.back()->summary.alpha) +
-                       F(" within 0.005 of %.3f", peak));
+                       " to " + Alpha(runs.back()->summary.alpha) + " within " + F("%g", min_fall) +
+                       F(" of %.3f", peak));
   }
   if (!falls || !interior) {
     // What pins the high-α curves: a joint at its limit (with six task rows and seven joints,
@@ -198,7 +213,8 @@ ClaimCheck C1(const std::vector<RunOutcome>& all, const std::string& preset) {
   }
   if (onset == nullptr) {
     std::string s2;  // where the strict QP does become infeasible: scenario 2
-    for (const RunOutcome* o : ByAlpha(Select(all, preset, "paper_s2_alpha", StrictFirst))) {
+    for (const RunOutcome* o :
+         ByAlpha(Select(all, preset, spec.Scenario("infeasible_elsewhere"), StrictFirst))) {
       if (o->summary.infeasible_ticks > 0) {
         Append(&s2, Alpha(o->summary.alpha) + ": " + std::to_string(o->summary.infeasible_ticks));
       }
@@ -213,33 +229,37 @@ ClaimCheck C1(const std::vector<RunOutcome>& all, const std::string& preset) {
 
 // C2. The second-order model changes the QP's Hessian, not the reachable set: it "adds
 // nothing" if its best peak is no more than 0.01 above the best first-order peak.
-ClaimCheck C2(const std::vector<RunOutcome>& all, const std::string& preset) {
-  Runs firsts = Select(all, preset, "paper_s1_alpha", StrictFirst);
+ClaimCheck C2(const std::vector<RunOutcome>& all, const std::string& preset,
+              const ClaimSpec& spec) {
+  const std::string &first = spec.Scenario("first_order"), &second = spec.Scenario("second_order");
+  Runs firsts = Select(all, preset, first, StrictFirst);
   Runs seconds;
-  for (const RunOutcome* o : Select(all, preset, "paper_s1_order")) {
+  for (const RunOutcome* o : Select(all, preset, second)) {
     (o->summary.epsilon == 0.0 ? firsts : seconds).push_back(o);
   }
   const RunOutcome* b1 = Best(firsts);
   const RunOutcome* b2 = Best(seconds);
-  if (b1 == nullptr || b2 == nullptr) return NotRun("needs paper_s1_alpha and paper_s1_order");
+  if (b1 == nullptr || b2 == nullptr) return NotRun("needs " + first + " and " + second);
   const double gain = b2->summary.max_m_normalised - b1->summary.max_m_normalised;
   const std::string figures =
       "best second order " + F("%.3f", b2->summary.max_m_normalised) + " (" +
       Alpha(b2->summary.alpha) + "), best first order " + F("%.3f", b1->summary.max_m_normalised) +
       " (" + Alpha(b1->summary.alpha) + "); median solve " + F("%.0f", b2->solve.median * 1e6) +
       " µs vs " + F("%.0f", b1->solve.median * 1e6) + " µs";
-  return Check(figures, gain <= 0.01,
+  return Check(figures, gain <= spec.Threshold("max_gain"),
                "the second order peaks higher by " + F("%.3f", gain) + " (" +
                    Alpha(b2->summary.alpha) + ")");
 }
 
 // C3. d_s is a hard constraint of the method: no tolerance below it.
-ClaimCheck C3(const std::vector<RunOutcome>& all, const std::string& preset) {
-  const Runs with = Select(all, preset, "paper_s1_obstacle",
-                           [](const engine::RunSummary& s) { return s.obstacle_avoidance; });
-  const Runs without = Select(all, preset, "paper_s1_obstacle",
-                              [](const engine::RunSummary& s) { return !s.obstacle_avoidance; });
-  if (with.empty() || without.empty()) return NotRun("needs paper_s1_obstacle with and without");
+ClaimCheck C3(const std::vector<RunOutcome>& all, const std::string& preset,
+              const ClaimSpec& spec) {
+  const std::string& name = spec.Scenario("obstacle");
+  const Runs with =
+      Select(all, preset, name, [](const engine::RunSummary& s) { return s.obstacle_avoidance; });
+  const Runs without =
+      Select(all, preset, name, [](const engine::RunSummary& s) { return !s.obstacle_avoidance; });
+  if (with.empty() || without.empty()) return NotRun("needs " + name + " with and without");
   double min_with = kInf, min_without = kInf;
   std::string not_reached;
   for (const RunOutcome* o : with) {
@@ -266,9 +286,12 @@ ClaimCheck C3(const std::vector<RunOutcome>& all, const std::string& preset) {
 // fixed by the task and the distance: m of the optimised run equals the α = 0 run's. The claim
 // holds if |m_α − m_0| ≤ 0.02 on every such tick (0.02: a line width on the paper's 0–1 axis of
 // Fig. 6, where the two curves are drawn on top of each other).
-ClaimCheck C4(const std::vector<RunOutcome>& all, const std::string& preset) {
-  const Runs with = Select(all, preset, "paper_s1_obstacle",
-                           [](const engine::RunSummary& s) { return s.obstacle_avoidance; });
+ClaimCheck C4(const std::vector<RunOutcome>& all, const std::string& preset,
+              const ClaimSpec& spec) {
+  const std::string& name = spec.Scenario("obstacle");
+  const double max_gap = spec.Threshold("max_gap");
+  const Runs with =
+      Select(all, preset, name, [](const engine::RunSummary& s) { return s.obstacle_avoidance; });
   const RunOutcome* zero = WithAlpha(with, 0.0);
   const RunOutcome* opt = nullptr;
   for (const RunOutcome* o : with) {
@@ -277,7 +300,7 @@ ClaimCheck C4(const std::vector<RunOutcome>& all, const std::string& preset) {
     }
   }
   if (zero == nullptr || opt == nullptr) {
-    return NotRun("needs paper_s1_obstacle with the constraint at α = 0 and α > 0");
+    return NotRun("needs " + name + " with the constraint at α = 0 and α > 0");
   }
   const double d_i = opt->scenario.controller.influence_distance;
   const RunSeries& a = *opt->series;
@@ -312,26 +335,32 @@ ClaimCheck C4(const std::vector<RunOutcome>& all, const std::string& preset) {
   const double gap_close = std::abs(MAt(*opt, t_close) - MAt(*zero, t_close));
   return Check(figures + "; at the closest approach (" + F("t = %.2f s", t_close) + ") " +
                    F("%.3f", gap_close),
-               in_max <= 0.02,
+               in_max <= max_gap,
                "the gap reaches " + F("%.3f", in_max) + " at " + F("t = %.2f s", worst_t) +
                    ", the obstacle " + F("%.3f m", worst_d) + " away (d_i = " + F("%.2f m", d_i) +
                    ")");
 }
 
 // The time of the α = 0 strict run's minimum of m in scenario 2 (the singularity).
-const RunOutcome* S2Zero(const std::vector<RunOutcome>& all, const std::string& preset) {
-  return WithAlpha(Select(all, preset, "paper_s2_alpha", StrictFirst), 0.0);
+const RunOutcome* S2Zero(const std::vector<RunOutcome>& all, const std::string& preset,
+                         const std::string& name) {
+  return WithAlpha(Select(all, preset, name, StrictFirst), 0.0);
 }
 
 // C5. "Raises m along the path": the best run's mean of m over the run is above α = 0's by at
 // least 0.02 (a visible gap on a 0–1 axis); "hardly near the singularity": at the α = 0 run's
 // minimum of m the same run gains at most 0.05 (a quarter of what the relaxed form gains there
 // in the paper, 0.82 − ~0.6). Runs with fallbacks left the strict method and are excluded.
-ClaimCheck C5(const std::vector<RunOutcome>& all, const std::string& preset) {
-  const Runs runs = ByAlpha(Select(all, preset, "paper_s2_alpha", StrictFirst));
+ClaimCheck C5(const std::vector<RunOutcome>& all, const std::string& preset,
+              const ClaimSpec& spec) {
+  const std::string& sweep = spec.Scenario("sweep");
+  const double min_mean_gain = spec.Threshold("min_mean_gain");
+  const double max_singularity_gain = spec.Threshold("max_singularity_gain");
+  const double identical_within = spec.Threshold("identical_within");
+  const Runs runs = ByAlpha(Select(all, preset, sweep, StrictFirst));
   const RunOutcome* zero = WithAlpha(runs, 0.0);
   if (zero == nullptr || runs.size() < 2) {
-    return NotRun("needs paper_s2_alpha with α = 0 and α > 0");
+    return NotRun("needs " + sweep + " with α = 0 and α > 0");
   }
   const double t_sing = zero->summary.time_of_min_m;
   const double m0_sing = MAt(*zero, t_sing);
@@ -349,7 +378,7 @@ ClaimCheck C5(const std::vector<RunOutcome>& all, const std::string& preset) {
     const double gain = o->summary.mean_m_normalised - zero->summary.mean_m_normalised;
     Append(&rows, Alpha(o->summary.alpha) + ": mean " + F("%+.3f", gain) + ", at the singularity " +
                       F("%+.3f", MAt(*o, t_sing) - m0_sing));
-    if (MaxDifference(*o, *zero) < 1e-4) Append(&identical, Alpha(o->summary.alpha));
+    if (MaxDifference(*o, *zero) < identical_within) Append(&identical, Alpha(o->summary.alpha));
     if (gain > best_gain) {
       best_gain = gain;
       best = o;
@@ -361,7 +390,7 @@ ClaimCheck C5(const std::vector<RunOutcome>& all, const std::string& preset) {
   if (best == nullptr) return Check(figures, false, "every α > 0 run needed fallbacks");
   const double sing_gain = MAt(*best, t_sing) - m0_sing;
   std::string cause;
-  if (best_gain < 0.02) {
+  if (best_gain < min_mean_gain) {
     std::string why = "α does not raise m along the path (best mean gain " + F("%+.3f", best_gain) +
                       ", " + Alpha(best->summary.alpha) + ")";
     const LimitEntry z = FirstInZone(*best);
@@ -369,16 +398,17 @@ ClaimCheck C5(const std::vector<RunOutcome>& all, const std::string& preset) {
     Append(&cause, why);
   }
   if (!identical.empty()) {
-    std::string why = "identical to α = 0 (m within 1e-4 at every tick): " + identical;
+    std::string why = "identical to α = 0 (m within " + F("%g", identical_within) +
+                      " at every tick): " + identical;
     const LimitEntry e = FirstAtLimit(*zero);
     if (e.found) why += ", with " + Describe(e, "at its") + " in the α = 0 run";
     Append(&cause, why);
   }
-  if (sing_gain > 0.05) {
+  if (sing_gain > max_singularity_gain) {
     Append(&cause, "near the singularity m gains " + F("%+.3f", sing_gain) + " (" +
                        Alpha(best->summary.alpha) + ")");
   }
-  return Check(figures, best_gain >= 0.02 && sing_gain <= 0.05, cause);
+  return Check(figures, best_gain >= min_mean_gain && sing_gain <= max_singularity_gain, cause);
 }
 
 // The last time the hand came onto the goal to stay (position error ≤ 1 mm from then on).
@@ -402,20 +432,26 @@ double TaskEnd(const RunOutcome& o) {
 // 0.8 reached in at most 0.75 of the strict time (the paper: 0.87 / 1.72 = 0.51), deviations a
 // reader calls small — at most 5 cm (a quarter of the 0.2 m path) and 10° — and the hand on the
 // goal by the end of the task.
-ClaimCheck C6(const std::vector<RunOutcome>& all, const std::string& preset) {
+ClaimCheck C6(const std::vector<RunOutcome>& all, const std::string& preset,
+              const ClaimSpec& spec) {
   // The α whose strict run peaks highest (the scenario's optimum), strict against relaxed.
-  const RunOutcome* s = Best(Select(all, preset, "paper_s1_relaxed",
-                                    [](const engine::RunSummary& x) { return !x.relaxed; }));
-  if (s == nullptr) return NotRun("needs paper_s1_relaxed, strict and relaxed");
-  const RunOutcome* r = WithAlpha(Select(all, preset, "paper_s1_relaxed",
-                                         [](const engine::RunSummary& x) { return x.relaxed; }),
-                                  s->summary.alpha);
-  if (r == nullptr) return NotRun("needs paper_s1_relaxed, strict and relaxed at the same α");
+  const std::string& name = spec.Scenario("relaxed");
+  const double min_peak_gain = spec.Threshold("min_peak_gain");
+  const double max_time_ratio = spec.Threshold("max_time_ratio");
+  const double max_deviation = spec.Threshold("max_deviation");
+  const double max_orientation = spec.Threshold("max_orientation_deg") * M_PI / 180.0;
+  const RunOutcome* s =
+      Best(Select(all, preset, name, [](const engine::RunSummary& x) { return !x.relaxed; }));
+  if (s == nullptr) return NotRun("needs " + name + ", strict and relaxed");
+  const RunOutcome* r =
+      WithAlpha(Select(all, preset, name, [](const engine::RunSummary& x) { return x.relaxed; }),
+                s->summary.alpha);
+  if (r == nullptr) return NotRun("needs " + name + ", strict and relaxed at the same α");
   const engine::RunSummary& rs = r->summary;
   const double gain = rs.max_m_normalised - s->summary.max_m_normalised;
   const auto& tr = rs.time_to_0_8;
   const auto& ts = s->summary.time_to_0_8;
-  const bool faster = tr && (!ts || *tr <= 0.75 * *ts);
+  const bool faster = tr && (!ts || *tr <= max_time_ratio * *ts);
   // The task ends at the last waypoint (the stiffness ramp may end before it).
   const double t_task = TaskEnd(*r);
   const std::optional<double> on_goal = OnGoalFrom(*r);
@@ -429,18 +465,23 @@ ClaimCheck C6(const std::vector<RunOutcome>& all, const std::string& preset) {
       "); on the goal " + (on_goal ? "from " + F("%.2f s", *on_goal) : std::string("never")) +
       " (task ends " + F("%.2f s", t_task) + "); max jerk " + F("%.0f rad/s³", rs.max_joint_jerk);
   std::string cause;
-  if (gain < 0.025) Append(&cause, "peak gain " + F("%+.3f", gain) + " < +0.025");
-  if (!faster) Append(&cause, "0.8 not reached in ≤ 0.75 of the strict time");
-  if (rs.max_path_deviation > 0.05) {
-    Append(&cause, "position deviation " + F("%.3f m", rs.max_path_deviation) + " > 0.05 m");
+  if (gain < min_peak_gain) {
+    Append(&cause, "peak gain " + F("%+.3f", gain) + " < " + F("%+g", min_peak_gain));
   }
-  if (rs.max_orientation_error > 10.0 * M_PI / 180.0) {
+  if (!faster) {
+    Append(&cause, "0.8 not reached in ≤ " + F("%g", max_time_ratio) + " of the strict time");
+  }
+  if (rs.max_path_deviation > max_deviation) {
+    Append(&cause, "position deviation " + F("%.3f m", rs.max_path_deviation) + " > " +
+                       F("%g m", max_deviation));
+  }
+  if (rs.max_orientation_error > max_orientation) {
     Append(&cause, "orientation deviation " + F("%.1f°", rs.max_orientation_error * 180.0 / M_PI) +
-                       " > 10°");
+                       " > " + F("%g°", spec.Threshold("max_orientation_deg")));
   }
   bool all_on_goal = true;  // every relaxed run of the file, whatever its α
-  for (const RunOutcome* o : Select(all, preset, "paper_s1_relaxed",
-                                    [](const engine::RunSummary& x) { return x.relaxed; })) {
+  for (const RunOutcome* o :
+       Select(all, preset, name, [](const engine::RunSummary& x) { return x.relaxed; })) {
     if (o->summary.goal_reached) continue;
     all_on_goal = false;
     Append(&cause, Alpha(o->summary.alpha) + " relaxed ends off the goal (position error " +
@@ -453,21 +494,27 @@ ClaimCheck C6(const std::vector<RunOutcome>& all, const std::string& preset) {
                            : std::string("the hand does not end on the goal"));
   }
   return Check(figures,
-               gain >= 0.025 && faster && rs.max_path_deviation <= 0.05 &&
-                   rs.max_orientation_error <= 10.0 * M_PI / 180.0 && back && all_on_goal,
+               gain >= min_peak_gain && faster && rs.max_path_deviation <= max_deviation &&
+                   rs.max_orientation_error <= max_orientation && back && all_on_goal,
                cause);
 }
 
 // C7. Values read off the paper's Fig. 11 ("close to 0.93", "0.82"): within 0.05 of them;
 // "increasing α increases the deviations": the larger α deviates more; and the goal is reached.
-ClaimCheck C7(const std::vector<RunOutcome>& all, const std::string& preset) {
-  const Runs relaxed = Select(all, preset, "paper_s2_relaxed",
-                              [](const engine::RunSummary& s) { return s.relaxed; });
-  const RunOutcome* r15 = WithAlpha(relaxed, 15000.0);
-  const RunOutcome* r90 = WithAlpha(relaxed, 90000.0);
-  const RunOutcome* zero = S2Zero(all, preset);
+ClaimCheck C7(const std::vector<RunOutcome>& all, const std::string& preset,
+              const ClaimSpec& spec) {
+  const std::string &name = spec.Scenario("relaxed"), &strict = spec.Scenario("strict");
+  const double a15 = spec.Threshold("alpha_low"), a90 = spec.Threshold("alpha_high");
+  const double p15 = spec.Threshold("m_low"), p90 = spec.Threshold("m_high");
+  const double tolerance = spec.Threshold("tolerance");
+  const Runs relaxed =
+      Select(all, preset, name, [](const engine::RunSummary& s) { return s.relaxed; });
+  const RunOutcome* r15 = WithAlpha(relaxed, a15);
+  const RunOutcome* r90 = WithAlpha(relaxed, a90);
+  const RunOutcome* zero = S2Zero(all, preset, strict);
   if (zero == nullptr || r15 == nullptr || r90 == nullptr) {
-    return NotRun("needs paper_s2_relaxed at α = 15000 and 90000 and paper_s2_alpha at α = 0");
+    return NotRun("needs " + name + " at α = " + F("%.0f", a15) + " and " + F("%.0f", a90) +
+                  " and " + strict + " at α = 0");
   }
   const double t_sing = zero->summary.time_of_min_m;
   const double m15 = MAt(*r15, t_sing), m90 = MAt(*r90, t_sing);
@@ -477,20 +524,20 @@ ClaimCheck C7(const std::vector<RunOutcome>& all, const std::string& preset) {
   const bool goals = r15->summary.goal_reached && r90->summary.goal_reached && on15 && on90 &&
                      *on15 <= TaskEnd(*r15) + 1e-9 && *on90 <= TaskEnd(*r90) + 1e-9;
   const std::string figures =
-      "at " + F("t = %.2f s", t_sing) + ": " + F("%.3f", m90) + " (α = 90000), " + F("%.3f", m15) +
-      " (α = 15000), strict α = 0 " + F("%.3f", MAt(*zero, t_sing)) + "; deviation " +
-      F("%.3f m", dev15) + " (15000), " + F("%.3f m", dev90) + " (90000); goal " +
-      (goals ? "reached" : "NOT reached") + " by " + F("%.2f s", TaskEnd(*r15)) +
-      "; max acceleration " +
+      "at " + F("t = %.2f s", t_sing) + ": " + F("%.3f", m90) + " (" + Alpha(a90) + "), " +
+      F("%.3f", m15) + " (" + Alpha(a15) + "), strict α = 0 " + F("%.3f", MAt(*zero, t_sing)) +
+      "; deviation " + F("%.3f m", dev15) + " (" + F("%.0f", a15) + "), " + F("%.3f m", dev90) +
+      " (" + F("%.0f", a90) + "); goal " + (goals ? "reached" : "NOT reached") + " by " +
+      F("%.2f s", TaskEnd(*r15)) + "; max acceleration " +
       F("%.1f",
         std::max(r15->summary.max_joint_acceleration, r90->summary.max_joint_acceleration)) +
       " rad/s², jerk " +
       F("%.0f rad/s³", std::max(r15->summary.max_joint_jerk, r90->summary.max_joint_jerk));
   std::string cause;
-  for (const auto& [run, m, paper] : {std::tuple{r15, m15, 0.82}, std::tuple{r90, m90, 0.93}}) {
-    if (m >= paper - 0.05) continue;
-    std::string c =
-        Alpha(run->summary.alpha) + ": " + F("%.3f", m) + " < " + F("%.2f", paper) + " − 0.05";
+  for (const auto& [run, m, paper] : {std::tuple{r15, m15, p15}, std::tuple{r90, m90, p90}}) {
+    if (m >= paper - tolerance) continue;
+    std::string c = Alpha(run->summary.alpha) + ": " + F("%.3f", m) + " < " + F("%.2f", paper) +
+                    " − " + F("%g", tolerance);
     // δ at its bounds: |δ| within 1 % of the norm of the bound vector means every component
     // is at its bound.
     const auto& rel = run->scenario.controller.relaxation;
@@ -513,45 +560,48 @@ ClaimCheck C7(const std::vector<RunOutcome>& all, const std::string& preset) {
     Append(&cause, c);
   }
   if (!(dev90 > dev15)) {
-    Append(&cause, "the deviation does not grow with α (" + F("%.3f m", dev15) + " at 15000, " +
-                       F("%.3f m", dev90) + " at 90000)");
+    Append(&cause, "the deviation does not grow with α (" + F("%.3f m", dev15) + " at " +
+                       F("%.0f", a15) + ", " + F("%.3f m", dev90) + " at " + F("%.0f", a90) + ")");
   }
   if (!goals) Append(&cause, "goal not reached by the task's end");
-  return Check(figures, m15 >= 0.77 && m90 >= 0.88 && dev90 > dev15 && goals, cause);
+  return Check(figures, m15 >= p15 - tolerance && m90 >= p90 - tolerance && dev90 > dev15 && goals,
+               cause);
 }
 
 // C8. "Improved": the run's mean of m/m_max above the α = 0 run's of the same scenario by more
 // than 1e-3 (the accuracy of the m_max estimate; identical runs differ by 0).
-ClaimCheck C8(const std::vector<RunOutcome>& all, const std::string& preset) {
+ClaimCheck C8(const std::vector<RunOutcome>& all, const std::string& preset,
+              const ClaimSpec& spec) {
   std::string rows, cause;
   int checked = 0, improved = 0;
   double alpha_max = 0.0;
-  for (const char* name : {"paper_s1_alpha", "paper_s2_alpha"}) {
+  const double min_gain = spec.Threshold("min_gain"), alpha_dt = spec.Threshold("max_alpha_dt");
+  const std::vector<std::string>& names = spec.Scenarios("sweeps");
+  for (const std::string& name : names) {
     const Runs runs = ByAlpha(Select(all, preset, name, StrictFirst));
     const RunOutcome* zero = WithAlpha(runs, 0.0);
     if (zero == nullptr) continue;
-    alpha_max = 250.0 / zero->scenario.controller.dt;
+    alpha_max = alpha_dt / zero->scenario.controller.dt;
     for (const RunOutcome* o : runs) {
       if (o->summary.alpha <= 0.0 || o->summary.alpha > alpha_max) continue;
       ++checked;
       const double gain = o->summary.mean_m_normalised - zero->summary.mean_m_normalised;
-      if (gain > 1e-3) {
+      if (gain > min_gain) {
         ++improved;
         continue;
       }
-      std::string c = std::string(name) + " " + Alpha(o->summary.alpha) + ": mean m " +
-                      F("%+.3f", gain) + " against α = 0 (largest gap at any tick " +
+      std::string c = name + " " + Alpha(o->summary.alpha) + ": mean m " + F("%+.3f", gain) +
+                      " against α = 0 (largest gap at any tick " +
                       F("%.4f", MaxDifference(*o, *zero)) + ")";
       const LimitEntry e = FirstAtLimit(*o);
       if (e.found) c += " (" + Describe(e, "at its") + ")";
       Append(&cause, c);
     }
   }
-  if (checked == 0) return NotRun("needs paper_s1_alpha or paper_s2_alpha with α = 0");
-  const std::string figures =
-      std::to_string(improved) + " of " + std::to_string(checked) +
-      " strict first-order runs with 0 < α ≤ 250/T = " + F("%.0f", alpha_max) +
-      " raise the mean of m above α = 0";
+  if (checked == 0) return NotRun("needs " + Join(names, " or ") + " with α = 0");
+  const std::string figures = std::to_string(improved) + " of " + std::to_string(checked) +
+                              " strict first-order runs with 0 < α ≤ " + F("%g", alpha_dt) +
+                              "/T = " + F("%.0f", alpha_max) + " raise the mean of m above α = 0";
   return Check(figures, improved == checked, cause);
 }
 
@@ -560,11 +610,14 @@ ClaimCheck C8(const std::vector<RunOutcome>& all, const std::string& preset) {
 // the whole tick is reported but not tested: the suite runs on a shared, non-real-time machine
 // with several runs in parallel, where the p99 and the maximum of a 20–60 µs tick measure how
 // often the thread was preempted (up to tens of ms), not what the controller computes.
-ClaimCheck C9(const std::vector<RunOutcome>& all, const std::string& preset) {
+ClaimCheck C9(const std::vector<RunOutcome>& all, const std::string& preset,
+              const ClaimSpec& spec) {
   double median = 0.0, p99 = 0.0, solve_p99 = 0.0, dt = 0.0;
   int runs = 0;
+  const std::vector<std::string>& names = spec.Scenarios("scenarios");
   for (const RunOutcome& o : all) {
-    if (!o.ok || o.scenario.preset != preset || o.scenario.name.rfind("paper_", 0) != 0 ||
+    if (!o.ok || o.scenario.preset != preset ||
+        std::find(names.begin(), names.end(), o.scenario.name) == names.end() ||
         !StrictFirst(o.summary)) {
       continue;
     }
@@ -574,7 +627,7 @@ ClaimCheck C9(const std::vector<RunOutcome>& all, const std::string& preset) {
     p99 = std::max(p99, o.tick.p99);
     solve_p99 = std::max(solve_p99, o.solve.p99);
   }
-  if (runs == 0) return NotRun("needs strict first-order paper runs");
+  if (runs == 0) return NotRun("needs strict first-order runs of " + Join(names, ", "));
   const std::string figures =
       "worst of " + std::to_string(runs) + " runs: tick median " + F("%.0f µs", median * 1e6) +
       ", QP solve p99 " + F("%.0f µs", solve_p99 * 1e6) + "; T = " + F("%.0f µs", dt * 1e6) +
@@ -586,7 +639,8 @@ ClaimCheck C9(const std::vector<RunOutcome>& all, const std::string& preset) {
 }
 
 // R1. Reflex's own claim: d_s held on every run with the constraint, or the fallback reported.
-ClaimCheck R1(const std::vector<RunOutcome>& all, const std::string& preset) {
+ClaimCheck R1(const std::vector<RunOutcome>& all, const std::string& preset,
+              const ClaimSpec& /*spec: every run with obstacles*/) {
   int runs = 0, kept = 0, reported = 0, hidden = 0;
   double worst = kInf;
   for (const RunOutcome& o : all) {
@@ -611,47 +665,199 @@ ClaimCheck R1(const std::vector<RunOutcome>& all, const std::string& preset) {
                hidden == 0, std::to_string(hidden) + " runs below d_s without a fallback");
 }
 
-struct Definition {
-  const char* id;
-  const char* statement;
-  const char* paper;
-  ClaimCheck (*evaluate)(const std::vector<RunOutcome>&, const std::string&);
+// The claims' computations, registered by name: the scenario files' `report: claims:` entries
+// name them (`check:`) and give the scenarios they read (`runs:`, by role) and their thresholds.
+struct Computation {
+  const char* name;
+  ClaimCheck (*evaluate)(const std::vector<RunOutcome>&, const std::string&, const ClaimSpec&);
+  std::vector<const char*> roles;       ///< runs: role -> a scenario name or a list of them
+  std::vector<const char*> thresholds;  ///< thresholds: name -> number
 };
 
-const Definition kClaims[] = {
-    {"C1",
-     "Scenario 1, first order: the peak of m against α has an optimum inside the sweep and "
-     "falls beyond it; too high an α makes the strict QP infeasible",
-     "0.91 at α = 5000, lower at α = 25000; infeasible when α is too high (Fig. 3)", C1},
-    {"C2", "Scenario 1: the second order (ε = 1) adds nothing over the best first order",
-     "no improvement; the Hessian costs 4n² Jacobians (Fig. 4)", C2},
-    {"C3",
-     "Scenario 1 with a sphere near the elbow: with the distance constraint never within d_s and "
-     "the goal reached; without it, within d_s",
-     "never crosses d_s, goal reached (Fig. 5, 7)", C3},
-    {"C4", "While the obstacle is within d_i, m falls back to its non-optimised value (α = 0)",
-     "near the obstacle m has the non-optimised value (Fig. 6)", C4},
-    {"C5",
-     "Scenario 2 (towards a singularity), runs without fallbacks: α raises m along the path but "
-     "hardly near the singularity",
-     "very slight impact near the singularity (Fig. 8)", C5},
-    {"C6",
-     "Scenario 1 relaxed: peak about +0.05, 0.8 reached in about half the time, small "
-     "deviations, the hand back on the goal by the task's end",
-     "+0.05 (to 0.96); 0.8 in 0.87 s instead of 1.72 s (Fig. 9, 10)", C6},
-    {"C7",
-     "Scenario 2 relaxed: near the singularity m ≈ 0.93 (α = 90000) and ≈ 0.82 (α = 15000); the "
-     "deviation grows with α",
-     "≈ 0.93 at α = 90000, 0.82 at α = 15000; deviations grow with α (Fig. 11, 12)", C7},
-    {"C8", "m is improved for every α in [0, 250/T] (strict, first order, both scenarios)",
-     "improved whatever α in [0, 250/T] (conclusion)", C8},
-    {"C9", "First order is real-time at T = 0.01 s: tick median and QP-solve p99 below T",
-     "real-time compatible (conclusion)", C9},
-    {"R1",
-     "Reflex: every run with the distance constraint (moving obstacles included) keeps the arm "
-     "outside d_s, or reports the fallback that let it in",
-     "static sphere only: never below d_s", R1},
-};
+const std::vector<Computation>& Computations() {
+  static const std::vector<Computation> computations = {
+      {"alpha_optimum", C1, {"sweep", "infeasible_elsewhere"}, {"min_gain", "min_fall"}},
+      {"second_order_adds_nothing", C2, {"first_order", "second_order"}, {"max_gain"}},
+      {"distance_constraint", C3, {"obstacle"}, {}},
+      {"m_falls_back_near_obstacle", C4, {"obstacle"}, {"max_gap"}},
+      {"little_gain_near_singularity",
+       C5,
+       {"sweep"},
+       {"min_mean_gain", "max_singularity_gain", "identical_within"}},
+      {"relaxed_gain_and_speed",
+       C6,
+       {"relaxed"},
+       {"min_peak_gain", "max_time_ratio", "max_deviation", "max_orientation_deg"}},
+      {"relaxed_near_singularity",
+       C7,
+       {"relaxed", "strict"},
+       {"alpha_low", "alpha_high", "m_low", "m_high", "tolerance"}},
+      {"alpha_improves_m", C8, {"sweeps"}, {"min_gain", "max_alpha_dt"}},
+      {"real_time", C9, {"scenarios"}, {}},
+      {"distance_kept_or_reported", R1, {}, {}},
+  };
+  return computations;
+}
+
+const Computation* FindComputation(const std::string& name) {
+  for (const Computation& c : Computations()) {
+    if (name == c.name) return &c;
+  }
+  return nullptr;
+}
+
+// "FILE:LINE:COL" of a node (yaml-cpp counts from 0).
+std::string Place(const std::string& file, const YAML::Node& node) {
+  const YAML::Mark m = node.Mark();
+  return m.line < 0 ? file
+                    : file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+}
+
+std::string Text(const std::string& file, const YAML::Node& map, const char* key,
+                 const std::string& path) {
+  const YAML::Node v = map[key];
+  if (!v || !v.IsScalar() || v.Scalar().empty()) {
+    throw InputError(Place(file, v ? v : map) + ": error: " + path + "." + key +
+                     ": expected a text, e.g. " + key + ": \"...\"");
+  }
+  return v.Scalar();
+}
+
+// The claims of one scenario file's `report:` section (none without one).
+std::vector<ClaimSpec> ReadFile(const std::string& file) {
+  std::vector<ClaimSpec> specs;
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const std::exception& e) {
+    throw InputError(file + ": error: cannot read the scenario file (" + std::string(e.what()) +
+                     ")");
+  }
+  if (!root.IsMap() || !root["report"]) return specs;
+  const YAML::Node report = root["report"];
+  if (!report.IsMap()) {
+    throw InputError(Place(file, report) +
+                     ": error: report: expected a mapping with `claims:` and/or `part:`");
+  }
+  for (const auto& kv : report) {
+    const std::string key = kv.first.as<std::string>();
+    if (key != "claims" && key != "part") {
+      throw InputError(Place(file, kv.first) + ": error: report." + key +
+                       ": unknown key (expected claims or part)");
+    }
+  }
+  if (const YAML::Node part = report["part"]) {
+    if (!part.IsScalar() || (part.Scalar() != "paper" && part.Scalar() != "reflex")) {
+      throw InputError(Place(file, part) +
+                       ": error: report.part: expected paper (the paper's reproduction) or "
+                       "reflex (Reflex's own scenarios)");
+    }
+  }
+  const YAML::Node claims = report["claims"];
+  if (!claims) return specs;
+  if (!claims.IsSequence()) {
+    throw InputError(Place(file, claims) + ": error: report.claims: expected a list of claims");
+  }
+  for (std::size_t i = 0; i < claims.size(); ++i) {
+    const YAML::Node c = claims[i];
+    const std::string path = "report.claims[" + std::to_string(i) + "]";
+    if (!c.IsMap()) {
+      throw InputError(Place(file, c) + ": error: " + path +
+                       ": expected a mapping (id, check, statement, paper, runs, thresholds)");
+    }
+    for (const auto& kv : c) {
+      const std::string key = kv.first.as<std::string>();
+      if (key != "id" && key != "check" && key != "statement" && key != "paper" && key != "runs" &&
+          key != "thresholds") {
+        throw InputError(Place(file, kv.first) + ": error: " + path + "." + key +
+                         ": unknown key (expected id, check, statement, paper, runs, thresholds)");
+      }
+    }
+    ClaimSpec spec;
+    spec.source = Place(file, c);
+    spec.id = Text(file, c, "id", path);
+    spec.check = Text(file, c, "check", path);
+    spec.statement = Text(file, c, "statement", path);
+    spec.paper = Text(file, c, "paper", path);
+    const Computation* computation = FindComputation(spec.check);
+    if (computation == nullptr) {
+      std::string names;
+      for (const Computation& k : Computations())
+        names += (names.empty() ? "" : ", ") + std::string(k.name);
+      throw InputError(Place(file, c["check"]) + ": error: " + path + ".check: '" + spec.check +
+                       "' is not a claim computation (expected one of " + names + ")");
+    }
+    const YAML::Node runs = c["runs"];
+    if (runs && !runs.IsMap()) {
+      throw InputError(Place(file, runs) + ": error: " + path +
+                       ".runs: expected a mapping of roles to scenario names");
+    }
+    if (runs) {
+      for (const auto& kv : runs) {
+        const std::string role = kv.first.as<std::string>();
+        bool known = false;
+        for (const char* r : computation->roles) known = known || role == r;
+        if (!known) {
+          throw InputError(Place(file, kv.first) + ": error: " + path + ".runs." + role +
+                           ": not a role of " + spec.check);
+        }
+        std::vector<std::string> names;
+        if (kv.second.IsScalar()) {
+          names.push_back(kv.second.Scalar());
+        } else if (kv.second.IsSequence() && kv.second.size() > 0) {
+          for (const YAML::Node& n : kv.second) {
+            if (!n.IsScalar()) {
+              throw InputError(Place(file, n) + ": error: " + path + ".runs." + role +
+                               ": expected scenario names");
+            }
+            names.push_back(n.Scalar());
+          }
+        } else {
+          throw InputError(Place(file, kv.second) + ": error: " + path + ".runs." + role +
+                           ": expected a scenario name or a list of them");
+        }
+        spec.runs[role] = names;
+      }
+    }
+    for (const char* role : computation->roles) {
+      if (!spec.runs.count(role)) {
+        throw InputError(Place(file, c) + ": error: " + path + ".runs." + role + ": missing (" +
+                         spec.check + " reads the runs of that scenario)");
+      }
+    }
+    const YAML::Node thresholds = c["thresholds"];
+    if (thresholds && !thresholds.IsMap()) {
+      throw InputError(Place(file, thresholds) + ": error: " + path +
+                       ".thresholds: expected a mapping of names to numbers");
+    }
+    if (thresholds) {
+      for (const auto& kv : thresholds) {
+        const std::string name = kv.first.as<std::string>();
+        bool known = false;
+        for (const char* t : computation->thresholds) known = known || name == t;
+        if (!known) {
+          throw InputError(Place(file, kv.first) + ": error: " + path + ".thresholds." + name +
+                           ": not a threshold of " + spec.check);
+        }
+        double v = 0.0;
+        if (!kv.second.IsScalar() || !YAML::convert<double>::decode(kv.second, v) ||
+            !std::isfinite(v)) {
+          throw InputError(Place(file, kv.second) + ": error: " + path + ".thresholds." + name +
+                           ": expected a finite number");
+        }
+        spec.thresholds[name] = v;
+      }
+    }
+    for (const char* t : computation->thresholds) {
+      if (!spec.thresholds.count(t)) {
+        throw InputError(Place(file, c) + ": error: " + path + ".thresholds." + t + ": missing (" +
+                         spec.check + " needs it)");
+      }
+    }
+    specs.push_back(std::move(spec));
+  }
+  return specs;
+}
 
 std::string Cell(const ClaimCheck& c) {
   return c.reflex + (c.cause.empty() ? "" : ". **Cause:** " + c.cause);
@@ -659,13 +865,80 @@ std::string Cell(const ClaimCheck& c) {
 
 }  // namespace
 
-std::vector<Claim> EvaluateClaims(const std::vector<RunOutcome>& all) {
+const std::string& ClaimSpec::Scenario(const std::string& role) const {
+  return Scenarios(role).front();
+}
+
+const std::vector<std::string>& ClaimSpec::Scenarios(const std::string& role) const {
+  const auto it = runs.find(role);
+  if (it == runs.end() || it->second.empty()) {
+    throw std::logic_error(source + ": claim " + id + " has no runs." + role);
+  }
+  return it->second;
+}
+
+double ClaimSpec::Threshold(const std::string& name) const {
+  const auto it = thresholds.find(name);
+  if (it == thresholds.end()) {
+    throw std::logic_error(source + ": claim " + id + " has no thresholds." + name);
+  }
+  return it->second;
+}
+
+std::vector<ClaimSpec> ReadClaimSpecs(const std::vector<std::string>& files) {
+  std::vector<ClaimSpec> specs;
+  std::set<std::string> read;
+  std::map<std::string, std::string> ids;  // id -> where
+  for (const std::string& file : files) {
+    if (!read.insert(file).second) continue;
+    for (ClaimSpec& spec : ReadFile(file)) {
+      const auto [it, fresh] = ids.emplace(spec.id, spec.source);
+      if (!fresh) {
+        throw InputError(spec.source + ": error: claim " + spec.id + " is also defined at " +
+                         it->second + "; give each claim one id");
+      }
+      specs.push_back(std::move(spec));
+    }
+  }
+  // C1 … C9, then R1 …: by the letter, then the number.
+  auto key = [](const std::string& id) {
+    std::size_t digits = id.find_first_of("0123456789");
+    if (digits == std::string::npos) digits = id.size();
+    return std::make_pair(id.substr(0, digits), std::atol(id.c_str() + digits));
+  };
+  std::stable_sort(specs.begin(), specs.end(),
+                   [&](const ClaimSpec& a, const ClaimSpec& b) { return key(a.id) < key(b.id); });
+  return specs;
+}
+
+std::string ReportPart(const std::string& file) {
+  try {
+    const YAML::Node root = YAML::LoadFile(file);
+    if (root.IsMap() && root["report"] && root["report"].IsMap() && root["report"]["part"] &&
+        root["report"]["part"].IsScalar()) {
+      return root["report"]["part"].Scalar();
+    }
+  } catch (const std::exception&) {
+  }
+  return "reflex";
+}
+
+std::vector<Claim> EvaluateClaims(const std::vector<RunOutcome>& all,
+                                  const std::vector<ClaimSpec>& specs) {
   std::vector<Claim> claims;
-  for (const Definition& d : kClaims) {
-    claims.push_back(
-        {d.id, d.statement, d.paper, d.evaluate(all, "paper"), d.evaluate(all, "reflex")});
+  for (const ClaimSpec& spec : specs) {
+    const Computation* c = FindComputation(spec.check);
+    if (c == nullptr) throw InputError(spec.source + ": error: unknown check " + spec.check);
+    claims.push_back({spec.id, spec.statement, spec.paper, c->evaluate(all, "paper", spec),
+                      c->evaluate(all, "reflex", spec)});
   }
   return claims;
+}
+
+std::vector<Claim> EvaluateClaims(const std::vector<RunOutcome>& all) {
+  std::vector<std::string> files;
+  for (const RunOutcome& o : all) files.push_back(o.scenario.source);
+  return EvaluateClaims(all, ReadClaimSpecs(files));
 }
 
 std::string ClaimsTableMarkdown(const std::vector<Claim>& claims) {

@@ -5,7 +5,10 @@
 /// controller preset (`paper` and `reflex`, ik::ControllerOptions::Paper / Reflex). A verdict
 /// is computed, never written by hand; a claim that does not hold says why, from what was
 /// measured in the records (a joint inside its limit zone from a given time, δ at its bounds,
-/// runs identical to α = 0, ...). The thresholds are argued in claims.cc, beside each test.
+/// runs identical to α = 0, ...). What a claim asserts about which scenarios (its wording, the
+/// scenarios it reads and its thresholds, argued beside them) is data, in the scenario files'
+/// `report:` sections (ClaimSpec below); the computations are C++ functions in claims.cc,
+/// registered by name.
 ///
 /// Claims (the paper's section IV):
 ///  C1 scenario 1, first order: peak m/m_max against α has its optimum inside the sweep and
@@ -25,6 +28,7 @@
 /// R1 (Reflex's own): every run with the distance constraint keeps the arm outside d_s or
 /// reports the fallback that let it in.
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -47,10 +51,48 @@ struct Claim {
   ClaimCheck paper_preset, reflex_preset;
 };
 
+/// A claim as its scenario file states it, under the file's top-level `report: claims:` list
+/// (read by the report code; the scenario loader ignores `report`):
+///
+///     report:
+///       part: paper            # the report's part: paper (the reproduction) or reflex (default)
+///       claims:
+///         - id: C3
+///           check: distance_constraint       # a computation registered in claims.cc
+///           statement: "Scenario 1 with a sphere near the elbow: ..."
+///           paper: "never crosses d_s, goal reached (Fig. 5, 7)"
+///           runs: {obstacle: paper_s1_obstacle}   # role -> scenario name (or a list)
+///           thresholds: {}                         # name -> number, as the check needs
+///
+/// Which scenarios a claim reads, its thresholds (argued beside them in the file) and its wording
+/// are data; the computation is C++ (one function per check). Every role and threshold the check
+/// needs must be given, and no other (errors name FILE:LINE:COL and the key).
+struct ClaimSpec {
+  std::string id, check, statement, paper;
+  std::map<std::string, std::vector<std::string>> runs;
+  std::map<std::string, double> thresholds;
+  std::string source;                                          ///< "FILE:LINE:COL" of the entry.
+  const std::string& Scenario(const std::string& role) const;  ///< The first name of a role.
+  const std::vector<std::string>& Scenarios(const std::string& role) const;
+  double Threshold(const std::string& name) const;
+};
+
+/// The claims of the `report:` sections of `files` (each file once), ordered by id (C1 … C9,
+/// then R1 …). @throws reflex::InputError for a malformed section (FILE:LINE:COL, the key, the
+/// fix) or an id given twice.
+std::vector<ClaimSpec> ReadClaimSpecs(const std::vector<std::string>& files);
+
+/// A scenario file's `report.part` ("paper" or "reflex"; "reflex" when not given).
+std::string ReportPart(const std::string& file);
+
 /// The presets, in table order.
 inline const char* const kPresets[] = {"paper", "reflex"};
 
-/// Evaluates C1–C9 and R1 on the runs (by scenario name and preset; missing: "not run").
+/// Evaluates the claims on the runs, under both presets (a claim whose runs are missing: "not
+/// run").
+std::vector<Claim> EvaluateClaims(const std::vector<RunOutcome>& outcomes,
+                                  const std::vector<ClaimSpec>& specs);
+/// The same with the claims of the runs' scenario files (ReadClaimSpecs of their sources).
 std::vector<Claim> EvaluateClaims(const std::vector<RunOutcome>& outcomes);
 
 /// The claims as Markdown: the full table (figures and causes) and the verdicts-only table

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "ik/errors.h"
+#include "scenarios/claims.h"
 #include "scenarios/cli_util.h"
 #include "scenarios/run_record.h"
 #include "scenarios/runner.h"
@@ -162,6 +163,7 @@ int Validate(std::vector<std::string> files, const std::vector<std::string>& def
   for (const std::string& file : files) {
     try {
       std::vector<engine::Scenario> runs = scenario::LoadScenarioFile(file);
+      (void)ReadClaimSpecs({file});  // the report: section (scenarios/claims.h)
       for (const engine::Scenario& s : runs) {
         CheckOutputNames(s);
         const auto [it, fresh] = seen.emplace(std::make_pair(s.name, s.run), file);
@@ -335,7 +337,7 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
   if (files.empty()) files = default_files;
   if (files.empty()) throw InputError("run: give at least one scenario file (see --help)");
 
-  // Validate everything before anything runs or is written.
+  // Validate everything before anything runs or is written (the report: sections too).
   std::vector<engine::Scenario> runs;
   for (const std::string& file : files) {
     std::vector<engine::Scenario> expanded = scenario::LoadScenarioFile(file);
@@ -350,6 +352,7 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
       runs.push_back(std::move(s));
     }
   }
+  (void)ReadClaimSpecs(files);  // after the loader's checks of the same files
   const std::size_t expanded = runs.size();
   if (shards > 0) {
     runs = Shard(std::move(runs), static_cast<int>(shard), static_cast<int>(shards),

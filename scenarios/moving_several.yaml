@@ -39,3 +39,10 @@ controller:
   alpha: 5000
 plant:
   type: rigid
+report:
+  claims:
+    - id: R1
+      check: distance_kept_or_reported
+      statement: "Reflex: every run with the distance constraint (moving obstacles included) keeps the arm outside d_s, or reports the fallback that let it in"
+      paper: "static sphere only: never below d_s"
+      # Every run with obstacles and the distance constraint, of every scenario file run.

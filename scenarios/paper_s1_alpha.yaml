@@ -26,3 +26,37 @@ duration: 5.0
 controller:
   preset: [paper, reflex]
   alpha: [0, 1000, 2500, 5000, 10000, 25000, 50000, 100000, 250000, 1000000]
+report:
+  part: paper  # in the report's part on the paper's reproduction
+  claims:
+    - id: C1
+      check: alpha_optimum
+      statement: "Scenario 1, first order: the peak of m against α has an optimum inside the sweep and falls beyond it; too high an α makes the strict QP infeasible"
+      paper: "0.91 at α = 5000, lower at α = 25000; infeasible when α is too high (Fig. 3)"
+      runs: {sweep: paper_s1_alpha, infeasible_elsewhere: paper_s2_alpha}
+      thresholds:
+        # The optimum must beat α = 0 by more than this: a visible gain on the paper's 0–1 axis.
+        min_gain: 0.01
+        # The largest α must peak lower than the optimum by more than this: five times the 1e-3
+        # accuracy of the m_max estimate, far above the run-to-run noise (runs are
+        # deterministic), so that a plateau does not count as a fall.
+        min_fall: 0.005
+    - id: C8
+      check: alpha_improves_m
+      statement: "m is improved for every α in [0, 250/T] (strict, first order, both scenarios)"
+      paper: "improved whatever α in [0, 250/T] (conclusion)"
+      runs: {sweeps: [paper_s1_alpha, paper_s2_alpha]}
+      thresholds:
+        # "Improved": the mean of m/m_max above the α = 0 run's by more than the 1e-3 accuracy
+        # of the m_max estimate (identical runs differ by 0).
+        min_gain: 1.0e-3
+        # The paper's range of α, as α · T.
+        max_alpha_dt: 250
+    - id: C9
+      check: real_time
+      statement: "First order is real-time at T = 0.01 s: tick median and QP-solve p99 below T"
+      paper: "real-time compatible (conclusion)"
+      # The strict first-order runs of the paper's scenarios; the bound is each run's period T.
+      runs:
+        scenarios: [paper_s1_alpha, paper_s1_order, paper_s1_obstacle, paper_s1_relaxed,
+                    paper_s2_alpha, paper_s2_relaxed]

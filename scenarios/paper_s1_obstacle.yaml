@@ -28,3 +28,21 @@ controller:
   preset: [paper, reflex]
   obstacle_avoidance: [true, false]
   alpha: [0, 5000]
+report:
+  part: paper  # in the report's part on the paper's reproduction
+  claims:
+    - id: C3
+      check: distance_constraint
+      statement: "Scenario 1 with a sphere near the elbow: with the distance constraint never within d_s and the goal reached; without it, within d_s"
+      paper: "never crosses d_s, goal reached (Fig. 5, 7)"
+      # d_s is a hard constraint of the method: no tolerance below it.
+      runs: {obstacle: paper_s1_obstacle}
+    - id: C4
+      check: m_falls_back_near_obstacle
+      statement: "While the obstacle is within d_i, m falls back to its non-optimised value (α = 0)"
+      paper: "near the obstacle m has the non-optimised value (Fig. 6)"
+      runs: {obstacle: paper_s1_obstacle}
+      thresholds:
+        # |m_α − m_0| on every tick within d_i: a line width on the paper's 0–1 axis of Fig. 6,
+        # where the two curves are drawn on top of each other.
+        max_gap: 0.02

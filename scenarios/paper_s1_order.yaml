@@ -21,3 +21,15 @@ controller:
   preset: [paper, reflex]
   alpha: [1000, 5000, 10000]
   epsilon: 1
+report:
+  part: paper  # in the report's part on the paper's reproduction
+  claims:
+    - id: C2
+      check: second_order_adds_nothing
+      statement: "Scenario 1: the second order (ε = 1) adds nothing over the best first order"
+      paper: "no improvement; the Hessian costs 4n² Jacobians (Fig. 4)"
+      runs: {first_order: paper_s1_alpha, second_order: paper_s1_order}
+      thresholds:
+        # The second-order model changes the QP's Hessian, not the reachable set: it "adds
+        # nothing" if its best peak is at most this much above the best first-order peak.
+        max_gain: 0.01

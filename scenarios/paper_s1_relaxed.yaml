@@ -45,3 +45,17 @@ controller:
     t_rho: 0.5
     t_final: 3.5
     delta_upper: [0.02, 0.02, 0.02, 0.04, 0.04, 0.04]
+report:
+  part: paper  # in the report's part on the paper's reproduction
+  claims:
+    - id: C6
+      check: relaxed_gain_and_speed
+      statement: "Scenario 1 relaxed: peak about +0.05, 0.8 reached in about half the time, small deviations, the hand back on the goal by the task's end"
+      paper: "+0.05 (to 0.96); 0.8 in 0.87 s instead of 1.72 s (Fig. 9, 10)"
+      runs: {relaxed: paper_s1_relaxed}
+      # The paper's figures with read-off tolerances.
+      thresholds:
+        min_peak_gain: 0.025      # at least half the paper's +0.05
+        max_time_ratio: 0.75      # 0.8 reached in at most this of the strict time (paper: 0.51)
+        max_deviation: 0.05       # m: "small", a quarter of the 0.2 m path
+        max_orientation_deg: 10   # degrees

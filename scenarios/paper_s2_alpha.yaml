@@ -23,3 +23,20 @@ duration: 6.0
 controller:
   preset: [paper, reflex]
   alpha: [0, 5000, 15000, 90000]
+report:
+  part: paper  # in the report's part on the paper's reproduction
+  claims:
+    - id: C5
+      check: little_gain_near_singularity
+      statement: "Scenario 2 (towards a singularity), runs without fallbacks: α raises m along the path but hardly near the singularity"
+      paper: "very slight impact near the singularity (Fig. 8)"
+      runs: {sweep: paper_s2_alpha}
+      thresholds:
+        # "Raises m along the path": the best run's mean of m above α = 0's by at least this
+        # (a visible gap on a 0–1 axis).
+        min_mean_gain: 0.02
+        # "Hardly near the singularity": at the α = 0 run's minimum of m the same run gains at
+        # most this (a quarter of what the relaxed form gains there in the paper, 0.82 − ~0.6).
+        max_singularity_gain: 0.05
+        # Runs whose m stays this close to α = 0's at every tick are reported as identical.
+        identical_within: 1.0e-4

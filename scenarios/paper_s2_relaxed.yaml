@@ -32,3 +32,13 @@ controller:
     t_rho: 0.5
     t_final: 4.5
     delta_upper: [0.02, 0.02, 0.02, 0.04, 0.04, 0.04]
+report:
+  part: paper  # in the report's part on the paper's reproduction
+  claims:
+    - id: C7
+      check: relaxed_near_singularity
+      statement: "Scenario 2 relaxed: near the singularity m ≈ 0.93 (α = 90000) and ≈ 0.82 (α = 15000); the deviation grows with α"
+      paper: "≈ 0.93 at α = 90000, 0.82 at α = 15000; deviations grow with α (Fig. 11, 12)"
+      runs: {relaxed: paper_s2_relaxed, strict: paper_s2_alpha}
+      # Values read off the paper's Fig. 11 ("close to 0.93", "0.82"), within the tolerance.
+      thresholds: {alpha_low: 15000, m_low: 0.82, alpha_high: 90000, m_high: 0.93, tolerance: 0.05}

@@ -29,3 +29,5 @@ controller:
     delta_upper: [[0.01, 0.01, 0.01, 0.02, 0.02, 0.02], [0.02, 0.02, 0.02, 0.04, 0.04, 0.04], [0.05, 0.05, 0.05, 0.1, 0.1, 0.1], [0.1, 0.1, 0.1, 0.2, 0.2, 0.2]]
 output:
   key_frames: false
+report:
+  part: paper  # in the report's part on the paper's reproduction

@@ -1055,7 +1055,8 @@ Scenario Loader::Build(const YAML::Node& root) {
   const Map top(
       *this, root, "", "", YAML::Mark(),
       {"name", "title", "description", "family", "robot", "initial", "path", "duration",
-       "obstacles", "controller", "plant", "safety_substeps", "faults", "output", "sweep"},
+       "obstacles", "controller", "plant", "safety_substeps", "faults", "output", "sweep",
+       "report"},  // report: read by the report code (scenarios/claims.h), not here
       "a mapping (the scenario)");
 
   // Identity.

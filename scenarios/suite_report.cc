@@ -703,9 +703,6 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
   world::WriteFileAtomically(out / "report.html", h.str());
 }
 
-bool IsPaperScenario(const engine::Scenario& s) {
-  return s.family == "paper_scenario_1" || s.family == "paper_scenario_2" ||
-         s.family == "relaxation_sweep";
-}
+bool IsPaperScenario(const engine::Scenario& s) { return ReportPart(s.source) == "paper"; }
 
 }  // namespace reflex::suite

@@ -23,8 +23,8 @@ using scenario::Placeholder;
 
 /// Writes summary.md, the sweep plots and figures, and report.html under `out`.
 /// @param elapsed_s wall time of the whole suite, for the summary line.
-/// Whether a scenario belongs to the paper's reproduction (families paper_scenario_1,
-/// paper_scenario_2 and relaxation_sweep) rather than to Reflex's own scenarios.
+/// Whether a scenario belongs to the paper's reproduction rather than to Reflex's own scenarios:
+/// its file's `report: {part: paper}` (scenarios/claims.h).
 bool IsPaperScenario(const engine::Scenario& scenario);
 
 /// A scenario's description with its measured placeholders filled from the runs

@@ -52,6 +52,12 @@ controller:
   alpha: [0, 5000]
 plant:
   type: [kinematic, rigid]
+report:
+  claims:
+    - id: R1
+      check: distance_kept_or_reported
+      statement: "every run with the distance constraint keeps the arm outside d_s"
+      paper: "never below d_s"
 )";
 constexpr const char* kOther = R"(
 name: sweep_b
@@ -231,8 +237,86 @@ TEST(ReportTest, TheRecordsGiveBackEveryRunExactlyInTheLocalOrder) {
   for (std::size_t i = 0; i < local.size(); ++i) ExpectSame(local[i], merged[i]);
   const std::vector<Claim> a = EvaluateClaims(local), b = EvaluateClaims(merged);
   EXPECT_EQ(ClaimsTableMarkdown(a), ClaimsTableMarkdown(b));
-  // R1 is exercised: the oscillating ball's runs have the distance constraint.
+  // R1 (in a.yaml's report: section) is exercised: the oscillating ball's runs have the
+  // distance constraint.
+  EXPECT_NE(ClaimsTableMarkdown(b).find("| R1 | every run with the distance constraint"),
+            std::string::npos)
+      << ClaimsTableMarkdown(b);
   EXPECT_NE(ClaimsTableMarkdown(b).find("4 runs: "), std::string::npos) << ClaimsTableMarkdown(b);
+}
+
+// The claims are data: a scenario file's `report:` section names the computation, the scenarios
+// it reads and its thresholds; `validate` and `run` refuse a bad section with its place.
+TEST(ClaimSpecTest, TheReportSectionIsReadAndCheckedBeforeAnythingRuns) {
+  const fs::path dir = Workspace("claim_specs");
+  const std::vector<ClaimSpec> specs = ReadClaimSpecs({(dir / "a.yaml").string()});
+  ASSERT_EQ(specs.size(), 1u);
+  EXPECT_EQ(specs[0].id, "R1");
+  EXPECT_EQ(specs[0].check, "distance_kept_or_reported");
+  EXPECT_EQ(ReportPart((dir / "a.yaml").string()), "reflex");
+  const std::string good = R"(
+    - id: C4
+      check: m_falls_back_near_obstacle
+      statement: "m falls back"
+      paper: "Fig. 6"
+      runs: {obstacle: sweep_a}
+      thresholds: {max_gap: 0.02}
+)";
+  std::ofstream(dir / "c.yaml") << kOther << "report:\n  part: paper\n  claims:" << good;
+  const std::vector<ClaimSpec> c = ReadClaimSpecs({(dir / "c.yaml").string()});
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].Scenario("obstacle"), "sweep_a");
+  EXPECT_EQ(c[0].Threshold("max_gap"), 0.02);
+  EXPECT_EQ(ReportPart((dir / "c.yaml").string()), "paper");
+  // Evaluated on the runs it names (the claims of both files, by id: C4 before R1).
+  std::string output;
+  ASSERT_EQ(Reflex("run " + (dir / "a.yaml").string() + " " + (dir / "c.yaml").string() +
+                       " --out " + (dir / "out").string() + kQuick,
+                   &output),
+            0)
+      << output;
+  const std::string summary = Slurp(dir / "out" / "summary.md");
+  EXPECT_NE(summary.find("| C4 | m falls back | Fig. 6 |"), std::string::npos) << summary;
+  EXPECT_LT(summary.find("| C4 |"), summary.find("| R1 |"));
+  EXPECT_NE(summary.find("needs sweep_a with the constraint at α = 0 and α > 0"),
+            std::string::npos);  // sweep_a's runs are not under the paper preset
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"max_gap: 0.02", "max_gapp: 0.02"},  // an unknown threshold
+      {"{max_gap: 0.02}", "{}"},            // a missing one
+      {"max_gap: 0.02", "max_gap: .nan"},   // not a finite number
+      {"obstacle: sweep_a", "obstacel: sweep_a"},
+      {"m_falls_back_near_obstacle", "m_falls_back"},  // no such computation
+      {"paper: \"Fig. 6\"", "papr: \"Fig. 6\""},
+  };
+  const std::vector<std::string> expected = {
+      "thresholds.max_gapp: not a threshold of m_falls_back_near_obstacle",
+      "thresholds.max_gap: missing",
+      "thresholds.max_gap: expected a finite number",
+      "runs.obstacel: not a role of m_falls_back_near_obstacle",
+      "check: 'm_falls_back' is not a claim computation (expected one of alpha_optimum",
+      "report.claims[0].papr: unknown key",
+  };
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    std::string text = good;
+    text.replace(text.find(bad[i].first), bad[i].first.size(), bad[i].second);
+    const fs::path file = dir / ("bad" + std::to_string(i) + ".yaml");
+    std::ofstream(file) << kOther << "report:\n  claims:" << text;
+    EXPECT_EQ(Reflex("validate " + file.string(), &output), 2) << i << output;
+    EXPECT_NE(output.find(file.string() + ":"), std::string::npos) << output;
+    EXPECT_NE(output.find(expected[i]), std::string::npos) << i << ": " << output;
+    EXPECT_EQ(Reflex("run " + file.string() + " --out " + (dir / "bad_out").string(), &output), 2);
+    EXPECT_FALSE(fs::exists(dir / "bad_out"));
+  }
+  // The same id in two files.
+  std::string twice = kOther;
+  twice.replace(twice.find("name: sweep_b"), 13, "name: twice");
+  std::ofstream(dir / "twice.yaml") << twice << "report:\n  claims:" << good;
+  EXPECT_EQ(Reflex("run " + (dir / "c.yaml").string() + " " + (dir / "twice.yaml").string() +
+                       " --out " + (dir / "bad_out").string(),
+                   &output),
+            2);
+  EXPECT_NE(output.find("claim C4 is also defined at"), std::string::npos) << output;
+  EXPECT_FALSE(fs::exists(dir / "bad_out"));
 }
 
 // summary.md from the claims to the table of all runs (no wall time in them for these runs).
