@@ -726,6 +726,8 @@ std::string Text(const std::string& file, const YAML::Node& map, const char* key
 // The claims of one scenario file's `report:` section (none without one).
 std::vector<ClaimSpec> ReadFile(const std::string& file) {
   std::vector<ClaimSpec> specs;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) return specs;  // e.g. a scenario from a string
   YAML::Node root;
   try {
     root = YAML::LoadFile(file);

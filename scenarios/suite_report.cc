@@ -606,7 +606,14 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
     h << "<figcaption><b>Paper:</b> " << Html(f.paper) << "<br><b>Reflex:</b> " << Html(f.reading)
       << "<br>Claims: ";
     for (std::size_t k = 0; k < f.claims.size(); ++k) {
-      h << (k ? ", " : "") << "<a href=\"#" << f.claims[k] << "\">" << f.claims[k] << "</a>";
+      const bool evaluated = std::any_of(claims.begin(), claims.end(),
+                                         [&](const Claim& c) { return c.id == f.claims[k]; });
+      h << (k ? ", " : "");
+      if (evaluated) {
+        h << "<a href=\"#" << f.claims[k] << "\">" << f.claims[k] << "</a>";
+      } else {  // its scenario file was not run: no row in the claims table
+        h << f.claims[k] << " (not evaluated)";
+      }
     }
     h << ". Runs: ";
     for (std::size_t k = 0; k < f.scenarios.size(); ++k) {

@@ -84,7 +84,10 @@ for _ in $(seq 100); do [ -S "$tmp/munge/munge.sock" ] && break; sleep 0.1; done
 
 # slurm.conf: this host as controller and the one node, its real CPU count and memory.
 host=$(hostname -s)
-read -r cpus memory < <(slurmd -C | sed -n 's/.*CPUs=\([0-9]*\).*RealMemory=\([0-9]*\).*/\1 \2/p')
+read -r cpus memory < <(slurmd -C 2>/dev/null |
+  sed -n 's/.*CPUs=\([0-9]*\).*RealMemory=\([0-9]*\).*/\1 \2/p') || true
+cpus=${cpus:-$(nproc)}
+memory=${memory:-1000}
 ctld_port=$(free_port)
 slurmd_port=$(free_port)
 while [ "$slurmd_port" = "$ctld_port" ]; do slurmd_port=$(free_port); done
