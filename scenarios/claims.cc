@@ -723,6 +723,56 @@ std::string Text(const std::string& file, const YAML::Node& map, const char* key
   return v.Scalar();
 }
 
+std::optional<ParetoSpec> ParetoOf(const std::string& file, const YAML::Node& report) {
+  const YAML::Node p = report["pareto"];
+  if (!p) return std::nullopt;
+  const std::string path = "report.pareto";
+  if (!p.IsMap()) throw InputError(Place(file, p) + ": error: " + path + ": expected a mapping");
+  for (const auto& kv : p) {
+    const std::string key = kv.first.as<std::string>();
+    if (key != "merit" && key != "singularity_of" && key != "strict" && key != "chosen" &&
+        key != "chosen_label" && key != "paper_lines") {
+      throw InputError(Place(file, kv.first) + ": error: " + path + "." + key +
+                       ": unknown key (expected merit, singularity_of, strict, chosen, "
+                       "chosen_label, paper_lines)");
+    }
+  }
+  ParetoSpec spec;
+  const std::string merit = Text(file, p, "merit", path);
+  if (merit != "peak_m" && merit != "m_at_singularity") {
+    throw InputError(Place(file, p["merit"]) + ": error: " + path +
+                     ".merit: expected peak_m or m_at_singularity");
+  }
+  spec.singularity = merit == "m_at_singularity";
+  if (spec.singularity) spec.singularity_of = Text(file, p, "singularity_of", path);
+  spec.strict = Text(file, p, "strict", path);
+  spec.chosen = Text(file, p, "chosen", path);
+  spec.chosen_label = Text(file, p, "chosen_label", path);
+  for (const char* key : {"strict", "chosen"}) {
+    const std::string v = p[key].Scalar();
+    if (v.find('/') == std::string::npos || v.find("{alpha}") == std::string::npos) {
+      throw InputError(Place(file, p[key]) + ": error: " + path + "." + key +
+                       ": expected SCENARIO/RUN with {alpha}, e.g. paper_s2_alpha/alpha_{alpha}");
+    }
+  }
+  if (const YAML::Node lines = p["paper_lines"]) {
+    if (!lines.IsSequence()) {
+      throw InputError(Place(file, lines) + ": error: " + path +
+                       ".paper_lines: expected a list of {value, label}");
+    }
+    for (const YAML::Node& l : lines) {
+      double v = 0.0;
+      if (!l.IsMap() || !l["value"] || !YAML::convert<double>::decode(l["value"], v) ||
+          !std::isfinite(v)) {
+        throw InputError(Place(file, l) + ": error: " + path +
+                         ".paper_lines: expected {value: NUMBER, label: TEXT}");
+      }
+      spec.paper_lines.push_back({v, Text(file, l, "label", path + ".paper_lines")});
+    }
+  }
+  return spec;
+}
+
 // The claims of one scenario file's `report:` section (none without one).
 std::vector<ClaimSpec> ReadFile(const std::string& file) {
   std::vector<ClaimSpec> specs;
@@ -743,9 +793,9 @@ std::vector<ClaimSpec> ReadFile(const std::string& file) {
   }
   for (const auto& kv : report) {
     const std::string key = kv.first.as<std::string>();
-    if (key != "claims" && key != "part") {
+    if (key != "claims" && key != "part" && key != "pareto") {
       throw InputError(Place(file, kv.first) + ": error: report." + key +
-                       ": unknown key (expected claims or part)");
+                       ": unknown key (expected claims, part or pareto)");
     }
   }
   if (const YAML::Node part = report["part"]) {
@@ -755,6 +805,7 @@ std::vector<ClaimSpec> ReadFile(const std::string& file) {
                        "reflex (Reflex's own scenarios)");
     }
   }
+  (void)ParetoOf(file, report);  // checked here, read by ReadParetoSpec
   const YAML::Node claims = report["claims"];
   if (!claims) return specs;
   if (!claims.IsSequence()) {
@@ -923,6 +974,14 @@ std::string ReportPart(const std::string& file) {
   } catch (const std::exception&) {
   }
   return "reflex";
+}
+
+std::optional<ParetoSpec> ReadParetoSpec(const std::string& file) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) return std::nullopt;
+  const YAML::Node root = YAML::LoadFile(file);
+  if (!root.IsMap() || !root["report"] || !root["report"].IsMap()) return std::nullopt;
+  return ParetoOf(file, root["report"]);
 }
 
 std::vector<Claim> EvaluateClaims(const std::vector<RunOutcome>& all,

@@ -29,7 +29,9 @@
 /// reports the fallback that let it in.
 
 #include <map>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "scenarios/runner.h"
@@ -84,6 +86,18 @@ std::vector<ClaimSpec> ReadClaimSpecs(const std::vector<std::string>& files);
 
 /// A scenario file's `report.part` ("paper" or "reflex"; "reflex" when not given).
 std::string ReportPart(const std::string& file);
+
+/// A relaxation sweep's Pareto plot, from its file's `report.pareto` (scenarios/README.md):
+/// the figure of merit against the largest deviations, with the named strict and chosen runs
+/// ("SCENARIO/RUN" with {alpha} for each α of the sweep) and the paper's values as lines.
+struct ParetoSpec {
+  bool singularity = false;    ///< merit: m_at_singularity (else peak_m).
+  std::string singularity_of;  ///< "SCENARIO/RUN" whose minimum of m sets the time.
+  std::string strict, chosen, chosen_label;
+  std::vector<std::pair<double, std::string>> paper_lines;
+};
+/// The file's `report.pareto`, or nothing. @throws reflex::InputError as ReadClaimSpecs.
+std::optional<ParetoSpec> ReadParetoSpec(const std::string& file);
 
 /// The presets, in table order.
 inline const char* const kPresets[] = {"paper", "reflex"};

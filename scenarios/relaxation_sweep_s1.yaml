@@ -31,3 +31,12 @@ output:
   key_frames: false
 report:
   part: paper  # in the report's part on the paper's reproduction
+  # The Pareto plot (relaxation_pareto.png): the peak of m against the largest deviations, with
+  # the strict and the chosen runs of each α of the sweep and the paper's value.
+  pareto:
+    merit: peak_m
+    strict: paper_s1_relaxed/preset_reflex-alpha_{alpha}-relaxation_off
+    chosen: paper_s1_relaxed/preset_reflex-alpha_{alpha}-relaxation_on
+    chosen_label: the defaults (paper_s1_relaxed)
+    paper_lines:
+      - {value: 0.96, label: "paper: 0.96 relaxed (deviation not given)"}

@@ -31,3 +31,14 @@ output:
   key_frames: false
 report:
   part: paper  # in the report's part on the paper's reproduction
+  # The Pareto plot (relaxation_pareto.png): m at the time of the strict α = 0 run's minimum (near
+  # the singularity) against the largest deviations, as in claim C7.
+  pareto:
+    merit: m_at_singularity
+    singularity_of: paper_s2_alpha/preset_reflex-alpha_0
+    strict: paper_s2_alpha/preset_reflex-alpha_{alpha}
+    chosen: paper_s2_relaxed/preset_reflex-alpha_{alpha}
+    chosen_label: the defaults (paper_s2_relaxed)
+    paper_lines:
+      - {value: 0.82, label: "paper: 0.82 at α = 15000"}
+      - {value: 0.93, label: "paper: 0.93 at α = 90000"}

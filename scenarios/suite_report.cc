@@ -242,7 +242,7 @@ const RunOutcome* FindRun(const std::vector<RunOutcome>& all, const std::string&
   return nullptr;
 }
 
-// The sensitivity sweeps of the relaxation (relaxation_sweep_s1/_s2): the figure of merit
+// The sensitivity sweeps of the relaxation (their files' report.pareto): the figure of merit
 // against the largest position and orientation deviation, one marker per run, the Pareto front
 // of each α as a line, the strict run(s) and the chosen defaults (paper_s*_relaxed, reflex
 // preset) as their own markers, and the paper's reported values as horizontal lines (the paper
@@ -250,13 +250,21 @@ const RunOutcome* FindRun(const std::vector<RunOutcome>& all, const std::string&
 // run's minimum (near the singularity), as in claims C6 and C7.
 std::vector<std::string> WriteParetoPlot(const std::vector<RunOutcome>& all,
                                          const std::vector<const RunOutcome*>& runs,
-                                         const fs::path& dir) {
+                                         const ParetoSpec& spec, const fs::path& dir) {
   if (runs.empty()) return {};
   const std::string name = runs.front()->scenario.name;
-  const bool s1 = name == "relaxation_sweep_s1";
+  const bool s1 = !spec.singularity;
+  // "SCENARIO/RUN" with {alpha} replaced.
+  auto find = [&](std::string ref, const std::string& alpha) -> const RunOutcome* {
+    for (std::size_t at = ref.find("{alpha}"); at != std::string::npos; at = ref.find("{alpha}"))
+      ref.replace(at, 7, alpha);
+    const std::size_t slash = ref.find('/');
+    if (slash == std::string::npos) return nullptr;
+    return FindRun(all, ref.substr(0, slash), ref.substr(slash + 1));
+  };
   double t_sing = 0.0;
   if (!s1) {
-    const RunOutcome* zero = FindRun(all, "paper_s2_alpha", "preset_reflex-alpha_0");
+    const RunOutcome* zero = find(spec.singularity_of, "");
     if (zero == nullptr) return {};
     t_sing = zero->summary.time_of_min_m;
   }
@@ -309,12 +317,8 @@ std::vector<std::string> WriteParetoPlot(const std::vector<RunOutcome>& all,
       p.series.push_back(std::move(all_points));
       p.series.push_back(std::move(front));
       const std::string a = Format("%g", alpha);
-      const RunOutcome* strict =
-          s1 ? FindRun(all, "paper_s1_relaxed", "preset_reflex-alpha_" + a + "-relaxation_off")
-             : FindRun(all, "paper_s2_alpha", "preset_reflex-alpha_" + a);
-      const RunOutcome* chosen =
-          s1 ? FindRun(all, "paper_s1_relaxed", "preset_reflex-alpha_" + a + "-relaxation_on")
-             : FindRun(all, "paper_s2_relaxed", "preset_reflex-alpha_" + a);
+      const RunOutcome* strict = find(spec.strict, a);
+      const RunOutcome* chosen = find(spec.chosen, a);
       if (strict != nullptr) {
         p.series.push_back({"α = " + a + ", strict",
                             {deviation(*strict)},
@@ -324,7 +328,7 @@ std::vector<std::string> WriteParetoPlot(const std::vector<RunOutcome>& all,
                             2.5});
       }
       if (chosen != nullptr) {
-        p.series.push_back({"α = " + a + ", the defaults (paper_s" + (s1 ? "1" : "2") + "_relaxed)",
+        p.series.push_back({"α = " + a + ", " + spec.chosen_label,
                             {deviation(*chosen)},
                             {merit(*chosen)},
                             render::PlotColor(0.85, 0.1, 0.1),
@@ -332,14 +336,9 @@ std::vector<std::string> WriteParetoPlot(const std::vector<RunOutcome>& all,
                             2.5});
       }
     }
-    if (s1) {
-      p.lines.push_back({0.96, "paper: 0.96 relaxed (deviation not given)", false,
-                         render::PlotStyle::kDashed, render::PlotColor(0.4, 0.4, 0.4)});
-    } else {
-      p.lines.push_back({0.82, "paper: 0.82 at α = 15000", false, render::PlotStyle::kDashed,
-                         render::PlotColor(0.4, 0.4, 0.4)});
-      p.lines.push_back({0.93, "paper: 0.93 at α = 90000", false, render::PlotStyle::kDashed,
-                         render::PlotColor(0.4, 0.4, 0.4)});
+    for (const auto& [value, label] : spec.paper_lines) {
+      p.lines.push_back(
+          {value, label, false, render::PlotStyle::kDashed, render::PlotColor(0.4, 0.4, 0.4)});
     }
     grid.panels.push_back(std::move(p));
   }
@@ -481,8 +480,9 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
       for (const std::string& name : *names) {
         if (groups[name].empty()) continue;
         sweep_plots[name] = WriteSweepPlots(groups[name], out / name);
-        if (name.rfind("relaxation_sweep_", 0) == 0) {
-          for (const std::string& stem : WriteParetoPlot(all, groups[name], out / name)) {
+        if (const std::optional<ParetoSpec> pareto =
+                ReadParetoSpec(groups[name].front()->scenario.source)) {
+          for (const std::string& stem : WriteParetoPlot(all, groups[name], *pareto, out / name)) {
             sweep_plots[name].push_back(stem);
           }
         }

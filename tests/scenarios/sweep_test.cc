@@ -307,6 +307,25 @@ TEST(ClaimSpecTest, TheReportSectionIsReadAndCheckedBeforeAnythingRuns) {
     EXPECT_EQ(Reflex("run " + file.string() + " --out " + (dir / "bad_out").string(), &output), 2);
     EXPECT_FALSE(fs::exists(dir / "bad_out"));
   }
+  // The Pareto plot's section (report.pareto) is checked the same way.
+  std::ofstream(dir / "pareto.yaml") << kOther << "report:\n  pareto: {merit: best}\n";
+  EXPECT_EQ(Reflex("validate " + (dir / "pareto.yaml").string(), &output), 2) << output;
+  EXPECT_NE(output.find("report.pareto.merit: expected peak_m or m_at_singularity"),
+            std::string::npos)
+      << output;
+  std::ofstream(dir / "pareto2.yaml") << kOther
+                                      << "report:\n  pareto:\n    merit: peak_m\n    strict: a/b\n"
+                                         "    chosen: \"a/{alpha}\"\n    chosen_label: x\n";
+  EXPECT_EQ(Reflex("validate " + (dir / "pareto2.yaml").string(), &output), 2) << output;
+  EXPECT_NE(output.find("report.pareto.strict: expected SCENARIO/RUN with {alpha}"),
+            std::string::npos)
+      << output;
+  const std::optional<ParetoSpec> pareto =
+      ReadParetoSpec(fs::path(REFLEX_SCENARIO_DIR) / "relaxation_sweep_s2.yaml");
+  ASSERT_TRUE(pareto.has_value());
+  EXPECT_TRUE(pareto->singularity);
+  EXPECT_EQ(pareto->singularity_of, "paper_s2_alpha/preset_reflex-alpha_0");
+  EXPECT_EQ(pareto->paper_lines.size(), 2u);
   // The same id in two files.
   std::string twice = kOther;
   twice.replace(twice.find("name: sweep_b"), 13, "name: twice");
