@@ -8,8 +8,9 @@
 /// timing.json, and unless disabled the plots
 /// (manipulability, distance, path, joints, solver; PNG and SVG), the key frames (PNG) and, when
 /// WantsVideo(), video.mp4 (scenarios/video_encoder.h; without ffmpeg, or when it fails, a note
-/// instead: RunOutcome::notes, summary.json's "notes"), and the marker file `.reflex-run` that
-/// says Reflex made the folder. summary.json is written last, with "video" and "notes".
+/// instead: RunOutcome::notes, summary.json's "notes"), record.yaml (what `reflex report` merges,
+/// scenarios/run_record.h) and the marker file `.reflex-run` that says Reflex made the folder.
+/// summary.json is written last, with "video" and "notes".
 ///
 /// How the folders change (the output folder holds exactly what the new summary lists):
 ///  1. At the start, the leftovers of a killed Reflex (hidden `.<run>.partial-<pid>` folders and
