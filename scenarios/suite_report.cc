@@ -242,7 +242,7 @@ const RunOutcome* FindRun(const std::vector<RunOutcome>& all, const std::string&
   return nullptr;
 }
 
-// The sensitivity sweeps of the relaxation (relaxation_sweep_s1/_s2): the figure of merit
+// The sensitivity sweeps of the relaxation (their files' report.pareto): the figure of merit
 // against the largest position and orientation deviation, one marker per run, the Pareto front
 // of each α as a line, the strict run(s) and the chosen defaults (paper_s*_relaxed, reflex
 // preset) as their own markers, and the paper's reported values as horizontal lines (the paper
@@ -250,13 +250,21 @@ const RunOutcome* FindRun(const std::vector<RunOutcome>& all, const std::string&
 // run's minimum (near the singularity), as in claims C6 and C7.
 std::vector<std::string> WriteParetoPlot(const std::vector<RunOutcome>& all,
                                          const std::vector<const RunOutcome*>& runs,
-                                         const fs::path& dir) {
+                                         const ParetoSpec& spec, const fs::path& dir) {
   if (runs.empty()) return {};
   const std::string name = runs.front()->scenario.name;
-  const bool s1 = name == "relaxation_sweep_s1";
+  const bool s1 = !spec.singularity;
+  // "SCENARIO/RUN" with {alpha} replaced.
+  auto find = [&](std::string ref, const std::string& alpha) -> const RunOutcome* {
+    for (std::size_t at = ref.find("{alpha}"); at != std::string::npos; at = ref.find("{alpha}"))
+      ref.replace(at, 7, alpha);
+    const std::size_t slash = ref.find('/');
+    if (slash == std::string::npos) return nullptr;
+    return FindRun(all, ref.substr(0, slash), ref.substr(slash + 1));
+  };
   double t_sing = 0.0;
   if (!s1) {
-    const RunOutcome* zero = FindRun(all, "paper_s2_alpha", "preset_reflex-alpha_0");
+    const RunOutcome* zero = find(spec.singularity_of, "");
     if (zero == nullptr) return {};
     t_sing = zero->summary.time_of_min_m;
   }
@@ -309,12 +317,8 @@ std::vector<std::string> WriteParetoPlot(const std::vector<RunOutcome>& all,
       p.series.push_back(std::move(all_points));
       p.series.push_back(std::move(front));
       const std::string a = Format("%g", alpha);
-      const RunOutcome* strict =
-          s1 ? FindRun(all, "paper_s1_relaxed", "preset_reflex-alpha_" + a + "-relaxation_off")
-             : FindRun(all, "paper_s2_alpha", "preset_reflex-alpha_" + a);
-      const RunOutcome* chosen =
-          s1 ? FindRun(all, "paper_s1_relaxed", "preset_reflex-alpha_" + a + "-relaxation_on")
-             : FindRun(all, "paper_s2_relaxed", "preset_reflex-alpha_" + a);
+      const RunOutcome* strict = find(spec.strict, a);
+      const RunOutcome* chosen = find(spec.chosen, a);
       if (strict != nullptr) {
         p.series.push_back({"α = " + a + ", strict",
                             {deviation(*strict)},
@@ -324,7 +328,7 @@ std::vector<std::string> WriteParetoPlot(const std::vector<RunOutcome>& all,
                             2.5});
       }
       if (chosen != nullptr) {
-        p.series.push_back({"α = " + a + ", the defaults (paper_s" + (s1 ? "1" : "2") + "_relaxed)",
+        p.series.push_back({"α = " + a + ", " + spec.chosen_label,
                             {deviation(*chosen)},
                             {merit(*chosen)},
                             render::PlotColor(0.85, 0.1, 0.1),
@@ -332,14 +336,9 @@ std::vector<std::string> WriteParetoPlot(const std::vector<RunOutcome>& all,
                             2.5});
       }
     }
-    if (s1) {
-      p.lines.push_back({0.96, "paper: 0.96 relaxed (deviation not given)", false,
-                         render::PlotStyle::kDashed, render::PlotColor(0.4, 0.4, 0.4)});
-    } else {
-      p.lines.push_back({0.82, "paper: 0.82 at α = 15000", false, render::PlotStyle::kDashed,
-                         render::PlotColor(0.4, 0.4, 0.4)});
-      p.lines.push_back({0.93, "paper: 0.93 at α = 90000", false, render::PlotStyle::kDashed,
-                         render::PlotColor(0.4, 0.4, 0.4)});
+    for (const auto& [value, label] : spec.paper_lines) {
+      p.lines.push_back(
+          {value, label, false, render::PlotStyle::kDashed, render::PlotColor(0.4, 0.4, 0.4)});
     }
     grid.panels.push_back(std::move(p));
   }
@@ -425,7 +424,7 @@ std::string ScenarioDescription(const std::vector<RunOutcome>& all, const engine
 }
 
 void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, double elapsed_s,
-                      bool images, bool plots) {
+                      bool images, bool plots, int merged_from) {
   const std::vector<Claim> claims = EvaluateClaims(all);
   // Outcomes: every run that did not complete is listed first, FAILED ones by name.
   int failed = 0, stopped = 0;
@@ -456,6 +455,15 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
                              std::to_string(failed) + " failed), " + Format("%.1f", simulated) +
                              " s simulated";
 
+  double run_wall = 0.0;  // the runs' own simulation wall times
+  for (const RunOutcome& o : all) run_wall += o.wall_s;
+  const std::string wall = merged_from > 0
+                               ? ", merged by `reflex report` from " + std::to_string(merged_from) +
+                                     " folder" + (merged_from == 1 ? "" : "s") + " in " +
+                                     Format("%.1f", elapsed_s) + " s (the runs' simulations took " +
+                                     Format("%.1f", run_wall) + " s of wall time)"
+                               : " in " + Format("%.1f", elapsed_s) + " s of wall time";
+
   // Group the runs by scenario (file order); the paper's scenarios first, then Reflex's own.
   std::vector<std::string> paper_names, own_names;
   std::map<std::string, std::vector<const RunOutcome*>> groups, listed;
@@ -472,8 +480,9 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
       for (const std::string& name : *names) {
         if (groups[name].empty()) continue;
         sweep_plots[name] = WriteSweepPlots(groups[name], out / name);
-        if (name.rfind("relaxation_sweep_", 0) == 0) {
-          for (const std::string& stem : WriteParetoPlot(all, groups[name], out / name)) {
+        if (const std::optional<ParetoSpec> pareto =
+                ReadParetoSpec(groups[name].front()->scenario.source)) {
+          for (const std::string& stem : WriteParetoPlot(all, groups[name], *pareto, out / name)) {
             sweep_plots[name].push_back(stem);
           }
         }
@@ -503,7 +512,7 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
   // summary.md
   std::ostringstream md;
   md << "# Reflex suite summary\n\n"
-     << counts << " in " << Format("%.1f", elapsed_s) << " s of wall time.\n\n"
+     << counts << wall << ".\n\n"
      << failures_md << notes_md << (failures_md.empty() && notes_md.empty() ? "" : "\n")
      << "## The paper's claims\n\n"
      << "Each claim is a test on the runs (scenarios/claims.h), evaluated once per controller "
@@ -536,8 +545,8 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
     << ".thumbs img{width:32%;vertical-align:top}.holds{color:#070}.not{color:#b00}"
     << "figure{margin:1em 0 2em 0}figcaption{font-size:14px;max-width:1100px}"
     << "nav ol{margin:.2em 0}details{margin:.5em 0}</style></head><body>\n"
-    << "<h1>Reflex suite report</h1>\n<p>" << counts << " in " << Format("%.1f", elapsed_s)
-    << " s. Method: Dufour and Suleiman, <i>On Integrating Manipulability Index into Inverse "
+    << "<h1>Reflex suite report</h1>\n<p>" << counts << wall
+    << ". Method: Dufour and Suleiman, <i>On Integrating Manipulability Index into Inverse "
        "Kinematics Solver</i>, reproduced on Baxter's left arm. Summary as Markdown: "
        "<a href=\"summary.md\">summary.md</a>.</p>\n"
     << (failures_html.empty() ? "" : "<ul class=\"not\">" + failures_html + "</ul>\n")
@@ -597,7 +606,14 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
     h << "<figcaption><b>Paper:</b> " << Html(f.paper) << "<br><b>Reflex:</b> " << Html(f.reading)
       << "<br>Claims: ";
     for (std::size_t k = 0; k < f.claims.size(); ++k) {
-      h << (k ? ", " : "") << "<a href=\"#" << f.claims[k] << "\">" << f.claims[k] << "</a>";
+      const bool evaluated = std::any_of(claims.begin(), claims.end(),
+                                         [&](const Claim& c) { return c.id == f.claims[k]; });
+      h << (k ? ", " : "");
+      if (evaluated) {
+        h << "<a href=\"#" << f.claims[k] << "\">" << f.claims[k] << "</a>";
+      } else {  // its scenario file was not run: no row in the claims table
+        h << f.claims[k] << " (not evaluated)";
+      }
     }
     h << ". Runs: ";
     for (std::size_t k = 0; k < f.scenarios.size(); ++k) {
@@ -694,9 +710,6 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
   world::WriteFileAtomically(out / "report.html", h.str());
 }
 
-bool IsPaperScenario(const engine::Scenario& s) {
-  return s.family == "paper_scenario_1" || s.family == "paper_scenario_2" ||
-         s.family == "relaxation_sweep";
-}
+bool IsPaperScenario(const engine::Scenario& s) { return ReportPart(s.source) == "paper"; }
 
 }  // namespace reflex::suite
