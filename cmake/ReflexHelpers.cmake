@@ -74,24 +74,124 @@ function(reflex_path_definitions target)
   target_compile_options(${target} PRIVATE "$<$<COMPILE_LANGUAGE:CXX>:SHELL:-include ${stem}.h>")
 endfunction()
 
-# reflex_add_library(name SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
-# Creates target reflex_<name> with alias reflex::<name>; headers are included as
-# "<folder>/<file>.h" from the repository root.
-function(reflex_add_library name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
-  add_library(reflex_${name} ${ARG_SOURCES})
-  add_library(reflex::${name} ALIAS reflex_${name})
-  target_include_directories(reflex_${name} PUBLIC ${PROJECT_SOURCE_DIR})
-  target_link_libraries(reflex_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
-  reflex_target_defaults(reflex_${name})
+# ---- Include paths: one staging folder per source folder ---------------------------------------
+# No target has the repository root on its include path. Each source folder F (ik, ik/qp, world,
+# world/collision, engine, ...) gets a staging folder <build>/reflex_include/<F as identifier>/
+# that holds F/<header>.h as symbolic links to F's own headers (not its subfolders'), so that
+# `#include "F/x.h"` works exactly where F's staging folder is on the include path: in F's own
+# targets and in the targets that link one of them (PUBLIC). Anything else fails to compile. The
+# direction of the allowed includes is checked by tests/setup/layering_check.cmake.
+
+# reflex_folder_include_dir(<var> [EXCLUDE header...]): the staging folder of the current source
+# folder (made once per configure); EXCLUDE leaves headers out (ik/errors.h has a target of its own).
+function(reflex_folder_include_dir var)
+  cmake_parse_arguments(ARG "" "" "EXCLUDE" ${ARGN})
+  file(RELATIVE_PATH folder ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  string(MAKE_C_IDENTIFIER "${folder}" id)
+  set(dir ${PROJECT_BINARY_DIR}/reflex_include/${id})
+  get_property(done GLOBAL PROPERTY REFLEX_STAGED_${id})
+  if(NOT done)
+    set_property(GLOBAL PROPERTY REFLEX_STAGED_${id} TRUE)
+    # The folder's headers, and those of its subfolders that are not targets of their own (no
+    # CMakeLists.txt of their own, e.g. ik/constraints/ is part of reflex::ik; ik/qp/ is not).
+    file(GLOB_RECURSE all_headers RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS
+      ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
+    set(headers "")
+    foreach(h IN LISTS all_headers)
+      get_filename_component(sub "${h}" DIRECTORY)
+      set(own TRUE)
+      while(sub)
+        if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+          set(own FALSE)
+        endif()
+        get_filename_component(sub "${sub}" DIRECTORY)
+      endwhile()
+      if(own)
+        list(APPEND headers ${h})
+      endif()
+    endforeach()
+    if(ARG_EXCLUDE)
+      list(REMOVE_ITEM headers ${ARG_EXCLUDE})
+    endif()
+    file(REMOVE_RECURSE ${dir})
+    file(MAKE_DIRECTORY ${dir}/${folder})
+    foreach(h IN LISTS headers)
+      get_filename_component(sub "${dir}/${folder}/${h}" DIRECTORY)
+      file(MAKE_DIRECTORY ${sub})
+      file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/${h} ${dir}/${folder}/${h} SYMBOLIC)
+    endforeach()
+    set_property(GLOBAL PROPERTY REFLEX_STAGED_HEADERS_${id} "${headers}")
+  endif()
+  set(${var} ${dir} PARENT_SCOPE)
 endfunction()
 
-# reflex_add_executable(name SOURCES ... [DEPS ...])
+# reflex_add_library(name SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...] [INSTALL <component>])
+# Creates target reflex_<name> with aliases reflex::<name> and Reflex::<name>; headers are
+# included as "<folder>/<file>.h" through the folder's staging folder (above). INSTALL puts the
+# library and its folder's headers into the package (component <component>, see
+# cmake/ReflexPackage.cmake) as Reflex::<name>.
+function(reflex_add_library name)
+  cmake_parse_arguments(ARG "" "INSTALL" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(reflex_${name} ${ARG_SOURCES})
+  add_library(reflex::${name} ALIAS reflex_${name})
+  add_library(Reflex::${name} ALIAS reflex_${name})
+  reflex_folder_include_dir(staging)
+  target_include_directories(reflex_${name} PUBLIC $<BUILD_INTERFACE:${staging}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(reflex_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  reflex_target_defaults(reflex_${name})
+  if(ARG_INSTALL)
+    reflex_install_target(reflex_${name} ${ARG_INSTALL})
+  endif()
+endfunction()
+
+# reflex_install_target(<target> <component>): installs <target> (exported as Reflex::<name>,
+# reflex_<name> -> <name>) and the headers of the current folder into the package component.
+function(reflex_install_target target component)
+  string(REGEX REPLACE "^reflex_" "" export_name "${target}")
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${export_name})
+  install(TARGETS ${target} EXPORT Reflex_${component}
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  file(RELATIVE_PATH folder ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  string(MAKE_C_IDENTIFIER "${folder}" id)
+  get_property(headers GLOBAL PROPERTY REFLEX_STAGED_HEADERS_${id})
+  get_property(installed GLOBAL PROPERTY REFLEX_INSTALLED_HEADERS_${id})
+  if(headers AND NOT installed)
+    set_property(GLOBAL PROPERTY REFLEX_INSTALLED_HEADERS_${id} TRUE)
+    foreach(h IN LISTS headers)
+      get_filename_component(sub "${folder}/${h}" DIRECTORY)
+      install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/${h} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${sub})
+    endforeach()
+  endif()
+  set_property(GLOBAL APPEND PROPERTY REFLEX_INSTALLED_COMPONENTS ${component})
+endfunction()
+
+# reflex_add_executable(name SOURCES ... [DEPS ...]): sees its own folder's headers and those of
+# what it links.
 function(reflex_add_executable name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+  file(RELATIVE_PATH folder ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  if(folder MATCHES "^(tests|benchmarks)(/|$)")
+    reflex_tests_include_dir(staging)
+  else()
+    reflex_folder_include_dir(staging)
+  endif()
+  target_include_directories(${name} PRIVATE ${staging})
   reflex_target_defaults(${name})
+endfunction()
+
+# reflex_tests_include_dir(<var>): the staging folder of tests/ (a link to the whole folder), for
+# the helpers the tests, fuzz targets and benchmarks share (tests/alloc_counter.h, ...).
+function(reflex_tests_include_dir var)
+  set(dir ${PROJECT_BINARY_DIR}/reflex_include/tests)
+  if(NOT EXISTS ${dir}/tests)
+    file(MAKE_DIRECTORY ${dir})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/tests ${dir}/tests SYMBOLIC)
+  endif()
+  set(${var} ${dir} PARENT_SCOPE)
 endfunction()
 
 # reflex_add_test(name SOURCES ... [DEPS ...] [LABELS ...])
@@ -100,6 +200,8 @@ function(reflex_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  reflex_tests_include_dir(staging)
+  target_include_directories(${name} PRIVATE ${staging})
   reflex_path_definitions(${name} REFLEX_ASSET_DIR "${PROJECT_SOURCE_DIR}/assets")
   reflex_target_defaults(${name})
   if(NOT ARG_LABELS)
@@ -118,6 +220,8 @@ function(reflex_add_benchmark name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} benchmark::benchmark benchmark::benchmark_main)
+  reflex_tests_include_dir(staging)
+  target_include_directories(${name} PRIVATE ${staging})
   reflex_path_definitions(${name} REFLEX_ASSET_DIR "${PROJECT_SOURCE_DIR}/assets")
   reflex_target_defaults(${name})
 endfunction()
@@ -158,7 +262,8 @@ function(reflex_missing_message var)
     list(JOIN what ", " what)
     set(text "missing dependencies: ${what}. Install them with `apt-get install ${packages}` "
       "(./reflex.sh installs what each of its commands needs), or switch off the part that "
-      "needs them (-DREFLEX_BUILD_TESTS=OFF, -DREFLEX_BUILD_BENCHMARKS=OFF).")
+      "needs them (-DREFLEX_BUILD_TESTS=OFF, -DREFLEX_BUILD_BENCHMARKS=OFF, "
+      "-DREFLEX_BUILD_SCENARIOS=OFF, ... -DREFLEX_BUILD_WORLD=OFF: ik alone needs Eigen only).")
     string(CONCAT text ${text})
   endif()
   set(${var} "${text}" PARENT_SCOPE)

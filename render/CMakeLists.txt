@@ -1,7 +1,8 @@
 # reflex::render: headless rendering of a world state (render/scene.h) through OSMesa with the
 # legacy fixed-function OpenGL pipeline, PNG files through libpng, tolerant image comparison,
-# and the reflex_render CLI. It depends on world/robot_model.h (the RobotModel types) and Eigen
-# only, never on ik/ or engine/ (ik/errors.h is a header-only exception definition).
+# and the reflex_render CLI. It depends on world/robot_model.h (the RobotModel types), Eigen and
+# reflex::errors (ik/errors.h) only, never on the rest of ik/ nor on engine/
+# (tests/setup/layering_check.cmake checks the includes).
 #
 # Debian packages: libosmesa6-dev (OSMesa and its GL headers, GL/gl.h through mesa-common-dev)
 # and libpng-dev. libOSMesa exports the whole GL API itself, so libGL is NOT linked (linking
@@ -24,11 +25,13 @@ reflex_add_library(render
   PUBLIC_DEPS
     Eigen3::Eigen
     reflex::world
+    reflex::errors
   PRIVATE_DEPS
     PkgConfig::OSMESA
     PNG::PNG
     Freetype::Freetype
     Fontconfig::Fontconfig
+  INSTALL render
 )
 
 # The CLI: renders the Baxter URDF at given joint angles to a PNG. The target is
@@ -43,17 +46,21 @@ reflex_path_definitions(reflex_render_cli
 
 # reflex::plot: line plots of number series (render/plot.h) as PNG and SVG through PLplot's cairo
 # drivers. A target of its own, so that plotting needs neither OSMesa nor the world library: it
-# depends on Eigen and the header ik/errors.h only. PLplot is linked PRIVATE (its C header
-# defines lower-case macros such as plline and must not leak).
+# depends on Eigen and reflex::errors only. PLplot is linked PRIVATE (its C header defines
+# lower-case macros such as plline and must not leak). Only the scenario suite uses it: it is
+# built with the scenarios (REFLEX_BUILD_SCENARIOS) and is not part of the package.
 #
 # Debian packages: libplplot-dev (plplot.pc) and plplot-driver-cairo (pngcairo, svgcairo); the
 # text is drawn with fontconfig's "sans", DejaVu Sans from fonts-dejavu-core.
-reflex_find_pkg_config(PLPLOT plplot libplplot-dev)
-reflex_add_library(plot
-  SOURCES
-    plot.cc
-  PUBLIC_DEPS
-    Eigen3::Eigen
-  PRIVATE_DEPS
-    PkgConfig::PLPLOT
-)
+if(REFLEX_BUILD_SCENARIOS)
+  reflex_find_pkg_config(PLPLOT plplot libplplot-dev)
+  reflex_add_library(plot
+    SOURCES
+      plot.cc
+    PUBLIC_DEPS
+      Eigen3::Eigen
+      reflex::errors
+    PRIVATE_DEPS
+      PkgConfig::PLPLOT
+  )
+endif()

@@ -25,9 +25,12 @@ reflex_add_library(plant
     series_elastic_plant.cc
   PUBLIC_DEPS
     Eigen3::Eigen
+    reflex::ik
+    reflex::errors
   PRIVATE_DEPS
     SUNDIALS::cvode_shared
     SUNDIALS::nvecserial_shared
     SUNDIALS::sunmatrixdense_shared
     SUNDIALS::sunlinsoldense_shared
+  INSTALL engine
 )

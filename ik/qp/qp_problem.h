@@ -131,8 +131,9 @@ struct QpProblemView {
 
 namespace internal {
 
-/// Shared by QpProblem::Validate (with a message) and QpSolver::Solve (error == nullptr, so
-/// that no string, hence no heap memory, is touched).
+/// The body of QpProblem::Validate. QpSolver::Solve does not call it: it runs its own fused
+/// checks of these conditions on a QpProblemView (QpSolver::InputIsValid and
+/// PrepareConstraints in qp_solver.cc), which touch no string.
 inline bool ValidateQpProblem(const QpProblem& p, std::string* error) {
   auto fail = [error](const std::string& what) {
     if (error != nullptr) *error = what;

@@ -7,4 +7,4 @@ reflex_add_test(reflex_obstacles_test SOURCES obstacles_test.cc
 # Counts heap allocations, including Bullet's own (btAlignedAllocSetCustom), so it needs Bullet's
 # headers: the private interface target of world/collision.
 reflex_add_test(reflex_collision_alloc_test SOURCES collision_alloc_test.cc
-  DEPS reflex::collision reflex_bullet_float64 LABELS unit)
+  DEPS reflex::collision Reflex::bullet_float64 LABELS unit)

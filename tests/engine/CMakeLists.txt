@@ -13,7 +13,7 @@ reflex_add_test(reflex_property_test SOURCES property_test.cc DEPS reflex::engin
 # Counts heap allocations in Simulator::Step (operator new, and Bullet's allocator: it needs
 # Bullet's headers, the private interface target of world/collision).
 reflex_add_test(reflex_simulator_alloc_test SOURCES simulator_alloc_test.cc
-  DEPS reflex::engine reflex_bullet_float64 LABELS unit)
+  DEPS reflex::engine Reflex::bullet_float64 LABELS unit)
 
 # The records as files: timeseries.csv, obstacles.csv and joint_events.csv read back with an
 # RFC 4180 reader (0, 1, 16, 17, 4096 obstacles, hostile names); joint-limit events.

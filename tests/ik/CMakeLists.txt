@@ -17,7 +17,8 @@ reflex_add_test(reflex_kdl_crosscheck_test SOURCES kdl_crosscheck_test.cc
 
 # The control tick must not allocate: the ik sources are compiled again here with Eigen's
 # runtime malloc guard, which changes Eigen's inline code, so the library built without the macro
-# cannot be reused.
+# cannot be reused. The ik headers come through reflex::world (which links reflex::ik); the
+# objects compiled here come first on the link line, so none of libreflex_ik's is used.
 reflex_add_test(reflex_ik_no_malloc_test
   SOURCES no_malloc_test.cc ${PROJECT_SOURCE_DIR}/ik/kinematic_chain.cc
     ${PROJECT_SOURCE_DIR}/ik/manipulability.cc ${PROJECT_SOURCE_DIR}/ik/ik_controller.cc
@@ -27,4 +28,3 @@ reflex_add_test(reflex_ik_no_malloc_test
 target_compile_definitions(reflex_ik_no_malloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 # Eigen's allocation check is an eigen_assert: arm it in Release builds too.
 target_compile_options(reflex_ik_no_malloc_test PRIVATE -UNDEBUG)
-target_include_directories(reflex_ik_no_malloc_test PRIVATE ${PROJECT_SOURCE_DIR})

@@ -12,7 +12,6 @@ target_include_directories(qp_alglib_test SYSTEM PRIVATE ${ALGLIB_INCLUDE_DIRS})
 # unbounded by construction, with ALGLIB as the oracle of the optimal value.
 reflex_add_test(qp_ill_conditioned_test SOURCES qp_ill_conditioned_test.cc DEPS reflex::qp
                 ${ALGLIB_LIB} LABELS unit)
-target_include_directories(qp_ill_conditioned_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_include_directories(qp_ill_conditioned_test SYSTEM PRIVATE ${ALGLIB_INCLUDE_DIRS})
 
 # The no-allocation test compiles the solver source itself with EIGEN_RUNTIME_NO_MALLOC (the
@@ -23,15 +22,15 @@ reflex_add_test(qp_no_malloc_test
   SOURCES qp_no_malloc_test.cc ${PROJECT_SOURCE_DIR}/ik/qp/qp_solver.cc
   DEPS Eigen3::Eigen
   LABELS unit)
-target_include_directories(qp_no_malloc_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_include_directories(qp_no_malloc_test PRIVATE
+  $<TARGET_PROPERTY:reflex_qp,INTERFACE_INCLUDE_DIRECTORIES>
+  $<TARGET_PROPERTY:reflex_errors,INTERFACE_INCLUDE_DIRECTORIES>)
 target_compile_definitions(qp_no_malloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_compile_options(qp_no_malloc_test PRIVATE -UNDEBUG)
 
 reflex_add_test(qp_file_test SOURCES qp_file_test.cc DEPS reflex::qp_file LABELS unit)
-target_include_directories(qp_file_test PRIVATE ${PROJECT_SOURCE_DIR})
 
 reflex_add_test(qp_replay_test SOURCES qp_replay_test.cc DEPS reflex::qp_file LABELS unit)
-target_include_directories(qp_replay_test PRIVATE ${PROJECT_SOURCE_DIR})
 reflex_path_definitions(qp_replay_test
   REFLEX_QP_REPLAY "$<TARGET_FILE:reflex_qp_replay>")
 add_dependencies(qp_replay_test reflex_qp_replay)
@@ -41,5 +40,4 @@ add_dependencies(qp_replay_test reflex_qp_replay)
 # scales the count (default 1.0, 0.2 under AddressSanitizer); see the top of the source.
 reflex_add_test(qp_campaign_test SOURCES qp_campaign_test.cc
                 DEPS reflex::qp reflex::qp_file ${ALGLIB_LIB} LABELS property)
-target_include_directories(qp_campaign_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_include_directories(qp_campaign_test SYSTEM PRIVATE ${ALGLIB_INCLUDE_DIRS})

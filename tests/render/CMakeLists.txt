@@ -9,6 +9,8 @@ set(REFLEX_SNAPSHOT_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/snapshot_failures)
 
 add_library(reflex_render_snapshot_cases STATIC snapshot_cases.cc)
 target_link_libraries(reflex_render_snapshot_cases PUBLIC reflex::render reflex::world)
+reflex_tests_include_dir(tests_staging)
+target_include_directories(reflex_render_snapshot_cases PUBLIC ${tests_staging})
 reflex_path_definitions(reflex_render_snapshot_cases
   REFLEX_ASSET_DIR "${PROJECT_SOURCE_DIR}/assets"
   REFLEX_SNAPSHOT_DIR "${REFLEX_SNAPSHOT_DIR}"

@@ -2,19 +2,11 @@
 # distance queries turned into ik::CollisionRow. Bullet's double-precision build (the
 # "-float64" libraries of Debian's libbullet-dev) is found by hand, included as SYSTEM so its own
 # warnings stay out of -Werror, and linked PRIVATE so its headers never reach dependents.
-find_path(BULLET_FLOAT64_INCLUDE_DIR btBulletCollisionCommon.h PATH_SUFFIXES bullet)
-find_library(BULLET_FLOAT64_COLLISION_LIBRARY BulletCollision-float64)
-find_library(BULLET_FLOAT64_LINEARMATH_LIBRARY LinearMath-float64)
-if(NOT BULLET_FLOAT64_INCLUDE_DIR OR NOT BULLET_FLOAT64_COLLISION_LIBRARY
-   OR NOT BULLET_FLOAT64_LINEARMATH_LIBRARY)
+# The finding is cmake/ReflexBulletFloat64.cmake, which the installed package config runs too:
+# it makes the imported target Reflex::bullet_float64.
+include(ReflexBulletFloat64)
+if(NOT REFLEX_BULLET_FLOAT64_FOUND)
   reflex_missing("Bullet (double precision)" libbullet-dev)
-endif()
-if(NOT TARGET reflex_bullet_float64)
-  add_library(reflex_bullet_float64 INTERFACE)
-  target_include_directories(reflex_bullet_float64 SYSTEM INTERFACE ${BULLET_FLOAT64_INCLUDE_DIR})
-  target_compile_definitions(reflex_bullet_float64 INTERFACE BT_USE_DOUBLE_PRECISION)
-  target_link_libraries(reflex_bullet_float64 INTERFACE ${BULLET_FLOAT64_COLLISION_LIBRARY}
-    ${BULLET_FLOAT64_LINEARMATH_LIBRARY})
 endif()
 
 reflex_add_library(collision
@@ -26,5 +18,6 @@ reflex_add_library(collision
     reflex::ik
     reflex::world
   PRIVATE_DEPS
-    reflex_bullet_float64
+    Reflex::bullet_float64
+  INSTALL collision
 )
