@@ -17,16 +17,25 @@ function(run what)
 endfunction()
 
 run("cmake --install" ${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
-foreach(expected lib/cmake/Reflex/ReflexConfig.cmake lib/cmake/Reflex/ReflexConfigVersion.cmake
-        lib/cmake/Reflex/Reflex-ik-targets.cmake include/ik/ik_controller.h include/ik/errors.h
-        include/ik/qp/qp_solver.h include/world/urdf_loader.h include/engine/simulator.h
-        include/render/renderer.h lib/libreflex_ik.a lib/libreflex_world.a)
+foreach(expected include/ik/ik_controller.h include/ik/errors.h include/ik/qp/qp_solver.h
+        include/world/urdf_loader.h include/world/collision/collision_world.h
+        include/engine/simulator.h include/engine/plant/plant.h include/render/renderer.h)
   if(NOT EXISTS "${prefix}/${expected}")
     message(FATAL_ERROR "cmake --install did not install ${expected} into ${prefix}")
   endif()
 endforeach()
+# The library folder is lib/ or, with a /usr prefix at configure time, lib/<multiarch>/.
+foreach(expected cmake/Reflex/ReflexConfig.cmake cmake/Reflex/ReflexConfigVersion.cmake
+        cmake/Reflex/Reflex-ik-targets.cmake cmake/Reflex/Reflex-render-targets.cmake
+        libreflex_ik.a libreflex_qp.a libreflex_world.a libreflex_collision.a libreflex_plant.a
+        libreflex_engine.a libreflex_render.a)
+  file(GLOB_RECURSE found "${prefix}/lib*/${expected}")
+  if(NOT found)
+    message(FATAL_ERROR "cmake --install did not install ${expected} into ${prefix}/lib")
+  endif()
+endforeach()
 # Nothing of the tree the package was built in may leak into it (it would not work elsewhere).
-file(GLOB_RECURSE cmake_files "${prefix}/lib/cmake/*.cmake")
+file(GLOB_RECURSE cmake_files "${prefix}/*.cmake")
 foreach(f IN LISTS cmake_files)
   file(READ "${f}" text)
   foreach(tree "${SOURCE_DIR}" "${BUILD_DIR}")
@@ -38,7 +47,8 @@ foreach(f IN LISTS cmake_files)
 endforeach()
 # Only what was built as a library is installed: no test, scenario or render CLI library.
 foreach(unexpected libreflex_suite.a libreflex_scenario.a libreflex_render_command.a)
-  if(EXISTS "${prefix}/lib/${unexpected}")
+  file(GLOB_RECURSE found "${prefix}/*${unexpected}")
+  if(found)
     message(FATAL_ERROR "the package holds ${unexpected}")
   endif()
 endforeach()
@@ -52,14 +62,17 @@ endif()
 run("configuring examples/track_step" ${CMAKE_COMMAND} -S "${SOURCE_DIR}/examples/track_step"
   -B "${WORK_DIR}/example" ${args})
 run("building examples/track_step" ${CMAKE_COMMAND} --build "${WORK_DIR}/example")
-# The example's compile lines see the installed headers, never the source tree.
+# The example's compile lines see the installed headers, never the source tree's folders nor the
+# build tree's staging folders (the prefix itself is inside the build tree).
 file(GLOB_RECURSE flags_files "${WORK_DIR}/example/*flags.make")
 foreach(f IN LISTS flags_files)
   file(READ "${f}" text)
-  string(FIND "${text}" "${SOURCE_DIR}/" at)
-  if(NOT at EQUAL -1)
-    message(FATAL_ERROR "${f} names the source tree:\n${text}")
-  endif()
+  foreach(tree "${SOURCE_DIR}/ik" "${SOURCE_DIR}/world" "${BUILD_DIR}/reflex_include")
+    string(FIND "${text}" "${tree}" at)
+    if(NOT at EQUAL -1)
+      message(FATAL_ERROR "${f} names ${tree}:\n${text}")
+    endif()
+  endforeach()
 endforeach()
 run("track_step" "${WORK_DIR}/example/track_step" "${SOURCE_DIR}/assets/baxter/baxter.urdf" base
   left_hand)
