@@ -6,10 +6,19 @@
 /// and what to output. The scenario files (YAML, scenarios/*.yaml) are parsed into this struct
 /// by scenarios/scenario_loader.h; the Simulator (engine/simulator.h) runs it.
 ///
+/// A Scenario is a description (plain values, copyable, comparable): the Simulator builds the
+/// live objects from it (the collision world and its obstacles, the plant, the controller). An
+/// obstacle's motion law is kept by name and parameters (MotionSpec, written back by
+/// `reflex run --dump-config`) beside an immutable prototype of the law built from them, which
+/// the Simulator clones into its world.
+///
 /// Units: SI throughout (m, s, rad, N·m). Frames: positions and velocities in the chain base B.
 
+#include <array>
 #include <map>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -54,6 +63,13 @@ enum class PlantKind {
   kRigid,          ///< Rigid-body arm under joint velocity servos (CVODE).
   kSeriesElastic,  ///< Series-elastic joints (CVODE).
 };
+/// The plants' names in scenario files and records: the one list (ToString and the loader's
+/// plant registry, scenarios/loader/registry.h, both read it).
+inline constexpr std::array<std::pair<PlantKind, const char*>, 3> kPlantNames = {{
+    {PlantKind::kKinematic, "kinematic"},
+    {PlantKind::kRigid, "rigid"},
+    {PlantKind::kSeriesElastic, "series_elastic"},
+}};
 const char* ToString(PlantKind kind);
 
 /// A fault injected into the loop, for the reliability tests.
@@ -69,8 +85,81 @@ struct FaultSpec {
   int ticks = 1;      ///< Number of ticks affected (not used by kObstacleJump).
   int obstacle = 0;   ///< Index into Scenario::obstacles (kObstacleJump).
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< Displacement [m] (kObstacleJump).
+  bool operator==(const FaultSpec& o) const {
+    return kind == o.kind && time == o.time && ticks == o.ticks && obstacle == o.obstacle &&
+           offset == o.offset;
+  }
 };
+/// The faults' names in scenario files and records: the one list (ToString and the loader's
+/// fault registry, scenarios/loader/registry.h, both read it).
+inline constexpr std::array<std::pair<FaultSpec::Kind, const char*>, 4> kFaultNames = {{
+    {FaultSpec::Kind::kNonFiniteMeasurement, "nan_measurement"},
+    {FaultSpec::Kind::kFrozenSensor, "frozen_sensor"},
+    {FaultSpec::Kind::kQpIterationLimit, "qp_iteration_limit"},
+    {FaultSpec::Kind::kObstacleJump, "obstacle_jump"},
+}};
 const char* ToString(FaultSpec::Kind kind);
+
+/// One parameter of a motion law as the scenario file gives it: numbers (one for a scalar, three
+/// for a vector, any count for a list of times), a text (a link name, an interpolation) or a
+/// list of points.
+struct MotionParam {
+  std::string key;
+  std::vector<double> numbers;
+  std::string text;
+  std::vector<Eigen::Vector3d> points;
+  bool operator==(const MotionParam& o) const {
+    return key == o.key && numbers == o.numbers && text == o.text && points == o.points;
+  }
+};
+
+/// A motion law by name and parameters (every parameter of the law, defaults filled, in the
+/// order of its registry entry: scenarios/loader/registry.h). `type` is empty for a law that
+/// code built directly (tests, benchmarks): such a spec cannot be written back out.
+struct MotionSpec {
+  std::string type;
+  std::vector<MotionParam> params;
+  const MotionParam* Find(const std::string& key) const {
+    for (const MotionParam& p : params) {
+      if (p.key == key) return &p;
+    }
+    return nullptr;
+  }
+  bool operator==(const MotionSpec& o) const { return type == o.type && params == o.params; }
+};
+
+/// One spherical obstacle of a scenario: its name, radius, colour and motion law (MotionSpec and
+/// the immutable prototype built from it; Build() gives the Simulator a live copy).
+class ObstacleSpec {
+ public:
+  /// @throws std::exception (reflex::InputError) as world::SphereObstacle's constructor.
+  ObstacleSpec(std::string name, double radius, std::unique_ptr<world::MotionLaw> law,
+               const Eigen::Vector4d& rgba = Eigen::Vector4d(0.9, 0.2, 0.2, 1.0),
+               MotionSpec spec = {});
+
+  const std::string& name() const { return name_; }
+  double radius() const { return radius_; }
+  const Eigen::Vector4d& rgba() const { return rgba_; }
+  const MotionSpec& spec() const { return spec_; }
+  const world::MotionLaw& motion() const { return *law_; }
+  /// The obstacle's centre at time t, from the prototype law (before any Advance()).
+  world::MotionState StateAt(double t) const { return law_->Evaluate(t); }
+  /// A live obstacle with its own copy of the law.
+  world::SphereObstacle Build() const;
+
+  /// Same name, radius, colour and motion spec (the prototypes are built from the specs).
+  bool operator==(const ObstacleSpec& o) const {
+    return name_ == o.name_ && radius_ == o.radius_ && rgba_ == o.rgba_ && spec_ == o.spec_ &&
+           !spec_.type.empty();
+  }
+
+ private:
+  std::string name_;
+  double radius_ = 0.0;
+  Eigen::Vector4d rgba_;
+  MotionSpec spec_;
+  std::shared_ptr<const world::MotionLaw> law_;
+};
 
 /// What the scenario asks to be drawn (by the scenario programs; the Simulator ignores it).
 struct OutputSpec {
@@ -109,6 +198,9 @@ struct Scenario {
   std::string tip_link = "left_hand";
   /// Joints off the chain (the other arm, head_pan) by name, held at these angles.
   std::map<std::string, double> fixed_joints;
+  /// The stored manipulability reference m_max was read from (resolved like urdf; "" when code
+  /// set m_max directly).
+  std::string manipulability_reference;
   /// m_max for the normalised index (from the stored manipulability reference); > 0.
   double m_max = 0.0;
 
@@ -117,7 +209,7 @@ struct Scenario {
   PathSpec path;
   double duration = 5.0;  ///< Simulated time [s].
 
-  std::vector<world::SphereObstacle> obstacles;
+  std::vector<ObstacleSpec> obstacles;
   bool self_collision = false;  ///< Also keep the arm away from the robot's other bodies.
 
   /// The controller preset the options started from ("paper" or "reflex", controller.preset).

@@ -74,29 +74,29 @@ std::unique_ptr<Plant> MakePlant(const Scenario& s, const ik::ChainDescription& 
 }  // namespace
 
 const char* ToString(PlantKind kind) {
-  switch (kind) {
-    case PlantKind::kKinematic:
-      return "kinematic";
-    case PlantKind::kRigid:
-      return "rigid";
-    case PlantKind::kSeriesElastic:
-      return "series_elastic";
+  for (const auto& [k, name] : kPlantNames) {
+    if (k == kind) return name;
   }
   return "?";
 }
 
 const char* ToString(FaultSpec::Kind kind) {
-  switch (kind) {
-    case FaultSpec::Kind::kNonFiniteMeasurement:
-      return "nan_measurement";
-    case FaultSpec::Kind::kFrozenSensor:
-      return "frozen_sensor";
-    case FaultSpec::Kind::kQpIterationLimit:
-      return "qp_iteration_limit";
-    case FaultSpec::Kind::kObstacleJump:
-      return "obstacle_jump";
+  for (const auto& [k, name] : kFaultNames) {
+    if (k == kind) return name;
   }
   return "?";
+}
+
+ObstacleSpec::ObstacleSpec(std::string name, double radius, std::unique_ptr<world::MotionLaw> law,
+                           const Eigen::Vector4d& rgba, MotionSpec spec)
+    : name_(std::move(name)), radius_(radius), rgba_(rgba), spec_(std::move(spec)) {
+  // The live obstacle's checks (name, radius, colour, the law's Validate()), once, here.
+  world::SphereObstacle check(name_, radius_, law ? law->Clone() : nullptr, rgba_);
+  law_ = std::move(law);
+}
+
+world::SphereObstacle ObstacleSpec::Build() const {
+  return world::SphereObstacle(name_, radius_, law_->Clone(), rgba_);
 }
 
 Simulator::Simulator(const Scenario& scenario) : Simulator(scenario, true) {}
@@ -345,7 +345,7 @@ void Simulator::BuildWorld() {
     throw ScenarioError(source, "robot", std::string(e.what()) + "; expected a usable robot");
   }
   for (std::size_t o = 0; o < scenario_.obstacles.size(); ++o) {
-    world::SphereObstacle obstacle = scenario_.obstacles[o];
+    world::SphereObstacle obstacle = scenario_.obstacles[o].Build();
     for (const FaultSpec& f : scenario_.faults) {
       if (f.kind == FaultSpec::Kind::kObstacleJump && f.obstacle == static_cast<int>(o)) {
         obstacle = world::SphereObstacle(

@@ -6,7 +6,8 @@ reflex_add_executable(reflex_track SOURCES track_main.cc
   DEPS reflex::ik reflex::world reflex::qp_file)
 
 # reflex::scenario: the scenario file loader (YAML -> engine::Scenario, validation, sweeps).
-reflex_add_library(scenario SOURCES description.cc scenario_loader.cc
+reflex_add_library(scenario SOURCES description.cc scenario_loader.cc loader/reader.cc
+    loader/registry.cc loader/sweeps.cc loader/writer.cc
   PUBLIC_DEPS reflex::engine reflex::plant reflex::collision reflex::ik
   PRIVATE_DEPS yaml-cpp reflex::world)
 

@@ -18,6 +18,7 @@
 #include "scenarios/runner.h"
 #include "scenarios/scenario_loader.h"
 #include "scenarios/suite_report.h"
+#include "world/atomic_file.h"
 
 namespace reflex::suite {
 namespace {
@@ -27,7 +28,7 @@ namespace fs = std::filesystem;
 void Usage(const std::string& program, bool family) {
   std::printf(
       "usage: %s%s [--out DIR] [--jobs N] [--no-images] [--no-plots] [--quiet]\n"
-      "           [--progress auto|bar|lines]\n"
+      "           [--progress auto|bar|lines] [--dump-config DIR]\n"
       "       %s validate FILE...\n"
       "       %s list [DIR]\n\n"
       "Runs closed-loop scenarios of the Baxter arm (scenario files: YAML, see\n"
@@ -46,6 +47,8 @@ void Usage(const std::string& program, bool family) {
       "  --progress P  auto (default): a progress bar under the run lines (runs done, failed,\n"
       "                elapsed, time left) when standard output is a terminal, plain lines\n"
       "                otherwise; bar or lines to choose\n"
+      "  --dump-config DIR  run nothing: write every resolved run (all defaults filled in) as\n"
+      "                DIR/<scenario>/<run>.yaml, a scenario file that loads back to that run\n"
       "  validate      check the files as `run` would (schema, ranges, sweeps, names) and run\n"
       "                nothing: one line per file, its first error with FILE:LINE:COL\n"
       "  list [DIR]    list the scenario files of DIR (default: the scenarios folder)\n\n"
@@ -173,6 +176,34 @@ int Validate(std::vector<std::string> files, const std::vector<std::string>& def
   return bad > 0 ? 2 : 0;
 }
 
+// reflex run --dump-config DIR FILE...: every resolved run written as DIR/<scenario>/<run>.yaml
+// (scenario::DumpScenario: each loads back to the same run); nothing runs. Every text is made
+// before the first file is written, and each file is written atomically.
+int DumpConfigs(const std::vector<engine::Scenario>& runs, const fs::path& dir, bool quiet) {
+  std::vector<std::pair<fs::path, std::string>> files;
+  for (const engine::Scenario& s : runs) {
+    files.emplace_back(dir / s.name / (s.run + ".yaml"), scenario::DumpScenario(s));
+  }
+  try {
+    for (const auto& [path, text] : files) {
+      std::error_code ec;
+      fs::create_directories(path.parent_path(), ec);
+      if (ec) {
+        throw InputError(path.parent_path().string() + ": error: cannot create the folder (" +
+                         ec.message() + "); choose another folder with --dump-config");
+      }
+      world::WriteFileAtomically(path, text);
+    }
+  } catch (const std::exception& e) {
+    throw OutputError(e.what());
+  }
+  if (!quiet) {
+    std::printf("reflex: wrote %zu resolved run%s under %s (nothing was run)\n", files.size(),
+                files.size() == 1 ? "" : "s", dir.string().c_str());
+  }
+  return 0;
+}
+
 int Execute(const std::vector<std::string>& args, const std::string& program,
             const std::vector<std::string>& default_files) {
   const bool family = !default_files.empty();
@@ -205,6 +236,7 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
   }
   RunOptions options;
   std::vector<std::string> files;
+  fs::path dump_dir;  // --dump-config: write the resolved runs there instead of running them
   for (; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&]() -> std::string {
@@ -225,6 +257,13 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
         throw InputError("--jobs " + v + ": expected a whole number in [1, 256]");
       }
       options.jobs = static_cast<int>(jobs);
+    } else if (a == "--dump-config") {
+      dump_dir = value();
+      if (dump_dir.empty()) {
+        throw InputError(
+            "--dump-config: expected a folder name, found ''; e.g. --dump-config "
+            "out/config");
+      }
     } else if (a == "--no-images") {
       options.images = false;
     } else if (a == "--no-plots") {
@@ -266,6 +305,7 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
       runs.push_back(std::move(s));
     }
   }
+  if (!dump_dir.empty()) return DumpConfigs(runs, dump_dir, options.quiet);
   std::error_code ec;
   const bool out_existed = fs::exists(options.out, ec);
   try {

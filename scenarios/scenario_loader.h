@@ -84,4 +84,13 @@ std::vector<engine::Scenario> LoadScenarioFromString(const std::string& text,
                                                      const std::string& source_name,
                                                      const std::string& base_dir);
 
+/// One resolved run as a scenario file (`reflex run --dump-config`): every key the loader reads,
+/// defaults filled in (controller.preset and every controller option, relaxation.t_final, the
+/// plant's and the output's options), file paths absolute, `run: NAME` for the run's name. Loading
+/// the text gives the same run (tests/scenarios/dump_config_test.cc) and dumping that again gives
+/// the same bytes.
+/// @throws std::exception (reflex::InputError) for a run built by code rather than read from a
+/// file (an obstacle's motion law without a registered type, no manipulability reference file).
+std::string DumpScenario(const engine::Scenario& scenario);
+
 }  // namespace reflex::scenario

@@ -5,6 +5,16 @@ reflex_add_test(reflex_scenario_loader_test SOURCES scenario_loader_test.cc
 reflex_path_definitions(reflex_scenario_loader_test
   REFLEX_SCENARIO_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
+# The scenario writer (reflex run --dump-config): every run of every scenarios/*.yaml file loads
+# back to the same run and dumps byte-identically; every motion law and fault round-trips; the
+# registry drives the loader's messages and the schema document; the command's files and exits.
+reflex_add_test(reflex_dump_config_test SOURCES dump_config_test.cc DEPS reflex::scenario yaml-cpp
+  LABELS unit)
+reflex_path_definitions(reflex_dump_config_test
+  REFLEX_COMMAND "$<TARGET_FILE:reflex>"
+  REFLEX_SCENARIO_DIR "${PROJECT_SOURCE_DIR}/scenarios")
+add_dependencies(reflex_dump_config_test reflex)
+
 # The runner and the reflex command: determinism across thread counts, atomic run folders, the
 # key frame rendered twice, bad input refused; run outcomes and exit codes, SIGINT/SIGTERM, a
 # killed run's leftovers, reruns, colliding names, a full disk (a tmpfs when run as root) and
