@@ -142,6 +142,10 @@ class ObstacleSpec {
   const Eigen::Vector4d& rgba() const { return rgba_; }
   const MotionSpec& spec() const { return spec_; }
   const world::MotionLaw& motion() const { return *law_; }
+  /// A live obstacle's description (its law cloned; the spec empty: code-built, not dumpable).
+  explicit ObstacleSpec(const world::SphereObstacle& live)
+      : ObstacleSpec(live.name(), live.radius(), live.motion().Clone(), live.rgba()) {}
+
   /// The obstacle's centre at time t, from the prototype law (before any Advance()).
   world::MotionState StateAt(double t) const { return law_->Evaluate(t); }
   /// A live obstacle with its own copy of the law.

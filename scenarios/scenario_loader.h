@@ -2,7 +2,13 @@
 
 /// @file
 /// Reads a scenario file (YAML, scenarios/*.yaml) into engine::Scenario structs: it validates the
-/// whole file before anything runs and expands its sweeps into one Scenario per run.
+/// whole file before anything runs and expands its sweeps into one Scenario per run; and writes a
+/// resolved run back out (DumpScenario, `reflex run --dump-config`).
+///
+/// Parts: scenarios/loader/reader.h (the YAML reader with positions, typed reads, hostile-input
+/// bounds), one reader per schema section in scenario_loader.cc, scenarios/loader/sweeps.h (sweep
+/// expansion and run names), scenarios/loader/registry.h (motion laws, plants, faults and presets
+/// by name, each with doc, keys, reader and writer) and scenarios/loader/writer.cc.
 ///
 /// Errors. Every problem throws one exception whose message has the form
 ///   `FILE:LINE:COL: error: KEY.PATH: what was found; expected …`
@@ -38,7 +44,9 @@
 /// obstacle and offset and takes no ticks, the other types take no obstacle or offset.
 /// controller.relaxation.t_final defaults to the last waypoint's time, or duration without
 /// waypoints. output.frame_times must lie in [0, duration]; name must be a file-name-safe
-/// identifier ([A-Za-z0-9_.-]).
+/// identifier ([A-Za-z0-9_.-]). `run` names the single run of a file without sweeps (default
+/// "default"; refused with sweeps). `report` (claims and metric thresholds) is read by the suite
+/// report, not by the loader: it is accepted and ignored here.
 ///
 /// Sweeps. Any scalar field may hold a list of values instead (`alpha: [0, 1000, 5000]`); a
 /// vector field (q, offset, centre, …) is swept by a list of vectors, and `positions` of a

@@ -146,8 +146,8 @@ const std::vector<world::SphereObstacle>& CachedNearObstacles() {
 
 Scenario TickScenario(PlantKind plant, int far) {
   Scenario s = LiftScenario(plant, 5.0);
-  s.obstacles = CachedNearObstacles();
-  for (world::SphereObstacle& o : FarObstacles(far)) s.obstacles.push_back(std::move(o));
+  s.obstacles.assign(CachedNearObstacles().begin(), CachedNearObstacles().end());
+  for (const world::SphereObstacle& o : FarObstacles(far)) s.obstacles.emplace_back(o);
   return s;
 }
 

@@ -300,12 +300,24 @@ TEST(DumpConfigTest, TheSchemaDocumentNamesEveryRegisteredPart) {
   std::stringstream doc;
   doc << in.rdbuf();
   const std::string text = doc.str();
-  for (const auto& law : loader::MotionLaws()) {
-    EXPECT_NE(text.find("`" + law.name + "`"), std::string::npos) << law.name;
-    for (const auto& p : law.params) {
-      EXPECT_NE(text.find("`" + p.key + "`"), std::string::npos) << law.name << "." << p.key;
+  // One table row per motion law, naming each of its parameters, and no row for another law.
+  std::size_t rows = 0;
+  for (std::size_t at = text.find("\n| `"); at != std::string::npos;
+       at = text.find("\n| `", at + 1)) {
+    const std::string row = text.substr(at + 1, text.find('\n', at + 1) - at - 1);
+    const std::string name = row.substr(3, row.find('`', 3) - 3);
+    const loader::MotionLawEntry* law = loader::FindMotionLaw(name);
+    if (law == nullptr) continue;  // a row of another table
+    ++rows;
+    for (const auto& p : law->params) {
+      EXPECT_NE(row.find("`" + p.key + "`"), std::string::npos) << law->name << "." << p.key;
+      if (!p.required && p.kind != loader::ParamKind::kChoice) {
+        EXPECT_NE(row.find("`" + p.key + "` = "), std::string::npos)
+            << law->name << "." << p.key << ": the default is not given";
+      }
     }
   }
+  EXPECT_EQ(rows, loader::MotionLaws().size());
   for (const auto& p : loader::Plants()) {
     EXPECT_NE(text.find(std::string("`") + engine::ToString(p.kind) + "`"), std::string::npos);
   }
