@@ -146,7 +146,7 @@ const std::vector<world::SphereObstacle>& CachedNearObstacles() {
 
 Scenario TickScenario(PlantKind plant, int far) {
   Scenario s = LiftScenario(plant, 5.0);
-  s.obstacles.assign(CachedNearObstacles().begin(), CachedNearObstacles().end());
+  for (const world::SphereObstacle& o : CachedNearObstacles()) s.obstacles.emplace_back(o);
   for (const world::SphereObstacle& o : FarObstacles(far)) s.obstacles.emplace_back(o);
   return s;
 }
@@ -206,7 +206,7 @@ class ComposedLoop {
         controller_(chain_, ControllerOptionsOf(s)),
         data_(chain_.MakeData()),
         monitor_data_(chain_.MakeData()) {
-    for (const world::SphereObstacle& o : s.obstacles) world_.AddObstacle(o);
+    for (const ObstacleSpec& o : s.obstacles) world_.AddObstacle(o.Build());
     chain_.ForwardKinematics(s.q0, &data_);
     path_ = std::make_unique<ReferencePath>(data_.X_BT, s.path);
     switch (s.plant) {
@@ -495,7 +495,7 @@ void BM_FarRatio(benchmark::State& state, PlantKind plant_kind) {
 void BM_Scenario10s(benchmark::State& state, PlantKind plant_kind) {
   constexpr double kDuration = 10.0;
   Scenario s = LiftScenario(plant_kind, kDuration);
-  s.obstacles = CachedNearObstacles();
+  for (const world::SphereObstacle& o : CachedNearObstacles()) s.obstacles.emplace_back(o);
   Simulator sim(s);
   const Clock::time_point start = Clock::now();
   const std::clock_t cpu_start = std::clock();
