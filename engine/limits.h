@@ -52,6 +52,16 @@ inline constexpr double kMaxPathPosition = 1e3;
 /// 1e3 rad the angle still has 13 exact decimals.
 inline constexpr double kMaxPathRotation = 1e3;
 
+/// The bounds of the scenario file's integer and rate keys that no engine check covers (the loader
+/// reads them: scenarios/scenario_loader.cc and scenarios/loader/registry.cc), kept here beside
+/// the others so that every limit has one home.
+inline constexpr int kMaxQpIterations = 1'000'000;   ///< controller.qp.max_iterations.
+inline constexpr long kMaxCvodeSteps = 100'000'000;  ///< plant.max_steps.
+inline constexpr int kMaxFaultTicks = 1'000'000;     ///< faults[].ticks.
+inline constexpr int kMaxFilmStrip = 1000;           ///< output.film_strip (frames).
+inline constexpr int kMaxImageSize = 4096;           ///< output.width and height [pixels].
+inline constexpr double kMaxVideoFps = 1000.0;       ///< output.video_fps [frames/s].
+
 /// A scenario that breaks one of the limits above. key() is the scenario file's key it concerns
 /// (dotted, list items as `obstacles[3]`, `path.waypoints[0].rotation`, `initial.q[2]`);
 /// message() says what was found, what is expected and the fix; what() is

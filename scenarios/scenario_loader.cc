@@ -414,7 +414,7 @@ void Loader::ReadController(const Map& top, Scenario& s, Context& x) {
   }
   {
     const Map qp = Sub(ctl, "qp", {"max_iterations"});
-    Integer(qp, "max_iterations", 1, 1000000, &c.qp.max_iterations);
+    Integer(qp, "max_iterations", 1, engine::kMaxQpIterations, &c.qp.max_iterations);
   }
 }
 
@@ -605,7 +605,7 @@ void Loader::ReadPlant(const Map& top, Scenario& s) {
            Number(plant, "relative_tolerance", &o.cvode.relative_tolerance));
   Positive(o.cvode.absolute_tolerance,
            Number(plant, "absolute_tolerance", &o.cvode.absolute_tolerance));
-  Integer(plant, "max_steps", 1, 100000000, &o.cvode.max_steps);
+  Integer(plant, "max_steps", 1, engine::kMaxCvodeSteps, &o.cvode.max_steps);
   Integer(plant, "samples_per_step", 1, engine::kMaxStepSamples, &o.num_step_samples);
   Bool(plant, "joint_losses", &o.joint_losses);
   Bool(plant, "clip_to_effort_limits", &o.clip_to_effort_limits);
@@ -633,7 +633,7 @@ void Loader::ReadOutput(const Map& top, Scenario& s) {
       }
       o.frame_times.assign(times.data(), times.data() + times.size());
     }
-    Integer(out, "film_strip", 0, 1000, &o.film_strip);
+    Integer(out, "film_strip", 0, engine::kMaxFilmStrip, &o.film_strip);
     {
       std::string video;
       if (const auto w = Text(out, "video", &video, false)) {
@@ -652,8 +652,9 @@ void Loader::ReadOutput(const Map& top, Scenario& s) {
     }
     {
       const auto w = Number(out, "video_fps", &o.video_fps);
-      Check(o.video_fps > 0.0 && o.video_fps <= 1000.0, o.video_fps, w,
-            "a frame rate in (0, 1000] frames/s (to switch the video off, write video: false)");
+      Check(o.video_fps > 0.0 && o.video_fps <= engine::kMaxVideoFps, o.video_fps, w,
+            "a frame rate in (0, " + Format(engine::kMaxVideoFps) +
+                "] frames/s (to switch the video off, write video: false)");
     }
     const auto camera_where = Text(out, "camera", &o.camera);
     if (camera_where && o.camera != "front" && o.camera != "side" && o.camera != "top" &&
@@ -663,8 +664,8 @@ void Loader::ReadOutput(const Map& top, Scenario& s) {
                Suggestion(o.camera, {"front", "side", "top", "three_quarter"}) +
                "; expected one of front | side | top | three_quarter");
     }
-    Integer(out, "width", 1, 4096, &o.width);
-    Integer(out, "height", 1, 4096, &o.height);
+    Integer(out, "width", 1, engine::kMaxImageSize, &o.width);
+    Integer(out, "height", 1, engine::kMaxImageSize, &o.height);
     Bool(out, "shells", &o.show_shells);
   }
 }

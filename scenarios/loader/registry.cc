@@ -8,6 +8,7 @@
 #include <limits>
 #include <utility>
 
+#include "engine/limits.h"
 #include "ik/errors.h"
 #include "world/collision/obstacles.h"
 
@@ -234,7 +235,7 @@ void ReadTicksFault(Reader& r, const Map& fm, const std::vector<std::string>&,
              "only used by obstacle_jump; expected type, time and ticks here");
     }
   }
-  r.Integer(fm, "ticks", 1, 1000000, &fault->ticks);
+  r.Integer(fm, "ticks", 1, engine::kMaxFaultTicks, &fault->ticks);
 }
 
 void WriteTicksFault(YAML::Emitter& out, const engine::FaultSpec& f,

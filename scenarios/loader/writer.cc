@@ -174,6 +174,7 @@ std::string DumpScenario(const engine::Scenario& s) {
   Text(out, "tip", s.tip_link);
   Text(out, "manipulability_reference", Absolute(s.manipulability_reference));
   Key(out, "fixed_joints");
+  if (s.fixed_joints.empty()) out << YAML::Flow;
   out << YAML::BeginMap;
   for (const auto& [joint, value] : s.fixed_joints) {
     out << YAML::Key << YAML::DoubleQuoted << joint << YAML::Value << NumberText(value);
@@ -193,7 +194,9 @@ std::string DumpScenario(const engine::Scenario& s) {
   Key(out, "path");
   out << YAML::BeginMap;
   Key(out, "scaling") << engine::ToString(s.path.scaling);
-  Key(out, "waypoints") << YAML::BeginSeq;
+  Key(out, "waypoints");
+  if (s.path.waypoints.empty()) out << YAML::Flow;
+  out << YAML::BeginSeq;
   for (const engine::PathWaypoint& w : s.path.waypoints) {
     out << YAML::BeginMap;
     Number(out, "time", w.time);
@@ -204,7 +207,9 @@ std::string DumpScenario(const engine::Scenario& s) {
   out << YAML::EndSeq << YAML::EndMap;
 
   std::vector<std::string> obstacle_names;
-  Key(out, "obstacles") << YAML::BeginSeq;
+  Key(out, "obstacles");
+  if (s.obstacles.empty()) out << YAML::Flow;
+  out << YAML::BeginSeq;
   for (const engine::ObstacleSpec& o : s.obstacles) {
     out << YAML::BeginMap;
     Text(out, "name", o.name());
@@ -217,7 +222,9 @@ std::string DumpScenario(const engine::Scenario& s) {
   }
   out << YAML::EndSeq;
 
-  Key(out, "faults") << YAML::BeginSeq;
+  Key(out, "faults");
+  if (s.faults.empty()) out << YAML::Flow;
+  out << YAML::BeginSeq;
   for (const engine::FaultSpec& f : s.faults) {
     out << YAML::BeginMap;
     Key(out, "type") << engine::ToString(f.kind);
