@@ -18,6 +18,7 @@
 #include <sys/wait.h>
 
 #include "engine/scenario.h"
+#include "engine/simulator.h"
 #include "ik/errors.h"
 #include "scenarios/loader/registry.h"
 #include "scenarios/scenario_loader.h"
@@ -162,6 +163,42 @@ TEST(DumpConfigTest, EveryRunOfEveryScenarioFileRoundTrips) {
   EXPECT_GE(runs, 50u);
   // The suite's files exercise most motion laws; each is round-tripped below as well.
   EXPECT_GE(laws.size(), 3u);
+}
+
+// A dumped run runs the same: the records of every tick are identical (moving and stateful
+// obstacles, injected faults, a rigid plant, a sweep's runs).
+TEST(DumpConfigTest, ADumpedRunGivesTheSameRecords) {
+  for (const char* name : {"faults_injected.yaml", "moving_intruder.yaml", "moving_several.yaml",
+                           "self_collision.yaml"}) {
+    for (const engine::Scenario& run :
+         LoadScenarioFile((fs::path(REFLEX_SCENARIO_DIR) / name).string())) {
+      SCOPED_TRACE(std::string(name) + " run " + run.run);
+      const std::vector<engine::Scenario> back =
+          LoadScenarioFromString(DumpScenario(run), "dump.yaml", ".");
+      ASSERT_EQ(back.size(), 1u);
+      engine::Simulator a(run);
+      engine::Simulator b(back.front());
+      const engine::SimulationResult& ra = a.Run();
+      const engine::SimulationResult& rb = b.Run();
+      ASSERT_EQ(ra.ticks.size(), rb.ticks.size());
+      ASSERT_GT(ra.ticks.size(), 100u);
+      for (std::size_t k = 0; k < ra.ticks.size(); ++k) {
+        const engine::TickRecord& x = ra.ticks[k];
+        const engine::TickRecord& y = rb.ticks[k];
+        ASSERT_EQ(x.t, y.t) << "tick " << k;
+        ASSERT_EQ(x.q, y.q) << "tick " << k;
+        ASSERT_EQ(x.command, y.command) << "tick " << k;
+        ASSERT_EQ(x.p_ref, y.p_ref) << "tick " << k;
+        ASSERT_EQ(x.dense_min_distance, y.dense_min_distance) << "tick " << k;
+        ASSERT_EQ(x.num_obstacles, y.num_obstacles) << "tick " << k;
+        for (int o = 0; o < x.num_obstacles; ++o) {
+          ASSERT_EQ(x.obstacles[static_cast<std::size_t>(o)].p_BSo,
+                    y.obstacles[static_cast<std::size_t>(o)].p_BSo)
+              << "tick " << k << " obstacle " << o;
+        }
+      }
+    }
+  }
 }
 
 // A file that sets keys away from their defaults (every motion law, every fault kind, a rigid
