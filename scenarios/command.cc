@@ -20,6 +20,7 @@
 #include "scenarios/runner.h"
 #include "scenarios/scenario_loader.h"
 #include "scenarios/suite_report.h"
+#include "world/atomic_file.h"
 
 namespace reflex::suite {
 namespace {
@@ -30,6 +31,7 @@ void Usage(const std::string& program, bool family) {
   std::printf(
       "usage: %s%s [--out DIR] [--jobs N] [--no-images] [--no-plots] [--quiet]\n"
       "           [--progress auto|bar|lines] [--shard K/N] [--dump-qp DIR]\n"
+      "           [--dump-config DIR]\n"
       "       %s validate FILE...\n"
       "       %s report DIR... [--out OUT] [--no-images] [--no-plots] [--quiet]\n"
       "       %s list [DIR]\n\n"
@@ -49,6 +51,8 @@ void Usage(const std::string& program, bool family) {
       "  --progress P  auto (default): a progress bar under the run lines (runs done, failed,\n"
       "                elapsed, time left) when standard output is a terminal, plain lines\n"
       "                otherwise; bar or lines to choose\n"
+      "  --dump-config DIR  run nothing: write every resolved run (all defaults filled in) as\n"
+      "                DIR/<scenario>/<run>.yaml, a scenario file that loads back to that run\n"
       "  --shard K/N   run only the K-th of N parts of the expanded runs (1 <= K <= N): the\n"
       "                runs sorted by scenario file path, then in each file's expansion order,\n"
       "                the i-th (from 0) going to part i mod N + 1; the same files give the same\n"
@@ -212,6 +216,34 @@ std::vector<engine::Scenario> Shard(std::vector<engine::Scenario> runs, int k, i
   return part;
 }
 
+// reflex run --dump-config DIR FILE...: every resolved run written as DIR/<scenario>/<run>.yaml
+// (scenario::DumpScenario: each loads back to the same run); nothing runs. Every text is made
+// before the first file is written, and each file is written atomically.
+int DumpConfigs(const std::vector<engine::Scenario>& runs, const fs::path& dir, bool quiet) {
+  std::vector<std::pair<fs::path, std::string>> files;
+  for (const engine::Scenario& s : runs) {
+    files.emplace_back(dir / s.name / (s.run + ".yaml"), scenario::DumpScenario(s));
+  }
+  try {
+    for (const auto& [path, text] : files) {
+      std::error_code ec;
+      fs::create_directories(path.parent_path(), ec);
+      if (ec) {
+        throw InputError(path.parent_path().string() + ": error: cannot create the folder (" +
+                         ec.message() + "); choose another folder with --dump-config");
+      }
+      world::WriteFileAtomically(path, text);
+    }
+  } catch (const std::exception& e) {
+    throw OutputError(e.what());
+  }
+  if (!quiet) {
+    std::printf("reflex: wrote %zu resolved run%s under %s (nothing was run)\n", files.size(),
+                files.size() == 1 ? "" : "s", dir.string().c_str());
+  }
+  return 0;
+}
+
 int Execute(const std::vector<std::string>& args, const std::string& program,
             const std::vector<std::string>& default_files) {
   const bool family = !default_files.empty();
@@ -273,6 +305,7 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
   RunOptions options;
   std::vector<std::string> files;
   long shard = 0, shards = 0;
+  fs::path dump_dir;  // --dump-config: write the resolved runs there instead of running them
   for (; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&]() -> std::string {
@@ -293,6 +326,13 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
         throw InputError("--jobs " + v + ": expected a whole number in [1, 256]");
       }
       options.jobs = static_cast<int>(jobs);
+    } else if (a == "--dump-config") {
+      dump_dir = value();
+      if (dump_dir.empty()) {
+        throw InputError(
+            "--dump-config: expected a folder name, found ''; e.g. --dump-config "
+            "out/config");
+      }
     } else if (a == "--no-images") {
       options.images = false;
     } else if (a == "--no-plots") {
@@ -364,6 +404,7 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
           " runs only, so this part has none; choose N <= " + std::to_string(expanded));
     }
   }
+  if (!dump_dir.empty()) return DumpConfigs(runs, dump_dir, options.quiet);
   std::error_code ec;
   if (!options.dump_qp.empty()) {
     try {

@@ -2,7 +2,13 @@
 
 /// @file
 /// Reads a scenario file (YAML, scenarios/*.yaml) into engine::Scenario structs: it validates the
-/// whole file before anything runs and expands its sweeps into one Scenario per run.
+/// whole file before anything runs and expands its sweeps into one Scenario per run; and writes a
+/// resolved run back out (DumpScenario, `reflex run --dump-config`).
+///
+/// Parts: scenarios/loader/reader.h (the YAML reader with positions, typed reads, hostile-input
+/// bounds), one reader per schema section in scenario_loader.cc, scenarios/loader/sweeps.h (sweep
+/// expansion and run names), scenarios/loader/registry.h (motion laws, plants, faults and presets
+/// by name, each with doc, keys, reader and writer) and scenarios/loader/writer.cc.
 ///
 /// Errors. Every problem throws one exception whose message has the form
 ///   `FILE:LINE:COL: error: KEY.PATH: what was found; expected …`
@@ -38,7 +44,9 @@
 /// obstacle and offset and takes no ticks, the other types take no obstacle or offset.
 /// controller.relaxation.t_final defaults to the last waypoint's time, or duration without
 /// waypoints. output.frame_times must lie in [0, duration]; name must be a file-name-safe
-/// identifier ([A-Za-z0-9_.-]).
+/// identifier ([A-Za-z0-9_.-]). `run` names the single run of a file without sweeps (default
+/// "default"; refused with sweeps). `report` (claims and metric thresholds) is read by the suite
+/// report, not by the loader: it is accepted and ignored here.
 ///
 /// Sweeps. Any scalar field may hold a list of values instead (`alpha: [0, 1000, 5000]`); a
 /// vector field (q, offset, centre, …) is swept by a list of vectors, and `positions` of a
@@ -83,5 +91,14 @@ std::vector<engine::Scenario> LoadScenarioFile(const std::string& path);
 std::vector<engine::Scenario> LoadScenarioFromString(const std::string& text,
                                                      const std::string& source_name,
                                                      const std::string& base_dir);
+
+/// One resolved run as a scenario file (`reflex run --dump-config`): every key the loader reads,
+/// defaults filled in (controller.preset and every controller option, relaxation.t_final, the
+/// plant's and the output's options), file paths absolute, `run: NAME` for the run's name. Loading
+/// the text gives the same run (tests/scenarios/dump_config_test.cc) and dumping that again gives
+/// the same bytes.
+/// @throws std::exception (reflex::InputError) for a run built by code rather than read from a
+/// file (an obstacle's motion law without a registered type, no manipulability reference file).
+std::string DumpScenario(const engine::Scenario& scenario);
 
 }  // namespace reflex::scenario
