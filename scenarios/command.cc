@@ -85,7 +85,12 @@ void Usage(const std::string& program, bool family) {
 }
 
 int List(const std::string& dir) {
-  for (const std::string& file : ScenarioFiles(dir)) {
+  const std::vector<std::string> files = ScenarioFiles(dir);
+  if (files.empty()) {
+    throw InputError(dir + ": error: no scenario files (*.yaml) in this folder; give the folder " +
+                     "that holds them, e.g. `list scenarios`");
+  }
+  for (const std::string& file : files) {
     const std::vector<engine::Scenario> runs = scenario::LoadScenarioFile(file);
     std::printf("%-28s %3zu run%s  %s\n", runs.front().name.c_str(), runs.size(),
                 runs.size() == 1 ? " " : "s", runs.front().title.c_str());
@@ -296,11 +301,10 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
   if (command == "validate") return Validate({args.begin() + 1, args.end()}, default_files);
   if (command == "list") {
     if (i + 1 < args.size()) throw InputError("list takes at most one folder (see --help)");
-    return List(i < args.size() ? args[i]
-                                : fs::path(default_files.empty() ? std::string(REFLEX_SCENARIO_DIR)
-                                                                 : default_files.front())
-                                      .parent_path()
-                                      .string());
+    // Default: the repository's scenarios folder, or the folder of the family's files.
+    return List(i < args.size()         ? args[i]
+                : default_files.empty() ? std::string(REFLEX_SCENARIO_DIR)
+                                        : fs::path(default_files.front()).parent_path().string());
   }
   RunOptions options;
   std::vector<std::string> files;

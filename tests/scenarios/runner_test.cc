@@ -257,6 +257,28 @@ TEST(ReflexCommandTest, UnknownKeyIsRefusedWithFileLineAndNothingIsWritten) {
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
+// `list` without a folder lists the repository's scenario files, one line each with its number
+// of runs; a folder without scenario files is refused (it used to print nothing).
+TEST(ReflexCommandTest, ListNamesEveryScenarioFileAndRefusesAnEmptyFolder) {
+  std::string output;
+  ASSERT_EQ(Reflex("list", &output), 0) << output;
+  std::size_t files = 0;
+  for (const auto& entry : fs::directory_iterator(REFLEX_SCENARIO_DIR)) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++files;
+    EXPECT_NE(output.find(entry.path().stem().string() + " "), std::string::npos)
+        << entry.path() << " is not listed:\n"
+        << output;
+  }
+  EXPECT_GT(files, 0u);
+  EXPECT_EQ(static_cast<std::size_t>(std::count(output.begin(), output.end(), '\n')), files)
+      << output;
+  const fs::path empty = Fresh("cli_list_empty");
+  fs::create_directories(empty);
+  EXPECT_EQ(Reflex("list " + empty.string(), &output), 2) << output;
+  EXPECT_NE(output.find("no scenario files"), std::string::npos) << output;
+}
+
 // An output folder that cannot be made is an output error (3), not bad input, and the message
 // names the folder.
 TEST(ReflexCommandTest, UnwritableOutputFolderIsAClearError) {
