@@ -38,9 +38,9 @@ inline constexpr int kMaxSafetySubsteps = 1000;
 /// The most obstacles a scenario may have.
 inline constexpr int kMaxObstacles = 4096;
 /// The longest run: 10⁵ ticks (1000 s at T = 0.01 s). A run holds kRecordBytesPerTick bytes of
-/// records per tick in memory until its files are written (2752 bytes on x86-64 with
+/// records per tick in memory until its files are written (2944 bytes on x86-64 with
 /// kMaxJoints = 16 and kMaxRecordedObstacles = 16: engine/simulator.h), so one run's records
-/// take at most kMaxTicks · kRecordBytesPerTick = 275 MB, under kMaxRunRecordBytes (checked at
+/// take at most kMaxTicks · kRecordBytesPerTick = 294 MB, under kMaxRunRecordBytes (checked at
 /// compile time).
 inline constexpr long kMaxTicks = 100'000;
 /// The bound on one run's records in memory [bytes].

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <sstream>
+#include <tuple>
 
 namespace reflex::engine {
 namespace {
@@ -209,6 +211,41 @@ RunSummary Summarise(const Simulator& simulator) {
     const TimeStats it = Stats(iterations), ro = Stats(rows), ac = Stats(active);
     s.qp = {it.median, it.p99, ro.median, ro.max, ac.median, ac.max};
   }
+  {
+    // The named rows most often listed (RunSummary::RowTally).
+    const ik::IkController& controller = simulator.controller();
+    std::map<std::tuple<int, int, int>, std::string> names;
+    auto name = [&](const ik::QpRowRef& row) -> const std::string& {
+      const std::tuple<int, int, int> key(row.block, static_cast<int>(row.side), row.key);
+      auto it = names.find(key);
+      if (it == names.end()) it = names.emplace(key, controller.RowName(row)).first;
+      return it->second;
+    };
+    auto top = [&](ik::QpRowList ik::TickDiagnostics::*list) {
+      std::map<std::string, int> ticks;
+      for (const TickRecord& t : r.ticks) {
+        const ik::QpRowList& rows = t.diagnostics.*list;
+        std::vector<const std::string*> seen;
+        for (int i = 0; i < rows.listed(); ++i) {
+          const std::string& row = name(rows.rows[static_cast<std::size_t>(i)]);
+          if (std::find(seen.begin(), seen.end(), &row) != seen.end()) continue;
+          seen.push_back(&row);
+          ++ticks[row];
+        }
+      }
+      std::vector<RunSummary::RowTally> tally;
+      for (const auto& [row, count] : ticks) tally.push_back({row, count});
+      std::stable_sort(tally.begin(), tally.end(),
+                       [](const auto& a, const auto& b) { return a.ticks > b.ticks; });
+      if (static_cast<int>(tally.size()) > RunSummary::kMaxListedRows) {
+        tally.resize(RunSummary::kMaxListedRows);
+      }
+      return tally;
+    };
+    s.top_binding_rows = top(&ik::TickDiagnostics::qp_binding);
+    s.top_violated_rows = top(&ik::TickDiagnostics::qp_violated);
+    s.top_conflict_rows = top(&ik::TickDiagnostics::qp_conflict);
+  }
   if (!r.ticks.empty()) {
     s.mean_m_normalised = sum_m / static_cast<double>(r.ticks.size());
     const ik::TickDiagnostics& last = r.ticks.back().diagnostics;
@@ -218,6 +255,17 @@ RunSummary Summarise(const Simulator& simulator) {
     s.goal_reached = last.position_error <= 1e-3 && last.orientation_error <= 1e-2;
   }
   return s;
+}
+
+std::string JoinRowNames(const ik::IkController& controller, const ik::QpRowList& rows) {
+  std::string out;
+  for (int i = 0; i < rows.listed(); ++i) {
+    if (i > 0) out += ';';
+    out += controller.RowName(rows.rows[static_cast<std::size_t>(i)]);
+  }
+  if (rows.count > rows.listed())
+    out += ";+" + std::to_string(rows.count - rows.listed()) + " more";
+  return out;
 }
 
 void CsvField(std::string* out, const std::string& field) {
@@ -267,7 +315,7 @@ void WriteTimeseriesCsv(const Simulator& simulator, std::ostream& stream) {
       ",m,m_normalised,hand_x,hand_y,hand_z,hand_qw,hand_qx,hand_qy,hand_qz,ref_x,ref_y,ref_z,"
       "ref_qw,ref_qx,ref_qy,ref_qz,position_error,orientation_error,slack_norm,min_distance,"
       "dense_min_distance,joint_margin,self_distance,qp_status,first_status,fallback,iterations,"
-      "collision_rows,qp_rows,qp_active,events\n";
+      "collision_rows,qp_rows,qp_active,events,qp_binding,qp_violated,qp_conflict\n";
   for (const TickRecord& t : r.ticks) {
     const ik::TickDiagnostics& d = t.diagnostics;
     Number(&out, t.t);
@@ -312,7 +360,12 @@ void WriteTimeseriesCsv(const Simulator& simulator, std::ostream& stream) {
     out += ik::ToString(d.fallback);
     out += ',' + std::to_string(d.iterations) + ',' + std::to_string(d.collision_rows) + ',' +
            std::to_string(d.qp_rows) + ',' + std::to_string(d.active_constraints) + ',' +
-           std::to_string(t.events) + '\n';
+           std::to_string(t.events);
+    for (const ik::QpRowList* rows : {&d.qp_binding, &d.qp_violated, &d.qp_conflict}) {
+      out += ',';
+      CsvField(&out, JoinRowNames(simulator.controller(), *rows));
+    }
+    out += '\n';
     Drain(&out, stream);
   }
   Drain(&out, stream, true);
@@ -457,6 +510,20 @@ std::string SummaryJson(const RunSummary& s) {
   j.Field("qp_max_rows", s.qp.max_rows);
   j.Field("qp_median_active", s.qp.median_active);
   j.Field("qp_max_active", s.qp.max_active);
+  // The named rows most often binding, violated and in an infeasibility verdict.
+  auto rows = [&j](const char* key, const std::vector<RunSummary::RowTally>& tally) {
+    std::string text = "[";
+    for (std::size_t i = 0; i < tally.size(); ++i) {
+      text += i == 0 ? "\n    {\"row\": " : ",\n    {\"row\": ";
+      JsonString(&text, tally[i].row);
+      text += ", \"ticks\": " + std::to_string(tally[i].ticks) + "}";
+    }
+    text += tally.empty() ? "]" : "\n  ]";
+    j.Raw(key, text);
+  };
+  rows("qp_binding_rows", s.top_binding_rows);
+  rows("qp_violated_rows", s.top_violated_rows);
+  rows("qp_conflict_rows", s.top_conflict_rows);
   return j.Finish();
 }
 

@@ -9,7 +9,7 @@
 /// the scenario file). Every row has exactly as many fields as the header, for any number of
 /// joints and obstacles.
 ///
-/// timeseries.csv, one row per control tick, fixed width (4n + 32 fields for n joints, whatever
+/// timeseries.csv, one row per control tick, fixed width (4n + 35 fields for n joints, whatever
 /// the number of obstacles; SI units; angles in rad):
 ///   t; q_<joint> (measured), qdot_<joint> (measured), cmd_<joint> (the command held over the
 ///   tick), tau_<joint> (actuator torque, N·m); m, m_normalised (m / m_max); hand_x, hand_y,
@@ -23,8 +23,10 @@
 ///   (QP iterations over the tick's solves), collision_rows, qp_rows (general rows of the last QP
 ///   solved: 6 task rows, the collision rows, the floor row if on; no padding), qp_active (its
 ///   working-set size, rows and bounds), events (TickEvent bits, decimal; 128: a joint entered its
-///   limit zone, 256: a joint was beyond its limit). The QP's solve time per tick is timing.csv's
-///   solve_us.
+///   limit zone, 256: a joint was beyond its limit); qp_binding, qp_violated, qp_conflict (the
+///   named rows of ik::TickDiagnostics, JoinRowNames: e.g. "collision left_w1 ↔ ball;joint
+///   left_e1 upper", quoted as every field with non-ASCII bytes). The QP's solve time per tick
+///   is timing.csv's solve_us.
 /// obstacles.csv, long format: one row per recorded obstacle per tick,
 ///   t, obstacle (index in the scenario's list), name, x, y, z (centre, m), distance (exact, m).
 ///   With at most kMaxRecordedObstacles (16) obstacles every obstacle has a row at every tick;
@@ -128,7 +130,21 @@ struct RunSummary {
     double median_active = 0.0, max_active = 0.0;
   };
   QpFigures qp;
+  /// The named QP rows (ik::TickDiagnostics::qp_binding, qp_violated, qp_conflict) most often
+  /// listed over the run: each row's name and the number of ticks that listed it, most frequent
+  /// first (ties by name), at most kMaxListedRows. Counted over the rows a tick lists (its first
+  /// ik::QpRowList::kCapacity = 8), which is every row unless a tick has more.
+  struct RowTally {
+    std::string row;
+    int ticks = 0;
+  };
+  std::vector<RowTally> top_binding_rows, top_violated_rows, top_conflict_rows;
+  static constexpr int kMaxListedRows = 5;
 };
+
+/// The names of @p rows joined by ';' (IkController::RowName), with ";+k more" when the tick
+/// had more than it lists; "" for none.
+std::string JoinRowNames(const ik::IkController& controller, const ik::QpRowList& rows);
 
 /// Computes the figures of a finished run.
 RunSummary Summarise(const Simulator& simulator);

@@ -240,6 +240,8 @@ Simulator::Simulator(const Scenario& scenario, bool reserve_records) : scenario_
   controller_ = std::make_unique<ik::IkController>(*chain_, options);
 
   BuildWorld();
+  // The controller names its collision rows after the world's links and obstacles.
+  controller_->SetCollisionPairNames(world_->PairNames());
 
   try {
     plant_ = MakePlant(scenario_, chain_->description());

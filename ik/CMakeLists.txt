@@ -4,6 +4,11 @@ add_subdirectory(qp)
 
 reflex_add_library(ik
   SOURCES
+    constraints/collision_rows.cc
+    constraints/hand_speed_cap.cc
+    constraints/manipulability_floor.cc
+    constraints/registry.cc
+    constraints/task_rows.cc
     ik_controller.cc
     joint_limit_damper.cc
     kinematic_chain.cc

@@ -12,17 +12,12 @@ namespace reflex::ik {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kTaskRows = 6;
-
 bool Finite(double v) { return std::isfinite(v); }
 
-// Rotation vector of R (log map), robust near 0 and π.
-Eigen::Vector3d RotationVector(const Eigen::Matrix3d& R) {
-  const Eigen::AngleAxisd aa(R);
-  return aa.angle() * aa.axis();
+int NumVars(int n, int kind) {
+  return QpVariableLayout::For(static_cast<QpForm>(kind), n).num_vars;
 }
-
-int NumVars(int n, int kind) { return kind == 0 ? n : (kind == 3 ? n + 7 : n + 6); }
+int K(QpForm form) { return static_cast<int>(form); }
 
 }  // namespace
 
@@ -86,6 +81,9 @@ bool ControllerOptions::IsValid(int num_joints, std::string* error) const {
   if (!Finite(floor_gain) || !(floor_gain > 0.0) || floor_gain > 1.0) {
     return fail("controller.floor_gain must be in (0, 1]");
   }
+  if (!Finite(hand_speed_cap) || hand_speed_cap < 0.0) {
+    return fail("controller.hand_speed_cap must be >= 0 m/s (0: no cap)");
+  }
   if (relaxation.enabled) {
     std::string e;
     if (!relaxation.stiffness.IsValid(&e)) return fail("controller." + e);
@@ -141,19 +139,23 @@ IkController::IkController(const KinematicChain& chain, const ControllerOptions&
       manipulability_(chain, options_.manipulability),
       data_(chain.MakeData()),
       eigen_solver_(chain.num_joints()),
-      solvers_{
-          {QpSolver(NumVars(n_, 0), kTaskRows + options_.max_collision_rows + 1, options_.qp),
-           QpSolver(NumVars(n_, 1), kTaskRows + options_.max_collision_rows + 1, options_.qp),
-           QpSolver(NumVars(n_, 2), kTaskRows + options_.max_collision_rows + 1, options_.qp),
-           QpSolver(NumVars(n_, 3), kTaskRows + options_.max_collision_rows + 1, options_.qp)}} {
-  const int rows = kTaskRows + options_.max_collision_rows + 1;
+      blocks_(MakeConstraintBlocks(options_, chain)),
+      layout_(&blocks_),
+      solvers_{{QpSolver(NumVars(n_, 0), layout_.max_rows(), options_.qp),
+                QpSolver(NumVars(n_, 1), layout_.max_rows(), options_.qp),
+                QpSolver(NumVars(n_, 2), layout_.max_rows(), options_.qp),
+                QpSolver(NumVars(n_, 3), layout_.max_rows(), options_.qp)}} {
+  const int rows = layout_.max_rows();
   for (int k = 0; k < 4; ++k) {
     problems_[k].Resize(NumVars(n_, k), rows);
     warm_[k].rows.reserve(rows);
     warm_[k].bounds.reserve(NumVars(n_, k));
-    solved_keys_[k].assign(options_.max_collision_rows, -1);
+    solved_keys_[k].assign(rows, 0);
+    solved_offset_[k].assign(blocks_.size(), 0);
+    solved_size_[k].assign(blocks_.size(), 0);
   }
-  collision_key_.assign(options_.max_collision_rows, -1);
+  for (const JointDescription& joint : chain.description().joints)
+    names_.joints.push_back(joint.name);
   J_.setZero(6, n_);
   grad_.setZero(n_);
   hessian_.setZero(n_, n_);
@@ -161,9 +163,6 @@ IkController::IkController(const KinematicChain& chain, const ControllerOptions&
   gq_.setZero(n_);
   lo_.setZero(n_);
   hi_.setZero(n_);
-  collision_A_.setZero(options_.max_collision_rows, n_);
-  collision_b_.setZero(options_.max_collision_rows);
-  collision_dist_.setZero(options_.max_collision_rows);
   q_.setZero(n_);
   command_.setZero(n_);
   previous_command_.setZero(n_);
@@ -178,8 +177,34 @@ void IkController::Reset() {
   used_problem_ = kStrict;
 }
 
+void IkController::SetCollisionPairNames(std::vector<std::pair<int, std::string>> names) {
+  std::stable_sort(names.begin(), names.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  names_.pairs = std::move(names);
+}
+
+std::string IkController::RowName(const QpRowRef& row) const {
+  const char* side = row.side == QpSide::kLower   ? " lower"
+                     : row.side == QpSide::kUpper ? " upper"
+                                                  : "";
+  if (row.block == QpRowRef::kJointBounds) {
+    const bool known = row.key >= 0 && row.key < static_cast<int>(names_.joints.size());
+    return "joint " +
+           (known ? names_.joints[static_cast<std::size_t>(row.key)] : std::to_string(row.key)) +
+           side;
+  }
+  if (row.block == QpRowRef::kTaskSlackBounds) {
+    const char* const component[6] = {"vx", "vy", "vz", "wx", "wy", "wz"};
+    return std::string("task slack ") + (row.key >= 0 && row.key < 6 ? component[row.key] : "?") +
+           side;
+  }
+  if (row.block == QpRowRef::kViolationBound) return "collision slack";
+  if (row.block < 0 || row.block >= static_cast<int>(blocks_.size())) return "row ?";
+  return blocks_[static_cast<std::size_t>(row.block)]->RowName(row.key, row.side, names_);
+}
+
 QpProblem IkController::last_problem() const {
-  return QpProblemView(problems_[used_problem_], num_rows_[used_problem_]).ToProblem();
+  return QpProblemView(problems_[K(used_problem_)], num_rows_[K(used_problem_)]).ToProblem();
 }
 
 void IkController::BuildCommon(const TipReference& reference, const CollisionRow* rows,
@@ -218,18 +243,12 @@ void IkController::BuildCommon(const TipReference& reference, const CollisionRow
   }
   gq_.noalias() = (-o.alpha * o.dt) * grad_;
 
-  // Joint bounds.
+  // Joint bounds (the dampers: the bounds of the q̇ variables).
   const JointBoundsReport jb =
       ComputeJointVelocityBounds(chain_, o.joint_damper, o.dt, q_, previous_command_, &lo_, &hi_);
   diagnostics_.acceleration_limit_yielded = jb.acceleration_limit_yielded;
   diagnostics_.joint_beyond_security = jb.beyond_security;
 
-  // Task: J q̇ = V_ref + K e.
-  const Eigen::Vector3d e_p = reference.X_BT.translation() - data_.X_BT.translation();
-  const Eigen::Vector3d e_o =
-      RotationVector(reference.X_BT.linear() * data_.X_BT.linear().transpose());
-  diagnostics_.position_error = e_p.norm();
-  diagnostics_.orientation_error = e_o.norm();
   // Relaxed form: the pose feedback is scaled by the stiffness blend, 1 where f_e = Q_high (the
   // ends of the task) and 0 where f_e = Q_low, so that it does not pull the hand back onto the
   // path while the path is meant to give way (a gain K would cap the deviation at |δ⁺| / K) and
@@ -241,65 +260,28 @@ void IkController::BuildCommon(const TipReference& reference, const CollisionRow
                    ? std::clamp((stiffness_.Value(t) - q_low) / (q_high - q_low), 0.0, 1.0)
                    : 1.0;
   }
-  auto capped = [](Eigen::Vector3d v, double cap) {
-    const double norm = v.norm();
-    if (cap > 0.0 && norm > cap) v *= cap / norm;
-    return v;
-  };
-  task_rhs_.head<3>() =
-      reference.V.head<3>() + capped(feedback * o.position_gain * e_p, o.max_feedback_speed);
-  task_rhs_.tail<3>() =
-      reference.V.tail<3>() + capped(feedback * o.orientation_gain * e_o, o.max_feedback_rate);
 
-  // Collision rows with d ≤ d_i, nearest first when there are more than the capacity.
-  const double di = o.influence_distance, ds = o.security_distance;
-  const double db = di - o.activation_blend * (di - ds);
-  num_collision_ = 0;
-  diagnostics_.min_distance = kInf;
-  for (int r = 0; r < num_rows; ++r) {
-    const CollisionRow& row = rows[r];
-    diagnostics_.min_distance = std::min(diagnostics_.min_distance, row.distance);
-    if (!(row.distance < di)) continue;
-    int slot = num_collision_;
-    if (num_collision_ == o.max_collision_rows) {
-      // Replace the farthest row in use if this one is nearer.
-      int far = -1;
-      double far_d = row.distance;
-      for (int k = 0; k < num_collision_; ++k) {
-        if (collision_dist_[k] > far_d) {
-          far_d = collision_dist_[k];
-          far = k;
-        }
-      }
-      if (far < 0) continue;
-      slot = far;
-    } else {
-      ++num_collision_;
-    }
-    const double d = row.distance;
-    double phi = 0.0;
-    if (o.activation_blend > 0.0 && d > db) {
-      const double ratio = (d - db) / (di - d);
-      phi = ratio * ratio;
-    }
-    collision_A_.row(slot).noalias() = -(row.normal.transpose() * row.J_p1);
-    collision_b_[slot] = o.collision_gain * ((d - ds - o.security_margin) / (di - ds) + phi) -
-                         row.normal.dot(row.obstacle_velocity);
-    collision_dist_[slot] = d;
-    // Keys ≥ 0 are the caller's pair ids; rows without one are keyed by their index, below 0.
-    collision_key_[slot] = row.id >= 0 ? row.id : -1 - r;
-  }
-  diagnostics_.collision_rows = num_collision_;
-
-  // Manipulability floor.
-  floor_active_ = o.manipulability_floor > 0.0;
-  if (floor_active_) floor_lower_ = -o.floor_gain * (m - o.manipulability_floor) / o.dt;
+  // The constraint blocks' rows of this tick, and where they go in the QP.
+  ConstraintInputs in;
+  in.options = &o;
+  in.chain = &chain_;
+  in.data = &data_;
+  in.J = &J_;
+  in.gradient = &grad_;
+  in.m = m;
+  in.task_feedback = feedback;
+  in.reference = &reference;
+  in.rows = rows;
+  in.num_rows = num_rows;
+  for (const auto& block : blocks_) block->Build(in, &diagnostics_);
+  layout_.Place();
   relax_weight_ = o.relaxation.enabled ? stiffness_.Value(t) : 0.0;
 }
 
 void IkController::FillProblem(ProblemKind kind, double slack_weight) {
   const ControllerOptions& o = options_;
-  QpProblem& p = problems_[kind];
+  QpProblem& p = problems_[K(kind)];
+  const QpVariableLayout v = QpVariableLayout::For(kind, n_);
   const int n = n_;
   // H and g.
   p.H.setZero();
@@ -308,72 +290,63 @@ void IkController::FillProblem(ProblemKind kind, double slack_weight) {
   p.g.head(n) = gq_;
   p.lb.head(n) = lo_;
   p.ub.head(n) = hi_;
-  if (kind != kStrict) {
-    p.H.block(n, n, 6, 6).diagonal().setConstant(slack_weight);
+  if (v.slack >= 0) {
+    p.H.block(v.slack, v.slack, 6, 6).diagonal().setConstant(slack_weight);
     if (kind == kRelaxed) {
-      p.lb.segment(n, 6) = o.relaxation.delta_lower;
-      p.ub.segment(n, 6) = o.relaxation.delta_upper;
+      p.lb.segment(v.slack, 6) = o.relaxation.delta_lower;
+      p.ub.segment(v.slack, 6) = o.relaxation.delta_upper;
     } else {
-      p.lb.segment(n, 6).setConstant(-kInf);
-      p.ub.segment(n, 6).setConstant(kInf);
+      p.lb.segment(v.slack, 6).setConstant(-kInf);
+      p.ub.segment(v.slack, 6).setConstant(kInf);
     }
   }
-  if (kind == kSoft) {
-    p.H(n + 6, n + 6) = o.violation_weight;
-    p.lb[n + 6] = 0.0;
-    p.ub[n + 6] = kInf;
+  if (v.violation >= 0) {
+    p.H(v.violation, v.violation) = o.violation_weight;
+    p.lb[v.violation] = 0.0;
+    p.ub[v.violation] = kInf;
   }
-  // Rows, only those in use: task, collision, floor (rows 0–5, 6 … 5 + c, 6 + c).
-  const int m = kTaskRows + num_collision_ + (floor_active_ ? 1 : 0);
-  num_rows_[kind] = m;
+  // Rows, only those in use, block after block (the layout).
+  const int m = layout_.num_rows();
+  num_rows_[K(kind)] = m;
   p.A.topRows(m).setZero();
-  p.A.block(0, 0, kTaskRows, n) = J_;
-  if (kind != kStrict) p.A.block(0, n, 6, 6).setIdentity();
-  p.lbA.head(kTaskRows) = task_rhs_;
-  p.ubA.head(kTaskRows) = task_rhs_;
-  for (int r = 0; r < num_collision_; ++r) {
-    const int row = kTaskRows + r;
-    p.A.row(row).head(n) = collision_A_.row(r);
-    if (kind == kSoft) p.A(row, n + 6) = -1.0;
-    p.lbA[row] = -kInf;
-    p.ubA[row] = collision_b_[r];
-  }
-  if (floor_active_) {
-    const int floor_row = kTaskRows + num_collision_;
-    p.A.row(floor_row).head(n) = grad_.transpose();  // ∇mᵀ q̇ ≥ −λ (m − m_min)/T
-    p.lbA[floor_row] = floor_lower_;
-    p.ubA[floor_row] = kInf;
+  for (int b = 0; b < layout_.num_blocks(); ++b) {
+    if (layout_.size(b) > 0)
+      blocks_[static_cast<std::size_t>(b)]->Fill(v, kind, layout_.offset(b), &p);
   }
 }
 
 const QpWarmStart& IkController::CarriedWarmStart(ProblemKind kind) {
-  // The last optimal solve's active set, mapped onto this tick's rows (see the header comment).
-  const QpWarmStart& last = solvers_[kind].active_set();
-  const std::vector<int>& keys = solved_keys_[kind];
-  const int last_collision =
-      static_cast<int>(last.rows.size()) - kTaskRows - (solved_floor_[kind] ? 1 : 0);
-  QpWarmStart& warm = warm_[kind];
-  const int m = num_rows_[kind];
+  // The last optimal solve's active set, mapped onto this tick's rows (see the header comment):
+  // each row takes the side of the row with its key in the same block of that solve (the same
+  // position first: the common case of the same pairs in the same order); a new row starts
+  // inactive.
+  const int k = K(kind);
+  const QpWarmStart& last = solvers_[k].active_set();
+  const std::vector<int>& keys = solved_keys_[k];
+  QpWarmStart& warm = warm_[k];
+  const int m = num_rows_[k];
   warm.rows.resize(m);  // within the capacity reserved at construction
   warm.bounds.assign(last.bounds.begin(), last.bounds.end());
-  for (int r = 0; r < kTaskRows; ++r) warm.rows[r] = last.rows[r];
-  for (int r = 0; r < num_collision_; ++r) {
-    const int key = collision_key_[r];
-    QpSide side = QpSide::kInactive;
-    if (r < last_collision && keys[r] == key) {
-      side = last.rows[kTaskRows + r];  // the common case: the same pairs in the same order
-    } else {
-      for (int j = 0; j < last_collision; ++j) {
-        if (keys[j] == key) {
-          side = last.rows[kTaskRows + j];
-          break;
+  for (int b = 0; b < layout_.num_blocks(); ++b) {
+    const ConstraintBlock& block = *blocks_[static_cast<std::size_t>(b)];
+    const int first = layout_.offset(b), size = layout_.size(b);
+    const int last_first = solved_offset_[k][static_cast<std::size_t>(b)];
+    const int last_size = solved_size_[k][static_cast<std::size_t>(b)];
+    for (int r = 0; r < size; ++r) {
+      const int key = block.Key(r);
+      QpSide side = QpSide::kInactive;
+      if (r < last_size && keys[static_cast<std::size_t>(last_first + r)] == key) {
+        side = last.rows[static_cast<std::size_t>(last_first + r)];
+      } else {
+        for (int j = 0; j < last_size; ++j) {
+          if (keys[static_cast<std::size_t>(last_first + j)] == key) {
+            side = last.rows[static_cast<std::size_t>(last_first + j)];
+            break;
+          }
         }
       }
+      warm.rows[static_cast<std::size_t>(first + r)] = side;
     }
-    warm.rows[kTaskRows + r] = side;
-  }
-  if (floor_active_) {
-    warm.rows[m - 1] = solved_floor_[kind] ? last.rows.back() : QpSide::kInactive;
   }
   return warm;
 }
@@ -381,38 +354,74 @@ const QpWarmStart& IkController::CarriedWarmStart(ProblemKind kind) {
 void IkController::SetConfiguredProblemIterationLimit(int max_iterations) {
   QpSolverOptions qp = options_.qp;
   if (max_iterations >= 0) qp.max_iterations = max_iterations;
-  solvers_[kStrict].set_options(qp);
-  solvers_[kRelaxed].set_options(qp);
+  solvers_[K(kStrict)].set_options(qp);
+  solvers_[K(kRelaxed)].set_options(qp);
   if (max_iterations >= 0 && max_iterations < options_.qp.max_iterations) {
-    has_warm_start_[kStrict] = has_warm_start_[kRelaxed] = false;  // make the limit bite
+    has_warm_start_[K(kStrict)] = has_warm_start_[K(kRelaxed)] = false;  // make the limit bite
   }
   // 0: the configured solve is cut off before its first iteration, whatever the problem (one
   // that needs none would otherwise still be solved).
   cut_configured_ = max_iterations == 0;
 }
 
+void IkController::ListRows(const QpWarmStart& sides, ProblemKind kind, bool equalities,
+                            QpRowList* list) const {
+  // Rows in QP order, then the bounds: q̇ (joints), δ, s.
+  const QpVariableLayout v = QpVariableLayout::For(kind, n_);
+  const int m = std::min(static_cast<int>(sides.rows.size()), layout_.num_rows());
+  for (int i = 0; i < m; ++i) {
+    const QpSide side = sides.rows[static_cast<std::size_t>(i)];
+    if (side == QpSide::kInactive || (side == QpSide::kEquality && !equalities)) continue;
+    int r = 0;
+    const int b = layout_.Locate(i, &r);
+    list->Add({static_cast<std::int16_t>(b), side, blocks_[static_cast<std::size_t>(b)]->Key(r)});
+  }
+  const int nv = std::min(static_cast<int>(sides.bounds.size()), v.num_vars);
+  for (int j = 0; j < nv; ++j) {
+    const QpSide side = sides.bounds[static_cast<std::size_t>(j)];
+    if (side == QpSide::kInactive || (side == QpSide::kEquality && !equalities)) continue;
+    if (j < n_) {
+      list->Add({QpRowRef::kJointBounds, side, j});
+    } else if (j == v.violation) {
+      list->Add({QpRowRef::kViolationBound, side, 0});
+    } else {
+      list->Add({QpRowRef::kTaskSlackBounds, side, j - v.slack});
+    }
+  }
+}
+
 bool IkController::SolveProblem(ProblemKind kind) {
+  const int k = K(kind);
   if (cut_configured_ && (kind == kStrict || kind == kRelaxed)) {
     diagnostics_.qp_status = QpStatus::kMaxIterations;
-    has_warm_start_[kind] = false;
+    has_warm_start_[k] = false;
     return false;
   }
-  QpSolver& solver = solvers_[kind];
-  const QpWarmStart* warm = has_warm_start_[kind] ? &CarriedWarmStart(kind) : nullptr;
+  QpSolver& solver = solvers_[k];
+  const QpWarmStart* warm = has_warm_start_[k] ? &CarriedWarmStart(kind) : nullptr;
   const auto start = std::chrono::steady_clock::now();
-  const QpResult result = solver.Solve(QpProblemView(problems_[kind], num_rows_[kind]), warm);
+  const QpResult result = solver.Solve(QpProblemView(problems_[k], num_rows_[k]), warm);
   diagnostics_.solve_time_s +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   diagnostics_.iterations += result.iterations;
   diagnostics_.qp_status = result.status;
   diagnostics_.active_constraints = result.num_active;
-  diagnostics_.qp_rows = num_rows_[kind];
-  has_warm_start_[kind] = result.status == QpStatus::kOptimal;
-  if (has_warm_start_[kind]) {
+  diagnostics_.qp_rows = num_rows_[k];
+  has_warm_start_[k] = result.status == QpStatus::kOptimal;
+  if (has_warm_start_[k]) {
     // What the active set's rows refer to, for the next tick's CarriedWarmStart.
-    std::copy(collision_key_.begin(), collision_key_.begin() + num_collision_,
-              solved_keys_[kind].begin());
-    solved_floor_[kind] = floor_active_;
+    for (int b = 0; b < layout_.num_blocks(); ++b) {
+      const ConstraintBlock& block = *blocks_[static_cast<std::size_t>(b)];
+      solved_offset_[k][static_cast<std::size_t>(b)] = layout_.offset(b);
+      solved_size_[k][static_cast<std::size_t>(b)] = layout_.size(b);
+      for (int r = 0; r < layout_.size(b); ++r) {
+        solved_keys_[k][static_cast<std::size_t>(layout_.offset(b) + r)] = block.Key(r);
+      }
+    }
+  }
+  if (result.status == QpStatus::kInfeasible) {
+    diagnostics_.qp_conflict = QpRowList{};
+    ListRows(solver.conflict(), kind, true, &diagnostics_.qp_conflict);
   }
   if (result.status != QpStatus::kOptimal) return false;
   const auto x = solver.x();
@@ -424,25 +433,35 @@ bool IkController::SolveProblem(ProblemKind kind) {
   used_problem_ = kind;
   diagnostics_.slack_norm = kind == kStrict ? 0.0 : x.segment(n_, 6).norm();
   diagnostics_.collision_violation = kind == kSoft ? x[n_ + 6] : 0.0;
+  diagnostics_.qp_binding = QpRowList{};
+  ListRows(solver.active_set(), kind, false, &diagnostics_.qp_binding);
   return true;
 }
 
-double IkController::CheckCommand(ProblemKind kind) const {
-  // The joint bounds always; the collision rows unless they were softened (then their violation
-  // is reported as collision_violation); the task rows only in the strict form.
+double IkController::CheckCommand(ProblemKind kind) {
+  // The joint bounds always; each block as its Check(kind) says (the collision rows unless they
+  // were softened: then their violation is reported as collision_violation; the task rows only
+  // in the strict form). Every row beyond check_tolerance is listed in qp_violated.
+  const double tol = options_.check_tolerance;
+  QpRowList& violated = diagnostics_.qp_violated;
   double worst = 0.0;
   for (int i = 0; i < n_; ++i) {
-    worst = std::max(worst, lo_[i] - command_[i]);
-    worst = std::max(worst, command_[i] - hi_[i]);
+    const double below = lo_[i] - command_[i], above = command_[i] - hi_[i];
+    worst = std::max(worst, below);
+    worst = std::max(worst, above);
+    if (below > tol) violated.Add({QpRowRef::kJointBounds, QpSide::kLower, i});
+    if (above > tol) violated.Add({QpRowRef::kJointBounds, QpSide::kUpper, i});
   }
-  if (kind != kSoft) {
-    for (int r = 0; r < num_collision_; ++r) {
-      worst = std::max(worst, collision_A_.row(r).dot(command_) - collision_b_[r]);
-    }
-  }
-  if (kind == kStrict) {
-    for (int r = 0; r < kTaskRows; ++r) {
-      worst = std::max(worst, std::abs(J_.row(r).dot(command_) - task_rhs_[r]));
+  for (int b = 0; b < layout_.num_blocks(); ++b) {
+    const ConstraintBlock& block = *blocks_[static_cast<std::size_t>(b)];
+    const RowCheck check = block.Check(kind);
+    if (check == RowCheck::kIgnored) continue;
+    for (int r = 0; r < layout_.size(b); ++r) {
+      const double violation = block.Violation(r, command_);
+      if (check == RowCheck::kChecked) worst = std::max(worst, violation);
+      if (violation > tol) {
+        violated.Add({static_cast<std::int16_t>(b), block.ViolatedSide(r, command_), block.Key(r)});
+      }
     }
   }
   return worst;
@@ -452,6 +471,7 @@ void IkController::SafeStop() {
   // The point of the joint bounds nearest to zero velocity.
   for (int i = 0; i < n_; ++i) command_[i] = std::min(std::max(0.0, lo_[i]), hi_[i]);
   diagnostics_.fallback = Fallback::kSafeStop;
+  diagnostics_.qp_binding = QpRowList{};
 }
 
 const JointVector& IkController::Tick(double t, const Eigen::Ref<const Eigen::VectorXd>& q,

@@ -13,6 +13,7 @@
 ///        −nᵀ J(q, p₁) q̇ ≤ ξ (d − d_s − μ)/(d_i − d_s) − nᵀ v_obs + ξ φ(d)   per d ≤ d_i  (5–6)
 ///        δ⁻ ≤ δ ≤ δ⁺                                 relaxed form only
 ///        ∇mᵀ q̇ ≥ −λ (m − m_min)/T                     optional manipulability floor
+///        −v_max ≤ (J_v q̇)_k ≤ v_max, k = x, y, z         optional hand speed cap
 ///
 /// Normal convention: n is the unit vector from the obstacle's closest point p₂ to the link's
 /// closest point p₁, so d grows along n and ḋ = nᵀ(J q̇ − v_obs). The static damper of the paper
@@ -38,16 +39,24 @@
 /// After the solve the command is checked against the bounds and rows it had to meet; a
 /// violation beyond `check_tolerance` is reported (TickDiagnostics::check_failed), never hidden.
 ///
+/// Layout: the QP is built from named blocks (ik/constraints/constraint_block.h): the variables
+/// q̇, δ, s (QpVariableLayout) and one ConstraintBlock per constraint kind in the registry's order
+/// (ik/constraints/registry.cc): task, collision pairs, floor, hand speed cap (optional, after
+/// the floor, so that the rows of the other kinds keep their places). Each kind builds, fills,
+/// checks and names its own rows; QpLayout places them every tick. Diagnostics name the rows
+/// that bind, are violated or were in an infeasibility verdict (TickDiagnostics::qp_binding …).
+///
 /// QP size: each tick's QP has exactly the rows it needs: the 6 task rows, one row per collision
-/// pair with d < d_i (at most max_collision_rows) and the floor row when the floor is on; no
-/// padding. The storage is allocated at construction for the largest case and only the rows in
-/// use are filled and solved (QpProblemView), so the size changes from tick to tick without
-/// allocation.
+/// pair with d < d_i (at most max_collision_rows), the floor row when the floor is on and the
+/// cap's 3 rows when it is on; no padding. The storage is allocated at construction for the largest
+/// case and only the rows in use are filled and solved (QpProblemView), so the size changes from
+/// tick to tick without allocation.
 ///
 /// Warm start: each of the four problems is warm-started from the active set of its own last
-/// optimal solve, carried over row by row: task rows and bounds by position, the floor row if it
-/// was there, and each collision row by its pair (CollisionRow::id when ≥ 0, else its index in
-/// the caller's array), so a pair that enters or leaves the influence zone does not shift the
+/// optimal solve, carried over row by row within each block by the row's key
+/// (ConstraintBlock::Key): task rows and bounds by position, the floor row if it was there, and
+/// each collision row by its pair (CollisionRow::id when ≥ 0, else its index in the caller's
+/// array), so a pair that enters or leaves the influence zone does not shift the
 /// others' sides. A new pair starts inactive. (Any warm start gives the same optimum; a good one
 /// saves iterations.)
 ///
@@ -56,11 +65,15 @@
 
 #include <array>
 #include <limits>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
 
+#include "ik/collision_row.h"
+#include "ik/constraints/constraint_block.h"
 #include "ik/joint_limit_damper.h"
 #include "ik/kinematic_chain.h"
 #include "ik/manipulability.h"
@@ -70,18 +83,7 @@
 namespace reflex::ik {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
-using PointJacobianRows = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints>;
-
 enum class DerivativeMethod { kExact, kFiniteDifference };
-
-/// One link–obstacle pair from the world's distance query.
-struct CollisionRow {
-  double distance = 0.0;                              ///< Signed d (negative when penetrating).
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitX();  ///< Unit n, from p₂ (obstacle) to p₁.
-  PointJacobianRows J_p1;                             ///< Linear rows of J(q, p₁), 3 × n, in B.
-  Eigen::Vector3d obstacle_velocity = Eigen::Vector3d::Zero();  ///< Velocity of p₂ in B.
-  int id = -1;  ///< Caller's identifier of the pair, echoed in diagnostics.
-};
 
 struct RelaxationOptions {
   bool enabled = false;  ///< Solve the relaxed form every tick (the paper's §II-B).
@@ -125,6 +127,9 @@ struct ControllerOptions {
   int max_collision_rows = 40;        ///< Rows beyond this (nearest first) are dropped.
   double manipulability_floor = 0.0;  ///< m_min; 0 disables the floor row.
   double floor_gain = 0.5;            ///< λ ∈ (0, 1] of the floor row.
+  /// v_max [m/s]: three rows −v_max ≤ (J_v q̇)_k ≤ v_max on the hand's linear velocity along
+  /// each base axis (ik/constraints/hand_speed_cap.cc), hard in every form; 0 disables them.
+  double hand_speed_cap = 0.0;
   RelaxationOptions relaxation;
   double min_hessian_eigenvalue = 1e-3;  ///< Eigenvalue floor of the q̇ block, × joint_weight.
   double violation_weight = 1e6;         ///< Weight of the shared collision slack (fallback 3).
@@ -188,6 +193,17 @@ struct TickDiagnostics {
   bool check_failed = false;     ///< The command broke a constraint it had to meet.
   double check_violation = 0.0;  ///< Largest such violation.
   bool invalid_input = false;    ///< Non-finite q, reference or row: safe stop.
+  /// Named rows (ik/constraints/constraint_block.h; names by IkController::RowName):
+  ///  - qp_binding: the inequality rows and bounds in the final working set of the solve whose
+  ///    x was used (the task's equality rows are always in it and not listed);
+  ///  - qp_violated: the rows and bounds the command breaks by more than check_tolerance (the
+  ///    checked ones make check_failed; the collision rows softened by fallback 3 are listed
+  ///    too: the rows the violation slack s let through);
+  ///  - qp_conflict: when a solve of the tick was infeasible (the last such solve: the
+  ///    configured problem, or fallback 2 when it failed too), the rows and bounds the solver's
+  ///    verdict rests on (QpSolver::conflict(): the constraint it could not add and the
+  ///    working-set constraints of the dual ray, which together have no common point).
+  QpRowList qp_binding, qp_violated, qp_conflict;
   /// Wall time of the tick's QP solves (every Solve call, fallbacks included; not the QP
   /// assembly nor the derivatives) [s]. Not deterministic.
   double solve_time_s = 0.0;
@@ -228,17 +244,30 @@ class IkController {
   QpProblem last_problem() const;
   const ControllerOptions& options() const { return options_; }
   const KinematicChain& chain() const { return chain_; }
+
+  /// Set-up: the collision pairs' names by CollisionRow::id (e.g. "left_w1 ↔ ball"), for
+  /// RowName. Allocates. Pairs without a name are called "pair <id>".
+  void SetCollisionPairNames(std::vector<std::pair<int, std::string>> names);
+  /// The name of a row of TickDiagnostics::qp_binding etc.: "task vx", "joint left_w1 lower",
+  /// "collision left_lower_forearm ↔ intruder", "manipulability floor", "task slack vx upper",
+  /// "collision slack", "hand speed x upper". Allocates: not for the control tick.
+  std::string RowName(const QpRowRef& row) const;
+  /// The constraint blocks in QP row order (set-up; their sizes are the last tick's).
+  const QpLayout& layout() const { return layout_; }
   /// The tip pose at the q of the last tick.
   const Eigen::Isometry3d& tip_pose() const { return data_.X_BT; }
 
  private:
-  enum ProblemKind { kStrict = 0, kRelaxed = 1, kRelaxedFallback = 2, kSoft = 3 };
+  using ProblemKind = QpForm;
+  static constexpr ProblemKind kStrict = QpForm::kStrict, kRelaxed = QpForm::kRelaxed,
+                               kRelaxedFallback = QpForm::kRelaxedFallback, kSoft = QpForm::kSoft;
 
   void BuildCommon(const TipReference& reference, const CollisionRow* rows, int num_rows, double t);
   void FillProblem(ProblemKind kind, double slack_weight);
   bool SolveProblem(ProblemKind kind);
   const QpWarmStart& CarriedWarmStart(ProblemKind kind);
-  double CheckCommand(ProblemKind kind) const;
+  double CheckCommand(ProblemKind kind);
+  void ListRows(const QpWarmStart& sides, ProblemKind kind, bool equalities, QpRowList* list) const;
   void SafeStop();
 
   const KinematicChain& chain_;
@@ -255,28 +284,25 @@ class IkController {
   JointMatrix Hq_;  // The q̇ block of the Hessian after clipping.
   JointVector gq_;
   JointVector lo_, hi_;
-  Vector6d task_rhs_;
-  // Collision rows in use: A row (−nᵀJ) and its upper bound.
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic> collision_A_;
-  Eigen::VectorXd collision_b_;
-  Eigen::VectorXd collision_dist_;
-  std::vector<int> collision_key_;  // the pair of each collision row (see the file comment)
-  int num_collision_ = 0;
-  bool floor_active_ = false;
-  double floor_lower_ = 0.0;
   double relax_weight_ = 0.0;
 
+  // The constraint blocks (ik/constraints/registry.cc) and where their rows are this tick.
+  std::vector<std::unique_ptr<ConstraintBlock>> blocks_;
+  QpLayout layout_;
+  QpRowNames names_;
+
   // Per problem kind: storage for the most rows, the rows in use this tick, and what the last
-  // optimal solve's active set refers to (its collision rows' pairs, whether it had the floor).
+  // optimal solve's active set refers to (per block its first row and size, and each row's key).
   std::array<QpProblem, 4> problems_;
   std::array<int, 4> num_rows_{};
   std::array<QpSolver, 4> solvers_;
   std::array<bool, 4> has_warm_start_{};
   std::array<QpWarmStart, 4> warm_;
   std::array<std::vector<int>, 4> solved_keys_;
-  std::array<bool, 4> solved_floor_{};
+  std::array<std::vector<int>, 4> solved_offset_;
+  std::array<std::vector<int>, 4> solved_size_;
   bool cut_configured_ = false;  // SetConfiguredProblemIterationLimit(0)
-  int used_problem_ = kStrict;
+  ProblemKind used_problem_ = kStrict;
 
   JointVector command_;
   JointVector previous_command_;

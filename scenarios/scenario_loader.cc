@@ -1175,6 +1175,7 @@ Scenario Loader::Build(const YAML::Node& root) {
                        "max_collision_rows",
                        "manipulability_floor",
                        "floor_gain",
+                       "hand_speed_cap",
                        "min_hessian_eigenvalue",
                        "violation_weight",
                        "obstacle_avoidance",
@@ -1236,6 +1237,7 @@ Scenario Loader::Build(const YAML::Node& root) {
     const auto w = Number(ctl, "floor_gain", &c.floor_gain);
     Check(c.floor_gain > 0.0 && c.floor_gain <= 1.0, c.floor_gain, w, "a number in (0, 1]");
   }
+  NonNegative(c.hand_speed_cap, Number(ctl, "hand_speed_cap", &c.hand_speed_cap));
   Positive(c.min_hessian_eigenvalue,
            Number(ctl, "min_hessian_eigenvalue", &c.min_hessian_eigenvalue));
   Positive(c.violation_weight, Number(ctl, "violation_weight", &c.violation_weight));

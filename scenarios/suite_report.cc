@@ -73,6 +73,49 @@ std::string RunsTable(const std::vector<RunOutcome>& all) {
   return md.str();
 }
 
+// Text as one markdown table cell: no line break, no unescaped '|'.
+std::string MarkdownCell(const std::string& text) {
+  std::string cell;
+  for (const char c : text)
+    cell += c == '|' ? std::string("\\|") : std::string(1, c == '\n' ? ' ' : c);
+  return cell;
+}
+
+// The named QP rows a run listed most often (RunSummary::RowTally): "name (k), …", or "—".
+std::string RowTallyText(const std::vector<engine::RunSummary::RowTally>& tally) {
+  std::string text;
+  for (const auto& t : tally) {
+    text += (text.empty() ? "" : ", ") + t.row + " (" + std::to_string(t.ticks) + ")";
+  }
+  return text.empty() ? "—" : text;
+}
+bool HasRowTallies(const engine::RunSummary& s) {
+  return !s.top_binding_rows.empty() || !s.top_violated_rows.empty() ||
+         !s.top_conflict_rows.empty();
+}
+constexpr const char* kQpRowsIntro =
+    "The QP's named rows (ik/constraints/): per run, the rows most often binding (in the final "
+    "working set of the solve used, the task's equalities left out), violated by the command "
+    "beyond the check tolerance (with the collision rows fallback 3 let through), and in an "
+    "infeasibility verdict (the constraint the dual active-set solver could not add and the "
+    "working-set rows of its dual ray: a set with no common point, not necessarily a smallest "
+    "one); in parentheses the number of ticks.";
+
+std::string QpRowsMarkdown(const std::vector<RunOutcome>& all) {
+  std::ostringstream md;
+  md << kQpRowsIntro
+     << "\n\n| scenario | run | binding | violated | infeasible |\n|---|---|---|---|---|\n";
+  for (const RunOutcome& o : all) {
+    if (!o.ok || !HasRowTallies(o.summary)) continue;
+    const engine::RunSummary& s = o.summary;
+    md << "| " << s.scenario << " | " << s.run << " | "
+       << MarkdownCell(RowTallyText(s.top_binding_rows)) << " | "
+       << MarkdownCell(RowTallyText(s.top_violated_rows)) << " | "
+       << MarkdownCell(RowTallyText(s.top_conflict_rows)) << " |\n";
+  }
+  return md.str();
+}
+
 // Sweep plots of one scenario file: m/m_max for every run, distance, hand paths (x, y, z and the
 // orientation error against time). Legends name each run by what sets it apart (RunLabel); a
 // sweep of more than kMaxLegend runs has none (its table lists the runs).
@@ -522,7 +565,8 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
      << AlphaSweepMarkdown(all) << "\n## All runs\n\n"
      << RunsTable(all) << "\n## Tick phases\n\n"
      << kPhaseIntro << "\n\n"
-     << PhaseTable(all, true);
+     << PhaseTable(all, true) << "\n## QP rows\n\n"
+     << QpRowsMarkdown(all);
 
   // report.html: the paper's reproduction first (claims, figures, its scenarios), then Reflex's
   // own scenarios; a table of contents links every part.
@@ -647,6 +691,22 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
         << "</td></tr>\n";
     }
     h << "</table>\n";
+    {
+      std::ostringstream rows;
+      for (const RunOutcome* o : listed[name]) {
+        const engine::RunSummary& s = o->summary;
+        if (!o->ok || !HasRowTallies(s)) continue;
+        rows << "<tr><td>" << Html(s.run) << "</td><td>" << Html(RowTallyText(s.top_binding_rows))
+             << "</td><td>" << Html(RowTallyText(s.top_violated_rows)) << "</td><td>"
+             << Html(RowTallyText(s.top_conflict_rows)) << "</td></tr>\n";
+      }
+      if (!rows.str().empty()) {
+        h << "<details><summary>QP rows: binding, violated, infeasible</summary><p>"
+          << Html(kQpRowsIntro) << "</p><table><tr><th>run</th><th>binding</th><th>violated</th>"
+          << "<th>infeasible</th></tr>\n"
+          << rows.str() << "</table></details>\n";
+      }
+    }
     for (const std::string& stem : sweep_plots[name]) {
       h << "<a href=\"" << Html(name + "/" + stem) << ".svg\"><img src=\""
         << Html(name + "/" + stem) << ".png\" alt=\"" << stem << "\"></a>\n";

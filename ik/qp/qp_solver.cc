@@ -177,6 +177,8 @@ void QpSolver::Reserve(int max_vars, int max_rows) {
   y_bounds_.setZero(nv);
   active_set_.rows.reserve(nr);
   active_set_.bounds.reserve(nv);
+  conflict_.rows.reserve(nr);
+  conflict_.bounds.reserve(nv);
   n_ = 0;
   m_ = 0;
   q_ = 0;
@@ -809,10 +811,37 @@ void QpSolver::FinishOutputs(const QpProblemView& problem, QpResult* result, boo
   }
 }
 
+void QpSolver::MarkConflict(int p, double sign, double r_tol, bool equalities) {
+  conflict_.rows.assign(m_, QpSide::kInactive);
+  conflict_.bounds.assign(n_, QpSide::kInactive);
+  auto mark = [this](int k, QpSide side) {
+    if (k < m_) {
+      conflict_.rows[k] = side;
+    } else {
+      conflict_.bounds[k - m_] = side;
+    }
+  };
+  if (p >= 0) mark(p, sign > 0.0 ? QpSide::kLower : QpSide::kUpper);
+  for (int i = 0; i < q_ && (equalities || r_tol >= 0.0); ++i) {
+    const bool in_ray = equalities ? ws_equality_[i] != 0 : std::abs(r_[i]) > r_tol;
+    if (!in_ray) continue;
+    mark(ws_index_[i], ws_equality_[i]     ? QpSide::kEquality
+                       : ws_sign_[i] > 0.0 ? QpSide::kLower
+                                           : QpSide::kUpper);
+  }
+  if (equalities) {
+    for (int k = 0; k < m_ + n_; ++k) {
+      if (slot_[k] == Slot::kRedundant) mark(k, QpSide::kEquality);
+    }
+  }
+}
+
 QpResult QpSolver::Solve(const QpProblemView& problem, const QpWarmStart* warm_start) {
   QpResult result;
   const int n = problem.num_vars();
   const int m = problem.num_rows();
+  conflict_.rows.clear();
+  conflict_.bounds.clear();
   if (n < 1 || n > max_vars_ || m > max_rows_) {
     n_ = 0;
     m_ = 0;
@@ -872,6 +901,7 @@ QpResult QpSolver::Solve(const QpProblemView& problem, const QpWarmStart* warm_s
   for (int i = 0; i < m; ++i) {
     if (slot_[i] != Slot::kIgnored) continue;
     if (lo_[i] > tol * (1.0 + std::abs(lo_[i])) || hi_[i] < -tol * (1.0 + std::abs(hi_[i]))) {
+      MarkConflict(i, lo_[i] > 0.0 ? 1.0 : -1.0, -1.0, false);
       return finish(QpStatus::kInfeasible);
     }
   }
@@ -903,7 +933,10 @@ QpResult QpSolver::Solve(const QpProblemView& problem, const QpWarmStart* warm_s
   MakeDualFeasible();
   result.initial_active = q_;
   // Dependent equalities must hold at the minimiser over the independent ones.
-  if (has_redundant && !RedundantEqualitiesHold()) return finish(QpStatus::kInfeasible);
+  if (has_redundant && !RedundantEqualitiesHold()) {
+    MarkConflict(-1, 1.0, 0.0, true);
+    return finish(QpStatus::kInfeasible);
+  }
 
   // Phase 3: the dual iterations.
   bool point_is_exact = true;  // x, u recomputed from the factors since the last step
@@ -953,10 +986,16 @@ QpResult QpSolver::Solve(const QpProblemView& problem, const QpWarmStart* warm_s
       const double violation = sign * NormalDot(p, x_.data()) - b;
       const double t2 = dependent ? kInf : std::max(0.0, -violation / (dq * dq));
       if (dependent && blocking < 0) {
-        if (factors_fresh) return finish(QpStatus::kInfeasible);
+        if (factors_fresh) {
+          MarkConflict(p, sign, r_tol, false);
+          return finish(QpStatus::kInfeasible);
+        }
         // Confirm on fresh factors and the exact point (see qp_solver.h) before the verdict.
         Refactorize();
-        if (!RedundantEqualitiesHold()) return finish(QpStatus::kInfeasible);
+        if (!RedundantEqualitiesHold()) {
+          MarkConflict(-1, 1.0, 0.0, true);
+          return finish(QpStatus::kInfeasible);
+        }
         factors_fresh = true;
         point_is_exact = true;
         break;

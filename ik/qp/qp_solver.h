@@ -219,6 +219,13 @@ class QpSolver {
   Eigen::Ref<const Eigen::VectorXd> y_bounds() const { return y_bounds_.head(n_); }
   /// The final active set (which rows and bounds, at which side).
   const QpWarmStart& active_set() const { return active_set_; }
+  /// After a kInfeasible solve: the constraints the verdict rests on, at the side they were
+  /// taken (others kInactive). For the dual method's verdict, the violated constraint it could
+  /// not add and the working-set constraints of the dual ray (the nonzero entries of r in
+  /// n_p = N r): together they have no common point, up to the tolerances; it is not claimed
+  /// to be a smallest such set. For a failed dependent equality: every equality; for an
+  /// all-zero row that excludes 0: that row. After any other outcome: empty (sizes 0).
+  const QpWarmStart& conflict() const { return conflict_; }
 
   const QpSolverOptions& options() const { return options_; }
   /// @throws std::exception if !options.IsValid().
@@ -252,6 +259,9 @@ class QpSolver {
   int FindMostViolated(double* sign);
   void FinishOutputs(const QpProblemView& problem, QpResult* result, bool keep_point);
   void ClearOutputs();
+  // The conflict_ of an infeasible verdict: constraint p (≥ 0) at `sign`'s side, and the
+  // working set's entries with |r| > r_tol (none if r_tol < 0), or its equalities.
+  void MarkConflict(int p, double sign, double r_tol, bool equalities);
 
   QpSolverOptions options_;
   int max_vars_ = 0;
@@ -315,6 +325,7 @@ class QpSolver {
   Eigen::VectorXd y_rows_;
   Eigen::VectorXd y_bounds_;
   QpWarmStart active_set_;
+  QpWarmStart conflict_;
 };
 
 }  // namespace reflex::ik

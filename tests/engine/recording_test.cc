@@ -150,10 +150,10 @@ TEST_P(RecordingTest, HeaderAndRowsAgreeAndNamesSurvive) {
                                           "not_convex", "invalid_input", "numerical_error",
                                           "unbounded"};
 
-  // timeseries.csv: fixed width, 4n + 32 fields, whatever the number of obstacles.
+  // timeseries.csv: fixed width, 4n + 35 fields, whatever the number of obstacles.
   const auto ts = ParseCsv(TimeseriesCsv(sim));
   ASSERT_EQ(ts.size(), r.ticks.size() + 1);
-  ASSERT_EQ(ts[0].size(), static_cast<std::size_t>(4 * n + 32));
+  ASSERT_EQ(ts[0].size(), static_cast<std::size_t>(4 * n + 35));
   const auto col = Columns(ts[0]);
   for (std::size_t k = 1; k < ts.size(); ++k) {
     ASSERT_EQ(ts[k].size(), ts[0].size()) << "row " << k;
@@ -167,6 +167,14 @@ TEST_P(RecordingTest, HeaderAndRowsAgreeAndNamesSurvive) {
     } else {
       EXPECT_NEAR(std::stod(d), r.ticks[k - 1].min_distance, 1e-9 * (1 + std::abs(std::stod(d))));
     }
+    // The named rows, last: they read back as written, hostile obstacle names and all.
+    const ik::TickDiagnostics& diag = r.ticks[k - 1].diagnostics;
+    EXPECT_EQ(ts[k][static_cast<std::size_t>(col.at("qp_binding"))],
+              JoinRowNames(sim.controller(), diag.qp_binding));
+    EXPECT_EQ(ts[k][static_cast<std::size_t>(col.at("qp_violated"))],
+              JoinRowNames(sim.controller(), diag.qp_violated));
+    EXPECT_EQ(ts[k][static_cast<std::size_t>(col.at("qp_conflict"))],
+              JoinRowNames(sim.controller(), diag.qp_conflict));
     const std::string& self = ts[k][static_cast<std::size_t>(col.at("self_distance"))];
     EXPECT_NEAR(std::stod(self), r.ticks[k - 1].self_distance,
                 1e-9 * (1 + std::abs(r.ticks[k - 1].self_distance)));
@@ -199,6 +207,51 @@ TEST_P(RecordingTest, HeaderAndRowsAgreeAndNamesSurvive) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Obstacles, RecordingTest, ::testing::Values(0, 1, 16, 17, 4096));
+
+TEST(NamedRowsTest, CollisionRowsAreNamedAfterTheWorldsLinksAndObstacles) {
+  // The simulator gives the controller the world's pair names (CollisionWorld::PairNames):
+  // every link–obstacle pair id names "collision <arm link> ↔ <obstacle>".
+  Simulator sim(WithObstacles(2));
+  const ik::IkController& c = sim.controller();
+  int collision = -1;
+  for (int b = 0; b < c.layout().num_blocks(); ++b) {
+    if (std::string(c.layout().block(b).kind()) == "collision") collision = b;
+  }
+  ASSERT_GE(collision, 0);
+  const world::CollisionWorld& w = sim.world();
+  ASSERT_GT(w.num_arm_links(), 3);
+  for (int o = 0; o < 2; ++o) {
+    for (int link = 0; link < w.num_arm_links(); ++link) {
+      const ik::QpRowRef row{static_cast<std::int16_t>(collision), ik::QpSide::kUpper,
+                             o * world::ProximityPair::kIdStride + link};
+      EXPECT_EQ(c.RowName(row),
+                "collision " + w.arm_link_name(link) + " ↔ " + w.obstacle(o).name());
+    }
+  }
+  EXPECT_EQ(c.RowName({ik::QpRowRef::kJointBounds, ik::QpSide::kLower, 0}),
+            "joint " + sim.chain().description().joints[0].name + " lower");
+}
+
+TEST(NamedRowsTest, SummaryCountsTheTicksThatListEachRow) {
+  Scenario s = testing::BaxterLiftScenario();
+  s.duration = 0.5;
+  Simulator sim(s);
+  ASSERT_TRUE(sim.Run().completed);
+  const RunSummary summary = Summarise(sim);
+  ASSERT_FALSE(summary.top_binding_rows.empty()) << "the lift starts on its acceleration bounds";
+  ASSERT_LE(summary.top_binding_rows.size(), static_cast<std::size_t>(RunSummary::kMaxListedRows));
+  for (std::size_t i = 0; i < summary.top_binding_rows.size(); ++i) {
+    const RunSummary::RowTally& t = summary.top_binding_rows[i];
+    if (i > 0) EXPECT_LE(t.ticks, summary.top_binding_rows[i - 1].ticks);
+    int ticks = 0;
+    for (const TickRecord& k : sim.result().ticks) {
+      const std::string joined =
+          ";" + JoinRowNames(sim.controller(), k.diagnostics.qp_binding) + ";";
+      ticks += joined.find(";" + t.row + ";") != std::string::npos;
+    }
+    EXPECT_EQ(ticks, t.ticks) << t.row;
+  }
+}
 
 // "Joint at limit" events: recomputed from the records independently, they must be the
 // simulator's list exactly (time, joint, side). A 4 rad twist of the hand drives the wrist into

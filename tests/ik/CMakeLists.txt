@@ -5,6 +5,8 @@ reflex_add_test(reflex_baxter_reference_test SOURCES baxter_reference_test.cc
   DEPS reflex::ik reflex::world)
 reflex_add_test(reflex_ik_controller_test SOURCES ik_controller_test.cc
   DEPS reflex::ik reflex::world)
+reflex_add_test(reflex_constraint_rows_test SOURCES constraint_rows_test.cc
+  DEPS reflex::ik reflex::world)
 reflex_add_test(reflex_max_manipulability_test SOURCES max_manipulability_test.cc
   DEPS reflex::ik reflex::world yaml-cpp)
 
@@ -23,6 +25,11 @@ reflex_add_test(reflex_ik_no_malloc_test
     ${PROJECT_SOURCE_DIR}/ik/manipulability.cc ${PROJECT_SOURCE_DIR}/ik/ik_controller.cc
     ${PROJECT_SOURCE_DIR}/ik/joint_limit_damper.cc ${PROJECT_SOURCE_DIR}/ik/stiffness_profile.cc
     ${PROJECT_SOURCE_DIR}/ik/qp/qp_solver.cc
+    ${PROJECT_SOURCE_DIR}/ik/constraints/collision_rows.cc
+    ${PROJECT_SOURCE_DIR}/ik/constraints/hand_speed_cap.cc
+    ${PROJECT_SOURCE_DIR}/ik/constraints/manipulability_floor.cc
+    ${PROJECT_SOURCE_DIR}/ik/constraints/registry.cc
+    ${PROJECT_SOURCE_DIR}/ik/constraints/task_rows.cc
   DEPS Eigen3::Eigen reflex::world)
 target_compile_definitions(reflex_ik_no_malloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 # Eigen's allocation check is an eigen_assert: arm it in Release builds too.

@@ -149,5 +149,49 @@ TEST(IkNoMallocTest, ControllerTickDoesNotAllocate) {
   EXPECT_TRUE(std::isfinite(sum));
 }
 
+TEST(IkNoMallocTest, NamedRowsAndTheHandSpeedCapDoNotAllocate) {
+  // Every constraint kind on (task, collision pairs, manipulability floor, hand speed cap) and a
+  // reference faster than the cap: the strict problem is infeasible every tick, so the solver's
+  // conflict, the relaxed fallback, the binding and violated lists all run in the guard.
+  const KinematicChain chain(testing::BaxterLeftArm());
+  ControllerOptions options;
+  options.alpha = 100;
+  options.manipulability_floor = 1e-6;
+  options.hand_speed_cap = 0.05;
+  IkController controller(chain, options);
+  controller.SetCollisionPairNames({{10, "left_lower_elbow \u2194 ball"}});
+  KinematicsData data = chain.MakeData();
+  Eigen::VectorXd q = testing::BaxterNeutral();
+  q[0] = 0.2;
+  q[2] = -0.3;
+  chain.ForwardKinematics(q, &data);
+  TipReference reference;
+  reference.X_BT = data.X_BT;
+  reference.V << 0.0, 0.0, 0.2, 0.0, 0.0, 0.0;
+  std::vector<CollisionRow> rows(2);
+  for (int r = 0; r < 2; ++r) {
+    Jacobian Jp;
+    chain.PointJacobian(data, 3 + r, data.X_BJ[3 + r].translation(), &Jp);
+    rows[r].J_p1 = Jp.topRows<3>();
+    rows[r].distance = 0.06 + 0.03 * r;
+    rows[r].normal = Eigen::Vector3d(0, 1, 0);
+    rows[r].id = 10 + r;
+  }
+  int conflicts = 0, binding = 0;
+  double sum = 0.0;
+  {
+    NoMalloc guard;
+    for (int k = 0; k < 20; ++k) {
+      sum += controller.Tick(0.01 * k, q, reference, rows.data(), 1 + k % 2).sum();
+      conflicts += controller.diagnostics().qp_conflict.count > 0;
+      binding += controller.diagnostics().qp_binding.count > 0;
+    }
+  }
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_TRUE(std::isfinite(sum));
+  EXPECT_EQ(conflicts, 20);
+  EXPECT_EQ(binding, 20);
+}
+
 }  // namespace
 }  // namespace reflex::ik

@@ -1300,6 +1300,23 @@ int CollisionWorld::num_body_links() const {
 const std::string& CollisionWorld::body_link_name(int link) const {
   return impl_->body_link_names.at(link);
 }
+std::vector<std::pair<int, std::string>> CollisionWorld::PairNames() const {
+  const Impl& m = *impl_;
+  std::vector<std::pair<int, std::string>> names;
+  for (std::size_t link = 0; link < m.arm_link_names.size(); ++link) {
+    const int l = static_cast<int>(link);
+    for (std::size_t o = 0; o < m.obstacles.size(); ++o) {
+      names.emplace_back(static_cast<int>(o) * ProximityPair::kIdStride + l,
+                         m.arm_link_names[link] + " ↔ " + m.obstacles[o]->obstacle.name());
+    }
+    for (std::size_t b = 0; b < m.body_link_names.size(); ++b) {
+      names.emplace_back(
+          (ProximityPair::kSelfIdBase + static_cast<int>(b)) * ProximityPair::kIdStride + l,
+          m.arm_link_names[link] + " ↔ " + m.body_link_names[b]);
+    }
+  }
+  return names;
+}
 double CollisionWorld::influence_distance() const { return impl_->d_i; }
 int CollisionWorld::last_candidate_pairs() const { return impl_->last_candidates; }
 

@@ -27,7 +27,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "ik/ik_controller.h"
+#include "ik/collision_row.h"
 #include "ik/kinematic_chain.h"
 #include "world/collision/obstacles.h"
 #include "world/robot_model.h"
@@ -282,6 +282,9 @@ class CollisionWorld final : public LinkPoseSource {
   /// The static links with collision geometry (the candidates of self pairs).
   int num_body_links() const;
   const std::string& body_link_name(int link) const;
+  /// Every pair's ProximityPair::id and name, "arm link ↔ obstacle" and "arm link ↔ body link"
+  /// (self pairs), for ik::IkController::SetCollisionPairNames. Allocates (set-up).
+  std::vector<std::pair<int, std::string>> PairNames() const;
 
   double influence_distance() const;
   /// Number of candidate pairs the broadphase gave at the last ComputeProximity().

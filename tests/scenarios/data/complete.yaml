@@ -64,6 +64,7 @@ controller:
   max_collision_rows: 30
   manipulability_floor: 0.01
   floor_gain: 0.4
+  hand_speed_cap: 0.3
   min_hessian_eigenvalue: 0.002
   violation_weight: 1.0e5
   obstacle_avoidance: false
