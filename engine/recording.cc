@@ -227,6 +227,12 @@ RunSummary Summarise(const Simulator& simulator) {
         const ik::QpRowList& rows = t.diagnostics.*list;
         std::vector<const std::string*> seen;
         for (int i = 0; i < rows.listed(); ++i) {
+          // The task's equality rows are in nearly every verdict of the strict problem: the
+          // tally is of the inequalities (timeseries.csv lists both).
+          if (list == &ik::TickDiagnostics::qp_conflict &&
+              rows.rows[static_cast<std::size_t>(i)].side == ik::QpSide::kEquality) {
+            continue;
+          }
           const std::string& row = name(rows.rows[static_cast<std::size_t>(i)]);
           if (std::find(seen.begin(), seen.end(), &row) != seen.end()) continue;
           seen.push_back(&row);

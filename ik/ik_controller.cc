@@ -366,26 +366,32 @@ void IkController::SetConfiguredProblemIterationLimit(int max_iterations) {
 
 void IkController::ListRows(const QpWarmStart& sides, ProblemKind kind, bool equalities,
                             QpRowList* list) const {
-  // Rows in QP order, then the bounds: q̇ (joints), δ, s.
+  // The inequality sides in QP order (rows, then the bounds: q̇ (joints), δ, s); then, if asked
+  // for, the equalities (the task rows), so that the listed ones are the informative ones.
   const QpVariableLayout v = QpVariableLayout::For(kind, n_);
   const int m = std::min(static_cast<int>(sides.rows.size()), layout_.num_rows());
-  for (int i = 0; i < m; ++i) {
-    const QpSide side = sides.rows[static_cast<std::size_t>(i)];
-    if (side == QpSide::kInactive || (side == QpSide::kEquality && !equalities)) continue;
-    int r = 0;
-    const int b = layout_.Locate(i, &r);
-    list->Add({static_cast<std::int16_t>(b), side, blocks_[static_cast<std::size_t>(b)]->Key(r)});
-  }
   const int nv = std::min(static_cast<int>(sides.bounds.size()), v.num_vars);
-  for (int j = 0; j < nv; ++j) {
-    const QpSide side = sides.bounds[static_cast<std::size_t>(j)];
-    if (side == QpSide::kInactive || (side == QpSide::kEquality && !equalities)) continue;
-    if (j < n_) {
-      list->Add({QpRowRef::kJointBounds, side, j});
-    } else if (j == v.violation) {
-      list->Add({QpRowRef::kViolationBound, side, 0});
-    } else {
-      list->Add({QpRowRef::kTaskSlackBounds, side, j - v.slack});
+  for (int pass = 0; pass < (equalities ? 2 : 1); ++pass) {
+    const auto wanted = [pass](QpSide side) {
+      return side != QpSide::kInactive && (side == QpSide::kEquality) == (pass == 1);
+    };
+    for (int i = 0; i < m; ++i) {
+      const QpSide side = sides.rows[static_cast<std::size_t>(i)];
+      if (!wanted(side)) continue;
+      int r = 0;
+      const int b = layout_.Locate(i, &r);
+      list->Add({static_cast<std::int16_t>(b), side, blocks_[static_cast<std::size_t>(b)]->Key(r)});
+    }
+    for (int j = 0; j < nv; ++j) {
+      const QpSide side = sides.bounds[static_cast<std::size_t>(j)];
+      if (!wanted(side)) continue;
+      if (j < n_) {
+        list->Add({QpRowRef::kJointBounds, side, j});
+      } else if (j == v.violation) {
+        list->Add({QpRowRef::kViolationBound, side, 0});
+      } else {
+        list->Add({QpRowRef::kTaskSlackBounds, side, j - v.slack});
+      }
     }
   }
 }

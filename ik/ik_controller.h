@@ -202,7 +202,8 @@ struct TickDiagnostics {
   ///  - qp_conflict: when a solve of the tick was infeasible (the last such solve: the
   ///    configured problem, or fallback 2 when it failed too), the rows and bounds the solver's
   ///    verdict rests on (QpSolver::conflict(): the constraint it could not add and the
-  ///    working-set constraints of the dual ray, which together have no common point).
+  ///    working-set constraints of the dual ray, which together have no common point; its
+  ///    inequalities are listed first, the task's equality rows after them).
   QpRowList qp_binding, qp_violated, qp_conflict;
   /// Wall time of the tick's QP solves (every Solve call, fallbacks included; not the QP
   /// assembly nor the derivatives) [s]. Not deterministic.

@@ -99,7 +99,8 @@ constexpr const char* kQpRowsIntro =
     "beyond the check tolerance (with the collision rows fallback 3 let through), and in an "
     "infeasibility verdict (the constraint the dual active-set solver could not add and the "
     "working-set rows of its dual ray: a set with no common point, not necessarily a smallest "
-    "one); in parentheses the number of ticks.";
+    "one; its inequalities, the task's equality rows left out); in parentheses the number of "
+    "ticks.";
 
 std::string QpRowsMarkdown(const std::vector<RunOutcome>& all) {
   std::ostringstream md;

@@ -75,7 +75,7 @@ struct QpRowRef {
 };
 
 /// A fixed-capacity list of rows (TickDiagnostics): `count` is exact, the first kCapacity are
-/// listed in QP order (rows, then bounds).
+/// listed: the inequality sides in QP order (rows, then bounds), then any equalities.
 struct QpRowList {
   static constexpr int kCapacity = 8;
   int count = 0;

@@ -233,16 +233,26 @@ TEST(NamedRowsTest, CollisionRowsAreNamedAfterTheWorldsLinksAndObstacles) {
 }
 
 TEST(NamedRowsTest, SummaryCountsTheTicksThatListEachRow) {
+  // The lift with a hand speed cap below its speed: the cap binds, and makes the strict QP
+  // infeasible, through the whole engine (options as a scenario file's controller.hand_speed_cap).
   Scenario s = testing::BaxterLiftScenario();
   s.duration = 0.5;
+  s.controller.hand_speed_cap = 0.01;
   Simulator sim(s);
   ASSERT_TRUE(sim.Run().completed);
   const RunSummary summary = Summarise(sim);
-  ASSERT_FALSE(summary.top_binding_rows.empty()) << "the lift starts on its acceleration bounds";
+  ASSERT_FALSE(summary.top_binding_rows.empty());
+  ASSERT_FALSE(summary.top_conflict_rows.empty());
+  bool cap = false;
+  for (const auto& t : summary.top_conflict_rows) cap = cap || t.row.rfind("hand speed", 0) == 0;
+  EXPECT_TRUE(cap) << summary.top_conflict_rows.front().row;
+  EXPECT_GT(summary.infeasible_ticks, 0);
   ASSERT_LE(summary.top_binding_rows.size(), static_cast<std::size_t>(RunSummary::kMaxListedRows));
   for (std::size_t i = 0; i < summary.top_binding_rows.size(); ++i) {
     const RunSummary::RowTally& t = summary.top_binding_rows[i];
-    if (i > 0) EXPECT_LE(t.ticks, summary.top_binding_rows[i - 1].ticks);
+    if (i > 0) {
+      EXPECT_LE(t.ticks, summary.top_binding_rows[i - 1].ticks);
+    }
     int ticks = 0;
     for (const TickRecord& k : sim.result().ticks) {
       const std::string joined =
