@@ -437,8 +437,9 @@ bool IkController::SolveProblem(ProblemKind kind) {
   // dampers) are hard: clamp onto them, a move of at most that tolerance.
   command_ = x.head(n_).cwiseMax(lo_).cwiseMin(hi_);
   used_problem_ = kind;
-  diagnostics_.slack_norm = kind == kStrict ? 0.0 : x.segment(n_, 6).norm();
-  diagnostics_.collision_violation = kind == kSoft ? x[n_ + 6] : 0.0;
+  const QpVariableLayout v = QpVariableLayout::For(kind, n_);
+  diagnostics_.slack_norm = v.slack >= 0 ? x.segment(v.slack, 6).norm() : 0.0;
+  diagnostics_.collision_violation = v.violation >= 0 ? x[v.violation] : 0.0;
   diagnostics_.qp_binding = QpRowList{};
   ListRows(solver.active_set(), kind, false, &diagnostics_.qp_binding);
   return true;
