@@ -178,8 +178,9 @@ void IkController::Reset() {
 }
 
 void IkController::SetCollisionPairNames(std::vector<std::pair<int, std::string>> names) {
-  std::stable_sort(names.begin(), names.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  // By id, then name (std::sort: no temporary buffer, whose nothrow new the malloc-counting
+  // tests do not replace).
+  std::sort(names.begin(), names.end());
   names_.pairs = std::move(names);
 }
 
