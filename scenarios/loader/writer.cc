@@ -85,6 +85,7 @@ void WriteController(YAML::Emitter& out, const engine::Scenario& s) {
   Integer(out, "max_collision_rows", c.max_collision_rows);
   Number(out, "manipulability_floor", c.manipulability_floor);
   Number(out, "floor_gain", c.floor_gain);
+  Number(out, "hand_speed_cap", c.hand_speed_cap);
   Number(out, "min_hessian_eigenvalue", c.min_hessian_eigenvalue);
   Number(out, "violation_weight", c.violation_weight);
   Bool(out, "obstacle_avoidance", s.obstacle_avoidance);

@@ -103,6 +103,7 @@ void ExpectSameRun(const engine::Scenario& a, const engine::Scenario& b, const s
   EXPECT_EQ(c.max_collision_rows, d.max_collision_rows);
   EXPECT_EQ(c.manipulability_floor, d.manipulability_floor);
   EXPECT_EQ(c.floor_gain, d.floor_gain);
+  EXPECT_EQ(c.hand_speed_cap, d.hand_speed_cap);
   EXPECT_EQ(c.relaxation.enabled, d.relaxation.enabled);
   EXPECT_EQ(c.relaxation.stiffness.q_high, d.relaxation.stiffness.q_high);
   EXPECT_EQ(c.relaxation.stiffness.q_low, d.relaxation.stiffness.q_low);
@@ -216,7 +217,7 @@ title: "a 'quoted' title: with colons"
 description: |
   Two lines,
   the second one.
-controller: {preset: paper, alpha: 12.5, epsilon: 0.25}
+controller: {preset: paper, alpha: 12.5, epsilon: 0.25, hand_speed_cap: 0.4}
 plant: {type: rigid, servo: computed_torque, samples_per_step: 3}
 path:
   scaling: quintic
