@@ -793,9 +793,9 @@ std::vector<ClaimSpec> ReadFile(const std::string& file) {
   }
   for (const auto& kv : report) {
     const std::string key = kv.first.as<std::string>();
-    if (key != "claims" && key != "part" && key != "pareto") {
+    if (key != "claims" && key != "part" && key != "pareto" && key != "figures") {
       throw InputError(Place(file, kv.first) + ": error: report." + key +
-                       ": unknown key (expected claims, part or pareto)");
+                       ": unknown key (expected claims, part, pareto or figures)");
     }
   }
   if (const YAML::Node part = report["part"]) {
@@ -1024,12 +1024,12 @@ std::string VerdictTableMarkdown(const std::vector<Claim>& claims) {
   return md.str();
 }
 
-std::string AlphaSweepMarkdown(const std::vector<RunOutcome>& all) {
+std::string AlphaSweepMarkdown(const std::vector<RunOutcome>& all, const std::string& sweep) {
   std::ostringstream md;
   md << "| preset | α | peak m/m_max | infeasible strict ticks | fallback ticks | first joint "
         "within ρ_i of a limit | first joint at its limit |\n|---|---|---|---|---|---|---|\n";
   for (const char* preset : kPresets) {
-    for (const RunOutcome* o : ByAlpha(Select(all, preset, "paper_s1_alpha", StrictFirst))) {
+    for (const RunOutcome* o : ByAlpha(Select(all, preset, sweep, StrictFirst))) {
       const LimitEntry e = FirstAtLimit(*o);
       const LimitEntry z = FirstInZone(*o);
       md << "| " << preset << " | " << F("%.0f", o->summary.alpha) << " | "
@@ -1043,7 +1043,7 @@ std::string AlphaSweepMarkdown(const std::vector<RunOutcome>& all) {
 }
 
 std::vector<std::string> WriteAlphaSweepPlots(const std::vector<RunOutcome>& all,
-                                              const std::string& dir) {
+                                              const std::string& sweep, const std::string& dir) {
   render::PlotSpec peak;
   peak.title = "Scenario 1: peak of m against α (strict, first order)";
   peak.x_label = "log10 α";
@@ -1056,7 +1056,7 @@ std::vector<std::string> WriteAlphaSweepPlots(const std::vector<RunOutcome>& all
   std::vector<double> zeros;
   for (const char* preset : kPresets) {
     std::vector<double> x, y, n;
-    for (const RunOutcome* o : ByAlpha(Select(all, preset, "paper_s1_alpha", StrictFirst))) {
+    for (const RunOutcome* o : ByAlpha(Select(all, preset, sweep, StrictFirst))) {
       if (o->summary.alpha <= 0.0) {
         zeros.push_back(o->summary.max_m_normalised);
         continue;

@@ -114,11 +114,12 @@ std::vector<Claim> EvaluateClaims(const std::vector<RunOutcome>& outcomes);
 std::string ClaimsTableMarkdown(const std::vector<Claim>& claims);
 std::string VerdictTableMarkdown(const std::vector<Claim>& claims);
 
-/// Scenario 1's α sweep per preset (peak of m, infeasible strict ticks, first joint in its limit
-/// zone) as a Markdown table, and its two plots (peak m and infeasible ticks against log10 α)
-/// under `dir` when `plots`; returns the plot stems written.
-std::string AlphaSweepMarkdown(const std::vector<RunOutcome>& outcomes);
+/// Scenario 1's α sweep (the strict first-order runs of scenario `sweep`, named by Fig. 3's
+/// `report: figures:` entry, paper_figures.h) per preset (peak of m, infeasible strict ticks,
+/// first joint in its limit zone) as a Markdown table, and its two plots (peak m and infeasible
+/// ticks against log10 α) under `dir`; returns the plot stems written.
+std::string AlphaSweepMarkdown(const std::vector<RunOutcome>& outcomes, const std::string& sweep);
 std::vector<std::string> WriteAlphaSweepPlots(const std::vector<RunOutcome>& outcomes,
-                                              const std::string& dir);
+                                              const std::string& sweep, const std::string& dir);
 
 }  // namespace reflex::suite

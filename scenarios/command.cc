@@ -16,6 +16,7 @@
 #include "ik/errors.h"
 #include "scenarios/claims.h"
 #include "scenarios/cli_util.h"
+#include "scenarios/paper_figures.h"
 #include "scenarios/run_record.h"
 #include "scenarios/runner.h"
 #include "scenarios/scenario_loader.h"
@@ -169,10 +170,19 @@ int Validate(std::vector<std::string> files, const std::vector<std::string>& def
   if (files.empty()) throw InputError("validate: give at least one scenario file (see --help)");
   int bad = 0;
   std::map<std::pair<std::string, std::string>, std::string> seen;  // (name, run) -> file
+  std::map<int, std::string> figures_seen;                          // figure -> where
   for (const std::string& file : files) {
     try {
       std::vector<engine::Scenario> runs = scenario::LoadScenarioFile(file);
       (void)ReadClaimSpecs({file});  // the report: section (scenarios/claims.h)
+      for (const FigureSpec& f : ReadFigureSpecs({file})) {  // its figures (paper_figures.h)
+        const auto [it, fresh] = figures_seen.emplace(f.number, f.source);
+        if (!fresh) {
+          throw InputError(f.source + ": error: figure " + std::to_string(f.number) +
+                           " is also defined at " + it->second +
+                           "; give each figure one number, in one file");
+        }
+      }
       for (const engine::Scenario& s : runs) {
         CheckOutputNames(s);
         const auto [it, fresh] = seen.emplace(std::make_pair(s.name, s.run), file);
@@ -396,7 +406,8 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
       runs.push_back(std::move(s));
     }
   }
-  (void)ReadClaimSpecs(files);  // after the loader's checks of the same files
+  (void)ReadClaimSpecs(files);   // after the loader's checks of the same files
+  (void)ReadFigureSpecs(files);  // the figures' drawings, roles and numbers
   const std::size_t expanded = runs.size();
   if (shards > 0) {
     runs = Shard(std::move(runs), static_cast<int>(shard), static_cast<int>(shards),

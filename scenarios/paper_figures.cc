@@ -7,7 +7,10 @@
 #include <map>
 #include <memory>
 #include <set>
+#include <stdexcept>
 #include <utility>
+
+#include <yaml-cpp/yaml.h>
 
 #include "render/camera.h"
 #include "render/plot.h"
@@ -195,15 +198,14 @@ struct Writer {
   bool plots = true, images = true;
   std::vector<PaperFigure> figures;
 
-  PaperFigure& Add(int number, std::string title, std::string paper,
-                   std::vector<std::string> claims, std::vector<std::string> scenarios) {
+  PaperFigure& Add(const FigureSpec& spec) {
     PaperFigure f;
-    f.number = number;
-    f.anchor = "fig" + std::to_string(number);
-    f.title = std::move(title);
-    f.paper = std::move(paper);
-    f.claims = std::move(claims);
-    f.scenarios = std::move(scenarios);
+    f.number = spec.number;
+    f.anchor = "fig" + std::to_string(spec.number);
+    f.title = spec.title;
+    f.paper = spec.paper;
+    f.claims = spec.claims;
+    f.scenarios = spec.scenarios;
     figures.push_back(std::move(f));
     return figures.back();
   }
@@ -253,15 +255,574 @@ void Comparison(Writer* w, PaperFigure* f, const RunOutcome& a, int ka, const st
   f->files.push_back("paper/" + stem + ".png");
 }
 
+bool StrictFirst(const engine::RunSummary& s) { return !s.relaxed && s.epsilon == 0.0; }
+
+// Each drawing fills `f` (files and reading) from the runs of the scenarios `s` names by role.
+using Draw = void (*)(Writer&, PaperFigure&, const std::vector<RunOutcome>&, const FigureSpec&);
+
+// Fig. 3: scenario 1, first order, m against t for each α (and the α plots).
+void MAgainstTimePerAlpha(Writer& w, PaperFigure& f, const std::vector<RunOutcome>& all,
+                          const FigureSpec& s) {
+  const std::string& sweep = s.Scenario("sweep");
+  const Runs runs = Select(all, sweep, StrictFirst);
+  if (runs.empty()) {
+    f.reading = Missing(sweep);
+    return;
+  }
+  render::PlotSpec p = MPanel("Fig. 3 — scenario 1, first order (paper preset)");
+  int i = 0;
+  for (const RunOutcome* o : runs) {
+    p.series.push_back(MSeries(*o, AlphaText(o->summary.alpha), render::DefaultPlotColor(i++)));
+  }
+  AddZoneMarkers(runs, &p);
+  p.lines.push_back(PaperLine("paper: peak 0.91 at α = 5000", 0.91));
+  p.legend = render::LegendPosition::kBottomRight;
+  w.Plot(&f, p, "fig3_m");
+  if (w.plots) {
+    for (const std::string& stem : WriteAlphaSweepPlots(all, sweep, w.dir.string())) {
+      f.files.push_back("paper/" + stem + ".png");
+    }
+  }
+  const RunOutcome* best = HighestPeak(runs);
+  const RunOutcome* a5000 = WithAlpha(runs, 5000.0);
+  f.reading =
+      "Highest peak " + F("%.3f", best->summary.max_m_normalised) + " at " +
+      AlphaText(best->summary.alpha) +
+      (a5000 ? "; at α = 5000: " + F("%.3f", a5000->summary.max_m_normalised) + " (paper 0.91)"
+             : std::string()) +
+      ". The second and third images give the peak and the infeasible strict ticks "
+      "against α for both presets.";
+}
+
+// Fig. 4: second order against the best first order.
+void SecondAgainstFirstOrder(Writer& w, PaperFigure& f, const std::vector<RunOutcome>& all,
+                             const FigureSpec& s) {
+  const Runs second = Select(all, s.Scenario("second_order"));
+  const Runs first = Select(all, s.Scenario("first_order"), StrictFirst);
+  if (second.empty() || first.empty()) {
+    f.reading = Missing(second.empty() ? s.Scenario("second_order") : s.Scenario("first_order"));
+    return;
+  }
+  render::PlotSpec p =
+      MPanel("Fig. 4 — scenario 1, second order against first order (paper preset)");
+  int i = 0;
+  for (const RunOutcome* o : second) {
+    const render::PlotColor c = render::DefaultPlotColor(i++);
+    p.series.push_back(MSeries(*o, "second order, " + AlphaText(o->summary.alpha), c));
+    if (const RunOutcome* same = WithAlpha(first, o->summary.alpha)) {
+      p.series.push_back(MSeries(*same, "first order, " + AlphaText(o->summary.alpha), c,
+                                 render::PlotStyle::kDotted, 1.6));
+    }
+  }
+  const RunOutcome* best = HighestPeak(first);
+  p.series.push_back(MSeries(*best, "best first order (" + AlphaText(best->summary.alpha) + ")",
+                             kBlack, render::PlotStyle::kDashed, 2.4));
+  AddZoneMarkers(second, &p);
+  p.lines.push_back(PaperLine("paper: best first order 0.91 (α = 5000)", 0.91));
+  p.legend = render::LegendPosition::kBottomRight;
+  w.Plot(&f, p, "fig4_m");
+  const RunOutcome* best_second = HighestPeak(second);
+  f.reading = "Best second order " + F("%.3f", best_second->summary.max_m_normalised) + " (" +
+              AlphaText(best_second->summary.alpha) + "), best first order " +
+              F("%.3f", best->summary.max_m_normalised) + " (" + AlphaText(best->summary.alpha) +
+              ").";
+}
+
+// Fig. 5: scenario 1 with the sphere near the elbow, the distance against time.
+void DistanceToObstacle(Writer& w, PaperFigure& f, const std::vector<RunOutcome>& all,
+                        const FigureSpec& s) {
+  const Runs obstacle = Select(all, s.Scenario("obstacle"));
+  if (obstacle.empty()) {
+    f.reading = Missing(s.Scenario("obstacle"));
+    return;
+  }
+  render::PlotSpec p;
+  p.title = "Fig. 5 — minimum distance to the sphere (paper preset)";
+  p.x_label = "t / s";
+  p.y_label = "distance / m";
+  int i = 0;
+  std::string reading;
+  for (const RunOutcome* o : obstacle) {
+    const std::string label =
+        AlphaText(o->summary.alpha) +
+        (o->summary.obstacle_avoidance ? ", with the constraint" : ", without the constraint");
+    p.series.push_back(
+        {label, o->series->t, o->series->min_distance, render::DefaultPlotColor(i++),
+         o->summary.obstacle_avoidance ? render::PlotStyle::kSolid : render::PlotStyle::kDashed,
+         1.8});
+    reading +=
+        (reading.empty() ? "" : "; ") + label + ": minimum " + F("%.4f m", o->summary.min_distance);
+  }
+  const auto& c = obstacle.front()->scenario.controller;
+  p.lines.push_back({c.security_distance, "d_s (paper: never crossed with the constraint)", false,
+                     render::PlotStyle::kDashed, render::PlotColor(0.8, 0.1, 0.1)});
+  p.lines.push_back({c.influence_distance, "d_i", false, render::PlotStyle::kDashed,
+                     render::PlotColor(0.2, 0.5, 0.2)});
+  p.legend = render::LegendPosition::kBottomLeft;
+  w.Plot(&f, p, "fig5_distance");
+  f.reading = reading + " (d_s = " + F("%.3f m", c.security_distance) + ").";
+}
+
+// Fig. 6: m against time with the sphere.
+void MNearObstacle(Writer& w, PaperFigure& f, const std::vector<RunOutcome>& all,
+                   const FigureSpec& s) {
+  const std::string& name = s.Scenario("obstacle");
+  const Runs with =
+      Select(all, name, [](const engine::RunSummary& r) { return r.obstacle_avoidance; });
+  const Runs without =
+      Select(all, name, [](const engine::RunSummary& r) { return !r.obstacle_avoidance; });
+  if (with.empty()) {
+    f.reading = Missing(name);
+    return;
+  }
+  render::PlotSpec p = MPanel("Fig. 6 — m/m_max with the sphere (paper preset)");
+  int i = 0;
+  for (const RunOutcome* o : with) {
+    p.series.push_back(MSeries(*o, AlphaText(o->summary.alpha) + ", with the constraint",
+                               render::DefaultPlotColor(i++)));
+  }
+  for (const RunOutcome* o : without) {
+    if (o->summary.alpha == 0.0) continue;  // the α = 0 baseline is the constrained one
+    p.series.push_back(MSeries(*o, AlphaText(o->summary.alpha) + ", without the constraint",
+                               render::DefaultPlotColor(i++), render::PlotStyle::kDashed));
+  }
+  AddZoneMarkers(with, &p);
+  const RunOutcome* optimised = with.back();
+  const double d_i = optimised->scenario.controller.influence_distance;
+  const auto [enter, leave] = WithinInterval(*optimised, d_i);
+  if (std::isfinite(enter)) {
+    p.lines.push_back({enter, "within d_i", true, render::PlotStyle::kDotted, kGrey});
+    p.lines.push_back({leave, "leaves d_i", true, render::PlotStyle::kDotted, kGrey});
+    f.reading = "With " + AlphaText(optimised->summary.alpha) + " the sphere is within d_i from " +
+                F("%.2f s", enter) + " to " + F("%.2f s", leave) +
+                " (dotted lines); claim C4 measures the gap to α = 0 there.";
+  } else {
+    f.reading = "The sphere never comes within d_i of the arm in the α = " +
+                F("%g", optimised->summary.alpha) + " run.";
+  }
+  p.legend = render::LegendPosition::kBottomRight;
+  w.Plot(&f, p, "fig6_m");
+}
+
+// Fig. 7: the arm at the closest approach, without and with the constraint (α = 0).
+void ConfigurationsAtClosestApproach(Writer& w, PaperFigure& f, const std::vector<RunOutcome>& all,
+                                     const FigureSpec& s) {
+  const RunOutcome* without = nullptr;
+  const RunOutcome* with = nullptr;
+  for (const RunOutcome* o : Select(all, s.Scenario("obstacle"))) {
+    if (o->summary.alpha != 0.0) continue;
+    (o->summary.obstacle_avoidance ? with : without) = o;
+  }
+  if (without == nullptr || with == nullptr) {
+    f.reading = Missing(s.Scenario("obstacle") + " at α = 0");
+    return;
+  }
+  const double t = without->summary.min_distance_time;
+  const int k = static_cast<int>(std::lround(t / without->scenario.controller.dt));
+  Comparison(&w, &f, *without, k, "(a) without the obstacle constraint", *with, k,
+             "(b) with the obstacle constraint", "fig7_configurations");
+  f.reading = "At t = " + F("%.2f s", t) +
+              " (the unconstrained run's closest approach), α = 0: (a), (b), and (b) solid "
+              "with (a) as a ghost; the camera looks across the links that moved most.";
+}
+
+// Scenario 2's strict first-order α = 0 run (its minimum of m is "the singularity"), or null.
+const RunOutcome* StrictZero(const std::vector<RunOutcome>& all, const std::string& name) {
+  return WithAlpha(Select(all, name, StrictFirst), 0.0);
+}
+double SingularityTime(const RunOutcome* zero) {
+  return zero ? zero->summary.time_of_min_m : std::nan("");
+}
+
+// Fig. 8: scenario 2, α swept.
+void MTowardsSingularity(Writer& w, PaperFigure& f, const std::vector<RunOutcome>& all,
+                         const FigureSpec& s) {
+  const std::string& sweep = s.Scenario("sweep");
+  const double t_sing = SingularityTime(StrictZero(all, sweep));
+  const Runs runs = Select(all, sweep, StrictFirst);
+  if (runs.empty()) {
+    f.reading = Missing(sweep);
+    return;
+  }
+  render::PlotSpec p = MPanel("Fig. 8 — scenario 2, strict, first order (paper preset)");
+  int i = 0;
+  for (const RunOutcome* o : runs) {
+    const int fallbacks = o->summary.fallback_ticks;
+    p.series.push_back(MSeries(
+        *o,
+        AlphaText(o->summary.alpha) +
+            (fallbacks > 0 ? " (" + std::to_string(fallbacks) + " fallback ticks)" : std::string()),
+        render::DefaultPlotColor(i++)));
+  }
+  AddZoneMarkers(runs, &p);
+  if (std::isfinite(t_sing)) {
+    p.lines.push_back(
+        {t_sing, "singularity (minimum of α = 0)", true, render::PlotStyle::kDotted, kGrey});
+  }
+  p.legend = render::LegendPosition::kBest;
+  w.Plot(&f, p, "fig8_m");
+  std::string reading = "At the singularity (t = " + F("%.2f s", t_sing) + "): ";
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    reading += (k ? ", " : "") + AlphaText(runs[k]->summary.alpha) + " " +
+               F("%.3f", MAt(*runs[k], t_sing));
+  }
+  f.reading = reading + ". The paper gives no value for this figure.";
+}
+
+// Fig. 9: scenario 1 relaxed, with the strict runs of the same file.
+void MRelaxedAndStrict(Writer& w, PaperFigure& f, const std::vector<RunOutcome>& all,
+                       const FigureSpec& s) {
+  const Runs runs = Select(all, s.Scenario("relaxed"));
+  if (runs.empty()) {
+    f.reading = Missing(s.Scenario("relaxed"));
+    return;
+  }
+  render::PlotSpec p = MPanel("Fig. 9 — scenario 1 relaxed and strict (paper preset)");
+  std::map<double, render::PlotColor> colour;
+  for (const RunOutcome* o : runs) {
+    if (!colour.count(o->summary.alpha)) {
+      colour.emplace(o->summary.alpha, render::DefaultPlotColor(int(colour.size())));
+    }
+  }
+  std::string reading;
+  for (const RunOutcome* o : runs) {
+    const bool relaxed = o->summary.relaxed;
+    p.series.push_back(MSeries(*o,
+                               AlphaText(o->summary.alpha) + (relaxed ? ", relaxed" : ", strict"),
+                               colour[o->summary.alpha],
+                               relaxed ? render::PlotStyle::kSolid : render::PlotStyle::kDashed));
+    if (relaxed) {
+      reading +=
+          (reading.empty() ? "" : "; ") + AlphaText(o->summary.alpha) + ": peak " +
+          F("%.3f", o->summary.max_m_normalised) + ", 0.8 at " +
+          (o->summary.time_to_0_8 ? F("%.2f s", *o->summary.time_to_0_8) : std::string("never"));
+    }
+  }
+  AddZoneMarkers(runs, &p);
+  p.lines.push_back({0.8, "m / m_max = 0.8", false, render::PlotStyle::kDotted, kGrey});
+  p.lines.push_back(PaperLine("paper: relaxed peak 0.96", 0.96));
+  p.series.push_back(PaperPoint("paper: 0.80 at 0.87 s relaxed", 0.87, 0.80));
+  p.series.push_back({"paper: 0.80 at 1.72 s strict",
+                      {1.72},
+                      {0.80},
+                      kPaperColour,
+                      render::PlotStyle::kMarkers,
+                      1.8});
+  p.legend = render::LegendPosition::kBottomRight;
+  w.Plot(&f, p, "fig9_m");
+  f.reading = reading + " (relaxed runs; the dashed curves are the strict runs at the same α).";
+}
+
+// Fig. 10: scenario 1 relaxed, the hand's path, with whether each run reached its goal.
+void HandPathAndGoal(Writer& w, PaperFigure& f, const std::vector<RunOutcome>& all,
+                     const FigureSpec& s) {
+  const Runs runs =
+      Select(all, s.Scenario("relaxed"), [](const engine::RunSummary& r) { return r.relaxed; });
+  if (runs.empty()) {
+    f.reading = Missing(s.Scenario("relaxed") + " (relaxed runs)");
+    return;
+  }
+  std::vector<std::pair<const RunOutcome*, std::string>> labelled;
+  std::string reading;
+  for (const RunOutcome* o : runs) {
+    labelled.push_back({o, AlphaText(o->summary.alpha) + ", relaxed"});
+    reading += (reading.empty() ? "Largest deviation: " : "; ") + AlphaText(o->summary.alpha) +
+               " " + DeviationText(*o) +
+               (o->summary.goal_reached ? ", goal reached" : ", goal NOT reached");
+  }
+  w.Grid(&f,
+         PathGrid("Fig. 10 — scenario 1 relaxed: reference and computed hand path "
+                  "(paper preset)",
+                  labelled),
+         "fig10_path");
+  f.reading = reading + ".";
+}
+
+// Fig. 11: scenario 2 relaxed near the singularity, with the strict runs at the same α.
+void MRelaxedNearSingularity(Writer& w, PaperFigure& f, const std::vector<RunOutcome>& all,
+                             const FigureSpec& s) {
+  const Runs s2_relaxed = Select(all, s.Scenario("relaxed"));
+  const RunOutcome* s2_zero = StrictZero(all, s.Scenario("strict"));
+  const double t_sing = SingularityTime(s2_zero);
+  if (s2_relaxed.empty()) {
+    f.reading = Missing(s.Scenario("relaxed"));
+    return;
+  }
+  render::PlotSpec p = MPanel("Fig. 11 — scenario 2 relaxed and strict (paper preset)");
+  const Runs strict = Select(all, s.Scenario("strict"), StrictFirst);
+  int i = 0;
+  std::string reading = "At t = " + F("%.2f s", t_sing) + ": ";
+  for (const RunOutcome* o : s2_relaxed) {
+    const render::PlotColor c = render::DefaultPlotColor(i++);
+    p.series.push_back(MSeries(*o, AlphaText(o->summary.alpha) + ", relaxed", c));
+    if (const RunOutcome* r = WithAlpha(strict, o->summary.alpha)) {
+      p.series.push_back(MSeries(*r, AlphaText(o->summary.alpha) + ", strict", c,
+                                 render::PlotStyle::kDashed, 1.5));
+    }
+    reading += AlphaText(o->summary.alpha) + " relaxed " + F("%.3f", MAt(*o, t_sing)) + ", ";
+  }
+  if (s2_zero != nullptr) {
+    p.series.push_back(
+        MSeries(*s2_zero, "α = 0, strict (baseline)", kBlack, render::PlotStyle::kDotted, 2.0));
+    reading += "strict α = 0 " + F("%.3f", MAt(*s2_zero, t_sing));
+  }
+  AddZoneMarkers(s2_relaxed, &p);
+  if (std::isfinite(t_sing)) {
+    p.lines.push_back(
+        {t_sing, "singularity (minimum of α = 0)", true, render::PlotStyle::kDotted, kGrey});
+    p.series.push_back(PaperPoint("paper: ≈ 0.93 near the singularity, α = 90000", t_sing, 0.93));
+    p.series.push_back({"paper: ≈ 0.82 near the singularity, α = 15000",
+                        {t_sing},
+                        {0.82},
+                        kPaperColour,
+                        render::PlotStyle::kMarkers,
+                        1.8});
+  }
+  p.legend = render::LegendPosition::kBottomRight;
+  w.Plot(&f, p, "fig11_m");
+  f.reading = reading +
+              " (the paper does not give the time of its singularity; its values "
+              "are drawn at this path's).";
+}
+
+// Fig. 12: scenario 2 relaxed, the hand's path.
+void HandPath(Writer& w, PaperFigure& f, const std::vector<RunOutcome>& all, const FigureSpec& s) {
+  const Runs s2_relaxed = Select(all, s.Scenario("relaxed"));
+  if (s2_relaxed.empty()) {
+    f.reading = Missing(s.Scenario("relaxed"));
+    return;
+  }
+  std::vector<std::pair<const RunOutcome*, std::string>> labelled;
+  std::string reading;
+  for (const RunOutcome* o : s2_relaxed) {
+    labelled.push_back({o, AlphaText(o->summary.alpha) + ", relaxed"});
+    reading += (reading.empty() ? "Largest deviation: " : "; ") + AlphaText(o->summary.alpha) +
+               " " + DeviationText(*o);
+  }
+  w.Grid(&f,
+         PathGrid("Fig. 12 — scenario 2 relaxed: reference and computed hand path "
+                  "(paper preset)",
+                  labelled),
+         "fig12_path");
+  f.reading = reading + ".";
+}
+
+// Fig. 13: the final configurations, strict α = 0 against the relaxed run with the highest peak.
+void FinalConfigurations(Writer& w, PaperFigure& f, const std::vector<RunOutcome>& all,
+                         const FigureSpec& s) {
+  const RunOutcome* s2_zero = StrictZero(all, s.Scenario("strict"));
+  const RunOutcome* relaxed = HighestPeak(Select(all, s.Scenario("relaxed")));
+  if (s2_zero == nullptr || relaxed == nullptr) {
+    f.reading =
+        Missing(s2_zero == nullptr ? s.Scenario("strict") + " at α = 0" : s.Scenario("relaxed"));
+    return;
+  }
+  Comparison(&w, &f, *s2_zero, std::numeric_limits<int>::max(), "I) strict, α = 0", *relaxed,
+             std::numeric_limits<int>::max(), "II) relaxed, " + AlphaText(relaxed->summary.alpha),
+             "fig13_configurations");
+  f.reading = "Final ticks; II) is the relaxed run with the highest peak. Final m/m_max: I) " +
+              F("%.3f", s2_zero->summary.final_m_normalised) + ", II) " +
+              F("%.3f", relaxed->summary.final_m_normalised) + "; final hand position error " +
+              F("%.1f mm", 1e3 * s2_zero->summary.final_position_error) + " and " +
+              F("%.1f mm", 1e3 * relaxed->summary.final_position_error) + ".";
+}
+
+// The drawings, registered by name: the scenario files' `report: figures:` entries name them
+// (`draw:`) and give the scenarios they read (`runs:`, by role).
+struct Drawing {
+  const char* name;
+  Draw draw;
+  std::vector<const char*> roles;
+};
+
+const std::vector<Drawing>& Drawings() {
+  static const std::vector<Drawing> drawings = {
+      {"m_against_time_per_alpha", MAgainstTimePerAlpha, {"sweep"}},
+      {"second_against_first_order", SecondAgainstFirstOrder, {"second_order", "first_order"}},
+      {"distance_to_obstacle", DistanceToObstacle, {"obstacle"}},
+      {"m_near_obstacle", MNearObstacle, {"obstacle"}},
+      {"configurations_at_closest_approach", ConfigurationsAtClosestApproach, {"obstacle"}},
+      {"m_towards_singularity", MTowardsSingularity, {"sweep"}},
+      {"m_relaxed_and_strict", MRelaxedAndStrict, {"relaxed"}},
+      {"hand_path_and_goal", HandPathAndGoal, {"relaxed"}},
+      {"m_relaxed_near_singularity", MRelaxedNearSingularity, {"relaxed", "strict"}},
+      {"hand_path", HandPath, {"relaxed"}},
+      {"final_configurations", FinalConfigurations, {"strict", "relaxed"}},
+  };
+  return drawings;
+}
+
+const Drawing* FindDrawing(const std::string& name) {
+  for (const Drawing& d : Drawings()) {
+    if (name == d.name) return &d;
+  }
+  return nullptr;
+}
+
+// "FILE:LINE:COL" of a node (yaml-cpp counts from 0).
+std::string Place(const std::string& file, const YAML::Node& node) {
+  const YAML::Mark m = node.Mark();
+  return m.line < 0 ? file
+                    : file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+}
+
+std::string Text(const std::string& file, const YAML::Node& map, const char* key,
+                 const std::string& path) {
+  const YAML::Node v = map[key];
+  if (!v || !v.IsScalar() || v.Scalar().empty()) {
+    throw InputError(Place(file, v ? v : map) + ": error: " + path + "." + key +
+                     ": expected a text, e.g. " + key + ": \"...\"");
+  }
+  return v.Scalar();
+}
+
+// The figures of one scenario file's `report:` section (none without one; the rest of the
+// section is checked by ReadClaimSpecs).
+std::vector<FigureSpec> ReadFile(const std::string& file) {
+  std::vector<FigureSpec> specs;
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) return specs;  // e.g. a scenario from a string
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const std::exception& e) {
+    throw InputError(file + ": error: cannot read the scenario file (" + std::string(e.what()) +
+                     ")");
+  }
+  if (!root.IsMap() || !root["report"] || !root["report"].IsMap()) return specs;
+  const YAML::Node figures = root["report"]["figures"];
+  if (!figures) return specs;
+  if (!figures.IsSequence()) {
+    throw InputError(Place(file, figures) + ": error: report.figures: expected a list of figures");
+  }
+  for (std::size_t i = 0; i < figures.size(); ++i) {
+    const YAML::Node e = figures[i];
+    const std::string path = "report.figures[" + std::to_string(i) + "]";
+    if (!e.IsMap()) {
+      throw InputError(Place(file, e) + ": error: " + path +
+                       ": expected a mapping (figure, draw, title, paper, claims, runs)");
+    }
+    for (const auto& kv : e) {
+      const std::string key = kv.first.as<std::string>();
+      if (key != "figure" && key != "draw" && key != "title" && key != "paper" && key != "claims" &&
+          key != "runs") {
+        throw InputError(Place(file, kv.first) + ": error: " + path + "." + key +
+                         ": unknown key (expected figure, draw, title, paper, claims, runs)");
+      }
+    }
+    FigureSpec spec;
+    spec.source = Place(file, e);
+    const YAML::Node number = e["figure"];
+    if (!number || !number.IsScalar() || !YAML::convert<int>::decode(number, spec.number) ||
+        spec.number < 1) {
+      throw InputError(Place(file, number ? number : e) + ": error: " + path +
+                       ".figure: expected the paper's figure number, e.g. figure: 3");
+    }
+    spec.draw = Text(file, e, "draw", path);
+    spec.title = Text(file, e, "title", path);
+    spec.paper = Text(file, e, "paper", path);
+    const Drawing* drawing = FindDrawing(spec.draw);
+    if (drawing == nullptr) {
+      std::string names;
+      for (const Drawing& d : Drawings())
+        names += (names.empty() ? "" : ", ") + std::string(d.name);
+      throw InputError(Place(file, e["draw"]) + ": error: " + path + ".draw: '" + spec.draw +
+                       "' is not a figure drawing (expected one of " + names + ")");
+    }
+    const YAML::Node claims = e["claims"];
+    if (claims) {
+      if (!claims.IsSequence()) {
+        throw InputError(Place(file, claims) + ": error: " + path +
+                         ".claims: expected a list of claim ids, e.g. claims: [C1, C8]");
+      }
+      for (const YAML::Node& c : claims) {
+        if (!c.IsScalar() || c.Scalar().empty()) {
+          throw InputError(Place(file, c) + ": error: " + path +
+                           ".claims: expected a list of claim ids, e.g. claims: [C1, C8]");
+        }
+        spec.claims.push_back(c.Scalar());
+      }
+    }
+    const YAML::Node runs = e["runs"];
+    if (runs && !runs.IsMap()) {
+      throw InputError(Place(file, runs) + ": error: " + path +
+                       ".runs: expected a mapping of roles to scenario names");
+    }
+    if (runs) {
+      for (const auto& kv : runs) {
+        const std::string role = kv.first.as<std::string>();
+        bool known = false;
+        std::string roles;
+        for (const char* r : drawing->roles) {
+          known = known || role == r;
+          roles += (roles.empty() ? "" : ", ") + std::string(r);
+        }
+        if (!known) {
+          throw InputError(Place(file, kv.first) + ": error: " + path + ".runs." + role +
+                           ": not a role of " + spec.draw + " (its roles: " + roles + ")");
+        }
+        if (!kv.second.IsScalar() || kv.second.Scalar().empty()) {
+          throw InputError(Place(file, kv.second) + ": error: " + path + ".runs." + role +
+                           ": expected a scenario name");
+        }
+        spec.runs[role] = kv.second.Scalar();
+        if (std::find(spec.scenarios.begin(), spec.scenarios.end(), kv.second.Scalar()) ==
+            spec.scenarios.end()) {
+          spec.scenarios.push_back(kv.second.Scalar());
+        }
+      }
+    }
+    for (const char* role : drawing->roles) {
+      if (!spec.runs.count(role)) {
+        throw InputError(Place(file, e) + ": error: " + path + ".runs." + role + ": missing (" +
+                         spec.draw + " draws the runs of that scenario)");
+      }
+    }
+    specs.push_back(std::move(spec));
+  }
+  return specs;
+}
+
 }  // namespace
 
-std::vector<int> FiguresOfClaim(const std::string& id) {
-  static const std::map<std::string, std::vector<int>> figures = {
-      {"C1", {3}}, {"C2", {4}},     {"C3", {5, 7}},       {"C4", {6}},
-      {"C5", {8}}, {"C6", {9, 10}}, {"C7", {11, 12, 13}}, {"C8", {3, 8}},
-  };
-  const auto it = figures.find(id);
-  return it == figures.end() ? std::vector<int>{} : it->second;
+const std::string& FigureSpec::Scenario(const std::string& role) const {
+  const auto it = runs.find(role);
+  if (it == runs.end()) throw std::logic_error(source + ": figure has no runs." + role);
+  return it->second;
+}
+
+std::vector<FigureSpec> ReadFigureSpecs(const std::vector<std::string>& files) {
+  std::vector<FigureSpec> specs;
+  std::set<std::string> read;
+  std::map<int, std::string> numbers;  // figure -> where
+  for (const std::string& file : files) {
+    if (!read.insert(file).second) continue;
+    for (FigureSpec& spec : ReadFile(file)) {
+      const auto [it, fresh] = numbers.emplace(spec.number, spec.source);
+      if (!fresh) {
+        throw InputError(spec.source + ": error: figure " + std::to_string(spec.number) +
+                         " is also defined at " + it->second +
+                         "; give each figure one number, in one file");
+      }
+      specs.push_back(std::move(spec));
+    }
+  }
+  std::stable_sort(specs.begin(), specs.end(),
+                   [](const FigureSpec& a, const FigureSpec& b) { return a.number < b.number; });
+  return specs;
+}
+
+std::vector<FigureSpec> ReadFigureSpecs(const std::vector<RunOutcome>& all) {
+  std::vector<std::string> files;
+  for (const RunOutcome& o : all) files.push_back(o.scenario.source);
+  return ReadFigureSpecs(files);
+}
+
+std::string AlphaSweepScenario(const std::vector<FigureSpec>& specs) {
+  for (const FigureSpec& s : specs) {
+    if (s.draw == "m_against_time_per_alpha") return s.Scenario("sweep");
+  }
+  return "";
 }
 
 std::string RunLabel(const RunOutcome& run, const std::vector<const RunOutcome*>& group) {
@@ -303,8 +864,9 @@ std::string RunLabel(const RunOutcome& run, const std::vector<const RunOutcome*>
   return label.empty() ? run.scenario.run : label;
 }
 
-std::vector<PaperFigure> WritePaperFigures(const std::vector<RunOutcome>& all, const fs::path& out,
-                                           bool plots, bool images) {
+std::vector<PaperFigure> WritePaperFigures(const std::vector<RunOutcome>& all,
+                                           const std::vector<FigureSpec>& specs,
+                                           const fs::path& out, bool plots, bool images) {
   Writer w;
   w.dir = out / "paper";
   w.plots = plots;
@@ -318,393 +880,20 @@ std::vector<PaperFigure> WritePaperFigures(const std::vector<RunOutcome>& all, c
       if (p.extension() == ".png" || p.extension() == ".svg") fs::remove(p, ignored);
     }
   }
-  const auto strict_first = [](const engine::RunSummary& s) {
-    return !s.relaxed && s.epsilon == 0.0;
-  };
-
-  // Fig. 3: scenario 1, first order, m against t for each α.
-  {
-    PaperFigure& f =
-        w.Add(3, "Scenario 1, first order: m/m_max against time for each α",
-              "The paper's Fig. 3: the peak of m/m_max is 0.91 at α = 5000, lower at α = 25000; "
-              "too high an α makes the QP infeasible.",
-              {"C1", "C8"}, {"paper_s1_alpha"});
-    const Runs runs = Select(all, "paper_s1_alpha", strict_first);
-    if (runs.empty()) {
-      f.reading = Missing("paper_s1_alpha");
-    } else {
-      render::PlotSpec p = MPanel("Fig. 3 — scenario 1, first order (paper preset)");
-      int i = 0;
-      for (const RunOutcome* o : runs) {
-        p.series.push_back(MSeries(*o, AlphaText(o->summary.alpha), render::DefaultPlotColor(i++)));
-      }
-      AddZoneMarkers(runs, &p);
-      p.lines.push_back(PaperLine("paper: peak 0.91 at α = 5000", 0.91));
-      p.legend = render::LegendPosition::kBottomRight;
-      w.Plot(&f, p, "fig3_m");
-      if (plots) {
-        for (const std::string& stem : WriteAlphaSweepPlots(all, w.dir.string())) {
-          f.files.push_back("paper/" + stem + ".png");
-        }
-      }
-      const RunOutcome* best = HighestPeak(runs);
-      const RunOutcome* a5000 = WithAlpha(runs, 5000.0);
-      f.reading =
-          "Highest peak " + F("%.3f", best->summary.max_m_normalised) + " at " +
-          AlphaText(best->summary.alpha) +
-          (a5000 ? "; at α = 5000: " + F("%.3f", a5000->summary.max_m_normalised) + " (paper 0.91)"
-                 : std::string()) +
-          ". The second and third images give the peak and the infeasible strict ticks "
-          "against α for both presets.";
+  for (const FigureSpec& spec : specs) {
+    const Drawing* drawing = FindDrawing(spec.draw);
+    if (drawing == nullptr) {
+      throw InputError(spec.source + ": error: '" + spec.draw + "' is not a figure drawing");
     }
-  }
-
-  // Fig. 4: second order against the best first order.
-  {
-    PaperFigure& f =
-        w.Add(4, "Scenario 1, second order (ε = 1): m/m_max against time, with the first order",
-              "The paper's Fig. 4: the second order does not improve on the best first-order run.",
-              {"C2"}, {"paper_s1_order", "paper_s1_alpha"});
-    const Runs second = Select(all, "paper_s1_order");
-    const Runs first = Select(all, "paper_s1_alpha", strict_first);
-    if (second.empty() || first.empty()) {
-      f.reading = Missing(second.empty() ? "paper_s1_order" : "paper_s1_alpha");
-    } else {
-      render::PlotSpec p =
-          MPanel("Fig. 4 — scenario 1, second order against first order (paper preset)");
-      int i = 0;
-      for (const RunOutcome* o : second) {
-        const render::PlotColor c = render::DefaultPlotColor(i++);
-        p.series.push_back(MSeries(*o, "second order, " + AlphaText(o->summary.alpha), c));
-        if (const RunOutcome* same = WithAlpha(first, o->summary.alpha)) {
-          p.series.push_back(MSeries(*same, "first order, " + AlphaText(o->summary.alpha), c,
-                                     render::PlotStyle::kDotted, 1.6));
-        }
-      }
-      const RunOutcome* best = HighestPeak(first);
-      p.series.push_back(MSeries(*best, "best first order (" + AlphaText(best->summary.alpha) + ")",
-                                 kBlack, render::PlotStyle::kDashed, 2.4));
-      AddZoneMarkers(second, &p);
-      p.lines.push_back(PaperLine("paper: best first order 0.91 (α = 5000)", 0.91));
-      p.legend = render::LegendPosition::kBottomRight;
-      w.Plot(&f, p, "fig4_m");
-      const RunOutcome* best_second = HighestPeak(second);
-      f.reading = "Best second order " + F("%.3f", best_second->summary.max_m_normalised) + " (" +
-                  AlphaText(best_second->summary.alpha) + "), best first order " +
-                  F("%.3f", best->summary.max_m_normalised) + " (" +
-                  AlphaText(best->summary.alpha) + ").";
-    }
-  }
-
-  // Figs. 5 and 6: scenario 1 with the sphere near the elbow.
-  const Runs obstacle = Select(all, "paper_s1_obstacle");
-  {
-    PaperFigure& f = w.Add(5, "Scenario 1 with a sphere: distance to it against time",
-                           "The paper's Fig. 5: with the distance constraint the arm never "
-                           "crosses d_s and still reaches the goal.",
-                           {"C3"}, {"paper_s1_obstacle"});
-    if (obstacle.empty()) {
-      f.reading = Missing("paper_s1_obstacle");
-    } else {
-      render::PlotSpec p;
-      p.title = "Fig. 5 — minimum distance to the sphere (paper preset)";
-      p.x_label = "t / s";
-      p.y_label = "distance / m";
-      int i = 0;
-      std::string reading;
-      for (const RunOutcome* o : obstacle) {
-        const std::string label =
-            AlphaText(o->summary.alpha) +
-            (o->summary.obstacle_avoidance ? ", with the constraint" : ", without the constraint");
-        p.series.push_back(
-            {label, o->series->t, o->series->min_distance, render::DefaultPlotColor(i++),
-             o->summary.obstacle_avoidance ? render::PlotStyle::kSolid : render::PlotStyle::kDashed,
-             1.8});
-        reading += (reading.empty() ? "" : "; ") + label + ": minimum " +
-                   F("%.4f m", o->summary.min_distance);
-      }
-      const auto& c = obstacle.front()->scenario.controller;
-      p.lines.push_back({c.security_distance, "d_s (paper: never crossed with the constraint)",
-                         false, render::PlotStyle::kDashed, render::PlotColor(0.8, 0.1, 0.1)});
-      p.lines.push_back({c.influence_distance, "d_i", false, render::PlotStyle::kDashed,
-                         render::PlotColor(0.2, 0.5, 0.2)});
-      p.legend = render::LegendPosition::kBottomLeft;
-      w.Plot(&f, p, "fig5_distance");
-      f.reading = reading + " (d_s = " + F("%.3f m", c.security_distance) + ").";
-    }
-  }
-  {
-    PaperFigure& f = w.Add(6, "Scenario 1 with a sphere: m/m_max against time",
-                           "The paper's Fig. 6: far from the obstacle m rises; within d_i the "
-                           "distance constraint wins and m has its non-optimised value.",
-                           {"C4"}, {"paper_s1_obstacle"});
-    const Runs with = Select(all, "paper_s1_obstacle",
-                             [](const engine::RunSummary& s) { return s.obstacle_avoidance; });
-    const Runs without = Select(all, "paper_s1_obstacle",
-                                [](const engine::RunSummary& s) { return !s.obstacle_avoidance; });
-    if (with.empty()) {
-      f.reading = Missing("paper_s1_obstacle");
-    } else {
-      render::PlotSpec p = MPanel("Fig. 6 — m/m_max with the sphere (paper preset)");
-      int i = 0;
-      for (const RunOutcome* o : with) {
-        p.series.push_back(MSeries(*o, AlphaText(o->summary.alpha) + ", with the constraint",
-                                   render::DefaultPlotColor(i++)));
-      }
-      for (const RunOutcome* o : without) {
-        if (o->summary.alpha == 0.0) continue;  // the α = 0 baseline is the constrained one
-        p.series.push_back(MSeries(*o, AlphaText(o->summary.alpha) + ", without the constraint",
-                                   render::DefaultPlotColor(i++), render::PlotStyle::kDashed));
-      }
-      AddZoneMarkers(with, &p);
-      const RunOutcome* optimised = with.back();
-      const double d_i = optimised->scenario.controller.influence_distance;
-      const auto [enter, leave] = WithinInterval(*optimised, d_i);
-      if (std::isfinite(enter)) {
-        p.lines.push_back({enter, "within d_i", true, render::PlotStyle::kDotted, kGrey});
-        p.lines.push_back({leave, "leaves d_i", true, render::PlotStyle::kDotted, kGrey});
-        f.reading = "With " + AlphaText(optimised->summary.alpha) +
-                    " the sphere is within d_i from " + F("%.2f s", enter) + " to " +
-                    F("%.2f s", leave) +
-                    " (dotted lines); claim C4 measures the gap to α = 0 there.";
-      } else {
-        f.reading = "The sphere never comes within d_i of the arm in the α = " +
-                    F("%g", optimised->summary.alpha) + " run.";
-      }
-      p.legend = render::LegendPosition::kBottomRight;
-      w.Plot(&f, p, "fig6_m");
-    }
-  }
-  {
-    PaperFigure& f = w.Add(7, "Scenario 1 with a sphere: the arm at the closest approach",
-                           "The paper's Fig. 7: (a) without and (b) with the obstacle "
-                           "constraint at the same instant; the elbow is pushed away from the "
-                           "green sphere while the hand keeps its pose.",
-                           {"C3"}, {"paper_s1_obstacle"});
-    const RunOutcome* without = nullptr;
-    const RunOutcome* with = nullptr;
-    for (const RunOutcome* o : obstacle) {
-      if (o->summary.alpha != 0.0) continue;
-      (o->summary.obstacle_avoidance ? with : without) = o;
-    }
-    if (without == nullptr || with == nullptr) {
-      f.reading = Missing("paper_s1_obstacle at α = 0");
-    } else {
-      const double t = without->summary.min_distance_time;
-      const int k = static_cast<int>(std::lround(t / without->scenario.controller.dt));
-      Comparison(&w, &f, *without, k, "(a) without the obstacle constraint", *with, k,
-                 "(b) with the obstacle constraint", "fig7_configurations");
-      f.reading = "At t = " + F("%.2f s", t) +
-                  " (the unconstrained run's closest approach), α = 0: (a), (b), and (b) solid "
-                  "with (a) as a ghost; the camera looks across the links that moved most.";
-    }
-  }
-
-  // Fig. 8: scenario 2, α swept.
-  const RunOutcome* s2_zero = WithAlpha(Select(all, "paper_s2_alpha", strict_first), 0.0);
-  const double t_sing = s2_zero ? s2_zero->summary.time_of_min_m : std::nan("");
-  {
-    PaperFigure& f = w.Add(8, "Scenario 2 (towards a singularity): m/m_max against time for each α",
-                           "The paper's Fig. 8: α raises m along the path but has a very slight "
-                           "impact near the singularity.",
-                           {"C5", "C8"}, {"paper_s2_alpha"});
-    const Runs runs = Select(all, "paper_s2_alpha", strict_first);
-    if (runs.empty()) {
-      f.reading = Missing("paper_s2_alpha");
-    } else {
-      render::PlotSpec p = MPanel("Fig. 8 — scenario 2, strict, first order (paper preset)");
-      int i = 0;
-      for (const RunOutcome* o : runs) {
-        const int fallbacks = o->summary.fallback_ticks;
-        p.series.push_back(
-            MSeries(*o,
-                    AlphaText(o->summary.alpha) +
-                        (fallbacks > 0 ? " (" + std::to_string(fallbacks) + " fallback ticks)"
-                                       : std::string()),
-                    render::DefaultPlotColor(i++)));
-      }
-      AddZoneMarkers(runs, &p);
-      if (std::isfinite(t_sing)) {
-        p.lines.push_back(
-            {t_sing, "singularity (minimum of α = 0)", true, render::PlotStyle::kDotted, kGrey});
-      }
-      p.legend = render::LegendPosition::kBest;
-      w.Plot(&f, p, "fig8_m");
-      std::string reading = "At the singularity (t = " + F("%.2f s", t_sing) + "): ";
-      for (std::size_t k = 0; k < runs.size(); ++k) {
-        reading += (k ? ", " : "") + AlphaText(runs[k]->summary.alpha) + " " +
-                   F("%.3f", MAt(*runs[k], t_sing));
-      }
-      f.reading = reading + ". The paper gives no value for this figure.";
-    }
-  }
-
-  // Figs. 9 and 10: scenario 1 relaxed.
-  {
-    PaperFigure& f =
-        w.Add(9, "Scenario 1 relaxed: m/m_max against time, with the strict runs",
-              "The paper's Fig. 9: relaxing the path raises the peak by about 0.05, to 0.96, and "
-              "m reaches 0.80 in 0.87 s instead of 1.72 s.",
-              {"C6"}, {"paper_s1_relaxed"});
-    const Runs runs = Select(all, "paper_s1_relaxed");
-    if (runs.empty()) {
-      f.reading = Missing("paper_s1_relaxed");
-    } else {
-      render::PlotSpec p = MPanel("Fig. 9 — scenario 1 relaxed and strict (paper preset)");
-      std::map<double, render::PlotColor> colour;
-      for (const RunOutcome* o : runs) {
-        if (!colour.count(o->summary.alpha)) {
-          colour.emplace(o->summary.alpha, render::DefaultPlotColor(int(colour.size())));
-        }
-      }
-      std::string reading;
-      for (const RunOutcome* o : runs) {
-        const bool relaxed = o->summary.relaxed;
-        p.series.push_back(
-            MSeries(*o, AlphaText(o->summary.alpha) + (relaxed ? ", relaxed" : ", strict"),
-                    colour[o->summary.alpha],
-                    relaxed ? render::PlotStyle::kSolid : render::PlotStyle::kDashed));
-        if (relaxed) {
-          reading += (reading.empty() ? "" : "; ") + AlphaText(o->summary.alpha) + ": peak " +
-                     F("%.3f", o->summary.max_m_normalised) + ", 0.8 at " +
-                     (o->summary.time_to_0_8 ? F("%.2f s", *o->summary.time_to_0_8)
-                                             : std::string("never"));
-        }
-      }
-      AddZoneMarkers(runs, &p);
-      p.lines.push_back({0.8, "m / m_max = 0.8", false, render::PlotStyle::kDotted, kGrey});
-      p.lines.push_back(PaperLine("paper: relaxed peak 0.96", 0.96));
-      p.series.push_back(PaperPoint("paper: 0.80 at 0.87 s relaxed", 0.87, 0.80));
-      p.series.push_back({"paper: 0.80 at 1.72 s strict",
-                          {1.72},
-                          {0.80},
-                          kPaperColour,
-                          render::PlotStyle::kMarkers,
-                          1.8});
-      p.legend = render::LegendPosition::kBottomRight;
-      w.Plot(&f, p, "fig9_m");
-      f.reading = reading + " (relaxed runs; the dashed curves are the strict runs at the same α).";
-    }
-  }
-  {
-    PaperFigure& f = w.Add(10, "Scenario 1 relaxed: the hand's path and orientation error",
-                           "The paper's Fig. 10: the reference and computed hand trajectories; "
-                           "small deviations, and the hand back on the goal at the end.",
-                           {"C6"}, {"paper_s1_relaxed"});
-    const Runs runs =
-        Select(all, "paper_s1_relaxed", [](const engine::RunSummary& s) { return s.relaxed; });
-    if (runs.empty()) {
-      f.reading = Missing("paper_s1_relaxed (relaxed runs)");
-    } else {
-      std::vector<std::pair<const RunOutcome*, std::string>> labelled;
-      std::string reading;
-      for (const RunOutcome* o : runs) {
-        labelled.push_back({o, AlphaText(o->summary.alpha) + ", relaxed"});
-        reading += (reading.empty() ? "Largest deviation: " : "; ") + AlphaText(o->summary.alpha) +
-                   " " + DeviationText(*o) +
-                   (o->summary.goal_reached ? ", goal reached" : ", goal NOT reached");
-      }
-      w.Grid(&f,
-             PathGrid("Fig. 10 — scenario 1 relaxed: reference and computed hand path "
-                      "(paper preset)",
-                      labelled),
-             "fig10_path");
-      f.reading = reading + ".";
-    }
-  }
-
-  // Figs. 11–13: scenario 2 relaxed.
-  const Runs s2_relaxed = Select(all, "paper_s2_relaxed");
-  {
-    PaperFigure& f =
-        w.Add(11, "Scenario 2 relaxed: m/m_max against time, with the strict runs",
-              "The paper's Fig. 11: near the singularity m/m_max ≈ 0.93 at α = 90000 and ≈ 0.82 "
-              "at α = 15000.",
-              {"C7"}, {"paper_s2_relaxed", "paper_s2_alpha"});
-    if (s2_relaxed.empty()) {
-      f.reading = Missing("paper_s2_relaxed");
-    } else {
-      render::PlotSpec p = MPanel("Fig. 11 — scenario 2 relaxed and strict (paper preset)");
-      const Runs strict = Select(all, "paper_s2_alpha", strict_first);
-      int i = 0;
-      std::string reading = "At t = " + F("%.2f s", t_sing) + ": ";
-      for (const RunOutcome* o : s2_relaxed) {
-        const render::PlotColor c = render::DefaultPlotColor(i++);
-        p.series.push_back(MSeries(*o, AlphaText(o->summary.alpha) + ", relaxed", c));
-        if (const RunOutcome* s = WithAlpha(strict, o->summary.alpha)) {
-          p.series.push_back(MSeries(*s, AlphaText(o->summary.alpha) + ", strict", c,
-                                     render::PlotStyle::kDashed, 1.5));
-        }
-        reading += AlphaText(o->summary.alpha) + " relaxed " + F("%.3f", MAt(*o, t_sing)) + ", ";
-      }
-      if (s2_zero != nullptr) {
-        p.series.push_back(
-            MSeries(*s2_zero, "α = 0, strict (baseline)", kBlack, render::PlotStyle::kDotted, 2.0));
-        reading += "strict α = 0 " + F("%.3f", MAt(*s2_zero, t_sing));
-      }
-      AddZoneMarkers(s2_relaxed, &p);
-      if (std::isfinite(t_sing)) {
-        p.lines.push_back(
-            {t_sing, "singularity (minimum of α = 0)", true, render::PlotStyle::kDotted, kGrey});
-        p.series.push_back(
-            PaperPoint("paper: ≈ 0.93 near the singularity, α = 90000", t_sing, 0.93));
-        p.series.push_back({"paper: ≈ 0.82 near the singularity, α = 15000",
-                            {t_sing},
-                            {0.82},
-                            kPaperColour,
-                            render::PlotStyle::kMarkers,
-                            1.8});
-      }
-      p.legend = render::LegendPosition::kBottomRight;
-      w.Plot(&f, p, "fig11_m");
-      f.reading = reading +
-                  " (the paper does not give the time of its singularity; its values "
-                  "are drawn at this path's).";
-    }
-  }
-  {
-    PaperFigure& f = w.Add(12, "Scenario 2 relaxed: the hand's path and orientation error",
-                           "The paper's Fig. 12: the deviation from the reference grows with α; "
-                           "even the smaller deviation of α = 15000 gives a high m.",
-                           {"C7"}, {"paper_s2_relaxed"});
-    if (s2_relaxed.empty()) {
-      f.reading = Missing("paper_s2_relaxed");
-    } else {
-      std::vector<std::pair<const RunOutcome*, std::string>> labelled;
-      std::string reading;
-      for (const RunOutcome* o : s2_relaxed) {
-        labelled.push_back({o, AlphaText(o->summary.alpha) + ", relaxed"});
-        reading += (reading.empty() ? "Largest deviation: " : "; ") + AlphaText(o->summary.alpha) +
-                   " " + DeviationText(*o);
-      }
-      w.Grid(&f,
-             PathGrid("Fig. 12 — scenario 2 relaxed: reference and computed hand path "
-                      "(paper preset)",
-                      labelled),
-             "fig12_path");
-      f.reading = reading + ".";
-    }
-  }
-  {
-    PaperFigure& f = w.Add(13, "Scenario 2: the final configurations",
-                           "The paper's Fig. 13: I) without relaxation nor manipulability term, "
-                           "II) with both; a different arm configuration, the same hand pose.",
-                           {"C7"}, {"paper_s2_alpha", "paper_s2_relaxed"});
-    const RunOutcome* relaxed = HighestPeak(s2_relaxed);
-    if (s2_zero == nullptr || relaxed == nullptr) {
-      f.reading = Missing(s2_zero == nullptr ? "paper_s2_alpha at α = 0" : "paper_s2_relaxed");
-    } else {
-      Comparison(&w, &f, *s2_zero, std::numeric_limits<int>::max(), "I) strict, α = 0", *relaxed,
-                 std::numeric_limits<int>::max(),
-                 "II) relaxed, " + AlphaText(relaxed->summary.alpha), "fig13_configurations");
-      f.reading = "Final ticks; II) is the relaxed run with the highest peak. Final m/m_max: I) " +
-                  F("%.3f", s2_zero->summary.final_m_normalised) + ", II) " +
-                  F("%.3f", relaxed->summary.final_m_normalised) + "; final hand position error " +
-                  F("%.1f mm", 1e3 * s2_zero->summary.final_position_error) + " and " +
-                  F("%.1f mm", 1e3 * relaxed->summary.final_position_error) + ".";
-    }
+    PaperFigure& f = w.Add(spec);
+    drawing->draw(w, f, all, spec);
   }
   return w.figures;
+}
+
+std::vector<PaperFigure> WritePaperFigures(const std::vector<RunOutcome>& all, const fs::path& out,
+                                           bool plots, bool images) {
+  return WritePaperFigures(all, ReadFigureSpecs(all), out, plots, images);
 }
 
 }  // namespace reflex::suite

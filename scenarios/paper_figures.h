@@ -11,11 +11,13 @@
 /// side by side and overlaid, one as a ghost).
 ///
 /// Every figure is drawn from the `paper` preset's runs (only the paper's equations; the
-/// `reflex` preset's runs are in each scenario's own plots). Which figure backs which claim is
-/// fixed here (scenarios/claims.h): C1 Figs. 3 (and the peak-against-α plot), C2 Fig. 4, C3
-/// Figs. 5 and 7, C4 Fig. 6, C5 Fig. 8, C6 Figs. 9 and 10, C7 Figs. 11–13, C8 Figs. 3 and 8.
+/// `reflex` preset's runs are in each scenario's own plots). What a figure is (its number, title,
+/// the paper's figure in words, the claims it backs and the scenarios it draws, by role) is data,
+/// in the scenario files' `report: figures:` lists (FigureSpec below, scenarios/README.md); the
+/// drawing is C++, one function per `draw:` name, registered in paper_figures.cc.
 
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -35,17 +37,52 @@ struct PaperFigure {
   std::vector<std::string> files;      ///< Images written, relative to the output folder.
 };
 
-/// The figure numbers that back claim `id` (e.g. {3} for "C1"); empty for claims without one.
-std::vector<int> FiguresOfClaim(const std::string& id);
+/// A figure as its scenario file states it, under the file's top-level `report: figures:` list:
+///
+///     report:
+///       figures:
+///         - figure: 3                          # the paper's number, once across the files
+///           draw: m_against_time_per_alpha     # a drawing registered in paper_figures.cc
+///           title: "Scenario 1, first order: m/m_max against time for each α"
+///           paper: "The paper's Fig. 3: ..."
+///           claims: [C1, C8]                   # the claims it backs
+///           runs: {sweep: paper_s1_alpha}      # role -> scenario name, as the drawing needs
+///
+/// Every role the drawing needs must be given, and no other (errors name FILE:LINE:COL).
+struct FigureSpec {
+  int number = 0;
+  std::string draw, title, paper;
+  std::vector<std::string> claims;
+  std::map<std::string, std::string> runs;  ///< role -> scenario name
+  std::vector<std::string> scenarios;       ///< The names of `runs`, in file order, each once.
+  std::string source;                       ///< "FILE:LINE:COL" of the entry.
+  const std::string& Scenario(const std::string& role) const;
+};
 
-/// Writes the figures under `out`/paper (PNG and SVG plots when `plots`, PNG renders when
-/// `images`; stale images there are removed first) and returns them in the paper's order. A
+/// The figures of the `report:` sections of `files` (each file once), by number.
+/// @throws reflex::InputError for a malformed entry (FILE:LINE:COL, the key, the fix), an unknown
+/// `draw`, a wrong or missing role, or a figure number given twice.
+std::vector<FigureSpec> ReadFigureSpecs(const std::vector<std::string>& files);
+/// The same for the runs' scenario files.
+std::vector<FigureSpec> ReadFigureSpecs(const std::vector<RunOutcome>& all);
+
+/// Writes the figures of `specs` under `out`/paper (PNG and SVG plots when `plots`, PNG renders
+/// when `images`; stale images there are removed first) and returns them in the paper's order. A
 /// figure whose runs are missing (a scenario not run, or failed) is returned without files and
 /// with `reading` saying which runs are missing.
 /// @throws reflex::InputError (naming the path) if a file cannot be written.
 std::vector<PaperFigure> WritePaperFigures(const std::vector<RunOutcome>& all,
+                                           const std::vector<FigureSpec>& specs,
                                            const std::filesystem::path& out, bool plots,
                                            bool images);
+/// The same with the figures of the runs' scenario files.
+std::vector<PaperFigure> WritePaperFigures(const std::vector<RunOutcome>& all,
+                                           const std::filesystem::path& out, bool plots,
+                                           bool images);
+
+/// The scenario whose α sweep the report tabulates: the `sweep` run of the figure drawn by
+/// m_against_time_per_alpha (Fig. 3, which also carries the α plots); empty if none.
+std::string AlphaSweepScenario(const std::vector<FigureSpec>& specs);
 
 /// A run described in words by what sets it apart from the other runs of `group` (the runs of
 /// its scenario file): "paper preset, α = 5000, with the constraint", "α = 0 (m not

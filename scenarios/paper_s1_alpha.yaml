@@ -60,3 +60,12 @@ report:
       runs:
         scenarios: [paper_s1_alpha, paper_s1_order, paper_s1_obstacle, paper_s1_relaxed,
                     paper_s2_alpha, paper_s2_relaxed]
+  # The paper's figures drawn from this file's runs (scenarios/README.md, `report: figures:`);
+  # the α-sweep table and plots of the report read this figure's `sweep` too.
+  figures:
+    - figure: 3
+      draw: m_against_time_per_alpha
+      title: "Scenario 1, first order: m/m_max against time for each α"
+      paper: "The paper's Fig. 3: the peak of m/m_max is 0.91 at α = 5000, lower at α = 25000; too high an α makes the QP infeasible."
+      claims: [C1, C8]
+      runs: {sweep: paper_s1_alpha}

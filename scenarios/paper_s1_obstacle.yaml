@@ -46,3 +46,22 @@ report:
         # |m_α − m_0| on every tick within d_i: a line width on the paper's 0–1 axis of Fig. 6,
         # where the two curves are drawn on top of each other.
         max_gap: 0.02
+  figures:
+    - figure: 5
+      draw: distance_to_obstacle
+      title: "Scenario 1 with a sphere: distance to it against time"
+      paper: "The paper's Fig. 5: with the distance constraint the arm never crosses d_s and still reaches the goal."
+      claims: [C3]
+      runs: {obstacle: paper_s1_obstacle}
+    - figure: 6
+      draw: m_near_obstacle
+      title: "Scenario 1 with a sphere: m/m_max against time"
+      paper: "The paper's Fig. 6: far from the obstacle m rises; within d_i the distance constraint wins and m has its non-optimised value."
+      claims: [C4]
+      runs: {obstacle: paper_s1_obstacle}
+    - figure: 7
+      draw: configurations_at_closest_approach
+      title: "Scenario 1 with a sphere: the arm at the closest approach"
+      paper: "The paper's Fig. 7: (a) without and (b) with the obstacle constraint at the same instant; the elbow is pushed away from the green sphere while the hand keeps its pose."
+      claims: [C3]
+      runs: {obstacle: paper_s1_obstacle}

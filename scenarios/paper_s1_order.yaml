@@ -33,3 +33,10 @@ report:
         # The second-order model changes the QP's Hessian, not the reachable set: it "adds
         # nothing" if its best peak is at most this much above the best first-order peak.
         max_gain: 0.01
+  figures:
+    - figure: 4
+      draw: second_against_first_order
+      title: "Scenario 1, second order (ε = 1): m/m_max against time, with the first order"
+      paper: "The paper's Fig. 4: the second order does not improve on the best first-order run."
+      claims: [C2]
+      runs: {second_order: paper_s1_order, first_order: paper_s1_alpha}

@@ -59,3 +59,16 @@ report:
         max_time_ratio: 0.75      # 0.8 reached in at most this of the strict time (paper: 0.51)
         max_deviation: 0.05       # m: "small", a quarter of the 0.2 m path
         max_orientation_deg: 10   # degrees
+  figures:
+    - figure: 9
+      draw: m_relaxed_and_strict
+      title: "Scenario 1 relaxed: m/m_max against time, with the strict runs"
+      paper: "The paper's Fig. 9: relaxing the path raises the peak by about 0.05, to 0.96, and m reaches 0.80 in 0.87 s instead of 1.72 s."
+      claims: [C6]
+      runs: {relaxed: paper_s1_relaxed}
+    - figure: 10
+      draw: hand_path_and_goal
+      title: "Scenario 1 relaxed: the hand's path and orientation error"
+      paper: "The paper's Fig. 10: the reference and computed hand trajectories; small deviations, and the hand back on the goal at the end."
+      claims: [C6]
+      runs: {relaxed: paper_s1_relaxed}

@@ -40,3 +40,10 @@ report:
         max_singularity_gain: 0.05
         # Runs whose m stays this close to α = 0's at every tick are reported as identical.
         identical_within: 1.0e-4
+  figures:
+    - figure: 8
+      draw: m_towards_singularity
+      title: "Scenario 2 (towards a singularity): m/m_max against time for each α"
+      paper: "The paper's Fig. 8: α raises m along the path but has a very slight impact near the singularity."
+      claims: [C5, C8]
+      runs: {sweep: paper_s2_alpha}

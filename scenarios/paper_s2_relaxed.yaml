@@ -42,3 +42,22 @@ report:
       runs: {relaxed: paper_s2_relaxed, strict: paper_s2_alpha}
       # Values read off the paper's Fig. 11 ("close to 0.93", "0.82"), within the tolerance.
       thresholds: {alpha_low: 15000, m_low: 0.82, alpha_high: 90000, m_high: 0.93, tolerance: 0.05}
+  figures:
+    - figure: 11
+      draw: m_relaxed_near_singularity
+      title: "Scenario 2 relaxed: m/m_max against time, with the strict runs"
+      paper: "The paper's Fig. 11: near the singularity m/m_max ≈ 0.93 at α = 90000 and ≈ 0.82 at α = 15000."
+      claims: [C7]
+      runs: {relaxed: paper_s2_relaxed, strict: paper_s2_alpha}
+    - figure: 12
+      draw: hand_path
+      title: "Scenario 2 relaxed: the hand's path and orientation error"
+      paper: "The paper's Fig. 12: the deviation from the reference grows with α; even the smaller deviation of α = 15000 gives a high m."
+      claims: [C7]
+      runs: {relaxed: paper_s2_relaxed}
+    - figure: 13
+      draw: final_configurations
+      title: "Scenario 2: the final configurations"
+      paper: "The paper's Fig. 13: I) without relaxation nor manipulability term, II) with both; a different arm configuration, the same hand pose."
+      claims: [C7]
+      runs: {strict: paper_s2_alpha, relaxed: paper_s2_relaxed}

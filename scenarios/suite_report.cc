@@ -489,13 +489,13 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
       }
     }
   }
-  const std::vector<PaperFigure> figures = WritePaperFigures(all, out, plots, images);
+  const std::vector<FigureSpec> figure_specs = ReadFigureSpecs(all);
+  const std::vector<PaperFigure> figures = WritePaperFigures(all, figure_specs, out, plots, images);
   auto figure_links = [&](const std::string& id, bool markdown) {
     std::string links;
-    for (int n : FiguresOfClaim(id)) {
-      for (const PaperFigure& f : figures) {
-        if (f.number != n) continue;
-        const std::string text = "Fig. " + std::to_string(n);
+    for (const PaperFigure& f : figures) {  // in the paper's order
+      if (std::find(f.claims.begin(), f.claims.end(), id) != f.claims.end()) {
+        const std::string text = "Fig. " + std::to_string(f.number);
         if (markdown) {
           links += (links.empty() ? "" : ", ") +
                    (f.files.empty() ? text : "[" + text + "](" + f.files.front() + ")");
@@ -528,7 +528,7 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
     md << "\n";
   }
   md << "\n### Scenario 1: peak of m and infeasible strict ticks against α\n\n"
-     << AlphaSweepMarkdown(all) << "\n## All runs\n\n"
+     << AlphaSweepMarkdown(all, AlphaSweepScenario(figure_specs)) << "\n## All runs\n\n"
      << RunsTable(all) << "\n## Tick phases\n\n"
      << kPhaseIntro << "\n\n"
      << PhaseTable(all, true);
