@@ -57,6 +57,8 @@ reflex_path_definitions(reflex_description_test
 # The paper's figures: runs named in words, every claim linked to its figures.
 reflex_add_test(reflex_paper_figures_test SOURCES paper_figures_test.cc DEPS reflex::suite
   LABELS unit)
+reflex_path_definitions(reflex_paper_figures_test
+  REFLEX_SCENARIO_DIR "${PROJECT_SOURCE_DIR}/scenarios")
 
 # Sweeps past one machine and the QPs of any run: --shard K/N, `reflex report DIR...` (the merged
 # runs equal the local ones exactly), --dump-qp replayed by reflex_qp_replay.

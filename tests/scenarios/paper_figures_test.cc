@@ -1,8 +1,10 @@
 // The paper's figures (scenarios/paper_figures.h): runs are named in words by what sets them
-// apart, never by their folder names, and every claim with a figure in the paper links to one.
+// apart, never by their folder names, and every claim with a figure in the paper links to one
+// (the figures as the paper scenario files state them).
 
 #include "scenarios/paper_figures.h"
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -53,15 +55,35 @@ TEST(PaperFiguresTest, RelaxedRunsAreNamedByTheirRelaxationSettings) {
 }
 
 TEST(PaperFiguresTest, EveryFigureClaimLinksToTheFigures) {
-  for (const char* id : {"C1", "C2", "C3", "C4", "C5", "C6", "C7", "C8"}) {
-    const std::vector<int> figures = FiguresOfClaim(id);
-    ASSERT_FALSE(figures.empty()) << id;
-    for (int n : figures) {
-      EXPECT_GE(n, 3) << id;
-      EXPECT_LE(n, 13) << id;
-    }
+  // The figures as the paper scenario files state them (report: figures:), Figs. 3-13 once each.
+  std::vector<std::string> files;
+  for (const char* f : {"paper_s1_alpha", "paper_s1_order", "paper_s1_obstacle", "paper_s1_relaxed",
+                        "paper_s2_alpha", "paper_s2_relaxed"}) {
+    files.push_back(std::string(REFLEX_SCENARIO_DIR) + "/" + f + ".yaml");
   }
-  EXPECT_TRUE(FiguresOfClaim("C9").empty());  // the tick time has no figure in the paper
+  const std::vector<FigureSpec> specs = ReadFigureSpecs(files);
+  ASSERT_EQ(specs.size(), 11u);
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    EXPECT_EQ(specs[i].number, static_cast<int>(i) + 3);
+    EXPECT_FALSE(specs[i].scenarios.empty()) << specs[i].number;
+  }
+  auto figures_of = [&](const std::string& id) {
+    std::vector<int> numbers;
+    for (const FigureSpec& s : specs) {
+      if (std::find(s.claims.begin(), s.claims.end(), id) != s.claims.end()) {
+        numbers.push_back(s.number);
+      }
+    }
+    return numbers;
+  };
+  for (const char* id : {"C1", "C2", "C3", "C4", "C5", "C6", "C7", "C8"}) {
+    EXPECT_FALSE(figures_of(id).empty()) << id;
+  }
+  EXPECT_EQ(figures_of("C8"), (std::vector<int>{3, 8}));
+  EXPECT_EQ(figures_of("C7"), (std::vector<int>{11, 12, 13}));
+  EXPECT_TRUE(figures_of("C9").empty());  // the tick time has no figure in the paper
+  // The α-sweep table reads Fig. 3's sweep.
+  EXPECT_EQ(AlphaSweepScenario(specs), "paper_s1_alpha");
 }
 
 }  // namespace

@@ -338,6 +338,103 @@ TEST(ClaimSpecTest, TheReportSectionIsReadAndCheckedBeforeAnythingRuns) {
   EXPECT_FALSE(fs::exists(dir / "bad_out"));
 }
 
+// The paper's figures are data too: a scenario file's `report: figures:` entry names the drawing
+// (registered in paper_figures.cc) and the scenarios it draws by role; a figure is drawn from
+// the runs its file names, whatever the scenario is called; `validate` and `run` refuse a bad
+// entry with its place before anything runs.
+TEST(FigureSpecTest, AFigureIsDrawnFromTheRunsItsFileNames) {
+  const fs::path dir = Workspace("figure_specs");
+  std::string renamed = kOther;  // a renamed sweep under the paper preset
+  renamed.replace(renamed.find("name: sweep_b"), 13, "name: my_alpha_sweep");
+  renamed.replace(renamed.find("  alpha: [0, 1000]"), 18, "  preset: paper\n  alpha: [0, 1000]");
+  const std::string good = R"(
+    - figure: 3
+      draw: m_against_time_per_alpha
+      title: "My sweep: m against time"
+      paper: "The paper's Fig. 3, in words"
+      claims: [C1]
+      runs: {sweep: my_alpha_sweep}
+)";
+  std::ofstream(dir / "fig.yaml") << renamed << "report:\n  figures:" << good;
+  std::string output;
+  ASSERT_EQ(Reflex("validate " + (dir / "fig.yaml").string(), &output), 0) << output;
+  ASSERT_EQ(Reflex("run " + (dir / "fig.yaml").string() + " --out " + (dir / "out").string() +
+                       " --no-images --quiet --jobs 2",
+                   &output),
+            0)
+      << output;
+  std::string summary = Slurp(dir / "out" / "summary.md");
+  EXPECT_NE(summary.find("- **Fig. 3** My sweep: m against time: Highest peak "), std::string::npos)
+      << summary;
+  EXPECT_TRUE(fs::exists(dir / "out" / "paper" / "fig3_m.svg"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "paper" / "alpha_peak_m.svg"));  // the α plots too
+  // The α-sweep table reads the same scenario.
+  EXPECT_NE(summary.find("| paper | 1000 | "), std::string::npos) << summary;
+  // Only the paper's figures of the files run are listed (no Fig. 4 here).
+  EXPECT_EQ(summary.find("**Fig. 4**"), std::string::npos) << summary;
+
+  // The same entry naming a scenario that did not run: listed, not drawn, and says so.
+  std::string other = good;
+  other.replace(other.find("{sweep: my_alpha_sweep}"), 23, "{sweep: not_run_here}");
+  std::ofstream(dir / "fig_missing.yaml") << renamed << "report:\n  figures:" << other;
+  ASSERT_EQ(Reflex("run " + (dir / "fig_missing.yaml").string() + " --out " +
+                       (dir / "out2").string() + " --no-images --quiet --jobs 2",
+                   &output),
+            0)
+      << output;
+  summary = Slurp(dir / "out2" / "summary.md");
+  EXPECT_NE(summary.find("- **Fig. 3** My sweep: m against time: not drawn: not_run_here did not "
+                         "run (or failed) under the paper preset"),
+            std::string::npos)
+      << summary;
+  EXPECT_FALSE(fs::exists(dir / "out2" / "paper" / "fig3_m.svg"));
+
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"m_against_time_per_alpha", "m_against_time"},           // no such drawing
+      {"{sweep: my_alpha_sweep}", "{sweeep: my_alpha_sweep}"},  // not a role of the drawing
+      {"{sweep: my_alpha_sweep}", "{}"},                        // a role missing
+      {"figure: 3", "figure: three"},                           // not a number
+      {"claims: [C1]", "claims: C1"},                           // not a list
+      {"title: ", "titel: "},                                   // an unknown key
+  };
+  const std::vector<std::string> expected = {
+      "report.figures[0].draw: 'm_against_time' is not a figure drawing (expected one of "
+      "m_against_time_per_alpha",
+      "report.figures[0].runs.sweeep: not a role of m_against_time_per_alpha (its roles: sweep)",
+      "report.figures[0].runs.sweep: missing (m_against_time_per_alpha draws the runs",
+      "report.figures[0].figure: expected the paper's figure number",
+      "report.figures[0].claims: expected a list of claim ids",
+      "report.figures[0].titel: unknown key",
+  };
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    std::string text = good;
+    text.replace(text.find(bad[i].first), bad[i].first.size(), bad[i].second);
+    const fs::path file = dir / ("bad" + std::to_string(i) + ".yaml");
+    std::ofstream(file) << renamed << "report:\n  figures:" << text;
+    EXPECT_EQ(Reflex("validate " + file.string(), &output), 2) << i << output;
+    EXPECT_NE(output.find(file.string() + ":"), std::string::npos) << output;
+    EXPECT_NE(output.find(expected[i]), std::string::npos) << i << ": " << output;
+    EXPECT_EQ(Reflex("run " + file.string() + " --out " + (dir / "bad_out").string(), &output), 2);
+    EXPECT_FALSE(fs::exists(dir / "bad_out"));
+  }
+  // The same figure number in two files: refused by validate and run, naming both places.
+  std::string twice = kOther;
+  twice.replace(twice.find("name: sweep_b"), 13, "name: twice");
+  std::ofstream(dir / "twice.yaml") << twice << "report:\n  figures:" << good;
+  for (const char* command : {"validate ", "run "}) {
+    EXPECT_EQ(Reflex(command + (dir / "fig.yaml").string() + " " + (dir / "twice.yaml").string() +
+                         (command[0] == 'r' ? " --out " + (dir / "bad_out").string() : ""),
+                     &output),
+              2)
+        << command << output;
+    EXPECT_NE(output.find((dir / "twice.yaml").string() + ":"), std::string::npos) << output;
+    EXPECT_NE(output.find("figure 3 is also defined at " + (dir / "fig.yaml").string() + ":"),
+              std::string::npos)
+        << command << output;
+    EXPECT_FALSE(fs::exists(dir / "bad_out"));
+  }
+}
+
 // summary.md from the claims to the table of all runs (no wall time in them for these runs).
 std::string Claims(const std::string& summary) {
   const std::size_t from = summary.find("## The paper's claims");
