@@ -115,13 +115,19 @@ void AddZoneMarkers(const Runs& runs, render::PlotSpec* spec) {
   if (!markers.x.empty()) spec->series.push_back(std::move(markers));
 }
 
-// A labelled point in the paper's colour, for a value the paper reports at a known x.
-render::PlotSeries PaperPoint(const std::string& label, double x, double y) {
-  return {label, {x}, {y}, kPaperColour, render::PlotStyle::kMarkers, 3.0};
-}
-// A labelled horizontal line in the paper's colour, for a value reported without an x.
-render::PlotLine PaperLine(const std::string& label, double y) {
-  return {y, label, false, render::PlotStyle::kDashed, kPaperColour, 1.4};
+// The values the paper reports, from the figure's entry: a labelled horizontal line in the
+// paper's colour for each value reported without an x, after the plot's own lines; a labelled
+// point for each reported at a known x (or at the singularity's time `t_sing`, skipped when that
+// is unknown), after the plot's own series.
+void AddPaperMarks(const FigureSpec& s, render::PlotSpec* p, double t_sing = std::nan("")) {
+  for (const FigureSpec::PaperLine& l : s.paper_lines) {
+    p->lines.push_back({l.value, l.label, false, render::PlotStyle::kDashed, kPaperColour, 1.4});
+  }
+  for (const FigureSpec::PaperPoint& m : s.paper_points) {
+    const double x = m.at_singularity ? t_sing : m.x;
+    if (!std::isfinite(x)) continue;
+    p->series.push_back({m.label, {x}, {m.y}, kPaperColour, render::PlotStyle::kMarkers, m.size});
+  }
 }
 
 // The first time the nearest obstacle comes within `d` and the last time it is still within it.
@@ -269,13 +275,13 @@ void MAgainstTimePerAlpha(Writer& w, PaperFigure& f, const std::vector<RunOutcom
     f.reading = Missing(sweep);
     return;
   }
-  render::PlotSpec p = MPanel("Fig. 3 — scenario 1, first order (paper preset)");
+  render::PlotSpec p = MPanel(s.plot_title);
   int i = 0;
   for (const RunOutcome* o : runs) {
     p.series.push_back(MSeries(*o, AlphaText(o->summary.alpha), render::DefaultPlotColor(i++)));
   }
   AddZoneMarkers(runs, &p);
-  p.lines.push_back(PaperLine("paper: peak 0.91 at α = 5000", 0.91));
+  AddPaperMarks(s, &p);
   p.legend = render::LegendPosition::kBottomRight;
   w.Plot(&f, p, "fig3_m");
   if (w.plots) {
@@ -303,8 +309,7 @@ void SecondAgainstFirstOrder(Writer& w, PaperFigure& f, const std::vector<RunOut
     f.reading = Missing(second.empty() ? s.Scenario("second_order") : s.Scenario("first_order"));
     return;
   }
-  render::PlotSpec p =
-      MPanel("Fig. 4 — scenario 1, second order against first order (paper preset)");
+  render::PlotSpec p = MPanel(s.plot_title);
   int i = 0;
   for (const RunOutcome* o : second) {
     const render::PlotColor c = render::DefaultPlotColor(i++);
@@ -318,7 +323,7 @@ void SecondAgainstFirstOrder(Writer& w, PaperFigure& f, const std::vector<RunOut
   p.series.push_back(MSeries(*best, "best first order (" + AlphaText(best->summary.alpha) + ")",
                              kBlack, render::PlotStyle::kDashed, 2.4));
   AddZoneMarkers(second, &p);
-  p.lines.push_back(PaperLine("paper: best first order 0.91 (α = 5000)", 0.91));
+  AddPaperMarks(s, &p);
   p.legend = render::LegendPosition::kBottomRight;
   w.Plot(&f, p, "fig4_m");
   const RunOutcome* best_second = HighestPeak(second);
@@ -337,7 +342,7 @@ void DistanceToObstacle(Writer& w, PaperFigure& f, const std::vector<RunOutcome>
     return;
   }
   render::PlotSpec p;
-  p.title = "Fig. 5 — minimum distance to the sphere (paper preset)";
+  p.title = s.plot_title;
   p.x_label = "t / s";
   p.y_label = "distance / m";
   int i = 0;
@@ -358,6 +363,7 @@ void DistanceToObstacle(Writer& w, PaperFigure& f, const std::vector<RunOutcome>
                      render::PlotStyle::kDashed, render::PlotColor(0.8, 0.1, 0.1)});
   p.lines.push_back({c.influence_distance, "d_i", false, render::PlotStyle::kDashed,
                      render::PlotColor(0.2, 0.5, 0.2)});
+  AddPaperMarks(s, &p);
   p.legend = render::LegendPosition::kBottomLeft;
   w.Plot(&f, p, "fig5_distance");
   f.reading = reading + " (d_s = " + F("%.3f m", c.security_distance) + ").";
@@ -375,7 +381,7 @@ void MNearObstacle(Writer& w, PaperFigure& f, const std::vector<RunOutcome>& all
     f.reading = Missing(name);
     return;
   }
-  render::PlotSpec p = MPanel("Fig. 6 — m/m_max with the sphere (paper preset)");
+  render::PlotSpec p = MPanel(s.plot_title);
   int i = 0;
   for (const RunOutcome* o : with) {
     p.series.push_back(MSeries(*o, AlphaText(o->summary.alpha) + ", with the constraint",
@@ -400,6 +406,7 @@ void MNearObstacle(Writer& w, PaperFigure& f, const std::vector<RunOutcome>& all
     f.reading = "The sphere never comes within d_i of the arm in the α = " +
                 F("%g", optimised->summary.alpha) + " run.";
   }
+  AddPaperMarks(s, &p);
   p.legend = render::LegendPosition::kBottomRight;
   w.Plot(&f, p, "fig6_m");
 }
@@ -444,7 +451,7 @@ void MTowardsSingularity(Writer& w, PaperFigure& f, const std::vector<RunOutcome
     f.reading = Missing(sweep);
     return;
   }
-  render::PlotSpec p = MPanel("Fig. 8 — scenario 2, strict, first order (paper preset)");
+  render::PlotSpec p = MPanel(s.plot_title);
   int i = 0;
   for (const RunOutcome* o : runs) {
     const int fallbacks = o->summary.fallback_ticks;
@@ -459,6 +466,7 @@ void MTowardsSingularity(Writer& w, PaperFigure& f, const std::vector<RunOutcome
     p.lines.push_back(
         {t_sing, "singularity (minimum of α = 0)", true, render::PlotStyle::kDotted, kGrey});
   }
+  AddPaperMarks(s, &p, t_sing);
   p.legend = render::LegendPosition::kBest;
   w.Plot(&f, p, "fig8_m");
   std::string reading = "At the singularity (t = " + F("%.2f s", t_sing) + "): ";
@@ -477,7 +485,7 @@ void MRelaxedAndStrict(Writer& w, PaperFigure& f, const std::vector<RunOutcome>&
     f.reading = Missing(s.Scenario("relaxed"));
     return;
   }
-  render::PlotSpec p = MPanel("Fig. 9 — scenario 1 relaxed and strict (paper preset)");
+  render::PlotSpec p = MPanel(s.plot_title);
   std::map<double, render::PlotColor> colour;
   for (const RunOutcome* o : runs) {
     if (!colour.count(o->summary.alpha)) {
@@ -500,14 +508,7 @@ void MRelaxedAndStrict(Writer& w, PaperFigure& f, const std::vector<RunOutcome>&
   }
   AddZoneMarkers(runs, &p);
   p.lines.push_back({0.8, "m / m_max = 0.8", false, render::PlotStyle::kDotted, kGrey});
-  p.lines.push_back(PaperLine("paper: relaxed peak 0.96", 0.96));
-  p.series.push_back(PaperPoint("paper: 0.80 at 0.87 s relaxed", 0.87, 0.80));
-  p.series.push_back({"paper: 0.80 at 1.72 s strict",
-                      {1.72},
-                      {0.80},
-                      kPaperColour,
-                      render::PlotStyle::kMarkers,
-                      1.8});
+  AddPaperMarks(s, &p);
   p.legend = render::LegendPosition::kBottomRight;
   w.Plot(&f, p, "fig9_m");
   f.reading = reading + " (relaxed runs; the dashed curves are the strict runs at the same α).";
@@ -530,11 +531,7 @@ void HandPathAndGoal(Writer& w, PaperFigure& f, const std::vector<RunOutcome>& a
                " " + DeviationText(*o) +
                (o->summary.goal_reached ? ", goal reached" : ", goal NOT reached");
   }
-  w.Grid(&f,
-         PathGrid("Fig. 10 — scenario 1 relaxed: reference and computed hand path "
-                  "(paper preset)",
-                  labelled),
-         "fig10_path");
+  w.Grid(&f, PathGrid(s.plot_title, labelled), "fig10_path");
   f.reading = reading + ".";
 }
 
@@ -548,7 +545,7 @@ void MRelaxedNearSingularity(Writer& w, PaperFigure& f, const std::vector<RunOut
     f.reading = Missing(s.Scenario("relaxed"));
     return;
   }
-  render::PlotSpec p = MPanel("Fig. 11 — scenario 2 relaxed and strict (paper preset)");
+  render::PlotSpec p = MPanel(s.plot_title);
   const Runs strict = Select(all, s.Scenario("strict"), StrictFirst);
   int i = 0;
   std::string reading = "At t = " + F("%.2f s", t_sing) + ": ";
@@ -570,14 +567,8 @@ void MRelaxedNearSingularity(Writer& w, PaperFigure& f, const std::vector<RunOut
   if (std::isfinite(t_sing)) {
     p.lines.push_back(
         {t_sing, "singularity (minimum of α = 0)", true, render::PlotStyle::kDotted, kGrey});
-    p.series.push_back(PaperPoint("paper: ≈ 0.93 near the singularity, α = 90000", t_sing, 0.93));
-    p.series.push_back({"paper: ≈ 0.82 near the singularity, α = 15000",
-                        {t_sing},
-                        {0.82},
-                        kPaperColour,
-                        render::PlotStyle::kMarkers,
-                        1.8});
   }
+  AddPaperMarks(s, &p, t_sing);
   p.legend = render::LegendPosition::kBottomRight;
   w.Plot(&f, p, "fig11_m");
   f.reading = reading +
@@ -599,11 +590,7 @@ void HandPath(Writer& w, PaperFigure& f, const std::vector<RunOutcome>& all, con
     reading += (reading.empty() ? "Largest deviation: " : "; ") + AlphaText(o->summary.alpha) +
                " " + DeviationText(*o);
   }
-  w.Grid(&f,
-         PathGrid("Fig. 12 — scenario 2 relaxed: reference and computed hand path "
-                  "(paper preset)",
-                  labelled),
-         "fig12_path");
+  w.Grid(&f, PathGrid(s.plot_title, labelled), "fig12_path");
   f.reading = reading + ".";
 }
 
@@ -633,6 +620,9 @@ struct Drawing {
   const char* name;
   Draw draw;
   std::vector<const char*> roles;
+  enum Kind { kPlot, kGrid, kRenders };
+  Kind kind = kPlot;  ///< kPlot: plot_title, paper_lines, paper_points; kGrid: plot_title only.
+  bool singularity = false;  ///< Knows the singularity's time (paper_points' x: singularity).
 };
 
 const std::vector<Drawing>& Drawings() {
@@ -641,13 +631,20 @@ const std::vector<Drawing>& Drawings() {
       {"second_against_first_order", SecondAgainstFirstOrder, {"second_order", "first_order"}},
       {"distance_to_obstacle", DistanceToObstacle, {"obstacle"}},
       {"m_near_obstacle", MNearObstacle, {"obstacle"}},
-      {"configurations_at_closest_approach", ConfigurationsAtClosestApproach, {"obstacle"}},
-      {"m_towards_singularity", MTowardsSingularity, {"sweep"}},
+      {"configurations_at_closest_approach",
+       ConfigurationsAtClosestApproach,
+       {"obstacle"},
+       Drawing::kRenders},
+      {"m_towards_singularity", MTowardsSingularity, {"sweep"}, Drawing::kPlot, true},
       {"m_relaxed_and_strict", MRelaxedAndStrict, {"relaxed"}},
-      {"hand_path_and_goal", HandPathAndGoal, {"relaxed"}},
-      {"m_relaxed_near_singularity", MRelaxedNearSingularity, {"relaxed", "strict"}},
-      {"hand_path", HandPath, {"relaxed"}},
-      {"final_configurations", FinalConfigurations, {"strict", "relaxed"}},
+      {"hand_path_and_goal", HandPathAndGoal, {"relaxed"}, Drawing::kGrid},
+      {"m_relaxed_near_singularity",
+       MRelaxedNearSingularity,
+       {"relaxed", "strict"},
+       Drawing::kPlot,
+       true},
+      {"hand_path", HandPath, {"relaxed"}, Drawing::kGrid},
+      {"final_configurations", FinalConfigurations, {"strict", "relaxed"}, Drawing::kRenders},
   };
   return drawings;
 }
@@ -705,9 +702,10 @@ std::vector<FigureSpec> ReadFile(const std::string& file) {
     for (const auto& kv : e) {
       const std::string key = kv.first.as<std::string>();
       if (key != "figure" && key != "draw" && key != "title" && key != "paper" && key != "claims" &&
-          key != "runs") {
+          key != "runs" && key != "plot_title" && key != "paper_lines" && key != "paper_points") {
         throw InputError(Place(file, kv.first) + ": error: " + path + "." + key +
-                         ": unknown key (expected figure, draw, title, paper, claims, runs)");
+                         ": unknown key (expected figure, draw, title, paper, claims, runs, "
+                         "plot_title, paper_lines, paper_points)");
       }
     }
     FigureSpec spec;
@@ -770,6 +768,91 @@ std::vector<FigureSpec> ReadFile(const std::string& file) {
             spec.scenarios.end()) {
           spec.scenarios.push_back(kv.second.Scalar());
         }
+      }
+    }
+    if (drawing->kind != Drawing::kRenders) spec.plot_title = Text(file, e, "plot_title", path);
+    for (const char* key : {"plot_title", "paper_lines", "paper_points"}) {
+      const bool takes = drawing->kind == Drawing::kPlot ||
+                         (drawing->kind == Drawing::kGrid && std::string(key) == "plot_title");
+      if (e[key] && !takes) {
+        throw InputError(Place(file, e[key]) + ": error: " + path + "." + key + ": " + spec.draw +
+                         (drawing->kind == Drawing::kRenders ? " draws renders, not a plot"
+                                                             : " draws a grid of paths") +
+                         "; remove the key");
+      }
+    }
+    auto number_of = [&](const YAML::Node& m, const char* key, const std::string& where) {
+      double v = 0.0;
+      if (!m[key] || !m[key].IsScalar() || !YAML::convert<double>::decode(m[key], v) ||
+          !std::isfinite(v)) {
+        throw InputError(Place(file, m[key] ? m[key] : m) + ": error: " + where + "." + key +
+                         ": expected a finite number");
+      }
+      return v;
+    };
+    if (const YAML::Node lines = e["paper_lines"]) {
+      if (!lines.IsSequence()) {
+        throw InputError(Place(file, lines) + ": error: " + path +
+                         ".paper_lines: expected a list of {value: NUMBER, label: TEXT}");
+      }
+      for (std::size_t k = 0; k < lines.size(); ++k) {
+        const YAML::Node l = lines[k];
+        const std::string where = path + ".paper_lines[" + std::to_string(k) + "]";
+        if (!l.IsMap()) {
+          throw InputError(Place(file, l) + ": error: " + where +
+                           ": expected {value: NUMBER, label: TEXT}");
+        }
+        for (const auto& kv : l) {
+          const std::string key = kv.first.as<std::string>();
+          if (key != "value" && key != "label") {
+            throw InputError(Place(file, kv.first) + ": error: " + where + "." + key +
+                             ": unknown key (expected value, label)");
+          }
+        }
+        const double value = number_of(l, "value", where);
+        spec.paper_lines.push_back({value, Text(file, l, "label", where)});
+      }
+    }
+    if (const YAML::Node points = e["paper_points"]) {
+      if (!points.IsSequence()) {
+        throw InputError(Place(file, points) + ": error: " + path +
+                         ".paper_points: expected a list of {x, y, label, size}");
+      }
+      for (std::size_t k = 0; k < points.size(); ++k) {
+        const YAML::Node m = points[k];
+        const std::string where = path + ".paper_points[" + std::to_string(k) + "]";
+        if (!m.IsMap()) {
+          throw InputError(Place(file, m) + ": error: " + where +
+                           ": expected {x: NUMBER or singularity, y: NUMBER, label: TEXT, size: "
+                           "NUMBER (default 3)}");
+        }
+        for (const auto& kv : m) {
+          const std::string key = kv.first.as<std::string>();
+          if (key != "x" && key != "y" && key != "label" && key != "size") {
+            throw InputError(Place(file, kv.first) + ": error: " + where + "." + key +
+                             ": unknown key (expected x, y, label, size)");
+          }
+        }
+        FigureSpec::PaperPoint point;
+        if (m["x"] && m["x"].IsScalar() && m["x"].Scalar() == "singularity") {
+          if (!drawing->singularity) {
+            throw InputError(Place(file, m["x"]) + ": error: " + where + ".x: " + spec.draw +
+                             " has no singularity; give the x as a number");
+          }
+          point.at_singularity = true;
+        } else {
+          point.x = number_of(m, "x", where);
+        }
+        point.y = number_of(m, "y", where);
+        point.label = Text(file, m, "label", where);
+        if (m["size"]) {
+          point.size = number_of(m, "size", where);
+          if (point.size <= 0.0) {
+            throw InputError(Place(file, m["size"]) + ": error: " + where +
+                             ".size: expected a positive marker size");
+          }
+        }
+        spec.paper_points.push_back(std::move(point));
       }
     }
     for (const char* role : drawing->roles) {

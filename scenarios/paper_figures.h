@@ -47,6 +47,9 @@ struct PaperFigure {
 ///           paper: "The paper's Fig. 3: ..."
 ///           claims: [C1, C8]                   # the claims it backs
 ///           runs: {sweep: paper_s1_alpha}      # role -> scenario name, as the drawing needs
+///           plot_title: "Fig. 3 — ..."           # drawings that plot (not Figs. 7 and 13)
+///           paper_lines: [{value: 0.91, label: "paper: peak 0.91 at α = 5000"}]
+///           paper_points: [{x: 0.87, y: 0.80, label: "...", size: 3}]  # x: singularity too
 ///
 /// Every role the drawing needs must be given, and no other (errors name FILE:LINE:COL).
 struct FigureSpec {
@@ -56,6 +59,20 @@ struct FigureSpec {
   std::map<std::string, std::string> runs;  ///< role -> scenario name
   std::vector<std::string> scenarios;       ///< The names of `runs`, in file order, each once.
   std::string source;                       ///< "FILE:LINE:COL" of the entry.
+  std::string plot_title;  ///< The plot's title (drawings that plot; not the renders).
+  /// The paper's values drawn in its colour: a value without an x (a dashed line)…
+  struct PaperLine {
+    double value = 0.0;
+    std::string label;
+  };
+  std::vector<PaperLine> paper_lines;
+  /// …and one at a known x, or at the singularity's time (drawings of scenario 2), as a marker.
+  struct PaperPoint {
+    double x = 0.0, y = 0.0, size = 3.0;
+    bool at_singularity = false;
+    std::string label;
+  };
+  std::vector<PaperPoint> paper_points;
   const std::string& Scenario(const std::string& role) const;
 };
 

@@ -69,3 +69,5 @@ report:
       paper: "The paper's Fig. 3: the peak of m/m_max is 0.91 at α = 5000, lower at α = 25000; too high an α makes the QP infeasible."
       claims: [C1, C8]
       runs: {sweep: paper_s1_alpha}
+      plot_title: "Fig. 3 — scenario 1, first order (paper preset)"
+      paper_lines: [{value: 0.91, label: "paper: peak 0.91 at α = 5000"}]

@@ -53,12 +53,14 @@ report:
       paper: "The paper's Fig. 5: with the distance constraint the arm never crosses d_s and still reaches the goal."
       claims: [C3]
       runs: {obstacle: paper_s1_obstacle}
+      plot_title: "Fig. 5 — minimum distance to the sphere (paper preset)"
     - figure: 6
       draw: m_near_obstacle
       title: "Scenario 1 with a sphere: m/m_max against time"
       paper: "The paper's Fig. 6: far from the obstacle m rises; within d_i the distance constraint wins and m has its non-optimised value."
       claims: [C4]
       runs: {obstacle: paper_s1_obstacle}
+      plot_title: "Fig. 6 — m/m_max with the sphere (paper preset)"
     - figure: 7
       draw: configurations_at_closest_approach
       title: "Scenario 1 with a sphere: the arm at the closest approach"

@@ -40,3 +40,5 @@ report:
       paper: "The paper's Fig. 4: the second order does not improve on the best first-order run."
       claims: [C2]
       runs: {second_order: paper_s1_order, first_order: paper_s1_alpha}
+      plot_title: "Fig. 4 — scenario 1, second order against first order (paper preset)"
+      paper_lines: [{value: 0.91, label: "paper: best first order 0.91 (α = 5000)"}]

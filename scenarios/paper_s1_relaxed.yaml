@@ -66,9 +66,15 @@ report:
       paper: "The paper's Fig. 9: relaxing the path raises the peak by about 0.05, to 0.96, and m reaches 0.80 in 0.87 s instead of 1.72 s."
       claims: [C6]
       runs: {relaxed: paper_s1_relaxed}
+      plot_title: "Fig. 9 — scenario 1 relaxed and strict (paper preset)"
+      paper_lines: [{value: 0.96, label: "paper: relaxed peak 0.96"}]
+      paper_points:
+        - {x: 0.87, y: 0.80, label: "paper: 0.80 at 0.87 s relaxed"}
+        - {x: 1.72, y: 0.80, label: "paper: 0.80 at 1.72 s strict", size: 1.8}
     - figure: 10
       draw: hand_path_and_goal
       title: "Scenario 1 relaxed: the hand's path and orientation error"
       paper: "The paper's Fig. 10: the reference and computed hand trajectories; small deviations, and the hand back on the goal at the end."
       claims: [C6]
       runs: {relaxed: paper_s1_relaxed}
+      plot_title: "Fig. 10 — scenario 1 relaxed: reference and computed hand path (paper preset)"

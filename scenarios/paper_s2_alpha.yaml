@@ -47,3 +47,4 @@ report:
       paper: "The paper's Fig. 8: α raises m along the path but has a very slight impact near the singularity."
       claims: [C5, C8]
       runs: {sweep: paper_s2_alpha}
+      plot_title: "Fig. 8 — scenario 2, strict, first order (paper preset)"

@@ -49,12 +49,19 @@ report:
       paper: "The paper's Fig. 11: near the singularity m/m_max ≈ 0.93 at α = 90000 and ≈ 0.82 at α = 15000."
       claims: [C7]
       runs: {relaxed: paper_s2_relaxed, strict: paper_s2_alpha}
+      plot_title: "Fig. 11 — scenario 2 relaxed and strict (paper preset)"
+      # The paper does not give the time of its singularity: its values are drawn at this
+      # path's (the minimum of m of the strict α = 0 run).
+      paper_points:
+        - {x: singularity, y: 0.93, label: "paper: ≈ 0.93 near the singularity, α = 90000"}
+        - {x: singularity, y: 0.82, label: "paper: ≈ 0.82 near the singularity, α = 15000", size: 1.8}
     - figure: 12
       draw: hand_path
       title: "Scenario 2 relaxed: the hand's path and orientation error"
       paper: "The paper's Fig. 12: the deviation from the reference grows with α; even the smaller deviation of α = 15000 gives a high m."
       claims: [C7]
       runs: {relaxed: paper_s2_relaxed}
+      plot_title: "Fig. 12 — scenario 2 relaxed: reference and computed hand path (paper preset)"
     - figure: 13
       draw: final_configurations
       title: "Scenario 2: the final configurations"

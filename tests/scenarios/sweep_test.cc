@@ -22,6 +22,7 @@
 #include <sys/wait.h>
 
 #include "scenarios/claims.h"
+#include "scenarios/paper_figures.h"
 #include "scenarios/run_record.h"
 #include "scenarios/runner.h"
 #include "scenarios/scenario_loader.h"
@@ -354,6 +355,8 @@ TEST(FigureSpecTest, AFigureIsDrawnFromTheRunsItsFileNames) {
       paper: "The paper's Fig. 3, in words"
       claims: [C1]
       runs: {sweep: my_alpha_sweep}
+      plot_title: "Fig. 3 of my sweep"
+      paper_lines: [{value: 0.5, label: "paper: half"}]
 )";
   std::ofstream(dir / "fig.yaml") << renamed << "report:\n  figures:" << good;
   std::string output;
@@ -366,7 +369,23 @@ TEST(FigureSpecTest, AFigureIsDrawnFromTheRunsItsFileNames) {
   std::string summary = Slurp(dir / "out" / "summary.md");
   EXPECT_NE(summary.find("- **Fig. 3** My sweep: m against time: Highest peak "), std::string::npos)
       << summary;
-  EXPECT_TRUE(fs::exists(dir / "out" / "paper" / "fig3_m.svg"));
+  ASSERT_TRUE(fs::exists(dir / "out" / "paper" / "fig3_m.svg"));
+  const std::vector<FigureSpec> specs = ReadFigureSpecs({(dir / "fig.yaml").string()});
+  ASSERT_EQ(specs.size(), 1u);
+  EXPECT_EQ(specs[0].plot_title, "Fig. 3 of my sweep");
+  ASSERT_EQ(specs[0].paper_lines.size(), 1u);
+  EXPECT_EQ(specs[0].paper_lines[0].value, 0.5);
+  // The paper's value drawn is the entry's: another value, another plot.
+  std::string moved = good;
+  moved.replace(moved.find("value: 0.5"), 10, "value: 0.6");
+  std::ofstream(dir / "fig_moved.yaml") << renamed << "report:\n  figures:" << moved;
+  ASSERT_EQ(Reflex("run " + (dir / "fig_moved.yaml").string() + " --out " +
+                       (dir / "out3").string() + " --no-images --quiet --jobs 2",
+                   &output),
+            0)
+      << output;
+  EXPECT_NE(Slurp(dir / "out" / "paper" / "fig3_m.svg"),
+            Slurp(dir / "out3" / "paper" / "fig3_m.svg"));
   EXPECT_TRUE(fs::exists(dir / "out" / "paper" / "alpha_peak_m.svg"));  // the α plots too
   // The α-sweep table reads the same scenario.
   EXPECT_NE(summary.find("| paper | 1000 | "), std::string::npos) << summary;
@@ -396,6 +415,9 @@ TEST(FigureSpecTest, AFigureIsDrawnFromTheRunsItsFileNames) {
       {"figure: 3", "figure: three"},                           // not a number
       {"claims: [C1]", "claims: C1"},                           // not a list
       {"title: ", "titel: "},                                   // an unknown key
+      {"\"Fig. 3 of my sweep\"", "\"\""},                       // an empty plot title
+      {"paper_lines: [{value: 0.5,", "paper_points: [{x: singularity, y: 0.5,"},  // no such x
+      {"value: 0.5", "value: .nan"},  // not a finite number
   };
   const std::vector<std::string> expected = {
       "report.figures[0].draw: 'm_against_time' is not a figure drawing (expected one of "
@@ -405,6 +427,9 @@ TEST(FigureSpecTest, AFigureIsDrawnFromTheRunsItsFileNames) {
       "report.figures[0].figure: expected the paper's figure number",
       "report.figures[0].claims: expected a list of claim ids",
       "report.figures[0].titel: unknown key",
+      "report.figures[0].plot_title: expected a text",
+      "report.figures[0].paper_points[0].x: m_against_time_per_alpha has no singularity",
+      "report.figures[0].paper_lines[0].value: expected a finite number",
   };
   for (std::size_t i = 0; i < bad.size(); ++i) {
     std::string text = good;
