@@ -898,7 +898,45 @@ std::vector<FigureSpec> ReadFigureSpecs(const std::vector<std::string>& files) {
 std::vector<FigureSpec> ReadFigureSpecs(const std::vector<RunOutcome>& all) {
   std::vector<std::string> files;
   for (const RunOutcome& o : all) files.push_back(o.scenario.source);
-  return ReadFigureSpecs(files);
+  std::vector<FigureSpec> specs = ReadFigureSpecs(files);  // checked before the runs
+  // The paper's other figures: those of the paper-part files beside a paper-part file run, so
+  // that a figure whose file was not run is listed and says so. Such a file is not run: one that
+  // cannot be read is left out here (`validate` reports it), and a number already given by a
+  // file run is that file's.
+  std::set<int> numbers;
+  for (const FigureSpec& f : specs) numbers.insert(f.number);
+  std::set<std::string> run(files.begin(), files.end()), folders;
+  for (const std::string& file : run) {
+    std::error_code ec;
+    if (fs::is_regular_file(file, ec) && ReportPart(file) == "paper") {
+      folders.insert(fs::path(file).parent_path().string());
+    }
+  }
+  for (const std::string& folder : folders) {
+    std::vector<std::string> siblings;
+    std::error_code ec;
+    for (fs::directory_iterator it(folder.empty() ? "." : folder, ec), end; !ec && it != end;
+         it.increment(ec)) {
+      const fs::path p = folder.empty() ? it->path().filename() : it->path();
+      if (p.extension() == ".yaml" && !run.count(p.string())) siblings.push_back(p.string());
+    }
+    std::sort(siblings.begin(), siblings.end());
+    for (const std::string& sibling : siblings) {
+      if (ReportPart(sibling) != "paper") continue;
+      std::vector<FigureSpec> more;
+      try {
+        more = ReadFile(sibling);
+      } catch (const InputError&) {
+        continue;
+      }
+      for (FigureSpec& f : more) {
+        if (numbers.insert(f.number).second) specs.push_back(std::move(f));
+      }
+    }
+  }
+  std::stable_sort(specs.begin(), specs.end(),
+                   [](const FigureSpec& a, const FigureSpec& b) { return a.number < b.number; });
+  return specs;
 }
 
 std::string AlphaSweepScenario(const std::vector<FigureSpec>& specs) {

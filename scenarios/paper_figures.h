@@ -80,7 +80,9 @@ struct FigureSpec {
 /// @throws reflex::InputError for a malformed entry (FILE:LINE:COL, the key, the fix), an unknown
 /// `draw`, a wrong or missing role, or a figure number given twice.
 std::vector<FigureSpec> ReadFigureSpecs(const std::vector<std::string>& files);
-/// The same for the runs' scenario files.
+/// The same for the runs' scenario files, and, beside each of them whose `report.part` is paper,
+/// the other paper-part files of its folder (their figures are listed even though their files
+/// were not run, and say so; one of those that cannot be read is left out).
 std::vector<FigureSpec> ReadFigureSpecs(const std::vector<RunOutcome>& all);
 
 /// Writes the figures of `specs` under `out`/paper (PNG and SVG plots when `plots`, PNG renders

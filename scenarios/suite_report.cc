@@ -490,6 +490,10 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
     }
   }
   const std::vector<FigureSpec> figure_specs = ReadFigureSpecs(all);
+  // The figures are those of the files run (their report: figures: entries).
+  static constexpr const char* kNoFigures =
+      "No figure of the paper: none of the scenario files run lists one under report: figures: "
+      "(the paper's are in scenarios/paper_*.yaml).";
   const std::vector<PaperFigure> figures = WritePaperFigures(all, figure_specs, out, plots, images);
   auto figure_links = [&](const std::string& id, bool markdown) {
     std::string links;
@@ -522,6 +526,7 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
      << "| claim | figures |\n|---|---|\n";
   for (const Claim& c : claims) md << "| " << c.id << " | " << figure_links(c.id, true) << " |\n";
   md << "\n";
+  if (figures.empty()) md << kNoFigures << "\n";
   for (const PaperFigure& f : figures) {
     md << "- **Fig. " << f.number << "** " << f.title << ": " << f.reading;
     for (const std::string& file : f.files) md << " [" << file << "](" << file << ")";
@@ -594,6 +599,7 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
        "<code>paper</code> preset's runs; the paper's reported values are overlaid in purple "
        "(\"paper: …\"). The <code>reflex</code> preset's runs are in each scenario's own plots."
        "</p>\n";
+  if (figures.empty()) h << "<p>" << Html(kNoFigures) << "</p>\n";
   for (const PaperFigure& f : figures) {
     h << "<figure id=\"" << f.anchor << "\"><h4>Fig. " << f.number << ": " << Html(f.title)
       << "</h4>\n";
