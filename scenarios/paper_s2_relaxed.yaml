@@ -42,3 +42,29 @@ report:
       runs: {relaxed: paper_s2_relaxed, strict: paper_s2_alpha}
       # Values read off the paper's Fig. 11 ("close to 0.93", "0.82"), within the tolerance.
       thresholds: {alpha_low: 15000, m_low: 0.82, alpha_high: 90000, m_high: 0.93, tolerance: 0.05}
+  figures:
+    - figure: 11
+      draw: m_relaxed_near_singularity
+      title: "Scenario 2 relaxed: m/m_max against time, with the strict runs"
+      paper: "The paper's Fig. 11: near the singularity m/m_max ≈ 0.93 at α = 90000 and ≈ 0.82 at α = 15000."
+      claims: [C7]
+      runs: {relaxed: paper_s2_relaxed, strict: paper_s2_alpha}
+      plot_title: "Fig. 11 — scenario 2 relaxed and strict (paper preset)"
+      # The paper does not give the time of its singularity: its values are drawn at this
+      # path's (the minimum of m of the strict α = 0 run).
+      paper_points:
+        - {x: singularity, y: 0.93, label: "paper: ≈ 0.93 near the singularity, α = 90000"}
+        - {x: singularity, y: 0.82, label: "paper: ≈ 0.82 near the singularity, α = 15000", size: 1.8}
+    - figure: 12
+      draw: hand_path
+      title: "Scenario 2 relaxed: the hand's path and orientation error"
+      paper: "The paper's Fig. 12: the deviation from the reference grows with α; even the smaller deviation of α = 15000 gives a high m."
+      claims: [C7]
+      runs: {relaxed: paper_s2_relaxed}
+      plot_title: "Fig. 12 — scenario 2 relaxed: reference and computed hand path (paper preset)"
+    - figure: 13
+      draw: final_configurations
+      title: "Scenario 2: the final configurations"
+      paper: "The paper's Fig. 13: I) without relaxation nor manipulability term, II) with both; a different arm configuration, the same hand pose."
+      claims: [C7]
+      runs: {strict: paper_s2_alpha, relaxed: paper_s2_relaxed}
