@@ -15,6 +15,7 @@
 #include "ik/errors.h"
 #include "render/plot.h"
 #include "scenarios/format.h"
+#include "scenarios/report_yaml.h"
 
 namespace reflex::suite {
 namespace {
@@ -706,68 +707,52 @@ const Computation* FindComputation(const std::string& name) {
   return nullptr;
 }
 
-// "FILE:LINE:COL" of a node (yaml-cpp counts from 0).
-std::string Place(const std::string& file, const YAML::Node& node) {
-  const YAML::Mark m = node.Mark();
-  return m.line < 0 ? file
-                    : file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
-}
-
-std::string Text(const std::string& file, const YAML::Node& map, const char* key,
-                 const std::string& path) {
-  const YAML::Node v = map[key];
-  if (!v || !v.IsScalar() || v.Scalar().empty()) {
-    throw InputError(Place(file, v ? v : map) + ": error: " + path + "." + key +
-                     ": expected a text, e.g. " + key + ": \"...\"");
-  }
-  return v.Scalar();
-}
-
 std::optional<ParetoSpec> ParetoOf(const std::string& file, const YAML::Node& report) {
   const YAML::Node p = report["pareto"];
   if (!p) return std::nullopt;
   const std::string path = "report.pareto";
-  if (!p.IsMap()) throw InputError(Place(file, p) + ": error: " + path + ": expected a mapping");
+  if (!p.IsMap())
+    throw InputError(ReportPlace(file, p) + ": error: " + path + ": expected a mapping");
   for (const auto& kv : p) {
     const std::string key = kv.first.as<std::string>();
     if (key != "merit" && key != "singularity_of" && key != "strict" && key != "chosen" &&
         key != "chosen_label" && key != "paper_lines") {
-      throw InputError(Place(file, kv.first) + ": error: " + path + "." + key +
+      throw InputError(ReportPlace(file, kv.first) + ": error: " + path + "." + key +
                        ": unknown key (expected merit, singularity_of, strict, chosen, "
                        "chosen_label, paper_lines)");
     }
   }
   ParetoSpec spec;
-  const std::string merit = Text(file, p, "merit", path);
+  const std::string merit = ReportText(file, p, "merit", path);
   if (merit != "peak_m" && merit != "m_at_singularity") {
-    throw InputError(Place(file, p["merit"]) + ": error: " + path +
+    throw InputError(ReportPlace(file, p["merit"]) + ": error: " + path +
                      ".merit: expected peak_m or m_at_singularity");
   }
   spec.singularity = merit == "m_at_singularity";
-  if (spec.singularity) spec.singularity_of = Text(file, p, "singularity_of", path);
-  spec.strict = Text(file, p, "strict", path);
-  spec.chosen = Text(file, p, "chosen", path);
-  spec.chosen_label = Text(file, p, "chosen_label", path);
+  if (spec.singularity) spec.singularity_of = ReportText(file, p, "singularity_of", path);
+  spec.strict = ReportText(file, p, "strict", path);
+  spec.chosen = ReportText(file, p, "chosen", path);
+  spec.chosen_label = ReportText(file, p, "chosen_label", path);
   for (const char* key : {"strict", "chosen"}) {
     const std::string v = p[key].Scalar();
     if (v.find('/') == std::string::npos || v.find("{alpha}") == std::string::npos) {
-      throw InputError(Place(file, p[key]) + ": error: " + path + "." + key +
+      throw InputError(ReportPlace(file, p[key]) + ": error: " + path + "." + key +
                        ": expected SCENARIO/RUN with {alpha}, e.g. paper_s2_alpha/alpha_{alpha}");
     }
   }
   if (const YAML::Node lines = p["paper_lines"]) {
     if (!lines.IsSequence()) {
-      throw InputError(Place(file, lines) + ": error: " + path +
+      throw InputError(ReportPlace(file, lines) + ": error: " + path +
                        ".paper_lines: expected a list of {value, label}");
     }
     for (const YAML::Node& l : lines) {
       double v = 0.0;
       if (!l.IsMap() || !l["value"] || !YAML::convert<double>::decode(l["value"], v) ||
           !std::isfinite(v)) {
-        throw InputError(Place(file, l) + ": error: " + path +
+        throw InputError(ReportPlace(file, l) + ": error: " + path +
                          ".paper_lines: expected {value: NUMBER, label: TEXT}");
       }
-      spec.paper_lines.push_back({v, Text(file, l, "label", path + ".paper_lines")});
+      spec.paper_lines.push_back({v, ReportText(file, l, "label", path + ".paper_lines")});
     }
   }
   return spec;
@@ -788,19 +773,19 @@ std::vector<ClaimSpec> ReadFile(const std::string& file) {
   if (!root.IsMap() || !root["report"]) return specs;
   const YAML::Node report = root["report"];
   if (!report.IsMap()) {
-    throw InputError(Place(file, report) +
+    throw InputError(ReportPlace(file, report) +
                      ": error: report: expected a mapping with `claims:` and/or `part:`");
   }
   for (const auto& kv : report) {
     const std::string key = kv.first.as<std::string>();
     if (key != "claims" && key != "part" && key != "pareto" && key != "figures") {
-      throw InputError(Place(file, kv.first) + ": error: report." + key +
+      throw InputError(ReportPlace(file, kv.first) + ": error: report." + key +
                        ": unknown key (expected claims, part, pareto or figures)");
     }
   }
   if (const YAML::Node part = report["part"]) {
     if (!part.IsScalar() || (part.Scalar() != "paper" && part.Scalar() != "reflex")) {
-      throw InputError(Place(file, part) +
+      throw InputError(ReportPlace(file, part) +
                        ": error: report.part: expected paper (the paper's reproduction) or "
                        "reflex (Reflex's own scenarios)");
     }
@@ -809,40 +794,41 @@ std::vector<ClaimSpec> ReadFile(const std::string& file) {
   const YAML::Node claims = report["claims"];
   if (!claims) return specs;
   if (!claims.IsSequence()) {
-    throw InputError(Place(file, claims) + ": error: report.claims: expected a list of claims");
+    throw InputError(ReportPlace(file, claims) +
+                     ": error: report.claims: expected a list of claims");
   }
   for (std::size_t i = 0; i < claims.size(); ++i) {
     const YAML::Node c = claims[i];
     const std::string path = "report.claims[" + std::to_string(i) + "]";
     if (!c.IsMap()) {
-      throw InputError(Place(file, c) + ": error: " + path +
+      throw InputError(ReportPlace(file, c) + ": error: " + path +
                        ": expected a mapping (id, check, statement, paper, runs, thresholds)");
     }
     for (const auto& kv : c) {
       const std::string key = kv.first.as<std::string>();
       if (key != "id" && key != "check" && key != "statement" && key != "paper" && key != "runs" &&
           key != "thresholds") {
-        throw InputError(Place(file, kv.first) + ": error: " + path + "." + key +
+        throw InputError(ReportPlace(file, kv.first) + ": error: " + path + "." + key +
                          ": unknown key (expected id, check, statement, paper, runs, thresholds)");
       }
     }
     ClaimSpec spec;
-    spec.source = Place(file, c);
-    spec.id = Text(file, c, "id", path);
-    spec.check = Text(file, c, "check", path);
-    spec.statement = Text(file, c, "statement", path);
-    spec.paper = Text(file, c, "paper", path);
+    spec.source = ReportPlace(file, c);
+    spec.id = ReportText(file, c, "id", path);
+    spec.check = ReportText(file, c, "check", path);
+    spec.statement = ReportText(file, c, "statement", path);
+    spec.paper = ReportText(file, c, "paper", path);
     const Computation* computation = FindComputation(spec.check);
     if (computation == nullptr) {
       std::string names;
       for (const Computation& k : Computations())
         names += (names.empty() ? "" : ", ") + std::string(k.name);
-      throw InputError(Place(file, c["check"]) + ": error: " + path + ".check: '" + spec.check +
-                       "' is not a claim computation (expected one of " + names + ")");
+      throw InputError(ReportPlace(file, c["check"]) + ": error: " + path + ".check: '" +
+                       spec.check + "' is not a claim computation (expected one of " + names + ")");
     }
     const YAML::Node runs = c["runs"];
     if (runs && !runs.IsMap()) {
-      throw InputError(Place(file, runs) + ": error: " + path +
+      throw InputError(ReportPlace(file, runs) + ": error: " + path +
                        ".runs: expected a mapping of roles to scenario names");
     }
     if (runs) {
@@ -851,7 +837,7 @@ std::vector<ClaimSpec> ReadFile(const std::string& file) {
         bool known = false;
         for (const char* r : computation->roles) known = known || role == r;
         if (!known) {
-          throw InputError(Place(file, kv.first) + ": error: " + path + ".runs." + role +
+          throw InputError(ReportPlace(file, kv.first) + ": error: " + path + ".runs." + role +
                            ": not a role of " + spec.check);
         }
         std::vector<std::string> names;
@@ -860,13 +846,13 @@ std::vector<ClaimSpec> ReadFile(const std::string& file) {
         } else if (kv.second.IsSequence() && kv.second.size() > 0) {
           for (const YAML::Node& n : kv.second) {
             if (!n.IsScalar()) {
-              throw InputError(Place(file, n) + ": error: " + path + ".runs." + role +
+              throw InputError(ReportPlace(file, n) + ": error: " + path + ".runs." + role +
                                ": expected scenario names");
             }
             names.push_back(n.Scalar());
           }
         } else {
-          throw InputError(Place(file, kv.second) + ": error: " + path + ".runs." + role +
+          throw InputError(ReportPlace(file, kv.second) + ": error: " + path + ".runs." + role +
                            ": expected a scenario name or a list of them");
         }
         spec.runs[role] = names;
@@ -874,13 +860,13 @@ std::vector<ClaimSpec> ReadFile(const std::string& file) {
     }
     for (const char* role : computation->roles) {
       if (!spec.runs.count(role)) {
-        throw InputError(Place(file, c) + ": error: " + path + ".runs." + role + ": missing (" +
-                         spec.check + " reads the runs of that scenario)");
+        throw InputError(ReportPlace(file, c) + ": error: " + path + ".runs." + role +
+                         ": missing (" + spec.check + " reads the runs of that scenario)");
       }
     }
     const YAML::Node thresholds = c["thresholds"];
     if (thresholds && !thresholds.IsMap()) {
-      throw InputError(Place(file, thresholds) + ": error: " + path +
+      throw InputError(ReportPlace(file, thresholds) + ": error: " + path +
                        ".thresholds: expected a mapping of names to numbers");
     }
     if (thresholds) {
@@ -889,22 +875,22 @@ std::vector<ClaimSpec> ReadFile(const std::string& file) {
         bool known = false;
         for (const char* t : computation->thresholds) known = known || name == t;
         if (!known) {
-          throw InputError(Place(file, kv.first) + ": error: " + path + ".thresholds." + name +
-                           ": not a threshold of " + spec.check);
+          throw InputError(ReportPlace(file, kv.first) + ": error: " + path + ".thresholds." +
+                           name + ": not a threshold of " + spec.check);
         }
         double v = 0.0;
         if (!kv.second.IsScalar() || !YAML::convert<double>::decode(kv.second, v) ||
             !std::isfinite(v)) {
-          throw InputError(Place(file, kv.second) + ": error: " + path + ".thresholds." + name +
-                           ": expected a finite number");
+          throw InputError(ReportPlace(file, kv.second) + ": error: " + path + ".thresholds." +
+                           name + ": expected a finite number");
         }
         spec.thresholds[name] = v;
       }
     }
     for (const char* t : computation->thresholds) {
       if (!spec.thresholds.count(t)) {
-        throw InputError(Place(file, c) + ": error: " + path + ".thresholds." + t + ": missing (" +
-                         spec.check + " needs it)");
+        throw InputError(ReportPlace(file, c) + ": error: " + path + ".thresholds." + t +
+                         ": missing (" + spec.check + " needs it)");
       }
     }
     specs.push_back(std::move(spec));

@@ -19,6 +19,7 @@
 #include "scenarios/claims.h"
 #include "scenarios/format.h"
 #include "scenarios/frames.h"
+#include "scenarios/report_yaml.h"
 
 namespace reflex::suite {
 namespace {
@@ -656,23 +657,6 @@ const Drawing* FindDrawing(const std::string& name) {
   return nullptr;
 }
 
-// "FILE:LINE:COL" of a node (yaml-cpp counts from 0).
-std::string Place(const std::string& file, const YAML::Node& node) {
-  const YAML::Mark m = node.Mark();
-  return m.line < 0 ? file
-                    : file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
-}
-
-std::string Text(const std::string& file, const YAML::Node& map, const char* key,
-                 const std::string& path) {
-  const YAML::Node v = map[key];
-  if (!v || !v.IsScalar() || v.Scalar().empty()) {
-    throw InputError(Place(file, v ? v : map) + ": error: " + path + "." + key +
-                     ": expected a text, e.g. " + key + ": \"...\"");
-  }
-  return v.Scalar();
-}
-
 // The figures of one scenario file's `report:` section (none without one; the rest of the
 // section is checked by ReadClaimSpecs).
 std::vector<FigureSpec> ReadFile(const std::string& file) {
@@ -690,52 +674,53 @@ std::vector<FigureSpec> ReadFile(const std::string& file) {
   const YAML::Node figures = root["report"]["figures"];
   if (!figures) return specs;
   if (!figures.IsSequence()) {
-    throw InputError(Place(file, figures) + ": error: report.figures: expected a list of figures");
+    throw InputError(ReportPlace(file, figures) +
+                     ": error: report.figures: expected a list of figures");
   }
   for (std::size_t i = 0; i < figures.size(); ++i) {
     const YAML::Node e = figures[i];
     const std::string path = "report.figures[" + std::to_string(i) + "]";
     if (!e.IsMap()) {
-      throw InputError(Place(file, e) + ": error: " + path +
+      throw InputError(ReportPlace(file, e) + ": error: " + path +
                        ": expected a mapping (figure, draw, title, paper, claims, runs)");
     }
     for (const auto& kv : e) {
       const std::string key = kv.first.as<std::string>();
       if (key != "figure" && key != "draw" && key != "title" && key != "paper" && key != "claims" &&
           key != "runs" && key != "plot_title" && key != "paper_lines" && key != "paper_points") {
-        throw InputError(Place(file, kv.first) + ": error: " + path + "." + key +
+        throw InputError(ReportPlace(file, kv.first) + ": error: " + path + "." + key +
                          ": unknown key (expected figure, draw, title, paper, claims, runs, "
                          "plot_title, paper_lines, paper_points)");
       }
     }
     FigureSpec spec;
-    spec.source = Place(file, e);
+    spec.source = ReportPlace(file, e);
     const YAML::Node number = e["figure"];
     if (!number || !number.IsScalar() || !YAML::convert<int>::decode(number, spec.number) ||
         spec.number < 1) {
-      throw InputError(Place(file, number ? number : e) + ": error: " + path +
+      throw InputError(ReportPlace(file, number ? number : e) + ": error: " + path +
                        ".figure: expected the paper's figure number, e.g. figure: 3");
     }
-    spec.draw = Text(file, e, "draw", path);
-    spec.title = Text(file, e, "title", path);
-    spec.paper = Text(file, e, "paper", path);
+    spec.draw = ReportText(file, e, "draw", path);
+    spec.title = ReportText(file, e, "title", path);
+    spec.paper = ReportText(file, e, "paper", path);
     const Drawing* drawing = FindDrawing(spec.draw);
     if (drawing == nullptr) {
       std::string names;
       for (const Drawing& d : Drawings())
         names += (names.empty() ? "" : ", ") + std::string(d.name);
-      throw InputError(Place(file, e["draw"]) + ": error: " + path + ".draw: '" + spec.draw +
+      throw InputError(ReportPlace(file, e["draw"]) + ": error: " + path + ".draw: '" + spec.draw +
                        "' is not a figure drawing (expected one of " + names + ")");
     }
     const YAML::Node claims = e["claims"];
     if (claims) {
       if (!claims.IsSequence()) {
-        throw InputError(Place(file, claims) + ": error: " + path +
+        throw InputError(ReportPlace(file, claims) + ": error: " + path +
                          ".claims: expected a list of claim ids, e.g. claims: [C1, C8]");
       }
       for (const YAML::Node& c : claims) {
         if (!c.IsScalar() || c.Scalar().empty()) {
-          throw InputError(Place(file, c) + ": error: " + path +
+          throw InputError(ReportPlace(file, c) + ": error: " + path +
                            ".claims: expected a list of claim ids, e.g. claims: [C1, C8]");
         }
         spec.claims.push_back(c.Scalar());
@@ -743,7 +728,7 @@ std::vector<FigureSpec> ReadFile(const std::string& file) {
     }
     const YAML::Node runs = e["runs"];
     if (runs && !runs.IsMap()) {
-      throw InputError(Place(file, runs) + ": error: " + path +
+      throw InputError(ReportPlace(file, runs) + ": error: " + path +
                        ".runs: expected a mapping of roles to scenario names");
     }
     if (runs) {
@@ -756,11 +741,11 @@ std::vector<FigureSpec> ReadFile(const std::string& file) {
           roles += (roles.empty() ? "" : ", ") + std::string(r);
         }
         if (!known) {
-          throw InputError(Place(file, kv.first) + ": error: " + path + ".runs." + role +
+          throw InputError(ReportPlace(file, kv.first) + ": error: " + path + ".runs." + role +
                            ": not a role of " + spec.draw + " (its roles: " + roles + ")");
         }
         if (!kv.second.IsScalar() || kv.second.Scalar().empty()) {
-          throw InputError(Place(file, kv.second) + ": error: " + path + ".runs." + role +
+          throw InputError(ReportPlace(file, kv.second) + ": error: " + path + ".runs." + role +
                            ": expected a scenario name");
         }
         spec.runs[role] = kv.second.Scalar();
@@ -770,12 +755,14 @@ std::vector<FigureSpec> ReadFile(const std::string& file) {
         }
       }
     }
-    if (drawing->kind != Drawing::kRenders) spec.plot_title = Text(file, e, "plot_title", path);
+    if (drawing->kind != Drawing::kRenders)
+      spec.plot_title = ReportText(file, e, "plot_title", path);
     for (const char* key : {"plot_title", "paper_lines", "paper_points"}) {
       const bool takes = drawing->kind == Drawing::kPlot ||
                          (drawing->kind == Drawing::kGrid && std::string(key) == "plot_title");
       if (e[key] && !takes) {
-        throw InputError(Place(file, e[key]) + ": error: " + path + "." + key + ": " + spec.draw +
+        throw InputError(ReportPlace(file, e[key]) + ": error: " + path + "." + key + ": " +
+                         spec.draw +
                          (drawing->kind == Drawing::kRenders ? " draws renders, not a plot"
                                                              : " draws a grid of paths") +
                          "; remove the key");
@@ -785,58 +772,58 @@ std::vector<FigureSpec> ReadFile(const std::string& file) {
       double v = 0.0;
       if (!m[key] || !m[key].IsScalar() || !YAML::convert<double>::decode(m[key], v) ||
           !std::isfinite(v)) {
-        throw InputError(Place(file, m[key] ? m[key] : m) + ": error: " + where + "." + key +
+        throw InputError(ReportPlace(file, m[key] ? m[key] : m) + ": error: " + where + "." + key +
                          ": expected a finite number");
       }
       return v;
     };
     if (const YAML::Node lines = e["paper_lines"]) {
       if (!lines.IsSequence()) {
-        throw InputError(Place(file, lines) + ": error: " + path +
+        throw InputError(ReportPlace(file, lines) + ": error: " + path +
                          ".paper_lines: expected a list of {value: NUMBER, label: TEXT}");
       }
       for (std::size_t k = 0; k < lines.size(); ++k) {
         const YAML::Node l = lines[k];
         const std::string where = path + ".paper_lines[" + std::to_string(k) + "]";
         if (!l.IsMap()) {
-          throw InputError(Place(file, l) + ": error: " + where +
+          throw InputError(ReportPlace(file, l) + ": error: " + where +
                            ": expected {value: NUMBER, label: TEXT}");
         }
         for (const auto& kv : l) {
           const std::string key = kv.first.as<std::string>();
           if (key != "value" && key != "label") {
-            throw InputError(Place(file, kv.first) + ": error: " + where + "." + key +
+            throw InputError(ReportPlace(file, kv.first) + ": error: " + where + "." + key +
                              ": unknown key (expected value, label)");
           }
         }
         const double value = number_of(l, "value", where);
-        spec.paper_lines.push_back({value, Text(file, l, "label", where)});
+        spec.paper_lines.push_back({value, ReportText(file, l, "label", where)});
       }
     }
     if (const YAML::Node points = e["paper_points"]) {
       if (!points.IsSequence()) {
-        throw InputError(Place(file, points) + ": error: " + path +
+        throw InputError(ReportPlace(file, points) + ": error: " + path +
                          ".paper_points: expected a list of {x, y, label, size}");
       }
       for (std::size_t k = 0; k < points.size(); ++k) {
         const YAML::Node m = points[k];
         const std::string where = path + ".paper_points[" + std::to_string(k) + "]";
         if (!m.IsMap()) {
-          throw InputError(Place(file, m) + ": error: " + where +
+          throw InputError(ReportPlace(file, m) + ": error: " + where +
                            ": expected {x: NUMBER or singularity, y: NUMBER, label: TEXT, size: "
                            "NUMBER (default 3)}");
         }
         for (const auto& kv : m) {
           const std::string key = kv.first.as<std::string>();
           if (key != "x" && key != "y" && key != "label" && key != "size") {
-            throw InputError(Place(file, kv.first) + ": error: " + where + "." + key +
+            throw InputError(ReportPlace(file, kv.first) + ": error: " + where + "." + key +
                              ": unknown key (expected x, y, label, size)");
           }
         }
         FigureSpec::PaperPoint point;
         if (m["x"] && m["x"].IsScalar() && m["x"].Scalar() == "singularity") {
           if (!drawing->singularity) {
-            throw InputError(Place(file, m["x"]) + ": error: " + where + ".x: " + spec.draw +
+            throw InputError(ReportPlace(file, m["x"]) + ": error: " + where + ".x: " + spec.draw +
                              " has no singularity; give the x as a number");
           }
           point.at_singularity = true;
@@ -844,11 +831,11 @@ std::vector<FigureSpec> ReadFile(const std::string& file) {
           point.x = number_of(m, "x", where);
         }
         point.y = number_of(m, "y", where);
-        point.label = Text(file, m, "label", where);
+        point.label = ReportText(file, m, "label", where);
         if (m["size"]) {
           point.size = number_of(m, "size", where);
           if (point.size <= 0.0) {
-            throw InputError(Place(file, m["size"]) + ": error: " + where +
+            throw InputError(ReportPlace(file, m["size"]) + ": error: " + where +
                              ".size: expected a positive marker size");
           }
         }
@@ -857,8 +844,8 @@ std::vector<FigureSpec> ReadFile(const std::string& file) {
     }
     for (const char* role : drawing->roles) {
       if (!spec.runs.count(role)) {
-        throw InputError(Place(file, e) + ": error: " + path + ".runs." + role + ": missing (" +
-                         spec.draw + " draws the runs of that scenario)");
+        throw InputError(ReportPlace(file, e) + ": error: " + path + ".runs." + role +
+                         ": missing (" + spec.draw + " draws the runs of that scenario)");
       }
     }
     specs.push_back(std::move(spec));
