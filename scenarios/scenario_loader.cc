@@ -232,8 +232,7 @@ void Loader::ReadRobot(const Map& top, Scenario& s, Context& x) {
     // Without robot.base or robot.tip, the chain is the one the stored manipulability reference
     // was computed for (it names its base and tip links).
     const world::ManipulabilityReference& ref = LoadReference(
-        ResolveFile(x.reference_file, x.reference_where,
-                    "stored manipulability reference (YAML)"),
+        ResolveFile(x.reference_file, x.reference_where, "stored manipulability reference (YAML)"),
         x.reference_where);
     if (!base_where) s.base_link = ref.base_link;
     if (!tip_where) s.tip_link = ref.tip_link;
