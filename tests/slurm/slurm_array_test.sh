@@ -25,6 +25,18 @@ if [ "$(id -u)" -ne 0 ]; then
   echo "slurm_array_test: skipped: needs root (slurmd runs the jobs as root here)"
   exit 77
 fi
+# Debian 12's slurmd (22.05) always initialises a cgroup plugin ("autodetect"; 22.05 has no
+# CgroupPlugin=disabled) and refuses to start without a cgroup filesystem at /sys/fs/cgroup: a
+# cgroup2 mount, or a tmpfs holding the v1 hierarchies (systemd or unified among them). A bare
+# chroot (such as a pristine Debian root without /sys mounted) has none: skip there, saying why.
+cgroup_fs=$(stat -f -c %T /sys/fs/cgroup 2>/dev/null || echo none)
+if [ "$cgroup_fs" != cgroup2fs ] &&
+  ! { [ "$cgroup_fs" = tmpfs ] &&
+    { [ -d /sys/fs/cgroup/systemd ] || [ -d /sys/fs/cgroup/unified ]; }; }; then
+  echo "slurm_array_test: skipped: no cgroup filesystem at /sys/fs/cgroup (found: $cgroup_fs);" \
+    "Debian 12's slurmd cannot start without one"
+  exit 77
+fi
 for tool in munged slurmctld slurmd sbatch scontrol sinfo; do
   command -v "$tool" >/dev/null 2>&1 ||
     fail "$tool not found; install Debian's slurm-wlm and munge (apt-get install slurm-wlm munge)"
