@@ -510,12 +510,13 @@ extern "C" void OnStopSignal(int signal) { RequestStop(signal); }
 
 int Main(int argc, char** argv, const std::string& program,
          const std::vector<std::string>& default_files) {
-  // SIGINT and SIGTERM: stop at the next tick boundary. SA_RESETHAND: a second signal ends the
+  // SIGINT and SIGTERM: stop at the next tick boundary (SA_RESTART: a file copy or write under
+  // way is not failed by EINTR). SA_RESETHAND: a second signal ends the
   // process at once (the next start removes what it leaves).
   struct sigaction action = {};
   action.sa_handler = OnStopSignal;
   sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESETHAND;
+  action.sa_flags = SA_RESETHAND | SA_RESTART;
   struct sigaction old_int = {}, old_term = {};
   ::sigaction(SIGINT, &action, &old_int);
   ::sigaction(SIGTERM, &action, &old_term);

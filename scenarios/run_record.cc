@@ -385,7 +385,7 @@ int MergeReport(const std::vector<fs::path>& dirs, const fs::path& out, bool ima
     try {
       fs::create_directories(target.parent_path());
       fs::remove_all(partial);
-      fs::copy(o.dir, partial, fs::copy_options::recursive);
+      world::CopyTree(o.dir, partial);
       fs::remove_all(target);
       fs::rename(partial, target);
     } catch (const std::exception& e) {

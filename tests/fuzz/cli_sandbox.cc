@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "world/atomic_file.h"
+
 namespace reflex::fuzz {
 namespace {
 namespace fs = std::filesystem;
@@ -46,8 +48,9 @@ std::string FreshSandbox() {
     return pattern;
   }();
   for (const auto& entry : fs::directory_iterator(root)) fs::remove_all(entry.path());
-  fs::copy(fs::path(REFLEX_ASSET_DIR) / "baxter", fs::path(root) / "baxter",
-           fs::copy_options::recursive);
+  // libFuzzer's timeout timer (SIGALRM, a handler without SA_RESTART) interrupts sendfile:
+  // fs::copy alone failed on EINTR once in CI (reflex_cli, stop 20).
+  world::CopyTree(fs::path(REFLEX_ASSET_DIR) / "baxter", fs::path(root) / "baxter");
   return root;
 }
 

@@ -7,3 +7,6 @@ reflex_add_test(reflex_urdf_loader_test SOURCES urdf_loader_test.cc DEPS reflex:
 # The Panda asset against the numbers of its facts sheet (copied into the test as data).
 reflex_add_test(reflex_panda_urdf_test SOURCES panda_urdf_test.cc DEPS reflex::world reflex::ik
   LABELS unit)
+# Whole-file writes, and the tree copy that a signal (EINTR) does not fail.
+reflex_add_test(reflex_atomic_file_test SOURCES atomic_file_test.cc DEPS reflex::world
+  LABELS unit)
