@@ -713,15 +713,8 @@ std::optional<ParetoSpec> ParetoOf(const std::string& file, const YAML::Node& re
   const std::string path = "report.pareto";
   if (!p.IsMap())
     throw InputError(ReportPlace(file, p) + ": error: " + path + ": expected a mapping");
-  for (const auto& kv : p) {
-    const std::string key = kv.first.as<std::string>();
-    if (key != "merit" && key != "singularity_of" && key != "strict" && key != "chosen" &&
-        key != "chosen_label" && key != "paper_lines") {
-      throw InputError(ReportPlace(file, kv.first) + ": error: " + path + "." + key +
-                       ": unknown key (expected merit, singularity_of, strict, chosen, "
-                       "chosen_label, paper_lines)");
-    }
-  }
+  CheckReportKeys(file, p, path,
+                  {"merit", "singularity_of", "strict", "chosen", "chosen_label", "paper_lines"});
   ParetoSpec spec;
   const std::string merit = ReportText(file, p, "merit", path);
   if (merit != "peak_m" && merit != "m_at_singularity") {
@@ -776,13 +769,7 @@ std::vector<ClaimSpec> ReadFile(const std::string& file) {
     throw InputError(ReportPlace(file, report) +
                      ": error: report: expected a mapping with `claims:` and/or `part:`");
   }
-  for (const auto& kv : report) {
-    const std::string key = kv.first.as<std::string>();
-    if (key != "claims" && key != "part" && key != "pareto" && key != "figures") {
-      throw InputError(ReportPlace(file, kv.first) + ": error: report." + key +
-                       ": unknown key (expected claims, part, pareto or figures)");
-    }
-  }
+  CheckReportKeys(file, report, "report", {"claims", "part", "pareto", "figures"});
   if (const YAML::Node part = report["part"]) {
     if (!part.IsScalar() || (part.Scalar() != "paper" && part.Scalar() != "reflex")) {
       throw InputError(ReportPlace(file, part) +
@@ -793,108 +780,95 @@ std::vector<ClaimSpec> ReadFile(const std::string& file) {
   (void)ParetoOf(file, report);  // checked here, read by ReadParetoSpec
   const YAML::Node claims = report["claims"];
   if (!claims) return specs;
-  if (!claims.IsSequence()) {
-    throw InputError(ReportPlace(file, claims) +
-                     ": error: report.claims: expected a list of claims");
-  }
-  for (std::size_t i = 0; i < claims.size(); ++i) {
-    const YAML::Node c = claims[i];
-    const std::string path = "report.claims[" + std::to_string(i) + "]";
-    if (!c.IsMap()) {
-      throw InputError(ReportPlace(file, c) + ": error: " + path +
-                       ": expected a mapping (id, check, statement, paper, runs, thresholds)");
-    }
-    for (const auto& kv : c) {
-      const std::string key = kv.first.as<std::string>();
-      if (key != "id" && key != "check" && key != "statement" && key != "paper" && key != "runs" &&
-          key != "thresholds") {
-        throw InputError(ReportPlace(file, kv.first) + ": error: " + path + "." + key +
-                         ": unknown key (expected id, check, statement, paper, runs, thresholds)");
-      }
-    }
-    ClaimSpec spec;
-    spec.source = ReportPlace(file, c);
-    spec.id = ReportText(file, c, "id", path);
-    spec.check = ReportText(file, c, "check", path);
-    spec.statement = ReportText(file, c, "statement", path);
-    spec.paper = ReportText(file, c, "paper", path);
-    const Computation* computation = FindComputation(spec.check);
-    if (computation == nullptr) {
-      std::string names;
-      for (const Computation& k : Computations())
-        names += (names.empty() ? "" : ", ") + std::string(k.name);
-      throw InputError(ReportPlace(file, c["check"]) + ": error: " + path + ".check: '" +
-                       spec.check + "' is not a claim computation (expected one of " + names + ")");
-    }
-    const YAML::Node runs = c["runs"];
-    if (runs && !runs.IsMap()) {
-      throw InputError(ReportPlace(file, runs) + ": error: " + path +
-                       ".runs: expected a mapping of roles to scenario names");
-    }
-    if (runs) {
-      for (const auto& kv : runs) {
-        const std::string role = kv.first.as<std::string>();
-        bool known = false;
-        for (const char* r : computation->roles) known = known || role == r;
-        if (!known) {
-          throw InputError(ReportPlace(file, kv.first) + ": error: " + path + ".runs." + role +
-                           ": not a role of " + spec.check);
+  ForEachReportEntry(
+      file, claims, "report.claims", "a list of claims",
+      "a mapping (id, check, statement, paper, runs, thresholds)",
+      {"id", "check", "statement", "paper", "runs", "thresholds"},
+      [&](const YAML::Node& c, const std::string& path) {
+        ClaimSpec spec;
+        spec.source = ReportPlace(file, c);
+        spec.id = ReportText(file, c, "id", path);
+        spec.check = ReportText(file, c, "check", path);
+        spec.statement = ReportText(file, c, "statement", path);
+        spec.paper = ReportText(file, c, "paper", path);
+        const Computation* computation = FindComputation(spec.check);
+        if (computation == nullptr) {
+          std::string names;
+          for (const Computation& k : Computations())
+            names += (names.empty() ? "" : ", ") + std::string(k.name);
+          throw InputError(ReportPlace(file, c["check"]) + ": error: " + path + ".check: '" +
+                           spec.check + "' is not a claim computation (expected one of " + names +
+                           ")");
         }
-        std::vector<std::string> names;
-        if (kv.second.IsScalar()) {
-          names.push_back(kv.second.Scalar());
-        } else if (kv.second.IsSequence() && kv.second.size() > 0) {
-          for (const YAML::Node& n : kv.second) {
-            if (!n.IsScalar()) {
-              throw InputError(ReportPlace(file, n) + ": error: " + path + ".runs." + role +
-                               ": expected scenario names");
+        const YAML::Node runs = c["runs"];
+        if (runs && !runs.IsMap()) {
+          throw InputError(ReportPlace(file, runs) + ": error: " + path +
+                           ".runs: expected a mapping of roles to scenario names");
+        }
+        if (runs) {
+          for (const auto& kv : runs) {
+            const std::string role = kv.first.as<std::string>();
+            bool known = false;
+            for (const char* r : computation->roles) known = known || role == r;
+            if (!known) {
+              throw InputError(ReportPlace(file, kv.first) + ": error: " + path + ".runs." + role +
+                               ": not a role of " + spec.check);
             }
-            names.push_back(n.Scalar());
+            std::vector<std::string> names;
+            if (kv.second.IsScalar()) {
+              names.push_back(kv.second.Scalar());
+            } else if (kv.second.IsSequence() && kv.second.size() > 0) {
+              for (const YAML::Node& n : kv.second) {
+                if (!n.IsScalar()) {
+                  throw InputError(ReportPlace(file, n) + ": error: " + path + ".runs." + role +
+                                   ": expected scenario names");
+                }
+                names.push_back(n.Scalar());
+              }
+            } else {
+              throw InputError(ReportPlace(file, kv.second) + ": error: " + path + ".runs." + role +
+                               ": expected a scenario name or a list of them");
+            }
+            spec.runs[role] = names;
           }
-        } else {
-          throw InputError(ReportPlace(file, kv.second) + ": error: " + path + ".runs." + role +
-                           ": expected a scenario name or a list of them");
         }
-        spec.runs[role] = names;
-      }
-    }
-    for (const char* role : computation->roles) {
-      if (!spec.runs.count(role)) {
-        throw InputError(ReportPlace(file, c) + ": error: " + path + ".runs." + role +
-                         ": missing (" + spec.check + " reads the runs of that scenario)");
-      }
-    }
-    const YAML::Node thresholds = c["thresholds"];
-    if (thresholds && !thresholds.IsMap()) {
-      throw InputError(ReportPlace(file, thresholds) + ": error: " + path +
-                       ".thresholds: expected a mapping of names to numbers");
-    }
-    if (thresholds) {
-      for (const auto& kv : thresholds) {
-        const std::string name = kv.first.as<std::string>();
-        bool known = false;
-        for (const char* t : computation->thresholds) known = known || name == t;
-        if (!known) {
-          throw InputError(ReportPlace(file, kv.first) + ": error: " + path + ".thresholds." +
-                           name + ": not a threshold of " + spec.check);
+        for (const char* role : computation->roles) {
+          if (!spec.runs.count(role)) {
+            throw InputError(ReportPlace(file, c) + ": error: " + path + ".runs." + role +
+                             ": missing (" + spec.check + " reads the runs of that scenario)");
+          }
         }
-        double v = 0.0;
-        if (!kv.second.IsScalar() || !YAML::convert<double>::decode(kv.second, v) ||
-            !std::isfinite(v)) {
-          throw InputError(ReportPlace(file, kv.second) + ": error: " + path + ".thresholds." +
-                           name + ": expected a finite number");
+        const YAML::Node thresholds = c["thresholds"];
+        if (thresholds && !thresholds.IsMap()) {
+          throw InputError(ReportPlace(file, thresholds) + ": error: " + path +
+                           ".thresholds: expected a mapping of names to numbers");
         }
-        spec.thresholds[name] = v;
-      }
-    }
-    for (const char* t : computation->thresholds) {
-      if (!spec.thresholds.count(t)) {
-        throw InputError(ReportPlace(file, c) + ": error: " + path + ".thresholds." + t +
-                         ": missing (" + spec.check + " needs it)");
-      }
-    }
-    specs.push_back(std::move(spec));
-  }
+        if (thresholds) {
+          for (const auto& kv : thresholds) {
+            const std::string name = kv.first.as<std::string>();
+            bool known = false;
+            for (const char* t : computation->thresholds) known = known || name == t;
+            if (!known) {
+              throw InputError(ReportPlace(file, kv.first) + ": error: " + path + ".thresholds." +
+                               name + ": not a threshold of " + spec.check);
+            }
+            double v = 0.0;
+            if (!kv.second.IsScalar() || !YAML::convert<double>::decode(kv.second, v) ||
+                !std::isfinite(v)) {
+              throw InputError(ReportPlace(file, kv.second) + ": error: " + path + ".thresholds." +
+                               name + ": expected a finite number");
+            }
+            spec.thresholds[name] = v;
+          }
+        }
+        for (const char* t : computation->thresholds) {
+          if (!spec.thresholds.count(t)) {
+            throw InputError(ReportPlace(file, c) + ": error: " + path + ".thresholds." + t +
+                             ": missing (" + spec.check + " needs it)");
+          }
+        }
+        specs.push_back(std::move(spec));
+      });
   return specs;
 }
 

@@ -673,183 +673,140 @@ std::vector<FigureSpec> ReadFile(const std::string& file) {
   if (!root.IsMap() || !root["report"] || !root["report"].IsMap()) return specs;
   const YAML::Node figures = root["report"]["figures"];
   if (!figures) return specs;
-  if (!figures.IsSequence()) {
-    throw InputError(ReportPlace(file, figures) +
-                     ": error: report.figures: expected a list of figures");
-  }
-  for (std::size_t i = 0; i < figures.size(); ++i) {
-    const YAML::Node e = figures[i];
-    const std::string path = "report.figures[" + std::to_string(i) + "]";
-    if (!e.IsMap()) {
-      throw InputError(ReportPlace(file, e) + ": error: " + path +
-                       ": expected a mapping (figure, draw, title, paper, claims, runs)");
-    }
-    for (const auto& kv : e) {
-      const std::string key = kv.first.as<std::string>();
-      if (key != "figure" && key != "draw" && key != "title" && key != "paper" && key != "claims" &&
-          key != "runs" && key != "plot_title" && key != "paper_lines" && key != "paper_points") {
-        throw InputError(ReportPlace(file, kv.first) + ": error: " + path + "." + key +
-                         ": unknown key (expected figure, draw, title, paper, claims, runs, "
-                         "plot_title, paper_lines, paper_points)");
-      }
-    }
-    FigureSpec spec;
-    spec.source = ReportPlace(file, e);
-    const YAML::Node number = e["figure"];
-    if (!number || !number.IsScalar() || !YAML::convert<int>::decode(number, spec.number) ||
-        spec.number < 1) {
-      throw InputError(ReportPlace(file, number ? number : e) + ": error: " + path +
-                       ".figure: expected the paper's figure number, e.g. figure: 3");
-    }
-    spec.draw = ReportText(file, e, "draw", path);
-    spec.title = ReportText(file, e, "title", path);
-    spec.paper = ReportText(file, e, "paper", path);
-    const Drawing* drawing = FindDrawing(spec.draw);
-    if (drawing == nullptr) {
-      std::string names;
-      for (const Drawing& d : Drawings())
-        names += (names.empty() ? "" : ", ") + std::string(d.name);
-      throw InputError(ReportPlace(file, e["draw"]) + ": error: " + path + ".draw: '" + spec.draw +
-                       "' is not a figure drawing (expected one of " + names + ")");
-    }
-    const YAML::Node claims = e["claims"];
-    if (claims) {
-      if (!claims.IsSequence()) {
-        throw InputError(ReportPlace(file, claims) + ": error: " + path +
-                         ".claims: expected a list of claim ids, e.g. claims: [C1, C8]");
-      }
-      for (const YAML::Node& c : claims) {
-        if (!c.IsScalar() || c.Scalar().empty()) {
-          throw InputError(ReportPlace(file, c) + ": error: " + path +
-                           ".claims: expected a list of claim ids, e.g. claims: [C1, C8]");
+  ForEachReportEntry(
+      file, figures, "report.figures", "a list of figures",
+      "a mapping (figure, draw, title, paper, claims, runs)",
+      {"figure", "draw", "title", "paper", "claims", "runs", "plot_title", "paper_lines",
+       "paper_points"},
+      [&](const YAML::Node& e, const std::string& path) {
+        FigureSpec spec;
+        spec.source = ReportPlace(file, e);
+        const YAML::Node number = e["figure"];
+        if (!number || !number.IsScalar() || !YAML::convert<int>::decode(number, spec.number) ||
+            spec.number < 1) {
+          throw InputError(ReportPlace(file, number ? number : e) + ": error: " + path +
+                           ".figure: expected the paper's figure number, e.g. figure: 3");
         }
-        spec.claims.push_back(c.Scalar());
-      }
-    }
-    const YAML::Node runs = e["runs"];
-    if (runs && !runs.IsMap()) {
-      throw InputError(ReportPlace(file, runs) + ": error: " + path +
-                       ".runs: expected a mapping of roles to scenario names");
-    }
-    if (runs) {
-      for (const auto& kv : runs) {
-        const std::string role = kv.first.as<std::string>();
-        bool known = false;
-        std::string roles;
-        for (const char* r : drawing->roles) {
-          known = known || role == r;
-          roles += (roles.empty() ? "" : ", ") + std::string(r);
+        spec.draw = ReportText(file, e, "draw", path);
+        spec.title = ReportText(file, e, "title", path);
+        spec.paper = ReportText(file, e, "paper", path);
+        const Drawing* drawing = FindDrawing(spec.draw);
+        if (drawing == nullptr) {
+          std::string names;
+          for (const Drawing& d : Drawings())
+            names += (names.empty() ? "" : ", ") + std::string(d.name);
+          throw InputError(ReportPlace(file, e["draw"]) + ": error: " + path + ".draw: '" +
+                           spec.draw + "' is not a figure drawing (expected one of " + names + ")");
         }
-        if (!known) {
-          throw InputError(ReportPlace(file, kv.first) + ": error: " + path + ".runs." + role +
-                           ": not a role of " + spec.draw + " (its roles: " + roles + ")");
-        }
-        if (!kv.second.IsScalar() || kv.second.Scalar().empty()) {
-          throw InputError(ReportPlace(file, kv.second) + ": error: " + path + ".runs." + role +
-                           ": expected a scenario name");
-        }
-        spec.runs[role] = kv.second.Scalar();
-        if (std::find(spec.scenarios.begin(), spec.scenarios.end(), kv.second.Scalar()) ==
-            spec.scenarios.end()) {
-          spec.scenarios.push_back(kv.second.Scalar());
-        }
-      }
-    }
-    if (drawing->kind != Drawing::kRenders)
-      spec.plot_title = ReportText(file, e, "plot_title", path);
-    for (const char* key : {"plot_title", "paper_lines", "paper_points"}) {
-      const bool takes = drawing->kind == Drawing::kPlot ||
-                         (drawing->kind == Drawing::kGrid && std::string(key) == "plot_title");
-      if (e[key] && !takes) {
-        throw InputError(ReportPlace(file, e[key]) + ": error: " + path + "." + key + ": " +
-                         spec.draw +
-                         (drawing->kind == Drawing::kRenders ? " draws renders, not a plot"
-                                                             : " draws a grid of paths") +
-                         "; remove the key");
-      }
-    }
-    auto number_of = [&](const YAML::Node& m, const char* key, const std::string& where) {
-      double v = 0.0;
-      if (!m[key] || !m[key].IsScalar() || !YAML::convert<double>::decode(m[key], v) ||
-          !std::isfinite(v)) {
-        throw InputError(ReportPlace(file, m[key] ? m[key] : m) + ": error: " + where + "." + key +
-                         ": expected a finite number");
-      }
-      return v;
-    };
-    if (const YAML::Node lines = e["paper_lines"]) {
-      if (!lines.IsSequence()) {
-        throw InputError(ReportPlace(file, lines) + ": error: " + path +
-                         ".paper_lines: expected a list of {value: NUMBER, label: TEXT}");
-      }
-      for (std::size_t k = 0; k < lines.size(); ++k) {
-        const YAML::Node l = lines[k];
-        const std::string where = path + ".paper_lines[" + std::to_string(k) + "]";
-        if (!l.IsMap()) {
-          throw InputError(ReportPlace(file, l) + ": error: " + where +
-                           ": expected {value: NUMBER, label: TEXT}");
-        }
-        for (const auto& kv : l) {
-          const std::string key = kv.first.as<std::string>();
-          if (key != "value" && key != "label") {
-            throw InputError(ReportPlace(file, kv.first) + ": error: " + where + "." + key +
-                             ": unknown key (expected value, label)");
+        const YAML::Node claims = e["claims"];
+        if (claims) {
+          if (!claims.IsSequence()) {
+            throw InputError(ReportPlace(file, claims) + ": error: " + path +
+                             ".claims: expected a list of claim ids, e.g. claims: [C1, C8]");
+          }
+          for (const YAML::Node& c : claims) {
+            if (!c.IsScalar() || c.Scalar().empty()) {
+              throw InputError(ReportPlace(file, c) + ": error: " + path +
+                               ".claims: expected a list of claim ids, e.g. claims: [C1, C8]");
+            }
+            spec.claims.push_back(c.Scalar());
           }
         }
-        const double value = number_of(l, "value", where);
-        spec.paper_lines.push_back({value, ReportText(file, l, "label", where)});
-      }
-    }
-    if (const YAML::Node points = e["paper_points"]) {
-      if (!points.IsSequence()) {
-        throw InputError(ReportPlace(file, points) + ": error: " + path +
-                         ".paper_points: expected a list of {x, y, label, size}");
-      }
-      for (std::size_t k = 0; k < points.size(); ++k) {
-        const YAML::Node m = points[k];
-        const std::string where = path + ".paper_points[" + std::to_string(k) + "]";
-        if (!m.IsMap()) {
-          throw InputError(ReportPlace(file, m) + ": error: " + where +
-                           ": expected {x: NUMBER or singularity, y: NUMBER, label: TEXT, size: "
-                           "NUMBER (default 3)}");
+        const YAML::Node runs = e["runs"];
+        if (runs && !runs.IsMap()) {
+          throw InputError(ReportPlace(file, runs) + ": error: " + path +
+                           ".runs: expected a mapping of roles to scenario names");
         }
-        for (const auto& kv : m) {
-          const std::string key = kv.first.as<std::string>();
-          if (key != "x" && key != "y" && key != "label" && key != "size") {
-            throw InputError(ReportPlace(file, kv.first) + ": error: " + where + "." + key +
-                             ": unknown key (expected x, y, label, size)");
+        if (runs) {
+          for (const auto& kv : runs) {
+            const std::string role = kv.first.as<std::string>();
+            bool known = false;
+            std::string roles;
+            for (const char* r : drawing->roles) {
+              known = known || role == r;
+              roles += (roles.empty() ? "" : ", ") + std::string(r);
+            }
+            if (!known) {
+              throw InputError(ReportPlace(file, kv.first) + ": error: " + path + ".runs." + role +
+                               ": not a role of " + spec.draw + " (its roles: " + roles + ")");
+            }
+            if (!kv.second.IsScalar() || kv.second.Scalar().empty()) {
+              throw InputError(ReportPlace(file, kv.second) + ": error: " + path + ".runs." + role +
+                               ": expected a scenario name");
+            }
+            spec.runs[role] = kv.second.Scalar();
+            if (std::find(spec.scenarios.begin(), spec.scenarios.end(), kv.second.Scalar()) ==
+                spec.scenarios.end()) {
+              spec.scenarios.push_back(kv.second.Scalar());
+            }
           }
         }
-        FigureSpec::PaperPoint point;
-        if (m["x"] && m["x"].IsScalar() && m["x"].Scalar() == "singularity") {
-          if (!drawing->singularity) {
-            throw InputError(ReportPlace(file, m["x"]) + ": error: " + where + ".x: " + spec.draw +
-                             " has no singularity; give the x as a number");
-          }
-          point.at_singularity = true;
-        } else {
-          point.x = number_of(m, "x", where);
-        }
-        point.y = number_of(m, "y", where);
-        point.label = ReportText(file, m, "label", where);
-        if (m["size"]) {
-          point.size = number_of(m, "size", where);
-          if (point.size <= 0.0) {
-            throw InputError(ReportPlace(file, m["size"]) + ": error: " + where +
-                             ".size: expected a positive marker size");
+        if (drawing->kind != Drawing::kRenders)
+          spec.plot_title = ReportText(file, e, "plot_title", path);
+        for (const char* key : {"plot_title", "paper_lines", "paper_points"}) {
+          const bool takes = drawing->kind == Drawing::kPlot ||
+                             (drawing->kind == Drawing::kGrid && std::string(key) == "plot_title");
+          if (e[key] && !takes) {
+            throw InputError(ReportPlace(file, e[key]) + ": error: " + path + "." + key + ": " +
+                             spec.draw +
+                             (drawing->kind == Drawing::kRenders ? " draws renders, not a plot"
+                                                                 : " draws a grid of paths") +
+                             "; remove the key");
           }
         }
-        spec.paper_points.push_back(std::move(point));
-      }
-    }
-    for (const char* role : drawing->roles) {
-      if (!spec.runs.count(role)) {
-        throw InputError(ReportPlace(file, e) + ": error: " + path + ".runs." + role +
-                         ": missing (" + spec.draw + " draws the runs of that scenario)");
-      }
-    }
-    specs.push_back(std::move(spec));
-  }
+        auto number_of = [&](const YAML::Node& m, const char* key, const std::string& where) {
+          double v = 0.0;
+          if (!m[key] || !m[key].IsScalar() || !YAML::convert<double>::decode(m[key], v) ||
+              !std::isfinite(v)) {
+            throw InputError(ReportPlace(file, m[key] ? m[key] : m) + ": error: " + where + "." +
+                             key + ": expected a finite number");
+          }
+          return v;
+        };
+        if (const YAML::Node lines = e["paper_lines"]) {
+          ForEachReportEntry(
+              file, lines, path + ".paper_lines", "a list of {value: NUMBER, label: TEXT}",
+              "{value: NUMBER, label: TEXT}", {"value", "label"},
+              [&](const YAML::Node& l, const std::string& where) {
+                const double value = number_of(l, "value", where);
+                spec.paper_lines.push_back({value, ReportText(file, l, "label", where)});
+              });
+        }
+        if (const YAML::Node points = e["paper_points"]) {
+          ForEachReportEntry(
+              file, points, path + ".paper_points", "a list of {x, y, label, size}",
+              "{x: NUMBER or singularity, y: NUMBER, label: TEXT, size: NUMBER (default 3)}",
+              {"x", "y", "label", "size"}, [&](const YAML::Node& m, const std::string& where) {
+                FigureSpec::PaperPoint point;
+                if (m["x"] && m["x"].IsScalar() && m["x"].Scalar() == "singularity") {
+                  if (!drawing->singularity) {
+                    throw InputError(ReportPlace(file, m["x"]) + ": error: " + where + ".x: " +
+                                     spec.draw + " has no singularity; give the x as a number");
+                  }
+                  point.at_singularity = true;
+                } else {
+                  point.x = number_of(m, "x", where);
+                }
+                point.y = number_of(m, "y", where);
+                point.label = ReportText(file, m, "label", where);
+                if (m["size"]) {
+                  point.size = number_of(m, "size", where);
+                  if (point.size <= 0.0) {
+                    throw InputError(ReportPlace(file, m["size"]) + ": error: " + where +
+                                     ".size: expected a positive marker size");
+                  }
+                }
+                spec.paper_points.push_back(std::move(point));
+              });
+        }
+        for (const char* role : drawing->roles) {
+          if (!spec.runs.count(role)) {
+            throw InputError(ReportPlace(file, e) + ": error: " + path + ".runs." + role +
+                             ": missing (" + spec.draw + " draws the runs of that scenario)");
+          }
+        }
+        specs.push_back(std::move(spec));
+      });
   return specs;
 }
 
