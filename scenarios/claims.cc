@@ -16,12 +16,12 @@
 #include "render/plot.h"
 #include "scenarios/format.h"
 #include "scenarios/report_yaml.h"
+#include "scenarios/run_selection.h"
 
 namespace reflex::suite {
 namespace {
 
 using Predicate = std::function<bool(const engine::RunSummary&)>;
-using Runs = std::vector<const RunOutcome*>;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 const auto F = FormatNumber;
@@ -46,21 +46,6 @@ Runs ByAlpha(Runs runs) {
     return a->summary.alpha < b->summary.alpha;
   });
   return runs;
-}
-
-const RunOutcome* WithAlpha(const Runs& runs, double alpha) {
-  for (const RunOutcome* o : runs) {
-    if (o->summary.alpha == alpha) return o;
-  }
-  return nullptr;
-}
-
-const RunOutcome* Best(const Runs& runs) {
-  const RunOutcome* best = nullptr;
-  for (const RunOutcome* o : runs) {
-    if (best == nullptr || o->summary.max_m_normalised > best->summary.max_m_normalised) best = o;
-  }
-  return best;
 }
 
 bool StrictFirst(const engine::RunSummary& s) { return s.epsilon == 0.0 && !s.relaxed; }
@@ -160,10 +145,8 @@ ClaimCheck C1(const std::vector<RunOutcome>& all, const std::string& preset,
   if (runs.size() < 3 || runs.front()->summary.alpha != 0.0) {
     return NotRun("needs " + sweep + " with α = 0 and at least two α > 0");
   }
-  std::size_t best = 0;
-  for (std::size_t i = 1; i < runs.size(); ++i) {
-    if (runs[i]->summary.max_m_normalised > runs[best]->summary.max_m_normalised + 1e-9) best = i;
-  }
+  const std::size_t best = static_cast<std::size_t>(
+      std::find(runs.begin(), runs.end(), HighestPeak(runs)) - runs.begin());
   const double peak = runs[best]->summary.max_m_normalised;
   const double last = runs.back()->summary.max_m_normalised;
   const bool interior = best != 0 && best + 1 != runs.size();
@@ -238,8 +221,8 @@ ClaimCheck C2(const std::vector<RunOutcome>& all, const std::string& preset,
   for (const RunOutcome* o : Select(all, preset, second)) {
     (o->summary.epsilon == 0.0 ? firsts : seconds).push_back(o);
   }
-  const RunOutcome* b1 = Best(firsts);
-  const RunOutcome* b2 = Best(seconds);
+  const RunOutcome* b1 = HighestPeak(firsts);
+  const RunOutcome* b2 = HighestPeak(seconds);
   if (b1 == nullptr || b2 == nullptr) return NotRun("needs " + first + " and " + second);
   const double gain = b2->summary.max_m_normalised - b1->summary.max_m_normalised;
   const std::string figures =
@@ -441,8 +424,8 @@ ClaimCheck C6(const std::vector<RunOutcome>& all, const std::string& preset,
   const double max_time_ratio = spec.Threshold("max_time_ratio");
   const double max_deviation = spec.Threshold("max_deviation");
   const double max_orientation = spec.Threshold("max_orientation_deg") * M_PI / 180.0;
-  const RunOutcome* s =
-      Best(Select(all, preset, name, [](const engine::RunSummary& x) { return !x.relaxed; }));
+  const RunOutcome* s = HighestPeak(
+      Select(all, preset, name, [](const engine::RunSummary& x) { return !x.relaxed; }));
   if (s == nullptr) return NotRun("needs " + name + ", strict and relaxed");
   const RunOutcome* r =
       WithAlpha(Select(all, preset, name, [](const engine::RunSummary& x) { return x.relaxed; }),

@@ -20,12 +20,12 @@
 #include "scenarios/format.h"
 #include "scenarios/frames.h"
 #include "scenarios/report_yaml.h"
+#include "scenarios/run_selection.h"
 
 namespace reflex::suite {
 namespace {
 
 namespace fs = std::filesystem;
-using Runs = std::vector<const RunOutcome*>;
 
 // The preset every figure is drawn from (see the file comment).
 constexpr const char* kFigurePreset = "paper";
@@ -50,21 +50,6 @@ Runs Select(const std::vector<RunOutcome>& all, const std::string& name, Keep ke
 }
 Runs Select(const std::vector<RunOutcome>& all, const std::string& name) {
   return Select(all, name, [](const engine::RunSummary&) { return true; });
-}
-
-const RunOutcome* WithAlpha(const Runs& runs, double alpha) {
-  for (const RunOutcome* o : runs) {
-    if (o->summary.alpha == alpha) return o;
-  }
-  return nullptr;
-}
-
-const RunOutcome* HighestPeak(const Runs& runs) {
-  const RunOutcome* best = nullptr;
-  for (const RunOutcome* o : runs) {
-    if (best == nullptr || o->summary.max_m_normalised > best->summary.max_m_normalised) best = o;
-  }
-  return best;
 }
 
 std::string AlphaText(double alpha) {

@@ -4,6 +4,8 @@
 
 #include "scenarios/paper_figures.h"
 
+#include "scenarios/run_selection.h"
+
 #include <algorithm>
 #include <string>
 #include <vector>
@@ -52,6 +54,26 @@ TEST(PaperFiguresTest, RelaxedRunsAreNamedByTheirRelaxationSettings) {
   b.scenario.controller.relaxation.stiffness.q_low = 100.0;
   EXPECT_EQ(RunLabel(a, {&a, &b}), "Q_low = 1");
   EXPECT_EQ(RunLabel(b, {&a, &b}), "Q_low = 100");
+}
+
+// Claims and figures pick "the best α" with one rule: peaks within kSamePeak are one peak, and the
+// smallest α reaching it is named (the report once named three different optima on a plateau).
+TEST(PaperFiguresTest, HighestPeakTakesTheSmallestAlphaOnAPlateau) {
+  RunOutcome a = MakeRun("a", "paper", 25000.0, false, false);
+  RunOutcome b = MakeRun("b", "paper", 250000.0, false, false);
+  RunOutcome c = MakeRun("c", "paper", 100000.0, false, false);
+  RunOutcome d = MakeRun("d", "paper", 1000.0, false, false);
+  a.summary.max_m_normalised = 0.888445;
+  b.summary.max_m_normalised = 0.8884574001;
+  c.summary.max_m_normalised = 0.8884573999;
+  d.summary.max_m_normalised = 0.5;
+  EXPECT_EQ(HighestPeak({&a, &b, &c, &d}), &c);
+  EXPECT_EQ(HighestPeak({&d, &c, &b, &a}), &c);
+  b.summary.max_m_normalised = 0.8884574001 + 2 * kSamePeak;
+  EXPECT_EQ(HighestPeak({&a, &b, &c, &d}), &b);
+  EXPECT_EQ(HighestPeak({}), nullptr);
+  EXPECT_EQ(WithAlpha({&a, &b}, 250000.0), &b);
+  EXPECT_EQ(WithAlpha({&a, &b}, 5000.0), nullptr);
 }
 
 TEST(PaperFiguresTest, EveryFigureClaimLinksToTheFigures) {
