@@ -95,10 +95,15 @@ CI_OPTIONS=(-DCMAKE_BUILD_TYPE=Release -DREFLEX_BUILD_TESTS=ON -DREFLEX_BUILD_BE
 
 run_suite() {
   # The scenario suite: every scenario file, all cores, into out/ (summary.md, report.html, one
-  # folder per scenario and run); then the kinematics report of the Baxter model.
+  # folder per scenario and run); then the kinematics reports of the Baxter and Panda models at
+  # their named poses.
   "$BUILD_DIR/scenarios/reflex" run scenarios/*.yaml --out out
   "$BUILD_DIR/scenarios/reflex_kinematics_report" --urdf assets/baxter/baxter.urdf \
-    --reference assets/baxter/left_arm_manipulability.yaml --out out/kinematics >/dev/null
+    --reference assets/baxter/left_arm_manipulability.yaml --poses assets/baxter/poses.yaml \
+    --out out/kinematics >/dev/null
+  "$BUILD_DIR/scenarios/reflex_kinematics_report" --urdf assets/panda/panda.urdf \
+    --reference assets/panda/panda_manipulability.yaml --poses assets/panda/poses.yaml \
+    --out out/kinematics_panda >/dev/null
   echo "reflex: open out/report.html in a browser (no server needed)"
 }
 

@@ -194,8 +194,17 @@ Simulator::Simulator(const Scenario& scenario, bool reserve_records) : scenario_
   model_ = std::make_unique<world::RobotModel>(world::LoadRobotModel(scenario_.urdf));
   if (scenario_.base_link.empty()) scenario_.base_link = model_->links.front().name;
   if (scenario_.tip_link.empty()) {
+    // The URDF's leaf links (no joint below them) are the usual tips: name them as the fix.
+    std::vector<bool> has_child(model_->links.size(), false);
+    for (const world::JointModel& j : model_->joints) {
+      if (j.parent_link_index >= 0) has_child[static_cast<std::size_t>(j.parent_link_index)] = true;
+    }
+    std::string leaves;
+    for (std::size_t i = 0; i < model_->links.size(); ++i) {
+      if (!has_child[i]) leaves += (leaves.empty() ? "" : ", ") + model_->links[i].name;
+    }
     fail("robot.tip", "found no tip link; expected the name of the chain's tip link in " +
-                          scenario_.urdf + " (e.g. left_hand on Baxter, panda_link8 on the Panda)");
+                          scenario_.urdf + " (its leaf links: " + leaves + ")");
   }
   chain_ = std::make_unique<ik::KinematicChain>(
       world::ExtractChain(*model_, scenario_.base_link, scenario_.tip_link));

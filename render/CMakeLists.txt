@@ -1,6 +1,7 @@
 # reflex::render: headless rendering of a world state (render/scene.h) through OSMesa with the
 # legacy fixed-function OpenGL pipeline, PNG files through libpng, tolerant image comparison,
-# and the reflex_render CLI. It depends on world/robot_model.h (the RobotModel types), Eigen and
+# and the reflex_render CLI. It depends on world/robot_model.h (the RobotModel types; the CLI also
+# on world/urdf_loader.h and world/named_poses.h), Eigen and
 # reflex::errors (ik/errors.h) only, never on the rest of ik/ nor on engine/
 # (tests/setup/layering_check.cmake checks the includes).
 #
@@ -34,15 +35,13 @@ reflex_add_library(render
   INSTALL render
 )
 
-# The CLI: renders the Baxter URDF at given joint angles to a PNG. The target is
+# The CLI: renders a URDF (--urdf) at given joint angles or a named pose to a PNG. The target is
 # reflex_render_cli (reflex_render is the library); the program is called reflex_render. Its
 # command line is the library reflex::render_command, which the fuzz target render_cli calls.
 reflex_add_library(render_command SOURCES render_command.cc PUBLIC_DEPS reflex::render
   PRIVATE_DEPS reflex::world)
 reflex_add_executable(reflex_render_cli SOURCES reflex_render_main.cc DEPS reflex::render_command)
 set_target_properties(reflex_render_cli PROPERTIES OUTPUT_NAME reflex_render)
-reflex_path_definitions(reflex_render_cli
-  REFLEX_ASSET_DIR "${PROJECT_SOURCE_DIR}/assets")
 
 # reflex::plot: line plots of number series (render/plot.h) as PNG and SVG through PLplot's cairo
 # drivers. A target of its own, so that plotting needs neither OSMesa nor the world library: it

@@ -15,6 +15,7 @@
 #include "render/png_writer.h"
 #include "render/scene.h"
 #include "render/text.h"
+#include "world/named_poses.h"
 #include "world/robot_model.h"
 #include "world/urdf_loader.h"
 
@@ -22,18 +23,18 @@ namespace reflex::render {
 namespace {
 
 constexpr const char* kUsage =
-    "Usage: reflex_render --out FILE.png [options]\n"
+    "Usage: reflex_render --urdf FILE --out FILE.png [options]\n"
+    "  --urdf FILE          robot model (required), e.g. assets/panda/panda.urdf\n"
+    "  --poses FILE --pose NAME\n"
+    "                       start from a named pose of a poses file (world/named_poses.h),\n"
+    "                       e.g. --poses assets/panda/poses.yaml --pose ready\n"
+    "  --joint NAME=VALUE   any joint by name (repeatable; applied after --pose; other joints 0)\n"
     "  --preset NAME        front | side | top | three_quarter (default three_quarter)\n"
     "  --width W --height H image size in pixels, each in [1, 4096] (default 640 x 480)\n"
     "  --supersample K      anti-aliasing factor in [1, 4] (default 2)\n"
-    "  --neutral            left arm at the neutral pose (0, -0.55, 0, 0.75, 0, 1.26, 0)\n"
-    "  --left a,b,c,d,e,f,g left_s0 left_s1 left_e0 left_e1 left_w0 left_w1 left_w2 (rad)\n"
-    "  --right a,b,...,g    the same for the right arm\n"
-    "  --joint NAME=VALUE   any joint by name (repeatable; other joints are 0)\n"
     "  --eye x,y,z          free camera instead of a preset: eye position in base\n"
     "  --target x,y,z       free camera target (default: the centre of the robot's framing)\n"
     "  --fov DEG            free camera vertical field of view in (0, 180) (default 45)\n"
-    "  --urdf PATH          robot model (default: the repository's Baxter URDF)\n"
     "  --caption TEXT       caption line, UTF-8 (repeatable; default: preset and joint values)\n"
     "\n"
     "Exit status: 0 written, 2 bad input (the message names the flag; nothing written),\n"
@@ -85,12 +86,6 @@ int ParseInt(const std::string& text, const std::string& flag, long lo, long hi,
   return static_cast<int>(value);
 }
 
-void SetArm(const std::string& side, const std::vector<double>& q,
-            std::map<std::string, double>* joints) {
-  static const char* kNames[7] = {"s0", "s1", "e0", "e1", "w0", "w1", "w2"};
-  for (int i = 0; i < 7; ++i) (*joints)[side + "_" + kNames[i]] = q[static_cast<std::size_t>(i)];
-}
-
 }  // namespace
 
 const char* RenderUsage() { return kUsage; }
@@ -125,18 +120,24 @@ RenderRequest ParseRenderArgs(const std::vector<std::string>& args) {
       r.height = ParseInt(value(), arg, 1, kMaxImageSize, "480");
     } else if (arg == "--supersample") {
       r.options.supersample = ParseInt(value(), arg, 1, 4, "2");
-    } else if (arg == "--neutral") {
-      SetArm("left", {0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0}, &r.joints);
-    } else if (arg == "--left" || arg == "--right") {
-      SetArm(arg.substr(2), ParseList(value(), arg, 7, "0,-0.55,0,0.75,0,1.26,0"), &r.joints);
+    } else if (arg == "--poses") {
+      r.poses = value();
+      if (r.poses.empty()) {
+        throw InputError("--poses: found ''; expected the path of a poses file, e.g. --poses " +
+                         std::string("assets/panda/poses.yaml"));
+      }
+    } else if (arg == "--pose") {
+      r.pose = value();
+      if (r.pose.empty())
+        throw InputError("--pose: found ''; expected a pose name, e.g. --pose ready");
     } else if (arg == "--joint") {
       const std::string spec = value();
       const std::size_t eq = spec.find('=');
       if (eq == std::string::npos || eq == 0) {
         throw InputError("--joint: found '" + spec + "'; expected NAME=VALUE, e.g. --joint " +
-                         "left_e1=0.75");
+                         "joint_2=0.75");
       }
-      r.joints[spec.substr(0, eq)] = ParseList(spec.substr(eq + 1), arg, 1, "left_e1=0.75")[0];
+      r.joints[spec.substr(0, eq)] = ParseList(spec.substr(eq + 1), arg, 1, "joint_2=0.75")[0];
     } else if (arg == "--eye") {
       r.eye = ParseList(value(), arg, 3, "1.5,-1,0.8");
     } else if (arg == "--target") {
@@ -158,10 +159,20 @@ RenderRequest ParseRenderArgs(const std::vector<std::string>& args) {
     }
   }
   if (r.out.empty()) throw InputError("--out FILE.png is required (see --help)");
+  if (r.urdf.empty()) {
+    throw InputError("--urdf FILE is required: the robot to render, e.g. --urdf " +
+                     std::string("assets/panda/panda.urdf"));
+  }
+  if (r.poses.empty() != r.pose.empty()) {
+    throw InputError(r.pose.empty() ? "--poses: given without --pose NAME; add --pose, e.g. --pose "
+                                      "ready"
+                                    : "--pose: given without --poses FILE; add the poses file, "
+                                      "e.g. --poses assets/panda/poses.yaml");
+  }
   return r;
 }
 
-int RenderMain(const std::vector<std::string>& args, const std::string& default_urdf) {
+int RenderMain(const std::vector<std::string>& args) {
   RenderRequest r;
   auto error = [](const std::string& what, int code) {
     std::cerr << "reflex_render: error: " << what << "\n";
@@ -178,11 +189,21 @@ int RenderMain(const std::vector<std::string>& args, const std::string& default_
       std::cout << kUsage;
       return 0;
     }
-    model = world::LoadRobotModel(r.urdf.empty() ? default_urdf : r.urdf);
+    model = world::LoadRobotModel(r.urdf);
+    if (!r.poses.empty()) {
+      try {
+        const world::NamedPoses poses = world::ReadNamedPoses(r.poses);
+        std::map<std::string, double> q = world::PoseJoints(poses, poses.Find(r.pose), model);
+        for (const auto& [name, value] : r.joints) q[name] = value;  // --joint after --pose
+        r.joints = q;
+      } catch (const std::exception& e) {
+        throw InputError(std::string("--poses/--pose: ") + e.what());
+      }
+    }
     try {
       X_WL = world::ComputeLinkPoses(model, r.joints);
     } catch (const std::exception& e) {
-      throw InputError(std::string("--joint/--left/--right/--neutral: ") + e.what());
+      throw InputError(std::string("--joint: ") + e.what());
     }
     // The floor under the robot's base and a framing of the posed robot, from the model.
     AddRobot(model, X_WL, &scene);
@@ -232,7 +253,8 @@ int RenderMain(const std::vector<std::string>& args, const std::string& default_
   try {
     if (r.caption.empty()) {
       r.caption.push_back(model.name + " - " +
-                          (r.eye.empty() ? r.preset : std::string("free camera")));
+                          (r.eye.empty() ? r.preset : std::string("free camera")) +
+                          (r.pose.empty() ? std::string() : " - pose " + r.pose));
       std::ostringstream line;
       line.precision(3);
       for (const auto& [name, q] : r.joints) line << name << "=" << q << " ";

@@ -5,9 +5,9 @@
 /// reflex_render_cli share it).
 ///
 /// Exit codes: 0 the PNG was written (or --help), 2 bad input (a flag, a value, the URDF, a
-/// joint name: the message names the flag and the fix; nothing written), 3 the PNG could not be
-/// written or the renderer failed (the message names the path; the PNG is written atomically,
-/// so nothing half-written is left).
+/// joint name, the poses file or pose: the message names the flag and the fix; nothing
+/// written), 3 the PNG could not be written or the renderer failed (the message names the path;
+/// the PNG is written atomically, so nothing half-written is left).
 
 #include <map>
 #include <string>
@@ -22,7 +22,9 @@ struct RenderRequest {
   bool help = false;  ///< --help or -h: print the usage, nothing else.
   std::string out;
   std::string preset = "three_quarter";
-  std::string urdf;  ///< Empty: the repository's Baxter URDF.
+  std::string urdf;   ///< The robot model (required).
+  std::string poses;  ///< A poses file (world/named_poses.h); given together with `pose`.
+  std::string pose;   ///< The named pose of `poses` to start from; --joint values override it.
   int width = 640;
   int height = 480;
   RenderOptions options;
@@ -40,8 +42,8 @@ const char* RenderUsage();
 /// @throws reflex::InputError naming the flag, what was found and what is expected.
 RenderRequest ParseRenderArgs(const std::vector<std::string>& args);
 
-/// Parses, loads the URDF, renders and writes the PNG; prints errors to stderr. Never throws.
-/// @return the exit code (see the file comment).
-int RenderMain(const std::vector<std::string>& args, const std::string& default_urdf);
+/// Parses, loads the URDF (and the pose), renders and writes the PNG; prints errors to stderr.
+/// Never throws. @return the exit code (see the file comment).
+int RenderMain(const std::vector<std::string>& args);
 
 }  // namespace reflex::render

@@ -10,20 +10,24 @@
 #include "ik/manipulability.h"
 #include "scenarios/cli_util.h"
 #include "world/manipulability_reference.h"
+#include "world/named_poses.h"
 #include "world/urdf_loader.h"
 
 namespace {
 
 constexpr const char* kUsage =
-    R"(usage: reflex_kinematics_report --urdf FILE --reference FILE --out DIR
+    R"(usage: reflex_kinematics_report --urdf FILE --reference FILE [--poses FILE] --out DIR
 
 Writes DIR/kinematics_report.md and DIR/kinematics_report.json: the pose of the tip and the
 manipulability index (all rows, translation rows, and normalised by the stored maximum) at the
-zero pose, Baxter's neutral pose and the pose of the maximum estimate.
+zero pose, at every pose of the poses file (if given) and at the pose of the maximum estimate.
 
 options:
   --urdf FILE        robot description (required)
   --reference FILE   maximum-manipulability estimate written by reflex_max_manipulability
+                     (required; it names the chain)
+  --poses FILE       named poses of the robot (world/named_poses.h), e.g.
+                     assets/panda/poses.yaml; each is checked against the chain
   --out DIR          output folder (created; must be writable)
   --help             this text
 )";
@@ -48,7 +52,8 @@ int main(int argc, char** argv) {
   return reflex::cli::RunMain([&]() -> int {
     std::string urdf, reference, out;
     std::map<std::string, std::string> flags;
-    if (!reflex::cli::ParseFlags(argc, argv, kUsage, {"urdf", "reference", "out"}, &flags)) {
+    if (!reflex::cli::ParseFlags(argc, argv, kUsage, {"urdf", "reference", "poses", "out"},
+                                 &flags)) {
       return 0;
     }
     urdf = flags["urdf"];
@@ -58,8 +63,9 @@ int main(int argc, char** argv) {
       throw reflex::InputError("--urdf, --reference and --out are required (see --help)");
     }
     const auto ref = reflex::world::ReadManipulabilityReference(reference);
-    const reflex::ik::KinematicChain chain(
-        reflex::world::LoadChainFromUrdf(urdf, ref.base_link, ref.tip_link));
+    const reflex::ik::ChainDescription description =
+        reflex::world::LoadChainFromUrdf(urdf, ref.base_link, ref.tip_link);
+    const reflex::ik::KinematicChain chain(description);
     const int n = chain.num_joints();
     const auto& best = ref.Find("all");
     if (static_cast<int>(best.q_best.size()) != n) {
@@ -69,10 +75,16 @@ int main(int argc, char** argv) {
     }
     std::vector<NamedPose> poses;
     poses.push_back({"zero", Eigen::VectorXd::Zero(n)});
-    if (n == 7) {
-      Eigen::VectorXd neutral(7);
-      neutral << 0, -0.55, 0, 0.75, 0, 1.26, 0;
-      poses.push_back({"neutral", neutral});
+    if (flags.count("poses")) {
+      if (flags["poses"].empty()) {
+        throw reflex::InputError("--poses: found ''; expected a poses file, e.g. --poses " +
+                                 std::string("assets/panda/poses.yaml"));
+      }
+      // Every pose is checked against the chain before anything is written.
+      const reflex::world::NamedPoses named = reflex::world::ReadNamedPoses(flags["poses"]);
+      for (const reflex::world::NamedPose& pose : named.poses) {
+        poses.push_back({pose.name, reflex::world::PoseOnChain(named, pose, description)});
+      }
     }
     poses.push_back({"max_estimate", Eigen::Map<const Eigen::VectorXd>(best.q_best.data(), n)});
 

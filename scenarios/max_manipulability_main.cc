@@ -27,7 +27,7 @@ options:
   --out FILE         where to write the YAML (required)
   --base LINK        chain base link (default: the URDF's root link)
   --tip LINK         chain tip link (default: the only leaf link below the base, if there is
-                     one; required otherwise, e.g. --tip left_hand for Baxter's left arm)
+                     one; required otherwise, e.g. for a robot with two arms)
   --starts N         random starts (default: 256)
   --iterations N     ascent iterations per start (default: 400)
   --seed N           seed of the generator (default: 1)

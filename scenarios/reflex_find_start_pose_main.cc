@@ -3,6 +3,7 @@
 // the joint limits, α raising the peak of m) and stores it as YAML. The
 // search is described in scenarios/start_pose_search.h; it is seeded and deterministic.
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -14,9 +15,10 @@
 namespace {
 
 constexpr const char* kUsage =
-    R"(usage: reflex_find_start_pose --urdf FILE --reference FILE --out FILE [options]
+    R"(usage: reflex_find_start_pose --urdf FILE --reference FILE --box X0,Y0,Z0,X1,Y1,Z1 --out FILE
+       [options]
 
-Draws seeded start poses with the left hand in front of the robot, runs scenario 1's path
+Draws seeded start poses with the hand (the reference's tip) in the box, runs scenario 1's path
 (the hand rises 0.2 m in 4 s, cubic, held 1 s; paper preset, strict, first order, kinematic
 plant) at a large alpha and keeps the first pose at which no joint comes within the dampers'
 influence distance of a limit, and no alpha of the sweep brings a joint within twice that,
@@ -27,6 +29,9 @@ temporary file and a rename). Exits with status 1, writing nothing, if no draw p
 options:
   --urdf FILE        robot description (required)
   --reference FILE   stored maximum-manipulability estimate, for m_max (required)
+  --box X0,Y0,Z0,X1,Y1,Z1
+                     the hand box in the chain base frame [m], lower then upper corner
+                     (required; a stored result's settings hold the box it was found with)
   --out FILE         where to write the YAML (required)
   --seed N           seed of the generator (default: 1)
   --candidates N     draws (default: 4000)
@@ -43,23 +48,51 @@ int ParsePositive(const std::string& flag, const std::string& value) {
   return static_cast<int>(v);
 }
 
+// Six comma-separated finite numbers: the box's lower and upper corners.
+void ParseBox(const std::string& value, Eigen::Vector3d* lower, Eigen::Vector3d* upper) {
+  double v[6];
+  std::size_t start = 0;
+  for (int k = 0; k < 6; ++k) {
+    const std::size_t comma = value.find(',', start);
+    const std::string item =
+        value.substr(start, comma == std::string::npos ? comma : comma - start);
+    char* end = nullptr;
+    v[k] = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !std::isfinite(v[k]) ||
+        (k < 5 && comma == std::string::npos) || (k == 5 && comma != std::string::npos)) {
+      throw reflex::InputError("--box " + value +
+                               ": expected six comma-separated finite numbers X0,Y0,Z0,X1,Y1,Z1, "
+                               "e.g. --box 0.55,0.15,-0.15,0.85,0.75,0.15");
+    }
+    start = comma + 1;
+  }
+  *lower = Eigen::Vector3d(v[0], v[1], v[2]);
+  *upper = Eigen::Vector3d(v[3], v[4], v[5]);
+  if (!(lower->array() < upper->array()).all()) {
+    throw reflex::InputError("--box " + value +
+                             ": the lower corner X0,Y0,Z0 must be below the upper X1,Y1,Z1 on "
+                             "every axis");
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   return reflex::cli::RunMain([&]() -> int {
     std::map<std::string, std::string> flags;
-    if (!reflex::cli::ParseFlags(argc, argv, kUsage,
-                                 {"urdf", "reference", "out", "seed", "candidates", "verbose"},
-                                 &flags)) {
+    if (!reflex::cli::ParseFlags(
+            argc, argv, kUsage,
+            {"urdf", "reference", "box", "out", "seed", "candidates", "verbose"}, &flags)) {
       return 0;
     }
     reflex::suite::StartPoseSearchOptions options;
     options.urdf = flags["urdf"];
     options.reference = flags["reference"];
     const std::string out = flags["out"];
-    if (options.urdf.empty() || options.reference.empty() || out.empty()) {
-      throw reflex::InputError("--urdf, --reference and --out are required (see --help)");
+    if (options.urdf.empty() || options.reference.empty() || out.empty() || !flags.count("box")) {
+      throw reflex::InputError("--urdf, --reference, --box and --out are required (see --help)");
     }
+    ParseBox(flags["box"], &options.box_lower, &options.box_upper);
     if (flags.count("seed")) {
       options.seed = static_cast<std::uint64_t>(ParsePositive("--seed", flags["seed"]));
     }

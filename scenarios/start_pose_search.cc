@@ -100,6 +100,12 @@ StartPoseSearchResult FindStartPose(const StartPoseSearchOptions& o) {
         "alpha");
   }
   if (o.max_candidates < 1) throw InputError("start pose search: expected candidates >= 1");
+  if (!o.box_lower.allFinite() || !o.box_upper.allFinite() ||
+      !(o.box_lower.array() < o.box_upper.array()).all()) {
+    throw InputError(
+        "start pose search: expected a hand box with finite lower < upper on x, y and z (the "
+        "chain base frame), e.g. --box 0.55,0.15,-0.15,0.85,0.75,0.15");
+  }
   const world::ManipulabilityReference ref = world::ReadManipulabilityReference(o.reference);
   const ik::KinematicChain chain(world::LoadChainFromUrdf(o.urdf, ref.base_link, ref.tip_link));
   const double m_max = ref.Find("all").m_max;
@@ -185,8 +191,8 @@ StartPoseSearchResult FindStartPose(const StartPoseSearchOptions& o) {
 
 std::string StartPoseYaml(const StartPoseSearchOptions& o, const StartPoseSearchResult& r) {
   std::ostringstream y;
-  y << "# Written by reflex_find_start_pose; regenerate rather than edit (see assets/baxter/"
-       "README.md).\n"
+  y << "# Written by reflex_find_start_pose; regenerate rather than edit (README.md, \"Scenario "
+       "1's start pose\").\n"
     << "# A start pose for the paper's scenario 1 where the maximum of m over the self-motion\n"
     << "# manifold along the path lies strictly inside the joint limits (no joint within\n"
     << "# limit_zone of a limit while following it at follow_alpha, none within\n"

@@ -9,7 +9,7 @@
 /// The search (deterministic for a seed):
 ///  1. candidate q: uniform within the joint limits shrunk by `start_margin` (std::mt19937_64,
 ///     ik::UnitInterval, so identical on every platform), kept only if the hand is in front of
-///     the robot as in the paper's Fig. 7 (x, y, z of the hand in the box below) and m/m_max at
+///     the robot as in the paper's Fig. 7 (x, y, z of the hand in the box given) and m/m_max at
 ///     the start lies in [min_start_m, max_start_m] (the paper: "already high", with room left);
 ///  2. the path of scenario 1 (the hand rises `lift` along z in `rise_time`, cubic, held until
 ///     `duration`), on the ideal kinematic plant, strict, first order, the `paper` preset;
@@ -29,6 +29,7 @@
 /// peak stays (a plateau), unless a limit interferes.
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -44,8 +45,10 @@ struct StartPoseSearchOptions {
   std::uint64_t seed = 1;
   int max_candidates = 4000;  ///< Random draws (most fail the cheap box test of step 1).
   double start_margin = 0.3;  ///< [rad] from every limit for the draw.
-  Eigen::Vector3d box_lower = Eigen::Vector3d(0.55, 0.15, -0.15);  ///< Hand box, base frame [m].
-  Eigen::Vector3d box_upper = Eigen::Vector3d(0.85, 0.75, 0.15);
+  /// The hand box in the chain base frame [m]: a property of the robot and the task, so there
+  /// is no default (NaN: FindStartPose refuses it; reflex_find_start_pose --box sets it).
+  Eigen::Vector3d box_lower = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Vector3d box_upper = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   double min_start_m = 0.5, max_start_m = 0.8;  ///< m/m_max at the start.
   double lift = 0.2, rise_time = 4.0, duration = 5.0;
   double follow_alpha = 25000.0;
@@ -90,10 +93,10 @@ engine::Scenario StartPoseScenario(const StartPoseSearchOptions& options, const 
                                    double m_max, double alpha);
 
 /// Runs the search. @throws std::exception (reflex::InputError) on unreadable inputs or options
-/// that make no sense (follow_alpha not in alphas, fewer than three α).
+/// that make no sense (follow_alpha not in alphas, fewer than three α, no hand box).
 StartPoseSearchResult FindStartPose(const StartPoseSearchOptions& options);
 
-/// The result as the YAML stored in assets/baxter/ (settings, pose, margins, sweep).
+/// The result as YAML (settings, pose, margins, sweep), as stored beside the robot's URDF.
 std::string StartPoseYaml(const StartPoseSearchOptions& options,
                           const StartPoseSearchResult& result);
 

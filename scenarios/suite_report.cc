@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <map>
@@ -449,6 +450,25 @@ std::optional<double> PlaceholderValue(const RunOutcome& o, const std::string& k
   return std::nullopt;
 }
 
+// The robots the runs of one part of the report ran on, from their scenarios: each distinct
+// chain as "<code>baxter.urdf</code> (base → left_hand)", in run order; "" if none.
+std::string RobotsOf(const std::vector<RunOutcome>& all, bool paper) {
+  std::vector<std::string> seen;
+  std::string text;
+  for (const RunOutcome& o : all) {
+    if (IsPaperScenario(o.scenario) != paper) continue;
+    const std::string file = std::filesystem::path(o.scenario.urdf).filename().string();
+    const std::string chain =
+        (o.scenario.base_link.empty() ? std::string("its root") : o.scenario.base_link) + " → " +
+        o.scenario.tip_link;
+    const std::string item = "<code>" + Html(file) + "</code> (" + Html(chain) + ")";
+    if (std::find(seen.begin(), seen.end(), item) != seen.end()) continue;
+    seen.push_back(item);
+    text += (text.empty() ? "" : ", ") + item;
+  }
+  return text;
+}
+
 }  // namespace
 
 std::string ScenarioDescription(const std::vector<RunOutcome>& all, const engine::Scenario& s,
@@ -583,6 +603,7 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
      << PhaseTable(all, true) << "\n## QP rows\n\n"
      << QpRowsMarkdown(all);
 
+  const std::string paper_robots = RobotsOf(all, true), own_robots = RobotsOf(all, false);
   // report.html: the paper's reproduction first (claims, figures, its scenarios), then Reflex's
   // own scenarios; a table of contents links every part.
   std::ostringstream h;
@@ -597,8 +618,10 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
     << "nav ol{margin:.2em 0}details{margin:.5em 0}</style></head><body>\n"
     << "<h1>Reflex suite report</h1>\n<p>" << counts << wall
     << ". Method: Dufour and Suleiman, <i>On Integrating Manipulability Index into Inverse "
-       "Kinematics Solver</i>, reproduced on Baxter's left arm. Summary as Markdown: "
-       "<a href=\"summary.md\">summary.md</a>.</p>\n"
+       "Kinematics Solver</i>, reproduced on "
+    << (paper_robots.empty() ? std::string("no robot (none of its scenarios ran)") : paper_robots)
+    << (own_robots.empty() ? std::string() : "; Reflex's own scenarios run on " + own_robots)
+    << ". Summary as Markdown: <a href=\"summary.md\">summary.md</a>.</p>\n"
     << (failures_html.empty() ? "" : "<ul class=\"not\">" + failures_html + "</ul>\n")
     << (notes_html.empty() ? "" : "<ul class=\"not\">" + notes_html + "</ul>\n");
   // Contents.

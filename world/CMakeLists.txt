@@ -1,5 +1,5 @@
-# reflex::world: the URDF loader (urdfdom -> ik::ChainDescription and RobotModel) and the stored
-# manipulability reference (YAML).
+# reflex::world: the URDF loader (urdfdom -> ik::ChainDescription and RobotModel), the stored
+# manipulability reference and the robots' named poses (YAML).
 # Its headers include ik/chain_description.h and ik/kinematic_chain.h (for the constant kMaxJoints),
 # so it links reflex::ik (Eigen only) and reflex::errors PUBLIC: world sits above ik.
 # Third-party libraries are linked PRIVATE so their headers never reach dependents (a static
@@ -13,6 +13,7 @@ reflex_find_package(console_bridge libconsole-bridge-dev)
 reflex_add_library(world
   SOURCES
     manipulability_reference.cc
+    named_poses.cc
     robot_model.cc
     urdf_loader.cc
   PUBLIC_DEPS

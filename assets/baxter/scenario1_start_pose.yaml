@@ -1,4 +1,4 @@
-# Written by reflex_find_start_pose; regenerate rather than edit (see assets/baxter/README.md).
+# Written by reflex_find_start_pose; regenerate rather than edit (README.md, "Scenario 1's start pose").
 # A start pose for the paper's scenario 1 where the maximum of m over the self-motion
 # manifold along the path lies strictly inside the joint limits (no joint within
 # limit_zone of a limit while following it at follow_alpha, none within

@@ -306,6 +306,22 @@ TEST(SimulatorLimitsTest, MasslessLinksAreRefusedAtSetUpNotAtTheFirstTick) {
   EXPECT_NO_THROW(Simulator::Check(s));
 }
 
+// No tip link: refused at robot.tip, naming the URDF's leaf links (taken from the model, not from
+// a list of known robots) as the candidates.
+TEST(SimulatorLimitsTest, AnEmptyTipIsRefusedNamingTheLeafLinks) {
+  Scenario s = BaxterLiftScenario();
+  s.tip_link.clear();
+  try {
+    Simulator::Check(s);
+    ADD_FAILURE() << "expected a ScenarioError";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.key(), "robot.tip");
+    EXPECT_NE(e.message().find("its leaf links: "), std::string::npos) << e.what();
+    EXPECT_NE(e.message().find("left_gripper"), std::string::npos) << e.what();
+    EXPECT_EQ(e.message().find("left_hand,"), std::string::npos) << e.what();  // not a leaf
+  }
+}
+
 // Every limit of engine/limits.h, as the Simulator reports it: a ScenarioError with the key.
 TEST(SimulatorLimitsTest, EveryLimitNamesItsKey) {
   auto key_of = [](const Scenario& s) -> std::string {

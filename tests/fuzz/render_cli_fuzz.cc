@@ -26,8 +26,7 @@ struct Call {
 
 int CallMain(void* context) {
   auto* call = static_cast<Call*>(context);
-  call->status =
-      reflex::render::RenderMain(call->args, std::string(REFLEX_ASSET_DIR) + "/baxter/baxter.urdf");
+  call->status = reflex::render::RenderMain(call->args);
   return call->status;
 }
 

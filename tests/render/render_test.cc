@@ -340,7 +340,9 @@ TEST(RendererTest, BadSceneItemsThrow) {
 }
 
 TEST(RenderCommandTest, CaptionMustBeUtf8) {
-  EXPECT_EQ(ParseRenderArgs({"--out", "x.png", "--caption", "\xCE\xB1 \xE2\x89\xA5 5000"}).caption,
+  EXPECT_EQ(ParseRenderArgs(
+                {"--out", "x.png", "--urdf", "r.urdf", "--caption", "\xCE\xB1 \xE2\x89\xA5 5000"})
+                .caption,
             std::vector<std::string>{"\xCE\xB1 \xE2\x89\xA5 5000"});
   try {
     ParseRenderArgs({"--out", "x.png", "--caption", "ok", "--caption", "45\xB0"});

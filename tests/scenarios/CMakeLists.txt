@@ -37,6 +37,13 @@ reflex_path_definitions(reflex_render_cli_test
   REFLEX_RENDER_COMMAND "$<TARGET_FILE:reflex_render_cli>")
 add_dependencies(reflex_render_cli_test reflex_render_cli)
 
+# reflex_kinematics_report on the Panda asset: its poses, the facts sheet's values, bad poses.
+reflex_add_test(reflex_kinematics_report_test SOURCES kinematics_report_test.cc DEPS yaml-cpp
+  LABELS unit)
+reflex_path_definitions(reflex_kinematics_report_test
+  REFLEX_KINEMATICS_REPORT_COMMAND "$<TARGET_FILE:reflex_kinematics_report>")
+add_dependencies(reflex_kinematics_report_test reflex_kinematics_report)
+
 # The controller presets and the controller.preset key.
 reflex_add_test(reflex_preset_test SOURCES preset_test.cc DEPS reflex::scenario LABELS unit)
 

@@ -1,7 +1,8 @@
 // reflex_render's command line: bad input exits 2 with a message that names the flag and the
-// fix (an empty --fov, an overflowing --width, a wrong count of angles, an unknown preset, flag or
-// joint), an output that cannot be written exits 3 naming the path, and nothing is written in
-// either case; a good command line writes the PNG at the size asked for.
+// fix (an empty --fov, an overflowing --width, no --urdf, --pose without --poses, an unknown
+// pose, a pose of another robot, an unknown preset, flag or joint), an output that cannot be
+// written exits 3 naming the path, and nothing is written in either case; a good command line
+// writes the PNG at the size asked for, and a named pose and --joint change what it shows.
 
 #include <unistd.h>
 
@@ -40,9 +41,13 @@ int Render(const std::string& args, std::string* output) {
 
 bool Empty(const fs::path& dir) { return fs::is_empty(dir); }
 
+const std::string kAssets = REFLEX_ASSET_DIR;
+const std::string kPanda = " --urdf " + kAssets + "/panda/panda.urdf";
+const std::string kPandaPoses = " --poses " + kAssets + "/panda/poses.yaml";
+
 TEST(RenderCliTest, BadValuesExitTwoNamingTheFlagAndTheFix) {
   const fs::path dir = Fresh("bad");
-  const std::string out = " --out " + (dir / "a.png").string();
+  const std::string out = kPanda + " --out " + (dir / "a.png").string();
   struct Case {
     std::string args, flag, fix;
   };
@@ -53,10 +58,16 @@ TEST(RenderCliTest, BadValuesExitTwoNamingTheFlagAndTheFix) {
       {"--width 4097", "--width", "[1, 4096]"},
       {"--height -3", "--height", "[1, 4096]"},
       {"--supersample 9", "--supersample", "[1, 4]"},
-      {"--left 1,2,3", "--left", "7 comma-separated numbers"},
+      {"--pose ready", "--pose", "without --poses FILE"},
+      {kPandaPoses, "--poses", "without --pose NAME"},
+      {kPandaPoses + " --pose home", "--poses/--pose", "no pose 'home'; the file has: ready"},
+      {"--poses " + kAssets + "/baxter/poses.yaml --pose neutral", "--poses/--pose",
+       "'left_s0' is not a joint of panda"},
+      {"--poses " + kAssets + "/panda/panda.urdf --pose ready",
+       "--poses/--pose: ", "panda.urdf:3: error: not valid YAML"},
       {"--eye 1,nan,2", "--eye", "3 comma-separated numbers"},
       {"--preset fisheye", "--preset", "front | side | top | three_quarter"},
-      {"--joint left_e1", "--joint", "NAME=VALUE"},
+      {"--joint panda_joint1", "--joint", "NAME=VALUE"},
       {"--joint no_such_joint=1", "no_such_joint", "--joint"},
       {"--frobnicate", "--frobnicate", "--help"},
       {"--width", "--width", "expected a whole number"},  // takes --out as its value
@@ -72,19 +83,22 @@ TEST(RenderCliTest, BadValuesExitTwoNamingTheFlagAndTheFix) {
     EXPECT_TRUE(Empty(dir));
   }
   std::string output;
-  EXPECT_EQ(Render("--width 64", &output), 2) << output;  // no --out
+  EXPECT_EQ(Render("--width 64" + kPanda, &output), 2) << output;  // no --out
   EXPECT_NE(output.find("--out"), std::string::npos) << output;
+  // No --urdf: there is no default robot.
+  EXPECT_EQ(Render("--width 64" + out.substr(kPanda.size()), &output), 2) << output;
+  EXPECT_NE(output.find("--urdf FILE is required"), std::string::npos) << output;
+  EXPECT_TRUE(Empty(dir));
 }
 
 TEST(RenderCliTest, AnUnwritableOutputExitsThreeNamingThePath) {
   const fs::path dir = Fresh("unwritable");
   std::string output;
   const fs::path target = dir / "missing" / "a.png";
-  EXPECT_EQ(Render("--width 32 --height 24 --supersample 1 --out " + target.string(), &output), 3)
-      << output;
+  const std::string size = "--width 32 --height 24 --supersample 1" + kPanda;
+  EXPECT_EQ(Render(size + " --out " + target.string(), &output), 3) << output;
   EXPECT_NE(output.find(target.string()), std::string::npos) << output;
-  EXPECT_EQ(Render("--width 32 --height 24 --supersample 1 --out " + dir.string(), &output), 3)
-      << output;  // a folder
+  EXPECT_EQ(Render(size + " --out " + dir.string(), &output), 3) << output;  // a folder
   EXPECT_TRUE(Empty(dir));
 }
 
@@ -92,16 +106,44 @@ TEST(RenderCliTest, AGoodCommandLineWritesThePng) {
   const fs::path dir = Fresh("good");
   std::string output;
   const fs::path png = dir / "a.png";
-  ASSERT_EQ(Render("--neutral --width 48 --height 32 --supersample 1 --fov 40 --eye 2,-1,1 --out " +
-                       png.string(),
-                   &output),
-            0)
+  const std::string size = "--width 48 --height 32 --supersample 1 --fov 40 --eye 2,-1,1";
+  ASSERT_EQ(Render(size + kPanda + kPandaPoses + " --pose ready --out " + png.string(), &output), 0)
       << output;
   const Image image = ReadPng(png.string());
   EXPECT_EQ(image.width, 48);
   EXPECT_EQ(image.height, 32);
   EXPECT_EQ(Render("--help", &output), 0);
   EXPECT_NE(output.find("Exit status: 0 written, 2 bad input"), std::string::npos) << output;
+  EXPECT_NE(output.find("--poses FILE --pose NAME"), std::string::npos) << output;
+}
+
+// The pose shows: the ready pose, the zero pose and the ready pose with --joint on top are three
+// different pictures of the Panda (same camera, no caption), and Baxter renders its neutral pose.
+TEST(RenderCliTest, ANamedPoseAndJointValuesChangeThePicture) {
+  const fs::path dir = Fresh("poses");
+  const std::string common = "--width 64 --height 48 --supersample 1 --eye 1.6,-1.2,1.0 " +
+                             std::string("--target 0.2,0,0.5 --caption x") + kPanda;
+  std::string output;
+  const std::string zero = (dir / "zero.png").string();
+  const std::string ready = (dir / "ready.png").string();
+  const std::string turned = (dir / "turned.png").string();
+  ASSERT_EQ(Render(common + " --out " + zero, &output), 0) << output;
+  ASSERT_EQ(Render(common + kPandaPoses + " --pose ready --out " + ready, &output), 0) << output;
+  ASSERT_EQ(Render(common + kPandaPoses + " --pose ready --joint panda_joint1=1.2 --out " + turned,
+                   &output),
+            0)
+      << output;
+  const Image a = ReadPng(zero), b = ReadPng(ready), c = ReadPng(turned);
+  EXPECT_NE(a.rgba, b.rgba);
+  EXPECT_NE(b.rgba, c.rgba);
+  EXPECT_NE(a.rgba, c.rgba);
+  ASSERT_EQ(Render("--width 48 --height 32 --supersample 1 --urdf " + kAssets +
+                       "/baxter/baxter.urdf --poses " + kAssets +
+                       "/baxter/poses.yaml --pose neutral --out " + (dir / "baxter.png").string(),
+                   &output),
+            0)
+      << output;
+  EXPECT_EQ(ReadPng((dir / "baxter.png").string()).width, 48);
 }
 
 // In-process: the parser refuses with reflex::InputError, the flag first.
@@ -112,7 +154,8 @@ TEST(RenderCliTest, ParserNamesTheFlag) {
   } catch (const std::invalid_argument& e) {
     EXPECT_EQ(std::string(e.what()).rfind("--fov: ", 0), 0u) << e.what();
   }
-  const RenderRequest r = ParseRenderArgs({"--out", "a.png", "--width", "100", "--fov", "30"});
+  const RenderRequest r =
+      ParseRenderArgs({"--out", "a.png", "--urdf", "r.urdf", "--width", "100", "--fov", "30"});
   EXPECT_EQ(r.width, 100);
   EXPECT_EQ(r.fov, 30.0);
 }

@@ -328,6 +328,9 @@ TEST(ReflexCommandTest, PaperFiguresAreWrittenFromTheRunsThatRan) {
   const std::size_t fig3 = h.find("<figure id=\"fig3\">");
   ASSERT_NE(fig3, std::string::npos);
   EXPECT_NE(h.find("not drawn: paper_s1_alpha did not run", fig3), std::string::npos);
+  // The robots are named from the runs' scenarios (only the paper's ran here).
+  EXPECT_NE(h.find("reproduced on <code>baxter.urdf</code> (base → left_hand). Summary"),
+            std::string::npos);
   // No broken link: every file the report links exists, every in-page link has its target.
   const std::regex link(R"re((href|src)="([^"]+)")re");
   for (auto it = std::sregex_iterator(h.begin(), h.end(), link); it != std::sregex_iterator();

@@ -3,11 +3,14 @@
 // its margins are those of its pose, and every paper_s1 scenario file starts there on the path
 // the search used.
 
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include "ik/errors.h"
 #include "scenarios/scenario_loader.h"
 #include "scenarios/start_pose_search.h"
 
@@ -74,6 +77,32 @@ TEST(StartPoseTest, StoredResultIsWhatTheSearchFinds) {
     EXPECT_EQ(sweep[i]["infeasible_ticks"].as<int>(), r.sweep[i].infeasible_ticks);
   }
   EXPECT_EQ(y["best_alpha"].as<double>(), r.best_alpha);
+  // The stored header, method and settings are what the program writes (the numbers after them
+  // are compared above, to their last digits).
+  std::ifstream in(kStored);
+  std::stringstream stored;
+  stored << in.rdbuf();
+  const std::string written = StartPoseYaml(o, r);
+  ASSERT_NE(written.find("\nfound: "), std::string::npos);
+  EXPECT_EQ(written.substr(0, written.find("\nfound: ")),
+            stored.str().substr(0, stored.str().find("\nfound: ")));
+}
+
+// The hand box is the robot's and the task's: no default; a missing or empty box is refused.
+TEST(StartPoseTest, TheHandBoxHasNoDefault) {
+  StartPoseSearchOptions o = StoredOptions(YAML::LoadFile(kStored));
+  const StartPoseSearchOptions d;
+  EXPECT_FALSE(d.box_lower.allFinite());
+  EXPECT_FALSE(d.box_upper.allFinite());
+  o.box_lower = d.box_lower;
+  try {
+    FindStartPose(o);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected a hand box"), std::string::npos) << e.what();
+  }
+  o.box_lower = o.box_upper;  // empty
+  EXPECT_THROW(FindStartPose(o), InputError);
 }
 
 TEST(StartPoseTest, StoredMarginsAreThoseOfThePoseAndStrictlyInside) {

@@ -79,3 +79,11 @@ add_test(NAME layering_compile
           -P ${CMAKE_CURRENT_SOURCE_DIR}/layering_compile_test.cmake)
 set_tests_properties(layering_compile PROPERTIES LABELS "layering;unit" TIMEOUT 600
   RUN_SERIAL TRUE)
+
+# ---- No Baxter assumption in the code (label `layering`) -----------------------------------------
+# No code line (comments excepted) of ik/ world/ engine/ render/ scenarios/ names Baxter or one of
+# its left_*/right_* joints and links (read from assets/baxter/baxter.urdf); the scanner's own
+# test runs it on a text with every case. FILE:LINE of each hit in the failure.
+reflex_add_test(reflex_robot_neutral_test SOURCES robot_neutral_test.cc DEPS reflex::world
+  LABELS "layering;unit")
+reflex_path_definitions(reflex_robot_neutral_test REFLEX_SOURCE_DIR "${PROJECT_SOURCE_DIR}")

@@ -6,7 +6,8 @@
 #   world        world, ik, ik/qp
 #   world/collision   + world/collision
 #   engine, engine/plant   engine, engine/plant, world, world/collision, ik, ik/qp
-#   render       render, world/robot_model.h and world/urdf_loader.h (the robot model) only
+#   render       render, world/robot_model.h, world/urdf_loader.h and world/named_poses.h (the
+#                robot model and its named poses) only
 #   scenarios    everything above
 # plus ik/errors.h everywhere, and a header of the file's own folder by its bare name. A path with
 # "..", or into tests/, benchmarks/ or examples/, is refused. Subfolders without a target of their
@@ -24,7 +25,7 @@ set(allow_world world ik ik/qp)
 set(allow_world/collision world/collision world ik ik/qp)
 set(allow_engine/plant engine engine/plant world world/collision ik ik/qp)
 set(allow_engine ${allow_engine/plant})
-set(allow_render render world/robot_model.h world/urdf_loader.h)
+set(allow_render render world/robot_model.h world/urdf_loader.h world/named_poses.h)
 set(allow_scenarios scenarios engine engine/plant world world/collision ik ik/qp render)
 set(repo_folders ik world engine render scenarios tests benchmarks examples assets)
 

@@ -10,3 +10,7 @@ reflex_add_test(reflex_panda_urdf_test SOURCES panda_urdf_test.cc DEPS reflex::w
 # Whole-file writes, and the tree copy that a signal (EINTR) does not fail.
 reflex_add_test(reflex_atomic_file_test SOURCES atomic_file_test.cc DEPS reflex::world
   LABELS unit)
+# The robots' named poses (assets/*/poses.yaml): the stored files against their facts sheets,
+# and one test per kind of bad input (FILE:LINE and the fix).
+reflex_add_test(reflex_named_poses_test SOURCES named_poses_test.cc
+  DEPS reflex::world reflex::ik GTest::gmock LABELS unit)
