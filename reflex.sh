@@ -95,8 +95,8 @@ CI_OPTIONS=(-DCMAKE_BUILD_TYPE=Release -DREFLEX_BUILD_TESTS=ON -DREFLEX_BUILD_BE
 
 run_suite() {
   # The scenario suite: every scenario file, all cores, into out/ (summary.md, report.html, one
-  # folder per scenario and run); then the kinematics reports of the Baxter and Panda models at
-  # their named poses.
+  # folder per scenario and run); then the kinematics reports of the Baxter, Panda and UR5e models
+  # at their named poses.
   "$BUILD_DIR/scenarios/reflex" run scenarios/*.yaml --out out
   "$BUILD_DIR/scenarios/reflex_kinematics_report" --urdf assets/baxter/baxter.urdf \
     --reference assets/baxter/left_arm_manipulability.yaml --poses assets/baxter/poses.yaml \
@@ -104,6 +104,9 @@ run_suite() {
   "$BUILD_DIR/scenarios/reflex_kinematics_report" --urdf assets/panda/panda.urdf \
     --reference assets/panda/panda_manipulability.yaml --poses assets/panda/poses.yaml \
     --out out/kinematics_panda >/dev/null
+  "$BUILD_DIR/scenarios/reflex_kinematics_report" --urdf assets/ur5e/ur5e.urdf \
+    --reference assets/ur5e/ur5e_manipulability.yaml --poses assets/ur5e/poses.yaml \
+    --out out/kinematics_ur5e >/dev/null
   echo "reflex: open out/report.html in a browser (no server needed)"
 }
 

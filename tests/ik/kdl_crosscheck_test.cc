@@ -1,6 +1,6 @@
 // Reflex's forward kinematics and Jacobians against Orocos KDL reading the same URDF through
-// kdl_parser: an independent implementation of both the parsing and the kinematics, on both
-// robots (Baxter and the Panda).
+// kdl_parser: an independent implementation of both the parsing and the kinematics, on the three
+// robots (Baxter, the Panda and the UR5e).
 
 #include <cstdio>
 #include <ostream>
@@ -90,6 +90,13 @@ INSTANTIATE_TEST_SUITE_P(
     Panda, KdlCrossCheckTest,
     ::testing::Values(TipCase{testing::PandaUrdfPath(), "panda_link0", "panda_link8"},
                       TipCase{testing::PandaUrdfPath(), "panda_link0", "panda_link7"}));
+
+// The third robot, 6 joints: the UR5e's base to its flange, and to its last moving link.
+INSTANTIATE_TEST_SUITE_P(
+    Ur5e, KdlCrossCheckTest,
+    ::testing::Values(
+        TipCase{std::string(REFLEX_ASSET_DIR) + "/ur5e/ur5e.urdf", "base_link", "flange"},
+        TipCase{std::string(REFLEX_ASSET_DIR) + "/ur5e/ur5e.urdf", "base_link", "wrist_3_link"}));
 
 }  // namespace
 }  // namespace reflex::ik

@@ -1,4 +1,4 @@
-// The stored maximum-manipulability estimates of Baxter's left arm and of the Panda: each is
+// The stored maximum-manipulability estimates of Baxter's left arm, the Panda and the UR5e: each is
 // current (rerunning the estimator with the stored settings finds the same value), it is
 // attained at its stored q, and no configuration sampled within the limits beats it.
 
@@ -25,7 +25,9 @@ struct Stored {
 std::vector<Stored> StoredEstimates() {
   return {{testing::BaxterUrdfPath(), kReference},
           {testing::PandaUrdfPath(),
-           std::string(REFLEX_ASSET_DIR) + "/panda/panda_manipulability.yaml"}};
+           std::string(REFLEX_ASSET_DIR) + "/panda/panda_manipulability.yaml"},
+          {std::string(REFLEX_ASSET_DIR) + "/ur5e/ur5e.urdf",
+           std::string(REFLEX_ASSET_DIR) + "/ur5e/ur5e_manipulability.yaml"}};
 }
 
 ManipulabilityRows RowsByName(const std::string& name) {
@@ -44,14 +46,15 @@ TEST(MaxManipulabilityTest, StoredEstimateIsAttainedWithinLimitsAndUnbeatenBySam
     for (const auto& e : ref.estimates) {
       ManipulabilityEvaluator eval(chain, {RowsByName(e.rows)});
       ASSERT_EQ(static_cast<int>(e.q_best.size()), chain.num_joints());
-      const Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(e.q_best.data(), 7);
+      const int n = chain.num_joints();
+      const Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(e.q_best.data(), n);
       EXPECT_TRUE((q.array() >= chain.lower_limits().array()).all());
       EXPECT_TRUE((q.array() <= chain.upper_limits().array()).all());
       EXPECT_NEAR(eval.Value(q), e.m_max, 1e-12 * e.m_max) << e.rows;
       double best_sample = 0.0;
       for (int s = 0; s < 20000; ++s) {
-        Eigen::VectorXd qs(7);
-        for (int i = 0; i < 7; ++i) {
+        Eigen::VectorXd qs(n);
+        for (int i = 0; i < n; ++i) {
           qs[i] = testing::Uniform(&rng, chain.lower_limits()[i], chain.upper_limits()[i]);
         }
         best_sample = std::max(best_sample, eval.Value(qs));

@@ -141,6 +141,31 @@ TEST(SuiteMetrics, PandaMovingObstaclesBindTheCollisionRows) {
   }
 }
 
+// The third robot (assets/ur5e/ur5e.urdf): six joints and a six-row task leave no self-motion,
+// so the manipulability term can act only through the slack. Strict, the hand follows its path
+// and m is what the path gives; relaxed, the peak of m must rise above the strict peak by more
+// than the strict run's own tracking could move it (its error is < 1 mm), the hand must leave the
+// path by no more than the slack bounds allow (|δ| ≤ 0.02 m/s per axis, so at most
+// 0.02·√3 m/s over the 3.5 s before Q is back up: 0.121 m) and return to the goal, where the end
+// pose, and so m, is the strict run's (no self-motion).
+TEST(SuiteMetrics, Ur5eManipulabilityActsOnlyThroughTheSlack) {
+  const RunRecord& strict = Find("ur5e_relaxed", "relaxation_off");
+  const RunRecord& relaxed = Find("ur5e_relaxed", "relaxation_on");
+  for (const RunRecord* r : {&strict, &relaxed}) {
+    SCOPED_TRACE(r->run);
+    EXPECT_TRUE(r->Flag("completed"));
+    EXPECT_TRUE(r->Flag("goal_reached"));
+    EXPECT_EQ(r->Get("fallback_ticks"), 0);
+    EXPECT_EQ(r->Get("joint_limit_breaches"), 0);
+  }
+  EXPECT_LT(strict.Get("max_position_error"), 0.001);
+  EXPECT_EQ(strict.Get("max_slack_norm"), 0);
+  EXPECT_GT(relaxed.Get("max_m_normalised"), strict.Get("max_m_normalised") + 0.01);
+  EXPECT_GT(relaxed.Get("max_path_deviation"), 0.001);
+  EXPECT_LT(relaxed.Get("max_path_deviation"), 0.02 * std::sqrt(3.0) * 3.5);
+  EXPECT_NEAR(relaxed.Get("final_m_normalised"), strict.Get("final_m_normalised"), 0.005);
+}
+
 // Without the constraint the sphere near the elbow is hit: the scenario really tests something.
 TEST(SuiteMetrics, WithoutTheConstraintTheElbowSphereIsHit) {
   for (const RunRecord* r : Of("paper_s1_obstacle")) {

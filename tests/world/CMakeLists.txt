@@ -14,3 +14,6 @@ reflex_add_test(reflex_atomic_file_test SOURCES atomic_file_test.cc DEPS reflex:
 # and one test per kind of bad input (FILE:LINE and the fix).
 reflex_add_test(reflex_named_poses_test SOURCES named_poses_test.cc
   DEPS reflex::world reflex::ik GTest::gmock LABELS unit)
+# The UR5e asset against Universal Robots' DH table (the DH product computed in the test).
+reflex_add_test(reflex_ur5e_urdf_test SOURCES ur5e_urdf_test.cc DEPS reflex::world reflex::ik
+  LABELS unit)
