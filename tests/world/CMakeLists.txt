@@ -10,3 +10,10 @@ reflex_add_test(reflex_panda_urdf_test SOURCES panda_urdf_test.cc DEPS reflex::w
 # Whole-file writes, and the tree copy that a signal (EINTR) does not fail.
 reflex_add_test(reflex_atomic_file_test SOURCES atomic_file_test.cc DEPS reflex::world
   LABELS unit)
+# The robots' named poses (assets/*/poses.yaml): the stored files against their facts sheets,
+# and one test per kind of bad input (FILE:LINE and the fix).
+reflex_add_test(reflex_named_poses_test SOURCES named_poses_test.cc
+  DEPS reflex::world reflex::ik GTest::gmock LABELS unit)
+# The UR5e asset against Universal Robots' DH table (the DH product computed in the test).
+reflex_add_test(reflex_ur5e_urdf_test SOURCES ur5e_urdf_test.cc DEPS reflex::world reflex::ik
+  LABELS unit)
