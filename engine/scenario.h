@@ -8,9 +8,9 @@
 ///
 /// A Scenario is a description (plain values, copyable, comparable): the Simulator builds the
 /// live objects from it (the collision world and its obstacles, the plant, the controller). An
-/// obstacle's motion law is kept by name and parameters (MotionSpec, written back by
-/// `reflex run --dump-config`) beside an immutable prototype of the law built from them, which
-/// the Simulator clones into its world.
+/// obstacle's motion law is kept by name and parameters only (MotionSpec, written back by
+/// `reflex run --dump-config`); the Simulator builds the law by the motion-law registry
+/// (world/collision/motion_registry.h) when it builds its world.
 ///
 /// Units: SI throughout (m, s, rad, N·m). Frames: positions and velocities in the chain base B.
 
@@ -25,8 +25,10 @@
 #include <Eigen/Geometry>
 
 #include "engine/plant/dynamic_plant.h"
+#include "engine/plant/plant_registry.h"
 #include "engine/plant/series_elastic_plant.h"
 #include "ik/ik_controller.h"
+#include "world/collision/motion_spec.h"
 #include "world/collision/obstacles.h"
 
 namespace reflex::engine {
@@ -58,19 +60,7 @@ struct PathSpec {
   std::vector<PathWaypoint> waypoints;
 };
 
-enum class PlantKind {
-  kKinematic,      ///< q advances by exactly q̇·T (the paper's idealised setting).
-  kRigid,          ///< Rigid-body arm under joint velocity servos (CVODE).
-  kSeriesElastic,  ///< Series-elastic joints (CVODE).
-};
-/// The plants' names in scenario files and records: the one list (ToString and the loader's
-/// plant registry, scenarios/loader/registry.h, both read it).
-inline constexpr std::array<std::pair<PlantKind, const char*>, 3> kPlantNames = {{
-    {PlantKind::kKinematic, "kinematic"},
-    {PlantKind::kRigid, "rigid"},
-    {PlantKind::kSeriesElastic, "series_elastic"},
-}};
-const char* ToString(PlantKind kind);
+/// PlantKind, the plants' names and factories: engine/plant/plant_registry.h.
 
 /// A fault injected into the loop, for the reliability tests.
 struct FaultSpec {
@@ -100,69 +90,41 @@ inline constexpr std::array<std::pair<FaultSpec::Kind, const char*>, 4> kFaultNa
 }};
 const char* ToString(FaultSpec::Kind kind);
 
-/// One parameter of a motion law as the scenario file gives it: numbers (one for a scalar, three
-/// for a vector, any count for a list of times), a text (a link name, an interpolation) or a
-/// list of points.
-struct MotionParam {
-  std::string key;
-  std::vector<double> numbers;
-  std::string text;
-  std::vector<Eigen::Vector3d> points;
-  bool operator==(const MotionParam& o) const {
-    return key == o.key && numbers == o.numbers && text == o.text && points == o.points;
-  }
-};
+/// A motion law by name and parameters (world/collision/motion_spec.h): what a scenario keeps.
+using MotionParam = world::MotionParam;
+using MotionSpec = world::MotionSpec;
 
-/// A motion law by name and parameters (every parameter of the law, defaults filled, in the
-/// order of its registry entry: scenarios/loader/registry.h). `type` is empty for a law that
-/// code built directly (tests, benchmarks): such a spec cannot be written back out.
-struct MotionSpec {
-  std::string type;
-  std::vector<MotionParam> params;
-  const MotionParam* Find(const std::string& key) const {
-    for (const MotionParam& p : params) {
-      if (p.key == key) return &p;
-    }
-    return nullptr;
-  }
-  bool operator==(const MotionSpec& o) const { return type == o.type && params == o.params; }
-};
+/// One spherical obstacle of a scenario, as plain data: its name, radius, colour and motion law
+/// by name and parameters. The Simulator builds the live world::SphereObstacle (Build()) when it
+/// builds its world; `reflex run --dump-config` writes the spec back.
+struct ObstacleSpec {
+  std::string name;
+  double radius = 0.0;                                         ///< [m], > 0.
+  Eigen::Vector4d rgba = Eigen::Vector4d(0.9, 0.2, 0.2, 1.0);  ///< Components in [0, 1].
+  MotionSpec motion;
 
-/// One spherical obstacle of a scenario: its name, radius, colour and motion law (MotionSpec and
-/// the immutable prototype built from it; Build() gives the Simulator a live copy).
-class ObstacleSpec {
- public:
-  /// @throws std::exception (reflex::InputError) as world::SphereObstacle's constructor.
-  ObstacleSpec(std::string name, double radius, std::unique_ptr<world::MotionLaw> law,
-               const Eigen::Vector4d& rgba = Eigen::Vector4d(0.9, 0.2, 0.2, 1.0),
-               MotionSpec spec = {});
-
-  const std::string& name() const { return name_; }
-  double radius() const { return radius_; }
-  const Eigen::Vector4d& rgba() const { return rgba_; }
-  const MotionSpec& spec() const { return spec_; }
-  const world::MotionLaw& motion() const { return *law_; }
-  /// A live obstacle's description (its law cloned; the spec empty: code-built, not dumpable).
+  ObstacleSpec() = default;
+  ObstacleSpec(std::string name_, double radius_, MotionSpec motion_,
+               const Eigen::Vector4d& rgba_ = Eigen::Vector4d(0.9, 0.2, 0.2, 1.0))
+      : name(std::move(name_)), radius(radius_), rgba(rgba_), motion(std::move(motion_)) {}
+  /// The description of a law code built (tests, benchmarks, examples): law->Describe().
+  ObstacleSpec(std::string name_, double radius_, const std::unique_ptr<world::MotionLaw>& law,
+               const Eigen::Vector4d& rgba_ = Eigen::Vector4d(0.9, 0.2, 0.2, 1.0))
+      : ObstacleSpec(std::move(name_), radius_, law->Describe(), rgba_) {}
+  /// A live obstacle's description (its law's Describe(): a stateful law as it was built).
   explicit ObstacleSpec(const world::SphereObstacle& live)
-      : ObstacleSpec(live.name(), live.radius(), live.motion().Clone(), live.rgba()) {}
+      : ObstacleSpec(live.name(), live.radius(), live.motion().Describe(), live.rgba()) {}
 
-  /// The obstacle's centre at time t, from the prototype law (before any Advance()).
-  world::MotionState StateAt(double t) const { return law_->Evaluate(t); }
-  /// A live obstacle with its own copy of the law.
+  /// The live obstacle: the law built from `motion` (world::BuildMotionLaw()).
+  /// @throws std::exception (reflex::InputError) naming the obstacle, the field and the fix.
   world::SphereObstacle Build() const;
+  /// The centre at time t of a freshly built law (set-up and tests; it allocates).
+  world::MotionState StateAt(double t) const;
 
-  /// Same name, radius, colour and motion spec (the prototypes are built from the specs).
   bool operator==(const ObstacleSpec& o) const {
-    return name_ == o.name_ && radius_ == o.radius_ && rgba_ == o.rgba_ && spec_ == o.spec_ &&
-           !spec_.type.empty();
+    return name == o.name && radius == o.radius && rgba == o.rgba && motion == o.motion;
   }
-
- private:
-  std::string name_;
-  double radius_ = 0.0;
-  Eigen::Vector4d rgba_;
-  MotionSpec spec_;
-  std::shared_ptr<const world::MotionLaw> law_;
+  bool operator!=(const ObstacleSpec& o) const { return !(*this == o); }
 };
 
 /// What the scenario asks to be drawn (by the scenario programs; the Simulator ignores it).

@@ -4,16 +4,16 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <utility>
 
 #include <Eigen/Cholesky>
 
-#include "engine/plant/kinematic_plant.h"
+#include "engine/plant/plant_registry.h"
 #include "engine/plant/rigid_body_dynamics.h"
-#include "engine/plant/rigid_plant.h"
-#include "engine/plant/series_elastic_plant.h"
 #include "ik/errors.h"
+#include "world/collision/motion_registry.h"
 #include "world/urdf_loader.h"
 
 namespace reflex::engine {
@@ -36,6 +36,8 @@ class JumpMotion final : public world::MotionLaw {
   std::unique_ptr<world::MotionLaw> Clone() const override {
     return std::make_unique<JumpMotion>(inner_->Clone(), t_jump_, offset_);
   }
+  // The law without the jump: the jump is the scenario's fault (Scenario::faults), not the law's.
+  world::MotionSpec Describe() const override { return inner_->Describe(); }
   void Validate(const std::string& name) const override { inner_->Validate(name); }
   world::MotionBound BoundOver(double t0, double t1) const override {
     world::MotionBound b = inner_->BoundOver(t0, t1);
@@ -58,27 +60,7 @@ double JointMargin(const ik::KinematicChain& chain, const JointVector& q) {
   return margin;
 }
 
-std::unique_ptr<Plant> MakePlant(const Scenario& s, const ik::ChainDescription& chain) {
-  switch (s.plant) {
-    case PlantKind::kKinematic:
-      return std::make_unique<KinematicPlant>(static_cast<int>(chain.joints.size()),
-                                              s.plant_options.num_step_samples);
-    case PlantKind::kRigid:
-      return std::make_unique<RigidPlant>(chain, s.plant_options);
-    case PlantKind::kSeriesElastic:
-      return std::make_unique<SeriesElasticPlant>(chain, s.plant_options, s.series_elastic);
-  }
-  throw InputError("unknown plant kind");
-}
-
 }  // namespace
-
-const char* ToString(PlantKind kind) {
-  for (const auto& [k, name] : kPlantNames) {
-    if (k == kind) return name;
-  }
-  return "?";
-}
 
 const char* ToString(FaultSpec::Kind kind) {
   for (const auto& [k, name] : kFaultNames) {
@@ -87,16 +69,12 @@ const char* ToString(FaultSpec::Kind kind) {
   return "?";
 }
 
-ObstacleSpec::ObstacleSpec(std::string name, double radius, std::unique_ptr<world::MotionLaw> law,
-                           const Eigen::Vector4d& rgba, MotionSpec spec)
-    : name_(std::move(name)), radius_(radius), rgba_(rgba), spec_(std::move(spec)) {
-  // The live obstacle's checks (name, radius, colour, the law's Validate()), once, here.
-  world::SphereObstacle check(name_, radius_, law ? law->Clone() : nullptr, rgba_);
-  law_ = std::move(law);
+world::SphereObstacle ObstacleSpec::Build() const {
+  return world::SphereObstacle(name, radius, world::BuildMotionLaw(motion, name), rgba);
 }
 
-world::SphereObstacle ObstacleSpec::Build() const {
-  return world::SphereObstacle(name_, radius_, law_->Clone(), rgba_);
+world::MotionState ObstacleSpec::StateAt(double t) const {
+  return world::BuildMotionLaw(motion, name)->Evaluate(t);
 }
 
 Simulator::Simulator(const Scenario& scenario) : Simulator(scenario, true) {}
@@ -249,13 +227,14 @@ Simulator::Simulator(const Scenario& scenario, bool reserve_records) : scenario_
   controller_->SetCollisionPairNames(world_->PairNames());
 
   try {
-    plant_ = MakePlant(scenario_, chain_->description());
+    plant_ = PlantFor(scenario_.plant)
+                 .make(chain_->description(), scenario_.plant_options, scenario_.series_elastic);
   } catch (const InputError& e) {
     fail("plant", std::string(e.what()) + "; expected plant options that satisfy this");
   } catch (const ModelError& e) {
     fail("robot.urdf", std::string(e.what()) + "; expected a model this plant can integrate");
   }
-  if (scenario_.plant != PlantKind::kKinematic) {
+  if (PlantFor(scenario_.plant).dynamic) {
     // The dynamic plants solve M q̈ = τ − h every step: a mass matrix that is not positive
     // definite at q0 (a moving link, and everything beyond it, without mass or inertia) would
     // fail the run at its first tick.
@@ -352,7 +331,14 @@ void Simulator::BuildWorld() {
     throw ScenarioError(source, "robot", std::string(e.what()) + "; expected a usable robot");
   }
   for (std::size_t o = 0; o < scenario_.obstacles.size(); ++o) {
-    world::SphereObstacle obstacle = scenario_.obstacles[o].Build();
+    std::optional<world::SphereObstacle> built;
+    try {
+      built.emplace(scenario_.obstacles[o].Build());
+    } catch (const std::exception& e) {
+      throw ScenarioError(source, "obstacles[" + std::to_string(o) + "]",
+                          std::string(e.what()) + "; expected a valid obstacle");
+    }
+    world::SphereObstacle obstacle = std::move(*built);
     for (const FaultSpec& f : scenario_.faults) {
       if (f.kind == FaultSpec::Kind::kObstacleJump && f.obstacle == static_cast<int>(o)) {
         obstacle = world::SphereObstacle(

@@ -237,7 +237,8 @@ std::vector<engine::Scenario> Shard(std::vector<engine::Scenario> runs, int k, i
 int DumpConfigs(const std::vector<engine::Scenario>& runs, const fs::path& dir, bool quiet) {
   std::vector<std::pair<fs::path, std::string>> files;
   for (const engine::Scenario& s : runs) {
-    files.emplace_back(dir / s.name / (s.run + ".yaml"), scenario::DumpScenario(s));
+    const fs::path path = dir / s.name / (s.run + ".yaml");
+    files.emplace_back(path, scenario::DumpScenario(s, path.parent_path().string()));
   }
   try {
     for (const auto& [path, text] : files) {

@@ -793,7 +793,7 @@ fs::path RunFolder(const fs::path& out, const engine::Scenario& s) { return out 
 
 bool HasMovingObstacle(const engine::Scenario& s) {
   return std::any_of(s.obstacles.begin(), s.obstacles.end(),
-                     [](const engine::ObstacleSpec& o) { return !o.motion().IsStatic(); });
+                     [](const engine::ObstacleSpec& o) { return o.motion.type != "static"; });
 }
 
 bool WantsVideo(const engine::Scenario& s) {

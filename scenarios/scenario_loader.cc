@@ -594,14 +594,17 @@ void Loader::ReadFaults(const Map& top, Scenario& s, Context& x) {
 }
 
 void Loader::ReadPlant(const Map& top, Scenario& s) {
-  const Map plant = Sub(top, "plant",
-                        {"type", "servo", "servo_time_constant", "relative_tolerance",
-                         "absolute_tolerance", "max_steps", "samples_per_step", "joint_losses",
-                         "clip_to_effort_limits", "spring_damping_ratio"});
+  // Every key some registered plant uses is allowed (a plant ignores the others' keys), listed
+  // from the plant with the most keys (registered last) first.
+  std::vector<std::string> keys = {"type"};
   std::vector<std::pair<std::string, engine::PlantKind>> kinds;
-  for (const loader::PlantEntry& p : loader::Plants()) {
-    kinds.emplace_back(engine::ToString(p.kind), p.kind);
+  for (const engine::PlantEntry& p : engine::Plants()) kinds.emplace_back(p.name, p.kind);
+  for (auto p = engine::Plants().rbegin(); p != engine::Plants().rend(); ++p) {
+    for (const std::string& k : p->keys) {
+      if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
+    }
   }
+  const Map plant = Sub(top, "plant", keys);
   const auto type_where = Enum<engine::PlantKind>(plant, "type", kinds, &s.plant);
   engine::DynamicPlantOptions& o = s.plant_options;
   const auto servo_where = Enum<engine::ServoMode>(plant, "servo", loader::ServoModes(), &o.servo);

@@ -94,11 +94,14 @@ std::vector<engine::Scenario> LoadScenarioFromString(const std::string& text,
 
 /// One resolved run as a scenario file (`reflex run --dump-config`): every key the loader reads,
 /// defaults filled in (controller.preset and every controller option, relaxation.t_final, the
-/// plant's and the output's options), file paths absolute, `run: NAME` for the run's name. Loading
-/// the text gives the same run (tests/scenarios/dump_config_test.cc) and dumping that again gives
+/// plant's and the output's options), `run: NAME` for the run's name, and file paths relative to
+/// `folder`, the folder the text is written to (as the loader resolves them: a dump moved with its
+/// assets still loads, and no absolute path of the machine is written). Loading the text from
+/// `folder` gives the same run (tests/scenarios/dump_config_test.cc) and dumping that again gives
 /// the same bytes.
-/// @throws std::exception (reflex::InputError) for a run built by code rather than read from a
-/// file (an obstacle's motion law without a registered type, no manipulability reference file).
-std::string DumpScenario(const engine::Scenario& scenario);
+/// Obstacles built in code dump too (their laws describe themselves: world::MotionLaw::Describe()).
+/// @throws std::exception (reflex::InputError) for a run without a manipulability reference file
+/// (m_max set by code).
+std::string DumpScenario(const engine::Scenario& scenario, const std::string& folder);
 
 }  // namespace reflex::scenario

@@ -20,6 +20,7 @@ reflex_add_library(plant
     dynamic_plant.cc
     kinematic_plant.cc
     plant.cc
+    plant_registry.cc
     rigid_body_dynamics.cc
     rigid_plant.cc
     series_elastic_plant.cc

@@ -18,153 +18,6 @@ namespace {
 using engine::MotionParam;
 using engine::MotionSpec;
 
-// A parameter of a spec read by ReadObstacleMotion (which fills every parameter of the schema).
-const MotionParam& Get(const MotionSpec& s, const char* key) {
-  const MotionParam* p = s.Find(key);
-  if (p == nullptr) throw InputError(std::string("motion parameter '") + key + "' is missing");
-  return *p;
-}
-Eigen::Vector3d V(const MotionSpec& s, const char* key) {
-  const std::vector<double>& n = Get(s, key).numbers;
-  if (n.size() != 3)
-    throw InputError(std::string("motion parameter '") + key + "' is not 3 numbers");
-  return Eigen::Vector3d(n[0], n[1], n[2]);
-}
-double D(const MotionSpec& s, const char* key) {
-  const std::vector<double>& n = Get(s, key).numbers;
-  if (n.size() != 1)
-    throw InputError(std::string("motion parameter '") + key + "' is not a number");
-  return n[0];
-}
-const std::string& T(const MotionSpec& s, const char* key) { return Get(s, key).text; }
-
-MotionParam Zero() {
-  MotionParam p;
-  p.numbers = {0.0};
-  return p;
-}
-MotionParam Word(const char* text) {
-  MotionParam p;
-  p.text = text;
-  return p;
-}
-
-ParamSchema Vec3(const char* key, const char* doc) {
-  return {key, ParamKind::kVec3, true, doc, {}, {}};
-}
-ParamSchema Num(const char* key, const char* doc) {
-  return {key, ParamKind::kNumber, true, doc, {}, {}};
-}
-ParamSchema NonNeg(const char* key, const char* doc) {
-  return {key, ParamKind::kNonNegative, true, doc, {}, {}};
-}
-ParamSchema Optional(ParamSchema p, MotionParam fallback) {
-  p.required = false;
-  p.fallback = std::move(fallback);
-  return p;
-}
-
-void CheckWaypoints(const Reader& reader, const MotionSpec& spec, const std::vector<Where>& at) {
-  // Schema order: interpolation, times, positions.
-  const std::size_t times = spec.params[1].numbers.size();
-  const std::size_t positions = spec.params[2].points.size();
-  if (positions != times) {
-    reader.Fail(at[2].mark, at[2].path,
-                "found " + std::to_string(positions) + " positions for " + std::to_string(times) +
-                    " times (" + at[1].path + "); expected one position per time");
-  }
-}
-
-std::vector<MotionLawEntry> MakeMotionLaws() {
-  std::vector<MotionLawEntry> laws;
-  laws.push_back({"static",
-                  "does not move",
-                  {Vec3("position", "the sphere centre [x, y, z] in metres")},
-                  [](const MotionSpec& s) { return world::MakeStaticMotion(V(s, "position")); },
-                  nullptr});
-  laws.push_back({"constant_velocity",
-                  "p(t) = position + velocity (t - t0)",
-                  {Vec3("position", "the centre at t0 [x, y, z] in metres"),
-                   Vec3("velocity", "the velocity [vx, vy, vz] in m/s"),
-                   Optional(Num("t0", "the time [s] at which it is at position"), Zero())},
-                  [](const MotionSpec& s) {
-                    return world::MakeConstantVelocityMotion(V(s, "position"), V(s, "velocity"),
-                                                             D(s, "t0"));
-                  },
-                  nullptr});
-  laws.push_back({"oscillation",
-                  "p(t) = centre + amplitude sin(2 pi frequency t + phase) axis/|axis|",
-                  {Vec3("centre", "the centre [x, y, z] in metres"),
-                   Vec3("axis", "the direction [x, y, z] of the oscillation"),
-                   Num("amplitude", "the amplitude in metres"),
-                   NonNeg("frequency", "the frequency in Hz (>= 0)"),
-                   Optional(Num("phase", "the phase [rad]"), Zero())},
-                  [](const MotionSpec& s) {
-                    return world::MakeLinearOscillation(V(s, "centre"), V(s, "axis"),
-                                                        D(s, "amplitude"), D(s, "frequency"),
-                                                        D(s, "phase"));
-                  },
-                  nullptr});
-  laws.push_back(
-      {"circle",
-       "a circle of radius about centre in the plane normal to normal, counter-clockwise about "
-       "it for frequency > 0",
-       {Vec3("centre", "the circle centre [x, y, z] in metres"),
-        Vec3("normal", "the normal [x, y, z] of the circle's plane"),
-        NonNeg("radius", "the circle radius in metres (>= 0)"),
-        NonNeg("frequency", "the frequency in Hz (>= 0)"),
-        Optional(Num("phase", "the phase [rad]"), Zero())},
-       [](const MotionSpec& s) {
-         return world::MakeCircularMotion(V(s, "centre"), V(s, "normal"), D(s, "radius"),
-                                          D(s, "frequency"), D(s, "phase"));
-       },
-       nullptr});
-  laws.push_back(
-      {"waypoints",
-       "passes through positions[i] at times[i], holding the first and last positions outside",
-       {Optional({"interpolation",
-                  ParamKind::kChoice,
-                  false,
-                  "how positions are joined (linear: straight segments; catmull_rom: C1 "
-                  "cubic segments, at rest at the ends)",
-                  {},
-                  {"linear", "catmull_rom"}},
-                 Word("linear")),
-        {"times",
-         ParamKind::kTimes,
-         true,
-         "a list of strictly increasing times in seconds",
-         {},
-         {}},
-        {"positions",
-         ParamKind::kPositions,
-         true,
-         "a list of positions [x, y, z] in metres, one per time",
-         {},
-         {}}},
-       [](const MotionSpec& s) {
-         const auto interpolation = T(s, "interpolation") == "catmull_rom"
-                                        ? world::WaypointInterpolation::kCatmullRom
-                                        : world::WaypointInterpolation::kPiecewiseLinear;
-         return world::MakeWaypointMotion(Get(s, "times").numbers, Get(s, "positions").points,
-                                          interpolation);
-       },
-       CheckWaypoints});
-  laws.push_back(
-      {"intruder",
-       "heads for the origin of a robot link at a constant speed (re-aimed every tick)",
-       {Vec3("position", "the centre at t0 [x, y, z] in metres"),
-        {"target", ParamKind::kLink, true, "the name of the robot link it heads for", {}, {}},
-        NonNeg("speed", "the speed in m/s (>= 0)"),
-        Optional(Num("t0", "the time [s] at which it starts"), Zero())},
-       [](const MotionSpec& s) {
-         return world::MakeIntruderMotion(V(s, "position"), T(s, "target"), D(s, "speed"),
-                                          D(s, "t0"));
-       },
-       nullptr});
-  return laws;
-}
-
 // Reads one parameter by its schema; `where` is set to its position (or the mapping's, if absent).
 MotionParam ReadParam(Reader& r, const Map& motion, const ParamSchema& p,
                       const world::RobotModel& model, Where* where) {
@@ -273,18 +126,6 @@ void WriteJumpFault(YAML::Emitter& out, const engine::FaultSpec& f,
 
 }  // namespace
 
-const std::vector<MotionLawEntry>& MotionLaws() {
-  static const std::vector<MotionLawEntry> laws = MakeMotionLaws();
-  return laws;
-}
-
-const MotionLawEntry* FindMotionLaw(const std::string& name) {
-  for (const MotionLawEntry& e : MotionLaws()) {
-    if (e.name == name) return &e;
-  }
-  return nullptr;
-}
-
 engine::ObstacleSpec ReadObstacleMotion(Reader& r, const Map& motion, std::string name,
                                         double radius, const Eigen::Vector4d& rgba,
                                         const world::RobotModel& model, const Where& item) {
@@ -309,22 +150,25 @@ engine::ObstacleSpec ReadObstacleMotion(Reader& r, const Map& motion, std::strin
   for (std::size_t i = 0; i < law->params.size(); ++i) {
     spec.params.push_back(ReadParam(r, motion, law->params[i], model, &wheres[i]));
   }
-  if (law->check != nullptr) law->check(r, spec, wheres);
+  if (law->check != nullptr) {
+    std::size_t param = 0;
+    const std::string what = law->check(spec, &param);
+    if (!what.empty()) r.Fail(wheres.at(param).mark, wheres.at(param).path, what);
+  }
   try {
-    std::unique_ptr<world::MotionLaw> live = law->build(spec);
-    return engine::ObstacleSpec(std::move(name), radius, std::move(live), rgba, std::move(spec));
+    world::BuildMotionLaw(spec, name);  // The law's own checks (Validate()), once, here.
   } catch (const std::exception& e) {
     r.Fail(item.mark, item.path,
            std::string(e.what()) + "; expected valid parameters for this motion law");
   }
+  return engine::ObstacleSpec(std::move(name), radius, std::move(spec), rgba);
 }
 
 void WriteMotion(YAML::Emitter& out, const engine::MotionSpec& spec) {
   const MotionLawEntry* law = FindMotionLaw(spec.type);
   if (law == nullptr) {
-    throw InputError(
-        "cannot write a motion law built by code (no registered type); expected an "
-        "obstacle read from a scenario file");
+    throw InputError("cannot write motion type '" + spec.type +
+                     "': it is not registered; expected a law of world::MotionLaws()");
   }
   out << YAML::BeginMap << YAML::Key << "type" << YAML::Value << law->name;
   for (const ParamSchema& p : law->params) {
@@ -354,23 +198,6 @@ void WriteMotion(YAML::Emitter& out, const engine::MotionSpec& spec) {
     }
   }
   out << YAML::EndMap;
-}
-
-const std::vector<PlantEntry>& Plants() {
-  static const std::vector<PlantEntry> plants = {
-      {engine::PlantKind::kKinematic,
-       "q advances by exactly qdot T (the paper's idealised setting)",
-       {"samples_per_step"}},
-      {engine::PlantKind::kRigid,
-       "rigid-body arm under joint velocity servos, integrated by CVODE",
-       {"servo", "servo_time_constant", "relative_tolerance", "absolute_tolerance", "max_steps",
-        "samples_per_step", "joint_losses", "clip_to_effort_limits"}},
-      {engine::PlantKind::kSeriesElastic,
-       "series-elastic joints (motor, spring, link) under the same servos, integrated by CVODE",
-       {"servo", "servo_time_constant", "relative_tolerance", "absolute_tolerance", "max_steps",
-        "samples_per_step", "joint_losses", "clip_to_effort_limits", "spring_damping_ratio"}},
-  };
-  return plants;
 }
 
 const std::vector<std::pair<std::string, engine::ServoMode>>& ServoModes() {

@@ -8,10 +8,10 @@
 /// this registry by tests/scenarios/registry_test.cc) all go through these tables.
 ///
 /// A new motion law is one world::MotionLaw class (world/collision/obstacles.h) and one entry in
-/// MotionLaws() (registry.cc): its name, a doc string, its parameters (key, kind, required or
-/// default, doc, range) and a build function from the parameters to the law. Reading (with the
-/// file:line:column errors), validation, sweeps of its parameters and writing back come from the
-/// parameter schema.
+/// world::MotionLaws() (world/collision/motion_registry.cc): its name, a doc string, its
+/// parameters (key, kind, required or default, doc, range) and a build function from the
+/// parameters to the law. Reading (with the file:line:column errors), validation, sweeps of its
+/// parameters and writing back come from the parameter schema.
 
 #include <memory>
 #include <string>
@@ -22,62 +22,32 @@
 #include "engine/scenario.h"
 #include "ik/ik_controller.h"
 #include "scenarios/loader/reader.h"
+#include "world/collision/motion_registry.h"
 #include "world/robot_model.h"
 
 namespace reflex::scenario::loader {
 
-/// What a motion-law parameter holds, and so how it is read, checked and written.
-enum class ParamKind {
-  kVec3,         ///< [x, y, z] (numbers: 3 values).
-  kNumber,       ///< A finite number.
-  kNonNegative,  ///< A finite number >= 0.
-  kTimes,        ///< A list of numbers (any length).
-  kPositions,    ///< A list of [x, y, z] (points); swept by a list of such lists.
-  kLink,         ///< The name of a link of the robot's URDF (text).
-  kChoice,       ///< One of `choices` (text).
-};
-
-struct ParamSchema {
-  std::string key;
-  ParamKind kind = ParamKind::kNumber;
-  bool required = true;
-  std::string doc;                   ///< What it is, with its unit (also the missing-key message).
-  engine::MotionParam fallback;      ///< The default of an optional parameter (numbers or text).
-  std::vector<std::string> choices;  ///< kChoice: the allowed names, the first is the default.
-};
-
-struct MotionLawEntry {
-  std::string name;  ///< motion.type in the scenario file.
-  std::string doc;   ///< One sentence for the schema document.
-  std::vector<ParamSchema> params;
-  /// The law from its parameters (every parameter present, in schema order).
-  std::unique_ptr<world::MotionLaw> (*build)(const engine::MotionSpec& spec) = nullptr;
-  /// Checks across parameters after all are read (fails through the reader), or null.
-  void (*check)(const Reader& reader, const engine::MotionSpec& spec,
-                const std::vector<Where>& wheres) = nullptr;
-};
-
-/// Every motion law, in the order the messages list them.
-const std::vector<MotionLawEntry>& MotionLaws();
-const MotionLawEntry* FindMotionLaw(const std::string& name);
+/// The motion-law registry lives in world/ (world/collision/motion_registry.h: the Simulator
+/// builds the laws from it); the loader reads and writes the parameters by its schema.
+using world::FindMotionLaw;
+using world::MotionLawEntry;
+using world::MotionLaws;
+using world::ParamKind;
+using world::ParamSchema;
 
 /// Reads the `motion` mapping of an obstacle: its type, then the parameters of that law (unknown
-/// keys, missing required keys, types and ranges fail at their position); builds the law.
-/// `model` checks kLink parameters.
+/// keys, missing required keys, types and ranges fail at their position); builds the law once to
+/// check it (its Validate() fails at `item`). `model` checks kLink parameters.
 engine::ObstacleSpec ReadObstacleMotion(Reader& reader, const Map& motion, std::string name,
                                         double radius, const Eigen::Vector4d& rgba,
                                         const world::RobotModel& model, const Where& item);
 /// Writes a motion spec's mapping (type first, then every parameter in schema order).
 void WriteMotion(YAML::Emitter& out, const engine::MotionSpec& spec);
 
-struct PlantEntry {
-  engine::PlantKind kind;
-  std::string doc;
-  /// The keys of the plant mapping this plant uses (the others are accepted and ignored).
-  std::vector<std::string> keys;
-};
-/// Every plant (names: engine::kPlantNames).
-const std::vector<PlantEntry>& Plants();
+/// The plants are registered in engine/plant/plant_registry.h (the Simulator builds them).
+using engine::FindPlant;
+using engine::PlantEntry;
+using engine::Plants;
 /// The servo modes of the dynamic plants by name.
 const std::vector<std::pair<std::string, engine::ServoMode>>& ServoModes();
 

@@ -42,11 +42,16 @@ void Numbers(YAML::Emitter& out, const char* key, const Eigen::Vector3d& v) {
   Numbers(out, key, v.data(), 3);
 }
 
-// An absolute path, so the dump loads from any folder.
-std::string Absolute(const std::string& path) {
+// `path` relative to `folder` (the dump file's folder), as the loader resolves it: the dump moved
+// with its assets still loads, and no path of this machine is written.
+std::string Relative(const std::string& path, const std::string& folder) {
   std::error_code ec;
-  const fs::path p = fs::absolute(path, ec);
-  return ec ? path : p.lexically_normal().string();
+  const fs::path p = fs::absolute(path, ec).lexically_normal();
+  if (ec) return path;
+  const fs::path base = fs::absolute(folder.empty() ? "." : folder, ec).lexically_normal();
+  if (ec) return path;
+  const fs::path relative = p.lexically_relative(base);
+  return relative.empty() ? p.string() : relative.string();
 }
 
 template <typename E>
@@ -152,7 +157,7 @@ void WriteOutput(YAML::Emitter& out, const engine::OutputSpec& o) {
 
 }  // namespace
 
-std::string DumpScenario(const engine::Scenario& s) {
+std::string DumpScenario(const engine::Scenario& s, const std::string& folder) {
   if (s.manipulability_reference.empty()) {
     throw InputError(s.name +
                      ": error: the run has no manipulability reference file (m_max was "
@@ -170,10 +175,10 @@ std::string DumpScenario(const engine::Scenario& s) {
 
   Key(out, "robot");
   out << YAML::BeginMap;
-  Text(out, "urdf", Absolute(s.urdf));
+  Text(out, "urdf", Relative(s.urdf, folder));
   Text(out, "base", s.base_link);
   Text(out, "tip", s.tip_link);
-  Text(out, "manipulability_reference", Absolute(s.manipulability_reference));
+  Text(out, "manipulability_reference", Relative(s.manipulability_reference, folder));
   Key(out, "fixed_joints");
   if (s.fixed_joints.empty()) out << YAML::Flow;
   out << YAML::BeginMap;
@@ -213,13 +218,13 @@ std::string DumpScenario(const engine::Scenario& s) {
   out << YAML::BeginSeq;
   for (const engine::ObstacleSpec& o : s.obstacles) {
     out << YAML::BeginMap;
-    Text(out, "name", o.name());
-    Number(out, "radius", o.radius());
-    Numbers(out, "color", o.rgba().data(), 4);
+    Text(out, "name", o.name);
+    Number(out, "radius", o.radius);
+    Numbers(out, "color", o.rgba.data(), 4);
     Key(out, "motion");
-    loader::WriteMotion(out, o.spec());
+    loader::WriteMotion(out, o.motion);
     out << YAML::EndMap;
-    obstacle_names.push_back(o.name());
+    obstacle_names.push_back(o.name);
   }
   out << YAML::EndSeq;
 

@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@
 #include "ik/errors.h"
 #include "tests/collision/test_robots.h"
 #include "world/collision/collision_world.h"
+#include "world/collision/motion_registry.h"
 #include "world/urdf_loader.h"
 
 namespace reflex::world {
@@ -262,6 +264,86 @@ TEST(SphereObstacleTest, CopiesAreIndependent) {
   EXPECT_EQ(b.radius(), 0.1);
   EXPECT_TRUE(b.StateAt(2.0).p_BSo.isApprox(Eigen::Vector3d(2, 0, 0)));
   EXPECT_NE(&a.motion(), &b.motion());
+}
+
+// Every law describes itself as the registered spec it was built from: building that spec again
+// gives a law with the same description that moves the same way, and every registered law is
+// covered (a new law must add its case here).
+TEST(MotionRegistryTest, EveryLawDescribesItselfAsItsSpec) {
+  const Eigen::Vector3d p(0.4, -0.2, 0.9);
+  std::vector<std::unique_ptr<MotionLaw>> laws;
+  laws.push_back(MakeStaticMotion(p));
+  laws.push_back(MakeConstantVelocityMotion(p, Eigen::Vector3d(0.1, 0.2, -0.3), 0.25));
+  laws.push_back(MakeLinearOscillation(p, Eigen::Vector3d(0, 3, 4), 0.2, 0.5, 0.1));
+  laws.push_back(MakeCircularMotion(p, Eigen::Vector3d(0, 0, 2), 0.3, 0.4, -0.2));
+  laws.push_back(MakeWaypointMotion({0.5, 1.0, 2.0}, {p, p + Eigen::Vector3d::UnitX(), p},
+                                    WaypointInterpolation::kCatmullRom));
+  laws.push_back(MakeIntruderMotion(p, "left_hand", 0.3, 0.5));
+  std::set<std::string> covered;
+  for (const auto& law : laws) {
+    const MotionSpec spec = law->Describe();
+    covered.insert(spec.type);
+    const MotionLawEntry* entry = FindMotionLaw(spec.type);
+    ASSERT_NE(entry, nullptr) << spec.type;
+    ASSERT_EQ(spec.params.size(), entry->params.size()) << spec.type;
+    for (std::size_t i = 0; i < spec.params.size(); ++i) {
+      EXPECT_EQ(spec.params[i].key, entry->params[i].key) << spec.type;
+    }
+    const std::unique_ptr<MotionLaw> again = BuildMotionLaw(spec, "x");
+    EXPECT_TRUE(again->Describe() == spec) << spec.type;
+    for (const double t : {0.0, 0.3, 0.75, 1.4, 3.0}) {
+      EXPECT_EQ(again->Evaluate(t).p_BSo, law->Evaluate(t).p_BSo) << spec.type << " t=" << t;
+      EXPECT_EQ(again->Evaluate(t).v_BSo, law->Evaluate(t).v_BSo) << spec.type << " t=" << t;
+    }
+  }
+  for (const MotionLawEntry& e : MotionLaws()) EXPECT_EQ(covered.count(e.name), 1u) << e.name;
+  // A stateful law describes itself as built, not as advanced.
+  std::unique_ptr<MotionLaw> intruder = MakeIntruderMotion(p, "left_hand", 0.3, 0.0);
+  const MotionSpec before = intruder->Describe();
+  struct Links final : LinkPoseSource {
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    const Eigen::Isometry3d* FindLinkPose(const std::string&) const override { return &X; }
+  } links;
+  intruder->Advance(0.0, links);
+  intruder->Advance(1.0, links);
+  EXPECT_NE(intruder->Evaluate(1.0).p_BSo, p);
+  EXPECT_TRUE(intruder->Describe() == before);
+}
+
+// A spec that is not a registered law with its parameters fails naming the obstacle and the fix.
+TEST(MotionRegistryTest, BadSpecsFailNamingTheObstacleAndTheParameter) {
+  auto expect = [](const MotionSpec& spec, const std::string& part) {
+    try {
+      BuildMotionLaw(spec, "ball");
+      ADD_FAILURE() << "accepted: " << part;
+    } catch (const InputError& e) {
+      const std::string message = e.what();
+      EXPECT_NE(message.find("obstacle 'ball'"), std::string::npos) << message;
+      EXPECT_NE(message.find(part), std::string::npos) << message;
+      EXPECT_NE(message.find("expected"), std::string::npos) << message;
+    }
+  };
+  expect({"spiral", {}}, "motion type 'spiral' is not registered");
+  expect({"static", {}}, "has 0 parameters");
+  MotionSpec spec = MakeStaticMotion(Eigen::Vector3d::Zero())->Describe();
+  spec.params[0].numbers.pop_back();
+  expect(spec, "motion.position is not 3 numbers");
+  spec =
+      MakeCircularMotion(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.1, 1.0)->Describe();
+  spec.params[2].numbers = {-0.1};
+  expect(spec, "motion.radius is negative");
+  spec = MakeWaypointMotion({0.0, 1.0}, {Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX()},
+                            WaypointInterpolation::kPiecewiseLinear)
+             ->Describe();
+  spec.params[0].text = "spline";
+  expect(spec, "one of linear | catmull_rom");
+  spec.params[0].text = "linear";
+  spec.params[2].points.pop_back();
+  expect(spec, "motion.positions: found 1 positions for 2 times");
+  // The law's own Validate() runs too (its message names the obstacle and the field).
+  spec.params[2].points.push_back(Eigen::Vector3d::UnitX());
+  spec.params[1].numbers[0] = std::nan("");
+  ExpectInputError([&] { BuildMotionLaw(spec, "ball"); }, "ball", "waypoint times[0]");
 }
 
 }  // namespace

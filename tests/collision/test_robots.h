@@ -91,6 +91,13 @@ class PointerMotion final : public MotionLaw {
   std::unique_ptr<MotionLaw> Clone() const override {
     return std::make_unique<PointerMotion>(*this);
   }
+  /// A snapshot: the static law at the position it points to now.
+  MotionSpec Describe() const override {
+    MotionParam position;
+    position.key = "position";
+    position.numbers = {p_->x(), p_->y(), p_->z()};
+    return {"static", {position}};
+  }
   void Validate(const std::string&) const override {}
 
  private:

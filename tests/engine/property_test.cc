@@ -611,7 +611,7 @@ class Checker {
                   o.epsilon, o.relaxation.enabled ? 1 : 0, s.duration);
       for (std::size_t j = 0; j < c.obstacles.size(); ++j) {
         std::printf("  obstacle %zu: %s, r %.3f, %s, peak v %.3f m/s, a %.3f m/s^2\n", j,
-                    LawName(c.obstacles[j].law), s.obstacles[j].radius(),
+                    LawName(c.obstacles[j].law), s.obstacles[j].radius,
                     c.obstacles[j].slow ? "slow" : "fast", c.obstacles[j].peak_speed,
                     c.obstacles[j].peak_acceleration);
       }

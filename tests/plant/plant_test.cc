@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/plant/kinematic_plant.h"
+#include "engine/plant/plant_registry.h"
 #include "engine/plant/rigid_plant.h"
 #include "engine/plant/series_elastic_plant.h"
 #include "ik/errors.h"
@@ -24,6 +25,36 @@ constexpr double kTick = 0.01;  // The controller's 10 ms tick.
 
 double TotalEnergy(const RigidBodyDynamics& dyn, const JointVector& q, const JointVector& v) {
   return dyn.KineticEnergy(q, v) + dyn.PotentialEnergy(q);
+}
+
+// The plant registry: every PlantKind has one entry with a unique name, a doc, its keys and a
+// factory that builds a plant of that kind for the chain; the dynamic plants say so.
+TEST(PlantRegistryTest, EveryKindIsRegisteredOnceAndBuildsItsPlant) {
+  const ik::ChainDescription chain = testing::BaxterLeftArm();
+  std::vector<std::string> names;
+  for (const PlantKind kind :
+       {PlantKind::kKinematic, PlantKind::kRigid, PlantKind::kSeriesElastic}) {
+    const PlantEntry& entry = PlantFor(kind);
+    EXPECT_EQ(entry.kind, kind);
+    EXPECT_EQ(FindPlant(entry.name), &entry);
+    EXPECT_EQ(std::string(ToString(kind)), entry.name);
+    EXPECT_FALSE(entry.doc.empty()) << entry.name;
+    EXPECT_FALSE(entry.keys.empty()) << entry.name;
+    ASSERT_NE(entry.make, nullptr) << entry.name;
+    DynamicPlantOptions options;
+    options.servo = ServoMode::kGravityCompensatedPd;
+    const std::unique_ptr<Plant> plant = entry.make(chain, options, SeriesElasticOptions());
+    ASSERT_NE(plant, nullptr);
+    EXPECT_EQ(plant->num_joints(), 7) << entry.name;
+    EXPECT_EQ(dynamic_cast<const DynamicPlant*>(plant.get()) != nullptr, entry.dynamic)
+        << entry.name;
+    EXPECT_EQ(dynamic_cast<const SeriesElasticPlant*>(plant.get()) != nullptr,
+              kind == PlantKind::kSeriesElastic);
+    names.push_back(entry.name);
+  }
+  EXPECT_EQ(Plants().size(), names.size());
+  EXPECT_EQ(FindPlant("spring"), nullptr);
+  EXPECT_THROW(PlantFor(static_cast<PlantKind>(99)), InputError);
 }
 
 TEST(KinematicPlantTest, AdvancesExactlyByQdotTimesT) {

@@ -1,6 +1,7 @@
 // `reflex run --dump-config` and scenario::DumpScenario: every run of every scenario file in
-// scenarios/ is dumped, loaded back and compared field by field with the original (load -> dump
-// -> load -> equal), and dumped again byte-identical; the registry drives the loader's messages
+// scenarios/ is dumped (paths relative to the dump's folder, no absolute path), loaded back and
+// compared field by field with the original (load -> dump -> load -> equal), and dumped again
+// byte-identical; the registry drives the loader's messages
 // and the schema document; the CLI writes one loadable file per run and nothing on bad input.
 
 #include <unistd.h>
@@ -16,12 +17,14 @@
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <yaml-cpp/yaml.h>
 
 #include "engine/scenario.h"
 #include "engine/simulator.h"
 #include "ik/errors.h"
 #include "scenarios/loader/registry.h"
 #include "scenarios/scenario_loader.h"
+#include "world/collision/obstacles.h"
 
 namespace reflex::scenario {
 namespace {
@@ -70,8 +73,8 @@ void ExpectSameRun(const engine::Scenario& a, const engine::Scenario& b, const s
   EXPECT_EQ(a.duration, b.duration);
   ASSERT_EQ(a.obstacles.size(), b.obstacles.size());
   for (std::size_t i = 0; i < a.obstacles.size(); ++i) {
-    EXPECT_TRUE(a.obstacles[i] == b.obstacles[i]) << "obstacle " << a.obstacles[i].name();
-    // The prototypes built from equal specs move the same way.
+    EXPECT_TRUE(a.obstacles[i] == b.obstacles[i]) << "obstacle " << a.obstacles[i].name;
+    // The laws built from equal specs move the same way.
     for (const double t : {0.0, 0.37, 1.0, 2.5}) {
       EXPECT_EQ(a.obstacles[i].StateAt(t).p_BSo, b.obstacles[i].StateAt(t).p_BSo);
     }
@@ -142,7 +145,31 @@ void ExpectSameRun(const engine::Scenario& a, const engine::Scenario& b, const s
   EXPECT_EQ(a.output.show_shells, b.output.show_shells);
 }
 
+// No absolute path of this machine in a dump: no value starts with '/' (the asset folder's path
+// among them).
+void ExpectNoAbsolutePath(const std::string& text, const std::string& what) {
+  EXPECT_EQ(text.find(std::string("\"") + REFLEX_ASSET_DIR), std::string::npos) << what << "\n"
+                                                                                << text;
+  std::vector<YAML::Node> nodes = {YAML::Load(text)};
+  std::size_t scalars = 0;
+  while (!nodes.empty()) {
+    const YAML::Node n = nodes.back();
+    nodes.pop_back();
+    if (n.IsScalar()) {
+      ++scalars;
+      EXPECT_NE(n.Scalar().rfind('/', 0), 0u) << what << ": " << n.Scalar();
+    } else if (n.IsSequence()) {
+      for (const YAML::Node& c : n) nodes.push_back(c);
+    } else if (n.IsMap()) {
+      for (const auto& kv : n) nodes.push_back(kv.second);
+    }
+  }
+  EXPECT_GT(scalars, 50u) << what;
+}
+
 TEST(DumpConfigTest, EveryRunOfEveryScenarioFileRoundTrips) {
+  // Dumped for another folder than the assets' (paths are written relative to it).
+  const std::string folder = REFLEX_SCENARIO_DIR;
   const std::vector<fs::path> files = ScenarioFiles();
   ASSERT_GE(files.size(), 10u);
   std::size_t runs = 0;
@@ -150,14 +177,15 @@ TEST(DumpConfigTest, EveryRunOfEveryScenarioFileRoundTrips) {
   for (const fs::path& file : files) {
     for (const engine::Scenario& run : LoadScenarioFile(file.string())) {
       const std::string what = file.filename().string() + " run " + run.run;
-      const std::string text = DumpScenario(run);
+      const std::string text = DumpScenario(run, folder);
+      ExpectNoAbsolutePath(text, what);
       std::vector<engine::Scenario> back;
-      ASSERT_NO_THROW(back = LoadScenarioFromString(text, "dump.yaml", ".")) << what << "\n"
-                                                                             << text;
+      ASSERT_NO_THROW(back = LoadScenarioFromString(text, "dump.yaml", folder)) << what << "\n"
+                                                                                << text;
       ASSERT_EQ(back.size(), 1u) << what;
       ExpectSameRun(run, back.front(), what);
-      EXPECT_EQ(DumpScenario(back.front()), text) << what;  // byte-identical
-      for (const auto& o : run.obstacles) laws.insert(o.spec().type);
+      EXPECT_EQ(DumpScenario(back.front(), folder), text) << what;  // byte-identical
+      for (const auto& o : run.obstacles) laws.insert(o.motion.type);
       ++runs;
     }
   }
@@ -175,7 +203,7 @@ TEST(DumpConfigTest, ADumpedRunGivesTheSameRecords) {
          LoadScenarioFile((fs::path(REFLEX_SCENARIO_DIR) / name).string())) {
       SCOPED_TRACE(std::string(name) + " run " + run.run);
       const std::vector<engine::Scenario> back =
-          LoadScenarioFromString(DumpScenario(run), "dump.yaml", ".");
+          LoadScenarioFromString(DumpScenario(run, "."), "dump.yaml", ".");
       ASSERT_EQ(back.size(), 1u);
       engine::Simulator a(run);
       engine::Simulator b(back.front());
@@ -245,22 +273,51 @@ output: {frame_times: [0.5, 1], video: true, camera: top}
 )";
   const std::vector<engine::Scenario> runs = LoadScenarioFromString(text, "all_laws.yaml", ".");
   ASSERT_EQ(runs.size(), 1u);
-  const std::string dumped = DumpScenario(runs.front());
+  const std::string dumped = DumpScenario(runs.front(), ".");
   const std::vector<engine::Scenario> back = LoadScenarioFromString(dumped, "d.yaml", ".");
   ASSERT_EQ(back.size(), 1u);
   ExpectSameRun(runs.front(), back.front(), "all laws");
-  EXPECT_EQ(DumpScenario(back.front()), dumped);
+  EXPECT_EQ(DumpScenario(back.front(), "."), dumped);
   std::set<std::string> laws;
-  for (const auto& o : runs.front().obstacles) laws.insert(o.spec().type);
+  for (const auto& o : runs.front().obstacles) laws.insert(o.motion.type);
   EXPECT_EQ(laws.size(), loader::MotionLaws().size());
   EXPECT_EQ(runs.front().faults.size(), loader::Faults().size());
+}
+
+// Obstacles built in code (tests, benchmarks, examples) describe their laws as registered specs,
+// so a run built in code dumps and loads back to the same obstacles.
+TEST(DumpConfigTest, CodeBuiltObstaclesAreDumpable) {
+  const fs::path file = fs::path(REFLEX_SCENARIO_DIR) / "self_collision.yaml";
+  std::vector<engine::Scenario> runs = LoadScenarioFile(file.string());
+  ASSERT_FALSE(runs.empty());
+  engine::Scenario s = runs.front();
+  s.obstacles.clear();
+  s.faults.clear();
+  const Eigen::Vector3d far(2.0, 2.0, 0.5);
+  s.obstacles.emplace_back("still", 0.05, world::MakeStaticMotion(far));
+  s.obstacles.emplace_back("swing", 0.05,
+                           world::MakeLinearOscillation(-far, Eigen::Vector3d(0, 0, 3), 0.1, 0.5));
+  s.obstacles.emplace_back(world::SphereObstacle(
+      "path", 0.04,
+      world::MakeWaypointMotion({0.0, 1.0}, {far, far + Eigen::Vector3d::UnitZ()},
+                                world::WaypointInterpolation::kPiecewiseLinear),
+      Eigen::Vector4d(0.1, 0.2, 0.3, 0.4)));
+  const std::string dumped = DumpScenario(s, ".");
+  const std::vector<engine::Scenario> back = LoadScenarioFromString(dumped, "d.yaml", ".");
+  ASSERT_EQ(back.size(), 1u);
+  ASSERT_EQ(back.front().obstacles.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_TRUE(back.front().obstacles[i] == s.obstacles[i]) << s.obstacles[i].name;
+    EXPECT_EQ(back.front().obstacles[i].StateAt(0.6).p_BSo, s.obstacles[i].StateAt(0.6).p_BSo);
+  }
+  EXPECT_EQ(DumpScenario(back.front(), "."), dumped);
 }
 
 TEST(DumpConfigTest, ARunOfASweepKeepsItsNameAndTheRunKeyIsRefusedInASweep) {
   const fs::path file = fs::path(REFLEX_SCENARIO_DIR) / "paper_s1_alpha.yaml";
   const std::vector<engine::Scenario> runs = LoadScenarioFile(file.string());
   ASSERT_GT(runs.size(), 1u);
-  const std::string text = DumpScenario(runs.back());
+  const std::string text = DumpScenario(runs.back(), ".");
   EXPECT_NE(text.find("run: \"" + runs.back().run + "\""), std::string::npos) << text;
   EXPECT_EQ(LoadScenarioFromString(text, "d.yaml", ".").front().run, runs.back().run);
   std::ifstream in(file);
@@ -287,7 +344,7 @@ TEST(DumpConfigTest, TheReportKeyIsAcceptedAndIgnored) {
       original.str() + "report:\n  claims: [{metric: min_distance, at_least: 0.03}]\n", "s.yaml",
       file.parent_path().string());
   ASSERT_EQ(plain.size(), with.size());
-  EXPECT_EQ(DumpScenario(plain.front()), DumpScenario(with.front()));
+  EXPECT_EQ(DumpScenario(plain.front(), "."), DumpScenario(with.front(), "."));
 }
 
 // The motion-law registry drives the loader: the list of types in a message, the keys allowed for
@@ -398,6 +455,10 @@ TEST(DumpConfigTest, TheCommandWritesOneLoadableFilePerRunAndRunsNothing) {
     const std::vector<engine::Scenario> back = LoadScenarioFile(dumped.string());
     ASSERT_EQ(back.size(), 1u);
     ExpectSameRun(run, back.front(), dumped.string());
+    std::ifstream in(dumped);
+    std::stringstream text;
+    text << in.rdbuf();
+    ExpectNoAbsolutePath(text.str(), dumped.string());
   }
   // The dumped file validates and dumps to itself.
   const fs::path first = dir / "cfg" / runs.front().name / (runs.front().run + ".yaml");

@@ -103,11 +103,11 @@ TEST(ScenarioLoaderTest, CompleteFileParsesIntoTheStruct) {
   EXPECT_EQ(s.duration, 7.0);
 
   ASSERT_EQ(s.obstacles.size(), 6u);
-  EXPECT_EQ(s.obstacles[0].name(), "ball");
-  EXPECT_EQ(s.obstacles[0].radius(), 0.08);
-  EXPECT_EQ(s.obstacles[0].rgba(), Eigen::Vector4d(0.1, 0.2, 0.3, 1.0));
+  EXPECT_EQ(s.obstacles[0].name, "ball");
+  EXPECT_EQ(s.obstacles[0].radius, 0.08);
+  EXPECT_EQ(s.obstacles[0].rgba, Eigen::Vector4d(0.1, 0.2, 0.3, 1.0));
   EXPECT_EQ(s.obstacles[0].StateAt(3.0).p_BSo, Eigen::Vector3d(0.8, 0.3, 0.3));
-  EXPECT_EQ(s.obstacles[1].rgba(), Eigen::Vector4d(0.9, 0.2, 0.2, 0.5));
+  EXPECT_EQ(s.obstacles[1].rgba, Eigen::Vector4d(0.9, 0.2, 0.2, 0.5));
   const double y = 0.2 + 0.1 * std::sin(2 * M_PI * 0.5 * 1.0 + 0.25);
   EXPECT_NEAR(s.obstacles[1].StateAt(1.0).p_BSo.y(), y, 1e-12);
   EXPECT_NEAR((s.obstacles[2].StateAt(0.7).p_BSo - Eigen::Vector3d(0.7, 0.2, 0.3)).norm(), 0.2,
@@ -628,7 +628,7 @@ TEST(ScenarioLoaderTest, SameLeafKeyInTwoSweepsUsesTheFullPath) {
   const std::vector<Scenario> runs = Load(text);
   ASSERT_EQ(runs.size(), 4u);
   EXPECT_EQ(runs[1].run, "obstacles.0.radius_0.1-obstacles.1.radius_0.4");
-  EXPECT_EQ(runs[1].obstacles[1].radius(), 0.4);
+  EXPECT_EQ(runs[1].obstacles[1].radius, 0.4);
 }
 
 TEST(ScenarioLoaderTest, HostileInputOnlyThrowsReflexErrors) {

@@ -12,6 +12,7 @@ endif()
 reflex_add_library(collision
   SOURCES
     collision_world.cc
+    motion_registry.cc
     obstacles.cc
   PUBLIC_DEPS
     Eigen3::Eigen

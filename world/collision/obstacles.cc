@@ -34,6 +34,25 @@ void CheckDirection(const std::string& obstacle, const std::string& field,
   if (value.norm() < 1e-12) Fail(obstacle, field, "must be non-zero");
 }
 
+MotionParam Vec(const char* key, const Eigen::Vector3d& v) {
+  MotionParam p;
+  p.key = key;
+  p.numbers = {v.x(), v.y(), v.z()};
+  return p;
+}
+MotionParam Num(const char* key, double v) {
+  MotionParam p;
+  p.key = key;
+  p.numbers = {v};
+  return p;
+}
+MotionParam Text(const char* key, std::string text) {
+  MotionParam p;
+  p.key = key;
+  p.text = std::move(text);
+  return p;
+}
+
 class StaticMotion final : public MotionLaw {
  public:
   explicit StaticMotion(const Eigen::Vector3d& p) : p_(p) {}
@@ -43,6 +62,7 @@ class StaticMotion final : public MotionLaw {
   std::unique_ptr<MotionLaw> Clone() const override {
     return std::make_unique<StaticMotion>(*this);
   }
+  MotionSpec Describe() const override { return {"static", {Vec("position", p_)}}; }
   void Validate(const std::string& name) const override { CheckFinite(name, "position", p_); }
 
  private:
@@ -57,6 +77,9 @@ class ConstantVelocityMotion final : public MotionLaw {
   MotionBound BoundOver(double, double) const override { return {v_.norm(), 0.0, 0.0, true}; }
   std::unique_ptr<MotionLaw> Clone() const override {
     return std::make_unique<ConstantVelocityMotion>(*this);
+  }
+  MotionSpec Describe() const override {
+    return {"constant_velocity", {Vec("position", p0_), Vec("velocity", v_), Num("t0", t0_)}};
   }
   void Validate(const std::string& name) const override {
     CheckFinite(name, "initial position", p0_);
@@ -73,7 +96,12 @@ class LinearOscillation final : public MotionLaw {
  public:
   LinearOscillation(const Eigen::Vector3d& centre, const Eigen::Vector3d& axis, double amplitude,
                     double frequency, double phase)
-      : centre_(centre), axis_(axis), amplitude_(amplitude), frequency_(frequency), phase_(phase) {
+      : centre_(centre),
+        axis_(axis),
+        given_axis_(axis),
+        amplitude_(amplitude),
+        frequency_(frequency),
+        phase_(phase) {
     if (axis_.norm() > 1e-12) axis_.normalize();
   }
   MotionState Evaluate(double t) const override {
@@ -91,6 +119,11 @@ class LinearOscillation final : public MotionLaw {
   std::unique_ptr<MotionLaw> Clone() const override {
     return std::make_unique<LinearOscillation>(*this);
   }
+  MotionSpec Describe() const override {
+    return {"oscillation",
+            {Vec("centre", centre_), Vec("axis", given_axis_), Num("amplitude", amplitude_),
+             Num("frequency", frequency_), Num("phase", phase_)}};
+  }
   void Validate(const std::string& name) const override {
     CheckFinite(name, "oscillation centre", centre_);
     CheckDirection(name, "oscillation axis", axis_);
@@ -102,6 +135,7 @@ class LinearOscillation final : public MotionLaw {
 
  private:
   Eigen::Vector3d centre_, axis_;
+  Eigen::Vector3d given_axis_;  // As given (Describe()); axis_ is it normalised.
   double amplitude_, frequency_, phase_;
 };
 
@@ -109,7 +143,12 @@ class CircularMotion final : public MotionLaw {
  public:
   CircularMotion(const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, double radius,
                  double frequency, double phase)
-      : centre_(centre), normal_(normal), radius_(radius), frequency_(frequency), phase_(phase) {
+      : centre_(centre),
+        normal_(normal),
+        given_normal_(normal),
+        radius_(radius),
+        frequency_(frequency),
+        phase_(phase) {
     if (normal_.allFinite() && normal_.norm() > 1e-12) {
       normal_.normalize();
       u_ = normal_.unitOrthogonal();
@@ -131,6 +170,11 @@ class CircularMotion final : public MotionLaw {
   std::unique_ptr<MotionLaw> Clone() const override {
     return std::make_unique<CircularMotion>(*this);
   }
+  MotionSpec Describe() const override {
+    return {"circle",
+            {Vec("centre", centre_), Vec("normal", given_normal_), Num("radius", radius_),
+             Num("frequency", frequency_), Num("phase", phase_)}};
+  }
   void Validate(const std::string& name) const override {
     CheckFinite(name, "circle centre", centre_);
     CheckDirection(name, "circle normal", normal_);
@@ -143,6 +187,7 @@ class CircularMotion final : public MotionLaw {
 
  private:
   Eigen::Vector3d centre_, normal_;
+  Eigen::Vector3d given_normal_;  // As given (Describe()); normal_ is it normalised.
   Eigen::Vector3d u_ = Eigen::Vector3d::UnitX(), w_ = Eigen::Vector3d::UnitY();
   double radius_, frequency_, phase_;
 };
@@ -249,6 +294,19 @@ class WaypointMotion final : public MotionLaw {
     return std::make_unique<WaypointMotion>(*this);
   }
 
+  MotionSpec Describe() const override {
+    MotionParam times;
+    times.key = "times";
+    times.numbers = times_;
+    MotionParam positions;
+    positions.key = "positions";
+    positions.points = positions_;
+    return {"waypoints",
+            {Text("interpolation",
+                  interpolation_ == WaypointInterpolation::kCatmullRom ? "catmull_rom" : "linear"),
+             std::move(times), std::move(positions)}};
+  }
+
   void Validate(const std::string& name) const override {
     if (positions_.empty()) Fail(name, "waypoint positions", "must not be empty");
     if (times_.size() != positions_.size()) {
@@ -275,7 +333,13 @@ class WaypointMotion final : public MotionLaw {
 class IntruderMotion final : public MotionLaw {
  public:
   IntruderMotion(const Eigen::Vector3d& p0, std::string target_link, double speed, double t0)
-      : target_link_(std::move(target_link)), speed_(speed), t_k_(t0), p_k_(p0), aim_(p0) {}
+      : target_link_(std::move(target_link)),
+        speed_(speed),
+        p0_(p0),
+        t0_(t0),
+        t_k_(t0),
+        p_k_(p0),
+        aim_(p0) {}
 
   MotionState Evaluate(double t) const override {
     const double remaining = (aim_ - p_k_).norm();
@@ -313,6 +377,12 @@ class IntruderMotion final : public MotionLaw {
     return std::make_unique<IntruderMotion>(*this);
   }
 
+  MotionSpec Describe() const override {
+    return {
+        "intruder",
+        {Vec("position", p0_), Text("target", target_link_), Num("speed", speed_), Num("t0", t0_)}};
+  }
+
   void Validate(const std::string& name) const override {
     CheckFinite(name, "intruder start position", p_k_);
     if (target_link_.empty()) Fail(name, "intruder target link", "must not be empty");
@@ -324,6 +394,8 @@ class IntruderMotion final : public MotionLaw {
  private:
   std::string target_link_;
   double speed_;
+  Eigen::Vector3d p0_;  // The start position and time, as built (Describe()).
+  double t0_;
   double t_k_;           // Time of the last Advance() (or the start time).
   Eigen::Vector3d p_k_;  // Position at t_k_.
   Eigen::Vector3d aim_;  // The target link's position seen at the last Advance().

@@ -20,6 +20,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "world/collision/motion_spec.h"
+
 namespace reflex::world {
 
 /// Position and velocity of an obstacle centre So in B.
@@ -90,6 +92,12 @@ class MotionLaw {
 
   /// An independent copy (with the current state of a stateful law).
   virtual std::unique_ptr<MotionLaw> Clone() const = 0;
+
+  /// The law as plain data: its registered type and every parameter it was built from, in the
+  /// order of its registry entry (world/collision/motion_registry.h). A stateful law gives the
+  /// parameters it was built with, not its current state: BuildMotionLaw(Describe()) is the law
+  /// as it was built.
+  virtual MotionSpec Describe() const = 0;
 
   /// Checks the parameters.
   /// @throws std::exception (reflex::InputError) naming `obstacle_name` and the bad field.
