@@ -201,24 +201,18 @@ Simulator::Simulator(const Scenario& scenario, bool reserve_records) : scenario_
                                   "\"; expected paper or reflex (ik::ControllerOptions::Paper, "
                                   "Reflex)");
   }
-  {
-    // The relaxation's bounds by key (delta_upper alone sets delta_lower = −delta_upper in the
-    // loader, so a bad delta_upper is named as itself); NaN fails both comparisons.
-    const ik::RelaxationOptions& relax = scenario_.controller.relaxation;
-    if (!(relax.delta_upper.array() >= 0.0).all()) {
-      fail("controller.relaxation.delta_upper",
-           "found a negative or NaN bound; expected 6 numbers >= 0");
-    }
-    if (!(relax.delta_lower.array() <= 0.0).all()) {
-      fail("controller.relaxation.delta_lower",
-           "found a positive or NaN bound; expected 6 numbers <= 0");
-    }
-  }
+  // The controller's ranges: ik::ControllerOptions::IsValid(), their one home, reported at the
+  // scenario file's key of the field (controller.period for dt).
   ik::ControllerOptions options = scenario_.controller;
   if (scenario_.m_max > 0.0) options.m_max = scenario_.m_max;
-  std::string error;
-  if (!options.IsValid(n, &error)) {
-    fail("controller", error + "; expected controller options that satisfy this");
+  {
+    std::string error;
+    std::string field;
+    if (!options.IsValid(n, &error, &field)) {
+      const std::string prefix = "controller." + field + ": ";
+      if (error.rfind(prefix, 0) == 0) error.erase(0, prefix.size());
+      fail(field == "dt" ? "controller.period" : "controller." + field, error);
+    }
   }
   controller_ = std::make_unique<ik::IkController>(*chain_, options);
 

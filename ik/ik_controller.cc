@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include <Eigen/Eigenvalues>
 
@@ -35,75 +36,114 @@ const char* ToString(Fallback fallback) {
   return "unknown";
 }
 
-bool ControllerOptions::IsValid(int num_joints, std::string* error) const {
-  auto fail = [error](const std::string& what) {
-    if (error != nullptr) *error = what;
+bool ControllerOptions::IsValid(int num_joints, std::string* error, std::string* field) const {
+  // "controller.FIELD: found VALUE; expected RANGE", and FIELD in *field.
+  auto fail = [error, field](const std::string& key, const std::string& found,
+                             const std::string& expected) {
+    if (error != nullptr)
+      *error = "controller." + key + ": found " + found + "; expected " + expected;
+    if (field != nullptr) *field = key;
     return false;
   };
-  if (!Finite(dt) || !(dt > 0.0)) return fail("controller.dt must be a positive number of seconds");
-  if (!Finite(alpha) || alpha < 0.0) return fail("controller.alpha must be finite and >= 0");
+  auto text = [](double v) {
+    if (std::isnan(v)) return std::string(".nan");
+    if (std::isinf(v)) return std::string(v > 0 ? ".inf" : "-.inf");
+    char buffer[32];
+    std::snprintf(buffer, sizeof(buffer), "%.6g", v);
+    return std::string(buffer);
+  };
+  if (!Finite(dt) || !(dt > 0.0)) return fail("dt", text(dt), "a number > 0 (the period T, s)");
+  if (!Finite(alpha) || alpha < 0.0) return fail("alpha", text(alpha), "a finite number >= 0");
   if (!Finite(epsilon) || epsilon < 0.0 || epsilon > 1.0) {
-    return fail("controller.epsilon must be in [0, 1] (0: first order, 1: second order)");
+    return fail("epsilon", text(epsilon), "a number in [0, 1] (0: first order, 1: second order)");
   }
   if (!Finite(joint_weight) || !(joint_weight > 0.0)) {
-    return fail("controller.joint_weight must be positive");
+    return fail("joint_weight", text(joint_weight), "a number > 0");
   }
-  if (!Finite(position_gain) || position_gain < 0.0 || !Finite(orientation_gain) ||
-      orientation_gain < 0.0 || (position_gain * dt > 1.0) || (orientation_gain * dt > 1.0)) {
-    return fail("controller.position_gain and orientation_gain must be in [0, 1/dt]");
+  for (const auto& [key, gain] : {std::pair<const char*, double>{"position_gain", position_gain},
+                                  {"orientation_gain", orientation_gain}}) {
+    if (!Finite(gain) || gain < 0.0 || gain * dt > 1.0) {
+      return fail(key, text(gain), "a number in [0, 1/dt] = [0, " + text(1.0 / dt) + "]");
+    }
   }
-  if (std::isnan(max_feedback_speed) || std::isnan(max_feedback_rate)) {
-    return fail("controller.max_feedback_speed and max_feedback_rate must not be NaN");
+  for (const auto& [key, limit] :
+       {std::pair<const char*, double>{"max_feedback_speed", max_feedback_speed},
+        {"max_feedback_rate", max_feedback_rate}}) {
+    if (std::isnan(limit) || limit < 0.0) {
+      return fail(key, text(limit), "a number >= 0 (0 or .inf: no limit)");
+    }
   }
   std::string damper_error;
-  if (!joint_damper.IsValid(dt, &damper_error)) return fail("controller." + damper_error);
-  if (!Finite(influence_distance) || !Finite(security_distance) || security_distance < 0.0 ||
-      !(influence_distance > security_distance)) {
-    return fail("controller: need 0 <= security_distance < influence_distance (d_s < d_i)");
+  if (!joint_damper.IsValid(dt, &damper_error)) {
+    return fail("joint_damper", "options that do not satisfy it",
+                damper_error + " (dt = " + text(dt) + " s)");
+  }
+  if (!Finite(security_distance) || security_distance < 0.0) {
+    return fail("security_distance", text(security_distance), "a finite number >= 0");
+  }
+  if (!Finite(influence_distance) || !(influence_distance > security_distance)) {
+    return fail("influence_distance", text(influence_distance),
+                "d_i > d_s (security_distance = " + text(security_distance) + ")");
   }
   if (!Finite(security_margin) || security_margin < 0.0 ||
       !(security_distance + security_margin < influence_distance)) {
-    return fail("controller.security_margin must be >= 0 with d_s + margin < d_i");
+    return fail("security_margin", text(security_margin),
+                "a number >= 0 with d_s + margin < d_i (d_i - d_s = " +
+                    text(influence_distance - security_distance) + ")");
   }
   if (!Finite(collision_gain) || !(collision_gain > 0.0) ||
       collision_gain * dt > influence_distance - security_distance) {
-    return fail("controller.collision_gain must be > 0 with collision_gain * dt <= d_i - d_s");
+    return fail("collision_gain", text(collision_gain),
+                "a number > 0 with collision_gain * dt <= d_i - d_s (dt = " + text(dt) +
+                    " s, d_i - d_s = " + text(influence_distance - security_distance) +
+                    " m): lower the gain or the period, or widen the influence zone");
   }
   if (!Finite(activation_blend) || activation_blend < 0.0 || activation_blend >= 1.0) {
-    return fail("controller.activation_blend must be in [0, 1)");
+    return fail("activation_blend", text(activation_blend), "a number in [0, 1)");
   }
-  if (max_collision_rows < 0 || max_collision_rows > 200) {
-    return fail("controller.max_collision_rows must be in [0, 200]");
+  if (max_collision_rows < 0 || max_collision_rows > kMaxCollisionRows) {
+    return fail("max_collision_rows", std::to_string(max_collision_rows),
+                "an integer in [0, " + std::to_string(kMaxCollisionRows) + "]");
   }
   if (!Finite(manipulability_floor) || manipulability_floor < 0.0) {
-    return fail("controller.manipulability_floor must be >= 0");
+    return fail("manipulability_floor", text(manipulability_floor),
+                "a finite number >= 0 (0: no floor)");
   }
   if (!Finite(floor_gain) || !(floor_gain > 0.0) || floor_gain > 1.0) {
-    return fail("controller.floor_gain must be in (0, 1]");
+    return fail("floor_gain", text(floor_gain), "a number in (0, 1]");
   }
   if (!Finite(hand_speed_cap) || hand_speed_cap < 0.0) {
-    return fail("controller.hand_speed_cap must be >= 0 m/s (0: no cap)");
+    return fail("hand_speed_cap", text(hand_speed_cap), "a number >= 0 m/s (0: no cap)");
   }
   if (relaxation.enabled) {
     std::string e;
-    if (!relaxation.stiffness.IsValid(&e)) return fail("controller." + e);
+    if (!relaxation.stiffness.IsValid(&e)) {
+      return fail("relaxation", "a stiffness profile that does not satisfy it", e);
+    }
   }
-  if (!(relaxation.delta_lower.array() <= 0.0).all() ||
-      !(relaxation.delta_upper.array() >= 0.0).all()) {
-    return fail("controller.relaxation: need delta_lower <= 0 <= delta_upper");
+  // delta_upper first: the scenario loader sets delta_lower = -delta_upper when only delta_upper
+  // is given, so a bad delta_upper is named as itself. NaN fails both comparisons.
+  if (!(relaxation.delta_upper.array() >= 0.0).all()) {
+    return fail("relaxation.delta_upper", "a negative or NaN bound", "6 numbers >= 0");
+  }
+  if (!(relaxation.delta_lower.array() <= 0.0).all()) {
+    return fail("relaxation.delta_lower", "a positive or NaN bound", "6 numbers <= 0");
   }
   if (!Finite(min_hessian_eigenvalue) || !(min_hessian_eigenvalue > 0.0)) {
-    return fail("controller.min_hessian_eigenvalue must be positive");
+    return fail("min_hessian_eigenvalue", text(min_hessian_eigenvalue), "a number > 0");
   }
   if (!Finite(violation_weight) || !(violation_weight > 0.0)) {
-    return fail("controller.violation_weight must be positive");
+    return fail("violation_weight", text(violation_weight), "a number > 0");
   }
   if (!Finite(check_tolerance) || !(check_tolerance > 0.0)) {
-    return fail("controller.check_tolerance must be positive");
+    return fail("check_tolerance", text(check_tolerance), "a number > 0");
   }
-  if (num_joints < 1 || num_joints > kMaxJoints) return fail("controller: bad number of joints");
+  if (num_joints < 1 || num_joints > kMaxJoints) {
+    return fail("joints", std::to_string(num_joints),
+                "a chain of 1 to " + std::to_string(kMaxJoints) + " joints");
+  }
   std::string qp_error;
-  if (!qp.IsValid(&qp_error)) return fail("controller.qp: " + qp_error);
+  if (!qp.IsValid(&qp_error)) return fail("qp", "options that do not satisfy it", qp_error);
   return true;
 }
 

@@ -93,6 +93,9 @@ struct RelaxationOptions {
   Vector6d delta_upper = (Vector6d() << 0.1, 0.1, 0.1, 0.2, 0.2, 0.2).finished();
 };
 
+/// The most collision rows the controller keeps (ControllerOptions::max_collision_rows).
+inline constexpr int kMaxCollisionRows = 200;
+
 struct ControllerOptions {
   double dt = 0.01;      ///< Control period T [s].
   double alpha = 0.0;    ///< α ≥ 0, weight of the manipulability term.
@@ -123,8 +126,9 @@ struct ControllerOptions {
   /// of time constant τ falls behind by about v·τ (0.12 m/s × 5 ms = 0.6 mm for the intruder
   /// scenario). μ = 1 mm covers both, so the arm never comes within d_s. 0: the paper's damper.
   double security_margin = 1e-3;
-  double activation_blend = 0.2;      ///< β ∈ [0, 1) of the smooth activation.
-  int max_collision_rows = 40;        ///< Rows beyond this (nearest first) are dropped.
+  double activation_blend = 0.2;  ///< β ∈ [0, 1) of the smooth activation.
+  int max_collision_rows =
+      40;  ///< Rows beyond this (nearest first) are dropped; ≤ kMaxCollisionRows.
   double manipulability_floor = 0.0;  ///< m_min; 0 disables the floor row.
   double floor_gain = 0.5;            ///< λ ∈ (0, 1] of the floor row.
   /// v_max [m/s]: three rows −v_max ≤ (J_v q̇)_k ≤ v_max on the hand's linear velocity along
@@ -136,8 +140,12 @@ struct ControllerOptions {
   double check_tolerance = 1e-6;         ///< Post-solve check tolerance (absolute).
   QpSolverOptions qp;
 
-  /// Checks every field; on failure names the field and the expected range.
-  bool IsValid(int num_joints, std::string* error) const;
+  /// Checks every field: the one home of the controller's ranges (the scenario loader reports
+  /// these at the key's FILE:LINE:COL through engine::Simulator::Check()). On failure *error is
+  /// "controller.FIELD: found VALUE; expected RANGE" and *field is FIELD, the member's name
+  /// (dotted inside relaxation; "joint_damper", "relaxation" and "qp" for their own checks,
+  /// "joints" for num_joints).
+  bool IsValid(int num_joints, std::string* error, std::string* field = nullptr) const;
 
   /// The `paper` preset: only what Dufour and Suleiman's equations (2)–(10) contain.
   ///  - Collision rows (5–6) as printed: μ = security_margin = 0 (the approach stops at d_s

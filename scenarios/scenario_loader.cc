@@ -59,7 +59,6 @@ struct Context {
   int n = 0;  // joints on the chain
   std::string reference_file;
   Where reference_where;
-  Where controller_where;
   std::string rows_name = "all";
   bool t_final_given = false;
   std::vector<std::string> obstacle_names;
@@ -87,7 +86,7 @@ class Loader : public loader::Reader {
   void ReadFaults(const Map& top, Scenario& s, Context& x);
   void ReadPlant(const Map& top, Scenario& s);
   void ReadOutput(const Map& top, Scenario& s);
-  void CheckWhole(Scenario& s, const Context& x);
+  void CheckWhole(Scenario& s);
 
   RobotData& LoadRobot(const std::string& urdf, const Where& w);
   const ik::ChainDescription& LoadChain(RobotData* robot, const std::string& base,
@@ -166,7 +165,7 @@ Scenario Loader::Build(const YAML::Node& root) {
   Integer(top, "safety_substeps", engine::kMinSafetySubsteps, engine::kMaxSafetySubsteps,
           &s.safety_substeps);
   ReadOutput(top, s);
-  CheckWhole(s, x);
+  CheckWhole(s);
   return s;
 }
 
@@ -290,9 +289,6 @@ void Loader::ReadRobot(const Map& top, Scenario& s, Context& x) {
 void Loader::ReadController(const Map& top, Scenario& s, Context& x) {
   // Controller.
   ik::ControllerOptions& c = s.controller;
-  const Entry* controller_entry = top.Find("controller");
-  x.controller_where =
-      Where{"controller", controller_entry != nullptr ? controller_entry->key_mark : top.mark()};
   const Map ctl = Sub(top, "controller",
                       {"preset",
                        "period",
@@ -327,13 +323,11 @@ void Loader::ReadController(const Map& top, Scenario& s, Context& x) {
   Enum<const loader::PresetEntry*>(ctl, "preset", presets, &preset);
   s.preset = preset->name;
   c = preset->make();
-  Positive(c.dt, Number(ctl, "period", &c.dt));
-  NonNegative(c.alpha, Number(ctl, "alpha", &c.alpha));
-  {
-    const auto w = Number(ctl, "epsilon", &c.epsilon);
-    Check(c.epsilon >= 0.0 && c.epsilon <= 1.0, c.epsilon, w,
-          "a number in [0, 1] (0: first order, 1: second order)");
-  }
+  // The ranges of the options are ik::ControllerOptions::IsValid()'s, checked once through
+  // engine::Simulator::Check() in CheckWhole() and reported at the key read here.
+  Number(ctl, "period", &c.dt);
+  Number(ctl, "alpha", &c.alpha);
+  Number(ctl, "epsilon", &c.epsilon);
   Enum<ik::DerivativeMethod>(ctl, "derivatives",
                              {{"exact", ik::DerivativeMethod::kExact},
                               {"finite_difference", ik::DerivativeMethod::kFiniteDifference}},
@@ -349,49 +343,31 @@ void Loader::ReadController(const Map& top, Scenario& s, Context& x) {
       if (r.second == c.manipulability.rows) x.rows_name = r.first;
     }
   }
-  Positive(c.joint_weight, Number(ctl, "joint_weight", &c.joint_weight));
-  NonNegative(c.position_gain, Number(ctl, "position_gain", &c.position_gain));
-  NonNegative(c.orientation_gain, Number(ctl, "orientation_gain", &c.orientation_gain));
-  const auto influence_where = Number(ctl, "influence_distance", &c.influence_distance);
-  const auto security_where = Number(ctl, "security_distance", &c.security_distance);
-  NonNegative(c.security_distance, security_where);
-  if (!(c.influence_distance > c.security_distance)) {
-    const auto& w = influence_where ? influence_where : security_where;
-    if (w) {
-      Fail(w->mark, w->path,
-           "influence_distance " + Format(c.influence_distance) +
-               " is not greater than security_distance " + Format(c.security_distance) +
-               "; expected d_i > d_s");
-    }
-  }
-  NonNegative(c.security_margin, Number(ctl, "security_margin", &c.security_margin));
-  NonNegative(c.max_feedback_speed, Number(ctl, "max_feedback_speed", &c.max_feedback_speed));
-  NonNegative(c.max_feedback_rate, Number(ctl, "max_feedback_rate", &c.max_feedback_rate));
-  Positive(c.collision_gain, Number(ctl, "collision_gain", &c.collision_gain));
-  {
-    const auto w = Number(ctl, "activation_blend", &c.activation_blend);
-    Check(c.activation_blend >= 0.0 && c.activation_blend < 1.0, c.activation_blend, w,
-          "a number in [0, 1)");
-  }
-  Integer(ctl, "max_collision_rows", 0, 200, &c.max_collision_rows);
-  NonNegative(c.manipulability_floor, Number(ctl, "manipulability_floor", &c.manipulability_floor));
-  {
-    const auto w = Number(ctl, "floor_gain", &c.floor_gain);
-    Check(c.floor_gain > 0.0 && c.floor_gain <= 1.0, c.floor_gain, w, "a number in (0, 1]");
-  }
-  NonNegative(c.hand_speed_cap, Number(ctl, "hand_speed_cap", &c.hand_speed_cap));
-  Positive(c.min_hessian_eigenvalue,
-           Number(ctl, "min_hessian_eigenvalue", &c.min_hessian_eigenvalue));
-  Positive(c.violation_weight, Number(ctl, "violation_weight", &c.violation_weight));
+  Number(ctl, "joint_weight", &c.joint_weight);
+  Number(ctl, "position_gain", &c.position_gain);
+  Number(ctl, "orientation_gain", &c.orientation_gain);
+  Number(ctl, "influence_distance", &c.influence_distance);
+  Number(ctl, "security_distance", &c.security_distance);
+  Number(ctl, "security_margin", &c.security_margin);
+  Number(ctl, "max_feedback_speed", &c.max_feedback_speed);
+  Number(ctl, "max_feedback_rate", &c.max_feedback_rate);
+  Number(ctl, "collision_gain", &c.collision_gain);
+  Number(ctl, "activation_blend", &c.activation_blend);
+  Integer(ctl, "max_collision_rows", 0, ik::kMaxCollisionRows, &c.max_collision_rows);
+  Number(ctl, "manipulability_floor", &c.manipulability_floor);
+  Number(ctl, "floor_gain", &c.floor_gain);
+  Number(ctl, "hand_speed_cap", &c.hand_speed_cap);
+  Number(ctl, "min_hessian_eigenvalue", &c.min_hessian_eigenvalue);
+  Number(ctl, "violation_weight", &c.violation_weight);
   Bool(ctl, "obstacle_avoidance", &s.obstacle_avoidance);
   {
     const Map damper =
         Sub(ctl, "joint_damper", {"influence", "security", "gain", "max_acceleration"});
     ik::JointDamperOptions& d = c.joint_damper;
-    Positive(d.influence, Number(damper, "influence", &d.influence));
-    NonNegative(d.security, Number(damper, "security", &d.security));
-    Positive(d.gain, Number(damper, "gain", &d.gain));
-    Positive(d.max_acceleration, Number(damper, "max_acceleration", &d.max_acceleration, true));
+    Number(damper, "influence", &d.influence);
+    Number(damper, "security", &d.security);
+    Number(damper, "gain", &d.gain);
+    Number(damper, "max_acceleration", &d.max_acceleration, true);
   }
   {
     const Map relax =
@@ -407,17 +383,11 @@ void Loader::ReadController(const Map& top, Scenario& s, Context& x) {
     x.t_final_given = t_final_where.has_value();
     Eigen::VectorXd v;
     bool lower_given = false;
-    if (const auto w = Vector(relax, "delta_lower", 6, &v)) {
+    if (Vector(relax, "delta_lower", 6, &v)) {
       lower_given = true;
-      if (!(v.array() <= 0.0).all()) {
-        Fail(w->mark, w->path, "found a positive bound; expected 6 numbers <= 0");
-      }
       r.delta_lower = v;
     }
-    if (const auto w = Vector(relax, "delta_upper", 6, &v)) {
-      if (!(v.array() >= 0.0).all()) {
-        Fail(w->mark, w->path, "found a negative bound; expected 6 numbers >= 0");
-      }
+    if (Vector(relax, "delta_upper", 6, &v)) {
       r.delta_upper = v;
       // Symmetric bounds by default: delta_upper alone also sets delta_lower = −delta_upper (so a
       // sweep of the bounds is a sweep of one key).
@@ -685,17 +655,7 @@ void Loader::ReadOutput(const Map& top, Scenario& s) {
   }
 }
 
-void Loader::CheckWhole(Scenario& s, const Context& x) {
-  // The controller as a whole.
-  std::string error;
-  if (!s.controller.IsValid(x.n, &error)) {
-    const std::string from = "controller.dt";
-    const auto at = error.find(from);
-    if (at != std::string::npos) error.replace(at, from.size(), "controller.period");
-    Fail(x.controller_where.mark, x.controller_where.path,
-         error + "; expected controller options that satisfy this");
-  }
-
+void Loader::CheckWhole(Scenario& s) {
   // Every limit the Simulator will check (engine/limits.h), by the Simulator's own code: a
   // scenario that loads, runs.
   try {

@@ -550,7 +550,7 @@ TEST(IkControllerOptionsTest, RejectsImpossibleParameters) {
   expect_error(o, "alpha");
   o = {};
   o.security_distance = 0.2;
-  expect_error(o, "d_s < d_i");
+  expect_error(o, "controller.influence_distance: found 0.15; expected d_i > d_s");
   o = {};
   o.collision_gain = 100;
   expect_error(o, "collision_gain");

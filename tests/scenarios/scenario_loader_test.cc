@@ -311,11 +311,21 @@ TEST(ScenarioLoaderTest, MissingRequiredKeys) {
 
 TEST(ScenarioLoaderTest, OutOfRangeValues) {
   ExpectError(kHeader + "controller: {period: 0}\n", "period", "controller.period",
-              "expected a number > 0");
+              "found 0; expected a finite period > 0 s");
   ExpectError(kHeader + "controller: {alpha: -1}\n", "alpha", "controller.alpha", "found -1");
   ExpectError(kHeader + "controller: {epsilon: 2}\n", "epsilon", "controller.epsilon", "[0, 1]");
   ExpectError(kHeader + "controller:\n  influence_distance: 0.03\n  security_distance: 0.05\n",
-              "influence_distance", "controller.influence_distance", "d_i > d_s");
+              "influence_distance", "controller.influence_distance",
+              "found 0.03; expected d_i > d_s (security_distance = 0.05)");
+  // Every range of ik::ControllerOptions::IsValid() is reported at its key, with what was found.
+  ExpectError(kHeader + "controller: {joint_weight: 0}\n", "joint_weight",
+              "controller.joint_weight", "found 0; expected a number > 0");
+  ExpectError(kHeader + "controller:\n  floor_gain: 1.5\n", "floor_gain", "controller.floor_gain",
+              "found 1.5; expected a number in (0, 1]");
+  ExpectError(kHeader + "controller:\n  relaxation: {delta_lower: [0, 0, 0, 0, 0, 0.1]}\n",
+              "delta_lower", "controller.relaxation.delta_lower", "expected 6 numbers <= 0");
+  ExpectError(kHeader + "controller:\n  joint_damper: {gain: -1}\n", "gain",
+              "controller.joint_damper", "gain must be positive");
   ExpectError("duration: -2\n" + kHeader.substr(0, kHeader.find("duration")), "duration",
               "duration", "expected a number > 0");
   ExpectError(kHeader + "safety_substeps: 5\n", "safety_substeps", "safety_substeps", "[10, 1000]");
@@ -430,15 +440,15 @@ TEST(ScenarioLoaderTest, UrdfModelErrorKeepsItsMessageBehindTheScenarioPosition)
   }
 }
 
-TEST(ScenarioLoaderTest, ControllerIsValidIsReportedAtTheControllerKey) {
-  // Each value is in range on its own, but ξ·T > d_i − d_s.
+TEST(ScenarioLoaderTest, ControllerIsValidIsReportedAtTheKeyOfTheField) {
+  // Each value is in range on its own, but ξ·T > d_i − d_s: reported at collision_gain.
   const std::string text = kHeader +
                            "controller:\n  period: 0.1\n  collision_gain: 2\n"
                            "  position_gain: 5\n  orientation_gain: 5\n";
-  ExpectError(text, "controller:", "controller", "collision_gain * dt");
-  // The stiffness profile of an enabled relaxation needs 2·T_ρ ≤ T_f.
-  ExpectError(kHeader + "controller:\n  relaxation: {enabled: true, t_rho: 3}\n",
-              "controller:", "controller", "t_rho");
+  ExpectError(text, "collision_gain", "controller.collision_gain", "collision_gain * dt");
+  // The stiffness profile of an enabled relaxation needs 2·T_ρ ≤ T_f: reported at relaxation.
+  ExpectError(kHeader + "controller:\n  relaxation: {enabled: true, t_rho: 3}\n", "relaxation",
+              "controller.relaxation", "t_rho");
 }
 
 TEST(ScenarioLoaderTest, ObstacleValidationIsReportedAtTheObstacle) {
@@ -608,8 +618,9 @@ TEST(ScenarioLoaderTest, SweepErrors) {
   ExpectError(kHeader + "controller:\n  alpha: [0, 1, 0]\n", "alpha", "controller.alpha[2]",
               "repeats value 1");
   ExpectError(kHeader + "controller:\n  alpha: []\n", "alpha", "controller.alpha", "empty list");
-  ExpectError(kHeader + "controller:\n  alpha: [0, -1]\n", "alpha", "controller.alpha[1]",
-              "found -1");
+  // A swept value out of range: at the value, naming the run.
+  ExpectError(kHeader + "controller:\n  alpha: [0, -1]\n", "alpha", "controller.alpha",
+              "found -1; expected a finite number >= 0 [run alpha_m1]");
   ExpectError(kHeader + "name: [a, b]\n", "name", "name", "cannot be swept");
   ExpectError(kHeader +
                   "controller:\n  alpha: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]\n"
