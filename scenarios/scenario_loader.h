@@ -23,10 +23,10 @@
 /// them), unknown joints and links, a manipulability reference for another chain, and the first
 /// message of ik::ControllerOptions::IsValid(), the one home of the controller's ranges (through
 /// engine::Simulator::Check(), at the key of the field it names: controller.alpha,
-/// controller.relaxation, ...), and of the obstacles' own validation (at the obstacle). The loader never lets another exception type escape: yaml-cpp's
-/// and the standard library's are converted. Hostile input is bounded: at most 4 MiB of text,
-/// 100 nested brackets, block content within 400 columns, 10000 items per list, 1e6 values read
-/// over all runs (aliases cannot multiply work).
+/// controller.relaxation, ...), and of the obstacles' own validation (at the obstacle). The loader
+/// never lets another exception type escape: yaml-cpp's and the standard library's are converted.
+/// Hostile input is bounded: at most 4 MiB of text, 100 nested brackets, block content within 400
+/// columns, 10000 items per list, 1e6 values read over all runs (aliases cannot multiply work).
 ///
 /// Limits of the Simulator. Every run is also checked by engine::Simulator::Check(), the very
 /// checks of the Simulator's constructor (engine/limits.h: duration of at least one tick and at
