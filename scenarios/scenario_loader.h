@@ -21,11 +21,12 @@
 /// .inf, overflowing literals; only controller.joint_damper.max_acceleration accepts .inf),
 /// missing files, initial joint angles outside the URDF limits (and initial velocities beyond
 /// them), unknown joints and links, a manipulability reference for another chain, and the first
-/// message of ik::ControllerOptions::IsValid() (at the `controller` key) and of the obstacles' own
-/// validation (at the obstacle). The loader never lets another exception type escape: yaml-cpp's
-/// and the standard library's are converted. Hostile input is bounded: at most 4 MiB of text,
-/// 100 nested brackets, block content within 400 columns, 10000 items per list, 1e6 values read
-/// over all runs (aliases cannot multiply work).
+/// message of ik::ControllerOptions::IsValid(), the one home of the controller's ranges (through
+/// engine::Simulator::Check(), at the key of the field it names: controller.alpha,
+/// controller.relaxation, ...), and of the obstacles' own validation (at the obstacle). The loader
+/// never lets another exception type escape: yaml-cpp's and the standard library's are converted.
+/// Hostile input is bounded: at most 4 MiB of text, 100 nested brackets, block content within 400
+/// columns, 10000 items per list, 1e6 values read over all runs (aliases cannot multiply work).
 ///
 /// Limits of the Simulator. Every run is also checked by engine::Simulator::Check(), the very
 /// checks of the Simulator's constructor (engine/limits.h: duration of at least one tick and at
@@ -94,11 +95,14 @@ std::vector<engine::Scenario> LoadScenarioFromString(const std::string& text,
 
 /// One resolved run as a scenario file (`reflex run --dump-config`): every key the loader reads,
 /// defaults filled in (controller.preset and every controller option, relaxation.t_final, the
-/// plant's and the output's options), file paths absolute, `run: NAME` for the run's name. Loading
-/// the text gives the same run (tests/scenarios/dump_config_test.cc) and dumping that again gives
+/// plant's and the output's options), `run: NAME` for the run's name, and file paths relative to
+/// `folder`, the folder the text is written to (as the loader resolves them: a dump moved with its
+/// assets still loads, and no absolute path of the machine is written). Loading the text from
+/// `folder` gives the same run (tests/scenarios/dump_config_test.cc) and dumping that again gives
 /// the same bytes.
-/// @throws std::exception (reflex::InputError) for a run built by code rather than read from a
-/// file (an obstacle's motion law without a registered type, no manipulability reference file).
-std::string DumpScenario(const engine::Scenario& scenario);
+/// Obstacles built in code dump too (their laws describe themselves: world::MotionLaw::Describe()).
+/// @throws std::exception (reflex::InputError) for a run without a manipulability reference file
+/// (m_max set by code).
+std::string DumpScenario(const engine::Scenario& scenario, const std::string& folder);
 
 }  // namespace reflex::scenario

@@ -103,11 +103,11 @@ TEST(ScenarioLoaderTest, CompleteFileParsesIntoTheStruct) {
   EXPECT_EQ(s.duration, 7.0);
 
   ASSERT_EQ(s.obstacles.size(), 6u);
-  EXPECT_EQ(s.obstacles[0].name(), "ball");
-  EXPECT_EQ(s.obstacles[0].radius(), 0.08);
-  EXPECT_EQ(s.obstacles[0].rgba(), Eigen::Vector4d(0.1, 0.2, 0.3, 1.0));
+  EXPECT_EQ(s.obstacles[0].name, "ball");
+  EXPECT_EQ(s.obstacles[0].radius, 0.08);
+  EXPECT_EQ(s.obstacles[0].rgba, Eigen::Vector4d(0.1, 0.2, 0.3, 1.0));
   EXPECT_EQ(s.obstacles[0].StateAt(3.0).p_BSo, Eigen::Vector3d(0.8, 0.3, 0.3));
-  EXPECT_EQ(s.obstacles[1].rgba(), Eigen::Vector4d(0.9, 0.2, 0.2, 0.5));
+  EXPECT_EQ(s.obstacles[1].rgba, Eigen::Vector4d(0.9, 0.2, 0.2, 0.5));
   const double y = 0.2 + 0.1 * std::sin(2 * M_PI * 0.5 * 1.0 + 0.25);
   EXPECT_NEAR(s.obstacles[1].StateAt(1.0).p_BSo.y(), y, 1e-12);
   EXPECT_NEAR((s.obstacles[2].StateAt(0.7).p_BSo - Eigen::Vector3d(0.7, 0.2, 0.3)).norm(), 0.2,
@@ -311,11 +311,21 @@ TEST(ScenarioLoaderTest, MissingRequiredKeys) {
 
 TEST(ScenarioLoaderTest, OutOfRangeValues) {
   ExpectError(kHeader + "controller: {period: 0}\n", "period", "controller.period",
-              "expected a number > 0");
+              "found 0; expected a finite period > 0 s");
   ExpectError(kHeader + "controller: {alpha: -1}\n", "alpha", "controller.alpha", "found -1");
   ExpectError(kHeader + "controller: {epsilon: 2}\n", "epsilon", "controller.epsilon", "[0, 1]");
   ExpectError(kHeader + "controller:\n  influence_distance: 0.03\n  security_distance: 0.05\n",
-              "influence_distance", "controller.influence_distance", "d_i > d_s");
+              "influence_distance", "controller.influence_distance",
+              "found 0.03; expected d_i > d_s (security_distance = 0.05)");
+  // Every range of ik::ControllerOptions::IsValid() is reported at its key, with what was found.
+  ExpectError(kHeader + "controller: {joint_weight: 0}\n", "joint_weight",
+              "controller.joint_weight", "found 0; expected a number > 0");
+  ExpectError(kHeader + "controller:\n  floor_gain: 1.5\n", "floor_gain", "controller.floor_gain",
+              "found 1.5; expected a number in (0, 1]");
+  ExpectError(kHeader + "controller:\n  relaxation: {delta_lower: [0, 0, 0, 0, 0, 0.1]}\n",
+              "delta_lower", "controller.relaxation.delta_lower", "expected 6 numbers <= 0");
+  ExpectError(kHeader + "controller:\n  joint_damper: {gain: -1}\n", "gain",
+              "controller.joint_damper", "gain must be positive");
   ExpectError("duration: -2\n" + kHeader.substr(0, kHeader.find("duration")), "duration",
               "duration", "expected a number > 0");
   ExpectError(kHeader + "safety_substeps: 5\n", "safety_substeps", "safety_substeps", "[10, 1000]");
@@ -430,15 +440,15 @@ TEST(ScenarioLoaderTest, UrdfModelErrorKeepsItsMessageBehindTheScenarioPosition)
   }
 }
 
-TEST(ScenarioLoaderTest, ControllerIsValidIsReportedAtTheControllerKey) {
-  // Each value is in range on its own, but ξ·T > d_i − d_s.
+TEST(ScenarioLoaderTest, ControllerIsValidIsReportedAtTheKeyOfTheField) {
+  // Each value is in range on its own, but ξ·T > d_i − d_s: reported at collision_gain.
   const std::string text = kHeader +
                            "controller:\n  period: 0.1\n  collision_gain: 2\n"
                            "  position_gain: 5\n  orientation_gain: 5\n";
-  ExpectError(text, "controller:", "controller", "collision_gain * dt");
-  // The stiffness profile of an enabled relaxation needs 2·T_ρ ≤ T_f.
-  ExpectError(kHeader + "controller:\n  relaxation: {enabled: true, t_rho: 3}\n",
-              "controller:", "controller", "t_rho");
+  ExpectError(text, "collision_gain", "controller.collision_gain", "collision_gain * dt");
+  // The stiffness profile of an enabled relaxation needs 2·T_ρ ≤ T_f: reported at relaxation.
+  ExpectError(kHeader + "controller:\n  relaxation: {enabled: true, t_rho: 3}\n", "relaxation",
+              "controller.relaxation", "t_rho");
 }
 
 TEST(ScenarioLoaderTest, ObstacleValidationIsReportedAtTheObstacle) {
@@ -608,8 +618,9 @@ TEST(ScenarioLoaderTest, SweepErrors) {
   ExpectError(kHeader + "controller:\n  alpha: [0, 1, 0]\n", "alpha", "controller.alpha[2]",
               "repeats value 1");
   ExpectError(kHeader + "controller:\n  alpha: []\n", "alpha", "controller.alpha", "empty list");
-  ExpectError(kHeader + "controller:\n  alpha: [0, -1]\n", "alpha", "controller.alpha[1]",
-              "found -1");
+  // A swept value out of range: at the value, naming the run.
+  ExpectError(kHeader + "controller:\n  alpha: [0, -1]\n", "alpha", "controller.alpha",
+              "found -1; expected a finite number >= 0 [run alpha_m1]");
   ExpectError(kHeader + "name: [a, b]\n", "name", "name", "cannot be swept");
   ExpectError(kHeader +
                   "controller:\n  alpha: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]\n"
@@ -628,7 +639,7 @@ TEST(ScenarioLoaderTest, SameLeafKeyInTwoSweepsUsesTheFullPath) {
   const std::vector<Scenario> runs = Load(text);
   ASSERT_EQ(runs.size(), 4u);
   EXPECT_EQ(runs[1].run, "obstacles.0.radius_0.1-obstacles.1.radius_0.4");
-  EXPECT_EQ(runs[1].obstacles[1].radius(), 0.4);
+  EXPECT_EQ(runs[1].obstacles[1].radius, 0.4);
 }
 
 TEST(ScenarioLoaderTest, HostileInputOnlyThrowsReflexErrors) {
