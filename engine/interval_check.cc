@@ -21,8 +21,9 @@ double QuadraticHorizon(double m, double s, double Y) {
 
 }  // namespace
 
-IntervalCheck::IntervalCheck(const ik::KinematicChain& chain, world::CollisionWorld* world,
-                             double security_distance, int safety_substeps)
+IntervalCheck::IntervalCheck(const ik::KinematicChain& chain,
+                             world::collision::CollisionWorld* world, double security_distance,
+                             int safety_substeps)
     : chain_(chain),
       world_(world),
       d_s_(security_distance),
@@ -31,27 +32,27 @@ IntervalCheck::IntervalCheck(const ik::KinematicChain& chain, world::CollisionWo
       data_(chain.MakeData()) {
   // |o_{k+1} − o_k| is configuration independent: measured at q = 0.
   ik::KinematicsData zero = chain.MakeData();
-  chain.ForwardKinematics(JointVector::Zero(n_), &zero);
+  chain.ForwardKinematics(ik::JointVector::Zero(n_), &zero);
   const int links = world->num_arm_links();
   link_frame_.resize(static_cast<std::size_t>(links));
-  reach_.assign(static_cast<std::size_t>(links), JointVector::Zero(n_));
+  reach_.assign(static_cast<std::size_t>(links), ik::JointVector::Zero(n_));
   for (int l = 0; l < links; ++l) {
     const int f = world->arm_link_frame(l);
     link_frame_[static_cast<std::size_t>(l)] = f;
     double r = world->arm_link_extent(l) * (1.0 + 1e-12) + 1e-12;
-    JointVector& R = reach_[static_cast<std::size_t>(l)];
+    ik::JointVector& R = reach_[static_cast<std::size_t>(l)];
     for (int j = f; j >= 0; --j) {
       if (j < f) r += (zero.origin_B.col(j + 1) - zero.origin_B.col(j)).norm() * (1.0 + 1e-12);
       R[j] = r;
     }
   }
   for (Segment& s : segments_) {
-    s.v = JointVector::Zero(n_);
-    s.a = JointVector::Zero(n_);
+    s.v = ik::JointVector::Zero(n_);
+    s.a = ik::JointVector::Zero(n_);
   }
-  tick_v_ = tick_a_ = q_ = qdot_ = JointVector::Zero(n_);
-  for (JointVector& q : nodes_q_) q = JointVector::Zero(n_);
-  for (JointVector& v : nodes_v_) v = JointVector::Zero(n_);
+  tick_v_ = tick_a_ = q_ = qdot_ = ik::JointVector::Zero(n_);
+  for (ik::JointVector& q : nodes_q_) q = ik::JointVector::Zero(n_);
+  for (ik::JointVector& v : nodes_v_) v = ik::JointVector::Zero(n_);
   primitives_.resize(static_cast<std::size_t>(std::max(1, world->max_primitive_pairs())));
   listed_.assign(static_cast<std::size_t>(links) *
                      static_cast<std::size_t>(world->num_obstacles() + world->num_body_links()),
@@ -62,7 +63,7 @@ IntervalCheck::IntervalCheck(const ik::KinematicChain& chain, world::CollisionWo
   }
 }
 
-void IntervalCheck::ReadPlant(const Plant& plant) {
+void IntervalCheck::ReadPlant(const plant::Plant& plant) {
   const int N = plant.num_step_samples();
   num_segments_ = N;
   const double h = dt_ / N;
@@ -76,10 +77,10 @@ void IntervalCheck::ReadPlant(const Plant& plant) {
     // Hermite segment on u ∈ [0, 1]: dq/du = p(u) = m0 + b u + c u², d²q/du² = b + 2 c u. p is
     // its chord m0 + (b + c) u minus c u (1 − u), so |p| ≤ max(|p(0)|, |p(1)|) + |c| / 4
     // (exact when c = 0, as on the kinematic plant); |d²q/du²| is largest at an end.
-    const JointVector& q0 = nodes_q_[u];
-    const JointVector& q1 = nodes_q_[u + 1];
-    const JointVector& v0 = nodes_v_[u];
-    const JointVector& v1 = nodes_v_[u + 1];
+    const ik::JointVector& q0 = nodes_q_[u];
+    const ik::JointVector& q1 = nodes_q_[u + 1];
+    const ik::JointVector& v0 = nodes_v_[u];
+    const ik::JointVector& v1 = nodes_v_[u + 1];
     Segment& seg = segments_[u];
     for (int j = 0; j < n_; ++j) {
       const double D = q1[j] - q0[j], m0 = h * v0[j], m1 = h * v1[j];
@@ -95,7 +96,7 @@ void IntervalCheck::ReadPlant(const Plant& plant) {
   }
 }
 
-const JointVector* IntervalCheck::Node(const Plant& plant, double s) const {
+const ik::JointVector* IntervalCheck::Node(const plant::Plant& plant, double s) const {
   // s = j / S is node k = j N / S when that is an integer (the same double: both are the
   // correctly rounded value of the same fraction), so the plant's interpolant gave it already.
   const int N = num_segments_;
@@ -108,7 +109,8 @@ const JointVector* IntervalCheck::Node(const Plant& plant, double s) const {
   return &nodes_q_[static_cast<std::size_t>(k)];
 }
 
-void IntervalCheck::JointBounds(double s0, double s1, JointVector* v, JointVector* a) const {
+void IntervalCheck::JointBounds(double s0, double s1, ik::JointVector* v,
+                                ik::JointVector* a) const {
   if (s0 > s1) std::swap(s0, s1);
   if (s0 <= 0.0 && s1 >= 1.0) {
     *v = tick_v_;
@@ -127,16 +129,16 @@ void IntervalCheck::JointBounds(double s0, double s1, JointVector* v, JointVecto
   }
 }
 
-double IntervalCheck::FirstOrderSpeed(int link, const JointVector& v) const {
+double IntervalCheck::FirstOrderSpeed(int link, const ik::JointVector& v) const {
   const int f = link_frame_[static_cast<std::size_t>(link)];
-  const JointVector& R = reach_[static_cast<std::size_t>(link)];
+  const ik::JointVector& R = reach_[static_cast<std::size_t>(link)];
   double u = 0.0;
   for (int j = 0; j <= f; ++j) u += v[j] * R[j];
   return u;
 }
 
-bool IntervalCheck::Evaluate(const Plant& plant, const world::ProximityPair& pair, double s,
-                             Point* point) {
+bool IntervalCheck::Evaluate(const plant::Plant& plant, const world::collision::ProximityPair& pair,
+                             double s, Point* point) {
   ++stats_.evaluations;
   const double t = t0_ + s * dt_;
   if (s != cached_s_) {
@@ -145,7 +147,8 @@ bool IntervalCheck::Evaluate(const Plant& plant, const world::ProximityPair& pai
     cached_s_ = s;
   }
   world_->SetLinkQueryPose(pair.link, data_);
-  if (pair.kind == world::ProximityPair::kObstacle) world_->SetObstacleQueryTime(pair.other, t);
+  if (pair.kind == world::collision::ProximityPair::kObstacle)
+    world_->SetObstacleQueryTime(pair.other, t);
   const int capacity = static_cast<int>(primitives_.size());
   const int count = world_->PrimitiveDistances(pair, primitives_.data(), capacity);
   point->s = s;
@@ -163,17 +166,17 @@ bool IntervalCheck::Evaluate(const Plant& plant, const world::ProximityPair& pai
     return v;
   };
   Eigen::Vector3d w = Eigen::Vector3d::Zero();
-  if (pair.kind == world::ProximityPair::kObstacle) {
-    const world::MotionState& o = world_->obstacle_state(pair.other);
+  if (pair.kind == world::collision::ProximityPair::kObstacle) {
+    const world::collision::MotionState& o = world_->obstacle_state(pair.other);
     w = o.v_BSo - link_velocity(o.p_BSo);
   }
   for (int i = 0; i < point->count; ++i) {
-    const world::PrimitiveDistance& p = primitives_[static_cast<std::size_t>(i)];
+    const world::collision::PrimitiveDistance& p = primitives_[static_cast<std::size_t>(i)];
     const std::size_t u = static_cast<std::size_t>(i);
     if (!std::isfinite(p.distance)) point->ok = false;
     point->distance = std::min(point->distance, p.distance);
     point->d[u] = p.distance;
-    if (pair.kind == world::ProximityPair::kObstacle) {
+    if (pair.kind == world::collision::ProximityPair::kObstacle) {
       point->slope[u] = -p.n_B.dot(w);  // ḋ_i exactly (the header's bound 2).
     } else {
       point->slope[u] = p.n_B.dot(link_velocity(p.p_BC)) - p.radius * p.n_B.cross(omega).norm();
@@ -183,16 +186,16 @@ bool IntervalCheck::Evaluate(const Plant& plant, const world::ProximityPair& pai
   return true;
 }
 
-void IntervalCheck::Bounds(const world::ProximityPair& pair, const Point& p, double s_other,
-                           double* L, double* Y, double* J) const {
-  JointVector V, A;
+void IntervalCheck::Bounds(const world::collision::ProximityPair& pair, const Point& p,
+                           double s_other, double* L, double* Y, double* J) const {
+  ik::JointVector V, A;
   JointBounds(p.s, s_other, &V, &A);
   const double span = std::abs(s_other - p.s) * dt_;
   const double ta = t0_ + std::min(p.s, s_other) * dt_, tb = t0_ + std::max(p.s, s_other) * dt_;
-  const bool obstacle = pair.kind == world::ProximityPair::kObstacle;
+  const bool obstacle = pair.kind == world::collision::ProximityPair::kObstacle;
   double vo = 0.0, ao = 0.0, jo = 0.0, radius = 0.0;
   if (obstacle) {
-    const world::MotionBound b = world_->obstacle(pair.other).motion().BoundOver(ta, tb);
+    const world::collision::MotionBound b = world_->obstacle(pair.other).motion().BoundOver(ta, tb);
     if (!b.finite()) {
       *L = *Y = *J = kInf;
       return;
@@ -204,7 +207,7 @@ void IntervalCheck::Bounds(const world::ProximityPair& pair, const Point& p, dou
   }
   *L = FirstOrderSpeed(pair.link, V) + vo;
   const int f = link_frame_[static_cast<std::size_t>(pair.link)];
-  const JointVector& R = reach_[static_cast<std::size_t>(pair.link)];
+  const ik::JointVector& R = reach_[static_cast<std::size_t>(pair.link)];
   // ρ_j = R_ℓj + d_max + r for the link point at the sphere's centre; R_ℓj for self pairs.
   const double extra = obstacle ? std::max(0.0, p.distance) + *L * span + radius : 0.0;
   std::array<double, ik::kMaxJoints> tail{};  // Σ_{k=j}^{f} V_k ρ_k
@@ -224,7 +227,7 @@ void IntervalCheck::Bounds(const world::ProximityPair& pair, const Point& p, dou
   *J = jo;
 }
 
-double IntervalCheck::Horizon(const world::ProximityPair& pair, const Point& p,
+double IntervalCheck::Horizon(const world::collision::ProximityPair& pair, const Point& p,
                               double s_other) const {
   const double margin = p.distance - d_s_ - kEpsilon;
   if (!(margin >= 0.0)) return 0.0;
@@ -243,7 +246,7 @@ double IntervalCheck::Horizon(const world::ProximityPair& pair, const Point& p,
   return std::max(h1, h2) / dt_;
 }
 
-double IntervalCheck::LowerBound(const world::ProximityPair& pair, const Point& p,
+double IntervalCheck::LowerBound(const world::collision::ProximityPair& pair, const Point& p,
                                  double s_other) const {
   double L, Y, J;
   Bounds(pair, p, s_other, &L, &Y, &J);
@@ -260,7 +263,8 @@ double IntervalCheck::LowerBound(const world::ProximityPair& pair, const Point& 
   return std::max(lb1, lb2);
 }
 
-void IntervalCheck::SamplePair(const Plant& plant, const world::ProximityPair& pair, double from_s,
+void IntervalCheck::SamplePair(const plant::Plant& plant,
+                               const world::collision::ProximityPair& pair, double from_s,
                                Observer* observer) {
   Point& p = points_[0];
   for (int j = 0; j <= substeps_; ++j) {
@@ -271,8 +275,8 @@ void IntervalCheck::SamplePair(const Plant& plant, const world::ProximityPair& p
   }
 }
 
-void IntervalCheck::CheckPair(const Plant& plant, const world::ProximityPair& pair,
-                              Observer* observer) {
+void IntervalCheck::CheckPair(const plant::Plant& plant,
+                              const world::collision::ProximityPair& pair, Observer* observer) {
   Point* P = &points_[0];
   Point* Q = &points_[1];
   if (!Evaluate(plant, pair, 0.0, P)) return;
@@ -330,14 +334,15 @@ void IntervalCheck::CheckPair(const Plant& plant, const world::ProximityPair& pa
   }
 }
 
-bool IntervalCheck::Run(const Plant& plant, double t0, double dt, const JointVector& q_t0,
-                        const std::vector<world::ProximityPair>& pairs, bool self_pairs,
+bool IntervalCheck::Run(const plant::Plant& plant, double t0, double dt,
+                        const ik::JointVector& q_t0,
+                        const std::vector<world::collision::ProximityPair>& pairs, bool self_pairs,
                         Observer* observer) {
   stats_ = Stats();
   t0_ = t0;
   dt_ = dt;
   cached_s_ = -1.0;
-  JointVector q0 = JointVector::Zero(n_);
+  ik::JointVector q0 = ik::JointVector::Zero(n_);
   if (!plant.SampleWithinLastStep(0.0, &q0)) return false;
   // The proximity list's distances are those at s = 0 when the plant started from q_t0.
   const bool start_measured = q0 == q_t0;
@@ -352,16 +357,18 @@ bool IntervalCheck::Run(const Plant& plant, double t0, double dt, const JointVec
       static_cast<std::size_t>(links) * static_cast<std::size_t>(num_obstacles + bodies)) {
     return false;  // The world grew after construction (not done by the Simulator).
   }
-  auto listed = [&](const world::ProximityPair& p) -> char& {
-    const int other = p.kind == world::ProximityPair::kObstacle ? p.other : num_obstacles + p.other;
+  auto listed = [&](const world::collision::ProximityPair& p) -> char& {
+    const int other =
+        p.kind == world::collision::ProximityPair::kObstacle ? p.other : num_obstacles + p.other;
     return listed_[static_cast<std::size_t>(other) * static_cast<std::size_t>(links) +
                    static_cast<std::size_t>(p.link)];
   };
-  auto check = [&](const world::ProximityPair& pair, double start_distance) {
+  auto check = [&](const world::collision::ProximityPair& pair, double start_distance) {
     ++stats_.pairs;
     double speed = FirstOrderSpeed(pair.link, tick_v_);
-    if (pair.kind == world::ProximityPair::kObstacle) {
-      const world::MotionBound b = world_->obstacle(pair.other).motion().BoundOver(t0, t1);
+    if (pair.kind == world::collision::ProximityPair::kObstacle) {
+      const world::collision::MotionBound b =
+          world_->obstacle(pair.other).motion().BoundOver(t0, t1);
       if (!b.finite()) {
         ++stats_.sampled_pairs;
         SamplePair(plant, pair, -1.0, observer);
@@ -378,7 +385,7 @@ bool IntervalCheck::Run(const Plant& plant, double t0, double dt, const JointVec
     }
     CheckPair(plant, pair, observer);
   };
-  for (const world::ProximityPair& pair : pairs) {
+  for (const world::collision::ProximityPair& pair : pairs) {
     listed(pair) = 1;
     check(pair, start_measured ? pair.distance : -kInf);
   }
@@ -389,7 +396,7 @@ bool IntervalCheck::Run(const Plant& plant, double t0, double dt, const JointVec
   // checked from its own evaluation at s = 0.
   const double start = start_measured ? d_i : -kInf;
   // The pair (kind, link l, other) not in the proximity list, at the influence distance.
-  auto set_extra = [&](world::ProximityPair::Kind kind, int l, int other,
+  auto set_extra = [&](world::collision::ProximityPair::Kind kind, int l, int other,
                        std::string_view other_name) {
     extra_pair_.kind = kind;
     extra_pair_.link = l;
@@ -405,10 +412,10 @@ bool IntervalCheck::Run(const Plant& plant, double t0, double dt, const JointVec
       // Without the proximity list, the distance to the arm's reach sphere bounds the start.
       const double start_o = start_measured ? start : world_->reach_gap(o);
       if (start_o - (u_max + world_->obstacle_speed_bound(o)) * dt >= d_s_ + kEpsilon) continue;
-      const world::MotionBound b = world_->obstacle(o).motion().BoundOver(t0, t1);
+      const world::collision::MotionBound b = world_->obstacle(o).motion().BoundOver(t0, t1);
       if (b.finite() && start_o - (u_max + b.speed) * dt >= d_s_ + kEpsilon) continue;
       for (int l = 0; l < links; ++l) {
-        set_extra(world::ProximityPair::kObstacle, l, o, world_->obstacle(o).name());
+        set_extra(world::collision::ProximityPair::kObstacle, l, o, world_->obstacle(o).name());
         if (listed(extra_pair_)) continue;
         check(extra_pair_, start_measured ? start : -kInf);
       }
@@ -418,13 +425,13 @@ bool IntervalCheck::Run(const Plant& plant, double t0, double dt, const JointVec
     for (int l = 0; l < links; ++l) {
       for (int b = 0; b < bodies; ++b) {
         if (!world_->self_pair_checked(l, b)) continue;
-        set_extra(world::ProximityPair::kSelf, l, b, world_->body_link_name(b));
+        set_extra(world::collision::ProximityPair::kSelf, l, b, world_->body_link_name(b));
         if (listed(extra_pair_)) continue;
         check(extra_pair_, start);
       }
     }
   }
-  for (const world::ProximityPair& pair : pairs) listed(pair) = 0;
+  for (const world::collision::ProximityPair& pair : pairs) listed(pair) = 0;
   return true;
 }
 

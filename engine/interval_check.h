@@ -94,7 +94,7 @@ class IntervalCheck {
   class Observer {
    public:
     virtual ~Observer() = default;
-    virtual void Evaluated(const world::ProximityPair& pair, double t, double distance,
+    virtual void Evaluated(const world::collision::ProximityPair& pair, double t, double distance,
                            bool bound_only) = 0;
   };
 
@@ -111,7 +111,7 @@ class IntervalCheck {
   static constexpr double kMinStep = 1e-6;  ///< Smallest step, as a fraction of the tick.
   static constexpr int kMaxSteps = 512;     ///< Steps per pair before it is sampled instead.
 
-  IntervalCheck(const ik::KinematicChain& chain, world::CollisionWorld* world,
+  IntervalCheck(const ik::KinematicChain& chain, world::collision::CollisionWorld* world,
                 double security_distance, int safety_substeps);
 
   /// Checks [t0, t0 + dt] after plant.Step(…, dt): every pair of `pairs` (the proximity list at
@@ -119,17 +119,18 @@ class IntervalCheck {
   /// self-collision on) not proven by its distance ≥ d_i at t0. Leaves the world's arm and the
   /// checked obstacles at query poses (as SetQueryPose() does).
   /// @returns false if the plant has no last step.
-  bool Run(const Plant& plant, double t0, double dt, const JointVector& q_t0,
-           const std::vector<world::ProximityPair>& pairs, bool self_pairs, Observer* observer);
+  bool Run(const plant::Plant& plant, double t0, double dt, const ik::JointVector& q_t0,
+           const std::vector<world::collision::ProximityPair>& pairs, bool self_pairs,
+           Observer* observer);
 
   const Stats& stats() const { return stats_; }
 
   /// After Run(): the plant's q at fraction s of the step if s is one of the nodes the check read
   /// (Plant::SampleWithinLastStep(s) exactly), else nullptr.
-  const JointVector* Node(const Plant& plant, double s) const;
+  const ik::JointVector* Node(const plant::Plant& plant, double s) const;
   /// After Run(): the bounds V_j ≥ |q̇_j| and A_j ≥ |q̈_j| of the dense output over the fractions
   /// [s0, s1] of the step (see the file comment).
-  void JointBounds(double s0, double s1, JointVector* v, JointVector* a) const;
+  void JointBounds(double s0, double s1, ik::JointVector* v, ik::JointVector* a) const;
 
  private:
   struct Point {  // One evaluation of one pair.
@@ -140,45 +141,48 @@ class IntervalCheck {
     std::vector<double> d, slope;  // Per primitive: distance, and its rate bound at s.
   };
   struct Segment {  // Joint bounds of one Hermite segment of the dense output.
-    JointVector v, a;
+    ik::JointVector v, a;
   };
 
-  void ReadPlant(const Plant& plant);
-  bool Evaluate(const Plant& plant, const world::ProximityPair& pair, double s, Point* point);
+  void ReadPlant(const plant::Plant& plant);
+  bool Evaluate(const plant::Plant& plant, const world::collision::ProximityPair& pair, double s,
+                Point* point);
   // The bounds over [p.s, s_other] (either order): L the first-order rate, Y the second-order
   // coefficient, J the obstacle's velocity jumps (all +inf if the obstacle gives no bound).
-  void Bounds(const world::ProximityPair& pair, const Point& p, double s_other, double* L,
-              double* Y, double* J) const;
+  void Bounds(const world::collision::ProximityPair& pair, const Point& p, double s_other,
+              double* L, double* Y, double* J) const;
   // Certified horizon [s] from p towards s_other (later or earlier).
-  double Horizon(const world::ProximityPair& pair, const Point& p, double s_other) const;
+  double Horizon(const world::collision::ProximityPair& pair, const Point& p, double s_other) const;
   // A lower bound of the distance over [p.s, s_other] from p alone.
-  double LowerBound(const world::ProximityPair& pair, const Point& p, double s_other) const;
-  void CheckPair(const Plant& plant, const world::ProximityPair& pair, Observer* observer);
-  void SamplePair(const Plant& plant, const world::ProximityPair& pair, double from_s,
-                  Observer* observer);
-  double FirstOrderSpeed(int link, const JointVector& v) const;
+  double LowerBound(const world::collision::ProximityPair& pair, const Point& p,
+                    double s_other) const;
+  void CheckPair(const plant::Plant& plant, const world::collision::ProximityPair& pair,
+                 Observer* observer);
+  void SamplePair(const plant::Plant& plant, const world::collision::ProximityPair& pair,
+                  double from_s, Observer* observer);
+  double FirstOrderSpeed(int link, const ik::JointVector& v) const;
 
   const ik::KinematicChain& chain_;
-  world::CollisionWorld* world_;
+  world::collision::CollisionWorld* world_;
   double d_s_;
   int substeps_;
   double t0_ = 0.0, dt_ = 0.0;
   int n_ = 0;
   // Per arm link: its chain frame, and R_ℓj (row link, column j).
   std::vector<int> link_frame_;
-  std::vector<JointVector> reach_;
+  std::vector<ik::JointVector> reach_;
   // The dense output of the last step.
   int num_segments_ = 0;
-  std::array<Segment, kMaxStepSamples> segments_;
-  std::array<JointVector, kMaxStepSamples + 1> nodes_q_, nodes_v_;
-  JointVector tick_v_, tick_a_;
+  std::array<Segment, plant::kMaxStepSamples> segments_;
+  std::array<ik::JointVector, plant::kMaxStepSamples + 1> nodes_q_, nodes_v_;
+  ik::JointVector tick_v_, tick_a_;
   // Evaluation scratch: the configuration at cached_s_.
   double cached_s_ = -1.0;
   ik::KinematicsData data_;
-  JointVector q_, qdot_;
-  std::vector<world::PrimitiveDistance> primitives_;
+  ik::JointVector q_, qdot_;
+  std::vector<world::collision::PrimitiveDistance> primitives_;
   std::array<Point, 2> points_;
-  world::ProximityPair extra_pair_;
+  world::collision::ProximityPair extra_pair_;
   std::vector<char> listed_;  // Per (link, obstacle): in the proximity list.
   Stats stats_;
 };

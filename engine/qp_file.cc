@@ -86,11 +86,11 @@ class Parser {
     lines_ = SplitLines(text, &end_line_);
   }
 
-  ik::QpProblem Parse() {
+  ik::qp::QpProblem Parse() {
     ReadHeader();
     const int n = ReadSize("n", 1);
     const int m = ReadSize("m", 0);
-    ik::QpProblem p;
+    ik::qp::QpProblem p;
     p.Resize(0, 0);
     ReadMatrix("H", n, n, &p.H);
     ReadVector("g", n, &p.g);
@@ -207,7 +207,7 @@ void AppendNumber(double value, std::string* out) {
   out->append(buffer, ptr);
 }
 
-void CheckSizes(const ik::QpProblem& p) {
+void CheckSizes(const ik::qp::QpProblem& p) {
   const Eigen::Index n = p.g.size();
   const Eigen::Index m = p.lbA.size();
   if (n < 1 || p.H.rows() != n || p.H.cols() != n || p.A.rows() != m || p.A.cols() != n ||
@@ -220,7 +220,7 @@ void CheckSizes(const ik::QpProblem& p) {
 
 }  // namespace
 
-std::string FormatQpText(const ik::QpProblem& problem) {
+std::string FormatQpText(const ik::qp::QpProblem& problem) {
   CheckSizes(problem);
   const int n = problem.num_vars();
   const int m = problem.num_rows();
@@ -254,15 +254,15 @@ std::string FormatQpText(const ik::QpProblem& problem) {
   return out;
 }
 
-ik::QpProblem ParseQpText(const std::string& text, const std::string& name) {
+ik::qp::QpProblem ParseQpText(const std::string& text, const std::string& name) {
   return Parser(text, name).Parse();
 }
 
-void WriteQpFile(const std::string& path, const ik::QpProblem& problem) {
+void WriteQpFile(const std::string& path, const ik::qp::QpProblem& problem) {
   world::WriteFileAtomically(path, FormatQpText(problem));
 }
 
-ik::QpProblem ReadQpFile(const std::string& path) {
+ik::qp::QpProblem ReadQpFile(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     throw InputError(path + ": error: is a directory (expected a reflex-qp file)");

@@ -61,19 +61,19 @@ namespace reflex::engine {
 /// half-written file.
 /// @throws std::exception if the problem's sizes are inconsistent (reflex::InputError) or the
 ///   file cannot be written.
-void WriteQpFile(const std::string& path, const ik::QpProblem& problem);
+void WriteQpFile(const std::string& path, const ik::qp::QpProblem& problem);
 
 /// Reads a reflex-qp file.
 /// @throws std::exception (reflex::InputError) if the file cannot be opened or is malformed,
 ///   with a message `<path>:<line>: error: <what was found> (expected <what was expected>)`.
-ik::QpProblem ReadQpFile(const std::string& path);
+ik::qp::QpProblem ReadQpFile(const std::string& path);
 
 /// Parses reflex-qp text; @p name stands for the file name in error messages.
 /// @throws std::exception (reflex::InputError) as ReadQpFile.
-ik::QpProblem ParseQpText(const std::string& text, const std::string& name);
+ik::qp::QpProblem ParseQpText(const std::string& text, const std::string& name);
 
 /// The reflex-qp text of @p problem (what WriteQpFile writes).
 /// @throws std::exception (reflex::InputError) if the problem's sizes are inconsistent.
-std::string FormatQpText(const ik::QpProblem& problem);
+std::string FormatQpText(const ik::qp::QpProblem& problem);
 
 }  // namespace reflex::engine

@@ -1,4 +1,4 @@
-// reflex_qp_replay: solves reflex-qp files (engine/qp_file.h) with reflex::ik::QpSolver.
+// reflex_qp_replay: solves reflex-qp files (engine/qp_file.h) with reflex::ik::qp::QpSolver.
 //
 //   reflex_qp_replay [--kkt] [--cold] FILE   solves one file
 //   reflex_qp_replay [--kkt] [--cold] DIR    solves every *.qp file of DIR in name order, as a
@@ -100,7 +100,7 @@ int Run(int argc, char** argv) {
   }
 
   // Read everything first, so that a malformed file stops the run before any output.
-  std::vector<reflex::ik::QpProblem> problems;
+  std::vector<reflex::ik::qp::QpProblem> problems;
   int max_vars = 1;
   int max_rows = 0;
   for (const std::string& file : files) {
@@ -109,23 +109,23 @@ int Run(int argc, char** argv) {
     max_rows = std::max(max_rows, problems.back().num_rows());
   }
 
-  reflex::ik::QpSolver solver(max_vars, max_rows);
+  reflex::ik::qp::QpSolver solver(max_vars, max_rows);
   bool all_optimal = true;
   bool have_previous = false;
   for (std::size_t f = 0; f < files.size(); ++f) {
-    const reflex::ik::QpProblem& p = problems[f];
+    const reflex::ik::qp::QpProblem& p = problems[f];
     const bool warm = folder && !cold && have_previous;
-    const reflex::ik::QpResult r = solver.Solve(p, warm ? &solver.active_set() : nullptr);
+    const reflex::ik::qp::QpResult r = solver.Solve(p, warm ? &solver.active_set() : nullptr);
     have_previous = true;
     all_optimal = all_optimal && r.ok();
     std::printf("%s: status %s, iterations %d%s, objective %.17g, active %d%s\n", files[f].c_str(),
-                reflex::ik::ToString(r.status), r.iterations, warm ? " (warm)" : "", r.objective,
-                r.num_active, r.regularized ? ", regularized" : "");
+                reflex::ik::qp::ToString(r.status), r.iterations, warm ? " (warm)" : "",
+                r.objective, r.num_active, r.regularized ? ", regularized" : "");
     PrintVector("x", solver.x());
     if (kkt) {
       if (p.Validate(nullptr)) {
-        const reflex::ik::KktResiduals k =
-            reflex::ik::ComputeKktResiduals(p, solver.x(), solver.y_rows(), solver.y_bounds());
+        const reflex::ik::qp::KktResiduals k =
+            reflex::ik::qp::ComputeKktResiduals(p, solver.x(), solver.y_rows(), solver.y_bounds());
         std::printf("  kkt: stationarity %.3g, primal %.3g, dual %.3g, complementarity %.3g\n",
                     k.stationarity, k.primal_feasibility, k.dual_feasibility, k.complementarity);
       } else {

@@ -170,14 +170,15 @@ RunSummary Summarise(const Simulator& simulator) {
       s.max_path_deviation = std::max(s.max_path_deviation, d.position_error);
     s.max_slack_norm = std::max(s.max_slack_norm, d.slack_norm);
     s.min_joint_margin = std::min(s.min_joint_margin, t.dense_min_joint_margin);
-    s.infeasible_ticks += d.first_status == ik::QpStatus::kInfeasible;
+    s.infeasible_ticks += d.first_status == ik::qp::QpStatus::kInfeasible;
     if (d.fallback != ik::Fallback::kNone) {
       ++s.fallback_ticks;
       s.relaxed_fallbacks += d.fallback == ik::Fallback::kRelaxed;
       s.soft_fallbacks += d.fallback == ik::Fallback::kSoftConstraints;
       s.safe_stops += d.fallback == ik::Fallback::kSafeStop;
       // A fallback is reported when the configured problem's status says why it was needed.
-      if (d.first_status == ik::QpStatus::kOptimal && !d.invalid_input) ++s.unreported_fallbacks;
+      if (d.first_status == ik::qp::QpStatus::kOptimal && !d.invalid_input)
+        ++s.unreported_fallbacks;
     }
     s.check_failures += d.check_failed;
     s.max_iterations = std::max(s.max_iterations, d.iterations);
@@ -192,10 +193,10 @@ RunSummary Summarise(const Simulator& simulator) {
           std::max(s.max_joint_speed_ratio, std::abs(t.command[i]) / chain.velocity_limits()[i]);
     }
     if (k >= 1) {
-      const JointVector a = (t.command - r.ticks[k - 1].command) / dt;
+      const ik::JointVector a = (t.command - r.ticks[k - 1].command) / dt;
       s.max_joint_acceleration = std::max(s.max_joint_acceleration, a.cwiseAbs().maxCoeff());
       if (k >= 2) {
-        const JointVector a0 = (r.ticks[k - 1].command - r.ticks[k - 2].command) / dt;
+        const ik::JointVector a0 = (r.ticks[k - 1].command - r.ticks[k - 2].command) / dt;
         s.max_joint_jerk = std::max(s.max_joint_jerk, ((a - a0) / dt).cwiseAbs().maxCoeff());
       }
     }
@@ -215,22 +216,22 @@ RunSummary Summarise(const Simulator& simulator) {
     // The named rows most often listed (RunSummary::RowTally).
     const ik::IkController& controller = simulator.controller();
     std::map<std::tuple<int, int, int>, std::string> names;
-    auto name = [&](const ik::QpRowRef& row) -> const std::string& {
+    auto name = [&](const ik::constraints::QpRowRef& row) -> const std::string& {
       const std::tuple<int, int, int> key(row.block, static_cast<int>(row.side), row.key);
       auto it = names.find(key);
       if (it == names.end()) it = names.emplace(key, controller.RowName(row)).first;
       return it->second;
     };
-    auto top = [&](ik::QpRowList ik::TickDiagnostics::*list) {
+    auto top = [&](ik::constraints::QpRowList ik::TickDiagnostics::*list) {
       std::map<std::string, int> ticks;
       for (const TickRecord& t : r.ticks) {
-        const ik::QpRowList& rows = t.diagnostics.*list;
+        const ik::constraints::QpRowList& rows = t.diagnostics.*list;
         std::vector<const std::string*> seen;
         for (int i = 0; i < rows.listed(); ++i) {
           // The task's equality rows are in nearly every verdict of the strict problem: the
           // tally is of the inequalities (timeseries.csv lists both).
           if (list == &ik::TickDiagnostics::qp_conflict &&
-              rows.rows[static_cast<std::size_t>(i)].side == ik::QpSide::kEquality) {
+              rows.rows[static_cast<std::size_t>(i)].side == ik::qp::QpSide::kEquality) {
             continue;
           }
           const std::string& row = name(rows.rows[static_cast<std::size_t>(i)]);
@@ -263,7 +264,8 @@ RunSummary Summarise(const Simulator& simulator) {
   return s;
 }
 
-std::string JoinRowNames(const ik::IkController& controller, const ik::QpRowList& rows) {
+std::string JoinRowNames(const ik::IkController& controller,
+                         const ik::constraints::QpRowList& rows) {
   std::string out;
   for (int i = 0; i < rows.listed(); ++i) {
     if (i > 0) out += ';';
@@ -325,7 +327,7 @@ void WriteTimeseriesCsv(const Simulator& simulator, std::ostream& stream) {
   for (const TickRecord& t : r.ticks) {
     const ik::TickDiagnostics& d = t.diagnostics;
     Number(&out, t.t);
-    for (const JointVector* v : {&t.q, &t.qdot, &t.command, &t.tau}) {
+    for (const ik::JointVector* v : {&t.q, &t.qdot, &t.command, &t.tau}) {
       for (int i = 0; i < n; ++i) {
         out += ',';
         Number(&out, (*v)[i]);
@@ -359,15 +361,15 @@ void WriteTimeseriesCsv(const Simulator& simulator, std::ostream& stream) {
       Number(&out, v);
     }
     out += ',';
-    out += ik::ToString(d.qp_status);
+    out += ik::qp::ToString(d.qp_status);
     out += ',';
-    out += ik::ToString(d.first_status);
+    out += ik::qp::ToString(d.first_status);
     out += ',';
     out += ik::ToString(d.fallback);
     out += ',' + std::to_string(d.iterations) + ',' + std::to_string(d.collision_rows) + ',' +
            std::to_string(d.qp_rows) + ',' + std::to_string(d.active_constraints) + ',' +
            std::to_string(t.events);
-    for (const ik::QpRowList* rows : {&d.qp_binding, &d.qp_violated, &d.qp_conflict}) {
+    for (const ik::constraints::QpRowList* rows : {&d.qp_binding, &d.qp_violated, &d.qp_conflict}) {
       out += ',';
       CsvField(&out, JoinRowNames(simulator.controller(), *rows));
     }

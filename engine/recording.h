@@ -133,8 +133,9 @@ struct RunSummary {
   /// The named QP rows (ik::TickDiagnostics::qp_binding, qp_violated, qp_conflict) most often
   /// listed over the run: each row's name and the number of ticks that listed it, most frequent
   /// first (ties by name), at most kMaxListedRows. Counted over the rows a tick lists (its first
-  /// ik::QpRowList::kCapacity = 8), which is every row unless a tick has more; the conflict
-  /// tally leaves out the equality rows (the task's, in nearly every verdict of the strict QP).
+  /// ik::constraints::QpRowList::kCapacity = 8), which is every row unless a tick has more; the
+  /// conflict tally leaves out the equality rows (the task's, in nearly every verdict of the strict
+  /// QP).
   struct RowTally {
     std::string row;
     int ticks = 0;
@@ -145,7 +146,8 @@ struct RunSummary {
 
 /// The names of @p rows joined by ';' (IkController::RowName), with ";+k more" when the tick
 /// had more than it lists; "" for none.
-std::string JoinRowNames(const ik::IkController& controller, const ik::QpRowList& rows);
+std::string JoinRowNames(const ik::IkController& controller,
+                         const ik::constraints::QpRowList& rows);
 
 /// Computes the figures of a finished run.
 RunSummary Summarise(const Simulator& simulator);

@@ -132,8 +132,8 @@ struct MotionSpec {
 /// the immutable prototype built from it; Build() gives the Simulator a live copy).
 class ObstacleSpec {
  public:
-  /// @throws std::exception (reflex::InputError) as world::SphereObstacle's constructor.
-  ObstacleSpec(std::string name, double radius, std::unique_ptr<world::MotionLaw> law,
+  /// @throws std::exception (reflex::InputError) as world::collision::SphereObstacle's constructor.
+  ObstacleSpec(std::string name, double radius, std::unique_ptr<world::collision::MotionLaw> law,
                const Eigen::Vector4d& rgba = Eigen::Vector4d(0.9, 0.2, 0.2, 1.0),
                MotionSpec spec = {});
 
@@ -141,15 +141,15 @@ class ObstacleSpec {
   double radius() const { return radius_; }
   const Eigen::Vector4d& rgba() const { return rgba_; }
   const MotionSpec& spec() const { return spec_; }
-  const world::MotionLaw& motion() const { return *law_; }
+  const world::collision::MotionLaw& motion() const { return *law_; }
   /// A live obstacle's description (its law cloned; the spec empty: code-built, not dumpable).
-  explicit ObstacleSpec(const world::SphereObstacle& live)
+  explicit ObstacleSpec(const world::collision::SphereObstacle& live)
       : ObstacleSpec(live.name(), live.radius(), live.motion().Clone(), live.rgba()) {}
 
   /// The obstacle's centre at time t, from the prototype law (before any Advance()).
-  world::MotionState StateAt(double t) const { return law_->Evaluate(t); }
+  world::collision::MotionState StateAt(double t) const { return law_->Evaluate(t); }
   /// A live obstacle with its own copy of the law.
-  world::SphereObstacle Build() const;
+  world::collision::SphereObstacle Build() const;
 
   /// Same name, radius, colour and motion spec (the prototypes are built from the specs).
   bool operator==(const ObstacleSpec& o) const {
@@ -162,7 +162,7 @@ class ObstacleSpec {
   double radius_ = 0.0;
   Eigen::Vector4d rgba_;
   MotionSpec spec_;
-  std::shared_ptr<const world::MotionLaw> law_;
+  std::shared_ptr<const world::collision::MotionLaw> law_;
 };
 
 /// What the scenario asks to be drawn (by the scenario programs; the Simulator ignores it).
@@ -227,8 +227,8 @@ struct Scenario {
   bool obstacle_avoidance = true;
 
   PlantKind plant = PlantKind::kKinematic;
-  DynamicPlantOptions plant_options;
-  SeriesElasticOptions series_elastic;
+  plant::DynamicPlantOptions plant_options;
+  plant::SeriesElasticOptions series_elastic;
 
   /// Dense safety check: sub-steps per tick at which the true distances are evaluated (≥ 10).
   int safety_substeps = 10;

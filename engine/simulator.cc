@@ -22,35 +22,38 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // An obstacle displaced by `offset` from time `t_jump` on (the kObstacleJump fault).
-class JumpMotion final : public world::MotionLaw {
+class JumpMotion final : public world::collision::MotionLaw {
  public:
-  JumpMotion(std::unique_ptr<world::MotionLaw> inner, double t_jump, Eigen::Vector3d offset)
+  JumpMotion(std::unique_ptr<world::collision::MotionLaw> inner, double t_jump,
+             Eigen::Vector3d offset)
       : inner_(std::move(inner)), t_jump_(t_jump), offset_(std::move(offset)) {}
-  world::MotionState Evaluate(double t) const override {
-    world::MotionState s = inner_->Evaluate(t);
+  world::collision::MotionState Evaluate(double t) const override {
+    world::collision::MotionState s = inner_->Evaluate(t);
     if (t >= t_jump_) s.p_BSo += offset_;
     return s;
   }
-  void Advance(double t, const world::LinkPoseSource& links) override { inner_->Advance(t, links); }
+  void Advance(double t, const world::collision::LinkPoseSource& links) override {
+    inner_->Advance(t, links);
+  }
   bool IsStateful() const override { return inner_->IsStateful(); }
-  std::unique_ptr<world::MotionLaw> Clone() const override {
+  std::unique_ptr<world::collision::MotionLaw> Clone() const override {
     return std::make_unique<JumpMotion>(inner_->Clone(), t_jump_, offset_);
   }
   void Validate(const std::string& name) const override { inner_->Validate(name); }
-  world::MotionBound BoundOver(double t0, double t1) const override {
-    world::MotionBound b = inner_->BoundOver(t0, t1);
+  world::collision::MotionBound BoundOver(double t0, double t1) const override {
+    world::collision::MotionBound b = inner_->BoundOver(t0, t1);
     if (t_jump_ >= t0 && t_jump_ <= t1) b.continuous = false;  // The teleport.
     return b;
   }
 
  private:
-  std::unique_ptr<world::MotionLaw> inner_;
+  std::unique_ptr<world::collision::MotionLaw> inner_;
   double t_jump_;
   Eigen::Vector3d offset_;
 };
 
 // Distance of each joint to its nearest limit (negative beyond it); the minimum over joints.
-double JointMargin(const ik::KinematicChain& chain, const JointVector& q) {
+double JointMargin(const ik::KinematicChain& chain, const ik::JointVector& q) {
   double margin = std::numeric_limits<double>::infinity();
   for (int i = 0; i < chain.num_joints(); ++i) {
     margin = std::min({margin, q[i] - chain.lower_limits()[i], chain.upper_limits()[i] - q[i]});
@@ -58,15 +61,15 @@ double JointMargin(const ik::KinematicChain& chain, const JointVector& q) {
   return margin;
 }
 
-std::unique_ptr<Plant> MakePlant(const Scenario& s, const ik::ChainDescription& chain) {
+std::unique_ptr<plant::Plant> MakePlant(const Scenario& s, const ik::ChainDescription& chain) {
   switch (s.plant) {
     case PlantKind::kKinematic:
-      return std::make_unique<KinematicPlant>(static_cast<int>(chain.joints.size()),
-                                              s.plant_options.num_step_samples);
+      return std::make_unique<plant::KinematicPlant>(static_cast<int>(chain.joints.size()),
+                                                     s.plant_options.num_step_samples);
     case PlantKind::kRigid:
-      return std::make_unique<RigidPlant>(chain, s.plant_options);
+      return std::make_unique<plant::RigidPlant>(chain, s.plant_options);
     case PlantKind::kSeriesElastic:
-      return std::make_unique<SeriesElasticPlant>(chain, s.plant_options, s.series_elastic);
+      return std::make_unique<plant::SeriesElasticPlant>(chain, s.plant_options, s.series_elastic);
   }
   throw InputError("unknown plant kind");
 }
@@ -87,16 +90,17 @@ const char* ToString(FaultSpec::Kind kind) {
   return "?";
 }
 
-ObstacleSpec::ObstacleSpec(std::string name, double radius, std::unique_ptr<world::MotionLaw> law,
+ObstacleSpec::ObstacleSpec(std::string name, double radius,
+                           std::unique_ptr<world::collision::MotionLaw> law,
                            const Eigen::Vector4d& rgba, MotionSpec spec)
     : name_(std::move(name)), radius_(radius), rgba_(rgba), spec_(std::move(spec)) {
   // The live obstacle's checks (name, radius, colour, the law's Validate()), once, here.
-  world::SphereObstacle check(name_, radius_, law ? law->Clone() : nullptr, rgba_);
+  world::collision::SphereObstacle check(name_, radius_, law ? law->Clone() : nullptr, rgba_);
   law_ = std::move(law);
 }
 
-world::SphereObstacle ObstacleSpec::Build() const {
-  return world::SphereObstacle(name_, radius_, law_->Clone(), rgba_);
+world::collision::SphereObstacle ObstacleSpec::Build() const {
+  return world::collision::SphereObstacle(name_, radius_, law_->Clone(), rgba_);
 }
 
 Simulator::Simulator(const Scenario& scenario) : Simulator(scenario, true) {}
@@ -259,10 +263,11 @@ Simulator::Simulator(const Scenario& scenario, bool reserve_records) : scenario_
     // The dynamic plants solve M q̈ = τ − h every step: a mass matrix that is not positive
     // definite at q0 (a moving link, and everything beyond it, without mass or inertia) would
     // fail the run at its first tick.
-    const RigidBodyDynamics dynamics(chain_->description(), scenario_.plant_options.gravity_B);
-    JointMatrix M;
+    const plant::RigidBodyDynamics dynamics(chain_->description(),
+                                            scenario_.plant_options.gravity_B);
+    ik::JointMatrix M;
     dynamics.MassMatrix(scenario_.q0, &M);
-    const Eigen::LLT<JointMatrix> llt(M);
+    const Eigen::LLT<ik::JointMatrix> llt(M);
     const double scale = std::max(1.0, M.diagonal().cwiseAbs().maxCoeff());
     bool definite = M.allFinite() && llt.info() == Eigen::Success;
     for (int i = 0; definite && i < n; ++i) {
@@ -307,7 +312,7 @@ Simulator::Simulator(const Scenario& scenario, bool reserve_records) : scenario_
                             (scenario_.obstacles.size() + world_->num_body_links() + 1);
   pairs_.reserve(pairs);
   rows_.reserve(pairs);
-  zero_ = JointVector::Zero(n);
+  zero_ = ik::JointVector::Zero(n);
   const std::size_t num_obstacles = static_cast<std::size_t>(world_->num_obstacles());
   distances_.assign(num_obstacles, 0.0);
   p_link_.assign(num_obstacles, Eigen::Vector3d::Zero());
@@ -341,21 +346,21 @@ Simulator::Simulator(const Scenario& scenario, bool reserve_records) : scenario_
 Simulator::~Simulator() = default;
 
 void Simulator::BuildWorld() {
-  world::CollisionWorldOptions world_options;
+  world::collision::CollisionWorldOptions world_options;
   world_options.influence_distance = controller_->options().influence_distance;
   world_options.fixed_joint_positions = scenario_.fixed_joints;
   world_options.self_collision = scenario_.self_collision;
   const std::string source = scenario_.source.empty() ? scenario_.name : scenario_.source;
   try {
-    world_ = std::make_unique<world::CollisionWorld>(*model_, *chain_, world_options);
+    world_ = std::make_unique<world::collision::CollisionWorld>(*model_, *chain_, world_options);
   } catch (const InputError& e) {
     throw ScenarioError(source, "robot", std::string(e.what()) + "; expected a usable robot");
   }
   for (std::size_t o = 0; o < scenario_.obstacles.size(); ++o) {
-    world::SphereObstacle obstacle = scenario_.obstacles[o].Build();
+    world::collision::SphereObstacle obstacle = scenario_.obstacles[o].Build();
     for (const FaultSpec& f : scenario_.faults) {
       if (f.kind == FaultSpec::Kind::kObstacleJump && f.obstacle == static_cast<int>(o)) {
-        obstacle = world::SphereObstacle(
+        obstacle = world::collision::SphereObstacle(
             obstacle.name(), obstacle.radius(),
             std::make_unique<JumpMotion>(obstacle.motion().Clone(), f.time, f.offset),
             obstacle.rgba());
@@ -389,15 +394,15 @@ void Simulator::Reset() {
   q_good_ = scenario_.q0;
   qdot_good_ = qdot0;
   q_previous_raw_ = scenario_.q0;
-  last_command_ = JointVector::Zero(n);
+  last_command_ = ik::JointVector::Zero(n);
   held_ticks_ = unchanged_ticks_ = frozen_stop_left_ = 0;
   result_ = SimulationResult();
   result_.ticks.reserve(static_cast<std::size_t>(num_ticks_));
   result_.timing.reserve(static_cast<std::size_t>(num_ticks_));
   result_.violations.reserve(SimulationResult::kMaxRecordedViolations);
   result_.joint_events.reserve(kMaxRecordedJointEvents);
-  zone_side_ = JointVector::Zero(n);
-  beyond_ = JointVector::Zero(n);
+  zone_side_ = ik::JointVector::Zero(n);
+  beyond_ = ik::JointVector::Zero(n);
   result_.min_distance = std::numeric_limits<double>::infinity();
   result_.min_self_distance = std::numeric_limits<double>::infinity();
 }
@@ -422,8 +427,8 @@ bool Simulator::FaultActive(const FaultSpec& fault, double t) const {
 }
 
 void Simulator::Measure(double t, unsigned* events) {
-  JointVector q = plant_->q();
-  JointVector qdot = plant_->qdot();
+  ik::JointVector q = plant_->q();
+  ik::JointVector qdot = plant_->qdot();
   for (const FaultSpec& f : scenario_.faults) {
     if (!FaultActive(f, t)) continue;
     if (f.kind == FaultSpec::Kind::kNonFiniteMeasurement) {
@@ -499,7 +504,7 @@ bool Simulator::Step() {
 
   const ik::TipReference reference = path_->Evaluate(t);
   const int num_rows = scenario_.obstacle_avoidance ? static_cast<int>(rows_.size()) : 0;
-  const JointVector& command = controller_->Tick(t, q_meas_, reference, rows_.data(), num_rows);
+  const ik::JointVector& command = controller_->Tick(t, q_meas_, reference, rows_.data(), num_rows);
   r.command = (r.events & kEventSafeStop) ? zero_ : command;
   const double controlled = Now();
 
@@ -525,7 +530,7 @@ bool Simulator::Step() {
 
   // Integrate the plant over the tick with the command held.
   const double plant_start = Now();
-  const PlantStepStatus status = plant_->Step(r.command, dt_);
+  const plant::PlantStepStatus status = plant_->Step(r.command, dt_);
   const double plant_end = Now();
   r.tau = plant_->tau();
   last_command_ = r.command;
@@ -605,7 +610,7 @@ void Simulator::UpdateJointZones(double t, TickRecord* r) {
   }
 }
 
-void Simulator::CheckJointLimits(double t, const JointVector& q, TickRecord* r) {
+void Simulator::CheckJointLimits(double t, const ik::JointVector& q, TickRecord* r) {
   const auto& lo = chain_->lower_limits();
   const auto& hi = chain_->upper_limits();
   for (int i = 0; i < chain_->num_joints(); ++i) {
@@ -637,12 +642,13 @@ class Simulator::CheckObserver final : public IntervalCheck::Observer {
  public:
   CheckObserver(Simulator* sim, TickRecord* r, double t0, double d_s)
       : sim_(sim), r_(r), t0_(t0), d_s_(d_s) {}
-  void Evaluated(const world::ProximityPair& pair, double t, double d, bool bound_only) override {
+  void Evaluated(const world::collision::ProximityPair& pair, double t, double d,
+                 bool bound_only) override {
     if (!(t > t0_)) {
       // The tick's start belongs to the previous tick's interval (t_{k−1}, t_k], whose check
       // reported any dip there: it counts in the minimum only at or above d_s, so that a tick is
       // flagged exactly when its minimum is below d_s.
-      if (d >= d_s_ && pair.kind == world::ProximityPair::kObstacle && d < best) {
+      if (d >= d_s_ && pair.kind == world::collision::ProximityPair::kObstacle && d < best) {
         best = d;
         best_t = t;
       }
@@ -661,9 +667,9 @@ class Simulator::CheckObserver final : public IntervalCheck::Observer {
   double t0_, d_s_;
 };
 
-void Simulator::RecordDistance(const world::ProximityPair& pair, double t, double d, double d_s,
-                               TickRecord* r, double* best, double* best_t) {
-  if (pair.kind == world::ProximityPair::kSelf) {  // self rows: their own minimum
+void Simulator::RecordDistance(const world::collision::ProximityPair& pair, double t, double d,
+                               double d_s, TickRecord* r, double* best, double* best_t) {
+  if (pair.kind == world::collision::ProximityPair::kSelf) {  // self rows: their own minimum
     if (d < result_.min_self_distance) {
       result_.min_self_distance = d;
       result_.min_self_distance_time = t;
@@ -711,10 +717,10 @@ void Simulator::CheckDensely(double t0, TickRecord* r) {
   // plant's nodes already: the same values when the instants are nodes).
   double margin = JointMargin(*chain_, q_meas_);
   CheckJointLimits(t0, q_meas_, r);
-  JointVector q;
+  ik::JointVector q;
   for (int j = 1; j <= S; ++j) {
     const double s = static_cast<double>(j) / S;
-    const JointVector* node = certified ? interval_check_->Node(*plant_, s) : nullptr;
+    const ik::JointVector* node = certified ? interval_check_->Node(*plant_, s) : nullptr;
     if (node == nullptr) {
       if (!plant_->SampleWithinLastStep(s, &q)) break;
       node = &q;
@@ -734,14 +740,14 @@ void Simulator::CheckDensely(double t0, TickRecord* r) {
 void Simulator::CheckDenselySampled(double t0, TickRecord* r, double* best, double* best_t) {
   const double d_s = controller_->options().security_distance;
   const int S = scenario_.safety_substeps;
-  JointVector q;
+  ik::JointVector q;
   for (int j = 1; j <= S && !pairs_.empty(); ++j) {
     const double s = static_cast<double>(j) / S;
     const double t = t0 + s * dt_;
     if (!plant_->SampleWithinLastStep(s, &q)) break;
     chain_->ForwardKinematics(q, &monitor_data_);
     world_->SetQueryPose(monitor_data_, t, &pairs_);
-    for (const world::ProximityPair& pair : pairs_) {
+    for (const world::collision::ProximityPair& pair : pairs_) {
       world_->PairDistance(pair, &scratch_pair_);
       RecordDistance(pair, t, scratch_pair_.distance, d_s, r, best, best_t);
     }

@@ -128,9 +128,9 @@ struct JointLimitEvent {
 /// Everything recorded at one control tick.
 struct TickRecord {
   double t = 0.0;
-  JointVector q, qdot;  ///< The measurement used by the controller.
-  JointVector command;  ///< The joint-velocity command held over [t, t + T].
-  JointVector tau;      ///< Actuator torques at the end of the tick (0 for kinematic).
+  ik::JointVector q, qdot;  ///< The measurement used by the controller.
+  ik::JointVector command;  ///< The joint-velocity command held over [t, t + T].
+  ik::JointVector tau;      ///< Actuator torques at the end of the tick (0 for kinematic).
   Eigen::Vector3d p_hand = Eigen::Vector3d::Zero();  ///< Hand position at q [m].
   Eigen::Quaterniond R_hand = Eigen::Quaterniond::Identity();
   Eigen::Vector3d p_ref = Eigen::Vector3d::Zero();  ///< Reference position [m].
@@ -260,10 +260,10 @@ class Simulator {
   const Scenario& scenario() const { return scenario_; }
   const ik::KinematicChain& chain() const { return *chain_; }
   const world::RobotModel& model() const { return *model_; }
-  const world::CollisionWorld& world() const { return *world_; }
+  const world::collision::CollisionWorld& world() const { return *world_; }
   const ReferencePath& path() const { return *path_; }
   const ik::IkController& controller() const { return *controller_; }
-  const Plant& plant() const { return *plant_; }
+  const plant::Plant& plant() const { return *plant_; }
   /// Number of ticks of the whole run.
   int num_ticks() const { return num_ticks_; }
   /// Chooses the between-tick check (kCertified unless set; takes effect at the next Step()).
@@ -277,12 +277,12 @@ class Simulator {
   void BuildWorld();
   void RecordObstacles(double t, TickRecord* record);
   void UpdateJointZones(double t, TickRecord* record);
-  void CheckJointLimits(double t, const JointVector& q, TickRecord* record);
+  void CheckJointLimits(double t, const ik::JointVector& q, TickRecord* record);
   void Measure(double t, unsigned* events);
   bool FaultActive(const FaultSpec& fault, double t) const;
   void CheckDensely(double t0, TickRecord* record);
   void CheckDenselySampled(double t0, TickRecord* record, double* best, double* best_t);
-  void RecordDistance(const world::ProximityPair& pair, double t, double d, double d_s,
+  void RecordDistance(const world::collision::ProximityPair& pair, double t, double d, double d_s,
                       TickRecord* record, double* best, double* best_t);
   class CheckObserver;
   void ApplyFaults(double t);
@@ -290,13 +290,13 @@ class Simulator {
   Scenario scenario_;
   std::unique_ptr<world::RobotModel> model_;
   std::unique_ptr<ik::KinematicChain> chain_;
-  std::unique_ptr<world::CollisionWorld> world_;
+  std::unique_ptr<world::collision::CollisionWorld> world_;
   std::unique_ptr<ReferencePath> path_;
   std::unique_ptr<ik::IkController> controller_;
-  std::unique_ptr<Plant> plant_;
+  std::unique_ptr<plant::Plant> plant_;
   std::unique_ptr<IntervalCheck> interval_check_;
   SafetyCheck safety_check_ = SafetyCheck::kCertified;
-  std::vector<std::unique_ptr<world::MotionLaw>> initial_motions_;
+  std::vector<std::unique_ptr<world::collision::MotionLaw>> initial_motions_;
 
   double dt_ = 0.01;
   int num_ticks_ = 0;
@@ -304,20 +304,20 @@ class Simulator {
   bool done_ = false;
   static double Now();  // steady_clock, in seconds
   ik::KinematicsData data_, monitor_data_;
-  std::vector<world::ProximityPair> pairs_;
+  std::vector<world::collision::ProximityPair> pairs_;
   std::vector<ik::CollisionRow> rows_;
   std::vector<double> distances_;  // Every obstacle's exact distance at the tick.
   std::vector<Eigen::Vector3d> p_link_, p_obstacle_;
-  std::vector<int> order_;  // Obstacle indices, for the nearest kMaxRecordedObstacles.
-  JointVector zone_side_;   // Per joint: -1/+1 inside the lower/upper limit zone, else 0.
-  JointVector beyond_;      // Per joint: 1 while beyond a limit (dense samples), else 0.
-  world::ProximityPair scratch_pair_;
+  std::vector<int> order_;     // Obstacle indices, for the nearest kMaxRecordedObstacles.
+  ik::JointVector zone_side_;  // Per joint: -1/+1 inside the lower/upper limit zone, else 0.
+  ik::JointVector beyond_;     // Per joint: 1 while beyond a limit (dense samples), else 0.
+  world::collision::ProximityPair scratch_pair_;
 
-  JointVector q_meas_, qdot_meas_;  // The measurement given to the controller.
-  JointVector q_good_, qdot_good_;  // The last valid measurement.
-  JointVector q_previous_raw_;      // The last raw measurement (frozen detection).
-  JointVector last_command_;
-  JointVector zero_;
+  ik::JointVector q_meas_, qdot_meas_;  // The measurement given to the controller.
+  ik::JointVector q_good_, qdot_good_;  // The last valid measurement.
+  ik::JointVector q_previous_raw_;      // The last raw measurement (frozen detection).
+  ik::JointVector last_command_;
+  ik::JointVector zero_;
   int held_ticks_ = 0;
   int unchanged_ticks_ = 0;
   int frozen_stop_left_ = 0;

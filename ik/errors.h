@@ -3,6 +3,10 @@
 /// @file
 /// The exception types Reflex throws at set-up time. The control tick itself never throws; it
 /// reports through status values instead.
+///
+/// The one file whose namespace is not its folder's: these are the project-wide error types
+/// (target reflex::errors, which every layer links), so they live in namespace `reflex` itself
+/// rather than reflex::ik (tests/setup/namespace_check.cmake states the exception).
 
 #include <stdexcept>
 #include <string>

@@ -15,9 +15,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 bool Finite(double v) { return std::isfinite(v); }
 
 int NumVars(int n, int kind) {
-  return QpVariableLayout::For(static_cast<QpForm>(kind), n).num_vars;
+  return constraints::QpVariableLayout::For(static_cast<constraints::QpForm>(kind), n).num_vars;
 }
-int K(QpForm form) { return static_cast<int>(form); }
+int K(constraints::QpForm form) { return static_cast<int>(form); }
 
 }  // namespace
 
@@ -139,12 +139,12 @@ IkController::IkController(const KinematicChain& chain, const ControllerOptions&
       manipulability_(chain, options_.manipulability),
       data_(chain.MakeData()),
       eigen_solver_(chain.num_joints()),
-      blocks_(MakeConstraintBlocks(options_, chain)),
+      blocks_(constraints::MakeConstraintBlocks(options_, chain)),
       layout_(&blocks_),
-      solvers_{{QpSolver(NumVars(n_, 0), layout_.max_rows(), options_.qp),
-                QpSolver(NumVars(n_, 1), layout_.max_rows(), options_.qp),
-                QpSolver(NumVars(n_, 2), layout_.max_rows(), options_.qp),
-                QpSolver(NumVars(n_, 3), layout_.max_rows(), options_.qp)}} {
+      solvers_{{qp::QpSolver(NumVars(n_, 0), layout_.max_rows(), options_.qp),
+                qp::QpSolver(NumVars(n_, 1), layout_.max_rows(), options_.qp),
+                qp::QpSolver(NumVars(n_, 2), layout_.max_rows(), options_.qp),
+                qp::QpSolver(NumVars(n_, 3), layout_.max_rows(), options_.qp)}} {
   const int rows = layout_.max_rows();
   for (int k = 0; k < 4; ++k) {
     problems_[k].Resize(NumVars(n_, k), rows);
@@ -184,28 +184,28 @@ void IkController::SetCollisionPairNames(std::vector<std::pair<int, std::string>
   names_.pairs = std::move(names);
 }
 
-std::string IkController::RowName(const QpRowRef& row) const {
-  const char* side = row.side == QpSide::kLower   ? " lower"
-                     : row.side == QpSide::kUpper ? " upper"
-                                                  : "";
-  if (row.block == QpRowRef::kJointBounds) {
+std::string IkController::RowName(const constraints::QpRowRef& row) const {
+  const char* side = row.side == qp::QpSide::kLower   ? " lower"
+                     : row.side == qp::QpSide::kUpper ? " upper"
+                                                      : "";
+  if (row.block == constraints::QpRowRef::kJointBounds) {
     const bool known = row.key >= 0 && row.key < static_cast<int>(names_.joints.size());
     return "joint " +
            (known ? names_.joints[static_cast<std::size_t>(row.key)] : std::to_string(row.key)) +
            side;
   }
-  if (row.block == QpRowRef::kTaskSlackBounds) {
+  if (row.block == constraints::QpRowRef::kTaskSlackBounds) {
     const char* const component[6] = {"vx", "vy", "vz", "wx", "wy", "wz"};
     return std::string("task slack ") + (row.key >= 0 && row.key < 6 ? component[row.key] : "?") +
            side;
   }
-  if (row.block == QpRowRef::kViolationBound) return "collision slack";
+  if (row.block == constraints::QpRowRef::kViolationBound) return "collision slack";
   if (row.block < 0 || row.block >= static_cast<int>(blocks_.size())) return "row ?";
   return blocks_[static_cast<std::size_t>(row.block)]->RowName(row.key, row.side, names_);
 }
 
-QpProblem IkController::last_problem() const {
-  return QpProblemView(problems_[K(used_problem_)], num_rows_[K(used_problem_)]).ToProblem();
+qp::QpProblem IkController::last_problem() const {
+  return qp::QpProblemView(problems_[K(used_problem_)], num_rows_[K(used_problem_)]).ToProblem();
 }
 
 void IkController::BuildCommon(const TipReference& reference, const CollisionRow* rows,
@@ -263,7 +263,7 @@ void IkController::BuildCommon(const TipReference& reference, const CollisionRow
   }
 
   // The constraint blocks' rows of this tick, and where they go in the QP.
-  ConstraintInputs in;
+  constraints::ConstraintInputs in;
   in.options = &o;
   in.chain = &chain_;
   in.data = &data_;
@@ -281,8 +281,8 @@ void IkController::BuildCommon(const TipReference& reference, const CollisionRow
 
 void IkController::FillProblem(ProblemKind kind, double slack_weight) {
   const ControllerOptions& o = options_;
-  QpProblem& p = problems_[K(kind)];
-  const QpVariableLayout v = QpVariableLayout::For(kind, n_);
+  qp::QpProblem& p = problems_[K(kind)];
+  const constraints::QpVariableLayout v = constraints::QpVariableLayout::For(kind, n_);
   const int n = n_;
   // H and g.
   p.H.setZero();
@@ -316,26 +316,26 @@ void IkController::FillProblem(ProblemKind kind, double slack_weight) {
   }
 }
 
-const QpWarmStart& IkController::CarriedWarmStart(ProblemKind kind) {
+const qp::QpWarmStart& IkController::CarriedWarmStart(ProblemKind kind) {
   // The last optimal solve's active set, mapped onto this tick's rows (see the header comment):
   // each row takes the side of the row with its key in the same block of that solve (the same
   // position first: the common case of the same pairs in the same order); a new row starts
   // inactive.
   const int k = K(kind);
-  const QpWarmStart& last = solvers_[k].active_set();
+  const qp::QpWarmStart& last = solvers_[k].active_set();
   const std::vector<int>& keys = solved_keys_[k];
-  QpWarmStart& warm = warm_[k];
+  qp::QpWarmStart& warm = warm_[k];
   const int m = num_rows_[k];
   warm.rows.resize(m);  // within the capacity reserved at construction
   warm.bounds.assign(last.bounds.begin(), last.bounds.end());
   for (int b = 0; b < layout_.num_blocks(); ++b) {
-    const ConstraintBlock& block = *blocks_[static_cast<std::size_t>(b)];
+    const constraints::ConstraintBlock& block = *blocks_[static_cast<std::size_t>(b)];
     const int first = layout_.offset(b), size = layout_.size(b);
     const int last_first = solved_offset_[k][static_cast<std::size_t>(b)];
     const int last_size = solved_size_[k][static_cast<std::size_t>(b)];
     for (int r = 0; r < size; ++r) {
       const int key = block.Key(r);
-      QpSide side = QpSide::kInactive;
+      qp::QpSide side = qp::QpSide::kInactive;
       if (r < last_size && keys[static_cast<std::size_t>(last_first + r)] == key) {
         side = last.rows[static_cast<std::size_t>(last_first + r)];
       } else {
@@ -353,7 +353,7 @@ const QpWarmStart& IkController::CarriedWarmStart(ProblemKind kind) {
 }
 
 void IkController::SetConfiguredProblemIterationLimit(int max_iterations) {
-  QpSolverOptions qp = options_.qp;
+  qp::QpSolverOptions qp = options_.qp;
   if (max_iterations >= 0) qp.max_iterations = max_iterations;
   solvers_[K(kStrict)].set_options(qp);
   solvers_[K(kRelaxed)].set_options(qp);
@@ -365,33 +365,33 @@ void IkController::SetConfiguredProblemIterationLimit(int max_iterations) {
   cut_configured_ = max_iterations == 0;
 }
 
-void IkController::ListRows(const QpWarmStart& sides, ProblemKind kind, bool equalities,
-                            QpRowList* list) const {
+void IkController::ListRows(const qp::QpWarmStart& sides, ProblemKind kind, bool equalities,
+                            constraints::QpRowList* list) const {
   // The inequality sides in QP order (rows, then the bounds: q̇ (joints), δ, s); then, if asked
   // for, the equalities (the task rows), so that the listed ones are the informative ones.
-  const QpVariableLayout v = QpVariableLayout::For(kind, n_);
+  const constraints::QpVariableLayout v = constraints::QpVariableLayout::For(kind, n_);
   const int m = std::min(static_cast<int>(sides.rows.size()), layout_.num_rows());
   const int nv = std::min(static_cast<int>(sides.bounds.size()), v.num_vars);
   for (int pass = 0; pass < (equalities ? 2 : 1); ++pass) {
-    const auto wanted = [pass](QpSide side) {
-      return side != QpSide::kInactive && (side == QpSide::kEquality) == (pass == 1);
+    const auto wanted = [pass](qp::QpSide side) {
+      return side != qp::QpSide::kInactive && (side == qp::QpSide::kEquality) == (pass == 1);
     };
     for (int i = 0; i < m; ++i) {
-      const QpSide side = sides.rows[static_cast<std::size_t>(i)];
+      const qp::QpSide side = sides.rows[static_cast<std::size_t>(i)];
       if (!wanted(side)) continue;
       int r = 0;
       const int b = layout_.Locate(i, &r);
       list->Add({static_cast<std::int16_t>(b), side, blocks_[static_cast<std::size_t>(b)]->Key(r)});
     }
     for (int j = 0; j < nv; ++j) {
-      const QpSide side = sides.bounds[static_cast<std::size_t>(j)];
+      const qp::QpSide side = sides.bounds[static_cast<std::size_t>(j)];
       if (!wanted(side)) continue;
       if (j < n_) {
-        list->Add({QpRowRef::kJointBounds, side, j});
+        list->Add({constraints::QpRowRef::kJointBounds, side, j});
       } else if (j == v.violation) {
-        list->Add({QpRowRef::kViolationBound, side, 0});
+        list->Add({constraints::QpRowRef::kViolationBound, side, 0});
       } else {
-        list->Add({QpRowRef::kTaskSlackBounds, side, j - v.slack});
+        list->Add({constraints::QpRowRef::kTaskSlackBounds, side, j - v.slack});
       }
     }
   }
@@ -400,25 +400,25 @@ void IkController::ListRows(const QpWarmStart& sides, ProblemKind kind, bool equ
 bool IkController::SolveProblem(ProblemKind kind) {
   const int k = K(kind);
   if (cut_configured_ && (kind == kStrict || kind == kRelaxed)) {
-    diagnostics_.qp_status = QpStatus::kMaxIterations;
+    diagnostics_.qp_status = qp::QpStatus::kMaxIterations;
     has_warm_start_[k] = false;
     return false;
   }
-  QpSolver& solver = solvers_[k];
-  const QpWarmStart* warm = has_warm_start_[k] ? &CarriedWarmStart(kind) : nullptr;
+  qp::QpSolver& solver = solvers_[k];
+  const qp::QpWarmStart* warm = has_warm_start_[k] ? &CarriedWarmStart(kind) : nullptr;
   const auto start = std::chrono::steady_clock::now();
-  const QpResult result = solver.Solve(QpProblemView(problems_[k], num_rows_[k]), warm);
+  const qp::QpResult result = solver.Solve(qp::QpProblemView(problems_[k], num_rows_[k]), warm);
   diagnostics_.solve_time_s +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   diagnostics_.iterations += result.iterations;
   diagnostics_.qp_status = result.status;
   diagnostics_.active_constraints = result.num_active;
   diagnostics_.qp_rows = num_rows_[k];
-  has_warm_start_[k] = result.status == QpStatus::kOptimal;
+  has_warm_start_[k] = result.status == qp::QpStatus::kOptimal;
   if (has_warm_start_[k]) {
     // What the active set's rows refer to, for the next tick's CarriedWarmStart.
     for (int b = 0; b < layout_.num_blocks(); ++b) {
-      const ConstraintBlock& block = *blocks_[static_cast<std::size_t>(b)];
+      const constraints::ConstraintBlock& block = *blocks_[static_cast<std::size_t>(b)];
       solved_offset_[k][static_cast<std::size_t>(b)] = layout_.offset(b);
       solved_size_[k][static_cast<std::size_t>(b)] = layout_.size(b);
       for (int r = 0; r < layout_.size(b); ++r) {
@@ -426,11 +426,11 @@ bool IkController::SolveProblem(ProblemKind kind) {
       }
     }
   }
-  if (result.status == QpStatus::kInfeasible) {
-    diagnostics_.qp_conflict = QpRowList{};
+  if (result.status == qp::QpStatus::kInfeasible) {
+    diagnostics_.qp_conflict = constraints::QpRowList{};
     ListRows(solver.conflict(), kind, true, &diagnostics_.qp_conflict);
   }
-  if (result.status != QpStatus::kOptimal) return false;
+  if (result.status != qp::QpStatus::kOptimal) return false;
   const auto x = solver.x();
   if (!x.allFinite()) return false;
   // The solver meets the bounds to its feasibility tolerance, so x can lie an ulp or two beyond
@@ -438,10 +438,10 @@ bool IkController::SolveProblem(ProblemKind kind) {
   // dampers) are hard: clamp onto them, a move of at most that tolerance.
   command_ = x.head(n_).cwiseMax(lo_).cwiseMin(hi_);
   used_problem_ = kind;
-  const QpVariableLayout v = QpVariableLayout::For(kind, n_);
+  const constraints::QpVariableLayout v = constraints::QpVariableLayout::For(kind, n_);
   diagnostics_.slack_norm = v.slack >= 0 ? x.segment(v.slack, 6).norm() : 0.0;
   diagnostics_.collision_violation = v.violation >= 0 ? x[v.violation] : 0.0;
-  diagnostics_.qp_binding = QpRowList{};
+  diagnostics_.qp_binding = constraints::QpRowList{};
   ListRows(solver.active_set(), kind, false, &diagnostics_.qp_binding);
   return true;
 }
@@ -451,22 +451,22 @@ double IkController::CheckCommand(ProblemKind kind) {
   // were softened: then their violation is reported as collision_violation; the task rows only
   // in the strict form). Every row beyond check_tolerance is listed in qp_violated.
   const double tol = options_.check_tolerance;
-  QpRowList& violated = diagnostics_.qp_violated;
+  constraints::QpRowList& violated = diagnostics_.qp_violated;
   double worst = 0.0;
   for (int i = 0; i < n_; ++i) {
     const double below = lo_[i] - command_[i], above = command_[i] - hi_[i];
     worst = std::max(worst, below);
     worst = std::max(worst, above);
-    if (below > tol) violated.Add({QpRowRef::kJointBounds, QpSide::kLower, i});
-    if (above > tol) violated.Add({QpRowRef::kJointBounds, QpSide::kUpper, i});
+    if (below > tol) violated.Add({constraints::QpRowRef::kJointBounds, qp::QpSide::kLower, i});
+    if (above > tol) violated.Add({constraints::QpRowRef::kJointBounds, qp::QpSide::kUpper, i});
   }
   for (int b = 0; b < layout_.num_blocks(); ++b) {
-    const ConstraintBlock& block = *blocks_[static_cast<std::size_t>(b)];
-    const RowCheck check = block.Check(kind);
-    if (check == RowCheck::kIgnored) continue;
+    const constraints::ConstraintBlock& block = *blocks_[static_cast<std::size_t>(b)];
+    const constraints::RowCheck check = block.Check(kind);
+    if (check == constraints::RowCheck::kIgnored) continue;
     for (int r = 0; r < layout_.size(b); ++r) {
       const double violation = block.Violation(r, command_);
-      if (check == RowCheck::kChecked) worst = std::max(worst, violation);
+      if (check == constraints::RowCheck::kChecked) worst = std::max(worst, violation);
       if (violation > tol) {
         violated.Add({static_cast<std::int16_t>(b), block.ViolatedSide(r, command_), block.Key(r)});
       }
@@ -479,7 +479,7 @@ void IkController::SafeStop() {
   // The point of the joint bounds nearest to zero velocity.
   for (int i = 0; i < n_; ++i) command_[i] = std::min(std::max(0.0, lo_[i]), hi_[i]);
   diagnostics_.fallback = Fallback::kSafeStop;
-  diagnostics_.qp_binding = QpRowList{};
+  diagnostics_.qp_binding = constraints::QpRowList{};
 }
 
 const JointVector& IkController::Tick(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -513,7 +513,7 @@ const JointVector& IkController::Tick(double t, const Eigen::Ref<const Eigen::Ve
   diagnostics_.first_status = diagnostics_.qp_status;
   ProblemKind used = first;
   // Unbounded: the problem itself is broken (not a conflict a relaxation resolves): safe stop.
-  const auto broken = [this] { return diagnostics_.qp_status == QpStatus::kUnbounded; };
+  const auto broken = [this] { return diagnostics_.qp_status == qp::QpStatus::kUnbounded; };
   if (!ok && !broken()) {
     FillProblem(kRelaxedFallback, options_.relaxation.stiffness.q_high);
     ok = SolveProblem(kRelaxedFallback);

@@ -134,7 +134,7 @@ struct ControllerOptions {
   double min_hessian_eigenvalue = 1e-3;  ///< Eigenvalue floor of the q̇ block, × joint_weight.
   double violation_weight = 1e6;         ///< Weight of the shared collision slack (fallback 3).
   double check_tolerance = 1e-6;         ///< Post-solve check tolerance (absolute).
-  QpSolverOptions qp;
+  qp::QpSolverOptions qp;
 
   /// Checks every field; on failure names the field and the expected range.
   bool IsValid(int num_joints, std::string* error) const;
@@ -174,9 +174,9 @@ const char* ToString(Fallback fallback);
 /// What the controller reports every tick.
 struct TickDiagnostics {
   Fallback fallback = Fallback::kNone;
-  QpStatus qp_status = QpStatus::kOptimal;     ///< Status of the solve whose x was used.
-  QpStatus first_status = QpStatus::kOptimal;  ///< Status of the configured problem.
-  int iterations = 0;                          ///< QP iterations over every solve of the tick.
+  qp::QpStatus qp_status = qp::QpStatus::kOptimal;     ///< Status of the solve whose x was used.
+  qp::QpStatus first_status = qp::QpStatus::kOptimal;  ///< Status of the configured problem.
+  int iterations = 0;          ///< QP iterations over every solve of the tick.
   int active_constraints = 0;  ///< Working-set size of the last solve (rows and bounds).
   int qp_rows = 0;             ///< General rows of the last QP solved (no padding), 0 if none.
   int collision_rows = 0;      ///< Rows with d ≤ d_i given to the QP.
@@ -204,7 +204,7 @@ struct TickDiagnostics {
   ///    verdict rests on (QpSolver::conflict(): the constraint it could not add and the
   ///    working-set constraints of the dual ray, which together have no common point; its
   ///    inequalities are listed first, the task's equality rows after them).
-  QpRowList qp_binding, qp_violated, qp_conflict;
+  constraints::QpRowList qp_binding, qp_violated, qp_conflict;
   /// Wall time of the tick's QP solves (every Solve call, fallbacks included; not the QP
   /// assembly nor the derivatives) [s]. Not deterministic.
   double solve_time_s = 0.0;
@@ -242,7 +242,7 @@ class IkController {
   const TickDiagnostics& diagnostics() const { return diagnostics_; }
   /// A copy of the QP whose solution was used on the last tick, with exactly the rows solved
   /// (for --dump-qp and tests). Allocates: not for the real-time loop.
-  QpProblem last_problem() const;
+  qp::QpProblem last_problem() const;
   const ControllerOptions& options() const { return options_; }
   const KinematicChain& chain() const { return chain_; }
 
@@ -252,23 +252,26 @@ class IkController {
   /// The name of a row of TickDiagnostics::qp_binding etc.: "task vx", "joint left_w1 lower",
   /// "collision left_lower_forearm ↔ intruder", "manipulability floor", "task slack vx upper",
   /// "collision slack", "hand speed x upper". Allocates: not for the control tick.
-  std::string RowName(const QpRowRef& row) const;
+  std::string RowName(const constraints::QpRowRef& row) const;
   /// The constraint blocks in QP row order (set-up; their sizes are the last tick's).
-  const QpLayout& layout() const { return layout_; }
+  const constraints::QpLayout& layout() const { return layout_; }
   /// The tip pose at the q of the last tick.
   const Eigen::Isometry3d& tip_pose() const { return data_.X_BT; }
 
  private:
-  using ProblemKind = QpForm;
-  static constexpr ProblemKind kStrict = QpForm::kStrict, kRelaxed = QpForm::kRelaxed,
-                               kRelaxedFallback = QpForm::kRelaxedFallback, kSoft = QpForm::kSoft;
+  using ProblemKind = constraints::QpForm;
+  static constexpr ProblemKind kStrict = constraints::QpForm::kStrict,
+                               kRelaxed = constraints::QpForm::kRelaxed,
+                               kRelaxedFallback = constraints::QpForm::kRelaxedFallback,
+                               kSoft = constraints::QpForm::kSoft;
 
   void BuildCommon(const TipReference& reference, const CollisionRow* rows, int num_rows, double t);
   void FillProblem(ProblemKind kind, double slack_weight);
   bool SolveProblem(ProblemKind kind);
-  const QpWarmStart& CarriedWarmStart(ProblemKind kind);
+  const qp::QpWarmStart& CarriedWarmStart(ProblemKind kind);
   double CheckCommand(ProblemKind kind);
-  void ListRows(const QpWarmStart& sides, ProblemKind kind, bool equalities, QpRowList* list) const;
+  void ListRows(const qp::QpWarmStart& sides, ProblemKind kind, bool equalities,
+                constraints::QpRowList* list) const;
   void SafeStop();
 
   const KinematicChain& chain_;
@@ -288,17 +291,17 @@ class IkController {
   double relax_weight_ = 0.0;
 
   // The constraint blocks (ik/constraints/registry.cc) and where their rows are this tick.
-  std::vector<std::unique_ptr<ConstraintBlock>> blocks_;
-  QpLayout layout_;
-  QpRowNames names_;
+  std::vector<std::unique_ptr<constraints::ConstraintBlock>> blocks_;
+  constraints::QpLayout layout_;
+  constraints::QpRowNames names_;
 
   // Per problem kind: storage for the most rows, the rows in use this tick, and what the last
   // optimal solve's active set refers to (per block its first row and size, and each row's key).
-  std::array<QpProblem, 4> problems_;
+  std::array<qp::QpProblem, 4> problems_;
   std::array<int, 4> num_rows_{};
-  std::array<QpSolver, 4> solvers_;
+  std::array<qp::QpSolver, 4> solvers_;
   std::array<bool, 4> has_warm_start_{};
-  std::array<QpWarmStart, 4> warm_;
+  std::array<qp::QpWarmStart, 4> warm_;
   std::array<std::vector<int>, 4> solved_keys_;
   std::array<std::vector<int>, 4> solved_offset_;
   std::array<std::vector<int>, 4> solved_size_;

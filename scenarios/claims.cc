@@ -17,7 +17,7 @@
 #include "scenarios/format.h"
 #include "scenarios/report_yaml.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 namespace {
 
 using Predicate = std::function<bool(const engine::RunSummary&)>;
@@ -1083,4 +1083,4 @@ std::vector<std::string> WriteAlphaSweepPlots(const std::vector<RunOutcome>& all
   return {"alpha_peak_m", "alpha_infeasible"};
 }
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

@@ -36,7 +36,7 @@
 
 #include "scenarios/runner.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 
 /// A claim evaluated on the runs of one preset.
 struct ClaimCheck {
@@ -122,4 +122,4 @@ std::string AlphaSweepMarkdown(const std::vector<RunOutcome>& outcomes, const st
 std::vector<std::string> WriteAlphaSweepPlots(const std::vector<RunOutcome>& outcomes,
                                               const std::string& sweep, const std::string& dir);
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

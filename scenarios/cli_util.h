@@ -16,7 +16,7 @@
 #include "ik/errors.h"
 #include "world/atomic_file.h"
 
-namespace reflex::cli {
+namespace reflex::scenarios {
 
 /// Creates `dir` (and parents) and checks that a file can be written there.
 /// @throws std::runtime_error (exit status 3) naming the folder if it cannot be.
@@ -107,4 +107,4 @@ inline int RunMain(const std::function<int()>& body) {
   }
 }
 
-}  // namespace reflex::cli
+}  // namespace reflex::scenarios

@@ -23,7 +23,7 @@
 #include "scenarios/suite_report.h"
 #include "world/atomic_file.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 namespace {
 
 namespace fs = std::filesystem;
@@ -92,7 +92,7 @@ int List(const std::string& dir) {
                      "that holds them, e.g. `list scenarios`");
   }
   for (const std::string& file : files) {
-    const std::vector<engine::Scenario> runs = scenario::LoadScenarioFile(file);
+    const std::vector<engine::Scenario> runs = scenarios::LoadScenarioFile(file);
     std::printf("%-28s %3zu run%s  %s\n", runs.front().name.c_str(), runs.size(),
                 runs.size() == 1 ? " " : "s", runs.front().title.c_str());
   }
@@ -173,7 +173,7 @@ int Validate(std::vector<std::string> files, const std::vector<std::string>& def
   std::map<int, std::string> figures_seen;                          // figure -> where
   for (const std::string& file : files) {
     try {
-      std::vector<engine::Scenario> runs = scenario::LoadScenarioFile(file);
+      std::vector<engine::Scenario> runs = scenarios::LoadScenarioFile(file);
       (void)ReadClaimSpecs({file});  // the report: section (scenarios/claims.h)
       for (const FigureSpec& f : ReadFigureSpecs({file})) {  // its figures (paper_figures.h)
         const auto [it, fresh] = figures_seen.emplace(f.number, f.source);
@@ -196,7 +196,7 @@ int Validate(std::vector<std::string> files, const std::vector<std::string>& def
     } catch (const std::exception& e) {
       ++bad;
       std::fflush(stdout);
-      cli::PrintError(e.what());
+      scenarios::PrintError(e.what());
     }
   }
   std::fflush(stdout);
@@ -232,12 +232,12 @@ std::vector<engine::Scenario> Shard(std::vector<engine::Scenario> runs, int k, i
 }
 
 // reflex run --dump-config DIR FILE...: every resolved run written as DIR/<scenario>/<run>.yaml
-// (scenario::DumpScenario: each loads back to the same run); nothing runs. Every text is made
+// (scenarios::DumpScenario: each loads back to the same run); nothing runs. Every text is made
 // before the first file is written, and each file is written atomically.
 int DumpConfigs(const std::vector<engine::Scenario>& runs, const fs::path& dir, bool quiet) {
   std::vector<std::pair<fs::path, std::string>> files;
   for (const engine::Scenario& s : runs) {
-    files.emplace_back(dir / s.name / (s.run + ".yaml"), scenario::DumpScenario(s));
+    files.emplace_back(dir / s.name / (s.run + ".yaml"), scenarios::DumpScenario(s));
   }
   try {
     for (const auto& [path, text] : files) {
@@ -394,7 +394,7 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
   // Validate everything before anything runs or is written (the report: sections too).
   std::vector<engine::Scenario> runs;
   for (const std::string& file : files) {
-    std::vector<engine::Scenario> expanded = scenario::LoadScenarioFile(file);
+    std::vector<engine::Scenario> expanded = scenarios::LoadScenarioFile(file);
     for (engine::Scenario& s : expanded) {
       CheckOutputNames(s);
       for (const engine::Scenario& other : runs) {
@@ -423,14 +423,14 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
   std::error_code ec;
   if (!options.dump_qp.empty()) {
     try {
-      cli::PrepareOutputDir(options.dump_qp);
+      scenarios::PrepareOutputDir(options.dump_qp);
     } catch (const std::exception& e) {
       throw OutputError(e.what());
     }
   }
   const bool out_existed = fs::exists(options.out, ec);
   try {
-    cli::PrepareOutputDir(options.out);
+    scenarios::PrepareOutputDir(options.out);
   } catch (const std::exception& e) {
     throw OutputError(e.what());
   }
@@ -482,7 +482,7 @@ int Execute(const std::vector<std::string>& args, const std::string& program,
 
 int Main(const std::vector<std::string>& args, const std::string& program,
          const std::vector<std::string>& default_files) {
-  return cli::RunMain([&]() -> int {
+  return scenarios::RunMain([&]() -> int {
     try {
       return Execute(args, program, default_files);
     } catch (const Interrupted& e) {
@@ -494,7 +494,7 @@ int Main(const std::vector<std::string>& args, const std::string& program,
       return 128 + e.signal();
     } catch (const OutputError& e) {
       std::fflush(stdout);
-      cli::PrintError(e.what());
+      scenarios::PrintError(e.what());
       std::fprintf(stderr,
                    "reflex: an output could not be written; the previous summary.md and "
                    "report.html are left in place. Fix: free space or choose another folder "
@@ -526,4 +526,4 @@ int Main(int argc, char** argv, const std::string& program,
   return status;
 }
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

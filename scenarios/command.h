@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 
 /// `reflex run FILE... [flags]` / `reflex list [DIR]`. With `default_files` non-empty (a
 /// family executable), `run` may be omitted and no FILE given: those files are run. Installs
@@ -26,4 +26,4 @@ int Main(const std::vector<std::string>& args, const std::string& program,
 /// The scenario files (*.yaml) of a folder, sorted by name.
 std::vector<std::string> ScenarioFiles(const std::string& dir);
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

@@ -4,7 +4,7 @@
 
 #include "scenarios/format.h"
 
-namespace reflex::scenario {
+namespace reflex::scenarios {
 
 const std::vector<DescriptionKey>& DescriptionKeys() {
   static const std::vector<DescriptionKey> keys = {
@@ -115,4 +115,4 @@ std::string ExpandDescription(const std::string& text, const DescriptionResolver
   return out + text.substr(from);
 }
 
-}  // namespace reflex::scenario
+}  // namespace reflex::scenarios

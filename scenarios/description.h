@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-namespace reflex::scenario {
+namespace reflex::scenarios {
 
 /// One placeholder key.
 struct DescriptionKey {
@@ -59,4 +59,4 @@ using DescriptionResolver =
 std::string ExpandDescription(const std::string& text, const DescriptionResolver& resolve,
                               std::vector<std::string>* unresolved);
 
-}  // namespace reflex::scenario
+}  // namespace reflex::scenarios

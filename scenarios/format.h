@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <string>
 
-namespace reflex {
+namespace reflex::scenarios {
 
 /// `v` formatted by `format`, a literal with exactly one conversion of a double ("%.3f", "%g");
 /// at most 63 characters are kept.
@@ -19,4 +19,4 @@ inline std::string FormatNumber(const char* format, double v) {
   return buf;
 }
 
-}  // namespace reflex
+}  // namespace reflex::scenarios

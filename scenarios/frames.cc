@@ -8,7 +8,7 @@
 #include "render/camera.h"
 #include "world/robot_model.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 namespace {
 
 // Green far away, amber near d_i, red at d_s.
@@ -137,7 +137,7 @@ render::Scene BuildScene(const engine::Simulator& sim, int k, const std::string&
   const double d_s = sim.controller().options().security_distance;
   for (int o = 0; o < t.num_obstacles; ++o) {
     const int index = t.obstacles[o].index;  // Slot o holds obstacle `index` (the nearest ones).
-    const world::SphereObstacle& obstacle = sim.world().obstacle(index);
+    const world::collision::SphereObstacle& obstacle = sim.world().obstacle(index);
     const Eigen::Vector4d& c = obstacle.rgba();
     render::AddObstacle(t.obstacles[o].p_BSo, obstacle.radius(), &scene,
                         sc.output.show_shells ? d_i : 0.0, sc.output.show_shells ? d_s : 0.0,
@@ -304,4 +304,4 @@ render::Image SideBySide(const std::vector<render::Image>& images, int gap) {
   return out;
 }
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

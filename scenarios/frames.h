@@ -15,7 +15,7 @@
 #include "render/renderer.h"
 #include "render/scene.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 
 /// The scene at tick k of a finished run.
 render::Scene BuildScene(const engine::Simulator& simulator, int k, const std::string& caption);
@@ -65,4 +65,4 @@ std::string RunInWords(const engine::Scenario& scenario);
 /// The caption of tick k: scenario/run, t, m / m_max, minimum distance.
 std::string Caption(const engine::Simulator& simulator, int k);
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

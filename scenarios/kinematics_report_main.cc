@@ -45,10 +45,10 @@ std::string Vec(const Eigen::VectorXd& v, int precision = 6) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return reflex::cli::RunMain([&]() -> int {
+  return reflex::scenarios::RunMain([&]() -> int {
     std::string urdf, reference, out;
     std::map<std::string, std::string> flags;
-    if (!reflex::cli::ParseFlags(argc, argv, kUsage, {"urdf", "reference", "out"}, &flags)) {
+    if (!reflex::scenarios::ParseFlags(argc, argv, kUsage, {"urdf", "reference", "out"}, &flags)) {
       return 0;
     }
     urdf = flags["urdf"];
@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
     }
     poses.push_back({"max_estimate", Eigen::Map<const Eigen::VectorXd>(best.q_best.data(), n)});
 
-    reflex::cli::PrepareOutputDir(out);
+    reflex::scenarios::PrepareOutputDir(out);
     reflex::ik::ManipulabilityEvaluator all(chain);
     reflex::ik::ManipulabilityEvaluator trans(chain,
                                               {reflex::ik::ManipulabilityRows::kTranslation});
@@ -109,8 +109,8 @@ int main(int argc, char** argv) {
     }
     js << "  ]\n}\n";
     const std::filesystem::path dir(out);
-    reflex::cli::WriteTextAtomically(dir / "kinematics_report.md", md.str());
-    reflex::cli::WriteTextAtomically(dir / "kinematics_report.json", js.str());
+    reflex::scenarios::WriteTextAtomically(dir / "kinematics_report.md", md.str());
+    reflex::scenarios::WriteTextAtomically(dir / "kinematics_report.json", js.str());
     std::fputs(md.str().c_str(), stdout);
     std::printf("\nwrote %s and %s\n", (dir / "kinematics_report.md").c_str(),
                 (dir / "kinematics_report.json").c_str());

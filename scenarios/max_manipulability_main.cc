@@ -71,14 +71,14 @@ std::string OnlyLeafBelow(const reflex::world::RobotModel& model, const std::str
 }  // namespace
 
 int main(int argc, char** argv) {
-  return reflex::cli::RunMain([&]() -> int {
+  return reflex::scenarios::RunMain([&]() -> int {
     std::string urdf, out, base, tip;
     reflex::ik::MaxManipulabilityOptions options;
     options.starts = 256;
     std::map<std::string, std::string> flags;
-    if (!reflex::cli::ParseFlags(argc, argv, kUsage,
-                                 {"urdf", "out", "base", "tip", "starts", "iterations", "seed"},
-                                 &flags)) {
+    if (!reflex::scenarios::ParseFlags(
+            argc, argv, kUsage, {"urdf", "out", "base", "tip", "starts", "iterations", "seed"},
+            &flags)) {
       return 0;
     }
     urdf = flags["urdf"];

@@ -21,7 +21,7 @@
 #include "scenarios/frames.h"
 #include "scenarios/report_yaml.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 namespace {
 
 namespace fs = std::filesystem;
@@ -1004,4 +1004,4 @@ std::vector<PaperFigure> WritePaperFigures(const std::vector<RunOutcome>& all, c
   return WritePaperFigures(all, ReadFigureSpecs(all), out, plots, images);
 }
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

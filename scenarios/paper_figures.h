@@ -23,7 +23,7 @@
 
 #include "scenarios/runner.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 
 /// One of the paper's figures, reproduced.
 struct PaperFigure {
@@ -109,4 +109,4 @@ std::string AlphaSweepScenario(const std::vector<FigureSpec>& specs);
 /// unless the runs differ in nothing else.
 std::string RunLabel(const RunOutcome& run, const std::vector<const RunOutcome*>& group);
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

@@ -5,8 +5,8 @@
 
 int main(int argc, char** argv) {
   std::vector<std::string> files;
-  for (const std::string& f : reflex::suite::ScenarioFiles(REFLEX_SCENARIO_DIR)) {
+  for (const std::string& f : reflex::scenarios::ScenarioFiles(REFLEX_SCENARIO_DIR)) {
     if (f.find("/paper_") != std::string::npos) files.push_back(f);
   }
-  return reflex::suite::Main(argc, argv, "reflex_paper_scenarios", files);
+  return reflex::scenarios::Main(argc, argv, "reflex_paper_scenarios", files);
 }

@@ -46,14 +46,14 @@ int ParsePositive(const std::string& flag, const std::string& value) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return reflex::cli::RunMain([&]() -> int {
+  return reflex::scenarios::RunMain([&]() -> int {
     std::map<std::string, std::string> flags;
-    if (!reflex::cli::ParseFlags(argc, argv, kUsage,
-                                 {"urdf", "reference", "out", "seed", "candidates", "verbose"},
-                                 &flags)) {
+    if (!reflex::scenarios::ParseFlags(
+            argc, argv, kUsage, {"urdf", "reference", "out", "seed", "candidates", "verbose"},
+            &flags)) {
       return 0;
     }
-    reflex::suite::StartPoseSearchOptions options;
+    reflex::scenarios::StartPoseSearchOptions options;
     options.urdf = flags["urdf"];
     options.reference = flags["reference"];
     const std::string out = flags["out"];
@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
     if (flags.count("candidates")) {
       options.max_candidates = ParsePositive("--candidates", flags["candidates"]);
     }
-    const reflex::suite::StartPoseSearchResult r = reflex::suite::FindStartPose(options);
+    const reflex::scenarios::StartPoseSearchResult r = reflex::scenarios::FindStartPose(options);
     std::printf(
         "%d draws, %d in the box, %d followed inside the limits, %d passed; %d of the %d swept "
         "have an interior optimum of the peak against alpha\n",
@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
       std::printf("alpha %8.0f: peak m/m_max %.4f, min joint margin %.3f rad, %d infeasible\n",
                   a.alpha, a.peak_m, a.min_margin, a.infeasible_ticks);
     }
-    reflex::cli::WriteTextAtomically(out, reflex::suite::StartPoseYaml(options, r));
+    reflex::scenarios::WriteTextAtomically(out, reflex::scenarios::StartPoseYaml(options, r));
     std::printf("draw %d, best alpha %g; wrote %s\n", r.candidate, r.best_alpha, out.c_str());
     return 0;
   });

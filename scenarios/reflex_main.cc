@@ -2,4 +2,4 @@
 
 #include "scenarios/command.h"
 
-int main(int argc, char** argv) { return reflex::suite::Main(argc, argv, "reflex", {}); }
+int main(int argc, char** argv) { return reflex::scenarios::Main(argc, argv, "reflex", {}); }

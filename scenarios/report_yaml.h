@@ -10,7 +10,7 @@
 
 #include "ik/errors.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 
 /// "FILE:LINE:COL" of a node (yaml-cpp counts from 0), or FILE alone when the node has no mark.
 inline std::string ReportPlace(const std::string& file, const YAML::Node& node) {
@@ -31,4 +31,4 @@ inline std::string ReportText(const std::string& file, const YAML::Node& map, co
   return v.Scalar();
 }
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

@@ -18,7 +18,7 @@
 #include "scenarios/suite_report.h"
 #include "world/atomic_file.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 namespace {
 
 namespace fs = std::filesystem;
@@ -337,7 +337,7 @@ std::vector<RunOutcome> ReadRunFolders(const std::vector<fs::path>& dirs) {
                          "are at the same place");
       }
       Loaded l;
-      l.runs = scenario::LoadScenarioFile(r.scenario_file);
+      l.runs = scenarios::LoadScenarioFile(r.scenario_file);
       for (std::size_t i = 0; i < l.runs.size(); ++i) {
         l.index[{l.runs[i].name, l.runs[i].run}] = i;
       }
@@ -371,7 +371,7 @@ int MergeReport(const std::vector<fs::path>& dirs, const fs::path& out, bool ima
   if (dirs.empty()) throw InputError("report: give at least one output folder (see --help)");
   std::vector<RunOutcome> all = ReadRunFolders(dirs);
   try {
-    cli::PrepareOutputDir(out);
+    scenarios::PrepareOutputDir(out);
   } catch (const std::exception& e) {
     throw OutputError(e.what());
   }
@@ -413,4 +413,4 @@ int MergeReport(const std::vector<fs::path>& dirs, const fs::path& out, bool ima
   return failed > 0 ? 1 : 0;
 }
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

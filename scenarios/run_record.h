@@ -16,7 +16,7 @@
 
 #include "scenarios/runner.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 
 /// The text of record.yaml for a finished run.
 std::string RunRecordYaml(const RunOutcome& outcome);
@@ -41,4 +41,4 @@ int MergeReport(const std::vector<std::filesystem::path>& dirs, const std::files
 /// FNV-1a (64 bits) of a file's bytes, as 16 hex digits; "" if it cannot be read.
 std::string FileHash(const std::filesystem::path& file);
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

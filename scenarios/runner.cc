@@ -27,7 +27,7 @@
 #include "scenarios/video_encoder.h"
 #include "world/atomic_file.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 namespace {
 
 namespace fs = std::filesystem;
@@ -1008,4 +1008,4 @@ std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
   return outcomes;
 }
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

@@ -49,7 +49,7 @@
 #include "engine/simulator.h"
 #include "scenarios/frames.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 
 struct RunOptions {
   std::filesystem::path out = "out";  ///< Root output folder.
@@ -189,4 +189,4 @@ inline constexpr const char* kRunRecord = "record.yaml";
 /// The marker file of every run folder Reflex makes.
 inline constexpr const char* kRunMarker = ".reflex-run";
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

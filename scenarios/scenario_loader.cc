@@ -24,7 +24,7 @@
 #include "world/robot_model.h"
 #include "world/urdf_loader.h"
 
-namespace reflex::scenario {
+namespace reflex::scenarios {
 namespace {
 
 namespace fs = std::filesystem;
@@ -603,10 +603,11 @@ void Loader::ReadPlant(const Map& top, Scenario& s) {
     kinds.emplace_back(engine::ToString(p.kind), p.kind);
   }
   const auto type_where = Enum<engine::PlantKind>(plant, "type", kinds, &s.plant);
-  engine::DynamicPlantOptions& o = s.plant_options;
-  const auto servo_where = Enum<engine::ServoMode>(plant, "servo", loader::ServoModes(), &o.servo);
+  engine::plant::DynamicPlantOptions& o = s.plant_options;
+  const auto servo_where =
+      Enum<engine::plant::ServoMode>(plant, "servo", loader::ServoModes(), &o.servo);
   if (s.plant == engine::PlantKind::kSeriesElastic &&
-      o.servo == engine::ServoMode::kComputedTorque) {
+      o.servo == engine::plant::ServoMode::kComputedTorque) {
     const Where w = servo_where ? *servo_where : *type_where;
     Fail(w.mark, w.path,
          "computed_torque is not supported by the series_elastic plant; expected "
@@ -618,7 +619,7 @@ void Loader::ReadPlant(const Map& top, Scenario& s) {
   Positive(o.cvode.absolute_tolerance,
            Number(plant, "absolute_tolerance", &o.cvode.absolute_tolerance));
   Integer(plant, "max_steps", 1, engine::kMaxCvodeSteps, &o.cvode.max_steps);
-  Integer(plant, "samples_per_step", 1, engine::kMaxStepSamples, &o.num_step_samples);
+  Integer(plant, "samples_per_step", 1, engine::plant::kMaxStepSamples, &o.num_step_samples);
   Bool(plant, "joint_losses", &o.joint_losses);
   Bool(plant, "clip_to_effort_limits", &o.clip_to_effort_limits);
   Positive(s.series_elastic.spring_damping_ratio,
@@ -821,4 +822,4 @@ std::vector<engine::Scenario> LoadScenarioFile(const std::string& path) {
   return LoadScenarioFromString(text, path, base_dir);
 }
 
-}  // namespace reflex::scenario
+}  // namespace reflex::scenarios

@@ -71,7 +71,7 @@
 
 #include "engine/scenario.h"
 
-namespace reflex::scenario {
+namespace reflex::scenarios {
 
 /// The largest number of runs one scenario file may expand into.
 inline constexpr int kMaxRuns = 256;
@@ -101,4 +101,4 @@ std::vector<engine::Scenario> LoadScenarioFromString(const std::string& text,
 /// file (an obstacle's motion law without a registered type, no manipulability reference file).
 std::string DumpScenario(const engine::Scenario& scenario);
 
-}  // namespace reflex::scenario
+}  // namespace reflex::scenarios

@@ -16,7 +16,7 @@
 #include "world/manipulability_reference.h"
 #include "world/urdf_loader.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -252,4 +252,4 @@ std::string StartPoseYaml(const StartPoseSearchOptions& o, const StartPoseSearch
   return y.str();
 }
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

@@ -36,7 +36,7 @@
 
 #include "engine/scenario.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 
 struct StartPoseSearchOptions {
   std::string urdf;       ///< Robot description.
@@ -97,4 +97,4 @@ StartPoseSearchResult FindStartPose(const StartPoseSearchOptions& options);
 std::string StartPoseYaml(const StartPoseSearchOptions& options,
                           const StartPoseSearchResult& result);
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

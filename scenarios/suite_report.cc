@@ -14,7 +14,7 @@
 #include "scenarios/paper_figures.h"
 #include "world/atomic_file.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 namespace {
 
 namespace fs = std::filesystem;
@@ -453,7 +453,7 @@ std::optional<double> PlaceholderValue(const RunOutcome& o, const std::string& k
 
 std::string ScenarioDescription(const std::vector<RunOutcome>& all, const engine::Scenario& s,
                                 std::vector<std::string>* unresolved) {
-  return scenario::ExpandDescription(
+  return scenarios::ExpandDescription(
       s.description,
       [&](const Placeholder& p, std::string* why) -> std::optional<double> {
         const RunOutcome* o = PlaceholderRun(all, s.name, p);
@@ -779,4 +779,4 @@ void WriteSuiteReport(const std::vector<RunOutcome>& all, const fs::path& out, d
 
 bool IsPaperScenario(const engine::Scenario& s) { return ReportPart(s.source) == "paper"; }
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

@@ -17,9 +17,7 @@
 #include "scenarios/description.h"
 #include "scenarios/runner.h"
 
-namespace reflex::suite {
-
-using scenario::Placeholder;
+namespace reflex::scenarios {
 
 /// Writes summary.md, the sweep plots and figures, and report.html under `out`.
 /// @param elapsed_s wall time of the whole suite, for the summary line.
@@ -38,4 +36,4 @@ std::string ScenarioDescription(const std::vector<RunOutcome>& outcomes,
 void WriteSuiteReport(const std::vector<RunOutcome>& outcomes, const std::filesystem::path& out,
                       double elapsed_s, bool images, bool plots, int merged_from = 0);
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

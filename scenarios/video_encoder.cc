@@ -20,7 +20,7 @@
 
 extern char** environ;
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 namespace {
 
 namespace fs = std::filesystem;
@@ -309,4 +309,4 @@ void Mp4Writer::Finish() {
   }
 }
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

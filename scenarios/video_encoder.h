@@ -18,7 +18,7 @@
 
 #include "render/image.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 
 /// The video could not be made (no ffmpeg, ffmpeg failed or died). The message says why, with
 /// ffmpeg's last lines of standard error, and the fix.
@@ -70,4 +70,4 @@ class Mp4Writer {
   pid_t pid_ = -1;
 };
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

@@ -28,8 +28,8 @@ struct Scene {
     SetQ(q0);
   }
 
-  static CollisionWorldOptions Options() {
-    CollisionWorldOptions options;
+  static collision::CollisionWorldOptions Options() {
+    collision::CollisionWorldOptions options;
     options.influence_distance = 0.3;
     return options;
   }
@@ -45,9 +45,11 @@ struct Scene {
     for (int i = 0; i < 4; ++i) {
       const Eigen::Vector3d p =
           data.X_BJ[frames[i]].translation() + Eigen::Vector3d(0.0, 0.0, 0.25 + 0.02 * i);
-      auto motion = moving ? MakeCircularMotion(p, Eigen::Vector3d(1, 0, 1), 0.05, 0.5 + 0.1 * i)
-                           : MakeStaticMotion(p);
-      world.AddObstacle(SphereObstacle("near" + std::to_string(i), 0.05, std::move(motion)));
+      auto motion =
+          moving ? collision::MakeCircularMotion(p, Eigen::Vector3d(1, 0, 1), 0.05, 0.5 + 0.1 * i)
+                 : collision::MakeStaticMotion(p);
+      world.AddObstacle(
+          collision::SphereObstacle("near" + std::to_string(i), 0.05, std::move(motion)));
     }
   }
 
@@ -60,7 +62,8 @@ struct Scene {
     for (int i = 0; i < count;) {
       const Eigen::Vector3d p(x(rng), x(rng), z(rng));
       if ((p - shoulder).norm() < 1.5) continue;
-      world.AddObstacle(SphereObstacle("far" + std::to_string(i), 0.05, MakeStaticMotion(p)));
+      world.AddObstacle(collision::SphereObstacle("far" + std::to_string(i), 0.05,
+                                                  collision::MakeStaticMotion(p)));
       ++i;
     }
   }
@@ -71,22 +74,22 @@ struct Scene {
     std::uniform_real_distribution<double> u(-2, 2);
     const Eigen::Vector3d shoulder = data.X_BJ[0].translation();
     for (int i = 0; i < count; ++i) {
-      world.AddObstacle(
-          SphereObstacle("s" + std::to_string(i), 0.05,
-                         MakeStaticMotion(shoulder + Eigen::Vector3d(u(rng), u(rng), u(rng)))));
+      world.AddObstacle(collision::SphereObstacle(
+          "s" + std::to_string(i), 0.05,
+          collision::MakeStaticMotion(shoulder + Eigen::Vector3d(u(rng), u(rng), u(rng)))));
     }
   }
 
   RobotModel model;
   ik::KinematicChain chain;
   ik::KinematicsData data;
-  CollisionWorld world;
+  collision::CollisionWorld world;
   Eigen::VectorXd q0;
 };
 
 // The arm moves a little every iteration (so its AABBs move in the broadphase), then queries.
 void RunArmQuery(benchmark::State& state, Scene* scene) {
-  std::vector<ProximityPair> pairs;
+  std::vector<collision::ProximityPair> pairs;
   Eigen::VectorXd q = scene->q0;
   int k = 0;
   std::size_t rows = 0;
@@ -131,7 +134,7 @@ BENCHMARK(BM_MinimumDistance_Scattered)->Arg(1)->Arg(10)->Arg(100)->Arg(1000);
 void BM_Tick_4NearMoving(benchmark::State& state) {
   Scene scene;
   scene.AddNear(true);
-  std::vector<ProximityPair> pairs;
+  std::vector<collision::ProximityPair> pairs;
   std::vector<ik::CollisionRow> rows;
   Eigen::VectorXd q = scene.q0;
   double t = 0.0;

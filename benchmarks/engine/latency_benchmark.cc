@@ -43,7 +43,7 @@ constexpr int kRuns = 7;
 
 Scenario TenSecondScenario(PlantKind plant) {
   std::vector<Scenario> runs =
-      scenario::LoadScenarioFile(std::string(REFLEX_SCENARIO_DIR) + "/moving_several.yaml");
+      scenarios::LoadScenarioFile(std::string(REFLEX_SCENARIO_DIR) + "/moving_several.yaml");
   Scenario s = std::move(runs.front());
   s.duration = 10.0;
   s.plant = plant;

@@ -85,30 +85,30 @@ double Median(std::vector<double> v) {
 // Four spheres beside the elbow, forearm and wrist, each kNearSurfaceDistance from the arm at q0:
 // from the link origin (Simulator::world().FindLinkPose) outwards along a horizontal direction,
 // bisecting on the exact distance of a probe world.
-std::vector<world::SphereObstacle> NearObstacles() {
+std::vector<world::collision::SphereObstacle> NearObstacles() {
   const Scenario s = LiftScenario(PlantKind::kKinematic, 1.0);
   const Simulator probe(s);
-  world::CollisionWorldOptions options;
+  world::collision::CollisionWorldOptions options;
   options.influence_distance = s.controller.influence_distance;
-  world::CollisionWorld world(probe.model(), probe.chain(), options);
+  world::collision::CollisionWorld world(probe.model(), probe.chain(), options);
   ik::KinematicsData data = probe.chain().MakeData();
   probe.chain().ForwardKinematics(s.q0, &data);
   world.Update(data);
-  world.AddObstacle(world::SphereObstacle("probe", kNearRadius,
-                                          world::MakeStaticMotion(Eigen::Vector3d(9, 9, 9))));
+  world.AddObstacle(world::collision::SphereObstacle(
+      "probe", kNearRadius, world::collision::MakeStaticMotion(Eigen::Vector3d(9, 9, 9))));
 
   const std::array<const char*, 4> links = {"left_upper_elbow", "left_upper_forearm",
                                             "left_lower_forearm", "left_wrist"};
   const std::array<Eigen::Vector3d, 4> directions = {
       Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, -1, 0), Eigen::Vector3d(1, 0, 0),
       Eigen::Vector3d(0, 1, 0)};
-  std::vector<world::SphereObstacle> obstacles;
+  std::vector<world::collision::SphereObstacle> obstacles;
   for (std::size_t i = 0; i < links.size(); ++i) {
     const Eigen::Isometry3d* X_BL = probe.world().FindLinkPose(links[i]);
     if (X_BL == nullptr) throw std::runtime_error(std::string("no link ") + links[i]);
     auto distance_at = [&](double s_along) {
       const Eigen::Vector3d p = X_BL->translation() + s_along * directions[i];
-      world.SetObstacleMotion(0, world::MakeStaticMotion(p));
+      world.SetObstacleMotion(0, world::collision::MakeStaticMotion(p));
       double d = 0.0;
       world.ObstacleDistances(&d);
       return d;
@@ -118,36 +118,38 @@ std::vector<world::SphereObstacle> NearObstacles() {
       const double mid = 0.5 * (lo + hi);
       (distance_at(mid) < kNearSurfaceDistance ? lo : hi) = mid;
     }
-    obstacles.emplace_back("near" + std::to_string(i), kNearRadius,
-                           world::MakeStaticMotion(X_BL->translation() + hi * directions[i]));
+    obstacles.emplace_back(
+        "near" + std::to_string(i), kNearRadius,
+        world::collision::MakeStaticMotion(X_BL->translation() + hi * directions[i]));
   }
   return obstacles;
 }
 
 // `count` static spheres 2–5 m from the chain base, in random directions (fixed seed).
-std::vector<world::SphereObstacle> FarObstacles(int count) {
+std::vector<world::collision::SphereObstacle> FarObstacles(int count) {
   std::mt19937 rng(7);
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> range(2.0, 5.0);
-  std::vector<world::SphereObstacle> obstacles;
+  std::vector<world::collision::SphereObstacle> obstacles;
   obstacles.reserve(static_cast<std::size_t>(count));
   for (int i = 0; i < count; ++i) {
     const Eigen::Vector3d u = Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)).normalized();
     obstacles.emplace_back("far" + std::to_string(i), kNearRadius,
-                           world::MakeStaticMotion(range(rng) * u));
+                           world::collision::MakeStaticMotion(range(rng) * u));
   }
   return obstacles;
 }
 
-const std::vector<world::SphereObstacle>& CachedNearObstacles() {
-  static const std::vector<world::SphereObstacle> near = NearObstacles();
+const std::vector<world::collision::SphereObstacle>& CachedNearObstacles() {
+  static const std::vector<world::collision::SphereObstacle> near = NearObstacles();
   return near;
 }
 
 Scenario TickScenario(PlantKind plant, int far) {
   Scenario s = LiftScenario(plant, 5.0);
-  for (const world::SphereObstacle& o : CachedNearObstacles()) s.obstacles.emplace_back(o);
-  for (const world::SphereObstacle& o : FarObstacles(far)) s.obstacles.emplace_back(o);
+  for (const world::collision::SphereObstacle& o : CachedNearObstacles())
+    s.obstacles.emplace_back(o);
+  for (const world::collision::SphereObstacle& o : FarObstacles(far)) s.obstacles.emplace_back(o);
   return s;
 }
 
@@ -211,15 +213,15 @@ class ComposedLoop {
     path_ = std::make_unique<ReferencePath>(data_.X_BT, s.path);
     switch (s.plant) {
       case PlantKind::kKinematic:
-        plant_ =
-            std::make_unique<KinematicPlant>(chain_.num_joints(), s.plant_options.num_step_samples);
+        plant_ = std::make_unique<plant::KinematicPlant>(chain_.num_joints(),
+                                                         s.plant_options.num_step_samples);
         break;
       case PlantKind::kRigid:
-        plant_ = std::make_unique<RigidPlant>(chain_.description(), s.plant_options);
+        plant_ = std::make_unique<plant::RigidPlant>(chain_.description(), s.plant_options);
         break;
       case PlantKind::kSeriesElastic:
-        plant_ = std::make_unique<SeriesElasticPlant>(chain_.description(), s.plant_options,
-                                                      s.series_elastic);
+        plant_ = std::make_unique<plant::SeriesElasticPlant>(chain_.description(), s.plant_options,
+                                                             s.series_elastic);
         break;
     }
     const std::size_t pairs = static_cast<std::size_t>(world_.num_arm_links()) *
@@ -254,7 +256,7 @@ class ComposedLoop {
     const double dt = s_.controller.dt;
     const double t = k_ * dt;
     const Clock::time_point t0 = Clock::now();
-    const JointVector q = plant_->q();
+    const ik::JointVector q = plant_->q();
     chain_.ForwardKinematics(q, &data_);
     world_.Update(data_);
     const Clock::time_point t1 = Clock::now();
@@ -263,7 +265,7 @@ class ComposedLoop {
     world_.ComputeProximity(&pairs_);
     world_.MakeCollisionRows(data_, pairs_, &rows_);
     const Clock::time_point t3 = Clock::now();
-    const JointVector& command =
+    const ik::JointVector& command =
         controller_.Tick(t, q, path_->Evaluate(t), rows_.data(), static_cast<int>(rows_.size()));
     const Clock::time_point t4 = Clock::now();
     if (record_distances) world_.ObstacleDistances(distances_.data());
@@ -274,7 +276,7 @@ class ComposedLoop {
     }
     const Clock::time_point t6 = Clock::now();
     const int S = s_.safety_substeps;
-    JointVector q_sample;
+    ik::JointVector q_sample;
     double query_pose = 0.0;
     for (int j = 1; j <= S && !pairs_.empty(); ++j) {
       const double s = static_cast<double>(j) / S;
@@ -283,8 +285,8 @@ class ComposedLoop {
       const Clock::time_point pose_start = Clock::now();
       world_.SetQueryPose(monitor_data_, t + s * dt);
       query_pose += Micros(pose_start, Clock::now());
-      for (const world::ProximityPair& pair : pairs_) {
-        if (pair.kind != world::ProximityPair::kObstacle) continue;
+      for (const world::collision::ProximityPair& pair : pairs_) {
+        if (pair.kind != world::collision::ProximityPair::kObstacle) continue;
         world_.PairDistance(pair, &scratch_);
         *min_distance = std::min(*min_distance, scratch_.distance);
       }
@@ -305,8 +307,8 @@ class ComposedLoop {
   bool failed() const { return failed_; }
 
  private:
-  static world::CollisionWorldOptions WorldOptions(const Scenario& s) {
-    world::CollisionWorldOptions options;
+  static world::collision::CollisionWorldOptions WorldOptions(const Scenario& s) {
+    world::collision::CollisionWorldOptions options;
     options.influence_distance = s.controller.influence_distance;
     return options;
   }
@@ -318,15 +320,15 @@ class ComposedLoop {
 
   const Scenario& s_;
   const ik::KinematicChain& chain_;
-  world::CollisionWorld world_;
+  world::collision::CollisionWorld world_;
   ik::IkController controller_;
   ik::KinematicsData data_, monitor_data_;
   std::unique_ptr<ReferencePath> path_;
-  std::unique_ptr<Plant> plant_;
-  std::vector<world::ProximityPair> pairs_;
+  std::unique_ptr<plant::Plant> plant_;
+  std::vector<world::collision::ProximityPair> pairs_;
   std::vector<ik::CollisionRow> rows_;
   std::vector<double> distances_;
-  world::ProximityPair scratch_;
+  world::collision::ProximityPair scratch_;
   int num_ticks_ = 0;
   int k_ = 0;
   bool failed_ = false;
@@ -495,7 +497,8 @@ void BM_FarRatio(benchmark::State& state, PlantKind plant_kind) {
 void BM_Scenario10s(benchmark::State& state, PlantKind plant_kind) {
   constexpr double kDuration = 10.0;
   Scenario s = LiftScenario(plant_kind, kDuration);
-  for (const world::SphereObstacle& o : CachedNearObstacles()) s.obstacles.emplace_back(o);
+  for (const world::collision::SphereObstacle& o : CachedNearObstacles())
+    s.obstacles.emplace_back(o);
   Simulator sim(s);
   const Clock::time_point start = Clock::now();
   const std::clock_t cpu_start = std::clock();

@@ -55,9 +55,9 @@ const States& RandomStates() {
 }
 
 void BM_InverseDynamics_Reflex(benchmark::State& state) {
-  const RigidBodyDynamics dyn(world::LoadChainFromUrdf(UrdfPath(), "base", "left_hand"));
+  const plant::RigidBodyDynamics dyn(world::LoadChainFromUrdf(UrdfPath(), "base", "left_hand"));
   const States& s = RandomStates();
-  JointVector tau;
+  ik::JointVector tau;
   size_t k = 0;
   for (auto _ : state) {
     dyn.InverseDynamics(s.q[k % 64], s.qd[k % 64], s.qdd[k % 64], &tau);
@@ -68,9 +68,9 @@ void BM_InverseDynamics_Reflex(benchmark::State& state) {
 BENCHMARK(BM_InverseDynamics_Reflex);
 
 void BM_MassMatrix_Reflex(benchmark::State& state) {
-  const RigidBodyDynamics dyn(world::LoadChainFromUrdf(UrdfPath(), "base", "left_hand"));
+  const plant::RigidBodyDynamics dyn(world::LoadChainFromUrdf(UrdfPath(), "base", "left_hand"));
   const States& s = RandomStates();
-  JointMatrix M;
+  ik::JointMatrix M;
   size_t k = 0;
   for (auto _ : state) {
     dyn.MassMatrix(s.q[k % 64], &M);
@@ -142,14 +142,14 @@ void RunPlantTick(benchmark::State& state, PlantType* plant, bool changing) {
   for (auto _ : state) {
     // A smooth command: a slow sinusoid, as from the IK loop; the arm stays within ±0.2 rad.
     const Eigen::VectorXd c = changing ? Eigen::VectorXd(std::cos(0.05 * k) * command) : command;
-    const PlantStepStatus status = plant->Step(c, 0.01);
+    const plant::PlantStepStatus status = plant->Step(c, 0.01);
     if (!status.ok()) {
       state.SkipWithError(status.message.c_str());
       break;
     }
     if (++k % 2000 == 0) plant->Reset(Neutral(), Eigen::VectorXd::Zero(7));
   }
-  const PlantStatistics stats = plant->statistics();
+  const plant::PlantStatistics stats = plant->statistics();
   state.counters["cvode_steps_per_tick"] =
       benchmark::Counter(static_cast<double>(stats.steps), benchmark::Counter::kAvgIterations);
   state.counters["jac_per_tick"] = benchmark::Counter(
@@ -165,8 +165,8 @@ void RunPlantTick(benchmark::State& state, PlantType* plant, bool changing) {
 // defaults: CVODE restarted at every command change, SUNDIALS' dense LU), 4 today's defaults
 // (rigid: continuation across command changes; both: the structured linear solver, rate
 // tolerance 3e-7 rad/s).
-DynamicPlantOptions ConfigOptions(int config) {
-  DynamicPlantOptions options;
+plant::DynamicPlantOptions ConfigOptions(int config) {
+  plant::DynamicPlantOptions options;
   options.nominal_q = Neutral();
   if (config >= 4) return options;
   if (config < 2) {
@@ -193,7 +193,9 @@ void RunDynamicPlantStep(benchmark::State& state) {
   RunPlantTick(state, &plant, state.range(0) != 0);
 }
 
-void BM_RigidPlantStep10ms(benchmark::State& state) { RunDynamicPlantStep<RigidPlant>(state); }
+void BM_RigidPlantStep10ms(benchmark::State& state) {
+  RunDynamicPlantStep<plant::RigidPlant>(state);
+}
 BENCHMARK(BM_RigidPlantStep10ms)
     ->ArgNames({"changing", "config"})
     ->Args({1, 0})
@@ -207,7 +209,7 @@ BENCHMARK(BM_RigidPlantStep10ms)
     ->Unit(benchmark::kMicrosecond);
 
 void BM_SeriesElasticPlantStep10ms(benchmark::State& state) {
-  RunDynamicPlantStep<SeriesElasticPlant>(state);
+  RunDynamicPlantStep<plant::SeriesElasticPlant>(state);
 }
 BENCHMARK(BM_SeriesElasticPlantStep10ms)
     ->ArgNames({"changing", "config"})
@@ -244,9 +246,9 @@ void RunRatio(benchmark::State& state, int old_config) {
   for (auto _ : state) {
     const Eigen::VectorXd c = std::cos(0.05 * static_cast<double>(ticks)) * command;
     const double t0 = ThreadCpuSeconds();
-    const PlantStepStatus sa = a.Step(c, 0.01);
+    const plant::PlantStepStatus sa = a.Step(c, 0.01);
     const double t1 = ThreadCpuSeconds();
-    const PlantStepStatus sb = b.Step(c, 0.01);
+    const plant::PlantStepStatus sb = b.Step(c, 0.01);
     const double t2 = ThreadCpuSeconds();
     if (!sa.ok() || !sb.ok()) {
       state.SkipWithError((sa.message + sb.message).c_str());
@@ -263,7 +265,7 @@ void RunRatio(benchmark::State& state, int old_config) {
   state.counters["a_us"] = 1e6 * a_seconds / n;
   state.counters["b_us"] = 1e6 * b_seconds / n;
   state.counters["ratio"] = b_seconds > 0.0 ? a_seconds / b_seconds : 0.0;
-  const PlantStatistics x = a.statistics(), y = b.statistics();
+  const plant::PlantStatistics x = a.statistics(), y = b.statistics();
   state.counters["a_steps"] = static_cast<double>(x.steps) / n;
   state.counters["b_steps"] = static_cast<double>(y.steps) / n;
   state.counters["b_restarts"] = static_cast<double>(y.reinitializations) / n;
@@ -271,23 +273,25 @@ void RunRatio(benchmark::State& state, int old_config) {
 }
 
 // Rigid: the previous defaults (config 3) vs today's.
-void BM_RigidPlantStepRatio(benchmark::State& state) { RunRatio<RigidPlant, RigidPlant>(state, 3); }
+void BM_RigidPlantStepRatio(benchmark::State& state) {
+  RunRatio<plant::RigidPlant, plant::RigidPlant>(state, 3);
+}
 BENCHMARK(BM_RigidPlantStepRatio)->Unit(benchmark::kMicrosecond);
 
 // Series-elastic: the previous defaults (config 2) vs today's.
 void BM_SeriesElasticPlantStepRatio(benchmark::State& state) {
-  RunRatio<SeriesElasticPlant, SeriesElasticPlant>(state, 2);
+  RunRatio<plant::SeriesElasticPlant, plant::SeriesElasticPlant>(state, 2);
 }
 BENCHMARK(BM_SeriesElasticPlantStepRatio)->Unit(benchmark::kMicrosecond);
 
 // The goal's ratio: today's series-elastic step (a) over today's rigid step (b), ≤ 3.
 void BM_SeriesElasticOverRigidRatio(benchmark::State& state) {
-  RunRatio<SeriesElasticPlant, RigidPlant>(state, 4);
+  RunRatio<plant::SeriesElasticPlant, plant::RigidPlant>(state, 4);
 }
 BENCHMARK(BM_SeriesElasticOverRigidRatio)->Unit(benchmark::kMicrosecond);
 
 void BM_KinematicPlantStep10ms(benchmark::State& state) {
-  KinematicPlant plant(7);
+  plant::KinematicPlant plant(7);
   plant.Reset(Neutral(), Eigen::VectorXd::Zero(7));
   const Eigen::VectorXd command = Eigen::VectorXd::Constant(7, 0.1);
   for (auto _ : state) {

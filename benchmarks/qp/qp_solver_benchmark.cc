@@ -35,7 +35,7 @@ constexpr int kTicks = 1000;
 constexpr int kJoints = 7;
 constexpr int kTask = 6;
 
-std::vector<QpProblem> MakeIkSequence(int n, int rows, std::uint64_t seed) {
+std::vector<qp::QpProblem> MakeIkSequence(int n, int rows, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> phase(0.0, 2.0 * kPi);
@@ -56,10 +56,10 @@ std::vector<QpProblem> MakeIkSequence(int n, int rows, std::uint64_t seed) {
   for (int j = 0; j < kJoints; ++j) qd_phase(j) = phase(rng);
   for (int i = 0; i < rows; ++i) row_phase(i) = phase(rng);
 
-  std::vector<QpProblem> ticks;
+  std::vector<qp::QpProblem> ticks;
   for (int k = 0; k < kTicks; ++k) {
     const double s = 2.0 * kPi * k / kTicks;
-    QpProblem p;
+    qp::QpProblem p;
     p.Resize(n, kTask + rows);
     // Cost: joint-velocity damping plus a manipulability-like curvature, slack weight 100.
     p.H.topLeftCorner(kJoints, kJoints) = Eigen::MatrixXd::Identity(kJoints, kJoints) +
@@ -108,15 +108,15 @@ void ReportCounters(benchmark::State& state, double iterations, double active, d
 void BM_QpSolverCold(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const int rows = static_cast<int>(state.range(1));
-  const std::vector<QpProblem> ticks = MakeIkSequence(n, rows, 42);
-  QpSolver solver(n, kTask + rows);
+  const std::vector<qp::QpProblem> ticks = MakeIkSequence(n, rows, 42);
+  qp::QpSolver solver(n, kTask + rows);
   std::size_t k = 0;
   double iterations = 0, active = 0, solves = 0, failures = 0;
-  QpProblem work = ticks.back();
+  qp::QpProblem work = ticks.back();
   for (auto _ : state) {
     work = ticks[k];  // same sizes: no allocation
     const Clock::time_point t0 = Clock::now();
-    const QpResult r = solver.Solve(work);
+    const qp::QpResult r = solver.Solve(work);
     benchmark::DoNotOptimize(r.objective);
     state.SetIterationTime(Seconds(t0, Clock::now()));
     iterations += r.iterations;
@@ -134,19 +134,19 @@ void BM_QpSolverCold(benchmark::State& state) {
 void BM_QpSolverWarm(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const int rows = static_cast<int>(state.range(1));
-  std::vector<QpProblem> ticks = MakeIkSequence(n, rows, 42);
+  std::vector<qp::QpProblem> ticks = MakeIkSequence(n, rows, 42);
   if (state.range(2) != 0) {
-    for (QpProblem& p : ticks) p.H = ticks.front().H;
+    for (qp::QpProblem& p : ticks) p.H = ticks.front().H;
   }
-  QpSolver solver(n, kTask + rows);
+  qp::QpSolver solver(n, kTask + rows);
   (void)solver.Solve(ticks.back());
   std::size_t k = 0;
   double iterations = 0, active = 0, solves = 0, failures = 0;
-  QpProblem work = ticks.back();
+  qp::QpProblem work = ticks.back();
   for (auto _ : state) {
     work = ticks[k];  // same sizes: no allocation
     const Clock::time_point t0 = Clock::now();
-    const QpResult r = solver.Solve(work, &solver.active_set());
+    const qp::QpResult r = solver.Solve(work, &solver.active_set());
     benchmark::DoNotOptimize(r.objective);
     state.SetIterationTime(Seconds(t0, Clock::now()));
     iterations += r.iterations;
@@ -172,12 +172,12 @@ constexpr int kPaddedRows = 6 + 40 + 1;
 void BM_PaddingRatio(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const int rows = static_cast<int>(state.range(1));
-  const std::vector<QpProblem> ticks = MakeIkSequence(n, rows, 42);
+  const std::vector<qp::QpProblem> ticks = MakeIkSequence(n, rows, 42);
   const int m = kTask + rows;
   // The same ticks in kPaddedRows-row storage: zero rows after the first m.
-  std::vector<QpProblem> padded;
-  for (const QpProblem& p : ticks) {
-    QpProblem q;
+  std::vector<qp::QpProblem> padded;
+  for (const qp::QpProblem& p : ticks) {
+    qp::QpProblem q;
     q.Resize(n, kPaddedRows);
     q.H = p.H;
     q.g = p.g;
@@ -188,23 +188,24 @@ void BM_PaddingRatio(benchmark::State& state) {
     q.ubA.head(m) = p.ubA;
     padded.push_back(std::move(q));
   }
-  QpSolver padded_solver(n, kPaddedRows);
-  QpSolver unpadded_solver(n, kPaddedRows);
+  qp::QpSolver padded_solver(n, kPaddedRows);
+  qp::QpSolver unpadded_solver(n, kPaddedRows);
   (void)padded_solver.Solve(padded.back());
-  (void)unpadded_solver.Solve(QpProblemView(padded.back(), m));
-  QpProblem work = padded.back();
+  (void)unpadded_solver.Solve(qp::QpProblemView(padded.back(), m));
+  qp::QpProblem work = padded.back();
   double padded_s = 0, unpadded_s = 0, solves = 0, mismatches = 0, iterations = 0;
   std::size_t k = 0;
   for (auto _ : state) {
     work = padded[k];  // same sizes: no allocation
     Clock::time_point t0 = Clock::now();
-    const QpResult a = padded_solver.Solve(work, &padded_solver.active_set());
+    const qp::QpResult a = padded_solver.Solve(work, &padded_solver.active_set());
     Clock::time_point t1 = Clock::now();
     benchmark::DoNotOptimize(a.objective);
     padded_s += Seconds(t0, t1);
     work = padded[k];
     t0 = Clock::now();
-    const QpResult b = unpadded_solver.Solve(QpProblemView(work, m), &unpadded_solver.active_set());
+    const qp::QpResult b =
+        unpadded_solver.Solve(qp::QpProblemView(work, m), &unpadded_solver.active_set());
     t1 = Clock::now();
     benchmark::DoNotOptimize(b.objective);
     unpadded_s += Seconds(t0, t1);
@@ -228,7 +229,7 @@ struct AlglibProblem {
   int n = 0, m = 0;
 };
 
-AlglibProblem ToAlglib(const QpProblem& p) {
+AlglibProblem ToAlglib(const qp::QpProblem& p) {
   AlglibProblem a;
   a.n = p.num_vars();
   a.m = p.num_rows();
@@ -260,9 +261,9 @@ AlglibProblem ToAlglib(const QpProblem& p) {
 void BM_Alglib(benchmark::State& state, bool bleic_warm) {
   const int n = static_cast<int>(state.range(0));
   const int rows = static_cast<int>(state.range(1));
-  const std::vector<QpProblem> ticks = MakeIkSequence(n, rows, 42);
+  const std::vector<qp::QpProblem> ticks = MakeIkSequence(n, rows, 42);
   std::vector<AlglibProblem> converted;
-  for (const QpProblem& p : ticks) converted.push_back(ToAlglib(p));
+  for (const qp::QpProblem& p : ticks) converted.push_back(ToAlglib(p));
   alglib::real_1d_array x;
   x.setlength(n);
   for (int j = 0; j < n; ++j) x[j] = 0.0;

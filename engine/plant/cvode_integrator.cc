@@ -21,7 +21,7 @@
 
 #include "ik/errors.h"
 
-namespace reflex::engine {
+namespace reflex::engine::plant {
 namespace {
 
 struct ContextDeleter {
@@ -383,4 +383,4 @@ std::string CvodeIntegrator::LastMessage() const { return impl_->last_message; }
 
 int CvodeIntegrator::TooMuchWorkFlag() { return CV_TOO_MUCH_WORK; }
 
-}  // namespace reflex::engine
+}  // namespace reflex::engine::plant

@@ -33,7 +33,7 @@
 #include <memory>
 #include <string>
 
-namespace reflex::engine {
+namespace reflex::engine::plant {
 
 /// The ODE ẏ = f(t, y) the integrator solves.
 class OdeSystem {
@@ -131,4 +131,4 @@ class CvodeIntegrator {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace reflex::engine
+}  // namespace reflex::engine::plant

@@ -8,7 +8,7 @@
 
 #include "ik/errors.h"
 
-namespace reflex::engine {
+namespace reflex::engine::plant {
 namespace {
 
 void CheckGainVector(const JointVector& v, int n, const char* name) {
@@ -260,4 +260,4 @@ PlantStepStatus DynamicPlant::Step(const Eigen::Ref<const Eigen::VectorXd>& comm
   return status;
 }
 
-}  // namespace reflex::engine
+}  // namespace reflex::engine::plant

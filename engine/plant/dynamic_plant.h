@@ -36,7 +36,7 @@
 #include "engine/plant/rigid_body_dynamics.h"
 #include "ik/chain_description.h"
 
-namespace reflex::engine {
+namespace reflex::engine::plant {
 
 /// What the joint servo does.
 enum class ServoMode {
@@ -208,4 +208,4 @@ class DynamicPlant : public Plant, protected OdeSystem {
   PlantStatistics banked_;  // Counters of CVODE runs before the last CVodeReInit.
 };
 
-}  // namespace reflex::engine
+}  // namespace reflex::engine::plant

@@ -1,6 +1,6 @@
 #include "engine/plant/kinematic_plant.h"
 
-namespace reflex::engine {
+namespace reflex::engine::plant {
 
 KinematicPlant::KinematicPlant(int num_joints, int num_step_samples)
     : Plant(num_joints, num_step_samples) {}
@@ -34,4 +34,4 @@ PlantStepStatus KinematicPlant::Step(const Eigen::Ref<const Eigen::VectorXd>& co
   return status;
 }
 
-}  // namespace reflex::engine
+}  // namespace reflex::engine::plant

@@ -7,7 +7,7 @@
 
 #include "engine/plant/plant.h"
 
-namespace reflex::engine {
+namespace reflex::engine::plant {
 
 /// q(t + T) = q(t) + q̇_cmd·T, q̇ = q̇_cmd, τ = 0: the idealised plant of the paper. No limits
 /// are applied (joint or velocity limits are the controller's job).
@@ -23,4 +23,4 @@ class KinematicPlant final : public Plant {
   PlantStepStatus Step(const Eigen::Ref<const Eigen::VectorXd>& command_qdot, double dt) override;
 };
 
-}  // namespace reflex::engine
+}  // namespace reflex::engine::plant

@@ -6,7 +6,7 @@
 
 #include "ik/errors.h"
 
-namespace reflex::engine {
+namespace reflex::engine::plant {
 
 Plant::Plant(int num_joints, int num_samples) : num_samples_(num_samples) {
   if (num_joints < 1 || num_joints > ik::kMaxJoints) {
@@ -90,4 +90,4 @@ void Plant::CheckResetInput(const Eigen::Ref<const Eigen::VectorXd>& q0,
   }
 }
 
-}  // namespace reflex::engine
+}  // namespace reflex::engine::plant

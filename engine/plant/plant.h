@@ -20,7 +20,7 @@
 
 #include "ik/kinematic_chain.h"
 
-namespace reflex::engine {
+namespace reflex::engine::plant {
 
 using ik::JointVector;
 
@@ -118,4 +118,4 @@ class Plant {
   std::array<JointVector, kMaxStepSamples + 1> sample_q_, sample_qdot_;
 };
 
-}  // namespace reflex::engine
+}  // namespace reflex::engine::plant

@@ -7,7 +7,7 @@
 
 #include "ik/errors.h"
 
-namespace reflex::engine {
+namespace reflex::engine::plant {
 namespace {
 
 using Eigen::Matrix3d;
@@ -233,4 +233,4 @@ double RigidBodyDynamics::PotentialEnergy(const Eigen::Ref<const Eigen::VectorXd
   return energy;
 }
 
-}  // namespace reflex::engine
+}  // namespace reflex::engine::plant

@@ -32,7 +32,7 @@
 #include "ik/chain_description.h"
 #include "ik/kinematic_chain.h"
 
-namespace reflex::engine {
+namespace reflex::engine::plant {
 
 using ik::JointMatrix;
 using ik::JointVector;
@@ -112,4 +112,4 @@ class RigidBodyDynamics {
   std::array<Eigen::Matrix3d, kMaxJoints> I_Jo_J_;     // Inertia about J_i's origin.
 };
 
-}  // namespace reflex::engine
+}  // namespace reflex::engine::plant

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace reflex::engine {
+namespace reflex::engine::plant {
 
 RigidPlant::RigidPlant(const ik::ChainDescription& chain, const DynamicPlantOptions& options)
     : DynamicPlant(chain, options, 2 * static_cast<int>(chain.joints.size()), 30.0) {
@@ -323,4 +323,4 @@ bool RigidPlant::Jacobian(double t, const double* u, const double* /*fu*/, doubl
   return jac.allFinite();
 }
 
-}  // namespace reflex::engine
+}  // namespace reflex::engine::plant

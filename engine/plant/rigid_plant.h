@@ -47,7 +47,7 @@
 
 #include "engine/plant/dynamic_plant.h"
 
-namespace reflex::engine {
+namespace reflex::engine::plant {
 
 /// A rigid-body arm under joint velocity servos; see DynamicPlant for the tick handling and
 /// DynamicPlantOptions for the servo and the defaults.
@@ -101,4 +101,4 @@ class RigidPlant final : public DynamicPlant {
   Eigen::SelfAdjointEigenSolver<JointMatrix> eigen_;
 };
 
-}  // namespace reflex::engine
+}  // namespace reflex::engine::plant

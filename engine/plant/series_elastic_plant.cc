@@ -5,7 +5,7 @@
 
 #include "ik/errors.h"
 
-namespace reflex::engine {
+namespace reflex::engine::plant {
 namespace {
 
 void CheckPositive(const JointVector& v, int n, const char* name, bool allow_zero) {
@@ -195,4 +195,4 @@ bool SeriesElasticPlant::Jacobian(double t, const double* y, const double* /*fy*
   return jac.allFinite();
 }
 
-}  // namespace reflex::engine
+}  // namespace reflex::engine::plant

@@ -33,7 +33,7 @@
 
 #include "engine/plant/dynamic_plant.h"
 
-namespace reflex::engine {
+namespace reflex::engine::plant {
 
 /// SEA parameters; empty vectors take the defaults of the file comment.
 struct SeriesElasticOptions {
@@ -81,4 +81,4 @@ class SeriesElasticPlant final : public DynamicPlant {
   Eigen::LLT<JointMatrix> llt_;
 };
 
-}  // namespace reflex::engine
+}  // namespace reflex::engine::plant

@@ -8,7 +8,7 @@
 #include "ik/constraints/constraint_block.h"
 #include "ik/ik_controller.h"
 
-namespace reflex::ik {
+namespace reflex::ik::constraints {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -64,7 +64,7 @@ class CollisionRows final : public ConstraintBlock {
     diagnostics->collision_rows = size_;
   }
 
-  void Fill(const QpVariableLayout& v, QpForm, int first_row, QpProblem* p) const override {
+  void Fill(const QpVariableLayout& v, QpForm, int first_row, qp::QpProblem* p) const override {
     for (int r = 0; r < size_; ++r) {
       const int row = first_row + r;
       p->A.row(row).head(v.n) = A_.row(r);
@@ -77,13 +77,13 @@ class CollisionRows final : public ConstraintBlock {
   double Violation(int r, const JointVector& qdot) const override {
     return std::max(0.0, A_.row(r).dot(qdot) - b_[r]);
   }
-  QpSide ViolatedSide(int, const JointVector&) const override { return QpSide::kUpper; }
+  qp::QpSide ViolatedSide(int, const JointVector&) const override { return qp::QpSide::kUpper; }
   // The soft fallback lets them be violated (by s, reported as collision_violation).
   RowCheck Check(QpForm form) const override {
     return form == QpForm::kSoft ? RowCheck::kReportedOnly : RowCheck::kChecked;
   }
   int Key(int r) const override { return key_[static_cast<std::size_t>(r)]; }
-  std::string RowName(int key, QpSide, const QpRowNames& names) const override {
+  std::string RowName(int key, qp::QpSide, const QpRowNames& names) const override {
     if (key < 0) return "collision row " + std::to_string(-1 - key);
     return "collision " + names.Pair(key);
   }
@@ -102,4 +102,4 @@ std::unique_ptr<ConstraintBlock> MakeCollisionRows(const ControllerOptions& opti
   return std::make_unique<CollisionRows>(options.max_collision_rows, chain.num_joints());
 }
 
-}  // namespace reflex::ik
+}  // namespace reflex::ik::constraints

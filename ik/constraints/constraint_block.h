@@ -30,11 +30,14 @@
 #include "ik/qp/qp_problem.h"
 #include "ik/qp/qp_solver.h"
 
+// The controller's types the blocks read (ik_controller.h, which includes this header).
 namespace reflex::ik {
-
 struct ControllerOptions;
 struct TickDiagnostics;
 struct TipReference;
+}  // namespace reflex::ik
+
+namespace reflex::ik::constraints {
 
 /// The four problems of a tick (ik_controller.h, "Fallbacks").
 enum class QpForm : int { kStrict = 0, kRelaxed = 1, kRelaxedFallback = 2, kSoft = 3 };
@@ -70,7 +73,7 @@ struct QpRowRef {
   static constexpr std::int16_t kViolationBound = -3;   ///< key: 0 (s ≥ 0).
 
   std::int16_t block = 0;
-  QpSide side = QpSide::kInactive;
+  qp::QpSide side = qp::QpSide::kInactive;
   std::int32_t key = 0;
 };
 
@@ -138,18 +141,19 @@ class ConstraintBlock {
   virtual void Build(const ConstraintInputs& in, TickDiagnostics* diagnostics) = 0;
   /// Writes its rows into rows first_row … first_row + size() − 1 of @p p (whose A rows are
   /// zero), for the variables @p v of @p form.
-  virtual void Fill(const QpVariableLayout& v, QpForm form, int first_row, QpProblem* p) const = 0;
+  virtual void Fill(const QpVariableLayout& v, QpForm form, int first_row,
+                    qp::QpProblem* p) const = 0;
   /// How far the command q̇ breaks row r (≥ 0; 0: met), on the q̇ columns only.
   virtual double Violation(int r, const JointVector& qdot) const = 0;
   /// How the post-solve check treats the block in @p form.
   virtual RowCheck Check(QpForm form) const = 0;
   /// The side a violation of row r breaks (kUpper or kLower; the task rows: kEquality).
-  virtual QpSide ViolatedSide(int r, const JointVector& qdot) const = 0;
+  virtual qp::QpSide ViolatedSide(int r, const JointVector& qdot) const = 0;
   /// The stable key of row r (file comment).
   virtual int Key(int r) const { return r; }
   /// The row's name from its key and side, e.g. "collision left_w1 ↔ ball", "task vx".
   /// Allocates: not for the control tick.
-  virtual std::string RowName(int key, QpSide side, const QpRowNames& names) const = 0;
+  virtual std::string RowName(int key, qp::QpSide side, const QpRowNames& names) const = 0;
 
  protected:
   int size_ = 0;
@@ -188,4 +192,4 @@ class QpLayout {
   int max_rows_ = 0;
 };
 
-}  // namespace reflex::ik
+}  // namespace reflex::ik::constraints

@@ -9,7 +9,7 @@
 #include "ik/constraints/constraint_block.h"
 #include "ik/ik_controller.h"
 
-namespace reflex::ik {
+namespace reflex::ik::constraints {
 namespace {
 
 class HandSpeedCap final : public ConstraintBlock {
@@ -21,7 +21,7 @@ class HandSpeedCap final : public ConstraintBlock {
 
   void Build(const ConstraintInputs& in, TickDiagnostics*) override { Jv_ = in.J->topRows<3>(); }
 
-  void Fill(const QpVariableLayout& v, QpForm, int first_row, QpProblem* p) const override {
+  void Fill(const QpVariableLayout& v, QpForm, int first_row, qp::QpProblem* p) const override {
     p->A.block(first_row, 0, 3, v.n) = Jv_;
     p->lbA.segment(first_row, 3).setConstant(-cap_);
     p->ubA.segment(first_row, 3).setConstant(cap_);
@@ -30,15 +30,15 @@ class HandSpeedCap final : public ConstraintBlock {
   double Violation(int r, const JointVector& qdot) const override {
     return std::max(0.0, std::abs(Jv_.row(r).dot(qdot)) - cap_);
   }
-  QpSide ViolatedSide(int r, const JointVector& qdot) const override {
-    return Jv_.row(r).dot(qdot) < 0.0 ? QpSide::kLower : QpSide::kUpper;
+  qp::QpSide ViolatedSide(int r, const JointVector& qdot) const override {
+    return Jv_.row(r).dot(qdot) < 0.0 ? qp::QpSide::kLower : qp::QpSide::kUpper;
   }
   RowCheck Check(QpForm) const override { return RowCheck::kChecked; }
-  std::string RowName(int key, QpSide side, const QpRowNames&) const override {
+  std::string RowName(int key, qp::QpSide side, const QpRowNames&) const override {
     const char* axis[3] = {"x", "y", "z"};
     std::string name = std::string("hand speed ") + (key >= 0 && key < 3 ? axis[key] : "?");
-    if (side == QpSide::kLower) name += " lower";
-    if (side == QpSide::kUpper) name += " upper";
+    if (side == qp::QpSide::kLower) name += " lower";
+    if (side == qp::QpSide::kUpper) name += " upper";
     return name;
   }
 
@@ -55,4 +55,4 @@ std::unique_ptr<ConstraintBlock> MakeHandSpeedCap(const ControllerOptions& optio
   return std::make_unique<HandSpeedCap>(chain.num_joints(), options.hand_speed_cap);
 }
 
-}  // namespace reflex::ik
+}  // namespace reflex::ik::constraints

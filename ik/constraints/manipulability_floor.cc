@@ -5,7 +5,7 @@
 #include "ik/constraints/constraint_block.h"
 #include "ik/ik_controller.h"
 
-namespace reflex::ik {
+namespace reflex::ik::constraints {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -23,7 +23,7 @@ class ManipulabilityFloor final : public ConstraintBlock {
     lower_ = -o.floor_gain * (in.m - o.manipulability_floor) / o.dt;
   }
 
-  void Fill(const QpVariableLayout& v, QpForm, int first_row, QpProblem* p) const override {
+  void Fill(const QpVariableLayout& v, QpForm, int first_row, qp::QpProblem* p) const override {
     p->A.row(first_row).head(v.n) = grad_.transpose();
     p->lbA[first_row] = lower_;
     p->ubA[first_row] = kInf;
@@ -32,11 +32,11 @@ class ManipulabilityFloor final : public ConstraintBlock {
   double Violation(int, const JointVector& qdot) const override {
     return std::max(0.0, lower_ - grad_.dot(qdot));
   }
-  QpSide ViolatedSide(int, const JointVector&) const override { return QpSide::kLower; }
+  qp::QpSide ViolatedSide(int, const JointVector&) const override { return qp::QpSide::kLower; }
   // A hard row of every form; listed if broken, but (as before the rows had names) not part of
   // the check_violation figure.
   RowCheck Check(QpForm) const override { return RowCheck::kReportedOnly; }
-  std::string RowName(int, QpSide, const QpRowNames&) const override {
+  std::string RowName(int, qp::QpSide, const QpRowNames&) const override {
     return "manipulability floor";
   }
 
@@ -53,4 +53,4 @@ std::unique_ptr<ConstraintBlock> MakeManipulabilityFloor(const ControllerOptions
   return std::make_unique<ManipulabilityFloor>(chain.num_joints());
 }
 
-}  // namespace reflex::ik
+}  // namespace reflex::ik::constraints

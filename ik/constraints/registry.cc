@@ -7,7 +7,7 @@
 #include "ik/constraints/constraint_block.h"
 #include "ik/ik_controller.h"
 
-namespace reflex::ik {
+namespace reflex::ik::constraints {
 
 std::unique_ptr<ConstraintBlock> MakeTaskRows(const ControllerOptions&, const KinematicChain&);
 std::unique_ptr<ConstraintBlock> MakeCollisionRows(const ControllerOptions&, const KinematicChain&);
@@ -58,4 +58,4 @@ int QpLayout::Locate(int row, int* r) const {
   return b;
 }
 
-}  // namespace reflex::ik
+}  // namespace reflex::ik::constraints

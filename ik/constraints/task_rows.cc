@@ -5,7 +5,7 @@
 #include "ik/constraints/constraint_block.h"
 #include "ik/ik_controller.h"
 
-namespace reflex::ik {
+namespace reflex::ik::constraints {
 namespace {
 
 const char* const kComponent[6] = {"vx", "vy", "vz", "wx", "wy", "wz"};
@@ -45,7 +45,7 @@ class TaskRows final : public ConstraintBlock {
         reference.V.tail<3>() + capped(feedback * o.orientation_gain * e_o, o.max_feedback_rate);
   }
 
-  void Fill(const QpVariableLayout& v, QpForm, int first_row, QpProblem* p) const override {
+  void Fill(const QpVariableLayout& v, QpForm, int first_row, qp::QpProblem* p) const override {
     p->A.block(first_row, 0, 6, v.n) = J_;
     if (v.slack >= 0) p->A.block(first_row, v.slack, 6, 6).setIdentity();
     p->lbA.segment(first_row, 6) = rhs_;
@@ -55,12 +55,12 @@ class TaskRows final : public ConstraintBlock {
   double Violation(int r, const JointVector& qdot) const override {
     return std::abs(J_.row(r).dot(qdot) - rhs_[r]);
   }
-  QpSide ViolatedSide(int, const JointVector&) const override { return QpSide::kEquality; }
+  qp::QpSide ViolatedSide(int, const JointVector&) const override { return qp::QpSide::kEquality; }
   // In the relaxed forms δ takes up the difference: only the strict form is held to the task.
   RowCheck Check(QpForm form) const override {
     return form == QpForm::kStrict ? RowCheck::kChecked : RowCheck::kIgnored;
   }
-  std::string RowName(int key, QpSide, const QpRowNames&) const override {
+  std::string RowName(int key, qp::QpSide, const QpRowNames&) const override {
     return std::string("task ") + (key >= 0 && key < 6 ? kComponent[key] : "?");
   }
 
@@ -76,4 +76,4 @@ std::unique_ptr<ConstraintBlock> MakeTaskRows(const ControllerOptions&,
   return std::make_unique<TaskRows>(chain.num_joints());
 }
 
-}  // namespace reflex::ik
+}  // namespace reflex::ik::constraints

@@ -18,7 +18,7 @@
 
 #include <Eigen/Core>
 
-namespace reflex::ik {
+namespace reflex::ik::qp {
 
 /// A dense QP with n variables and m general constraint rows. See the file comment.
 struct QpProblem {
@@ -221,4 +221,4 @@ inline bool QpProblem::Validate(std::string* error) const {
   return internal::ValidateQpProblem(*this, error);
 }
 
-}  // namespace reflex::ik
+}  // namespace reflex::ik::qp

@@ -5,7 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
-namespace reflex::ik {
+namespace reflex::ik::qp {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -1020,4 +1020,4 @@ QpResult QpSolver::Solve(const QpProblemView& problem, const QpWarmStart* warm_s
   }
 }
 
-}  // namespace reflex::ik
+}  // namespace reflex::ik::qp

@@ -81,7 +81,7 @@
 
 #include "ik/qp/qp_problem.h"
 
-namespace reflex::ik {
+namespace reflex::ik::qp {
 
 /// Outcome of QpSolver::Solve.
 enum class QpStatus {
@@ -328,4 +328,4 @@ class QpSolver {
   QpWarmStart conflict_;
 };
 
-}  // namespace reflex::ik
+}  // namespace reflex::ik::qp

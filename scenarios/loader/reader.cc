@@ -13,7 +13,7 @@
 
 #include "ik/errors.h"
 
-namespace reflex::scenario::loader {
+namespace reflex::scenarios::loader {
 
 namespace fs = std::filesystem;
 
@@ -787,4 +787,4 @@ YAML::Mark Reader::MarkFor(std::string key) const {
   return YAML::Mark();
 }
 
-}  // namespace reflex::scenario::loader
+}  // namespace reflex::scenarios::loader

@@ -20,7 +20,7 @@
 
 #include "world/robot_model.h"
 
-namespace reflex::scenario::loader {
+namespace reflex::scenarios::loader {
 
 // Guards against hostile input (the loader is fuzzed).
 inline constexpr std::size_t kMaxTextBytes = std::size_t{4} << 20;
@@ -262,4 +262,4 @@ std::optional<Where> Reader::Enum(const Map& m, const std::string& key,
            "; expected " + expected);
 }
 
-}  // namespace reflex::scenario::loader
+}  // namespace reflex::scenarios::loader

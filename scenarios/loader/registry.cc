@@ -12,7 +12,7 @@
 #include "ik/errors.h"
 #include "world/collision/obstacles.h"
 
-namespace reflex::scenario::loader {
+namespace reflex::scenarios::loader {
 namespace {
 
 using engine::MotionParam;
@@ -77,19 +77,20 @@ void CheckWaypoints(const Reader& reader, const MotionSpec& spec, const std::vec
 
 std::vector<MotionLawEntry> MakeMotionLaws() {
   std::vector<MotionLawEntry> laws;
-  laws.push_back({"static",
-                  "does not move",
-                  {Vec3("position", "the sphere centre [x, y, z] in metres")},
-                  [](const MotionSpec& s) { return world::MakeStaticMotion(V(s, "position")); },
-                  nullptr});
+  laws.push_back(
+      {"static",
+       "does not move",
+       {Vec3("position", "the sphere centre [x, y, z] in metres")},
+       [](const MotionSpec& s) { return world::collision::MakeStaticMotion(V(s, "position")); },
+       nullptr});
   laws.push_back({"constant_velocity",
                   "p(t) = position + velocity (t - t0)",
                   {Vec3("position", "the centre at t0 [x, y, z] in metres"),
                    Vec3("velocity", "the velocity [vx, vy, vz] in m/s"),
                    Optional(Num("t0", "the time [s] at which it is at position"), Zero())},
                   [](const MotionSpec& s) {
-                    return world::MakeConstantVelocityMotion(V(s, "position"), V(s, "velocity"),
-                                                             D(s, "t0"));
+                    return world::collision::MakeConstantVelocityMotion(
+                        V(s, "position"), V(s, "velocity"), D(s, "t0"));
                   },
                   nullptr});
   laws.push_back({"oscillation",
@@ -100,9 +101,9 @@ std::vector<MotionLawEntry> MakeMotionLaws() {
                    NonNeg("frequency", "the frequency in Hz (>= 0)"),
                    Optional(Num("phase", "the phase [rad]"), Zero())},
                   [](const MotionSpec& s) {
-                    return world::MakeLinearOscillation(V(s, "centre"), V(s, "axis"),
-                                                        D(s, "amplitude"), D(s, "frequency"),
-                                                        D(s, "phase"));
+                    return world::collision::MakeLinearOscillation(
+                        V(s, "centre"), V(s, "axis"), D(s, "amplitude"), D(s, "frequency"),
+                        D(s, "phase"));
                   },
                   nullptr});
   laws.push_back(
@@ -115,8 +116,8 @@ std::vector<MotionLawEntry> MakeMotionLaws() {
         NonNeg("frequency", "the frequency in Hz (>= 0)"),
         Optional(Num("phase", "the phase [rad]"), Zero())},
        [](const MotionSpec& s) {
-         return world::MakeCircularMotion(V(s, "centre"), V(s, "normal"), D(s, "radius"),
-                                          D(s, "frequency"), D(s, "phase"));
+         return world::collision::MakeCircularMotion(V(s, "centre"), V(s, "normal"), D(s, "radius"),
+                                                     D(s, "frequency"), D(s, "phase"));
        },
        nullptr});
   laws.push_back(
@@ -144,10 +145,10 @@ std::vector<MotionLawEntry> MakeMotionLaws() {
          {}}},
        [](const MotionSpec& s) {
          const auto interpolation = T(s, "interpolation") == "catmull_rom"
-                                        ? world::WaypointInterpolation::kCatmullRom
-                                        : world::WaypointInterpolation::kPiecewiseLinear;
-         return world::MakeWaypointMotion(Get(s, "times").numbers, Get(s, "positions").points,
-                                          interpolation);
+                                        ? world::collision::WaypointInterpolation::kCatmullRom
+                                        : world::collision::WaypointInterpolation::kPiecewiseLinear;
+         return world::collision::MakeWaypointMotion(Get(s, "times").numbers,
+                                                     Get(s, "positions").points, interpolation);
        },
        CheckWaypoints});
   laws.push_back(
@@ -158,8 +159,8 @@ std::vector<MotionLawEntry> MakeMotionLaws() {
         NonNeg("speed", "the speed in m/s (>= 0)"),
         Optional(Num("t0", "the time [s] at which it starts"), Zero())},
        [](const MotionSpec& s) {
-         return world::MakeIntruderMotion(V(s, "position"), T(s, "target"), D(s, "speed"),
-                                          D(s, "t0"));
+         return world::collision::MakeIntruderMotion(V(s, "position"), T(s, "target"),
+                                                     D(s, "speed"), D(s, "t0"));
        },
        nullptr});
   return laws;
@@ -311,7 +312,7 @@ engine::ObstacleSpec ReadObstacleMotion(Reader& r, const Map& motion, std::strin
   }
   if (law->check != nullptr) law->check(r, spec, wheres);
   try {
-    std::unique_ptr<world::MotionLaw> live = law->build(spec);
+    std::unique_ptr<world::collision::MotionLaw> live = law->build(spec);
     return engine::ObstacleSpec(std::move(name), radius, std::move(live), rgba, std::move(spec));
   } catch (const std::exception& e) {
     r.Fail(item.mark, item.path,
@@ -373,11 +374,11 @@ const std::vector<PlantEntry>& Plants() {
   return plants;
 }
 
-const std::vector<std::pair<std::string, engine::ServoMode>>& ServoModes() {
-  static const std::vector<std::pair<std::string, engine::ServoMode>> modes = {
-      {"gravity_compensated_pd", engine::ServoMode::kGravityCompensatedPd},
-      {"computed_torque", engine::ServoMode::kComputedTorque},
-      {"zero_torque", engine::ServoMode::kZeroTorque}};
+const std::vector<std::pair<std::string, engine::plant::ServoMode>>& ServoModes() {
+  static const std::vector<std::pair<std::string, engine::plant::ServoMode>> modes = {
+      {"gravity_compensated_pd", engine::plant::ServoMode::kGravityCompensatedPd},
+      {"computed_torque", engine::plant::ServoMode::kComputedTorque},
+      {"zero_torque", engine::plant::ServoMode::kZeroTorque}};
   return modes;
 }
 
@@ -435,4 +436,4 @@ std::string NumberText(double v) {
   return buffer;
 }
 
-}  // namespace reflex::scenario::loader
+}  // namespace reflex::scenarios::loader

@@ -7,9 +7,9 @@
 /// (scenarios/loader/writer.h) and the schema document (scenarios/README.md, checked against
 /// this registry by tests/scenarios/registry_test.cc) all go through these tables.
 ///
-/// A new motion law is one world::MotionLaw class (world/collision/obstacles.h) and one entry in
-/// MotionLaws() (registry.cc): its name, a doc string, its parameters (key, kind, required or
-/// default, doc, range) and a build function from the parameters to the law. Reading (with the
+/// A new motion law is one world::collision::MotionLaw class (world/collision/obstacles.h) and one
+/// entry in MotionLaws() (registry.cc): its name, a doc string, its parameters (key, kind, required
+/// or default, doc, range) and a build function from the parameters to the law. Reading (with the
 /// file:line:column errors), validation, sweeps of its parameters and writing back come from the
 /// parameter schema.
 
@@ -24,7 +24,7 @@
 #include "scenarios/loader/reader.h"
 #include "world/robot_model.h"
 
-namespace reflex::scenario::loader {
+namespace reflex::scenarios::loader {
 
 /// What a motion-law parameter holds, and so how it is read, checked and written.
 enum class ParamKind {
@@ -51,7 +51,7 @@ struct MotionLawEntry {
   std::string doc;   ///< One sentence for the schema document.
   std::vector<ParamSchema> params;
   /// The law from its parameters (every parameter present, in schema order).
-  std::unique_ptr<world::MotionLaw> (*build)(const engine::MotionSpec& spec) = nullptr;
+  std::unique_ptr<world::collision::MotionLaw> (*build)(const engine::MotionSpec& spec) = nullptr;
   /// Checks across parameters after all are read (fails through the reader), or null.
   void (*check)(const Reader& reader, const engine::MotionSpec& spec,
                 const std::vector<Where>& wheres) = nullptr;
@@ -79,7 +79,7 @@ struct PlantEntry {
 /// Every plant (names: engine::kPlantNames).
 const std::vector<PlantEntry>& Plants();
 /// The servo modes of the dynamic plants by name.
-const std::vector<std::pair<std::string, engine::ServoMode>>& ServoModes();
+const std::vector<std::pair<std::string, engine::plant::ServoMode>>& ServoModes();
 
 struct FaultEntry {
   engine::FaultSpec::Kind kind;
@@ -106,4 +106,4 @@ const std::vector<PresetEntry>& Presets();
 /// A double as the shortest decimal text that reads back to the same value (".inf", "-.inf").
 std::string NumberText(double v);
 
-}  // namespace reflex::scenario::loader
+}  // namespace reflex::scenarios::loader

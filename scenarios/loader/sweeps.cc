@@ -4,7 +4,7 @@
 #include <set>
 #include <utility>
 
-namespace reflex::scenario::loader {
+namespace reflex::scenarios::loader {
 namespace {
 
 std::vector<std::string> Labels(const std::vector<SweepPoint>& sweeps_) {
@@ -100,4 +100,4 @@ std::vector<SweepRun> ExpandSweeps(const Reader& reader, std::vector<SweepPoint>
   return named;
 }
 
-}  // namespace reflex::scenario::loader
+}  // namespace reflex::scenarios::loader

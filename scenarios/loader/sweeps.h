@@ -10,7 +10,7 @@
 
 #include "scenarios/loader/reader.h"
 
-namespace reflex::scenario::loader {
+namespace reflex::scenarios::loader {
 
 /// One run of a sweep: its name and the value index of every swept path.
 struct SweepRun {
@@ -23,4 +23,4 @@ struct SweepRun {
 /// through `reader` at a sweep's position on unequal zip lengths or more than kMaxSweepRuns runs.
 std::vector<SweepRun> ExpandSweeps(const Reader& reader, std::vector<SweepPoint> sweeps, bool zip);
 
-}  // namespace reflex::scenario::loader
+}  // namespace reflex::scenarios::loader

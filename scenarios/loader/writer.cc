@@ -12,7 +12,7 @@
 #include "scenarios/loader/registry.h"
 #include "scenarios/scenario_loader.h"
 
-namespace reflex::scenario {
+namespace reflex::scenarios::loader {
 namespace {
 
 namespace fs = std::filesystem;
@@ -115,7 +115,7 @@ void WriteController(YAML::Emitter& out, const engine::Scenario& s) {
 }
 
 void WritePlant(YAML::Emitter& out, const engine::Scenario& s) {
-  const engine::DynamicPlantOptions& o = s.plant_options;
+  const engine::plant::DynamicPlantOptions& o = s.plant_options;
   Key(out, "plant");
   out << YAML::BeginMap;
   Key(out, "type") << engine::ToString(s.plant);
@@ -150,9 +150,8 @@ void WriteOutput(YAML::Emitter& out, const engine::OutputSpec& o) {
   out << YAML::EndMap;
 }
 
-}  // namespace
-
-std::string DumpScenario(const engine::Scenario& s) {
+/// scenarios::DumpScenario (below): declared in scenarios/scenario_loader.h, written here.
+std::string DumpText(const engine::Scenario& s) {
   if (s.manipulability_reference.empty()) {
     throw InputError(s.name +
                      ": error: the run has no manipulability reference file (m_max was "
@@ -245,4 +244,9 @@ std::string DumpScenario(const engine::Scenario& s) {
   return std::string(out.c_str()) + "\n";
 }
 
-}  // namespace reflex::scenario
+}  // namespace
+}  // namespace reflex::scenarios::loader
+
+std::string reflex::scenarios::DumpScenario(const engine::Scenario& s) {
+  return loader::DumpText(s);
+}

@@ -26,10 +26,10 @@ TEST(CollisionAllocTest, TickDoesNotAllocateAfterWarmUp) {
   ASSERT_TRUE(test::CountersAreLive());
   const RobotModel model = LoadRobotModel(testing::BaxterUrdfPath());
   const ik::KinematicChain chain(ExtractChain(model, "base", "left_hand"));
-  CollisionWorldOptions options;
+  collision::CollisionWorldOptions options;
   options.influence_distance = 0.4;
   options.self_collision = true;
-  CollisionWorld world(model, chain, options);
+  collision::CollisionWorld world(model, chain, options);
   ik::KinematicsData data = chain.MakeData();
   Eigen::VectorXd q0(7), q(7);
   q0 << 0, -0.55, 0, 0.75, 0, 1.26, 0;
@@ -38,17 +38,20 @@ TEST(CollisionAllocTest, TickDoesNotAllocateAfterWarmUp) {
   const Eigen::Vector3d p_BTo = data.X_BT.translation();
   // Obstacles sweeping through the arm's workspace and far ones that never come near.
   for (int i = 0; i < 4; ++i) {
-    world.AddObstacle(SphereObstacle(
-        "near" + std::to_string(i), 0.05 + 0.02 * i,
-        MakeCircularMotion(p_BTo, Eigen::Vector3d(i, 1, 1), 0.15 + 0.1 * i, 0.5 + 0.1 * i)));
+    world.AddObstacle(
+        collision::SphereObstacle("near" + std::to_string(i), 0.05 + 0.02 * i,
+                                  collision::MakeCircularMotion(p_BTo, Eigen::Vector3d(i, 1, 1),
+                                                                0.15 + 0.1 * i, 0.5 + 0.1 * i)));
   }
-  world.AddObstacle(SphereObstacle(
-      "intruder", 0.05, MakeIntruderMotion(p_BTo + Eigen::Vector3d(0.6, 0, 0), "left_hand", 0.1)));
+  world.AddObstacle(collision::SphereObstacle(
+      "intruder", 0.05,
+      collision::MakeIntruderMotion(p_BTo + Eigen::Vector3d(0.6, 0, 0), "left_hand", 0.1)));
   for (int i = 0; i < 50; ++i) {
-    world.AddObstacle(SphereObstacle("far" + std::to_string(i), 0.1,
-                                     MakeStaticMotion(Eigen::Vector3d(3.0 + i, 2.0, 0.0))));
+    world.AddObstacle(
+        collision::SphereObstacle("far" + std::to_string(i), 0.1,
+                                  collision::MakeStaticMotion(Eigen::Vector3d(3.0 + i, 2.0, 0.0))));
   }
-  std::vector<ProximityPair> pairs;
+  std::vector<collision::ProximityPair> pairs;
   std::vector<ik::CollisionRow> rows;
   auto tick = [&](int k) {
     const double t = 0.01 * k;

@@ -41,7 +41,7 @@ Eigen::Isometry3d RandomPose(std::mt19937* rng, double spread) {
 // witness points and the normal in the ProximityPair convention. Returns false when the case is
 // too close to a tie (normal ill-defined) to compare.
 bool ClosedForm(const Primitive& p, const Eigen::Isometry3d& X_BG, const Eigen::Vector3d& c,
-                double r, ProximityPair* out) {
+                double r, collision::ProximityPair* out) {
   Eigen::Vector3d core;  // Closest point of the core (centre, segment or box) to c.
   double rounding = 0.0;
   if (p.type == Primitive::kSphere || p.type == Primitive::kCapsule) {
@@ -104,14 +104,15 @@ ClosedFormStats CompareWithClosedForm(const Primitive& primitive, int trials, un
     p.X_LG = RandomPose(&rng, 0.1);
     const auto robot = MakeWristRobot(p);
     const ik::KinematicChain chain(robot.chain);
-    CollisionWorldOptions options;
+    collision::CollisionWorldOptions options;
     options.influence_distance = 10.0;
-    CollisionWorld world(robot.model, chain, options);
+    collision::CollisionWorld world(robot.model, chain, options);
     Eigen::Vector3d p_BSo = Eigen::Vector3d::Zero();
     const double r = 0.02 + 0.1 * (u(rng) + 1.0);
-    world.AddObstacle(SphereObstacle("ball", r, std::make_unique<PointerMotion>(&p_BSo)));
+    world.AddObstacle(
+        collision::SphereObstacle("ball", r, std::make_unique<PointerMotion>(&p_BSo)));
     ik::KinematicsData data = chain.MakeData();
-    std::vector<ProximityPair> pairs;
+    std::vector<collision::ProximityPair> pairs;
     for (int k = 0; k < trials / 10; ++k) {
       const Eigen::Vector3d q(3.1 * u(rng), 3.1 * u(rng), 3.1 * u(rng));
       chain.ForwardKinematics(q, &data);
@@ -121,12 +122,12 @@ ClosedFormStats CompareWithClosedForm(const Primitive& primitive, int trials, un
       const double extent = p.size.maxCoeff() + r;
       p_BSo = X_BG.translation() + 1.2 * extent * Eigen::Vector3d(u(rng), u(rng), u(rng));
       world.SetObstaclesTime(0.0);
-      ProximityPair expected;
+      collision::ProximityPair expected;
       if (!ClosedForm(p, X_BG, p_BSo, r, &expected)) continue;
       world.ComputeProximity(&pairs);
       EXPECT_EQ(pairs.size(), 1u);
       if (pairs.size() != 1u) return stats;
-      const ProximityPair& got = pairs[0];
+      const collision::ProximityPair& got = pairs[0];
       ++stats.compared;
       if (expected.distance < 0) ++stats.penetrating;
       if (expected.distance < -r) ++stats.deep;
@@ -183,8 +184,8 @@ struct BaxterFixture {
         data(chain.MakeData()),
         world(model, chain, Options(d_i, self_collision)) {}
 
-  static CollisionWorldOptions Options(double d_i, bool self_collision) {
-    CollisionWorldOptions options;
+  static collision::CollisionWorldOptions Options(double d_i, bool self_collision) {
+    collision::CollisionWorldOptions options;
     options.influence_distance = d_i;
     options.self_collision = self_collision;
     options.fixed_joint_positions = {{"right_s1", -0.55}, {"right_e1", 0.75}, {"right_w1", 1.26}};
@@ -208,7 +209,7 @@ struct BaxterFixture {
   RobotModel model;
   ik::KinematicChain chain;
   ik::KinematicsData data;
-  CollisionWorld world;
+  collision::CollisionWorld world;
 };
 
 Eigen::VectorXd Neutral() {
@@ -248,8 +249,9 @@ TEST(CollisionWorldTest, NothingWithinInfluenceDistanceGivesNoRow) {
   const Eigen::Vector3d p_BWo = f.data.X_BJ[6].translation();
   // 1.5 m above the wrist: far from every link.
   Eigen::Vector3d p_BSo = p_BWo + Eigen::Vector3d(0, 0, 1.5);
-  f.world.AddObstacle(SphereObstacle("far", 0.05, std::make_unique<PointerMotion>(&p_BSo)));
-  std::vector<ProximityPair> pairs;
+  f.world.AddObstacle(
+      collision::SphereObstacle("far", 0.05, std::make_unique<PointerMotion>(&p_BSo)));
+  std::vector<collision::ProximityPair> pairs;
   std::vector<ik::CollisionRow> rows;
   f.world.ComputeProximity(&pairs);
   f.world.MakeCollisionRows(f.data, pairs, &rows);
@@ -257,13 +259,13 @@ TEST(CollisionWorldTest, NothingWithinInfluenceDistanceGivesNoRow) {
   EXPECT_TRUE(rows.empty());
   EXPECT_GT(f.world.MinimumDistance(), 0.2);
   // Just inside d_i: one row at least (the closest link), all below d_i.
-  ProximityPair closest;
+  collision::ProximityPair closest;
   const double d = f.world.MinimumDistance(&closest);
   p_BSo += (d - 0.19) * closest.n_B;  // n points from the obstacle towards the link.
   f.world.SetObstaclesTime(0.0);
   f.world.ComputeProximity(&pairs);
   ASSERT_FALSE(pairs.empty());
-  for (const ProximityPair& p : pairs) EXPECT_LT(p.distance, 0.2);
+  for (const collision::ProximityPair& p : pairs) EXPECT_LT(p.distance, 0.2);
   EXPECT_NEAR(f.world.MinimumDistance(), 0.19, 1e-9);
 }
 
@@ -273,10 +275,11 @@ TEST(CollisionWorldTest, BroadphaseCullingLeavesResultUnchanged) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<Eigen::Vector3d> positions(60);
   for (std::size_t i = 0; i < positions.size(); ++i) {
-    f.world.AddObstacle(SphereObstacle("s" + std::to_string(i), 0.03 + 0.05 * (u(rng) + 1),
-                                       std::make_unique<PointerMotion>(&positions[i])));
+    f.world.AddObstacle(collision::SphereObstacle("s" + std::to_string(i),
+                                                  0.03 + 0.05 * (u(rng) + 1),
+                                                  std::make_unique<PointerMotion>(&positions[i])));
   }
-  std::vector<ProximityPair> culled, all;
+  std::vector<collision::ProximityPair> culled, all;
   int total_rows = 0, candidates = 0;
   for (int trial = 0; trial < 200; ++trial) {
     f.SetQ(f.RandomQ(&rng));
@@ -308,10 +311,11 @@ TEST(CollisionWorldTest, PrunedDistancesEqualTheFullLoop) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<Eigen::Vector3d> positions(40);
   for (std::size_t i = 0; i < positions.size(); ++i) {
-    f.world.AddObstacle(SphereObstacle("s" + std::to_string(i), 0.03 + 0.05 * (u(rng) + 1),
-                                       std::make_unique<PointerMotion>(&positions[i])));
+    f.world.AddObstacle(collision::SphereObstacle("s" + std::to_string(i),
+                                                  0.03 + 0.05 * (u(rng) + 1),
+                                                  std::make_unique<PointerMotion>(&positions[i])));
   }
-  std::vector<ProximityPair> all;
+  std::vector<collision::ProximityPair> all;
   std::vector<double> distances(positions.size());
   std::vector<Eigen::Vector3d> p_link(positions.size()), p_obstacle(positions.size());
   for (int trial = 0; trial < 200; ++trial) {
@@ -320,14 +324,14 @@ TEST(CollisionWorldTest, PrunedDistancesEqualTheFullLoop) {
     f.world.SetObstaclesTime(0.01 * trial);
     f.world.ObstacleDistances(distances.data(), p_link.data(), p_obstacle.data());
     f.world.ComputeAllPairs(std::numeric_limits<double>::infinity(), &all);
-    std::vector<const ProximityPair*> nearest(positions.size(), nullptr);
-    const ProximityPair* self = nullptr;
-    for (const ProximityPair& p : all) {
-      if (p.kind == ProximityPair::kSelf) {
+    std::vector<const collision::ProximityPair*> nearest(positions.size(), nullptr);
+    const collision::ProximityPair* self = nullptr;
+    for (const collision::ProximityPair& p : all) {
+      if (p.kind == collision::ProximityPair::kSelf) {
         if (self == nullptr || p.distance < self->distance) self = &p;
         continue;
       }
-      const ProximityPair*& n = nearest[static_cast<std::size_t>(p.other)];
+      const collision::ProximityPair*& n = nearest[static_cast<std::size_t>(p.other)];
       if (n == nullptr || p.distance < n->distance) n = &p;
     }
     for (std::size_t o = 0; o < positions.size(); ++o) {
@@ -336,16 +340,16 @@ TEST(CollisionWorldTest, PrunedDistancesEqualTheFullLoop) {
       EXPECT_EQ(p_link[o], nearest[o]->p_BP1) << trial << " " << o;
       EXPECT_EQ(p_obstacle[o], nearest[o]->p_BP2) << trial << " " << o;
     }
-    ProximityPair closest;
+    collision::ProximityPair closest;
     ASSERT_NE(self, nullptr);
     EXPECT_EQ(f.world.SelfDistance(&closest), self->distance) << trial;
     EXPECT_EQ(closest.link, self->link);
     EXPECT_EQ(closest.other, self->other);
     EXPECT_EQ(closest.p_BP1, self->p_BP1);
-    ProximityPair min_pair;
+    collision::ProximityPair min_pair;
     const double min = f.world.MinimumDistance(&min_pair);
     double expected = std::numeric_limits<double>::infinity();
-    for (const ProximityPair& p : all) expected = std::min(expected, p.distance);
+    for (const collision::ProximityPair& p : all) expected = std::min(expected, p.distance);
     EXPECT_EQ(min, expected);
   }
 }
@@ -360,22 +364,25 @@ TEST(CollisionWorldTest, LazyFarObstaclesLeaveEveryQueryUnchanged) {
   // Static ones far and near, fast ones that sweep in from far away, slow circles far out.
   for (int i = 0; i < 30; ++i) {
     const Eigen::Vector3d dir = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
-    f.world.AddObstacle(SphereObstacle("static" + std::to_string(i), 0.05,
-                                       MakeStaticMotion((0.5 + 2.5 * (u(rng) + 1)) * dir)));
+    f.world.AddObstacle(
+        collision::SphereObstacle("static" + std::to_string(i), 0.05,
+                                  collision::MakeStaticMotion((0.5 + 2.5 * (u(rng) + 1)) * dir)));
   }
   for (int i = 0; i < 20; ++i) {
     const Eigen::Vector3d dir = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
     const Eigen::Vector3d start = 4.0 * dir + Eigen::Vector3d(0.6, 0.3, 0.0);
-    f.world.AddObstacle(SphereObstacle("fast" + std::to_string(i), 0.05,
-                                       MakeConstantVelocityMotion(start, -2.0 * dir)));
+    f.world.AddObstacle(
+        collision::SphereObstacle("fast" + std::to_string(i), 0.05,
+                                  collision::MakeConstantVelocityMotion(start, -2.0 * dir)));
   }
   for (int i = 0; i < 10; ++i) {
-    f.world.AddObstacle(SphereObstacle(
+    f.world.AddObstacle(collision::SphereObstacle(
         "circle" + std::to_string(i), 0.05,
-        MakeCircularMotion(Eigen::Vector3d(0.6, 0.3, 0.0), Eigen::Vector3d(u(rng), u(rng), 1.0),
-                           0.4 + 1.5 * (u(rng) + 1), 0.3, u(rng))));
+        collision::MakeCircularMotion(Eigen::Vector3d(0.6, 0.3, 0.0),
+                                      Eigen::Vector3d(u(rng), u(rng), 1.0),
+                                      0.4 + 1.5 * (u(rng) + 1), 0.3, u(rng))));
   }
-  std::vector<ProximityPair> culled, all;
+  std::vector<collision::ProximityPair> culled, all;
   std::vector<double> distances(static_cast<std::size_t>(f.world.num_obstacles()));
   int pairs_seen = 0;
   const Eigen::VectorXd q0 = f.RandomQ(&rng);
@@ -396,7 +403,7 @@ TEST(CollisionWorldTest, LazyFarObstaclesLeaveEveryQueryUnchanged) {
     f.world.ObstacleDistances(distances.data());
     std::vector<double> expected(distances.size(), std::numeric_limits<double>::infinity());
     f.world.ComputeAllPairs(std::numeric_limits<double>::infinity(), &all);
-    for (const ProximityPair& p : all) {
+    for (const collision::ProximityPair& p : all) {
       double& e = expected[static_cast<std::size_t>(p.other)];
       e = std::min(e, p.distance);
     }
@@ -420,17 +427,18 @@ TEST(CollisionWorldTest, NearestObstaclesAreTheExactNearest) {
     const Eigen::Vector3d dir = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
     const std::string name = "o" + std::to_string(i);
     if (i % 3 == 0) {
-      f.world.AddObstacle(
-          SphereObstacle(name, 0.05, MakeStaticMotion((0.4 + 2.0 * (u(rng) + 1)) * dir)));
+      f.world.AddObstacle(collision::SphereObstacle(
+          name, 0.05, collision::MakeStaticMotion((0.4 + 2.0 * (u(rng) + 1)) * dir)));
     } else if (i % 3 == 1) {
-      f.world.AddObstacle(SphereObstacle(
-          name, 0.05,
-          MakeConstantVelocityMotion(3.0 * dir + Eigen::Vector3d(0.6, 0.3, 0), -1.0 * dir)));
-    } else {
       f.world.AddObstacle(
-          SphereObstacle(name, 0.03,
-                         MakeLinearOscillation((1.0 + u(rng)) * dir,
-                                               Eigen::Vector3d(u(rng), u(rng), u(rng)), 0.3, 0.2)));
+          collision::SphereObstacle(name, 0.05,
+                                    collision::MakeConstantVelocityMotion(
+                                        3.0 * dir + Eigen::Vector3d(0.6, 0.3, 0), -1.0 * dir)));
+    } else {
+      f.world.AddObstacle(collision::SphereObstacle(
+          name, 0.03,
+          collision::MakeLinearOscillation((1.0 + u(rng)) * dir,
+                                           Eigen::Vector3d(u(rng), u(rng), u(rng)), 0.3, 0.2)));
     }
   }
   constexpr int k = 16;
@@ -477,12 +485,12 @@ TEST(CollisionWorldTest, RowsCarryPointJacobianAndObstacleVelocity) {
   BaxterFixture f(0.5);
   f.SetQ(Neutral());
   const Eigen::Vector3d p_BEo = f.data.X_BJ[3].translation();
-  f.world.AddObstacle(
-      SphereObstacle("mover", 0.05,
-                     MakeConstantVelocityMotion(p_BEo + Eigen::Vector3d(0.0, 0.0, 0.3),
-                                                Eigen::Vector3d(0.1, -0.2, 0.05))));
+  f.world.AddObstacle(collision::SphereObstacle(
+      "mover", 0.05,
+      collision::MakeConstantVelocityMotion(p_BEo + Eigen::Vector3d(0.0, 0.0, 0.3),
+                                            Eigen::Vector3d(0.1, -0.2, 0.05))));
   f.world.SetObstaclesTime(0.5);
-  std::vector<ProximityPair> pairs;
+  std::vector<collision::ProximityPair> pairs;
   std::vector<ik::CollisionRow> rows;
   f.world.ComputeProximity(&pairs);
   f.world.MakeCollisionRows(f.data, pairs, &rows);
@@ -508,8 +516,9 @@ TEST(CollisionWorldTest, DistanceDerivativeMatchesRowByFiniteDifferences) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   Eigen::Vector3d p_BSo = Eigen::Vector3d::Zero();
-  f.world.AddObstacle(SphereObstacle("ball", 0.05, std::make_unique<PointerMotion>(&p_BSo)));
-  std::vector<ProximityPair> pairs;
+  f.world.AddObstacle(
+      collision::SphereObstacle("ball", 0.05, std::make_unique<PointerMotion>(&p_BSo)));
+  std::vector<collision::ProximityPair> pairs;
   std::vector<ik::CollisionRow> rows;
   auto distance_of = [&](int link) {
     f.world.ComputeAllPairs(std::numeric_limits<double>::infinity(), &pairs);
@@ -560,10 +569,11 @@ TEST(CollisionWorldTest, PenetrationKeepsNormalFromObstacleToLink) {
       f.data.X_BJ[2] * Eigen::Translation3d(0.02, 0, 0.1675);  // Capsule frame of the link.
   const Eigen::Vector3d side = X_BG.linear().col(0);
   Eigen::Vector3d p_BSo = X_BG.translation() + 0.03 * side;
-  f.world.AddObstacle(SphereObstacle("inside", 0.05, std::make_unique<PointerMotion>(&p_BSo)));
-  std::vector<ProximityPair> pairs;
+  f.world.AddObstacle(
+      collision::SphereObstacle("inside", 0.05, std::make_unique<PointerMotion>(&p_BSo)));
+  std::vector<collision::ProximityPair> pairs;
   f.world.ComputeProximity(&pairs);
-  const ProximityPair* hit = nullptr;
+  const collision::ProximityPair* hit = nullptr;
   for (const auto& p : pairs) {
     if (p.link_name == "left_upper_elbow") hit = &p;
   }
@@ -579,7 +589,7 @@ TEST(CollisionWorldTest, PenetrationKeepsNormalFromObstacleToLink) {
 TEST(CollisionWorldTest, SelfCollisionPairsExcludeAdjacentBodies) {
   BaxterFixture f(0.3, /*self_collision=*/true);
   std::mt19937 rng(5);
-  std::vector<ProximityPair> culled, all;
+  std::vector<collision::ProximityPair> culled, all;
   int self_rows = 0;
   for (int trial = 0; trial < 200; ++trial) {
     f.SetQ(f.RandomQ(&rng));
@@ -588,7 +598,7 @@ TEST(CollisionWorldTest, SelfCollisionPairsExcludeAdjacentBodies) {
     ASSERT_EQ(culled.size(), all.size());
     for (std::size_t i = 0; i < all.size(); ++i) {
       EXPECT_EQ(culled[i].distance, all[i].distance);
-      EXPECT_EQ(culled[i].kind, ProximityPair::kSelf);
+      EXPECT_EQ(culled[i].kind, collision::ProximityPair::kSelf);
       EXPECT_EQ(culled[i].v_BP2, Eigen::Vector3d::Zero());
       // The first two arm links are at most two joints from the torso: never checked.
       EXPECT_FALSE((all[i].link_name == "left_upper_shoulder" ||
@@ -600,7 +610,7 @@ TEST(CollisionWorldTest, SelfCollisionPairsExcludeAdjacentBodies) {
   EXPECT_GT(self_rows, 0);
   // Neutral: the arm is clear of its own body.
   f.SetQ(Neutral());
-  ProximityPair closest;
+  collision::ProximityPair closest;
   EXPECT_GT(f.world.MinimumDistance(&closest), 0.0)
       << closest.link_name << " vs " << closest.other_name;
 }
@@ -613,7 +623,7 @@ TEST(CollisionWorldTest, SelfCollisionPairsExcludeAdjacentBodies) {
 TEST(CollisionWorldTest, SelfDistanceIsMeasuredWithoutSelfCollisionRows) {
   BaxterFixture with(0.3, /*self_collision=*/true), without(0.3, /*self_collision=*/false);
   std::mt19937 rng(11);
-  std::vector<ProximityPair> all;
+  std::vector<collision::ProximityPair> all;
   int in_contact = 0;
   for (int trial = 0; trial < 1000; ++trial) {
     const Eigen::VectorXd q = with.RandomQ(&rng);
@@ -621,16 +631,17 @@ TEST(CollisionWorldTest, SelfDistanceIsMeasuredWithoutSelfCollisionRows) {
     without.SetQ(q);
     with.world.ComputeAllPairs(std::numeric_limits<double>::infinity(), &all);
     double best = std::numeric_limits<double>::infinity();
-    for (const ProximityPair& p : all) best = std::min(best, p.distance);
-    ProximityPair closest;
+    for (const collision::ProximityPair& p : all) best = std::min(best, p.distance);
+    collision::ProximityPair closest;
     EXPECT_EQ(without.world.SelfDistance(&closest), best);
     EXPECT_EQ(with.world.SelfDistance(), best);
-    EXPECT_EQ(closest.kind, ProximityPair::kSelf);
+    EXPECT_EQ(closest.kind, collision::ProximityPair::kSelf);
     EXPECT_EQ(closest.distance, best);
-    const bool pair_found = std::any_of(all.begin(), all.end(), [&](const ProximityPair& p) {
-      return p.distance == best && p.link_name == closest.link_name &&
-             p.other_name == closest.other_name;
-    });
+    const bool pair_found =
+        std::any_of(all.begin(), all.end(), [&](const collision::ProximityPair& p) {
+          return p.distance == best && p.link_name == closest.link_name &&
+                 p.other_name == closest.other_name;
+        });
     EXPECT_TRUE(pair_found) << closest.link_name << " vs " << closest.other_name;
     EXPECT_EQ(without.world.MinimumDistance(), std::numeric_limits<double>::infinity());
     in_contact += best < 0.0;
@@ -641,15 +652,16 @@ TEST(CollisionWorldTest, SelfDistanceIsMeasuredWithoutSelfCollisionRows) {
 TEST(CollisionWorldTest, BadOptionsNameTheField) {
   const RobotModel model = LoadRobotModel(testing::BaxterUrdfPath());
   const ik::KinematicChain chain(ExtractChain(model, "base", "left_hand"));
-  auto expect_error = [&](const CollisionWorldOptions& options, const std::string& field) {
+  auto expect_error = [&](const collision::CollisionWorldOptions& options,
+                          const std::string& field) {
     try {
-      CollisionWorld world(model, chain, options);
+      collision::CollisionWorld world(model, chain, options);
       ADD_FAILURE() << "no error for " << field;
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
     }
   };
-  CollisionWorldOptions options;
+  collision::CollisionWorldOptions options;
   options.influence_distance = 0.0;
   expect_error(options, "influence_distance");
   options.influence_distance = std::nan("");
@@ -664,11 +676,12 @@ TEST(CollisionWorldTest, BadOptionsNameTheField) {
   options.excluded_self_pairs.emplace_back("left_wrist", "nowhere");
   expect_error(options, "nowhere");
 
-  CollisionWorld world(model, chain);
-  world.AddObstacle(SphereObstacle("a", 0.1, MakeStaticMotion(Eigen::Vector3d(1, 0, 0))));
-  EXPECT_THROW(
-      world.AddObstacle(SphereObstacle("a", 0.1, MakeStaticMotion(Eigen::Vector3d(1, 0, 0)))),
-      InputError);
+  collision::CollisionWorld world(model, chain);
+  world.AddObstacle(
+      collision::SphereObstacle("a", 0.1, collision::MakeStaticMotion(Eigen::Vector3d(1, 0, 0))));
+  EXPECT_THROW(world.AddObstacle(collision::SphereObstacle(
+                   "a", 0.1, collision::MakeStaticMotion(Eigen::Vector3d(1, 0, 0)))),
+               InputError);
   EXPECT_THROW(world.SetObstaclesTime(std::nan("")), InputError);
 }
 

@@ -21,7 +21,8 @@ namespace reflex::world {
 namespace {
 
 // v(t) against the central difference of p at random times in [t0, t1].
-void ExpectVelocityIsDerivative(const MotionLaw& law, double t0, double t1, unsigned seed) {
+void ExpectVelocityIsDerivative(const collision::MotionLaw& law, double t0, double t1,
+                                unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(t0, t1);
   constexpr double h = 1e-6;
@@ -34,29 +35,29 @@ void ExpectVelocityIsDerivative(const MotionLaw& law, double t0, double t1, unsi
 }
 
 TEST(MotionLawTest, StaticAndConstantVelocity) {
-  const auto still = MakeStaticMotion(Eigen::Vector3d(1, 2, 3));
+  const auto still = collision::MakeStaticMotion(Eigen::Vector3d(1, 2, 3));
   EXPECT_EQ(still->Evaluate(7.0).p_BSo, Eigen::Vector3d(1, 2, 3));
   EXPECT_EQ(still->Evaluate(7.0).v_BSo, Eigen::Vector3d::Zero());
-  const auto moving =
-      MakeConstantVelocityMotion(Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 2, -1), 0.5);
+  const auto moving = collision::MakeConstantVelocityMotion(Eigen::Vector3d(1, 0, 0),
+                                                            Eigen::Vector3d(0, 2, -1), 0.5);
   EXPECT_TRUE(moving->Evaluate(1.5).p_BSo.isApprox(Eigen::Vector3d(1, 2, -1)));
   ExpectVelocityIsDerivative(*moving, -2, 2, 1);
 }
 
 TEST(MotionLawTest, Oscillations) {
-  const auto line = MakeLinearOscillation(Eigen::Vector3d(0.5, 0.2, 0.1), Eigen::Vector3d(0, 0, 2),
-                                          0.15, 0.7, 0.3);
+  const auto line = collision::MakeLinearOscillation(Eigen::Vector3d(0.5, 0.2, 0.1),
+                                                     Eigen::Vector3d(0, 0, 2), 0.15, 0.7, 0.3);
   ExpectVelocityIsDerivative(*line, 0, 5, 2);
   // Quarter period from phase 0: at the amplitude along the normalised axis.
-  const auto line0 =
-      MakeLinearOscillation(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 2), 0.15, 0.5, 0.0);
+  const auto line0 = collision::MakeLinearOscillation(Eigen::Vector3d::Zero(),
+                                                      Eigen::Vector3d(0, 0, 2), 0.15, 0.5, 0.0);
   EXPECT_TRUE(line0->Evaluate(0.5).p_BSo.isApprox(Eigen::Vector3d(0, 0, 0.15), 1e-12));
 
   const Eigen::Vector3d centre(0.6, 0.3, 0.2), normal(1, 1, 0.5);
-  const auto circle = MakeCircularMotion(centre, normal, 0.2, 0.4, 1.0);
+  const auto circle = collision::MakeCircularMotion(centre, normal, 0.2, 0.4, 1.0);
   ExpectVelocityIsDerivative(*circle, 0, 5, 3);
   for (double t : {0.0, 0.3, 1.7}) {
-    const MotionState s = circle->Evaluate(t);
+    const collision::MotionState s = circle->Evaluate(t);
     EXPECT_NEAR((s.p_BSo - centre).norm(), 0.2, 1e-12);
     EXPECT_NEAR((s.p_BSo - centre).dot(normal.normalized()), 0.0, 1e-12);
     EXPECT_NEAR(s.v_BSo.norm(), 0.2 * 2 * testing::kPi * 0.4, 1e-12);
@@ -72,9 +73,9 @@ TEST(MotionLawTest, WaypointsPassedAtTheirTimes) {
   const std::vector<Eigen::Vector3d> points = {
       Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.3, 0.1, 0), Eigen::Vector3d(0.2, 0.5, 0.3),
       Eigen::Vector3d(-0.1, 0.4, 0.2), Eigen::Vector3d(0, 0, 0.5)};
-  for (auto interpolation :
-       {WaypointInterpolation::kPiecewiseLinear, WaypointInterpolation::kCatmullRom}) {
-    const auto law = MakeWaypointMotion(times, points, interpolation);
+  for (auto interpolation : {collision::WaypointInterpolation::kPiecewiseLinear,
+                             collision::WaypointInterpolation::kCatmullRom}) {
+    const auto law = collision::MakeWaypointMotion(times, points, interpolation);
     for (std::size_t i = 0; i < times.size(); ++i) {
       EXPECT_LT((law->Evaluate(times[i]).p_BSo - points[i]).norm(), 1e-12) << i;
     }
@@ -89,11 +90,13 @@ TEST(MotionLawTest, WaypointsPassedAtTheirTimes) {
     }
   }
   // Piecewise linear: constant velocity per segment.
-  const auto linear = MakeWaypointMotion(times, points, WaypointInterpolation::kPiecewiseLinear);
+  const auto linear = collision::MakeWaypointMotion(
+      times, points, collision::WaypointInterpolation::kPiecewiseLinear);
   EXPECT_TRUE(linear->Evaluate(0.25).v_BSo.isApprox((points[1] - points[0]) / 0.5, 1e-12));
   // Catmull–Rom: C¹ (velocity continuous at each waypoint, Catmull–Rom tangent there, zero at
   // the ends).
-  const auto smooth = MakeWaypointMotion(times, points, WaypointInterpolation::kCatmullRom);
+  const auto smooth =
+      collision::MakeWaypointMotion(times, points, collision::WaypointInterpolation::kCatmullRom);
   for (std::size_t i = 1; i + 1 < times.size(); ++i) {
     const Eigen::Vector3d before = smooth->Evaluate(times[i] - 1e-9).v_BSo;
     const Eigen::Vector3d after = smooth->Evaluate(times[i] + 1e-9).v_BSo;
@@ -105,7 +108,7 @@ TEST(MotionLawTest, WaypointsPassedAtTheirTimes) {
   EXPECT_LT(smooth->Evaluate(3.0 - 1e-9).v_BSo.norm(), 1e-6);
 }
 
-class FixedLinks final : public LinkPoseSource {
+class FixedLinks final : public collision::LinkPoseSource {
  public:
   const Eigen::Isometry3d* FindLinkPose(const std::string& name) const override {
     const auto it = poses.find(name);
@@ -117,7 +120,7 @@ class FixedLinks final : public LinkPoseSource {
 TEST(MotionLawTest, IntruderHeadsForItsLink) {
   FixedLinks links;
   links.poses["hand"] = Eigen::Isometry3d(Eigen::Translation3d(1.0, 0.0, 0.0));
-  auto law = MakeIntruderMotion(Eigen::Vector3d(0, 1, 0), "hand", 0.5, 0.0);
+  auto law = collision::MakeIntruderMotion(Eigen::Vector3d(0, 1, 0), "hand", 0.5, 0.0);
   // At rest before the first Advance().
   EXPECT_EQ(law->Evaluate(1.0).v_BSo, Eigen::Vector3d::Zero());
   law->Advance(0.0, links);
@@ -146,21 +149,22 @@ TEST(MotionLawTest, IntruderHeadsForItsLink) {
 TEST(MotionLawTest, IntruderInTheWorldApproachesTheArm) {
   const RobotModel model = LoadRobotModel(testing::BaxterUrdfPath());
   const ik::KinematicChain chain(ExtractChain(model, "base", "left_hand"));
-  CollisionWorld world(model, chain);
+  collision::CollisionWorld world(model, chain);
   ik::KinematicsData data = chain.MakeData();
   Eigen::VectorXd q(7);
   q << 0, -0.55, 0, 0.75, 0, 1.26, 0;
   chain.ForwardKinematics(q, &data);
   world.Update(data);
   const Eigen::Vector3d start = data.X_BT.translation() + Eigen::Vector3d(0.8, 0.3, 0.2);
-  world.AddObstacle(SphereObstacle("intruder", 0.05, MakeIntruderMotion(start, "left_hand", 0.4)));
+  world.AddObstacle(collision::SphereObstacle(
+      "intruder", 0.05, collision::MakeIntruderMotion(start, "left_hand", 0.4)));
   double previous = (start - data.X_BT.translation()).norm();
   for (int k = 1; k <= 20; ++k) {
     q(0) += 0.01;  // The arm moves a little; the intruder follows its hand.
     chain.ForwardKinematics(q, &data);
     world.Update(data);
     world.SetObstaclesTime(0.05 * k);
-    const MotionState& s = world.obstacle_state(0);
+    const collision::MotionState& s = world.obstacle_state(0);
     const Eigen::Vector3d to_hand = data.X_BT.translation() - s.p_BSo;
     const double gap = to_hand.norm();
     EXPECT_LT(gap, previous) << k;
@@ -168,8 +172,8 @@ TEST(MotionLawTest, IntruderInTheWorldApproachesTheArm) {
     EXPECT_GT(s.v_BSo.normalized().dot(to_hand.normalized()), 0.99) << k;
     previous = gap;
   }
-  EXPECT_THROW(world.AddObstacle(
-                   SphereObstacle("lost", 0.05, MakeIntruderMotion(start, "no_such_link", 0.4))),
+  EXPECT_THROW(world.AddObstacle(collision::SphereObstacle(
+                   "lost", 0.05, collision::MakeIntruderMotion(start, "no_such_link", 0.4))),
                InputError);
 }
 
@@ -188,76 +192,107 @@ void ExpectInputError(const std::function<void()>& make, const std::string& obst
 TEST(SphereObstacleTest, BadInputNamesObstacleAndField) {
   const Eigen::Vector3d o = Eigen::Vector3d::Zero();
   const double nan = std::nan("");
-  ExpectInputError([&] { SphereObstacle("b", 0.0, MakeStaticMotion(o)); }, "b", "radius");
-  ExpectInputError([&] { SphereObstacle("b", -1.0, MakeStaticMotion(o)); }, "b", "radius");
-  ExpectInputError([&] { SphereObstacle("b", nan, MakeStaticMotion(o)); }, "b", "radius");
-  ExpectInputError([&] { SphereObstacle("b", INFINITY, MakeStaticMotion(o)); }, "b", "radius");
+  ExpectInputError([&] { collision::SphereObstacle("b", 0.0, collision::MakeStaticMotion(o)); },
+                   "b", "radius");
+  ExpectInputError([&] { collision::SphereObstacle("b", -1.0, collision::MakeStaticMotion(o)); },
+                   "b", "radius");
+  ExpectInputError([&] { collision::SphereObstacle("b", nan, collision::MakeStaticMotion(o)); },
+                   "b", "radius");
   ExpectInputError(
-      [&] { SphereObstacle("b", 0.1, MakeStaticMotion(o), Eigen::Vector4d(1, 2, 0, 1)); }, "b",
-      "rgba");
-  ExpectInputError([&] { SphereObstacle("b", 0.1, nullptr); }, "b", "motion");
-  ExpectInputError([&] { SphereObstacle("c", 0.1, MakeStaticMotion(Eigen::Vector3d(nan, 0, 0))); },
-                   "c", "position");
+      [&] { collision::SphereObstacle("b", INFINITY, collision::MakeStaticMotion(o)); }, "b",
+      "radius");
   ExpectInputError(
       [&] {
-        SphereObstacle("v", 0.1, MakeConstantVelocityMotion(o, Eigen::Vector3d(0, INFINITY, 0)));
+        collision::SphereObstacle("b", 0.1, collision::MakeStaticMotion(o),
+                                  Eigen::Vector4d(1, 2, 0, 1));
+      },
+      "b", "rgba");
+  ExpectInputError([&] { collision::SphereObstacle("b", 0.1, nullptr); }, "b", "motion");
+  ExpectInputError(
+      [&] {
+        collision::SphereObstacle("c", 0.1,
+                                  collision::MakeStaticMotion(Eigen::Vector3d(nan, 0, 0)));
+      },
+      "c", "position");
+  ExpectInputError(
+      [&] {
+        collision::SphereObstacle(
+            "v", 0.1, collision::MakeConstantVelocityMotion(o, Eigen::Vector3d(0, INFINITY, 0)));
       },
       "v", "velocity");
-  ExpectInputError([&] { SphereObstacle("osc", 0.1, MakeLinearOscillation(o, o, 0.1, 1.0)); },
-                   "osc", "oscillation axis");
   ExpectInputError(
       [&] {
-        SphereObstacle("osc", 0.1, MakeLinearOscillation(o, Eigen::Vector3d::UnitX(), 0.1, -1.0));
+        collision::SphereObstacle("osc", 0.1, collision::MakeLinearOscillation(o, o, 0.1, 1.0));
+      },
+      "osc", "oscillation axis");
+  ExpectInputError(
+      [&] {
+        collision::SphereObstacle(
+            "osc", 0.1, collision::MakeLinearOscillation(o, Eigen::Vector3d::UnitX(), 0.1, -1.0));
       },
       "osc", "oscillation frequency");
   ExpectInputError(
       [&] {
-        SphereObstacle("osc", 0.1, MakeLinearOscillation(o, Eigen::Vector3d::UnitX(), nan, 1.0));
+        collision::SphereObstacle(
+            "osc", 0.1, collision::MakeLinearOscillation(o, Eigen::Vector3d::UnitX(), nan, 1.0));
       },
       "osc", "oscillation amplitude");
   ExpectInputError(
       [&] {
-        SphereObstacle("ring", 0.1, MakeCircularMotion(o, Eigen::Vector3d::UnitZ(), -0.2, 1));
+        collision::SphereObstacle(
+            "ring", 0.1, collision::MakeCircularMotion(o, Eigen::Vector3d::UnitZ(), -0.2, 1));
       },
       "ring", "circle radius");
-  ExpectInputError([&] { SphereObstacle("ring", 0.1, MakeCircularMotion(o, o, 0.2, 1)); }, "ring",
-                   "circle normal");
+  ExpectInputError(
+      [&] { collision::SphereObstacle("ring", 0.1, collision::MakeCircularMotion(o, o, 0.2, 1)); },
+      "ring", "circle normal");
   ExpectInputError(
       [&] {
-        SphereObstacle(
+        collision::SphereObstacle(
             "wp", 0.1,
-            MakeWaypointMotion({0.0, 1.0, 1.0}, {o, o, o}, WaypointInterpolation::kCatmullRom));
+            collision::MakeWaypointMotion({0.0, 1.0, 1.0}, {o, o, o},
+                                          collision::WaypointInterpolation::kCatmullRom));
       },
       "wp", "waypoint times[2]");
   ExpectInputError(
       [&] {
-        SphereObstacle("wp", 0.1,
-                       MakeWaypointMotion({0.0, 1.0}, {o}, WaypointInterpolation::kCatmullRom));
+        collision::SphereObstacle(
+            "wp", 0.1,
+            collision::MakeWaypointMotion({0.0, 1.0}, {o},
+                                          collision::WaypointInterpolation::kCatmullRom));
       },
       "wp", "waypoint times");
   ExpectInputError(
       [&] {
-        SphereObstacle("wp", 0.1, MakeWaypointMotion({}, {}, WaypointInterpolation::kCatmullRom));
+        collision::SphereObstacle(
+            "wp", 0.1,
+            collision::MakeWaypointMotion({}, {}, collision::WaypointInterpolation::kCatmullRom));
       },
       "wp", "waypoint positions");
   ExpectInputError(
       [&] {
-        SphereObstacle("wp", 0.1,
-                       MakeWaypointMotion({0.0, 1.0}, {o, Eigen::Vector3d(0, nan, 0)},
-                                          WaypointInterpolation::kPiecewiseLinear));
+        collision::SphereObstacle(
+            "wp", 0.1,
+            collision::MakeWaypointMotion({0.0, 1.0}, {o, Eigen::Vector3d(0, nan, 0)},
+                                          collision::WaypointInterpolation::kPiecewiseLinear));
       },
       "wp", "waypoint positions[1]");
-  ExpectInputError([&] { SphereObstacle("in", 0.1, MakeIntruderMotion(o, "left_hand", -0.1)); },
-                   "in", "intruder speed");
-  ExpectInputError([&] { SphereObstacle("in", 0.1, MakeIntruderMotion(o, "", 0.1)); }, "in",
-                   "intruder target link");
-  EXPECT_THROW(SphereObstacle("", 0.1, MakeStaticMotion(o)), InputError);
+  ExpectInputError(
+      [&] {
+        collision::SphereObstacle("in", 0.1, collision::MakeIntruderMotion(o, "left_hand", -0.1));
+      },
+      "in", "intruder speed");
+  ExpectInputError(
+      [&] { collision::SphereObstacle("in", 0.1, collision::MakeIntruderMotion(o, "", 0.1)); },
+      "in", "intruder target link");
+  EXPECT_THROW(collision::SphereObstacle("", 0.1, collision::MakeStaticMotion(o)), InputError);
 }
 
 TEST(SphereObstacleTest, CopiesAreIndependent) {
-  SphereObstacle a("a", 0.1,
-                   MakeConstantVelocityMotion(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX()));
-  SphereObstacle b = a;
+  collision::SphereObstacle a(
+      "a", 0.1,
+      collision::MakeConstantVelocityMotion(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX()));
+  collision::SphereObstacle b = a;
   EXPECT_EQ(b.name(), "a");
   EXPECT_EQ(b.radius(), 0.1);
   EXPECT_TRUE(b.StateAt(2.0).p_BSo.isApprox(Eigen::Vector3d(2, 0, 0)));

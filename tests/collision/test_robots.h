@@ -84,11 +84,11 @@ inline WristRobot MakeWristRobot(const Primitive& primitive) {
 }
 
 /// A motion law the test moves by hand: it reads the position from a variable it points to.
-class PointerMotion final : public MotionLaw {
+class PointerMotion final : public collision::MotionLaw {
  public:
   explicit PointerMotion(const Eigen::Vector3d* p) : p_(p) {}
-  MotionState Evaluate(double) const override { return {*p_, Eigen::Vector3d::Zero()}; }
-  std::unique_ptr<MotionLaw> Clone() const override {
+  collision::MotionState Evaluate(double) const override { return {*p_, Eigen::Vector3d::Zero()}; }
+  std::unique_ptr<collision::MotionLaw> Clone() const override {
     return std::make_unique<PointerMotion>(*this);
   }
   void Validate(const std::string&) const override {}

@@ -53,11 +53,11 @@ Scenario GrazingScenario(PlantKind plant, unsigned seed) {
   const double d_s = s.controller.security_distance;
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  world::CollisionWorldOptions options;
+  world::collision::CollisionWorldOptions options;
   options.influence_distance = s.controller.influence_distance;
-  world::CollisionWorld probe(free_run.model(), free_run.chain(), options);
-  probe.AddObstacle(
-      world::SphereObstacle("probe", 0.05, world::MakeStaticMotion(Eigen::Vector3d(9, 9, 9))));
+  world::collision::CollisionWorld probe(free_run.model(), free_run.chain(), options);
+  probe.AddObstacle(world::collision::SphereObstacle(
+      "probe", 0.05, world::collision::MakeStaticMotion(Eigen::Vector3d(9, 9, 9))));
   ik::KinematicsData data = free_run.chain().MakeData();
   const int ticks = static_cast<int>(free.ticks.size());
   for (int i = 0; i < kObstaclesPerRun; ++i) {
@@ -72,9 +72,9 @@ Scenario GrazingScenario(PlantKind plant, unsigned seed) {
     u.normalize();
     const double radius = 0.02 + 0.04 * uniform(rng);
     const double target = d_s + (-1e-3 + 1.3e-3 * uniform(rng));
-    probe.SetObstacleMotion(0, world::MakeStaticMotion(Eigen::Vector3d(9, 9, 9)));
+    probe.SetObstacleMotion(0, world::collision::MakeStaticMotion(Eigen::Vector3d(9, 9, 9)));
     auto distance_at = [&](double along) {
-      probe.SetObstacleMotion(0, world::MakeStaticMotion(origin + along * u));
+      probe.SetObstacleMotion(0, world::collision::MakeStaticMotion(origin + along * u));
       double d = 0.0;
       probe.ObstacleDistances(&d);
       return d;
@@ -92,24 +92,25 @@ Scenario GrazingScenario(PlantKind plant, unsigned seed) {
     const double speed = 1.0 + 5.0 * uniform(rng);
     const double t_c = (k + uniform(rng)) * T;
     const std::string name = "graze" + std::to_string(i);
-    std::unique_ptr<world::MotionLaw> law;
+    std::unique_ptr<world::collision::MotionLaw> law;
     switch (i % 4) {
       case 0:
-        law = world::MakeConstantVelocityMotion(c - speed * t_c * side, speed * side);
+        law = world::collision::MakeConstantVelocityMotion(c - speed * t_c * side, speed * side);
         break;
       case 1: {
         // c + A sin(ω (t − t_c)) side: through c at t_c at speed A ω.
         const double amplitude = 0.25;
         const double omega = speed / amplitude;
-        law = world::MakeLinearOscillation(c, side, amplitude, omega / (2.0 * M_PI), -omega * t_c);
+        law = world::collision::MakeLinearOscillation(c, side, amplitude, omega / (2.0 * M_PI),
+                                                      -omega * t_c);
         break;
       }
       case 2: {
         // In along `side`, out along `side` turned by 90° about u: a kink at c at t_c.
         const Eigen::Vector3d out = u.cross(side);
-        law = world::MakeWaypointMotion({0.0, t_c, t_c + 2.0},
-                                        {c - speed * t_c * side, c, c + 2.0 * speed * out},
-                                        world::WaypointInterpolation::kPiecewiseLinear);
+        law = world::collision::MakeWaypointMotion(
+            {0.0, t_c, t_c + 2.0}, {c - speed * t_c * side, c, c + 2.0 * speed * out},
+            world::collision::WaypointInterpolation::kPiecewiseLinear);
         break;
       }
       default: {
@@ -120,7 +121,8 @@ Scenario GrazingScenario(PlantKind plant, unsigned seed) {
         // the sphere is at centre + r e1 = c.
         const Eigen::Vector3d normal = side.cross(u).normalized();
         const Eigen::Vector3d centre = c - r * normal.unitOrthogonal();
-        law = world::MakeCircularMotion(centre, normal, r, omega / (2.0 * M_PI), -omega * t_c);
+        law = world::collision::MakeCircularMotion(centre, normal, r, omega / (2.0 * M_PI),
+                                                   -omega * t_c);
         break;
       }
     }
@@ -217,9 +219,9 @@ TEST(IntervalCheckTest, JointBoundsHoldOnEveryPlant) {
     Scenario s = testing::BaxterLiftScenario(plant);
     s.duration = 1.0;
     Simulator sim(s);
-    world::CollisionWorldOptions options;
+    world::collision::CollisionWorldOptions options;
     options.influence_distance = s.controller.influence_distance;
-    world::CollisionWorld world(sim.model(), sim.chain(), options);
+    world::collision::CollisionWorld world(sim.model(), sim.chain(), options);
     IntervalCheck check(sim.chain(), &world, s.controller.security_distance, s.safety_substeps);
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> uniform(0.0, 1.0);
@@ -234,10 +236,10 @@ TEST(IntervalCheckTest, JointBoundsHoldOnEveryPlant) {
       for (int trial = 0; trial < 20; ++trial) {
         double s0 = uniform(rng), s1 = uniform(rng);
         if (s0 > s1) std::swap(s0, s1);
-        JointVector V, A;
+        ik::JointVector V, A;
         check.JointBounds(s0, s1, &V, &A);
         constexpr int kPoints = 64;
-        JointVector q_prev, q, q_next;
+        ik::JointVector q_prev, q, q_next;
         const double h = (s1 - s0) / kPoints;
         if (!(h > 1e-4)) continue;  // h·T ≥ 1 µs: the differences' rounding stays tiny.
         for (int i = 1; i < kPoints; ++i) {

@@ -241,7 +241,7 @@ struct RunCase {
 };
 
 // Peak speed and acceleration of a pure law over [0, duration], sampled every 1 ms.
-void MeasureLaw(const world::MotionLaw& law, double duration, ObstacleInfo* info) {
+void MeasureLaw(const world::collision::MotionLaw& law, double duration, ObstacleInfo* info) {
   constexpr double h = 1e-3;
   Eigen::Vector3d previous = law.Evaluate(0.0).v_BSo;
   info->peak_speed = previous.norm();
@@ -265,8 +265,9 @@ class Campaign {
         solver_(probe_.chain().num_joints() + 7, 6 + base_.controller.max_collision_rows + 1,
                 base_.controller.qp) {
     for (int j = 0; j < 8; ++j) {
-      world_.AddObstacle(world::SphereObstacle("probe_" + std::to_string(j), kProbe,
-                                               world::MakeStaticMotion(Eigen::Vector3d(9, 9, 9))));
+      world_.AddObstacle(world::collision::SphereObstacle(
+          "probe_" + std::to_string(j), kProbe,
+          world::collision::MakeStaticMotion(Eigen::Vector3d(9, 9, 9))));
     }
     for (int l = 0; l < world_.num_arm_links(); ++l) {
       if (world_.arm_link_frame(l) >= 2) movable_links_.push_back(world_.arm_link_name(l));
@@ -280,15 +281,15 @@ class Campaign {
     s.controller.dt = kT;
     return s;
   }
-  static world::CollisionWorldOptions WorldOptions(const Scenario& s) {
-    world::CollisionWorldOptions o;
+  static world::collision::CollisionWorldOptions WorldOptions(const Scenario& s) {
+    world::collision::CollisionWorldOptions o;
     o.influence_distance = s.controller.influence_distance;
     return o;
   }
 
   const ik::KinematicChain& chain() const { return probe_.chain(); }
   const Scenario& base() const { return base_; }
-  ik::QpSolver& solver() { return solver_; }
+  ik::qp::QpSolver& solver() { return solver_; }
 
   // Draws run `index`: the first attempt whose Simulator constructs.
   std::unique_ptr<Simulator> Make(std::uint64_t index, RunCase* c) {
@@ -367,7 +368,7 @@ class Campaign {
         gap += 0.03;
         p0 = p_L + u * (radius + gap);
       }
-      std::unique_ptr<world::MotionLaw> law =
+      std::unique_ptr<world::collision::MotionLaw> law =
           MakeLaw(rng, slow, p0, u, p_L, link, RandomLink(rng), s.duration, &info);
       s.obstacles.emplace_back("ball_" + std::to_string(j), radius, std::move(law));
       c->obstacles.push_back(info);
@@ -378,10 +379,10 @@ class Campaign {
     c->attempt = attempt;
   }
 
-  std::unique_ptr<world::MotionLaw> MakeLaw(Rng& rng, bool slow, const Eigen::Vector3d& p0,
-                                            const Eigen::Vector3d& u, const Eigen::Vector3d& p_L,
-                                            const std::string& link, const std::string& other_link,
-                                            double duration, ObstacleInfo* info) {
+  std::unique_ptr<world::collision::MotionLaw> MakeLaw(
+      Rng& rng, bool slow, const Eigen::Vector3d& p0, const Eigen::Vector3d& u,
+      const Eigen::Vector3d& p_L, const std::string& link, const std::string& other_link,
+      double duration, ObstacleInfo* info) {
     const double speed = slow ? rng.Uniform(0.02, kSlowSpeed) : rng.Uniform(0.3, 1.5);
     // Slow: static, constant velocity, oscillation, circle, Catmull–Rom, intruder. Fast: the
     // moving ones at fast speeds, and piecewise-linear waypoints.
@@ -398,14 +399,14 @@ class Campaign {
       law = kFast[static_cast<std::size_t>(rng.Int(0, 5))];
     }
     info->law = law;
-    std::unique_ptr<world::MotionLaw> result;
+    std::unique_ptr<world::collision::MotionLaw> result;
     switch (law) {
       case Law::kStatic:
-        result = world::MakeStaticMotion(p0);
+        result = world::collision::MakeStaticMotion(p0);
         break;
       case Law::kConstantVelocity: {
         const Eigen::Vector3d dir = (-u + 0.5 * rng.UnitVector()).normalized();
-        result = world::MakeConstantVelocityMotion(p0, speed * dir);
+        result = world::collision::MakeConstantVelocityMotion(p0, speed * dir);
         break;
       }
       case Law::kOscillation:
@@ -418,12 +419,12 @@ class Campaign {
         const double phase = rng.Uniform(0.0, 2.0 * kPi);
         if (law == Law::kOscillation) {
           const Eigen::Vector3d axis = rng.Chance(0.5) ? u : rng.UnitVector();
-          result = world::MakeLinearOscillation(p0 - amplitude * std::sin(phase) * axis, axis,
-                                                amplitude, frequency, phase);
+          result = world::collision::MakeLinearOscillation(p0 - amplitude * std::sin(phase) * axis,
+                                                           axis, amplitude, frequency, phase);
         } else {
           const Eigen::Vector3d normal = rng.UnitVector();
           const Eigen::Vector3d a = normal.unitOrthogonal(), b = normal.cross(a);
-          result = world::MakeCircularMotion(
+          result = world::collision::MakeCircularMotion(
               p0 - amplitude * (std::cos(phase) * a + std::sin(phase) * b), normal, amplitude,
               frequency, phase);
         }
@@ -440,9 +441,9 @@ class Campaign {
           times.push_back(times.back() + std::max(0.05, length / speed));
         }
         const auto interpolation = law == Law::kCatmullRom
-                                       ? world::WaypointInterpolation::kCatmullRom
-                                       : world::WaypointInterpolation::kPiecewiseLinear;
-        result = world::MakeWaypointMotion(times, positions, interpolation);
+                                       ? world::collision::WaypointInterpolation::kCatmullRom
+                                       : world::collision::WaypointInterpolation::kPiecewiseLinear;
+        result = world::collision::MakeWaypointMotion(times, positions, interpolation);
         if (slow) {
           // Stretch time until the sampled speed and acceleration are within the bound.
           for (int guard = 0; guard < 40; ++guard) {
@@ -451,13 +452,14 @@ class Campaign {
               break;
             }
             for (double& time : times) time *= 1.25;
-            result = world::MakeWaypointMotion(times, positions, interpolation);
+            result = world::collision::MakeWaypointMotion(times, positions, interpolation);
           }
         }
         break;
       }
       case Law::kIntruder:
-        result = world::MakeIntruderMotion(p0, rng.Chance(0.5) ? link : other_link, speed);
+        result =
+            world::collision::MakeIntruderMotion(p0, rng.Chance(0.5) ? link : other_link, speed);
         break;
       case Law::kCount:
         break;
@@ -486,7 +488,7 @@ class Campaign {
   // Distance from the arm to a sphere of `radius` at p: probe sphere `slot` (radius kProbe) is
   // put there, and distance(sphere) = distance(centre) − radius (exact while it is positive).
   double SphereDistance(int slot, const Eigen::Vector3d& p, double radius) {
-    world_.SetObstacleMotion(slot, world::MakeStaticMotion(p));
+    world_.SetObstacleMotion(slot, world::collision::MakeStaticMotion(p));
     world_.SetObstaclesTime(0.0);
     std::array<double, kMaxObstacles> d{};
     world_.ObstacleDistances(d.data());
@@ -495,9 +497,9 @@ class Campaign {
 
   Scenario base_;
   Simulator probe_;
-  world::CollisionWorld world_;
+  world::collision::CollisionWorld world_;
   ik::KinematicsData data_;
-  ik::QpSolver solver_;
+  ik::qp::QpSolver solver_;
   std::vector<std::string> movable_links_;
 };
 
@@ -636,7 +638,7 @@ class Checker {
         std::printf(
             "t %.2f fallback %s first %s rows %d d %.6f dense %.6f soft %.3g events %u "
             "e_p %.4f |cmd| %.3f\n",
-            r.t, ik::ToString(d.fallback), ik::ToString(d.first_status), d.collision_rows, dmin,
+            r.t, ik::ToString(d.fallback), ik::qp::ToString(d.first_status), d.collision_rows, dmin,
             r.dense_min_distance, d.collision_violation, r.events, d.position_error,
             r.command.norm());
       }
@@ -686,12 +688,12 @@ class Checker {
       stats_.fallbacks[static_cast<std::size_t>(d.fallback)]++;
       any_fallback = any_fallback || d.fallback != ik::Fallback::kNone;
       if (d.fallback != ik::Fallback::kNone) {
-        if (d.first_status == ik::QpStatus::kOptimal && !d.invalid_input) {
+        if (d.first_status == ik::qp::QpStatus::kOptimal && !d.invalid_input) {
           Fail(index, std::string("fallback ") + ik::ToString(d.fallback) +
                           " with an optimal first status" + at);
         }
-      } else if (d.first_status != ik::QpStatus::kOptimal ||
-                 d.qp_status != ik::QpStatus::kOptimal || d.invalid_input) {
+      } else if (d.first_status != ik::qp::QpStatus::kOptimal ||
+                 d.qp_status != ik::qp::QpStatus::kOptimal || d.invalid_input) {
         Fail(index, "no fallback reported but the QP was not optimal" + at);
       }
       if (d.collision_rows > 0) {
@@ -699,8 +701,8 @@ class Checker {
         any_rows = true;
       }
       // The QP: matches the fallback, and is optimal when the controller says so.
-      if (d.fallback != ik::Fallback::kSafeStop && d.qp_status == ik::QpStatus::kOptimal) {
-        const ik::QpProblem& p = sim->controller().last_problem();
+      if (d.fallback != ik::Fallback::kSafeStop && d.qp_status == ik::qp::QpStatus::kOptimal) {
+        const ik::qp::QpProblem& p = sim->controller().last_problem();
         if (p.num_vars() != ExpectedVars(d.fallback, o.relaxation.enabled, n)) {
           Fail(index, "last_problem has " + std::to_string(p.num_vars()) + " variables" + at);
         } else {
@@ -743,22 +745,24 @@ class Checker {
 
  private:
   // Re-solves the controller's QP from cold; returns whether a collision row binds.
-  bool CheckQp(std::uint64_t index, const ik::QpProblem& p, const JointVector& command,
+  bool CheckQp(std::uint64_t index, const ik::qp::QpProblem& p, const ik::JointVector& command,
                const ik::TickDiagnostics& d, const std::string& at) {
-    ik::QpSolver& solver = campaign_.solver();
-    const ik::QpResult res = solver.Solve(p);
+    ik::qp::QpSolver& solver = campaign_.solver();
+    const ik::qp::QpResult res = solver.Solve(p);
     ++stats_.kkt_checks;
-    if (res.status != ik::QpStatus::kOptimal) {
-      Fail(index, std::string("cold re-solve of an optimal QP: ") + ik::ToString(res.status) + at);
+    if (res.status != ik::qp::QpStatus::kOptimal) {
+      Fail(index,
+           std::string("cold re-solve of an optimal QP: ") + ik::qp::ToString(res.status) + at);
       return false;
     }
     const int n = static_cast<int>(command.size());
     const Eigen::VectorXd x = solver.x();
-    const ik::KktResiduals own = ik::ComputeKktResiduals(p, x, solver.y_rows(), solver.y_bounds());
+    const ik::qp::KktResiduals own =
+        ik::qp::ComputeKktResiduals(p, x, solver.y_rows(), solver.y_bounds());
     Eigen::VectorXd x_command = x;
     x_command.head(n) = command;
-    const ik::KktResiduals mine =
-        ik::ComputeKktResiduals(p, x_command, solver.y_rows(), solver.y_bounds());
+    const ik::qp::KktResiduals mine =
+        ik::qp::ComputeKktResiduals(p, x_command, solver.y_rows(), solver.y_bounds());
     const double gap = (x.head(n) - command).cwiseAbs().maxCoeff();
     stats_.max_kkt = std::max(stats_.max_kkt, own.Max());
     stats_.max_kkt_command = std::max(stats_.max_kkt_command, mine.Max());
@@ -1029,7 +1033,7 @@ TEST(ClosedLoopPropertyTest, CommandNeverExceedsTheVelocityLimitsEvenByAnUlp) {
     reference.V.head<3>() = rng.Vector(0.5, 3.0);
     reference.V.tail<3>() = rng.Vector(0.0, 3.0);
     controller.Reset();
-    const JointVector& command = controller.Tick(0.0, q, reference, nullptr, 0);
+    const ik::JointVector& command = controller.Tick(0.0, q, reference, nullptr, 0);
     for (int i = 0; i < chain.num_joints(); ++i) {
       saturated += std::abs(command[i]) >= chain.velocity_limits()[i] - 1e-12;
       ASSERT_LE(std::abs(command[i]), chain.velocity_limits()[i])

@@ -126,7 +126,7 @@ Scenario WithObstacles(int count) {
     } else {
       p = Eigen::Vector3d(3.0 + 0.001 * i, 3.0, 0.0);
     }
-    s.obstacles.emplace_back(HostileName(i), 0.01, world::MakeStaticMotion(p));
+    s.obstacles.emplace_back(HostileName(i), 0.01, world::collision::MakeStaticMotion(p));
   }
   return s;
 }
@@ -218,17 +218,18 @@ TEST(NamedRowsTest, CollisionRowsAreNamedAfterTheWorldsLinksAndObstacles) {
     if (std::string(c.layout().block(b).kind()) == "collision") collision = b;
   }
   ASSERT_GE(collision, 0);
-  const world::CollisionWorld& w = sim.world();
+  const world::collision::CollisionWorld& w = sim.world();
   ASSERT_GT(w.num_arm_links(), 3);
   for (int o = 0; o < 2; ++o) {
     for (int link = 0; link < w.num_arm_links(); ++link) {
-      const ik::QpRowRef row{static_cast<std::int16_t>(collision), ik::QpSide::kUpper,
-                             o * world::ProximityPair::kIdStride + link};
+      const ik::constraints::QpRowRef row{static_cast<std::int16_t>(collision),
+                                          ik::qp::QpSide::kUpper,
+                                          o * world::collision::ProximityPair::kIdStride + link};
       EXPECT_EQ(c.RowName(row),
                 "collision " + w.arm_link_name(link) + " ↔ " + w.obstacle(o).name());
     }
   }
-  EXPECT_EQ(c.RowName({ik::QpRowRef::kJointBounds, ik::QpSide::kLower, 0}),
+  EXPECT_EQ(c.RowName({ik::constraints::QpRowRef::kJointBounds, ik::qp::QpSide::kLower, 0}),
             "joint " + sim.chain().description().joints[0].name + " lower");
 }
 
@@ -327,7 +328,7 @@ TEST(JointLimitEventTest, ZoneEntriesMatchTheRecords) {
 TEST(JointLimitEventTest, BreachByAWeakServoIsAnEventNotCommanded) {
   Scenario s = testing::BaxterLiftScenario(PlantKind::kRigid);
   s.path.waypoints.clear();
-  s.plant_options.servo = ServoMode::kZeroTorque;
+  s.plant_options.servo = plant::ServoMode::kZeroTorque;
   s.duration = 1.0;
   Simulator sim(s);
   const SimulationResult& r = sim.Run();

@@ -25,12 +25,13 @@ TEST(SimulatorAllocTest, StepDoesNotAllocateAfterSetUp) {
 
   Scenario s = testing::BaxterLiftScenario(PlantKind::kRigid);
   s.controller.alpha = 5000;
-  s.obstacles.emplace_back("bobbing", 0.05,
-                           world::MakeLinearOscillation(Eigen::Vector3d(0.45, 0.45, 0.62),
-                                                        Eigen::Vector3d::UnitZ(), 0.08, 0.4));
   s.obstacles.emplace_back(
-      "intruder", 0.07,
-      world::MakeIntruderMotion(Eigen::Vector3d(0.2, 1.0, 0.9), "left_lower_elbow", 0.12));
+      "bobbing", 0.05,
+      world::collision::MakeLinearOscillation(Eigen::Vector3d(0.45, 0.45, 0.62),
+                                              Eigen::Vector3d::UnitZ(), 0.08, 0.4));
+  s.obstacles.emplace_back("intruder", 0.07,
+                           world::collision::MakeIntruderMotion(Eigen::Vector3d(0.2, 1.0, 0.9),
+                                                                "left_lower_elbow", 0.12));
   Simulator sim(s);
   sim.Run();  // warm-up: Bullet's pair cache and the plant reach their sizes
   sim.Reset();
@@ -52,16 +53,18 @@ TEST(SimulatorAllocTest, RecordingTheNearestObstaclesDoesNotAllocate) {
   ASSERT_TRUE(test::CountersAreLive());
   Scenario s = testing::BaxterLiftScenario(PlantKind::kKinematic);
   s.duration = 2.0;
-  s.obstacles.emplace_back("bobbing", 0.05,
-                           world::MakeLinearOscillation(Eigen::Vector3d(0.45, 0.45, 0.62),
-                                                        Eigen::Vector3d::UnitZ(), 0.08, 0.4));
-  for (int i = 0; i < 40; ++i) {
-    s.obstacles.emplace_back("far " + std::to_string(i), 0.02,
-                             world::MakeStaticMotion(Eigen::Vector3d(3.0, 0.05 * i, 0.0)));
-  }
   s.obstacles.emplace_back(
-      "intruder", 0.07,
-      world::MakeIntruderMotion(Eigen::Vector3d(0.2, 1.0, 0.9), "left_lower_elbow", 0.12));
+      "bobbing", 0.05,
+      world::collision::MakeLinearOscillation(Eigen::Vector3d(0.45, 0.45, 0.62),
+                                              Eigen::Vector3d::UnitZ(), 0.08, 0.4));
+  for (int i = 0; i < 40; ++i) {
+    s.obstacles.emplace_back(
+        "far " + std::to_string(i), 0.02,
+        world::collision::MakeStaticMotion(Eigen::Vector3d(3.0, 0.05 * i, 0.0)));
+  }
+  s.obstacles.emplace_back("intruder", 0.07,
+                           world::collision::MakeIntruderMotion(Eigen::Vector3d(0.2, 1.0, 0.9),
+                                                                "left_lower_elbow", 0.12));
   ASSERT_GT(static_cast<int>(s.obstacles.size()), kMaxRecordedObstacles);
   Simulator sim(s);
   sim.Run();

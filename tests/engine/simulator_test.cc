@@ -30,7 +30,7 @@ Scenario WithSphereAboveForearm(Scenario s) {
   const Eigen::Vector3d centre =
       free_run.world().FindLinkPose("left_upper_forearm")->translation() +
       Eigen::Vector3d(0, 0, 0.15);
-  s.obstacles.emplace_back("ball", 0.05, world::MakeStaticMotion(centre));
+  s.obstacles.emplace_back("ball", 0.05, world::collision::MakeStaticMotion(centre));
   return s;
 }
 
@@ -216,14 +216,14 @@ TEST(SimulatorTest, IterationLimitFaultFallsBackAndIsReported) {
   int fallbacks = 0;
   for (int k = 100; k < 200; ++k) {
     const auto& d = r.ticks[k].diagnostics;
-    if (d.first_status == ik::QpStatus::kMaxIterations) {
+    if (d.first_status == ik::qp::QpStatus::kMaxIterations) {
       ++fallbacks;
       EXPECT_NE(d.fallback, ik::Fallback::kNone) << k;
     }
   }
   EXPECT_GT(fallbacks, 0);
   EXPECT_EQ(r.violation_samples, 0);
-  EXPECT_EQ(r.ticks[220].diagnostics.first_status, ik::QpStatus::kOptimal);
+  EXPECT_EQ(r.ticks[220].diagnostics.first_status, ik::qp::QpStatus::kOptimal);
 }
 
 TEST(SimulatorTest, ObstacleJumpingIntoTheSecurityZoneIsReportedNotHidden) {
@@ -250,7 +250,7 @@ TEST(SimulatorTest, RejectsAnObstacleThatStartsInsideTheSecurityDistance) {
   Scenario s = BaxterLiftScenario();
   Simulator probe(s);
   const Eigen::Vector3d elbow = probe.world().FindLinkPose("left_lower_elbow")->translation();
-  s.obstacles.emplace_back("inside", 0.05, world::MakeStaticMotion(elbow));
+  s.obstacles.emplace_back("inside", 0.05, world::collision::MakeStaticMotion(elbow));
   try {
     Simulator sim(s);
     FAIL() << "expected an error";
@@ -340,7 +340,7 @@ TEST(SimulatorLimitsTest, EveryLimitNamesItsKey) {
   s = BaxterLiftScenario();
   for (int i = 0; i <= kMaxObstacles; ++i) {
     s.obstacles.emplace_back("o" + std::to_string(i), 0.01,
-                             world::MakeStaticMotion(Eigen::Vector3d(5, 0.01 * i, 0)));
+                             world::collision::MakeStaticMotion(Eigen::Vector3d(5, 0.01 * i, 0)));
   }
   EXPECT_EQ(key_of(s), "obstacles");
   s = BaxterLiftScenario();

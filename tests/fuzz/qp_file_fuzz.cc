@@ -9,7 +9,7 @@
 
 REFLEX_FUZZ_TARGET(qp_file) {
   const std::string source = "fuzz.qp";
-  reflex::ik::QpProblem problem;
+  reflex::ik::qp::QpProblem problem;
   try {
     problem = reflex::engine::ParseQpText(input, source);
   } catch (const reflex::InputError& e) {

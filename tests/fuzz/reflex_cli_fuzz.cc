@@ -1,4 +1,4 @@
-// Fuzz target reflex_cli: the whole `reflex` command line in-process (suite::Main), with a
+// Fuzz target reflex_cli: the whole `reflex` command line in-process (scenarios::Main), with a
 // scenario file s.yaml beside it, in a scratch folder (cli_sandbox.h gives the input format).
 // Every input must end with a documented exit code (0, 1, 2, 3: no signal reaches an in-process
 // call), without a crash, and with nothing half-written: no hidden partial folder and no
@@ -37,14 +37,14 @@ struct Call {
 
 int CallMain(void* context) {
   auto* call = static_cast<Call*>(context);
-  call->status = reflex::suite::Main(call->args, "reflex", {});
+  call->status = reflex::scenarios::Main(call->args, "reflex", {});
   return call->status;
 }
 
 // Whether running `text` as asked stays cheap (see the file comment); true when it is refused.
 bool Cheap(const std::string& text, const std::string& dir, bool drawing) {
   try {
-    const auto runs = reflex::scenario::LoadScenarioFromString(text, "s.yaml", dir);
+    const auto runs = reflex::scenarios::LoadScenarioFromString(text, "s.yaml", dir);
     if (drawing || runs.size() > 2) return false;
     double ticks = 0.0;
     for (const auto& s : runs) ticks += s.duration / s.controller.dt;

@@ -12,7 +12,7 @@ REFLEX_FUZZ_TARGET(scenario_yaml) {
   const std::string source = "fuzz.yaml";
   try {
     const auto runs =
-        reflex::scenario::LoadScenarioFromString(input, source, REFLEX_FUZZ_SCENARIO_DIR);
+        reflex::scenarios::LoadScenarioFromString(input, source, REFLEX_FUZZ_SCENARIO_DIR);
     if (runs.empty()) reflex::fuzz::Violated("a valid file expanded into no run");
     for (const auto& run : runs) {
       if (run.q0.size() == 0) reflex::fuzz::Violated("a run without an initial q");

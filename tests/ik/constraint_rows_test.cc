@@ -16,7 +16,7 @@
 namespace reflex::ik {
 namespace {
 
-std::vector<std::string> Names(const IkController& c, const QpRowList& list) {
+std::vector<std::string> Names(const IkController& c, const constraints::QpRowList& list) {
   std::vector<std::string> names;
   for (int i = 0; i < list.listed(); ++i) names.push_back(c.RowName(list.rows[i]));
   return names;
@@ -90,7 +90,7 @@ TEST_F(ConstraintRowsTest, LayoutHasTheRegisteredBlocksInRowOrder) {
   EXPECT_EQ(r, 0);
   EXPECT_EQ(b.layout().Locate(11, &r), 3);
   EXPECT_EQ(r, 2);
-  const QpProblem p = b.last_problem();
+  const qp::QpProblem p = b.last_problem();
   ASSERT_EQ(p.num_rows(), 12);
   EXPECT_TRUE(std::isinf(p.ubA[8]));  // the floor: lower side only
   for (int k = 9; k < 12; ++k) {
@@ -121,7 +121,7 @@ TEST_F(ConstraintRowsTest, HandSpeedCapSlowsTheHandAndNamesTheConflict) {
   const Eigen::Vector3d hand = J.topRows<3>() * v;
   EXPECT_LE(hand.cwiseAbs().maxCoeff(), 0.1 + 1e-9);
   EXPECT_GT(hand.x(), 0.09);  // as fast as the cap allows, no slower
-  EXPECT_EQ(d.first_status, QpStatus::kInfeasible);
+  EXPECT_EQ(d.first_status, qp::QpStatus::kInfeasible);
   EXPECT_EQ(d.fallback, Fallback::kRelaxed);
   EXPECT_FALSE(d.check_failed);
   const auto conflict = Names(capped, d.qp_conflict);
@@ -207,7 +207,7 @@ TEST_F(ConstraintRowsTest, SaturatedJointsAreNamedBoundsAndSoftenedRowsAreListed
 TEST(QpConflictTest, NamesTheConstraintsThatHaveNoCommonPointAndNotTheOthers) {
   // x0 + x1 ≥ 2 (row 0), x0 ≤ 0.5 and x1 ≤ 0.5 (bounds), and an unrelated row x2 ≤ 5 (row 1)
   // that is active at the unconstrained minimum (pulled to x2 = 10 by g).
-  QpProblem p;
+  qp::QpProblem p;
   p.Resize(3, 2);
   p.H.setIdentity();
   p.g << 0.0, 0.0, -10.0;
@@ -215,19 +215,19 @@ TEST(QpConflictTest, NamesTheConstraintsThatHaveNoCommonPointAndNotTheOthers) {
   p.lbA << 2.0, -std::numeric_limits<double>::infinity();
   p.ubA << std::numeric_limits<double>::infinity(), 5.0;
   p.ub << 0.5, 0.5, 100.0;
-  QpSolver solver(3, 2);
-  ASSERT_EQ(solver.Solve(p).status, QpStatus::kInfeasible);
-  const QpWarmStart& c = solver.conflict();
+  qp::QpSolver solver(3, 2);
+  ASSERT_EQ(solver.Solve(p).status, qp::QpStatus::kInfeasible);
+  const qp::QpWarmStart& c = solver.conflict();
   ASSERT_EQ(c.rows.size(), 2u);
   ASSERT_EQ(c.bounds.size(), 3u);
-  EXPECT_EQ(c.rows[0], QpSide::kLower);
-  EXPECT_EQ(c.rows[1], QpSide::kInactive);
-  EXPECT_EQ(c.bounds[0], QpSide::kUpper);
-  EXPECT_EQ(c.bounds[1], QpSide::kUpper);
-  EXPECT_EQ(c.bounds[2], QpSide::kInactive);
+  EXPECT_EQ(c.rows[0], qp::QpSide::kLower);
+  EXPECT_EQ(c.rows[1], qp::QpSide::kInactive);
+  EXPECT_EQ(c.bounds[0], qp::QpSide::kUpper);
+  EXPECT_EQ(c.bounds[1], qp::QpSide::kUpper);
+  EXPECT_EQ(c.bounds[2], qp::QpSide::kInactive);
   // A feasible solve leaves it empty.
   p.ub << 1.5, 1.5, 100.0;
-  ASSERT_EQ(solver.Solve(p).status, QpStatus::kOptimal);
+  ASSERT_EQ(solver.Solve(p).status, qp::QpStatus::kOptimal);
   EXPECT_TRUE(solver.conflict().rows.empty());
 }
 

@@ -180,8 +180,8 @@ TEST_F(IkControllerTest, SecondOrderTermKeepsTheQpConvex) {
     const JointVector& cmd = controller.Tick(0.0, q, hold, nullptr, 0);
     ASSERT_TRUE(cmd.allFinite());
     // Convex means the QP solver never saw a non-convex H.
-    EXPECT_NE(controller.diagnostics().first_status, QpStatus::kNotConvex);
-    EXPECT_NE(controller.diagnostics().qp_status, QpStatus::kNotConvex);
+    EXPECT_NE(controller.diagnostics().first_status, qp::QpStatus::kNotConvex);
+    EXPECT_NE(controller.diagnostics().qp_status, qp::QpStatus::kNotConvex);
     EXPECT_FALSE(controller.diagnostics().check_failed);
     if (controller.diagnostics().hessian_clipped) ++clipped;
   }
@@ -251,15 +251,15 @@ TEST_F(IkControllerTest, TooLargeAlphaSaturatesTheJointsButNeverGivesNaNOrAWrong
     // by α T |∇m| ≈ 1e6 leaves x exact to ~1e-10; the command is x clamped onto the joint bounds
     // by at most the feasibility tolerance (ulps).
     if (d.fallback != Fallback::kSafeStop) {
-      const QpProblem& p = controller.last_problem();
+      const qp::QpProblem& p = controller.last_problem();
       const int expected_vars = d.fallback == Fallback::kNone      ? 7
                                 : d.fallback == Fallback::kRelaxed ? 13
                                                                    : 14;
       EXPECT_EQ(p.num_vars(), expected_vars) << "tick " << k;
-      EXPECT_EQ(d.qp_status, QpStatus::kOptimal) << "tick " << k;
-      QpSolver fresh(p.num_vars(), p.num_rows());
-      const QpResult res = fresh.Solve(p);
-      ASSERT_EQ(res.status, QpStatus::kOptimal) << "tick " << k;
+      EXPECT_EQ(d.qp_status, qp::QpStatus::kOptimal) << "tick " << k;
+      qp::QpSolver fresh(p.num_vars(), p.num_rows());
+      const qp::QpResult res = fresh.Solve(p);
+      ASSERT_EQ(res.status, qp::QpStatus::kOptimal) << "tick " << k;
       EXPECT_LE((fresh.x().head(7) - cmd).cwiseAbs().maxCoeff(), 1e-7) << "tick " << k;
       ++verified;
     }
@@ -340,7 +340,7 @@ TEST_F(IkControllerTest, QpHasExactlyTheRowsInUseAndTheSolutionOfThePaddedQp) {
     const int c = static_cast<int>(in_use.size());
     ASSERT_EQ(d.collision_rows, c) << "tick " << k;
     ASSERT_EQ(d.qp_rows, 6 + c + 1) << "tick " << k;
-    const QpProblem p = controller.last_problem();
+    const qp::QpProblem p = controller.last_problem();
     ASSERT_EQ(p.num_rows(), d.qp_rows) << "tick " << k;
     for (int r = 0; r < c; ++r) {
       const Eigen::RowVectorXd a = -(in_use[r]->normal.transpose() * in_use[r]->J_p1);
@@ -351,7 +351,7 @@ TEST_F(IkControllerTest, QpHasExactlyTheRowsInUseAndTheSolutionOfThePaddedQp) {
     EXPECT_TRUE(std::isfinite(p.lbA[6 + c])) << "tick " << k;
     EXPECT_TRUE(std::isinf(p.ubA[6 + c])) << "tick " << k;
     EXPECT_GT(p.A.row(6 + c).norm(), 0.0) << "tick " << k;
-    QpProblem padded;
+    qp::QpProblem padded;
     const int padded_rows = 6 + options.max_collision_rows + 1;
     padded.Resize(p.num_vars(), padded_rows);
     padded.H = p.H;
@@ -361,8 +361,8 @@ TEST_F(IkControllerTest, QpHasExactlyTheRowsInUseAndTheSolutionOfThePaddedQp) {
     padded.A.topRows(p.num_rows()) = p.A;
     padded.lbA.head(p.num_rows()) = p.lbA;
     padded.ubA.head(p.num_rows()) = p.ubA;
-    QpSolver fresh(p.num_vars(), padded_rows);
-    ASSERT_EQ(fresh.Solve(padded).status, QpStatus::kOptimal) << "tick " << k;
+    qp::QpSolver fresh(p.num_vars(), padded_rows);
+    ASSERT_EQ(fresh.Solve(padded).status, qp::QpStatus::kOptimal) << "tick " << k;
     EXPECT_LE((fresh.x().head(7) - cmd).cwiseAbs().maxCoeff(), 1e-9) << "tick " << k;
     ticks_with_rows += c > 0;
     row_counts_seen += c != last_count;
@@ -419,10 +419,10 @@ TEST_F(IkControllerTest, WarmStartFollowsEachPairWhenTheRowSetChanges) {
   ASSERT_EQ(by_id.diagnostics().iterations, 0) << "settled";
   {
     // The pair's row is active at the optimum (the test has teeth).
-    const QpProblem p = by_id.last_problem();
-    QpSolver fresh(p.num_vars(), p.num_rows());
-    ASSERT_EQ(fresh.Solve(p).status, QpStatus::kOptimal);
-    ASSERT_EQ(fresh.active_set().rows[6], QpSide::kUpper);
+    const qp::QpProblem p = by_id.last_problem();
+    qp::QpSolver fresh(p.num_vars(), p.num_rows());
+    ASSERT_EQ(fresh.Solve(p).status, qp::QpStatus::kOptimal);
+    ASSERT_EQ(fresh.active_set().rows[6], qp::QpSide::kUpper);
   }
   const JointVector a = by_id.Tick(t, q0_, path_.At(t), after.data(), 2);
   const TickDiagnostics da = by_id.diagnostics();

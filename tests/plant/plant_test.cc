@@ -22,26 +22,27 @@ namespace {
 
 constexpr double kTick = 0.01;  // The controller's 10 ms tick.
 
-double TotalEnergy(const RigidBodyDynamics& dyn, const JointVector& q, const JointVector& v) {
+double TotalEnergy(const plant::RigidBodyDynamics& dyn, const ik::JointVector& q,
+                   const ik::JointVector& v) {
   return dyn.KineticEnergy(q, v) + dyn.PotentialEnergy(q);
 }
 
 TEST(KinematicPlantTest, AdvancesExactlyByQdotTimesT) {
-  KinematicPlant plant(7);
+  plant::KinematicPlant plant(7);
   const Eigen::VectorXd q0 = testing::BaxterNeutral();
   plant.Reset(q0, Eigen::VectorXd::Zero(7));
   Eigen::VectorXd v(7);
   v << 0.1, -0.2, 0.3, -0.4, 0.5, -0.6, 0.7;
-  JointVector expected = q0;
+  ik::JointVector expected = q0;
   for (int k = 0; k < 10; ++k) {
     ASSERT_TRUE(plant.Step(v, kTick).ok());
     expected = expected + kTick * v;
     for (int i = 0; i < 7; ++i) EXPECT_EQ(plant.q()[i], expected[i]);
-    EXPECT_EQ(plant.qdot(), JointVector(v));
-    EXPECT_EQ(plant.tau(), JointVector(JointVector::Zero(7)));
+    EXPECT_EQ(plant.qdot(), ik::JointVector(v));
+    EXPECT_EQ(plant.tau(), ik::JointVector(ik::JointVector::Zero(7)));
   }
   EXPECT_NEAR(plant.time(), 10 * kTick, 1e-15);
-  JointVector q_mid;
+  ik::JointVector q_mid;
   ASSERT_TRUE(plant.SampleWithinLastStep(0.25, &q_mid));
   EXPECT_LT((q_mid - (expected - 0.75 * kTick * v)).cwiseAbs().maxCoeff(), 1e-15);
   EXPECT_FALSE(plant.SampleWithinLastStep(1.5, &q_mid));
@@ -54,22 +55,22 @@ TEST(KinematicPlantTest, AdvancesExactlyByQdotTimesT) {
 // within 1e-6 of the energy exchanged (max T); a modelling error (a wrong Coriolis term, M or
 // g inconsistent with the energies) shows up at O(1).
 TEST(RigidPlantTest, PassiveArmConservesTotalEnergyOver2s) {
-  DynamicPlantOptions options;
-  options.servo = ServoMode::kZeroTorque;
+  plant::DynamicPlantOptions options;
+  options.servo = plant::ServoMode::kZeroTorque;
   options.joint_losses = false;
   options.clip_to_effort_limits = false;
   options.cvode.relative_tolerance = 1e-11;
   options.cvode.absolute_tolerance = 1e-12;
   options.rate_tolerance_factor = 1.0;  // 1e-12 on the velocities too.
   options.cvode.max_steps = 100000;
-  RigidPlant plant(testing::BaxterLeftArm(), options);
+  plant::RigidPlant plant(testing::BaxterLeftArm(), options);
   Eigen::VectorXd v0(7);
   v0 << 0.3, 0, -0.5, 0.2, 0.8, 0, -1.0;
   plant.Reset(testing::BaxterNeutral(), v0);
   const double E0 = TotalEnergy(plant.dynamics(), plant.q(), plant.qdot());
   double max_T = 0, worst = 0;
   for (int k = 0; k < 200; ++k) {
-    const PlantStepStatus status = plant.Step(Eigen::VectorXd::Zero(7), kTick);
+    const plant::PlantStepStatus status = plant.Step(Eigen::VectorXd::Zero(7), kTick);
     ASSERT_TRUE(status.ok()) << status.message;
     max_T = std::max(max_T, plant.dynamics().KineticEnergy(plant.q(), plant.qdot()));
     worst = std::max(worst, std::abs(TotalEnergy(plant.dynamics(), plant.q(), plant.qdot()) - E0));
@@ -81,22 +82,22 @@ TEST(RigidPlantTest, PassiveArmConservesTotalEnergyOver2s) {
 // Gravity compensation alone (zero command): τ = g(q) − K_v q̇ balances gravity exactly at
 // q̇ = 0, so the arm stays; any drift is integration error (~atol) only.
 TEST(RigidPlantTest, GravityCompensationHoldsAPoseFor1s) {
-  RigidPlant plant(testing::BaxterLeftArm());
+  plant::RigidPlant plant(testing::BaxterLeftArm());
   const Eigen::VectorXd q0 = testing::BaxterNeutral();
   plant.Reset(q0, Eigen::VectorXd::Zero(7));
   for (int k = 0; k < 100; ++k) ASSERT_TRUE(plant.Step(Eigen::VectorXd::Zero(7), kTick).ok());
   EXPECT_LT((plant.q() - q0).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_LT(plant.qdot().cwiseAbs().maxCoeff(), 1e-6);
-  JointVector g;
+  ik::JointVector g;
   plant.dynamics().GravityTorques(q0, &g);
   EXPECT_LT((plant.tau() - g).cwiseAbs().maxCoeff(), 1e-6);
 }
 
 // Eigen-decomposition of S = W M⁻¹ W, W = (K_v + D)^½, whose eigenvalues are the rates of the
 // linearised decentralised servo, A = M⁻¹(K_v + D) (see the decentralised-step test).
-Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ServoModes(const DynamicPlant& plant,
+Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ServoModes(const plant::DynamicPlant& plant,
                                                           const Eigen::VectorXd& q) {
-  JointMatrix M;
+  ik::JointMatrix M;
   plant.dynamics().MassMatrix(q, &M);
   const Eigen::VectorXd w = (plant.kv() + plant.damping()).cwiseSqrt();
   const Eigen::MatrixXd S = w.asDiagonal() * Eigen::MatrixXd(M).inverse() * w.asDiagonal();
@@ -105,13 +106,13 @@ Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ServoModes(const DynamicPlant& pl
 
 // The time at which component `joint` of the velocity first reaches 63.2 % (1 − 1/e) of a step
 // of size `step`, by linear interpolation between 0.1 ms ticks.
-double SixtyThreePercentTime(Plant* plant, const Eigen::VectorXd& command, int joint,
+double SixtyThreePercentTime(plant::Plant* plant, const Eigen::VectorXd& command, int joint,
                              double horizon) {
   const double dt = 1e-4;
   const double target = (1 - std::exp(-1.0)) * command[joint];
   double previous = plant->qdot()[joint];
   for (int k = 0; k * dt < horizon; ++k) {
-    const PlantStepStatus status = plant->Step(command, dt);
+    const plant::PlantStepStatus status = plant->Step(command, dt);
     EXPECT_TRUE(status.ok()) << status.message;
     const double now = plant->qdot()[joint];
     if ((now - target) * (previous - target) <= 0 && now != previous) {
@@ -126,12 +127,12 @@ double SixtyThreePercentTime(Plant* plant, const Eigen::VectorXd& command, int j
 // lag with time constant τ_servo (the step is small enough that no torque saturates), so the
 // 63 % time must be τ_servo; 20 % leaves room only for the interpolation between samples.
 TEST(RigidPlantTest, ComputedTorqueVelocityStepHasTheServoTimeConstant) {
-  DynamicPlantOptions options;
-  options.servo = ServoMode::kComputedTorque;
+  plant::DynamicPlantOptions options;
+  options.servo = plant::ServoMode::kComputedTorque;
   options.nominal_q = testing::BaxterNeutral();
   for (int joint = 0; joint < 7; ++joint) {
     SCOPED_TRACE(joint);
-    RigidPlant plant(testing::BaxterLeftArm(), options);
+    plant::RigidPlant plant(testing::BaxterLeftArm(), options);
     plant.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
     const Eigen::VectorXd command = 0.05 * Eigen::VectorXd::Unit(7, joint);
     const double t63 = SixtyThreePercentTime(&plant, command, joint, 0.05);
@@ -149,12 +150,12 @@ TEST(RigidPlantTest, ComputedTorqueVelocityStepHasTheServoTimeConstant) {
 // coupling through M's off-diagonal makes the first moments faster.) Measured and predicted 63 %
 // times must agree to 10 %.
 TEST(RigidPlantTest, DecentralisedVelocityStepFollowsTheLinearisedServoModel) {
-  DynamicPlantOptions options;
+  plant::DynamicPlantOptions options;
   options.nominal_q = testing::BaxterNeutral();
   const Eigen::VectorXd q0 = testing::BaxterNeutral();
   for (int joint = 0; joint < 7; ++joint) {
     SCOPED_TRACE(joint);
-    RigidPlant plant(testing::BaxterLeftArm(), options);
+    plant::RigidPlant plant(testing::BaxterLeftArm(), options);
     plant.Reset(q0, Eigen::VectorXd::Zero(7));
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig = ServoModes(plant, q0);
     auto remaining = [&](double t) {
@@ -184,7 +185,7 @@ TEST(RigidPlantTest, DecentralisedVelocityStepFollowsTheLinearisedServoModel) {
 
 TEST(RigidPlantTest, TorquesNeverExceedEffortLimits) {
   const ik::ChainDescription chain = testing::BaxterLeftArm();
-  RigidPlant plant(chain);
+  plant::RigidPlant plant(chain);
   plant.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
   Eigen::VectorXd command(7);
   command << 1.5, -1.5, 1.5, 1.5, -4, 4, 4;  // The URDF velocity limits: saturates the servo.
@@ -199,9 +200,9 @@ TEST(RigidPlantTest, TorquesNeverExceedEffortLimits) {
   EXPECT_TRUE(saturated);  // The test exercised the clipping.
   // The servo law itself at random states.
   std::mt19937_64 rng(1);
-  JointVector tau;
+  ik::JointVector tau;
   for (int k = 0; k < 200; ++k) {
-    JointVector q(7), v(7);
+    ik::JointVector q(7), v(7);
     for (int i = 0; i < 7; ++i) {
       q[i] = testing::Uniform(&rng, chain.joints[i].limits.lower, chain.joints[i].limits.upper);
       v[i] = testing::Uniform(&rng, -5, 5);
@@ -217,12 +218,12 @@ TEST(RigidPlantTest, SamplesWithinAStepMatchTheTrajectory) {
   command << 0.3, -0.2, 0.4, 0.5, -0.6, 0.7, 0.8;
   // This checks the interpolation, so the integration error must stay well below its bound:
   // tolerances tighter than the defaults.
-  DynamicPlantOptions options;
+  plant::DynamicPlantOptions options;
   options.cvode.relative_tolerance = 1e-8;
   options.cvode.absolute_tolerance = 1e-10;
   options.rate_tolerance_factor = 1.0;
-  RigidPlant a(testing::BaxterLeftArm(), options);
-  RigidPlant b(testing::BaxterLeftArm(), options);
+  plant::RigidPlant a(testing::BaxterLeftArm(), options);
+  plant::RigidPlant b(testing::BaxterLeftArm(), options);
   a.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
   b.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
   ASSERT_TRUE(a.Step(command, kTick).ok());
@@ -233,7 +234,7 @@ TEST(RigidPlantTest, SamplesWithinAStepMatchTheTrajectory) {
   for (double s : {0.0, 0.137, 0.5, 0.81, 1.0}) {
     SCOPED_TRACE(s);
     b.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
-    JointVector q_s, v_s;
+    ik::JointVector q_s, v_s;
     ASSERT_TRUE(a.SampleWithinLastStep(s, &q_s, &v_s));
     if (s > 0) {
       ASSERT_TRUE(b.Step(command, s * kTick).ok());
@@ -261,7 +262,7 @@ std::vector<Eigen::VectorXd> CommandSequence(int which) {
   amplitude << 0.15, 0.125, 0.15, 0.15, 0.1, 0.1, 0.125;
   omega << 3.1, 4.3, 5.2, 3.7, 6.1, 7.3, 8.9;
   phase << 0.0, 1.0, 2.0, 0.5, 1.5, 2.5, 3.0;
-  DynamicPlantOptions options;
+  plant::DynamicPlantOptions options;
   options.nominal_q = testing::BaxterNeutral();
   options.cvode.relative_tolerance = 1e-10;
   options.cvode.absolute_tolerance = 1e-12;
@@ -303,9 +304,9 @@ std::string Scientific(double x) {
 // 1e-10, atol 1e-12 on every state, no predictor; its own error is ≈ 1e-11, which the old
 // defaults rtol 1e-8 / atol 1e-10 already showed at 3e-10) over the same command sequence.
 template <typename PlantType>
-TrajectoryError ErrorAgainstReference(const DynamicPlantOptions& options,
+TrajectoryError ErrorAgainstReference(const plant::DynamicPlantOptions& options,
                                       const std::vector<Eigen::VectorXd>& commands) {
-  DynamicPlantOptions reference_options;
+  plant::DynamicPlantOptions reference_options;
   reference_options.nominal_q = options.nominal_q;
   reference_options.cvode.relative_tolerance = 1e-10;
   reference_options.cvode.absolute_tolerance = 1e-12;
@@ -318,8 +319,8 @@ TrajectoryError ErrorAgainstReference(const DynamicPlantOptions& options,
   plant.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
   TrajectoryError error;
   for (const Eigen::VectorXd& command : commands) {
-    const PlantStepStatus a = reference.Step(command, kTick);
-    const PlantStepStatus b = plant.Step(command, kTick);
+    const plant::PlantStepStatus a = reference.Step(command, kTick);
+    const plant::PlantStepStatus b = plant.Step(command, kTick);
     EXPECT_TRUE(a.ok() && b.ok()) << a.message << b.message;
     error.q = std::max(error.q, (plant.q() - reference.q()).cwiseAbs().maxCoeff());
     error.qdot = std::max(error.qdot, (plant.qdot() - reference.qdot()).cwiseAbs().maxCoeff());
@@ -338,12 +339,12 @@ TrajectoryError ErrorAgainstReference(const DynamicPlantOptions& options,
 // continuing through the command changes), q 2.7e-8 / 8.1e-8 rad, q̇ 4.0e-6 / 4.6e-6 rad/s
 // (series-elastic).
 TEST(RigidPlantTest, DefaultTolerancesStayWithinTheDocumentedBoundOfATightReference) {
-  DynamicPlantOptions options;
+  plant::DynamicPlantOptions options;
   options.nominal_q = testing::BaxterNeutral();
   for (int which : {0, 1}) {
     SCOPED_TRACE(which);
-    const TrajectoryError error =
-        ErrorAgainstReference<RigidPlant>(options, CommandSequence<RigidPlant>(which));
+    const TrajectoryError error = ErrorAgainstReference<plant::RigidPlant>(
+        options, CommandSequence<plant::RigidPlant>(which));
     EXPECT_LT(error.q, 1e-6);
     EXPECT_LT(error.qdot, 3e-5);
     RecordProperty("q_error_" + std::to_string(which), Scientific(error.q));
@@ -352,12 +353,12 @@ TEST(RigidPlantTest, DefaultTolerancesStayWithinTheDocumentedBoundOfATightRefere
 }
 
 TEST(SeriesElasticPlantTest, DefaultTolerancesStayWithinTheDocumentedBoundOfATightReference) {
-  DynamicPlantOptions options;
+  plant::DynamicPlantOptions options;
   options.nominal_q = testing::BaxterNeutral();
   for (int which : {0, 1}) {
     SCOPED_TRACE(which);
-    const TrajectoryError error = ErrorAgainstReference<SeriesElasticPlant>(
-        options, CommandSequence<SeriesElasticPlant>(which));
+    const TrajectoryError error = ErrorAgainstReference<plant::SeriesElasticPlant>(
+        options, CommandSequence<plant::SeriesElasticPlant>(which));
     EXPECT_LT(error.q, 1e-6);
     EXPECT_LT(error.qdot, 3e-5);
     RecordProperty("q_error_" + std::to_string(which), Scientific(error.q));
@@ -367,8 +368,8 @@ TEST(SeriesElasticPlantTest, DefaultTolerancesStayWithinTheDocumentedBoundOfATig
 
 // Tight tolerances for comparing two formulations of the same rigid plant: they must follow the
 // same trajectory to the integration error (≈ 1e-10).
-DynamicPlantOptions TightOptions(ServoMode servo) {
-  DynamicPlantOptions options;
+plant::DynamicPlantOptions TightOptions(plant::ServoMode servo) {
+  plant::DynamicPlantOptions options;
   options.servo = servo;
   options.cvode.relative_tolerance = 1e-11;
   options.cvode.absolute_tolerance = 1e-13;
@@ -380,7 +381,7 @@ DynamicPlantOptions TightOptions(ServoMode servo) {
 // Steps plants a and b through the same commands (scale(k) times the effort-limit test's command,
 // which clips the torques) and expects the same state after every tick and within it.
 template <typename Scale>
-void ExpectSameTrajectory(RigidPlant* a, RigidPlant* b, int ticks, Scale scale) {
+void ExpectSameTrajectory(plant::RigidPlant* a, plant::RigidPlant* b, int ticks, Scale scale) {
   a->Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
   b->Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
   Eigen::VectorXd command(7);
@@ -391,7 +392,7 @@ void ExpectSameTrajectory(RigidPlant* a, RigidPlant* b, int ticks, Scale scale) 
     ASSERT_TRUE(b->Step(c, kTick).ok());
     EXPECT_LT((a->q() - b->q()).cwiseAbs().maxCoeff(), 1e-8) << k;
     EXPECT_LT((a->qdot() - b->qdot()).cwiseAbs().maxCoeff(), 1e-6) << k;
-    JointVector q_a, q_b;
+    ik::JointVector q_a, q_b;
     ASSERT_TRUE(a->SampleWithinLastStep(0.37, &q_a));
     ASSERT_TRUE(b->SampleWithinLastStep(0.37, &q_b));
     EXPECT_LT((q_a - q_b).cwiseAbs().maxCoeff(), 1e-8) << k;
@@ -402,12 +403,13 @@ void ExpectSameTrajectory(RigidPlant* a, RigidPlant* b, int ticks, Scale scale) 
 // tolerances the plant with and without it follows the same trajectory (to the integration
 // error, ≈ 1e-10), including under torque clipping (the command of the effort-limit test).
 TEST(RigidPlantTest, ServoResponsePredictorIsAnExactChangeOfVariables) {
-  for (ServoMode servo : {ServoMode::kGravityCompensatedPd, ServoMode::kComputedTorque}) {
+  for (plant::ServoMode servo :
+       {plant::ServoMode::kGravityCompensatedPd, plant::ServoMode::kComputedTorque}) {
     SCOPED_TRACE(static_cast<int>(servo));
-    DynamicPlantOptions options = TightOptions(servo);
-    RigidPlant with(testing::BaxterLeftArm(), options);
+    plant::DynamicPlantOptions options = TightOptions(servo);
+    plant::RigidPlant with(testing::BaxterLeftArm(), options);
     options.servo_response_predictor = false;
-    RigidPlant without(testing::BaxterLeftArm(), options);
+    plant::RigidPlant without(testing::BaxterLeftArm(), options);
     ExpectSameTrajectory(&with, &without, 30, [](int k) {
       return k < 10 ? 0.1 * std::cos(0.3 * k) : (k < 20 ? 1.0 : -1.0);
     });
@@ -417,10 +419,10 @@ TEST(RigidPlantTest, ServoResponsePredictorIsAnExactChangeOfVariables) {
 // The analytic Jacobian only feeds the Newton iteration: with it or with difference quotients
 // the default plant reaches the same state to well within the integration tolerance.
 TEST(RigidPlantTest, AnalyticAndDifferenceQuotientJacobiansGiveTheSameSolution) {
-  DynamicPlantOptions options;
-  RigidPlant analytic(testing::BaxterLeftArm(), options);
+  plant::DynamicPlantOptions options;
+  plant::RigidPlant analytic(testing::BaxterLeftArm(), options);
   options.cvode.use_system_jacobian = false;
-  RigidPlant quotient(testing::BaxterLeftArm(), options);
+  plant::RigidPlant quotient(testing::BaxterLeftArm(), options);
   analytic.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
   quotient.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
   Eigen::VectorXd command(7);
@@ -439,12 +441,13 @@ TEST(RigidPlantTest, AnalyticAndDifferenceQuotientJacobiansGiveTheSameSolution) 
 // one's (to the integration error, ≈ 1e-10), through torque clipping (the effort-limit
 // command) and both servo modes. It must actually continue (else the test checks nothing).
 TEST(RigidPlantTest, ContinuationAcrossCommandChangesIsAnExactChangeOfVariables) {
-  for (ServoMode servo : {ServoMode::kGravityCompensatedPd, ServoMode::kComputedTorque}) {
+  for (plant::ServoMode servo :
+       {plant::ServoMode::kGravityCompensatedPd, plant::ServoMode::kComputedTorque}) {
     SCOPED_TRACE(static_cast<int>(servo));
-    DynamicPlantOptions options = TightOptions(servo);
-    RigidPlant continued(testing::BaxterLeftArm(), options);
+    plant::DynamicPlantOptions options = TightOptions(servo);
+    plant::RigidPlant continued(testing::BaxterLeftArm(), options);
     options.continue_across_command_changes = false;
-    RigidPlant restarted(testing::BaxterLeftArm(), options);
+    plant::RigidPlant restarted(testing::BaxterLeftArm(), options);
     ExpectSameTrajectory(&continued, &restarted, 40, [](int k) {
       return k < 20 ? 0.1 * std::cos(0.3 * k) : (k < 30 ? 1.0 : -0.5 - 0.01 * k);
     });
@@ -459,11 +462,11 @@ TEST(RigidPlantTest, ContinuationAcrossCommandChangesIsAnExactChangeOfVariables)
 // boundary is continued, and CVODE needs fewer internal steps than when it restarts (measured
 // when written: 7.3 against 9.1 per tick).
 TEST(RigidPlantTest, DefaultPlantContinuesThroughASmoothCommand) {
-  DynamicPlantOptions options;
+  plant::DynamicPlantOptions options;
   options.nominal_q = testing::BaxterNeutral();
-  RigidPlant continued(testing::BaxterLeftArm(), options);
+  plant::RigidPlant continued(testing::BaxterLeftArm(), options);
   options.continue_across_command_changes = false;
-  RigidPlant restarted(testing::BaxterLeftArm(), options);
+  plant::RigidPlant restarted(testing::BaxterLeftArm(), options);
   continued.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
   restarted.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
   Eigen::VectorXd command(7);
@@ -472,7 +475,7 @@ TEST(RigidPlantTest, DefaultPlantContinuesThroughASmoothCommand) {
     ASSERT_TRUE(continued.Step(std::cos(0.05 * k) * command, kTick).ok());
     ASSERT_TRUE(restarted.Step(std::cos(0.05 * k) * command, kTick).ok());
   }
-  const PlantStatistics c = continued.statistics(), r = restarted.statistics();
+  const plant::PlantStatistics c = continued.statistics(), r = restarted.statistics();
   EXPECT_LE(c.reinitializations, 3);
   EXPECT_GE(c.continuations, 196);
   EXPECT_LT(c.steps, r.steps);
@@ -485,7 +488,7 @@ TEST(RigidPlantTest, DefaultPlantContinuesThroughASmoothCommand) {
 // ≈ 1e-10) the two plants agree to 1e-8 rad and 1e-6 rad/s, for both plants.
 template <typename PlantType>
 void ExpectStructuredSolverMatchesDenseLu() {
-  DynamicPlantOptions options;
+  plant::DynamicPlantOptions options;
   options.cvode.relative_tolerance = 1e-10;
   options.cvode.absolute_tolerance = 1e-12;
   options.rate_tolerance_factor = 1.0;
@@ -507,17 +510,17 @@ void ExpectStructuredSolverMatchesDenseLu() {
 }
 
 TEST(RigidPlantTest, StructuredLinearSolverMatchesTheDenseLu) {
-  ExpectStructuredSolverMatchesDenseLu<RigidPlant>();
+  ExpectStructuredSolverMatchesDenseLu<plant::RigidPlant>();
 }
 
 TEST(SeriesElasticPlantTest, StructuredLinearSolverMatchesTheDenseLu) {
-  ExpectStructuredSolverMatchesDenseLu<SeriesElasticPlant>();
+  ExpectStructuredSolverMatchesDenseLu<plant::SeriesElasticPlant>();
 }
 
 // The structured solver on its own, on a system with a known solution: two damped oscillators
 // x_i'' = −k_i x_i − c_i x_i' (states x_0, x_1, v_0, v_1, position i paired with rate i + 2),
 // with and without the elimination, against the exact solution at tight tolerances.
-class Oscillators final : public OdeSystem {
+class Oscillators final : public plant::OdeSystem {
  public:
   int size() const override { return 4; }
   bool Rhs(double /*t*/, const double* y, double* ydot) override {
@@ -541,12 +544,12 @@ TEST(CvodeIntegratorTest, StructuredLinearSolverSolvesAKnownSystem) {
   for (bool structured : {true, false}) {
     SCOPED_TRACE(structured);
     Oscillators system;
-    CvodeOptions options;
+    plant::CvodeOptions options;
     options.relative_tolerance = 1e-10;
     options.absolute_tolerance = 1e-12;
     options.max_steps = 100000;
     options.structured_linear_solver = structured;
-    CvodeIntegrator integrator(&system, options);
+    plant::CvodeIntegrator integrator(&system, options);
     const double y0[4] = {1.0, 1.0, 0.0, 0.0};
     ASSERT_EQ(integrator.Reinitialize(0.0, y0), 0);
     double y[4], t = 0.0;
@@ -561,7 +564,7 @@ TEST(CvodeIntegratorTest, StructuredLinearSolverSolvesAKnownSystem) {
 
 // A pairing that is not one-to-one is refused when the integrator is set up.
 TEST(CvodeIntegratorTest, RejectsAnInvalidRatePairing) {
-  class BadPairs final : public OdeSystem {
+  class BadPairs final : public plant::OdeSystem {
    public:
     int size() const override { return 3; }
     bool Rhs(double, const double* y, double* ydot) override {
@@ -572,16 +575,16 @@ TEST(CvodeIntegratorTest, RejectsAnInvalidRatePairing) {
     }
     int RateStateOf(int i) const override { return i < 2 ? 2 : -1; }  // Two positions, one rate.
   } system;
-  EXPECT_THROW(CvodeIntegrator(&system, CvodeOptions()), InputError);
+  EXPECT_THROW(plant::CvodeIntegrator(&system, plant::CvodeOptions()), InputError);
 }
 
 TEST(RigidPlantTest, CvodeTooMuchWorkIsReportedByName) {
-  DynamicPlantOptions options;
+  plant::DynamicPlantOptions options;
   options.cvode.max_steps = 1;
-  RigidPlant plant(testing::BaxterLeftArm(), options);
+  plant::RigidPlant plant(testing::BaxterLeftArm(), options);
   plant.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
-  const PlantStepStatus status = plant.Step(Eigen::VectorXd::Constant(7, 0.5), kTick);
-  EXPECT_EQ(status.code, PlantStepStatus::Code::kIntegratorFailure);
+  const plant::PlantStepStatus status = plant.Step(Eigen::VectorXd::Constant(7, 0.5), kTick);
+  EXPECT_EQ(status.code, plant::PlantStepStatus::Code::kIntegratorFailure);
   EXPECT_EQ(status.cvode_flag_name, "CV_TOO_MUCH_WORK");
   EXPECT_NE(status.message.find("CV_TOO_MUCH_WORK"), std::string::npos) << status.message;
   EXPECT_GE(status.time, 0.0);
@@ -590,17 +593,17 @@ TEST(RigidPlantTest, CvodeTooMuchWorkIsReportedByName) {
 }
 
 TEST(RigidPlantTest, NonFiniteOrMissizedInputsGiveAStatusNotACrash) {
-  RigidPlant plant(testing::BaxterLeftArm());
+  plant::RigidPlant plant(testing::BaxterLeftArm());
   plant.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
   Eigen::VectorXd command = Eigen::VectorXd::Zero(7);
   command[3] = std::numeric_limits<double>::quiet_NaN();
-  PlantStepStatus status = plant.Step(command, kTick);
-  EXPECT_EQ(status.code, PlantStepStatus::Code::kInvalidInput);
+  plant::PlantStepStatus status = plant.Step(command, kTick);
+  EXPECT_EQ(status.code, plant::PlantStepStatus::Code::kInvalidInput);
   EXPECT_NE(status.message.find("not finite"), std::string::npos) << status.message;
   status = plant.Step(Eigen::VectorXd::Zero(6), kTick);
-  EXPECT_EQ(status.code, PlantStepStatus::Code::kInvalidInput);
+  EXPECT_EQ(status.code, plant::PlantStepStatus::Code::kInvalidInput);
   status = plant.Step(Eigen::VectorXd::Zero(7), -1.0);
-  EXPECT_EQ(status.code, PlantStepStatus::Code::kInvalidInput);
+  EXPECT_EQ(status.code, plant::PlantStepStatus::Code::kInvalidInput);
   EXPECT_TRUE(plant.Step(Eigen::VectorXd::Zero(7), kTick).ok());  // Still usable.
   EXPECT_THROW(plant.Reset(Eigen::VectorXd::Constant(7, INFINITY), Eigen::VectorXd::Zero(7)),
                InputError);
@@ -611,35 +614,35 @@ TEST(RigidPlantTest, NonFiniteOrMissizedInputsGiveAStatusNotACrash) {
 TEST(RigidPlantTest, RightHandSideFailureIsReportedByName) {
   ik::ChainDescription chain = testing::RandomChain(3, 4);
   for (auto& j : chain.joints) j.body = ik::BodyInertia{};
-  RigidPlant plant(chain);
+  plant::RigidPlant plant(chain);
   plant.Reset(Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3));
-  const PlantStepStatus status = plant.Step(Eigen::VectorXd::Constant(3, 0.1), kTick);
-  EXPECT_EQ(status.code, PlantStepStatus::Code::kIntegratorFailure);
+  const plant::PlantStepStatus status = plant.Step(Eigen::VectorXd::Constant(3, 0.1), kTick);
+  EXPECT_EQ(status.code, plant::PlantStepStatus::Code::kIntegratorFailure);
   EXPECT_NE(status.cvode_flag_name.find("RHSFUNC"), std::string::npos) << status.cvode_flag_name;
   EXPECT_NE(status.message.find(status.cvode_flag_name), std::string::npos);
 }
 
 TEST(RigidPlantTest, RejectsBadOptions) {
-  DynamicPlantOptions options;
+  plant::DynamicPlantOptions options;
   options.servo_time_constant = 0;
-  EXPECT_THROW(RigidPlant(testing::BaxterLeftArm(), options), InputError);
-  options = DynamicPlantOptions();
-  options.kv = JointVector::Ones(3);
-  EXPECT_THROW(RigidPlant(testing::BaxterLeftArm(), options), InputError);
-  options = DynamicPlantOptions();
+  EXPECT_THROW(plant::RigidPlant(testing::BaxterLeftArm(), options), InputError);
+  options = plant::DynamicPlantOptions();
+  options.kv = ik::JointVector::Ones(3);
+  EXPECT_THROW(plant::RigidPlant(testing::BaxterLeftArm(), options), InputError);
+  options = plant::DynamicPlantOptions();
   options.cvode.relative_tolerance = -1;
-  EXPECT_THROW(RigidPlant(testing::BaxterLeftArm(), options), InputError);
+  EXPECT_THROW(plant::RigidPlant(testing::BaxterLeftArm(), options), InputError);
 }
 
 // Series-elastic plant, zero command from the neutral pose: the spring starts preloaded with
 // g(q0) so the arm holds; the deflection is g(q)/K and the motor torque equals g(q).
 TEST(SeriesElasticPlantTest, HoldsAPoseWithTheSpringCarryingGravity) {
-  SeriesElasticPlant plant(testing::BaxterLeftArm());
+  plant::SeriesElasticPlant plant(testing::BaxterLeftArm());
   const Eigen::VectorXd q0 = testing::BaxterNeutral();
   plant.Reset(q0, Eigen::VectorXd::Zero(7));
   for (int k = 0; k < 100; ++k) ASSERT_TRUE(plant.Step(Eigen::VectorXd::Zero(7), kTick).ok());
   EXPECT_LT((plant.q() - q0).cwiseAbs().maxCoeff(), 1e-6);
-  JointVector g;
+  ik::JointVector g;
   plant.dynamics().GravityTorques(q0, &g);
   EXPECT_LT((plant.spring_deflection() - g.cwiseQuotient(plant.stiffness())).cwiseAbs().maxCoeff(),
             1e-9);
@@ -651,14 +654,14 @@ TEST(SeriesElasticPlantTest, HoldsAPoseWithTheSpringCarryingGravity) {
 // as e^{−15 t}: from 0.1 rad/s to below 1e-6 rad/s takes ln(1e5)/15 ≈ 0.8 s; we wait 2 s.
 TEST(SeriesElasticPlantTest, StepResponseSettlesAndDeflectionEqualsTorqueOverStiffness) {
   const ik::ChainDescription chain = testing::BaxterLeftArm();
-  DynamicPlantOptions options;
+  plant::DynamicPlantOptions options;
   options.nominal_q = testing::BaxterNeutral();
-  SeriesElasticPlant plant(chain, options);
+  plant::SeriesElasticPlant plant(chain, options);
   plant.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
   Eigen::VectorXd command(7);
   command << 0.1, -0.1, 0.1, 0.1, -0.2, 0.2, 0.2;
   for (int k = 0; k < 50; ++k) {
-    const PlantStepStatus status = plant.Step(command, kTick);
+    const plant::PlantStepStatus status = plant.Step(command, kTick);
     ASSERT_TRUE(status.ok()) << status.message;
     for (int i = 0; i < 7; ++i) EXPECT_LE(std::abs(plant.tau()[i]), chain.joints[i].limits.effort);
   }
@@ -669,7 +672,7 @@ TEST(SeriesElasticPlantTest, StepResponseSettlesAndDeflectionEqualsTorqueOverSti
             0.01 * command.cwiseAbs().maxCoeff());
   Eigen::MatrixXd dg_dq(7, 7);
   for (int j = 0; j < 7; ++j) {
-    JointVector g_plus, g_minus;
+    ik::JointVector g_plus, g_minus;
     const double e = 1e-6;
     plant.dynamics().GravityTorques(plant.q() + e * Eigen::VectorXd::Unit(7, j), &g_plus);
     plant.dynamics().GravityTorques(plant.q() - e * Eigen::VectorXd::Unit(7, j), &g_minus);
@@ -680,27 +683,28 @@ TEST(SeriesElasticPlantTest, StepResponseSettlesAndDeflectionEqualsTorqueOverSti
   EXPECT_LT((plant.qdot() - predicted_link_velocity).cwiseAbs().maxCoeff(),
             0.01 * command.cwiseAbs().maxCoeff());
   EXPECT_GT((plant.qdot() - command).cwiseAbs().maxCoeff(), 1e-4);  // The wind-up is there.
-  const JointVector q_moved = plant.q();
+  const ik::JointVector q_moved = plant.q();
   EXPECT_GT((q_moved - testing::BaxterNeutral()).cwiseAbs().minCoeff(), 0.04);
   for (int k = 0; k < 200; ++k) ASSERT_TRUE(plant.Step(Eigen::VectorXd::Zero(7), kTick).ok());
   EXPECT_LT(plant.qdot().cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_LT(plant.motor_velocities().cwiseAbs().maxCoeff(), 1e-6);
-  const JointVector expected = plant.tau().cwiseQuotient(plant.stiffness());
+  const ik::JointVector expected = plant.tau().cwiseQuotient(plant.stiffness());
   EXPECT_LT((plant.spring_deflection() - expected).cwiseAbs().maxCoeff(),
             1e-6 * expected.cwiseAbs().maxCoeff());
-  JointVector g;
+  ik::JointVector g;
   plant.dynamics().GravityTorques(plant.q(), &g);
   EXPECT_LT((plant.tau() - g).cwiseAbs().maxCoeff(), 1e-4 * g.cwiseAbs().maxCoeff());
 }
 
 TEST(SeriesElasticPlantTest, RejectsComputedTorqueAndBadParameters) {
-  DynamicPlantOptions options;
-  options.servo = ServoMode::kComputedTorque;
-  EXPECT_THROW(SeriesElasticPlant(testing::BaxterLeftArm(), options), InputError);
-  SeriesElasticOptions sea;
-  sea.stiffness = JointVector::Zero(7);
-  EXPECT_THROW(SeriesElasticPlant(testing::BaxterLeftArm(), DynamicPlantOptions(), sea),
-               InputError);
+  plant::DynamicPlantOptions options;
+  options.servo = plant::ServoMode::kComputedTorque;
+  EXPECT_THROW(plant::SeriesElasticPlant(testing::BaxterLeftArm(), options), InputError);
+  plant::SeriesElasticOptions sea;
+  sea.stiffness = ik::JointVector::Zero(7);
+  EXPECT_THROW(
+      plant::SeriesElasticPlant(testing::BaxterLeftArm(), plant::DynamicPlantOptions(), sea),
+      InputError);
 }
 
 }  // namespace

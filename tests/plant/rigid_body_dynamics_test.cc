@@ -70,7 +70,7 @@ struct Worst {
 };
 
 // Compares ID, M, g and C q̇ with KDL at `trials` random states.
-Worst CompareWithKdl(const KDL::Chain& kdl_chain, const RigidBodyDynamics& dyn, int trials,
+Worst CompareWithKdl(const KDL::Chain& kdl_chain, const plant::RigidBodyDynamics& dyn, int trials,
                      std::uint64_t seed, const Eigen::VectorXd& lower,
                      const Eigen::VectorXd& upper) {
   const int n = dyn.num_joints();
@@ -95,8 +95,8 @@ Worst CompareWithKdl(const KDL::Chain& kdl_chain, const RigidBodyDynamics& dyn, 
     EXPECT_GE(param.JntToGravity(ToKdl(q), g_kdl), 0);
     EXPECT_GE(param.JntToCoriolis(ToKdl(q), ToKdl(qd), c_kdl), 0);
 
-    JointVector tau, g, b;
-    JointMatrix M;
+    ik::JointVector tau, g, b;
+    ik::JointMatrix M;
     dyn.InverseDynamics(q, qd, qdd, &tau);
     dyn.MassMatrix(q, &M);
     dyn.GravityTorques(q, &g);
@@ -105,7 +105,7 @@ Worst CompareWithKdl(const KDL::Chain& kdl_chain, const RigidBodyDynamics& dyn, 
     worst.mass = std::max(worst.mass, RelativeDifference(M, Eigen::MatrixXd(M_kdl.data)));
     worst.gravity = std::max(worst.gravity, RelativeDifference(g, FromKdl(g_kdl)));
     worst.coriolis =
-        std::max(worst.coriolis, RelativeDifference(JointVector(b - g), FromKdl(c_kdl)));
+        std::max(worst.coriolis, RelativeDifference(ik::JointVector(b - g), FromKdl(c_kdl)));
   }
   return worst;
 }
@@ -119,7 +119,7 @@ TEST(RigidBodyDynamicsTest, BaxterLeftArmAgreesWithKdlAt250RandomStates) {
   // fixed segments, so both model the same masses.
   ASSERT_TRUE(tree.getChain("base", "left_gripper", kdl_chain));
   const ik::ChainDescription chain = testing::BaxterLeftArm();
-  const RigidBodyDynamics dyn(chain);
+  const plant::RigidBodyDynamics dyn(chain);
   Eigen::VectorXd lower(7), upper(7);
   for (int i = 0; i < 7; ++i) {
     lower[i] = chain.joints[i].limits.lower;
@@ -141,7 +141,7 @@ TEST(RigidBodyDynamicsTest, PandaAgreesWithKdlAt250RandomStates) {
   KDL::Chain kdl_chain;
   ASSERT_TRUE(tree.getChain("panda_link0", "panda_link8", kdl_chain));
   const ik::ChainDescription chain = world::LoadChainFromUrdf(urdf, "panda_link0", "panda_link8");
-  const RigidBodyDynamics dyn(chain);
+  const plant::RigidBodyDynamics dyn(chain);
   Eigen::VectorXd lower(7), upper(7);
   for (int i = 0; i < 7; ++i) {
     lower[i] = chain.joints[i].limits.lower;
@@ -157,7 +157,7 @@ TEST(RigidBodyDynamicsTest, PandaAgreesWithKdlAt250RandomStates) {
   // The mass matrix at the ready pose is positive definite (the rigid plant needs it).
   Eigen::VectorXd ready(7);
   ready << 0, -M_PI / 4, 0, -3 * M_PI / 4, 0, M_PI / 2, M_PI / 4;
-  JointMatrix M;
+  ik::JointMatrix M;
   dyn.MassMatrix(ready, &M);
   EXPECT_EQ(Eigen::LLT<Eigen::MatrixXd>(Eigen::MatrixXd(M)).info(), Eigen::Success);
 }
@@ -166,7 +166,7 @@ TEST(RigidBodyDynamicsTest, RandomChainsWithArbitraryAxesAgreeWithKdlAt400Random
   for (int n : {1, 3, 7, 12}) {
     SCOPED_TRACE(n);
     const ik::ChainDescription chain = testing::RandomChain(n, 100 + n);
-    const RigidBodyDynamics dyn(chain);
+    const plant::RigidBodyDynamics dyn(chain);
     const Worst w = CompareWithKdl(ToKdl(chain), dyn, 100, n, Eigen::VectorXd::Constant(n, -M_PI),
                                    Eigen::VectorXd::Constant(n, M_PI));
     EXPECT_LT(w.id, kRelTol);
@@ -183,11 +183,11 @@ TEST(RigidBodyDynamicsTest, RandomChainsWithArbitraryAxesAgreeWithKdlAt400Random
 // that holds the arm (the g of M q̈ + C q̇ + g = τ). KDL's chain omits the 2 × 1e-4 kg
 // placeholder links beyond the tip, so they are taken out of our model too (see the helper).
 TEST(RigidBodyDynamicsTest, BaxterGravityTorquesMatchTheFactsSheet) {
-  const RigidBodyDynamics dyn(testing::BaxterLeftArmWithoutLinksBeyondTip());
+  const plant::RigidBodyDynamics dyn(testing::BaxterLeftArmWithoutLinksBeyondTip());
   Eigen::VectorXd g0_ref(7), gn_ref(7);
   g0_ref << 0, -52.8759, 0.0300, -15.6094, 0.2012, -1.8190, 0.0051;
   gn_ref << 0, -47.5825, 0.0256, -13.5390, 0.1972, -0.0646, 0.0006;
-  JointVector g;
+  ik::JointVector g;
   dyn.GravityTorques(Eigen::VectorXd::Zero(7), &g);
   for (int i = 0; i < 7; ++i) EXPECT_NEAR(g[i], g0_ref[i], 5e-5) << "joint " << i << " at 0";
   dyn.GravityTorques(testing::BaxterNeutral(), &g);
@@ -198,7 +198,7 @@ TEST(RigidBodyDynamicsTest, BaxterGravityTorquesMatchTheFactsSheet) {
 // positive definite; ½ q̇ᵀ M q̇ equals the kinetic energy summed over bodies.
 TEST(RigidBodyDynamicsTest, MassMatrixKineticEnergyAndRneaAreConsistent) {
   const ik::ChainDescription chain = testing::RandomChain(7, 5);
-  const RigidBodyDynamics dyn(chain);
+  const plant::RigidBodyDynamics dyn(chain);
   std::mt19937_64 rng(11);
   for (int trial = 0; trial < 50; ++trial) {
     Eigen::VectorXd q(7), qd(7);
@@ -206,13 +206,13 @@ TEST(RigidBodyDynamicsTest, MassMatrixKineticEnergyAndRneaAreConsistent) {
       q[i] = Uniform(&rng, -M_PI, M_PI);
       qd[i] = Uniform(&rng, -2, 2);
     }
-    JointMatrix M;
+    ik::JointMatrix M;
     dyn.MassMatrix(q, &M);
-    JointVector g, col;
+    ik::JointVector g, col;
     dyn.GravityTorques(q, &g);
     for (int j = 0; j < 7; ++j) {
       dyn.InverseDynamics(q, Eigen::VectorXd::Zero(7), Eigen::VectorXd::Unit(7, j), &col);
-      EXPECT_LT((JointVector(col - g) - M.col(j)).cwiseAbs().maxCoeff(),
+      EXPECT_LT((ik::JointVector(col - g) - M.col(j)).cwiseAbs().maxCoeff(),
                 1e-12 * M.cwiseAbs().maxCoeff());
     }
     EXPECT_LT((M - M.transpose()).cwiseAbs().maxCoeff(), 1e-14 * M.cwiseAbs().maxCoeff());
@@ -232,7 +232,7 @@ TEST(RigidBodyDynamicsTest, EnergyRateEqualsPowerAndMdotMinus2CIsSkewAlongQdot) 
   for (const bool baxter : {true, false}) {
     const ik::ChainDescription chain =
         baxter ? testing::BaxterLeftArm() : testing::RandomChain(6, 9);
-    const RigidBodyDynamics dyn(chain);
+    const plant::RigidBodyDynamics dyn(chain);
     const int n = dyn.num_joints();
     std::mt19937_64 rng(3);
     for (int trial = 0; trial < 50; ++trial) {
@@ -242,8 +242,8 @@ TEST(RigidBodyDynamicsTest, EnergyRateEqualsPowerAndMdotMinus2CIsSkewAlongQdot) 
         qd[i] = Uniform(&rng, -2, 2);
         tau[i] = Uniform(&rng, -10, 10);
       }
-      JointMatrix M;
-      JointVector b, g;
+      ik::JointMatrix M;
+      ik::JointVector b, g;
       dyn.MassMatrix(q, &M);
       dyn.Bias(q, qd, &b);
       dyn.GravityTorques(q, &g);
@@ -259,7 +259,7 @@ TEST(RigidBodyDynamicsTest, EnergyRateEqualsPowerAndMdotMinus2CIsSkewAlongQdot) 
       const double scale = qd.cwiseAbs().dot(tau.cwiseAbs() + b.cwiseAbs());
       EXPECT_NEAR(dE, power, 1e-6 * scale);
 
-      JointMatrix M_plus, M_minus;
+      ik::JointMatrix M_plus, M_minus;
       dyn.MassMatrix(q + h * qd, &M_plus);
       dyn.MassMatrix(q - h * qd, &M_minus);
       const double qMdotq = qd.dot((M_plus - M_minus) * qd) / (2 * h);
@@ -271,11 +271,11 @@ TEST(RigidBodyDynamicsTest, EnergyRateEqualsPowerAndMdotMinus2CIsSkewAlongQdot) 
 TEST(RigidBodyDynamicsTest, RejectsBadModels) {
   ik::ChainDescription chain = testing::RandomChain(3, 1);
   chain.joints[1].body.mass = -1;
-  EXPECT_THROW(RigidBodyDynamics{chain}, ModelError);
+  EXPECT_THROW(plant::RigidBodyDynamics{chain}, ModelError);
   chain = testing::RandomChain(3, 1);
   chain.joints[0].axis_J.setZero();
-  EXPECT_THROW(RigidBodyDynamics{chain}, ModelError);
-  EXPECT_THROW(RigidBodyDynamics{ik::ChainDescription{}}, ModelError);
+  EXPECT_THROW(plant::RigidBodyDynamics{chain}, ModelError);
+  EXPECT_THROW(plant::RigidBodyDynamics{ik::ChainDescription{}}, ModelError);
 }
 
 }  // namespace

@@ -26,7 +26,7 @@ enum class AlglibMethod {
 /// mathematically equivalent problem. ALGLIB's IPM measures its primal infeasibility in the
 /// units of the rows it is given, so without this a row scaled by 1e-6 could be violated by 1e-6
 /// of its own size and ALGLIB would still stop; QpSolver normalises internally as well.
-inline AlglibSolution SolveWithAlglib(const QpProblem& p,
+inline AlglibSolution SolveWithAlglib(const qp::QpProblem& p,
                                       AlglibMethod method = AlglibMethod::kDenseIpm,
                                       double eps = 1e-12) {
   const int n = p.num_vars();

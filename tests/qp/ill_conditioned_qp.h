@@ -61,8 +61,9 @@ inline Eigen::MatrixXd RandomOrthogonal(std::mt19937_64& rng, int n) {
 /// direction orthogonal to, or opening towards, a direction d (H d = 0, gᵀd ≤ −1).
 /// @param x0 if not null, receives the feasible point (also for kInfeasible, where it meets every
 ///   row but the contradicting one); @param d if not null, receives the unbounded direction.
-inline QpProblem MakeHardQp(std::mt19937_64& rng, const HardQpSpec& spec,
-                            Eigen::VectorXd* x0_out = nullptr, Eigen::VectorXd* d_out = nullptr) {
+inline qp::QpProblem MakeHardQp(std::mt19937_64& rng, const HardQpSpec& spec,
+                                Eigen::VectorXd* x0_out = nullptr,
+                                Eigen::VectorXd* d_out = nullptr) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
@@ -91,7 +92,7 @@ inline QpProblem MakeHardQp(std::mt19937_64& rng, const HardQpSpec& spec,
     return a;
   };
 
-  QpProblem p;
+  qp::QpProblem p;
   Eigen::VectorXd x0(n);
   for (int j = 0; j < n; ++j) x0(j) = unit(rng);
   Eigen::VectorXd g(n);

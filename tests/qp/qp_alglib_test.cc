@@ -28,19 +28,19 @@ constexpr double kObjectiveTolerance = 1e-9;
 using test::AlglibSolution;
 using test::SolveWithAlglib;
 
-double Objective(const QpProblem& p, const Eigen::VectorXd& x) {
+double Objective(const qp::QpProblem& p, const Eigen::VectorXd& x) {
   return 0.5 * x.dot(p.H * x) + p.g.dot(x);
 }
 
 TEST(QpAlglibTest, SameOptimumOnThousandRandomProblems) {
   std::mt19937_64 rng(20240601);  // the same stream as the KKT test
-  QpSolver solver(20, 60);
+  qp::QpSolver solver(20, 60);
   double worst_x = 0.0;
   double worst_f = 0.0;
   for (int trial = 0; trial < 1000; ++trial) {
-    const QpProblem p = test::MakeRandomFeasibleQp(rng, test::RandomIkSpec(rng));
-    const QpResult r = solver.Solve(p);
-    ASSERT_EQ(r.status, QpStatus::kOptimal) << "trial " << trial;
+    const qp::QpProblem p = test::MakeRandomFeasibleQp(rng, test::RandomIkSpec(rng));
+    const qp::QpResult r = solver.Solve(p);
+    ASSERT_EQ(r.status, qp::QpStatus::kOptimal) << "trial " << trial;
     const AlglibSolution a = SolveWithAlglib(p);
     ASSERT_GT(a.termination_type, 0) << "ALGLIB failed on trial " << trial;
     const Eigen::VectorXd x = solver.x();
@@ -62,16 +62,16 @@ TEST(QpAlglibTest, SameOptimumOnThousandRandomProblems) {
 
 TEST(QpAlglibTest, BothReportInfeasibleProblems) {
   std::mt19937_64 rng(77);
-  QpSolver solver(20, 60);
+  qp::QpSolver solver(20, 60);
   for (int trial = 0; trial < 50; ++trial) {
     const test::RandomQpSpec spec = test::RandomIkSpec(rng);
-    QpProblem p = test::MakeRandomFeasibleQp(rng, spec);
+    qp::QpProblem p = test::MakeRandomFeasibleQp(rng, spec);
     // Row 0 ≥ 1 + its largest value on the box |x| ≤ 10, together with the bound box |x| ≤ 10.
     p.lb.setConstant(-10.0);
     p.ub.setConstant(10.0);
     p.lbA(0) = 1.0 + 10.0 * p.A.row(0).cwiseAbs().sum();
     p.ubA(0) = std::numeric_limits<double>::infinity();
-    EXPECT_EQ(solver.Solve(p).status, QpStatus::kInfeasible) << "trial " << trial;
+    EXPECT_EQ(solver.Solve(p).status, qp::QpStatus::kInfeasible) << "trial " << trial;
     EXPECT_LT(SolveWithAlglib(p).termination_type, 0) << "trial " << trial;
   }
 }

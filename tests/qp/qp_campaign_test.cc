@@ -152,11 +152,11 @@ const char* CategoryName(Category c) {
 enum class HKind { kWell, kClipped };
 
 struct Case {
-  QpProblem p;
+  qp::QpProblem p;
   Category category = Category::kFeasible;
   std::string kind;
   std::string detail;  // for failure messages
-  QpStatus expect = QpStatus::kOptimal;
+  qp::QpStatus expect = qp::QpStatus::kOptimal;
   bool relaxed = false;
   Eigen::VectorXd x0;      // a feasible point (feasible cases)
   Eigen::VectorXd x_star;  // the known optimum, or empty
@@ -216,7 +216,7 @@ Case MakeBase(Gen& gen, bool relaxed, HKind hkind, int num_ineq, bool zero_slack
   c.relaxed = relaxed;
   const int n = relaxed ? kMaxVars : kJoints;
   const int m = kTaskRows + num_ineq;
-  QpProblem& p = c.p;
+  qp::QpProblem& p = c.p;
   p.Resize(n, m);
   Eigen::VectorXd x0(n);
   for (int j = 0; j < kJoints; ++j) x0(j) = gen.U(-1.0, 1.0);
@@ -265,7 +265,7 @@ Case MakeBase(Gen& gen, bool relaxed, HKind hkind, int num_ineq, bool zero_slack
 }
 
 // Appends rows to c.p (keeping the data).
-void AppendRows(QpProblem* p, const Eigen::MatrixXd& rows, const Eigen::VectorXd& lo,
+void AppendRows(qp::QpProblem* p, const Eigen::MatrixXd& rows, const Eigen::VectorXd& lo,
                 const Eigen::VectorXd& hi) {
   const int m = p->num_rows();
   const int k = static_cast<int>(rows.rows());
@@ -280,7 +280,7 @@ void AppendRows(QpProblem* p, const Eigen::MatrixXd& rows, const Eigen::VectorXd
 }
 
 // A nonzero row of p (any if none), preferring equalities when want_eq.
-int PickRow(Gen& gen, const QpProblem& p, bool want_eq) {
+int PickRow(Gen& gen, const qp::QpProblem& p, bool want_eq) {
   std::vector<int> candidates;
   for (int i = 0; i < p.num_rows(); ++i) {
     if (p.A.row(i).squaredNorm() == 0.0) continue;
@@ -305,7 +305,7 @@ void ResetEqualities(Case* c, int first, int count) {
 // sign; equalities get any multiplier; then g = −H x0 + Aᵀy + y_b. Many more constraints than
 // variables may be active: the optimum is unique (H ≻ 0), the multipliers are not.
 void MakeWeaklyActive(Gen& gen, Case* c) {
-  QpProblem& p = c->p;
+  qp::QpProblem& p = c->p;
   const Eigen::VectorXd& x0 = c->x0;
   const int n = p.num_vars();
   const int m = p.num_rows();
@@ -342,7 +342,7 @@ void MakeWeaklyActive(Gen& gen, Case* c) {
 }
 
 // The largest and smallest values of a·x over the box [lb, ub] (all finite).
-void RowRangeOverBox(const QpProblem& p, const Eigen::RowVectorXd& a, double* lo, double* hi) {
+void RowRangeOverBox(const qp::QpProblem& p, const Eigen::RowVectorXd& a, double* lo, double* hi) {
   *lo = 0.0;
   *hi = 0.0;
   for (int j = 0; j < p.num_vars(); ++j) {
@@ -382,7 +382,7 @@ Case MakeDegenerate(Gen& gen) {
   // in floating point. So that kind keeps every constraint ≥ 0.05 away from x0.
   Case c = MakeBase(gen, relaxed, hkind, gen.I(0, kMaxIneq), /*zero_slacks=*/sub != 7 && sub != 9);
   c.category = Category::kDegenerate;
-  QpProblem& p = c.p;
+  qp::QpProblem& p = c.p;
   const int n = p.num_vars();
   switch (sub) {
     case 0: {  // exact duplicates of rows, equalities or inequalities
@@ -537,8 +537,8 @@ Case MakeInfeasible(Gen& gen) {
   const bool relaxed = gen.P(0.3);
   Case c = MakeBase(gen, relaxed, gen.P(0.3) ? HKind::kClipped : HKind::kWell, gen.I(0, kMaxIneq));
   c.category = Category::kInfeasible;
-  c.expect = QpStatus::kInfeasible;
-  QpProblem& p = c.p;
+  c.expect = qp::QpStatus::kInfeasible;
+  qp::QpProblem& p = c.p;
   const int n = p.num_vars();
   // Relative size of the contradiction: 1e-6 … 1 (see the file comment).
   auto margin = [&gen](double ref) { return (1.0 + std::abs(ref)) * gen.LogU(-6.0, 0.0); };
@@ -626,7 +626,7 @@ Case MakeInfeasible(Gen& gen) {
 Case MakeInvalid(Gen& gen) {
   Case c = MakeBase(gen, gen.P(0.3), HKind::kWell, gen.I(1, kMaxIneq));
   c.category = Category::kInfeasible;
-  c.expect = QpStatus::kInvalidInput;
+  c.expect = qp::QpStatus::kInvalidInput;
   if (gen.P(0.5)) {
     c.kind = "empty_box_lb_gt_ub";
     const int j = gen.I(0, c.p.num_vars() - 1);
@@ -660,9 +660,9 @@ Case MakeCase(std::uint64_t index) {
 
 // A small change of the same problem, feasible at x0 still: g moved by 1e-3 relative,
 // inequality bounds widened by up to 1e-3 (1 + |b|), H and equalities untouched.
-QpProblem Perturb(const Case& c, std::uint64_t index) {
+qp::QpProblem Perturb(const Case& c, std::uint64_t index) {
   Gen gen(index ^ 0x9e3779b97f4a7c15ULL);
-  QpProblem p = c.p;
+  qp::QpProblem p = c.p;
   const double gs = 1e-3 * std::max(1.0, p.g.lpNorm<Eigen::Infinity>());
   for (int j = 0; j < p.num_vars(); ++j) p.g(j) += gs * gen.N();
   for (int i = 0; i < p.num_rows(); ++i) {
@@ -675,14 +675,14 @@ QpProblem Perturb(const Case& c, std::uint64_t index) {
 
 // A random active set of p's sizes: each row and bound inactive, lower or upper with chance
 // 1/2, 1/4, 1/4 (equalities marked kEquality), whatever the problem.
-QpWarmStart RandomActiveSet(const QpProblem& p, std::uint64_t index) {
+qp::QpWarmStart RandomActiveSet(const qp::QpProblem& p, std::uint64_t index) {
   Gen gen(index ^ 0x5bd1e995ULL);
   auto side = [&gen](double lo, double hi) {
-    if (lo == hi) return QpSide::kEquality;
+    if (lo == hi) return qp::QpSide::kEquality;
     const double r = gen.U(0.0, 1.0);
-    return r < 0.5 ? QpSide::kInactive : r < 0.75 ? QpSide::kLower : QpSide::kUpper;
+    return r < 0.5 ? qp::QpSide::kInactive : r < 0.75 ? qp::QpSide::kLower : qp::QpSide::kUpper;
   };
-  QpWarmStart w;
+  qp::QpWarmStart w;
   for (int i = 0; i < p.num_rows(); ++i) w.rows.push_back(side(p.lbA(i), p.ubA(i)));
   for (int j = 0; j < p.num_vars(); ++j) w.bounds.push_back(side(p.lb(j), p.ub(j)));
   return w;
@@ -694,20 +694,20 @@ using test::AlglibMethod;
 using test::AlglibSolution;
 
 // ALGLIB on the same problem with every row normalised (tests/qp/alglib_qp.h says why).
-AlglibSolution SolveWithAlglib(const QpProblem& p, bool bleic) {
+AlglibSolution SolveWithAlglib(const qp::QpProblem& p, bool bleic) {
   return test::SolveWithAlglib(p, bleic ? AlglibMethod::kBleic : AlglibMethod::kDenseIpm,
                                kAlglibEps);
 }
 
 // The primal infeasibility of x in the relative measure of ComputeKktResiduals.
-double PrimalViolation(const QpProblem& p, const Eigen::VectorXd& x) {
-  return ComputeKktResiduals(p, x, Eigen::VectorXd::Zero(p.num_rows()),
-                             Eigen::VectorXd::Zero(p.num_vars()))
+double PrimalViolation(const qp::QpProblem& p, const Eigen::VectorXd& x) {
+  return qp::ComputeKktResiduals(p, x, Eigen::VectorXd::Zero(p.num_rows()),
+                                 Eigen::VectorXd::Zero(p.num_vars()))
       .primal_feasibility;
 }
 
 // Σ |y_i| · (violation of row or bound i at x), absolute.
-double DualWeightedViolation(const QpProblem& p, const Eigen::VectorXd& x,
+double DualWeightedViolation(const qp::QpProblem& p, const Eigen::VectorXd& x,
                              const Eigen::Ref<const Eigen::VectorXd>& y_rows,
                              const Eigen::Ref<const Eigen::VectorXd>& y_bounds) {
   const Eigen::VectorXd ax = p.A * x;
@@ -722,7 +722,7 @@ double DualWeightedViolation(const QpProblem& p, const Eigen::VectorXd& x,
 }
 
 // Σ |y_i| · |distance of row or bound i from the side its multiplier points at|, at x.
-double DualWeightedSlack(const QpProblem& p, const Eigen::VectorXd& x,
+double DualWeightedSlack(const qp::QpProblem& p, const Eigen::VectorXd& x,
                          const Eigen::Ref<const Eigen::VectorXd>& y_rows,
                          const Eigen::Ref<const Eigen::VectorXd>& y_bounds) {
   const Eigen::VectorXd ax = p.A * x;
@@ -739,7 +739,7 @@ double DualWeightedSlack(const QpProblem& p, const Eigen::VectorXd& x,
 
 // A bound on the round-off of the two sums above: each row value a_iᵀx − b_i carries an error
 // of a few ε (|a_i|₁ |x|∞ + |b_i|), and the multipliers of nearly dependent rows reach 1e7.
-double DualRoundoff(const QpProblem& p, double x_inf,
+double DualRoundoff(const qp::QpProblem& p, double x_inf,
                     const Eigen::Ref<const Eigen::VectorXd>& y_rows,
                     const Eigen::Ref<const Eigen::VectorXd>& y_bounds) {
   auto finite = [](double v) { return std::isfinite(v) ? std::abs(v) : 0.0; };
@@ -812,11 +812,11 @@ double RelDiff(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   return (a - b).lpNorm<Eigen::Infinity>() / std::max(1.0, b.lpNorm<Eigen::Infinity>());
 }
 
-double Objective(const QpProblem& p, const Eigen::VectorXd& x) {
+double Objective(const qp::QpProblem& p, const Eigen::VectorXd& x) {
   return 0.5 * x.dot(p.H * x) + p.g.dot(x);
 }
 
-double ObjectiveScale(const QpProblem& p, const Eigen::VectorXd& x) {
+double ObjectiveScale(const qp::QpProblem& p, const Eigen::VectorXd& x) {
   return std::max({1.0, std::abs(0.5 * x.dot(p.H * x)), std::abs(p.g.dot(x))});
 }
 
@@ -842,7 +842,7 @@ class Campaign {
     const Case c = MakeCase(index);
     Stats& s = stats_[c.category][c.kind];
     ++s.count;
-    const QpResult r = solver_.Solve(c.p);
+    const qp::QpResult r = solver_.Solve(c.p);
     s.statuses[ToString(r.status)]++;
     s.cold_iterations += r.iterations;
     std::ostringstream where;
@@ -850,16 +850,16 @@ class Campaign {
           << ", n = " << c.p.num_vars() << ", m = " << c.p.num_rows() << ")";
     if (!solver_.x().allFinite()) Fail(s, where.str() + ": x not finite");
     const bool status_ok =
-        c.ambiguous ? (r.status == QpStatus::kOptimal || r.status == QpStatus::kInfeasible)
+        c.ambiguous ? (r.status == qp::QpStatus::kOptimal || r.status == qp::QpStatus::kInfeasible)
                     : r.status == c.expect;
     if (!status_ok) {
       Fail(s, where.str() + ": status " + ToString(r.status) + ", expected " + ToString(c.expect));
     }
-    if (r.status == QpStatus::kOptimal) CheckOptimal(c, index, where.str(), s);
-    if (c.expect == QpStatus::kInfeasible && !c.ambiguous) {
+    if (r.status == qp::QpStatus::kOptimal) CheckOptimal(c, index, where.str(), s);
+    if (c.expect == qp::QpStatus::kInfeasible && !c.ambiguous) {
       CheckInfeasibleWarm(c, index, where.str(), s);
     }
-    if (index % kAlglibEvery == 0 && c.expect != QpStatus::kInvalidInput) {
+    if (index % kAlglibEvery == 0 && c.expect != qp::QpStatus::kInvalidInput) {
       CheckAlglib(c, r, where.str(), s);
     }
   }
@@ -934,8 +934,8 @@ class Campaign {
   }
 
   void CheckOptimal(const Case& c, std::uint64_t index, const std::string& where, Stats& s) {
-    const KktResiduals k =
-        ComputeKktResiduals(c.p, solver_.x(), solver_.y_rows(), solver_.y_bounds());
+    const qp::KktResiduals k =
+        qp::ComputeKktResiduals(c.p, solver_.x(), solver_.y_rows(), solver_.y_bounds());
     s.max_kkt = std::max(s.max_kkt, k.Max());
     s.max_stationarity = std::max(s.max_stationarity, k.stationarity);
     s.max_primal = std::max(s.max_primal, k.primal_feasibility);
@@ -959,17 +959,17 @@ class Campaign {
       }
     }
     // Warm start: the perturbed problem from this active set, versus a cold solve of it.
-    const QpProblem q = Perturb(c, index);
-    const QpWarmStart warm = solver_.active_set();
-    const QpResult rc = warm_solver_.Solve(q);
+    const qp::QpProblem q = Perturb(c, index);
+    const qp::QpWarmStart warm = solver_.active_set();
+    const qp::QpResult rc = warm_solver_.Solve(q);
     const Eigen::VectorXd x_cold = warm_solver_.x();
-    const QpResult rw = warm_solver_.Solve(q, &warm);
+    const qp::QpResult rw = warm_solver_.Solve(q, &warm);
     ++s.warm_checked;
     warm_cold_iterations_ += rc.iterations;
     s.warm_iterations += rw.iterations;
-    if (rw.status == QpStatus::kOptimal) {
-      const KktResiduals kw =
-          ComputeKktResiduals(q, warm_solver_.x(), warm_solver_.y_rows(), warm_solver_.y_bounds());
+    if (rw.status == qp::QpStatus::kOptimal) {
+      const qp::KktResiduals kw = qp::ComputeKktResiduals(
+          q, warm_solver_.x(), warm_solver_.y_rows(), warm_solver_.y_bounds());
       s.max_kkt = std::max(s.max_kkt, kw.Max());
       if (kw.Max() > kKktTolerance) {
         std::ostringstream os;
@@ -978,7 +978,7 @@ class Campaign {
       }
     }
     if (c.ambiguous) return;  // the optimum of the perturbed problem is not well defined
-    if (rc.status != QpStatus::kOptimal || rw.status != QpStatus::kOptimal) {
+    if (rc.status != qp::QpStatus::kOptimal || rw.status != qp::QpStatus::kOptimal) {
       Fail(s, where + ": perturbed problem: cold " + ToString(rc.status) + ", warm " +
                   ToString(rw.status));
       return;
@@ -991,10 +991,11 @@ class Campaign {
       Fail(s, os.str());
     }
     // A wrong warm start (random sides) must cost iterations only.
-    const QpWarmStart junk = RandomActiveSet(q, index);
-    const QpResult rj = warm_solver_.Solve(q, &junk);
+    const qp::QpWarmStart junk = RandomActiveSet(q, index);
+    const qp::QpResult rj = warm_solver_.Solve(q, &junk);
     ++s.junk_checked;
-    const double dj = rj.status == QpStatus::kOptimal ? RelDiff(warm_solver_.x(), x_cold) : kInf;
+    const double dj =
+        rj.status == qp::QpStatus::kOptimal ? RelDiff(warm_solver_.x(), x_cold) : kInf;
     s.max_warm_dx = std::max(s.max_warm_dx, dj);
     if (dj > kWarmXTolerance) {
       std::ostringstream os;
@@ -1005,15 +1006,15 @@ class Campaign {
 
   // Infeasible problems stay infeasible from any warm start.
   void CheckInfeasibleWarm(const Case& c, std::uint64_t index, const std::string& where, Stats& s) {
-    const QpWarmStart junk = RandomActiveSet(c.p, index);
-    const QpResult rj = warm_solver_.Solve(c.p, &junk);
+    const qp::QpWarmStart junk = RandomActiveSet(c.p, index);
+    const qp::QpResult rj = warm_solver_.Solve(c.p, &junk);
     ++s.junk_checked;
-    if (rj.status != QpStatus::kInfeasible) {
+    if (rj.status != qp::QpStatus::kInfeasible) {
       Fail(s, where + ": random warm start gives " + ToString(rj.status));
     }
   }
 
-  void CheckAlglib(const Case& c, const QpResult& r, const std::string& where, Stats& s) {
+  void CheckAlglib(const Case& c, const qp::QpResult& r, const std::string& where, Stats& s) {
     ++s.alglib_compared;
     const auto start = std::chrono::steady_clock::now();
     // ALGLIB's dense IPM does not always say "infeasible" (negative termination type): on most
@@ -1033,7 +1034,7 @@ class Campaign {
     alglib_seconds_ +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const bool alglib_ok = a.termination_type > 0 && viol <= feasible;
-    const bool ours_ok = r.status == QpStatus::kOptimal;
+    const bool ours_ok = r.status == qp::QpStatus::kOptimal;
     if (ours_ok) {
       s.max_alglib_viol_when_optimal = std::max(s.max_alglib_viol_when_optimal, viol);
     } else {
@@ -1097,8 +1098,8 @@ class Campaign {
   }
 
  private:
-  QpSolver solver_;
-  QpSolver warm_solver_;
+  qp::QpSolver solver_;
+  qp::QpSolver warm_solver_;
   std::map<Category, std::map<std::string, Stats>> stats_;
   int failures_ = 0;
   long long warm_cold_iterations_ = 0;

@@ -45,7 +45,7 @@ bool BitwiseEqual(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
          std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
 }
 
-void ExpectBitwiseEqual(const ik::QpProblem& a, const ik::QpProblem& b) {
+void ExpectBitwiseEqual(const ik::qp::QpProblem& a, const ik::qp::QpProblem& b) {
   EXPECT_TRUE(BitwiseEqual(a.H, b.H));
   EXPECT_TRUE(BitwiseEqual(a.g, b.g));
   EXPECT_TRUE(BitwiseEqual(a.A, b.A));
@@ -60,7 +60,7 @@ TEST(QpFileTest, RoundTripIsBitwiseExact) {
   std::mt19937_64 rng(17);
   std::uniform_int_distribution<std::uint64_t> bits;
   for (int trial = 0; trial < 100; ++trial) {
-    ik::QpProblem p = ik::test::MakeRandomFeasibleQp(rng, ik::test::RandomIkSpec(rng));
+    ik::qp::QpProblem p = ik::test::MakeRandomFeasibleQp(rng, ik::test::RandomIkSpec(rng));
     // Awkward values: subnormals, extremes, negative zero, values with 17 significant digits.
     p.g(0) = std::numeric_limits<double>::denorm_min();
     p.g(1) = -std::numeric_limits<double>::max();
@@ -76,7 +76,7 @@ TEST(QpFileTest, RoundTripIsBitwiseExact) {
     }
     const std::string file = dir.File("p" + std::to_string(trial) + ".qp");
     WriteQpFile(file, p);
-    const ik::QpProblem q = ReadQpFile(file);
+    const ik::qp::QpProblem q = ReadQpFile(file);
     ExpectBitwiseEqual(p, q);
     EXPECT_TRUE(std::signbit(q.A(0, 0)));
     EXPECT_EQ(q.lbA.size(), p.lbA.size());
@@ -84,7 +84,7 @@ TEST(QpFileTest, RoundTripIsBitwiseExact) {
 }
 
 TEST(QpFileTest, InfinityNaNAndEmptyRows) {
-  ik::QpProblem p;
+  ik::qp::QpProblem p;
   p.Resize(2, 0);
   p.H.setIdentity();
   p.lb << -kInf, 0;
@@ -92,7 +92,7 @@ TEST(QpFileTest, InfinityNaNAndEmptyRows) {
   const std::string text = FormatQpText(p);
   // lbA and ubA have no data line; infinities and NaN are spelled out.
   EXPECT_NE(text.find("A\nlbA\nubA\nlb\n-inf 0\nub\ninf nan\n"), std::string::npos) << text;
-  const ik::QpProblem q = ParseQpText(text, "mem");
+  const ik::qp::QpProblem q = ParseQpText(text, "mem");
   EXPECT_EQ(q.num_rows(), 0);
   EXPECT_EQ(q.lb(0), -kInf);
   EXPECT_EQ(q.ub(0), kInf);
@@ -123,7 +123,7 @@ TEST(QpFileTest, ReadsHandWrittenFileWithComments) {
       "0 0\n"
       "ub\n"
       "inf 1e300\n";
-  const ik::QpProblem p = ParseQpText(text, "nw.qp");
+  const ik::qp::QpProblem p = ParseQpText(text, "nw.qp");
   EXPECT_EQ(p.H(1, 1), 2.0);
   EXPECT_EQ(p.A(2, 1), 2.0);
   EXPECT_EQ(p.lbA(1), -6.0);
@@ -205,7 +205,7 @@ TEST(QpFileTest, MissingFileAndFolder) {
 TEST(QpFileTest, WriteReplacesAtomicallyAndLeavesNoTemporary) {
   TempDir dir;
   const std::string file = dir.File("a.qp");
-  ik::QpProblem p = ParseQpText(kGood, "good");
+  ik::qp::QpProblem p = ParseQpText(kGood, "good");
   WriteQpFile(file, p);
   p.g(0) = 42.0;
   WriteQpFile(file, p);  // overwrite

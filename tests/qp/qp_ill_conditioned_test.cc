@@ -53,7 +53,7 @@ std::string Sci(double v) {
   return text;
 }
 
-double Objective(const QpProblem& p, const Eigen::VectorXd& x) {
+double Objective(const qp::QpProblem& p, const Eigen::VectorXd& x) {
   return 0.5 * x.dot(p.H * x) + p.g.dot(x);
 }
 
@@ -79,24 +79,24 @@ TEST(QpIllConditionedTest, FeasibleProblemsAreNeverCalledInfeasible) {
   double worst_primal = 0.0;
   double worst_objective = 0.0;
   for (const Size& size : kSizes) {
-    QpSolver solver(size.n, size.n);
+    qp::QpSolver solver(size.n, size.n);
     for (int variant = 0; variant < 3; ++variant) {
       for (int trial = 0; trial < size.trials; ++trial) {
         std::mt19937_64 rng(7000 + 100 * size.n + 10 * variant + trial);
-        const QpProblem p = MakeHardQp(rng, Spec(size.n, variant, HardQpKind::kFeasible));
-        const QpResult r = solver.Solve(p);
+        const qp::QpProblem p = MakeHardQp(rng, Spec(size.n, variant, HardQpKind::kFeasible));
+        const qp::QpResult r = solver.Solve(p);
         const std::string where = "n " + std::to_string(size.n) + " variant " +
                                   std::to_string(variant) + " trial " + std::to_string(trial);
-        ASSERT_NE(r.status, QpStatus::kInfeasible) << where;
-        ASSERT_NE(r.status, QpStatus::kUnbounded) << where;
-        if (r.status == QpStatus::kMaxIterations) {
+        ASSERT_NE(r.status, qp::QpStatus::kInfeasible) << where;
+        ASSERT_NE(r.status, qp::QpStatus::kUnbounded) << where;
+        if (r.status == qp::QpStatus::kMaxIterations) {
           ++cut;
           continue;
         }
-        ASSERT_EQ(r.status, QpStatus::kOptimal) << where << ": " << ToString(r.status);
+        ASSERT_EQ(r.status, qp::QpStatus::kOptimal) << where << ": " << ToString(r.status);
         ++optimal;
-        const KktResiduals k =
-            ComputeKktResiduals(p, solver.x(), solver.y_rows(), solver.y_bounds());
+        const qp::KktResiduals k =
+            qp::ComputeKktResiduals(p, solver.x(), solver.y_rows(), solver.y_bounds());
         EXPECT_LE(k.primal_feasibility, kPrimalTolerance) << where;
         worst_primal = std::max(worst_primal, k.primal_feasibility);
         const test::AlglibSolution a = test::SolveWithAlglib(p);
@@ -121,22 +121,22 @@ TEST(QpIllConditionedTest, InfeasibleProblemsStayInfeasible) {
   int infeasible = 0;
   int cut = 0;
   for (const Size& size : kSizes) {
-    QpSolver solver(size.n, size.n + 1);
+    qp::QpSolver solver(size.n, size.n + 1);
     for (int variant = 0; variant < 3; ++variant) {
       for (int trial = 0; trial < size.trials; ++trial) {
         std::mt19937_64 rng(8000 + 100 * size.n + 10 * variant + trial);
-        const QpProblem p = MakeHardQp(rng, Spec(size.n, variant, HardQpKind::kInfeasible));
+        const qp::QpProblem p = MakeHardQp(rng, Spec(size.n, variant, HardQpKind::kInfeasible));
         const std::string where = "n " + std::to_string(size.n) + " variant " +
                                   std::to_string(variant) + " trial " + std::to_string(trial);
-        const QpResult r = solver.Solve(p);
-        if (r.status == QpStatus::kMaxIterations) {  // no verdict (see the file comment)
+        const qp::QpResult r = solver.Solve(p);
+        if (r.status == qp::QpStatus::kMaxIterations) {  // no verdict (see the file comment)
           ++cut;
           continue;
         }
-        ASSERT_EQ(r.status, QpStatus::kInfeasible) << where << ": " << ToString(r.status);
+        ASSERT_EQ(r.status, qp::QpStatus::kInfeasible) << where << ": " << ToString(r.status);
         ++infeasible;
         // A warm start from the final active set reaches the same verdict.
-        EXPECT_EQ(solver.Solve(p, &solver.active_set()).status, QpStatus::kInfeasible) << where;
+        EXPECT_EQ(solver.Solve(p, &solver.active_set()).status, qp::QpStatus::kInfeasible) << where;
       }
     }
   }
@@ -161,20 +161,20 @@ HardQpSpec UnboundedSpec(int n, int variant) {
 
 TEST(QpIllConditionedTest, UnboundedProblemsAreUnboundedAndBlockingMakesThemOptimal) {
   for (const Size& size : kSizes) {
-    QpSolver solver(size.n, size.n + 1);
+    qp::QpSolver solver(size.n, size.n + 1);
     for (int trial = 0; trial < 3 * size.trials; ++trial) {
       std::mt19937_64 rng(9000 + 100 * size.n + trial);
       Eigen::VectorXd x0, d;
-      QpProblem p = MakeHardQp(rng, UnboundedSpec(size.n, trial), &x0, &d);
+      qp::QpProblem p = MakeHardQp(rng, UnboundedSpec(size.n, trial), &x0, &d);
       const std::string where = "n " + std::to_string(size.n) + " trial " + std::to_string(trial);
-      const QpResult r = solver.Solve(p);
-      ASSERT_EQ(r.status, QpStatus::kUnbounded) << where << ": " << ToString(r.status);
+      const qp::QpResult r = solver.Solve(p);
+      ASSERT_EQ(r.status, qp::QpStatus::kUnbounded) << where << ": " << ToString(r.status);
       const Eigen::VectorXd x = solver.x();
       // The objective keeps falling along d from the returned point.
       const double f = Objective(p, x);
       EXPECT_LT(Objective(p, x + 1e3 * x.norm() * d), f) << where;
       // Block d: dᵀx ≤ dᵀx0 + 1. Now bounded, and ALGLIB agrees on the optimal value.
-      QpProblem blocked;
+      qp::QpProblem blocked;
       blocked.Resize(size.n, p.num_rows() + 1);
       blocked.H = p.H;
       blocked.g = p.g;
@@ -185,10 +185,10 @@ TEST(QpIllConditionedTest, UnboundedProblemsAreUnboundedAndBlockingMakesThemOpti
       blocked.ubA.head(p.num_rows()) = p.ubA;
       blocked.A.row(p.num_rows()) = d.transpose();
       blocked.ubA(p.num_rows()) = d.dot(x0) + 1.0;
-      QpSolver bounded_solver(size.n, blocked.num_rows());
-      const QpResult rb = bounded_solver.Solve(blocked);
-      if (rb.status == QpStatus::kMaxIterations) continue;  // see the file comment
-      ASSERT_EQ(rb.status, QpStatus::kOptimal) << where << ": " << ToString(rb.status);
+      qp::QpSolver bounded_solver(size.n, blocked.num_rows());
+      const qp::QpResult rb = bounded_solver.Solve(blocked);
+      if (rb.status == qp::QpStatus::kMaxIterations) continue;  // see the file comment
+      ASSERT_EQ(rb.status, qp::QpStatus::kOptimal) << where << ": " << ToString(rb.status);
       const test::AlglibSolution a = test::SolveWithAlglib(blocked);
       if (a.termination_type <= 0) continue;
       const double fa = Objective(blocked, a.x);

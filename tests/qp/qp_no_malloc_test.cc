@@ -53,7 +53,7 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Unbounded along -e0: no curvature, no bound and no row on x0, g0 > 0.
-void MakeUnboundedAlongFirstVariable(QpProblem* p) {
+void MakeUnboundedAlongFirstVariable(qp::QpProblem* p) {
   p->H.row(0).setZero();
   p->H.col(0).setZero();
   p->A.col(0).setZero();
@@ -63,12 +63,12 @@ void MakeUnboundedAlongFirstVariable(QpProblem* p) {
 }
 
 // Runs solver.Solve with both guards armed and returns the result; counts operator new calls.
-QpResult GuardedSolve(QpSolver* solver, const QpProblemView& p, const QpWarmStart* warm,
-                      long* new_calls) {
+qp::QpResult GuardedSolve(qp::QpSolver* solver, const qp::QpProblemView& p,
+                          const qp::QpWarmStart* warm, long* new_calls) {
   g_new_calls = 0;
   g_counting = true;
   Eigen::internal::set_is_malloc_allowed(false);
-  const QpResult r = solver->Solve(p, warm);
+  const qp::QpResult r = solver->Solve(p, warm);
   Eigen::internal::set_is_malloc_allowed(true);
   g_counting = false;
   *new_calls = g_new_calls.load();
@@ -96,12 +96,12 @@ TEST(QpNoMallocTest, GuardIsLive) {
 
 TEST(QpNoMallocTest, SolveDoesNotAllocate) {
   std::mt19937_64 rng(31);
-  QpSolver solver(20, 60);
-  QpWarmStart previous;
-  std::vector<QpStatus> seen;
+  qp::QpSolver solver(20, 60);
+  qp::QpWarmStart previous;
+  std::vector<qp::QpStatus> seen;
   for (int trial = 0; trial < 300; ++trial) {
     const test::RandomQpSpec spec = test::RandomIkSpec(rng);
-    QpProblem p = test::MakeRandomFeasibleQp(rng, spec);
+    qp::QpProblem p = test::MakeRandomFeasibleQp(rng, spec);
     // Cover every path: optimal, infeasible (whose verdict rebuilds the factors first),
     // regularised, unbounded (its certificate), not convex, invalid input, a zero row,
     // dependent equalities, an over-long warm start.
@@ -143,19 +143,20 @@ TEST(QpNoMallocTest, SolveDoesNotAllocate) {
     long calls = -1;
     const bool sizes_match = static_cast<int>(previous.rows.size()) == p.num_rows() &&
                              static_cast<int>(previous.bounds.size()) == p.num_vars();
-    const QpResult cold = GuardedSolve(&solver, p, nullptr, &calls);
+    const qp::QpResult cold = GuardedSolve(&solver, p, nullptr, &calls);
     EXPECT_EQ(calls, 0) << "trial " << trial << " " << ToString(cold.status);
     seen.push_back(cold.status);
     // Warm from the solver's own active set, and from the previous problem's.
-    const QpResult warm = GuardedSolve(&solver, p, &solver.active_set(), &calls);
+    const qp::QpResult warm = GuardedSolve(&solver, p, &solver.active_set(), &calls);
     EXPECT_EQ(calls, 0) << "trial " << trial;
     EXPECT_EQ(warm.status, cold.status);
     (void)GuardedSolve(&solver, p, sizes_match ? &previous : nullptr, &calls);
     EXPECT_EQ(calls, 0) << "trial " << trial;
     previous = solver.active_set();
   }
-  for (QpStatus s : {QpStatus::kOptimal, QpStatus::kInfeasible, QpStatus::kNotConvex,
-                     QpStatus::kInvalidInput, QpStatus::kUnbounded}) {
+  for (qp::QpStatus s :
+       {qp::QpStatus::kOptimal, qp::QpStatus::kInfeasible, qp::QpStatus::kNotConvex,
+        qp::QpStatus::kInvalidInput, qp::QpStatus::kUnbounded}) {
     EXPECT_NE(std::find(seen.begin(), seen.end(), s), seen.end()) << ToString(s);
   }
 }
@@ -169,8 +170,8 @@ TEST(QpNoMallocTest, SolvingTheFirstRowsOfALargerProblemDoesNotAllocate) {
   spec.n = 13;
   spec.m = 47;
   spec.num_equalities = 6;
-  const QpProblem storage = test::MakeRandomFeasibleQp(rng, spec);
-  QpSolver solver(13, 47);
+  const qp::QpProblem storage = test::MakeRandomFeasibleQp(rng, spec);
+  qp::QpSolver solver(13, 47);
   int solved = 0;
   for (int k = 0; k < 40; ++k) {
     const int m = 6 + (k / 3) % 42;  // 6 … 47 rows, each count three ticks in a row
@@ -178,11 +179,11 @@ TEST(QpNoMallocTest, SolvingTheFirstRowsOfALargerProblemDoesNotAllocate) {
     g_new_calls = 0;
     g_counting = true;
     Eigen::internal::set_is_malloc_allowed(false);
-    const QpProblemView view(storage, m);
+    const qp::QpProblemView view(storage, m);
     g_counting = false;
     Eigen::internal::set_is_malloc_allowed(true);
     EXPECT_EQ(g_new_calls.load(), 0) << "the view, tick " << k;
-    const QpResult r = GuardedSolve(&solver, view, &solver.active_set(), &calls);
+    const qp::QpResult r = GuardedSolve(&solver, view, &solver.active_set(), &calls);
     EXPECT_EQ(calls, 0) << "tick " << k;
     solved += r.ok();
   }

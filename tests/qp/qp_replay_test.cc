@@ -90,7 +90,7 @@ TEST_F(QpReplayTest, MalformedFile) {
 }
 
 TEST_F(QpReplayTest, OneFileWithKkt) {
-  ik::QpProblem p;  // Nocedal & Wright Example 16.4, optimum (1.4, 1.7), objective -6.45
+  ik::qp::QpProblem p;  // Nocedal & Wright Example 16.4, optimum (1.4, 1.7), objective -6.45
   p.Resize(2, 3);
   p.H << 2, 0, 0, 2;
   p.g << -2, -5;
@@ -109,7 +109,7 @@ TEST_F(QpReplayTest, OneFileWithKkt) {
 TEST_F(QpReplayTest, UnboundedProblemIsReportedAsSuch) {
   // H = 0, g = (1, -2), no bound: the objective falls without limit along (-1, 2). The solver
   // once called this optimal with x = 1e10 (the regularised minimiser).
-  ik::QpProblem p;
+  ik::qp::QpProblem p;
   p.Resize(2, 0);
   p.g << 1, -2;
   WriteQpFile(File("unbounded.qp"), p);
@@ -134,14 +134,14 @@ TEST_F(QpReplayTest, FolderIsASequenceInNameOrder) {
   spec.n = 7;
   spec.m = 12;
   spec.num_equalities = 3;
-  const ik::QpProblem base = ik::test::MakeRandomFeasibleQp(rng, spec);
+  const ik::qp::QpProblem base = ik::test::MakeRandomFeasibleQp(rng, spec);
   for (int t = 0; t < 3; ++t) {
-    ik::QpProblem p = base;
+    ik::qp::QpProblem p = base;
     p.g *= 1.0 + 0.01 * t;
     WriteQpFile(File("tick_" + std::to_string(t) + ".qp"), p);
   }
   std::ofstream(File("notes.txt")) << "not a qp file\n";
-  ik::QpProblem infeasible = base;
+  ik::qp::QpProblem infeasible = base;
   infeasible.lbA(5) = 1e6;
   infeasible.ubA(5) = 1e7;
   infeasible.lb.setConstant(-1);

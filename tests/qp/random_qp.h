@@ -29,8 +29,8 @@ struct RandomQpSpec {
 /// upper-only or free (both infinite) with equal chance; each has a slack in [0.05, 1] from x0.
 /// Bounds are two-sided, one-sided or absent, with slacks in [0.05, 1.5].
 /// @param x0 if not null, receives the feasible point.
-inline QpProblem MakeRandomFeasibleQp(std::mt19937_64& rng, const RandomQpSpec& spec,
-                                      Eigen::VectorXd* x0 = nullptr) {
+inline qp::QpProblem MakeRandomFeasibleQp(std::mt19937_64& rng, const RandomQpSpec& spec,
+                                          Eigen::VectorXd* x0 = nullptr) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
@@ -39,7 +39,7 @@ inline QpProblem MakeRandomFeasibleQp(std::mt19937_64& rng, const RandomQpSpec& 
   std::uniform_int_distribution<int> kind(0, 3);
   const int n = spec.n;
   const int m = spec.m;
-  QpProblem p;
+  qp::QpProblem p;
   p.Resize(n, m);
   Eigen::MatrixXd M(n, n);
   for (int j = 0; j < n; ++j) {

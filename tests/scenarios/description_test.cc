@@ -21,7 +21,7 @@
 
 #include "scenarios/scenario_loader.h"
 
-namespace reflex::scenario {
+namespace reflex::scenarios {
 namespace {
 
 namespace fs = std::filesystem;
@@ -193,4 +193,4 @@ TEST(DescriptionTest, EveryScenarioFileWritesOnlyInputsOrPlaceholders) {
 }
 
 }  // namespace
-}  // namespace reflex::scenario
+}  // namespace reflex::scenarios

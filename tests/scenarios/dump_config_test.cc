@@ -1,4 +1,4 @@
-// `reflex run --dump-config` and scenario::DumpScenario: every run of every scenario file in
+// `reflex run --dump-config` and scenarios::DumpScenario: every run of every scenario file in
 // scenarios/ is dumped, loaded back and compared field by field with the original (load -> dump
 // -> load -> equal), and dumped again byte-identical; the registry drives the loader's messages
 // and the schema document; the CLI writes one loadable file per run and nothing on bad input.
@@ -23,7 +23,7 @@
 #include "scenarios/loader/registry.h"
 #include "scenarios/scenario_loader.h"
 
-namespace reflex::scenario {
+namespace reflex::scenarios {
 namespace {
 
 namespace fs = std::filesystem;
@@ -117,8 +117,8 @@ void ExpectSameRun(const engine::Scenario& a, const engine::Scenario& b, const s
   EXPECT_EQ(c.qp.max_iterations, d.qp.max_iterations);
   EXPECT_EQ(a.obstacle_avoidance, b.obstacle_avoidance);
   EXPECT_EQ(a.plant, b.plant);
-  const engine::DynamicPlantOptions& p = a.plant_options;
-  const engine::DynamicPlantOptions& q = b.plant_options;
+  const engine::plant::DynamicPlantOptions& p = a.plant_options;
+  const engine::plant::DynamicPlantOptions& q = b.plant_options;
   EXPECT_EQ(p.servo, q.servo);
   EXPECT_EQ(p.servo_time_constant, q.servo_time_constant);
   EXPECT_EQ(p.joint_losses, q.joint_losses);
@@ -425,4 +425,4 @@ TEST(DumpConfigTest, TheCommandWritesOneLoadableFilePerRunAndRunsNothing) {
 }
 
 }  // namespace
-}  // namespace reflex::scenario
+}  // namespace reflex::scenarios

@@ -10,7 +10,7 @@
 
 #include <gtest/gtest.h>
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 namespace {
 
 RunOutcome MakeRun(const std::string& folder, const std::string& preset, double alpha, bool relaxed,
@@ -87,4 +87,4 @@ TEST(PaperFiguresTest, EveryFigureClaimLinksToTheFigures) {
 }
 
 }  // namespace
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

@@ -12,7 +12,7 @@
 #include "ik/ik_controller.h"
 #include "scenarios/scenario_loader.h"
 
-namespace reflex::scenario {
+namespace reflex::scenarios {
 namespace {
 
 const std::string kBaxterDir = std::string(REFLEX_ASSET_DIR) + "/baxter";
@@ -93,4 +93,4 @@ TEST(PresetTest, UnknownPresetIsRefusedWithItsPlace) {
 }
 
 }  // namespace
-}  // namespace reflex::scenario
+}  // namespace reflex::scenarios

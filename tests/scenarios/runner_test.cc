@@ -35,7 +35,7 @@
 #include "scenarios/scenario_loader.h"
 #include "scenarios/suite_report.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 namespace {
 
 namespace fs = std::filesystem;
@@ -71,7 +71,7 @@ std::string Slurp(const fs::path& p) {
 }
 
 std::vector<engine::Scenario> Load() {
-  return scenario::LoadScenarioFromString(kScenario, "runner_test.yaml", REFLEX_ASSET_DIR);
+  return scenarios::LoadScenarioFromString(kScenario, "runner_test.yaml", REFLEX_ASSET_DIR);
 }
 
 fs::path Fresh(const std::string& name) {
@@ -473,8 +473,8 @@ std::map<std::string, std::string> Snapshot(const fs::path& dir) {
 const char* kPlantFails = "plant: {type: rigid, max_steps: 1}\n";
 
 TEST(RunOutcomeTest, APlantFailureFailsTheRunWithItsReasonAndClaimsNoGoal) {
-  auto runs = scenario::LoadScenarioFromString(Quick("plant_fails", kPlantFails), "p.yaml",
-                                               REFLEX_ASSET_DIR);
+  auto runs = scenarios::LoadScenarioFromString(Quick("plant_fails", kPlantFails), "p.yaml",
+                                                REFLEX_ASSET_DIR);
   RunOptions options;
   options.out = Fresh("plant_fails");
   options.images = options.plots = false;
@@ -535,7 +535,7 @@ TEST(RunOutcomeTest, ClassifyFromTheSummaryAndTheRecords) {
 // A sensor that reads NaN until the end: the loop holds the last measurement for 3 ticks, then
 // stops the arm; the run reaches its duration stopped safely (exit 0, not a failure).
 TEST(RunOutcomeTest, ASafeStopAtTheEndIsStoppedSafely) {
-  auto runs = scenario::LoadScenarioFromString(
+  auto runs = scenarios::LoadScenarioFromString(
       Quick("safe_stop", "faults:\n  - {type: nan_measurement, time: 0.2, ticks: 20}\n"), "s.yaml",
       REFLEX_ASSET_DIR);
   RunOptions options;
@@ -782,7 +782,7 @@ TEST(ReflexCommandTest, ARerunWithFewerRunsLeavesExactlyWhatTheSummaryLists) {
 // A run that now fails leaves none of its earlier results: a set-up failure leaves no folder,
 // a plant failure a folder with the new (failed) records only.
 TEST(RunnerTest, AFailingRerunLeavesNoEarlierResults) {
-  auto runs = scenario::LoadScenarioFromString(Quick("fails_now"), "f.yaml", REFLEX_ASSET_DIR);
+  auto runs = scenarios::LoadScenarioFromString(Quick("fails_now"), "f.yaml", REFLEX_ASSET_DIR);
   RunOptions options;
   options.out = Fresh("fails_now");
   options.images = options.plots = false;
@@ -797,8 +797,8 @@ TEST(RunnerTest, AFailingRerunLeavesNoEarlierResults) {
 
   ASSERT_TRUE(RunAll(runs, options)[0].ok);
   const std::string old_csv = Slurp(folder / "timeseries.csv");
-  auto failing =
-      scenario::LoadScenarioFromString(Quick("fails_now", kPlantFails), "f.yaml", REFLEX_ASSET_DIR);
+  auto failing = scenarios::LoadScenarioFromString(Quick("fails_now", kPlantFails), "f.yaml",
+                                                   REFLEX_ASSET_DIR);
   const auto outcome = RunAll(failing, options);
   EXPECT_EQ(outcome[0].outcome, Outcome::kFailed);
   EXPECT_NE(Slurp(folder / "timeseries.csv"), old_csv);
@@ -899,4 +899,4 @@ TEST(ReflexCommandTest, AFullDiskExitsThreeAndLeavesThePreviousOutput) {
 }
 
 }  // namespace
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

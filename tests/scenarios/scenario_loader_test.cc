@@ -13,7 +13,7 @@
 #include "engine/simulator.h"
 #include "ik/errors.h"
 
-namespace reflex::scenario {
+namespace reflex::scenarios {
 namespace {
 
 using engine::Scenario;
@@ -151,7 +151,7 @@ TEST(ScenarioLoaderTest, CompleteFileParsesIntoTheStruct) {
   EXPECT_EQ(c.qp.max_iterations, 500);
 
   EXPECT_EQ(s.plant, engine::PlantKind::kSeriesElastic);
-  EXPECT_EQ(s.plant_options.servo, engine::ServoMode::kZeroTorque);
+  EXPECT_EQ(s.plant_options.servo, engine::plant::ServoMode::kZeroTorque);
   EXPECT_EQ(s.plant_options.servo_time_constant, 0.01);
   EXPECT_EQ(s.plant_options.cvode.relative_tolerance, 1e-6);
   EXPECT_EQ(s.plant_options.cvode.absolute_tolerance, 1e-8);
@@ -214,7 +214,7 @@ TEST(ScenarioLoaderTest, DefaultsAreTheStructDefaults) {
   EXPECT_EQ(s.controller.qp.max_iterations, dc.qp.max_iterations);
   EXPECT_TRUE(s.obstacle_avoidance);
   EXPECT_EQ(s.plant, engine::PlantKind::kKinematic);
-  EXPECT_EQ(s.plant_options.servo, engine::ServoMode::kGravityCompensatedPd);
+  EXPECT_EQ(s.plant_options.servo, engine::plant::ServoMode::kGravityCompensatedPd);
   EXPECT_EQ(s.plant_options.num_step_samples, 20);
   EXPECT_EQ(s.safety_substeps, 10);
   EXPECT_TRUE(s.faults.empty());
@@ -767,4 +767,4 @@ TEST(ScenarioLoaderTest, OutputVideoIsAutoTrueOrFalseWithAPositiveFrameRate) {
 }
 
 }  // namespace
-}  // namespace reflex::scenario
+}  // namespace reflex::scenarios

@@ -11,7 +11,7 @@
 #include "scenarios/scenario_loader.h"
 #include "scenarios/start_pose_search.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 namespace {
 
 const std::string kAssets = std::string(REFLEX_ASSET_DIR) + "/baxter";
@@ -101,7 +101,7 @@ TEST(StartPoseTest, PaperScenarioOneFilesStartThereOnTheSearchedPath) {
   for (const char* file :
        {"paper_s1_alpha", "paper_s1_order", "paper_s1_obstacle", "paper_s1_relaxed"}) {
     const auto runs =
-        scenario::LoadScenarioFile(std::string(REFLEX_SCENARIO_DIR) + "/" + file + ".yaml");
+        scenarios::LoadScenarioFile(std::string(REFLEX_SCENARIO_DIR) + "/" + file + ".yaml");
     for (const engine::Scenario& s : runs) {
       SCOPED_TRACE(std::string(file) + "/" + s.run);
       ASSERT_EQ(s.q0.size(), q.size());
@@ -117,4 +117,4 @@ TEST(StartPoseTest, PaperScenarioOneFilesStartThereOnTheSearchedPath) {
 }
 
 }  // namespace
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

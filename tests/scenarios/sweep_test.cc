@@ -27,7 +27,7 @@
 #include "scenarios/runner.h"
 #include "scenarios/scenario_loader.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 namespace {
 
 namespace fs = std::filesystem;
@@ -224,8 +224,8 @@ void ExpectSame(const RunOutcome& a, const RunOutcome& b) {
 
 TEST(ReportTest, TheRecordsGiveBackEveryRunExactlyInTheLocalOrder) {
   const fs::path dir = Workspace("records");
-  std::vector<engine::Scenario> runs = scenario::LoadScenarioFile((dir / "a.yaml").string());
-  for (engine::Scenario& s : scenario::LoadScenarioFile((dir / "b.yaml").string())) {
+  std::vector<engine::Scenario> runs = scenarios::LoadScenarioFile((dir / "a.yaml").string());
+  for (engine::Scenario& s : scenarios::LoadScenarioFile((dir / "b.yaml").string())) {
     runs.push_back(std::move(s));
   }
   RunOptions options;
@@ -648,4 +648,4 @@ TEST(DumpQpTest, EveryTickOfARunWithAnObstacleIsDumpedAndReplaysToItsCommand) {
 }
 
 }  // namespace
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

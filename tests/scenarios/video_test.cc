@@ -33,7 +33,7 @@
 
 extern char** environ;
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 namespace {
 
 namespace fs = std::filesystem;
@@ -72,7 +72,7 @@ const std::string kMoving =
 const std::string kStatic = "{type: static, position: [0.45, 0.45, 0.62]}";
 
 std::vector<engine::Scenario> Load(const std::string& text) {
-  return scenario::LoadScenarioFromString(text, "video_test.yaml", REFLEX_ASSET_DIR);
+  return scenarios::LoadScenarioFromString(text, "video_test.yaml", REFLEX_ASSET_DIR);
 }
 
 fs::path Fresh(const std::string& name) {
@@ -359,4 +359,4 @@ TEST(VideoTest, TheWriterRefusesOddSizesAndFramesOfAnotherSize) {
 }
 
 }  // namespace
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

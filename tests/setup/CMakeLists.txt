@@ -47,6 +47,18 @@ add_test(NAME layering_includes_detects_violations
           -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/layering_check.cmake
           -P ${CMAKE_CURRENT_SOURCE_DIR}/layering_fixture_test.cmake)
 set_tests_properties(layering_includes_detects_violations PROPERTIES LABELS "layering;unit")
+# The `namespace reflex...` openings of ik/ world/ engine/ render/ scenarios/ against their folders
+# (ik/qp/ is reflex::ik::qp; ik/errors.h, the project-wide error types, is reflex).
+add_test(NAME layering_namespaces
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/namespace_check.cmake)
+set_tests_properties(layering_namespaces PROPERTIES LABELS "layering;unit")
+# The same check on a scratch tree with five wrong namespaces must fail and name each one.
+add_test(NAME layering_namespaces_detects_violations
+  COMMAND ${CMAKE_COMMAND} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/namespace_fixture
+          -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/namespace_check.cmake
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/namespace_fixture_test.cmake)
+set_tests_properties(layering_namespaces_detects_violations PROPERTIES LABELS "layering;unit")
 
 # The build enforces the layers: each probe is one #include compiled with the include path of the
 # library it links (EXCLUDE_FROM_ALL object libraries); layering_compile_test.cmake builds them and

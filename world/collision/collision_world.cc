@@ -14,7 +14,7 @@
 
 #include "ik/errors.h"
 
-namespace reflex::world {
+namespace reflex::world::collision {
 namespace {
 
 static_assert(sizeof(btScalar) == sizeof(double),
@@ -1320,4 +1320,4 @@ std::vector<std::pair<int, std::string>> CollisionWorld::PairNames() const {
 double CollisionWorld::influence_distance() const { return impl_->d_i; }
 int CollisionWorld::last_candidate_pairs() const { return impl_->last_candidates; }
 
-}  // namespace reflex::world
+}  // namespace reflex::world::collision

@@ -32,7 +32,7 @@
 #include "world/collision/obstacles.h"
 #include "world/robot_model.h"
 
-namespace reflex::world {
+namespace reflex::world::collision {
 
 /// Set-up options of a CollisionWorld.
 struct CollisionWorldOptions {
@@ -295,4 +295,4 @@ class CollisionWorld final : public LinkPoseSource {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace reflex::world
+}  // namespace reflex::world::collision

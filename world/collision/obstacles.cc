@@ -7,7 +7,7 @@
 
 #include "ik/errors.h"
 
-namespace reflex::world {
+namespace reflex::world::collision {
 namespace {
 
 constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
@@ -393,4 +393,4 @@ SphereObstacle& SphereObstacle::operator=(const SphereObstacle& other) {
   return *this;
 }
 
-}  // namespace reflex::world
+}  // namespace reflex::world::collision

@@ -20,7 +20,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-namespace reflex::world {
+namespace reflex::world::collision {
 
 /// Position and velocity of an obstacle centre So in B.
 struct MotionState {
@@ -179,4 +179,4 @@ class SphereObstacle {
   std::unique_ptr<MotionLaw> motion_;
 };
 
-}  // namespace reflex::world
+}  // namespace reflex::world::collision
