@@ -14,7 +14,7 @@
 #include "world/collision/collision_world.h"
 #include "world/urdf_loader.h"
 
-namespace reflex::world {
+namespace reflex::world::collision {
 namespace {
 
 struct Scene {
@@ -205,4 +205,4 @@ void BM_NearestRatio(benchmark::State& state) {
 BENCHMARK(BM_NearestRatio)->Arg(1000)->UseRealTime();
 
 }  // namespace
-}  // namespace reflex::world
+}  // namespace reflex::world::collision

@@ -19,7 +19,7 @@
 #include "engine/plant/series_elastic_plant.h"
 #include "world/urdf_loader.h"
 
-namespace reflex::engine {
+namespace reflex::engine::plant {
 namespace {
 
 std::string UrdfPath() { return std::string(REFLEX_ASSET_DIR) + "/baxter/baxter.urdf"; }
@@ -302,4 +302,4 @@ void BM_KinematicPlantStep10ms(benchmark::State& state) {
 BENCHMARK(BM_KinematicPlantStep10ms);
 
 }  // namespace
-}  // namespace reflex::engine
+}  // namespace reflex::engine::plant

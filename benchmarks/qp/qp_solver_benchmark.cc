@@ -26,7 +26,7 @@
 
 #include "ik/qp/qp_solver.h"
 
-namespace reflex::ik {
+namespace reflex::ik::qp {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -330,4 +330,4 @@ BENCHMARK(BM_AlglibDenseIpm)->Apply(IkSizes)->UseManualTime();
 BENCHMARK(BM_AlglibBleicWarm)->Apply(IkSizes)->UseManualTime();
 
 }  // namespace
-}  // namespace reflex::ik
+}  // namespace reflex::ik::qp

@@ -18,7 +18,7 @@
 
 REFLEX_COUNTING_OPERATOR_NEW()
 
-namespace reflex::world {
+namespace reflex::world::collision {
 namespace {
 
 TEST(CollisionAllocTest, TickDoesNotAllocateAfterWarmUp) {
@@ -87,4 +87,4 @@ TEST(CollisionAllocTest, TickDoesNotAllocateAfterWarmUp) {
 }
 
 }  // namespace
-}  // namespace reflex::world
+}  // namespace reflex::world::collision

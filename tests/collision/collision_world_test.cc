@@ -19,7 +19,7 @@
 #include "tests/collision/test_robots.h"
 #include "world/urdf_loader.h"
 
-namespace reflex::world {
+namespace reflex::world::collision {
 namespace {
 
 using testing::MakeWristRobot;
@@ -686,4 +686,4 @@ TEST(CollisionWorldTest, BadOptionsNameTheField) {
 }
 
 }  // namespace
-}  // namespace reflex::world
+}  // namespace reflex::world::collision

@@ -17,7 +17,7 @@
 #include "world/collision/collision_world.h"
 #include "world/urdf_loader.h"
 
-namespace reflex::world {
+namespace reflex::world::collision {
 namespace {
 
 // v(t) against the central difference of p at random times in [t0, t1].
@@ -300,4 +300,4 @@ TEST(SphereObstacleTest, CopiesAreIndependent) {
 }
 
 }  // namespace
-}  // namespace reflex::world
+}  // namespace reflex::world::collision

@@ -17,7 +17,7 @@
 #include "ik/errors.h"
 #include "tests/plant/plant_test_util.h"
 
-namespace reflex::engine {
+namespace reflex::engine::plant {
 namespace {
 
 constexpr double kTick = 0.01;  // The controller's 10 ms tick.
@@ -708,4 +708,4 @@ TEST(SeriesElasticPlantTest, RejectsComputedTorqueAndBadParameters) {
 }
 
 }  // namespace
-}  // namespace reflex::engine
+}  // namespace reflex::engine::plant

@@ -19,7 +19,7 @@
 #include "ik/errors.h"
 #include "tests/plant/plant_test_util.h"
 
-namespace reflex::engine {
+namespace reflex::engine::plant {
 namespace {
 
 using testing::RelativeDifference;
@@ -279,4 +279,4 @@ TEST(RigidBodyDynamicsTest, RejectsBadModels) {
 }
 
 }  // namespace
-}  // namespace reflex::engine
+}  // namespace reflex::engine::plant

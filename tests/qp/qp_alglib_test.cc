@@ -19,7 +19,7 @@
 #include "tests/qp/alglib_qp.h"
 #include "tests/qp/random_qp.h"
 
-namespace reflex::ik {
+namespace reflex::ik::qp {
 namespace {
 
 constexpr double kXTolerance = 1e-6;
@@ -77,4 +77,4 @@ TEST(QpAlglibTest, BothReportInfeasibleProblems) {
 }
 
 }  // namespace
-}  // namespace reflex::ik
+}  // namespace reflex::ik::qp

@@ -68,7 +68,7 @@
 #endif
 #endif
 
-namespace reflex::ik {
+namespace reflex::ik::qp {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -1141,4 +1141,4 @@ TEST(QpCampaignTest, HundredThousandRandomProblemsOfIkSizes) {
 }
 
 }  // namespace
-}  // namespace reflex::ik
+}  // namespace reflex::ik::qp

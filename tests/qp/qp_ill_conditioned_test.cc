@@ -29,7 +29,7 @@
 #include "tests/qp/alglib_qp.h"
 #include "tests/qp/ill_conditioned_qp.h"
 
-namespace reflex::ik {
+namespace reflex::ik::qp {
 namespace {
 
 using test::HardQpKind;
@@ -199,4 +199,4 @@ TEST(QpIllConditionedTest, UnboundedProblemsAreUnboundedAndBlockingMakesThemOpti
 }
 
 }  // namespace
-}  // namespace reflex::ik
+}  // namespace reflex::ik::qp

@@ -47,7 +47,7 @@ std::atomic<long> g_new_calls{0};
 [[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 [[gnu::noinline]] void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
-namespace reflex::ik {
+namespace reflex::ik::qp {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -191,4 +191,4 @@ TEST(QpNoMallocTest, SolvingTheFirstRowsOfALargerProblemDoesNotAllocate) {
 }
 
 }  // namespace
-}  // namespace reflex::ik
+}  // namespace reflex::ik::qp

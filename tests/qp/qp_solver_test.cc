@@ -11,7 +11,7 @@
 
 #include "tests/qp/random_qp.h"
 
-namespace reflex::ik {
+namespace reflex::ik::qp {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -802,9 +802,9 @@ TEST(QpSolverTest, WarmStartOfWrongSizeIsIgnored) {
 }
 
 }  // namespace
-}  // namespace reflex::ik
+}  // namespace reflex::ik::qp
 
-namespace reflex::ik {
+namespace reflex::ik::qp {
 namespace {
 
 // A view of the first m rows of a larger problem (the controller's storage) is solved exactly
@@ -923,4 +923,4 @@ TEST(QpSolverTest, ViewRowCountIsClampedIntoTheStorage) {
 }
 
 }  // namespace
-}  // namespace reflex::ik
+}  // namespace reflex::ik::qp
