@@ -91,11 +91,11 @@ inline constexpr std::array<std::pair<FaultSpec::Kind, const char*>, 4> kFaultNa
 const char* ToString(FaultSpec::Kind kind);
 
 /// A motion law by name and parameters (world/collision/motion_spec.h): what a scenario keeps.
-using MotionParam = world::MotionParam;
-using MotionSpec = world::MotionSpec;
+using MotionParam = world::collision::MotionParam;
+using MotionSpec = world::collision::MotionSpec;
 
 /// One spherical obstacle of a scenario, as plain data: its name, radius, colour and motion law
-/// by name and parameters. The Simulator builds the live world::SphereObstacle (Build()) when it
+/// by name and parameters. The Simulator builds the live world::collision::SphereObstacle (Build()) when it
 /// builds its world; `reflex run --dump-config` writes the spec back.
 struct ObstacleSpec {
   std::string name;
@@ -108,18 +108,18 @@ struct ObstacleSpec {
                const Eigen::Vector4d& rgba_ = Eigen::Vector4d(0.9, 0.2, 0.2, 1.0))
       : name(std::move(name_)), radius(radius_), rgba(rgba_), motion(std::move(motion_)) {}
   /// The description of a law code built (tests, benchmarks, examples): law->Describe().
-  ObstacleSpec(std::string name_, double radius_, const std::unique_ptr<world::MotionLaw>& law,
+  ObstacleSpec(std::string name_, double radius_, const std::unique_ptr<world::collision::MotionLaw>& law,
                const Eigen::Vector4d& rgba_ = Eigen::Vector4d(0.9, 0.2, 0.2, 1.0))
       : ObstacleSpec(std::move(name_), radius_, law->Describe(), rgba_) {}
   /// A live obstacle's description (its law's Describe(): a stateful law as it was built).
-  explicit ObstacleSpec(const world::SphereObstacle& live)
+  explicit ObstacleSpec(const world::collision::SphereObstacle& live)
       : ObstacleSpec(live.name(), live.radius(), live.motion().Describe(), live.rgba()) {}
 
-  /// The live obstacle: the law built from `motion` (world::BuildMotionLaw()).
+  /// The live obstacle: the law built from `motion` (world::collision::BuildMotionLaw()).
   /// @throws std::exception (reflex::InputError) naming the obstacle, the field and the fix.
-  world::SphereObstacle Build() const;
+  world::collision::SphereObstacle Build() const;
   /// The centre at time t of a freshly built law (set-up and tests; it allocates).
-  world::MotionState StateAt(double t) const;
+  world::collision::MotionState StateAt(double t) const;
 
   bool operator==(const ObstacleSpec& o) const {
     return name == o.name && radius == o.radius && rgba == o.rgba && motion == o.motion;
@@ -188,9 +188,9 @@ struct Scenario {
   /// distance constraint: the world is still queried and the safety check still records.
   bool obstacle_avoidance = true;
 
-  PlantKind plant = PlantKind::kKinematic;
-  DynamicPlantOptions plant_options;
-  SeriesElasticOptions series_elastic;
+  plant::PlantKind plant = plant::PlantKind::kKinematic;
+  plant::DynamicPlantOptions plant_options;
+  plant::SeriesElasticOptions series_elastic;
 
   /// Dense safety check: sub-steps per tick at which the true distances are evaluated (≥ 10).
   int safety_substeps = 10;

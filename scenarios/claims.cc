@@ -18,7 +18,7 @@
 #include "scenarios/report_yaml.h"
 #include "scenarios/run_selection.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 namespace {
 
 using Predicate = std::function<bool(const engine::RunSummary&)>;
@@ -1040,4 +1040,4 @@ std::vector<std::string> WriteAlphaSweepPlots(const std::vector<RunOutcome>& all
   return {"alpha_peak_m", "alpha_infeasible"};
 }
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

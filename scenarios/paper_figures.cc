@@ -22,7 +22,7 @@
 #include "scenarios/report_yaml.h"
 #include "scenarios/run_selection.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 namespace {
 
 namespace fs = std::filesystem;
@@ -946,4 +946,4 @@ std::vector<PaperFigure> WritePaperFigures(const std::vector<RunOutcome>& all, c
   return WritePaperFigures(all, ReadFigureSpecs(all), out, plots, images);
 }
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

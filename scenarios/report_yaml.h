@@ -12,7 +12,7 @@
 
 #include "ik/errors.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 
 /// "FILE:LINE:COL" of a node (yaml-cpp counts from 0), or FILE alone when the node has no mark.
 inline std::string ReportPlace(const std::string& file, const YAML::Node& node) {
@@ -78,4 +78,4 @@ void ForEachReportEntry(const std::string& file, const YAML::Node& list, const s
   }
 }
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

@@ -8,7 +8,7 @@
 
 #include "scenarios/runner.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 
 using Runs = std::vector<const RunOutcome*>;
 
@@ -40,4 +40,4 @@ inline const RunOutcome* HighestPeak(const Runs& runs) {
   return best;
 }
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

@@ -24,7 +24,7 @@
 #include "world/robot_model.h"
 #include "world/urdf_loader.h"
 
-namespace reflex::scenario {
+namespace reflex::scenarios {
 namespace {
 
 namespace fs = std::filesystem;
@@ -567,19 +567,20 @@ void Loader::ReadPlant(const Map& top, Scenario& s) {
   // Every key some registered plant uses is allowed (a plant ignores the others' keys), listed
   // from the plant with the most keys (registered last) first.
   std::vector<std::string> keys = {"type"};
-  std::vector<std::pair<std::string, engine::PlantKind>> kinds;
-  for (const engine::PlantEntry& p : engine::Plants()) kinds.emplace_back(p.name, p.kind);
-  for (auto p = engine::Plants().rbegin(); p != engine::Plants().rend(); ++p) {
+  std::vector<std::pair<std::string, engine::plant::PlantKind>> kinds;
+  for (const engine::plant::PlantEntry& p : engine::plant::Plants()) kinds.emplace_back(p.name, p.kind);
+  for (auto p = engine::plant::Plants().rbegin(); p != engine::plant::Plants().rend(); ++p) {
     for (const std::string& k : p->keys) {
       if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
     }
   }
   const Map plant = Sub(top, "plant", keys);
-  const auto type_where = Enum<engine::PlantKind>(plant, "type", kinds, &s.plant);
-  engine::DynamicPlantOptions& o = s.plant_options;
-  const auto servo_where = Enum<engine::ServoMode>(plant, "servo", loader::ServoModes(), &o.servo);
-  if (s.plant == engine::PlantKind::kSeriesElastic &&
-      o.servo == engine::ServoMode::kComputedTorque) {
+  const auto type_where = Enum<engine::plant::PlantKind>(plant, "type", kinds, &s.plant);
+  engine::plant::DynamicPlantOptions& o = s.plant_options;
+  const auto servo_where =
+      Enum<engine::plant::ServoMode>(plant, "servo", loader::ServoModes(), &o.servo);
+  if (s.plant == engine::plant::PlantKind::kSeriesElastic &&
+      o.servo == engine::plant::ServoMode::kComputedTorque) {
     const Where w = servo_where ? *servo_where : *type_where;
     Fail(w.mark, w.path,
          "computed_torque is not supported by the series_elastic plant; expected "
@@ -591,7 +592,7 @@ void Loader::ReadPlant(const Map& top, Scenario& s) {
   Positive(o.cvode.absolute_tolerance,
            Number(plant, "absolute_tolerance", &o.cvode.absolute_tolerance));
   Integer(plant, "max_steps", 1, engine::kMaxCvodeSteps, &o.cvode.max_steps);
-  Integer(plant, "samples_per_step", 1, engine::kMaxStepSamples, &o.num_step_samples);
+  Integer(plant, "samples_per_step", 1, engine::plant::kMaxStepSamples, &o.num_step_samples);
   Bool(plant, "joint_losses", &o.joint_losses);
   Bool(plant, "clip_to_effort_limits", &o.clip_to_effort_limits);
   Positive(s.series_elastic.spring_damping_ratio,
@@ -784,4 +785,4 @@ std::vector<engine::Scenario> LoadScenarioFile(const std::string& path) {
   return LoadScenarioFromString(text, path, base_dir);
 }
 
-}  // namespace reflex::scenario
+}  // namespace reflex::scenarios

@@ -16,7 +16,7 @@
 #include "world/manipulability_reference.h"
 #include "world/urdf_loader.h"
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -86,7 +86,7 @@ engine::Scenario StartPoseScenario(const StartPoseSearchOptions& o, const Eigen:
   s.controller.alpha = alpha;
   s.controller.m_max = m_max;
   s.controller.relaxation.stiffness.t_final = o.rise_time;
-  s.plant = engine::PlantKind::kKinematic;
+  s.plant = engine::plant::PlantKind::kKinematic;
   s.output.key_frames = false;
   return s;
 }
@@ -258,4 +258,4 @@ std::string StartPoseYaml(const StartPoseSearchOptions& o, const StartPoseSearch
   return y.str();
 }
 
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

@@ -41,16 +41,16 @@ namespace {
 
 constexpr int kRuns = 7;
 
-Scenario TenSecondScenario(PlantKind plant) {
+Scenario TenSecondScenario(plant::PlantKind plant) {
   std::vector<Scenario> runs =
-      scenario::LoadScenarioFile(std::string(REFLEX_SCENARIO_DIR) + "/moving_several.yaml");
+      scenarios::LoadScenarioFile(std::string(REFLEX_SCENARIO_DIR) + "/moving_several.yaml");
   Scenario s = std::move(runs.front());
   s.duration = 10.0;
   s.plant = plant;
   return s;
 }
 
-void BM_TickPhases(benchmark::State& state, PlantKind plant) {
+void BM_TickPhases(benchmark::State& state, plant::PlantKind plant) {
   std::unique_ptr<Simulator> sim;
   try {
     sim = std::make_unique<Simulator>(TenSecondScenario(plant));
@@ -99,15 +99,15 @@ void BM_TickPhases(benchmark::State& state, PlantKind plant) {
   state.counters["ticks"] = static_cast<double>(least.size());
 }
 
-BENCHMARK_CAPTURE(BM_TickPhases, kinematic, PlantKind::kKinematic)
+BENCHMARK_CAPTURE(BM_TickPhases, kinematic, plant::PlantKind::kKinematic)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(kRuns)
     ->UseRealTime();
-BENCHMARK_CAPTURE(BM_TickPhases, rigid, PlantKind::kRigid)
+BENCHMARK_CAPTURE(BM_TickPhases, rigid, plant::PlantKind::kRigid)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(kRuns)
     ->UseRealTime();
-BENCHMARK_CAPTURE(BM_TickPhases, series_elastic, PlantKind::kSeriesElastic)
+BENCHMARK_CAPTURE(BM_TickPhases, series_elastic, plant::PlantKind::kSeriesElastic)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(kRuns)
     ->UseRealTime();

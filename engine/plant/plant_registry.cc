@@ -4,7 +4,7 @@
 #include "engine/plant/rigid_plant.h"
 #include "ik/errors.h"
 
-namespace reflex::engine {
+namespace reflex::engine::plant {
 namespace {
 
 const std::vector<std::string> kDynamicKeys = {
@@ -72,4 +72,4 @@ const char* ToString(PlantKind kind) {
   return "?";
 }
 
-}  // namespace reflex::engine
+}  // namespace reflex::engine::plant

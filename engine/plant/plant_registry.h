@@ -19,7 +19,7 @@
 #include "engine/plant/series_elastic_plant.h"
 #include "ik/kinematic_chain.h"
 
-namespace reflex::engine {
+namespace reflex::engine::plant {
 
 enum class PlantKind {
   kKinematic,      ///< q advances by exactly q̇·T (the paper's idealised setting).
@@ -52,4 +52,4 @@ const PlantEntry* FindPlant(const std::string& name);
 /// The plant's name (PlantFor(kind).name).
 const char* ToString(PlantKind kind);
 
-}  // namespace reflex::engine
+}  // namespace reflex::engine::plant

@@ -12,7 +12,7 @@
 #include "ik/errors.h"
 #include "world/collision/obstacles.h"
 
-namespace reflex::scenario::loader {
+namespace reflex::scenarios::loader {
 namespace {
 
 using engine::MotionParam;
@@ -156,7 +156,7 @@ engine::ObstacleSpec ReadObstacleMotion(Reader& r, const Map& motion, std::strin
     if (!what.empty()) r.Fail(wheres.at(param).mark, wheres.at(param).path, what);
   }
   try {
-    world::BuildMotionLaw(spec, name);  // The law's own checks (Validate()), once, here.
+    world::collision::BuildMotionLaw(spec, name);  // The law's own checks (Validate()), once, here.
   } catch (const std::exception& e) {
     r.Fail(item.mark, item.path,
            std::string(e.what()) + "; expected valid parameters for this motion law");
@@ -200,11 +200,11 @@ void WriteMotion(YAML::Emitter& out, const engine::MotionSpec& spec) {
   out << YAML::EndMap;
 }
 
-const std::vector<std::pair<std::string, engine::ServoMode>>& ServoModes() {
-  static const std::vector<std::pair<std::string, engine::ServoMode>> modes = {
-      {"gravity_compensated_pd", engine::ServoMode::kGravityCompensatedPd},
-      {"computed_torque", engine::ServoMode::kComputedTorque},
-      {"zero_torque", engine::ServoMode::kZeroTorque}};
+const std::vector<std::pair<std::string, engine::plant::ServoMode>>& ServoModes() {
+  static const std::vector<std::pair<std::string, engine::plant::ServoMode>> modes = {
+      {"gravity_compensated_pd", engine::plant::ServoMode::kGravityCompensatedPd},
+      {"computed_torque", engine::plant::ServoMode::kComputedTorque},
+      {"zero_torque", engine::plant::ServoMode::kZeroTorque}};
   return modes;
 }
 
@@ -262,4 +262,4 @@ std::string NumberText(double v) {
   return buffer;
 }
 
-}  // namespace reflex::scenario::loader
+}  // namespace reflex::scenarios::loader

@@ -7,8 +7,8 @@
 /// (scenarios/loader/writer.h) and the schema document (scenarios/README.md, checked against
 /// this registry by tests/scenarios/registry_test.cc) all go through these tables.
 ///
-/// A new motion law is one world::MotionLaw class (world/collision/obstacles.h) and one entry in
-/// world::MotionLaws() (world/collision/motion_registry.cc): its name, a doc string, its
+/// A new motion law is one world::collision::MotionLaw class (world/collision/obstacles.h) and one entry in
+/// world::collision::MotionLaws() (world/collision/motion_registry.cc): its name, a doc string, its
 /// parameters (key, kind, required or default, doc, range) and a build function from the
 /// parameters to the law. Reading (with the file:line:column errors), validation, sweeps of its
 /// parameters and writing back come from the parameter schema.
@@ -25,15 +25,15 @@
 #include "world/collision/motion_registry.h"
 #include "world/robot_model.h"
 
-namespace reflex::scenario::loader {
+namespace reflex::scenarios::loader {
 
 /// The motion-law registry lives in world/ (world/collision/motion_registry.h: the Simulator
 /// builds the laws from it); the loader reads and writes the parameters by its schema.
-using world::FindMotionLaw;
-using world::MotionLawEntry;
-using world::MotionLaws;
-using world::ParamKind;
-using world::ParamSchema;
+using world::collision::FindMotionLaw;
+using world::collision::MotionLawEntry;
+using world::collision::MotionLaws;
+using world::collision::ParamKind;
+using world::collision::ParamSchema;
 
 /// Reads the `motion` mapping of an obstacle: its type, then the parameters of that law (unknown
 /// keys, missing required keys, types and ranges fail at their position); builds the law once to
@@ -45,11 +45,11 @@ engine::ObstacleSpec ReadObstacleMotion(Reader& reader, const Map& motion, std::
 void WriteMotion(YAML::Emitter& out, const engine::MotionSpec& spec);
 
 /// The plants are registered in engine/plant/plant_registry.h (the Simulator builds them).
-using engine::FindPlant;
-using engine::PlantEntry;
-using engine::Plants;
+using engine::plant::FindPlant;
+using engine::plant::PlantEntry;
+using engine::plant::Plants;
 /// The servo modes of the dynamic plants by name.
-const std::vector<std::pair<std::string, engine::ServoMode>>& ServoModes();
+const std::vector<std::pair<std::string, engine::plant::ServoMode>>& ServoModes();
 
 struct FaultEntry {
   engine::FaultSpec::Kind kind;
@@ -76,4 +76,4 @@ const std::vector<PresetEntry>& Presets();
 /// A double as the shortest decimal text that reads back to the same value (".inf", "-.inf").
 std::string NumberText(double v);
 
-}  // namespace reflex::scenario::loader
+}  // namespace reflex::scenarios::loader

@@ -30,7 +30,7 @@ Scenario WithSphereAboveForearm(Scenario s) {
   const Eigen::Vector3d centre =
       free_run.world().FindLinkPose("left_upper_forearm")->translation() +
       Eigen::Vector3d(0, 0, 0.15);
-  s.obstacles.emplace_back("ball", 0.05, world::MakeStaticMotion(centre));
+  s.obstacles.emplace_back("ball", 0.05, world::collision::MakeStaticMotion(centre));
   return s;
 }
 
@@ -57,7 +57,7 @@ TEST(SimulatorTest, KinematicLiftReachesTheGoal) {
 }
 
 TEST(SimulatorTest, RigidPlantTracksWithinServoLag) {
-  Simulator sim(BaxterLiftScenario(PlantKind::kRigid));
+  Simulator sim(BaxterLiftScenario(plant::PlantKind::kRigid));
   const SimulationResult& r = sim.Run();
   ASSERT_TRUE(r.completed) << r.failure;
   double worst = 0.0;
@@ -73,7 +73,7 @@ TEST(SimulatorTest, RigidPlantTracksWithinServoLag) {
 }
 
 TEST(SimulatorTest, SameScenarioGivesIdenticalRecords) {
-  const Scenario s = WithSphereAboveForearm(BaxterLiftScenario(PlantKind::kRigid));
+  const Scenario s = WithSphereAboveForearm(BaxterLiftScenario(plant::PlantKind::kRigid));
   Simulator a(s), b(s);
   const SimulationResult& ra = a.Run();
   const SimulationResult& rb = b.Run();
@@ -216,14 +216,14 @@ TEST(SimulatorTest, IterationLimitFaultFallsBackAndIsReported) {
   int fallbacks = 0;
   for (int k = 100; k < 200; ++k) {
     const auto& d = r.ticks[k].diagnostics;
-    if (d.first_status == ik::QpStatus::kMaxIterations) {
+    if (d.first_status == ik::qp::QpStatus::kMaxIterations) {
       ++fallbacks;
       EXPECT_NE(d.fallback, ik::Fallback::kNone) << k;
     }
   }
   EXPECT_GT(fallbacks, 0);
   EXPECT_EQ(r.violation_samples, 0);
-  EXPECT_EQ(r.ticks[220].diagnostics.first_status, ik::QpStatus::kOptimal);
+  EXPECT_EQ(r.ticks[220].diagnostics.first_status, ik::qp::QpStatus::kOptimal);
 }
 
 TEST(SimulatorTest, ObstacleJumpingIntoTheSecurityZoneIsReportedNotHidden) {
@@ -250,7 +250,7 @@ TEST(SimulatorTest, RejectsAnObstacleThatStartsInsideTheSecurityDistance) {
   Scenario s = BaxterLiftScenario();
   Simulator probe(s);
   const Eigen::Vector3d elbow = probe.world().FindLinkPose("left_lower_elbow")->translation();
-  s.obstacles.emplace_back("inside", 0.05, world::MakeStaticMotion(elbow));
+  s.obstacles.emplace_back("inside", 0.05, world::collision::MakeStaticMotion(elbow));
   try {
     Simulator sim(s);
     FAIL() << "expected an error";
@@ -292,7 +292,7 @@ TEST(SimulatorLimitsTest, MasslessLinksAreRefusedAtSetUpNotAtTheFirstTick) {
   const std::string path =
       ::testing::TempDir() + "/reflex_massless_baxter_" + std::to_string(::getpid()) + ".urdf";
   std::ofstream(path) << urdf;
-  Scenario s = BaxterLiftScenario(PlantKind::kRigid);
+  Scenario s = BaxterLiftScenario(plant::PlantKind::kRigid);
   EXPECT_NO_THROW(Simulator::Check(s));
   s.urdf = path;
   try {
@@ -302,7 +302,7 @@ TEST(SimulatorLimitsTest, MasslessLinksAreRefusedAtSetUpNotAtTheFirstTick) {
     EXPECT_EQ(e.key(), "robot.urdf");
     EXPECT_NE(e.message().find("not positive definite"), std::string::npos) << e.what();
   }
-  s.plant = PlantKind::kKinematic;
+  s.plant = plant::PlantKind::kKinematic;
   EXPECT_NO_THROW(Simulator::Check(s));
 }
 
@@ -356,7 +356,7 @@ TEST(SimulatorLimitsTest, EveryLimitNamesItsKey) {
   s = BaxterLiftScenario();
   for (int i = 0; i <= kMaxObstacles; ++i) {
     s.obstacles.emplace_back("o" + std::to_string(i), 0.01,
-                             world::MakeStaticMotion(Eigen::Vector3d(5, 0.01 * i, 0)));
+                             world::collision::MakeStaticMotion(Eigen::Vector3d(5, 0.01 * i, 0)));
   }
   EXPECT_EQ(key_of(s), "obstacles");
   s = BaxterLiftScenario();
@@ -366,7 +366,7 @@ TEST(SimulatorLimitsTest, EveryLimitNamesItsKey) {
   s.faults.push_back({FaultSpec::Kind::kObstacleJump, 1.0, 1, 0, Eigen::Vector3d::Zero()});
   EXPECT_EQ(key_of(s), "faults[0].obstacle");
   s = BaxterLiftScenario();
-  s.plant = PlantKind::kRigid;
+  s.plant = plant::PlantKind::kRigid;
   s.plant_options.servo_time_constant = -1.0;
   EXPECT_EQ(key_of(s), "plant");
   s = BaxterLiftScenario();

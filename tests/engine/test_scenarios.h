@@ -10,7 +10,7 @@ namespace reflex::engine::testing {
 
 /// Baxter's left arm from q0 = (0.3, −0.55, −0.4, 0.9, 0.3, 1.0, 0.2), the hand lifted 0.2 m in
 /// 4 s (cubic), 5 s in all, α = 0, no obstacle, on `plant`.
-inline Scenario BaxterLiftScenario(PlantKind plant = PlantKind::kKinematic) {
+inline Scenario BaxterLiftScenario(plant::PlantKind plant = plant::PlantKind::kKinematic) {
   Scenario s;
   s.name = "test_lift";
   s.urdf = std::string(REFLEX_ASSET_DIR) + "/baxter/baxter.urdf";

@@ -1,4 +1,4 @@
-// `reflex run --dump-config` and scenario::DumpScenario: every run of every scenario file in
+// `reflex run --dump-config` and scenarios::DumpScenario: every run of every scenario file in
 // scenarios/ is dumped (paths relative to the dump's folder, no absolute path), loaded back and
 // compared field by field with the original (load -> dump -> load -> equal), and dumped again
 // byte-identical; the registry drives the loader's messages
@@ -26,7 +26,7 @@
 #include "scenarios/scenario_loader.h"
 #include "world/collision/obstacles.h"
 
-namespace reflex::scenario {
+namespace reflex::scenarios {
 namespace {
 
 namespace fs = std::filesystem;
@@ -120,8 +120,8 @@ void ExpectSameRun(const engine::Scenario& a, const engine::Scenario& b, const s
   EXPECT_EQ(c.qp.max_iterations, d.qp.max_iterations);
   EXPECT_EQ(a.obstacle_avoidance, b.obstacle_avoidance);
   EXPECT_EQ(a.plant, b.plant);
-  const engine::DynamicPlantOptions& p = a.plant_options;
-  const engine::DynamicPlantOptions& q = b.plant_options;
+  const engine::plant::DynamicPlantOptions& p = a.plant_options;
+  const engine::plant::DynamicPlantOptions& q = b.plant_options;
   EXPECT_EQ(p.servo, q.servo);
   EXPECT_EQ(p.servo_time_constant, q.servo_time_constant);
   EXPECT_EQ(p.joint_losses, q.joint_losses);
@@ -294,13 +294,13 @@ TEST(DumpConfigTest, CodeBuiltObstaclesAreDumpable) {
   s.obstacles.clear();
   s.faults.clear();
   const Eigen::Vector3d far(2.0, 2.0, 0.5);
-  s.obstacles.emplace_back("still", 0.05, world::MakeStaticMotion(far));
+  s.obstacles.emplace_back("still", 0.05, world::collision::MakeStaticMotion(far));
   s.obstacles.emplace_back("swing", 0.05,
-                           world::MakeLinearOscillation(-far, Eigen::Vector3d(0, 0, 3), 0.1, 0.5));
-  s.obstacles.emplace_back(world::SphereObstacle(
+                           world::collision::MakeLinearOscillation(-far, Eigen::Vector3d(0, 0, 3), 0.1, 0.5));
+  s.obstacles.emplace_back(world::collision::SphereObstacle(
       "path", 0.04,
-      world::MakeWaypointMotion({0.0, 1.0}, {far, far + Eigen::Vector3d::UnitZ()},
-                                world::WaypointInterpolation::kPiecewiseLinear),
+      world::collision::MakeWaypointMotion({0.0, 1.0}, {far, far + Eigen::Vector3d::UnitZ()},
+                                world::collision::WaypointInterpolation::kPiecewiseLinear),
       Eigen::Vector4d(0.1, 0.2, 0.3, 0.4)));
   const std::string dumped = DumpScenario(s, ".");
   const std::vector<engine::Scenario> back = LoadScenarioFromString(dumped, "d.yaml", ".");
@@ -414,7 +414,7 @@ TEST(DumpConfigTest, TheSchemaDocumentNamesEveryRegisteredPart) {
   }
   EXPECT_EQ(rows, loader::MotionLaws().size());
   for (const auto& p : loader::Plants()) {
-    EXPECT_NE(text.find(std::string("`") + engine::ToString(p.kind) + "`"), std::string::npos);
+    EXPECT_NE(text.find(std::string("`") + engine::plant::ToString(p.kind) + "`"), std::string::npos);
   }
   for (const auto& f : loader::Faults()) {
     EXPECT_NE(text.find(std::string("`") + engine::ToString(f.kind) + "`"), std::string::npos);
@@ -486,4 +486,4 @@ TEST(DumpConfigTest, TheCommandWritesOneLoadableFilePerRunAndRunsNothing) {
 }
 
 }  // namespace
-}  // namespace reflex::scenario
+}  // namespace reflex::scenarios

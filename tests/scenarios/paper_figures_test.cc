@@ -12,7 +12,7 @@
 
 #include <gtest/gtest.h>
 
-namespace reflex::suite {
+namespace reflex::scenarios {
 namespace {
 
 RunOutcome MakeRun(const std::string& folder, const std::string& preset, double alpha, bool relaxed,
@@ -109,4 +109,4 @@ TEST(PaperFiguresTest, EveryFigureClaimLinksToTheFigures) {
 }
 
 }  // namespace
-}  // namespace reflex::suite
+}  // namespace reflex::scenarios

@@ -13,7 +13,7 @@
 #include "engine/simulator.h"
 #include "ik/errors.h"
 
-namespace reflex::scenario {
+namespace reflex::scenarios {
 namespace {
 
 using engine::Scenario;
@@ -150,8 +150,8 @@ TEST(ScenarioLoaderTest, CompleteFileParsesIntoTheStruct) {
   EXPECT_EQ(c.relaxation.delta_upper(0), 0.2);
   EXPECT_EQ(c.qp.max_iterations, 500);
 
-  EXPECT_EQ(s.plant, engine::PlantKind::kSeriesElastic);
-  EXPECT_EQ(s.plant_options.servo, engine::ServoMode::kZeroTorque);
+  EXPECT_EQ(s.plant, engine::plant::PlantKind::kSeriesElastic);
+  EXPECT_EQ(s.plant_options.servo, engine::plant::ServoMode::kZeroTorque);
   EXPECT_EQ(s.plant_options.servo_time_constant, 0.01);
   EXPECT_EQ(s.plant_options.cvode.relative_tolerance, 1e-6);
   EXPECT_EQ(s.plant_options.cvode.absolute_tolerance, 1e-8);
@@ -213,8 +213,8 @@ TEST(ScenarioLoaderTest, DefaultsAreTheStructDefaults) {
   EXPECT_FALSE(s.controller.relaxation.enabled);
   EXPECT_EQ(s.controller.qp.max_iterations, dc.qp.max_iterations);
   EXPECT_TRUE(s.obstacle_avoidance);
-  EXPECT_EQ(s.plant, engine::PlantKind::kKinematic);
-  EXPECT_EQ(s.plant_options.servo, engine::ServoMode::kGravityCompensatedPd);
+  EXPECT_EQ(s.plant, engine::plant::PlantKind::kKinematic);
+  EXPECT_EQ(s.plant_options.servo, engine::plant::ServoMode::kGravityCompensatedPd);
   EXPECT_EQ(s.plant_options.num_step_samples, 20);
   EXPECT_EQ(s.safety_substeps, 10);
   EXPECT_TRUE(s.faults.empty());
@@ -567,8 +567,8 @@ TEST(ScenarioLoaderTest, ZipSweepPairsTheLists) {
   EXPECT_EQ(runs[0].run, "alpha_0-type_kinematic");
   EXPECT_EQ(runs[2].run, "alpha_5000-type_series_elastic");
   EXPECT_EQ(runs[1].controller.alpha, 1000);
-  EXPECT_EQ(runs[1].plant, engine::PlantKind::kRigid);
-  EXPECT_EQ(runs[2].plant, engine::PlantKind::kSeriesElastic);
+  EXPECT_EQ(runs[1].plant, engine::plant::PlantKind::kRigid);
+  EXPECT_EQ(runs[2].plant, engine::plant::PlantKind::kSeriesElastic);
 }
 
 TEST(ScenarioLoaderTest, ZipSweepOfUnequalListsFailsAtTheShorterOne) {
@@ -778,4 +778,4 @@ TEST(ScenarioLoaderTest, OutputVideoIsAutoTrueOrFalseWithAPositiveFrameRate) {
 }
 
 }  // namespace
-}  // namespace reflex::scenario
+}  // namespace reflex::scenarios

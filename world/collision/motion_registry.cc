@@ -5,7 +5,7 @@
 
 #include "ik/errors.h"
 
-namespace reflex::world {
+namespace reflex::world::collision {
 namespace {
 
 // A parameter of a spec that CheckMotionSpec() passed (every parameter present, right shape).
@@ -227,4 +227,4 @@ std::unique_ptr<MotionLaw> BuildMotionLaw(const MotionSpec& spec, const std::str
   return law;
 }
 
-}  // namespace reflex::world
+}  // namespace reflex::world::collision

@@ -3,11 +3,11 @@
 /// @file
 /// The motion laws by name: each registered once with its documentation, its parameters (key,
 /// kind, required or default, doc, choices) and a build function from a MotionSpec to the live
-/// world::MotionLaw. The scenario loader reads and writes the parameters by this schema
+/// world::collision::MotionLaw. The scenario loader reads and writes the parameters by this schema
 /// (scenarios/loader/registry.h), the Simulator builds the laws of a scenario's obstacles with
 /// BuildMotionLaw(), and the schema document (scenarios/README.md) is checked against it.
 ///
-/// A new motion law is one world::MotionLaw class (world/collision/obstacles.cc, with its
+/// A new motion law is one world::collision::MotionLaw class (world/collision/obstacles.cc, with its
 /// Describe()) and one entry in MotionLaws() (motion_registry.cc). Reading with file:line:column
 /// errors, validation, sweeps of its parameters and writing back come from the parameter schema.
 
@@ -19,7 +19,7 @@
 #include "world/collision/motion_spec.h"
 #include "world/collision/obstacles.h"
 
-namespace reflex::world {
+namespace reflex::world::collision {
 
 /// What a motion-law parameter holds, and so how it is read, checked and written.
 enum class ParamKind {
@@ -66,4 +66,4 @@ void CheckMotionSpec(const MotionSpec& spec, const std::string& obstacle_name);
 /// @throws reflex::InputError naming `obstacle_name`, the parameter and the fix.
 std::unique_ptr<MotionLaw> BuildMotionLaw(const MotionSpec& spec, const std::string& obstacle_name);
 
-}  // namespace reflex::world
+}  // namespace reflex::world::collision

@@ -3,15 +3,15 @@
 /// @file
 /// A motion law as plain data: its registered name and its parameters (MotionSpec). The scenario
 /// files are read into it (scenarios/loader/registry.h), `reflex run --dump-config` writes it
-/// back, world::BuildMotionLaw() (world/collision/motion_registry.h) turns it into a live
-/// world::MotionLaw, and every law describes itself as one (MotionLaw::Describe()).
+/// back, world::collision::BuildMotionLaw() (world/collision/motion_registry.h) turns it into a live
+/// world::collision::MotionLaw, and every law describes itself as one (MotionLaw::Describe()).
 
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
-namespace reflex::world {
+namespace reflex::world::collision {
 
 /// One parameter of a motion law: numbers (one for a scalar, three for a vector, any count for a
 /// list of times), a text (a link name, an interpolation) or a list of points.
@@ -40,4 +40,4 @@ struct MotionSpec {
   bool operator!=(const MotionSpec& o) const { return !(*this == o); }
 };
 
-}  // namespace reflex::world
+}  // namespace reflex::world::collision

@@ -22,7 +22,7 @@
 
 #include "world/collision/motion_spec.h"
 
-namespace reflex::world {
+namespace reflex::world::collision {
 
 /// Position and velocity of an obstacle centre So in B.
 struct MotionState {
@@ -187,4 +187,4 @@ class SphereObstacle {
   std::unique_ptr<MotionLaw> motion_;
 };
 
-}  // namespace reflex::world
+}  // namespace reflex::world::collision
