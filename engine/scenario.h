@@ -95,8 +95,8 @@ using MotionParam = world::collision::MotionParam;
 using MotionSpec = world::collision::MotionSpec;
 
 /// One spherical obstacle of a scenario, as plain data: its name, radius, colour and motion law
-/// by name and parameters. The Simulator builds the live world::collision::SphereObstacle (Build()) when it
-/// builds its world; `reflex run --dump-config` writes the spec back.
+/// by name and parameters. The Simulator builds the live world::collision::SphereObstacle (Build())
+/// when it builds its world; `reflex run --dump-config` writes the spec back.
 struct ObstacleSpec {
   std::string name;
   double radius = 0.0;                                         ///< [m], > 0.
@@ -108,7 +108,8 @@ struct ObstacleSpec {
                const Eigen::Vector4d& rgba_ = Eigen::Vector4d(0.9, 0.2, 0.2, 1.0))
       : name(std::move(name_)), radius(radius_), rgba(rgba_), motion(std::move(motion_)) {}
   /// The description of a law code built (tests, benchmarks, examples): law->Describe().
-  ObstacleSpec(std::string name_, double radius_, const std::unique_ptr<world::collision::MotionLaw>& law,
+  ObstacleSpec(std::string name_, double radius_,
+               const std::unique_ptr<world::collision::MotionLaw>& law,
                const Eigen::Vector4d& rgba_ = Eigen::Vector4d(0.9, 0.2, 0.2, 1.0))
       : ObstacleSpec(std::move(name_), radius_, law->Describe(), rgba_) {}
   /// A live obstacle's description (its law's Describe(): a stateful law as it was built).

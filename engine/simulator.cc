@@ -24,14 +24,17 @@ using Clock = std::chrono::steady_clock;
 // An obstacle displaced by `offset` from time `t_jump` on (the kObstacleJump fault).
 class JumpMotion final : public world::collision::MotionLaw {
  public:
-  JumpMotion(std::unique_ptr<world::collision::MotionLaw> inner, double t_jump, Eigen::Vector3d offset)
+  JumpMotion(std::unique_ptr<world::collision::MotionLaw> inner, double t_jump,
+             Eigen::Vector3d offset)
       : inner_(std::move(inner)), t_jump_(t_jump), offset_(std::move(offset)) {}
   world::collision::MotionState Evaluate(double t) const override {
     world::collision::MotionState s = inner_->Evaluate(t);
     if (t >= t_jump_) s.p_BSo += offset_;
     return s;
   }
-  void Advance(double t, const world::collision::LinkPoseSource& links) override { inner_->Advance(t, links); }
+  void Advance(double t, const world::collision::LinkPoseSource& links) override {
+    inner_->Advance(t, links);
+  }
   bool IsStateful() const override { return inner_->IsStateful(); }
   std::unique_ptr<world::collision::MotionLaw> Clone() const override {
     return std::make_unique<JumpMotion>(inner_->Clone(), t_jump_, offset_);
@@ -70,7 +73,8 @@ const char* ToString(FaultSpec::Kind kind) {
 }
 
 world::collision::SphereObstacle ObstacleSpec::Build() const {
-  return world::collision::SphereObstacle(name, radius, world::collision::BuildMotionLaw(motion, name), rgba);
+  return world::collision::SphereObstacle(name, radius,
+                                          world::collision::BuildMotionLaw(motion, name), rgba);
 }
 
 world::collision::MotionState ObstacleSpec::StateAt(double t) const {
@@ -241,7 +245,8 @@ Simulator::Simulator(const Scenario& scenario, bool reserve_records) : scenario_
     // The dynamic plants solve M q̈ = τ − h every step: a mass matrix that is not positive
     // definite at q0 (a moving link, and everything beyond it, without mass or inertia) would
     // fail the run at its first tick.
-    const plant::RigidBodyDynamics dynamics(chain_->description(), scenario_.plant_options.gravity_B);
+    const plant::RigidBodyDynamics dynamics(chain_->description(),
+                                            scenario_.plant_options.gravity_B);
     ik::JointMatrix M;
     dynamics.MassMatrix(scenario_.q0, &M);
     const Eigen::LLT<ik::JointMatrix> llt(M);
@@ -626,7 +631,8 @@ class Simulator::CheckObserver final : public IntervalCheck::Observer {
  public:
   CheckObserver(Simulator* sim, TickRecord* r, double t0, double d_s)
       : sim_(sim), r_(r), t0_(t0), d_s_(d_s) {}
-  void Evaluated(const world::collision::ProximityPair& pair, double t, double d, bool bound_only) override {
+  void Evaluated(const world::collision::ProximityPair& pair, double t, double d,
+                 bool bound_only) override {
     if (!(t > t0_)) {
       // The tick's start belongs to the previous tick's interval (t_{k−1}, t_k], whose check
       // reported any dip there: it counts in the minimum only at or above d_s, so that a tick is
@@ -650,8 +656,8 @@ class Simulator::CheckObserver final : public IntervalCheck::Observer {
   double t0_, d_s_;
 };
 
-void Simulator::RecordDistance(const world::collision::ProximityPair& pair, double t, double d, double d_s,
-                               TickRecord* r, double* best, double* best_t) {
+void Simulator::RecordDistance(const world::collision::ProximityPair& pair, double t, double d,
+                               double d_s, TickRecord* r, double* best, double* best_t) {
   if (pair.kind == world::collision::ProximityPair::kSelf) {  // self rows: their own minimum
     if (d < result_.min_self_distance) {
       result_.min_self_distance = d;

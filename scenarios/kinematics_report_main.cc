@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
     std::string urdf, reference, out;
     std::map<std::string, std::string> flags;
     if (!reflex::scenarios::ParseFlags(argc, argv, kUsage, {"urdf", "reference", "poses", "out"},
-                                 &flags)) {
+                                       &flags)) {
       return 0;
     }
     urdf = flags["urdf"];

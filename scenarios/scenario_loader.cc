@@ -568,7 +568,8 @@ void Loader::ReadPlant(const Map& top, Scenario& s) {
   // from the plant with the most keys (registered last) first.
   std::vector<std::string> keys = {"type"};
   std::vector<std::pair<std::string, engine::plant::PlantKind>> kinds;
-  for (const engine::plant::PlantEntry& p : engine::plant::Plants()) kinds.emplace_back(p.name, p.kind);
+  for (const engine::plant::PlantEntry& p : engine::plant::Plants())
+    kinds.emplace_back(p.name, p.kind);
   for (auto p = engine::plant::Plants().rbegin(); p != engine::plant::Plants().rend(); ++p) {
     for (const std::string& k : p->keys) {
       if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);

@@ -100,7 +100,8 @@ std::vector<engine::Scenario> LoadScenarioFromString(const std::string& text,
 /// assets still loads, and no absolute path of the machine is written). Loading the text from
 /// `folder` gives the same run (tests/scenarios/dump_config_test.cc) and dumping that again gives
 /// the same bytes.
-/// Obstacles built in code dump too (their laws describe themselves: world::collision::MotionLaw::Describe()).
+/// Obstacles built in code dump too (their laws describe themselves:
+/// world::collision::MotionLaw::Describe()).
 /// @throws std::exception (reflex::InputError) for a run without a manipulability reference file
 /// (m_max set by code).
 std::string DumpScenario(const engine::Scenario& scenario, const std::string& folder);

@@ -519,8 +519,8 @@ void BM_Scenario10s(benchmark::State& state, plant::PlantKind plant_kind) {
       kDuration * static_cast<double>(state.iterations()) / cpu;
 }
 
-constexpr std::array<plant::PlantKind, 3> kPlants = {plant::PlantKind::kKinematic, plant::PlantKind::kRigid,
-                                              plant::PlantKind::kSeriesElastic};
+constexpr std::array<plant::PlantKind, 3> kPlants = {
+    plant::PlantKind::kKinematic, plant::PlantKind::kRigid, plant::PlantKind::kSeriesElastic};
 
 std::string ObstaclesName(int far) {
   return far == 0 ? "4near" : "4near_" + std::to_string(far) + "far";

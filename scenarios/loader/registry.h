@@ -7,10 +7,10 @@
 /// (scenarios/loader/writer.h) and the schema document (scenarios/README.md, checked against
 /// this registry by tests/scenarios/registry_test.cc) all go through these tables.
 ///
-/// A new motion law is one world::collision::MotionLaw class (world/collision/obstacles.h) and one entry in
-/// world::collision::MotionLaws() (world/collision/motion_registry.cc): its name, a doc string, its
-/// parameters (key, kind, required or default, doc, range) and a build function from the
-/// parameters to the law. Reading (with the file:line:column errors), validation, sweeps of its
+/// A new motion law is one world::collision::MotionLaw class (world/collision/obstacles.h) and one
+/// entry in world::collision::MotionLaws() (world/collision/motion_registry.cc): its name, a doc
+/// string, its parameters (key, kind, required or default, doc, range) and a build function from
+/// the parameters to the law. Reading (with the file:line:column errors), validation, sweeps of its
 /// parameters and writing back come from the parameter schema.
 
 #include <memory>

@@ -215,7 +215,8 @@ TEST(IntervalCheckTest, FindsEveryDipTheBruteForceFindsOnGrazingWorlds) {
 // sub-intervals of every tick, every finite-difference slope of q (an average of q̇) is within
 // V_j and every second difference (an average of q̈) within A_j.
 TEST(IntervalCheckTest, JointBoundsHoldOnEveryPlant) {
-  for (plant::PlantKind plant : {plant::PlantKind::kKinematic, plant::PlantKind::kRigid, plant::PlantKind::kSeriesElastic}) {
+  for (plant::PlantKind plant :
+       {plant::PlantKind::kKinematic, plant::PlantKind::kRigid, plant::PlantKind::kSeriesElastic}) {
     Scenario s = testing::BaxterLiftScenario(plant);
     s.duration = 1.0;
     Simulator sim(s);

@@ -295,12 +295,14 @@ TEST(DumpConfigTest, CodeBuiltObstaclesAreDumpable) {
   s.faults.clear();
   const Eigen::Vector3d far(2.0, 2.0, 0.5);
   s.obstacles.emplace_back("still", 0.05, world::collision::MakeStaticMotion(far));
-  s.obstacles.emplace_back("swing", 0.05,
-                           world::collision::MakeLinearOscillation(-far, Eigen::Vector3d(0, 0, 3), 0.1, 0.5));
+  s.obstacles.emplace_back(
+      "swing", 0.05,
+      world::collision::MakeLinearOscillation(-far, Eigen::Vector3d(0, 0, 3), 0.1, 0.5));
   s.obstacles.emplace_back(world::collision::SphereObstacle(
       "path", 0.04,
-      world::collision::MakeWaypointMotion({0.0, 1.0}, {far, far + Eigen::Vector3d::UnitZ()},
-                                world::collision::WaypointInterpolation::kPiecewiseLinear),
+      world::collision::MakeWaypointMotion(
+          {0.0, 1.0}, {far, far + Eigen::Vector3d::UnitZ()},
+          world::collision::WaypointInterpolation::kPiecewiseLinear),
       Eigen::Vector4d(0.1, 0.2, 0.3, 0.4)));
   const std::string dumped = DumpScenario(s, ".");
   const std::vector<engine::Scenario> back = LoadScenarioFromString(dumped, "d.yaml", ".");
@@ -414,7 +416,8 @@ TEST(DumpConfigTest, TheSchemaDocumentNamesEveryRegisteredPart) {
   }
   EXPECT_EQ(rows, loader::MotionLaws().size());
   for (const auto& p : loader::Plants()) {
-    EXPECT_NE(text.find(std::string("`") + engine::plant::ToString(p.kind) + "`"), std::string::npos);
+    EXPECT_NE(text.find(std::string("`") + engine::plant::ToString(p.kind) + "`"),
+              std::string::npos);
   }
   for (const auto& f : loader::Faults()) {
     EXPECT_NE(text.find(std::string("`") + engine::ToString(f.kind) + "`"), std::string::npos);

@@ -4,13 +4,13 @@
 
 #include "scenarios/paper_figures.h"
 
-#include "scenarios/run_selection.h"
-
 #include <algorithm>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "scenarios/run_selection.h"
 
 namespace reflex::scenarios {
 namespace {

@@ -7,9 +7,10 @@
 /// (scenarios/loader/registry.h), the Simulator builds the laws of a scenario's obstacles with
 /// BuildMotionLaw(), and the schema document (scenarios/README.md) is checked against it.
 ///
-/// A new motion law is one world::collision::MotionLaw class (world/collision/obstacles.cc, with its
-/// Describe()) and one entry in MotionLaws() (motion_registry.cc). Reading with file:line:column
-/// errors, validation, sweeps of its parameters and writing back come from the parameter schema.
+/// A new motion law is one world::collision::MotionLaw class (world/collision/obstacles.cc, with
+/// its Describe()) and one entry in MotionLaws() (motion_registry.cc). Reading with
+/// file:line:column errors, validation, sweeps of its parameters and writing back come from the
+/// parameter schema.
 
 #include <cstddef>
 #include <memory>

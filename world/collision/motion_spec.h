@@ -3,8 +3,8 @@
 /// @file
 /// A motion law as plain data: its registered name and its parameters (MotionSpec). The scenario
 /// files are read into it (scenarios/loader/registry.h), `reflex run --dump-config` writes it
-/// back, world::collision::BuildMotionLaw() (world/collision/motion_registry.h) turns it into a live
-/// world::collision::MotionLaw, and every law describes itself as one (MotionLaw::Describe()).
+/// back, world::collision::BuildMotionLaw() (world/collision/motion_registry.h) turns it into a
+/// live world::collision::MotionLaw, and every law describes itself as one (MotionLaw::Describe()).
 
 #include <string>
 #include <vector>
