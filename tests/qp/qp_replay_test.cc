@@ -14,6 +14,7 @@
 
 #include "engine/qp_file.h"
 #include "tests/qp/random_qp.h"
+#include "tests/run_command.h"
 
 #ifndef REFLEX_QP_REPLAY
 #error "REFLEX_QP_REPLAY must name the reflex_qp_replay executable"
@@ -28,15 +29,8 @@ struct ReplayRun {
 };
 
 ReplayRun RunReplay(const std::string& args) {
-  const std::string command = std::string("'") + REFLEX_QP_REPLAY + "' " + args + " 2>&1";
   ReplayRun run;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return run;
-  char buffer[4096];
-  std::size_t got = 0;
-  while ((got = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) run.out.append(buffer, got);
-  const int status = ::pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  run.exit_code = tests::RunCommand(std::string("'") + REFLEX_QP_REPLAY + "' " + args, &run.out);
   return run;
 }
 

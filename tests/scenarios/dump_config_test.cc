@@ -24,6 +24,7 @@
 #include "ik/errors.h"
 #include "scenarios/loader/registry.h"
 #include "scenarios/scenario_loader.h"
+#include "tests/run_command.h"
 #include "world/collision/obstacles.h"
 
 namespace reflex::scenarios {
@@ -430,14 +431,7 @@ TEST(DumpConfigTest, TheSchemaDocumentNamesEveryRegisteredPart) {
 }
 
 int Reflex(const std::string& args, std::string* output) {
-  const std::string command = std::string(REFLEX_COMMAND) + " " + args + " 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return -1;
-  char buffer[4096];
-  output->clear();
-  while (std::fgets(buffer, sizeof(buffer), pipe) != nullptr) *output += buffer;
-  const int status = ::pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return tests::RunCommand(std::string(REFLEX_COMMAND) + " " + args, output);
 }
 
 TEST(DumpConfigTest, TheCommandWritesOneLoadableFilePerRunAndRunsNothing) {

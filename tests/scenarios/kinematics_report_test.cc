@@ -13,6 +13,8 @@
 #include <sys/wait.h>
 #include <yaml-cpp/yaml.h>
 
+#include "tests/run_command.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -20,13 +22,8 @@ namespace fs = std::filesystem;
 const std::string kAssets = REFLEX_ASSET_DIR;
 
 int RunReport(const std::string& args, std::string* output) {
-  const std::string command = std::string(REFLEX_KINEMATICS_REPORT_COMMAND) + " " + args + " 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  char buf[4096];
-  output->clear();
-  while (std::fgets(buf, sizeof(buf), pipe) != nullptr) *output += buf;
-  const int status = ::pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return reflex::tests::RunCommand(std::string(REFLEX_KINEMATICS_REPORT_COMMAND) + " " + args,
+                                   output);
 }
 
 fs::path Fresh(const std::string& name) {

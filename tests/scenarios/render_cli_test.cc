@@ -15,6 +15,7 @@
 
 #include "render/png_writer.h"
 #include "render/render_command.h"
+#include "tests/run_command.h"
 
 namespace reflex::render {
 namespace {
@@ -30,13 +31,7 @@ fs::path Fresh(const std::string& name) {
 }
 
 int Render(const std::string& args, std::string* output) {
-  const std::string command = std::string(REFLEX_RENDER_COMMAND) + " " + args + " 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  char buf[4096];
-  output->clear();
-  while (std::fgets(buf, sizeof(buf), pipe) != nullptr) *output += buf;
-  const int status = ::pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return tests::RunCommand(std::string(REFLEX_RENDER_COMMAND) + " " + args, output);
 }
 
 bool Empty(const fs::path& dir) { return fs::is_empty(dir); }

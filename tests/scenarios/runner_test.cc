@@ -34,6 +34,7 @@
 #include "scenarios/frames.h"
 #include "scenarios/scenario_loader.h"
 #include "scenarios/suite_report.h"
+#include "tests/run_command.h"
 
 namespace reflex::scenarios {
 namespace {
@@ -231,13 +232,7 @@ TEST(RunnerTest, KeyFrameRendersIdenticallyTwice) {
 
 // The command: bad input exits 2 and writes nothing.
 int Reflex(const std::string& args, std::string* output) {
-  const std::string command = std::string(REFLEX_COMMAND) + " " + args + " 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  char buf[4096];
-  output->clear();
-  while (std::fgets(buf, sizeof(buf), pipe) != nullptr) *output += buf;
-  const int status = ::pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return tests::RunCommand(std::string(REFLEX_COMMAND) + " " + args, output);
 }
 
 TEST(ReflexCommandTest, UnknownKeyIsRefusedWithFileLineAndNothingIsWritten) {

@@ -26,6 +26,7 @@
 #include "scenarios/run_record.h"
 #include "scenarios/runner.h"
 #include "scenarios/scenario_loader.h"
+#include "tests/run_command.h"
 
 namespace reflex::scenarios {
 namespace {
@@ -94,12 +95,7 @@ fs::path Workspace(const std::string& name) {
 }
 
 int Shell(const std::string& command, std::string* output) {
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  char buf[4096];
-  output->clear();
-  while (std::fgets(buf, sizeof(buf), pipe) != nullptr) *output += buf;
-  const int status = ::pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return tests::RunCommand(command, output);
 }
 int Reflex(const std::string& args, std::string* output) {
   return Shell(std::string(REFLEX_COMMAND) + " " + args, output);
