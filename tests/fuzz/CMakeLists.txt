@@ -40,9 +40,10 @@ endif()
 if(REFLEX_FUZZ)
   add_custom_target(reflex_fuzzers)
   foreach(name IN LISTS REFLEX_FUZZ_TARGETS)
+    # cli_sandbox.cc, compiled into every target, copies trees with world/atomic_file.h.
     reflex_add_executable(reflex_fuzz_${name}
       SOURCES fuzz_main.cc fuzz_target.cc cli_sandbox.cc ${name}_fuzz.cc
-      DEPS ${REFLEX_FUZZ_DEPS_${name}})
+      DEPS ${REFLEX_FUZZ_DEPS_${name}} reflex::world)
     target_link_options(reflex_fuzz_${name} PRIVATE -fsanitize=fuzzer)
     reflex_path_definitions(reflex_fuzz_${name}
   REFLEX_FUZZ_SCENARIO_DIR "${PROJECT_SOURCE_DIR}/scenarios"
