@@ -776,12 +776,9 @@ std::vector<ClaimSpec> ReadFile(const std::string& file) {
         spec.paper = ReportText(file, c, "paper", path);
         const Computation* computation = FindComputation(spec.check);
         if (computation == nullptr) {
-          std::string names;
-          for (const Computation& k : Computations())
-            names += (names.empty() ? "" : ", ") + std::string(k.name);
           throw InputError(ReportPlace(file, c["check"]) + ": error: " + path + ".check: '" +
-                           spec.check + "' is not a claim computation (expected one of " + names +
-                           ")");
+                           spec.check + "' is not a claim computation (expected one of " +
+                           ReportNamesOf(Computations()) + ")");
         }
         const YAML::Node runs = c["runs"];
         if (runs && !runs.IsMap()) {

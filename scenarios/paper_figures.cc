@@ -677,11 +677,9 @@ std::vector<FigureSpec> ReadFile(const std::string& file) {
         spec.paper = ReportText(file, e, "paper", path);
         const Drawing* drawing = FindDrawing(spec.draw);
         if (drawing == nullptr) {
-          std::string names;
-          for (const Drawing& d : Drawings())
-            names += (names.empty() ? "" : ", ") + std::string(d.name);
           throw InputError(ReportPlace(file, e["draw"]) + ": error: " + path + ".draw: '" +
-                           spec.draw + "' is not a figure drawing (expected one of " + names + ")");
+                           spec.draw + "' is not a figure drawing (expected one of " +
+                           ReportNamesOf(Drawings()) + ")");
         }
         const YAML::Node claims = e["claims"];
         if (claims) {

@@ -40,6 +40,14 @@ inline std::string ReportKeyList(std::initializer_list<const char*> keys) {
   return out;
 }
 
+/// "a, b, c" from the `name` of each entry of a registry (claim computations, figure drawings).
+template <typename Registry>
+std::string ReportNamesOf(const Registry& registry) {
+  std::string out;
+  for (const auto& entry : registry) out += (out.empty() ? "" : ", ") + std::string(entry.name);
+  return out;
+}
+
 /// Checks that every key of the mapping `map` (named `path`) is one of `keys`.
 /// @throws reflex::InputError at the first other key, listing the allowed ones.
 inline void CheckReportKeys(const std::string& file, const YAML::Node& map, const std::string& path,
