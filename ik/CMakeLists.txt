@@ -19,13 +19,14 @@ install(FILES errors.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ik)
 
 add_subdirectory(qp)
 
+# The constraint kinds: one .cc file each, globbed (ik/constraints/registry.cc lists them in row
+# order). tests/ik/CMakeLists.txt globs them too, for the malloc-guarded test.
+file(GLOB constraint_sources RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/constraints/*.cc)
+
 reflex_add_library(ik
   SOURCES
-    constraints/collision_rows.cc
-    constraints/hand_speed_cap.cc
-    constraints/manipulability_floor.cc
-    constraints/registry.cc
-    constraints/task_rows.cc
+    ${constraint_sources}
     ik_controller.cc
     joint_limit_damper.cc
     kinematic_chain.cc

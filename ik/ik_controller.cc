@@ -105,15 +105,20 @@ bool ControllerOptions::IsValid(int num_joints, std::string* error, std::string*
     return fail("max_collision_rows", std::to_string(max_collision_rows),
                 "an integer in [0, " + std::to_string(kMaxCollisionRows) + "]");
   }
-  if (!Finite(manipulability_floor) || manipulability_floor < 0.0) {
-    return fail("manipulability_floor", text(manipulability_floor),
-                "a finite number >= 0 (0: no floor)");
+  // The constraint kinds' own parameters, by their declared ranges (ik/constraints/).
+  for (const auto& entry : parameters.values()) {
+    const std::string& key = entry.first;
+    if (constraints::FindParameter(key) == nullptr) {
+      std::string known;
+      for (const constraints::ParameterSchema* p : constraints::RegisteredParameters()) {
+        known += (known.empty() ? "" : ", ") + std::string(p->key);
+      }
+      return fail(key, "an unknown constraint parameter", "one of " + known);
+    }
   }
-  if (!Finite(floor_gain) || !(floor_gain > 0.0) || floor_gain > 1.0) {
-    return fail("floor_gain", text(floor_gain), "a number in (0, 1]");
-  }
-  if (!Finite(hand_speed_cap) || hand_speed_cap < 0.0) {
-    return fail("hand_speed_cap", text(hand_speed_cap), "a number >= 0 m/s (0: no cap)");
+  for (const constraints::ParameterSchema* p : constraints::RegisteredParameters()) {
+    const double value = Parameter(p->key);
+    if (!p->Accepts(value)) return fail(p->key, text(value), p->Expected());
   }
   if (relaxation.enabled) {
     std::string e;
@@ -145,6 +150,12 @@ bool ControllerOptions::IsValid(int num_joints, std::string* error, std::string*
   std::string qp_error;
   if (!qp.IsValid(&qp_error)) return fail("qp", "options that do not satisfy it", qp_error);
   return true;
+}
+
+double ControllerOptions::Parameter(const std::string& key) const {
+  if (const double* value = parameters.Find(key)) return *value;
+  if (const constraints::ParameterSchema* p = constraints::FindParameter(key)) return p->fallback;
+  return std::numeric_limits<double>::quiet_NaN();
 }
 
 ControllerOptions ControllerOptions::Reflex() { return ControllerOptions(); }

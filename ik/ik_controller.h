@@ -13,7 +13,7 @@
 ///        −nᵀ J(q, p₁) q̇ ≤ ξ (d − d_s − μ)/(d_i − d_s) − nᵀ v_obs + ξ φ(d)   per d ≤ d_i  (5–6)
 ///        δ⁻ ≤ δ ≤ δ⁺                                 relaxed form only
 ///        ∇mᵀ q̇ ≥ −λ (m − m_min)/T                     optional manipulability floor
-///        −v_max ≤ (J_v q̇)_k ≤ v_max, k = x, y, z         optional hand speed cap
+///        the rows of the other optional kinds            ik/constraints/registry.cc
 ///
 /// Normal convention: n is the unit vector from the obstacle's closest point p₂ to the link's
 /// closest point p₁, so d grows along n and ḋ = nᵀ(J q̇ − v_obs). The static damper of the paper
@@ -41,16 +41,17 @@
 ///
 /// Layout: the QP is built from named blocks (ik/constraints/constraint_block.h): the variables
 /// q̇, δ, s (QpVariableLayout) and one ConstraintBlock per constraint kind in the registry's order
-/// (ik/constraints/registry.cc): task, collision pairs, floor, hand speed cap (optional, after
-/// the floor, so that the rows of the other kinds keep their places). Each kind builds, fills,
-/// checks and names its own rows; QpLayout places them every tick. Diagnostics name the rows
-/// that bind, are violated or were in an infeasibility verdict (TickDiagnostics::qp_binding …).
+/// (ik/constraints/registry.cc): task, collision pairs, floor, then the other optional kinds
+/// (after the floor, so that the rows of the first kinds keep their places). Each kind builds,
+/// fills, checks and names its own rows; QpLayout places them every tick. Diagnostics name the
+/// rows that bind, are violated or were in an infeasibility verdict (TickDiagnostics::qp_binding
+/// …).
 ///
 /// QP size: each tick's QP has exactly the rows it needs: the 6 task rows, one row per collision
 /// pair with d < d_i (at most max_collision_rows), the floor row when the floor is on and the
-/// cap's 3 rows when it is on; no padding. The storage is allocated at construction for the largest
-/// case and only the rows in use are filled and solved (QpProblemView), so the size changes from
-/// tick to tick without allocation.
+/// rows of each other kind that is on; no padding. The storage is allocated at construction for the
+/// largest case and only the rows in use are filled and solved (QpProblemView), so the size changes
+/// from tick to tick without allocation.
 ///
 /// Warm start: each of the four problems is warm-started from the active set of its own last
 /// optimal solve, carried over row by row within each block by the row's key
@@ -129,11 +130,10 @@ struct ControllerOptions {
   double activation_blend = 0.2;  ///< β ∈ [0, 1) of the smooth activation.
   int max_collision_rows =
       40;  ///< Rows beyond this (nearest first) are dropped; ≤ kMaxCollisionRows.
-  double manipulability_floor = 0.0;  ///< m_min; 0 disables the floor row.
-  double floor_gain = 0.5;            ///< λ ∈ (0, 1] of the floor row.
-  /// v_max [m/s]: three rows −v_max ≤ (J_v q̇)_k ≤ v_max on the hand's linear velocity along
-  /// each base axis (ik/constraints/hand_speed_cap.cc), hard in every form; 0 disables them.
-  double hand_speed_cap = 0.0;
+  /// The optional constraint kinds' own parameters (the floor's m_min and λ, the hand speed
+  /// cap's v_max, …), by the key each kind declares in its .cc file (ik/constraints/): the
+  /// scenario key under `controller:`. Read at set-up only. A key not set has its default.
+  constraints::ConstraintParameters parameters;
   RelaxationOptions relaxation;
   double min_hessian_eigenvalue = 1e-3;  ///< Eigenvalue floor of the q̇ block, × joint_weight.
   double violation_weight = 1e6;         ///< Weight of the shared collision slack (fallback 3).
@@ -142,10 +142,22 @@ struct ControllerOptions {
 
   /// Checks every field: the one home of the controller's ranges (the scenario loader reports
   /// these at the key's FILE:LINE:COL through engine::Simulator::Check()). On failure *error is
-  /// "controller.FIELD: found VALUE; expected RANGE" and *field is FIELD, the member's name
-  /// (dotted inside relaxation; "joint_damper", "relaxation" and "qp" for their own checks,
-  /// "joints" for num_joints).
+  /// "controller.FIELD: found VALUE; expected RANGE" and *field is FIELD, the member's name or
+  /// a constraint parameter's key (dotted inside relaxation; "joint_damper", "relaxation" and "qp"
+  /// for their own checks, "joints" for num_joints). The registered kinds' parameters are checked
+  /// against their declared ranges, and a key set in `parameters` that no kind declares is refused
+  /// ("controller.KEY: found an unknown constraint parameter; expected one of …").
   bool IsValid(int num_joints, std::string* error, std::string* field = nullptr) const;
+
+  /// Sets a constraint kind's parameter by its key (declared in the kind's .cc file).
+  /// Set-up only (allocates).
+  ControllerOptions& SetParameter(const std::string& key, double value) {
+    parameters.Set(key, value);
+    return *this;
+  }
+  /// The value of a constraint kind's parameter: the one set, else its declared default; NaN for
+  /// a key that is neither set nor registered.
+  double Parameter(const std::string& key) const;
 
   /// The `paper` preset: only what Dufour and Suleiman's equations (2)–(10) contain.
   ///  - Collision rows (5–6) as printed: μ = security_margin = 0 (the approach stops at d_s

@@ -289,33 +289,33 @@ void Loader::ReadRobot(const Map& top, Scenario& s, Context& x) {
 void Loader::ReadController(const Map& top, Scenario& s, Context& x) {
   // Controller.
   ik::ControllerOptions& c = s.controller;
-  const Map ctl = Sub(top, "controller",
-                      {"preset",
-                       "period",
-                       "alpha",
-                       "epsilon",
-                       "derivatives",
-                       "manipulability_rows",
-                       "joint_weight",
-                       "position_gain",
-                       "orientation_gain",
-                       "influence_distance",
-                       "security_distance",
-                       "security_margin",
-                       "max_feedback_speed",
-                       "max_feedback_rate",
-                       "collision_gain",
-                       "activation_blend",
-                       "max_collision_rows",
-                       "manipulability_floor",
-                       "floor_gain",
-                       "hand_speed_cap",
-                       "min_hessian_eigenvalue",
-                       "violation_weight",
-                       "obstacle_avoidance",
-                       "joint_damper",
-                       "relaxation",
-                       "qp"});
+  // The keys: the controller's own, then each constraint kind's parameters (their registry,
+  // ik/constraints/registry.cc, is the only list of them).
+  std::vector<std::string> keys = {"preset",
+                                   "period",
+                                   "alpha",
+                                   "epsilon",
+                                   "derivatives",
+                                   "manipulability_rows",
+                                   "joint_weight",
+                                   "position_gain",
+                                   "orientation_gain",
+                                   "influence_distance",
+                                   "security_distance",
+                                   "security_margin",
+                                   "max_feedback_speed",
+                                   "max_feedback_rate",
+                                   "collision_gain",
+                                   "activation_blend",
+                                   "max_collision_rows"};
+  for (const ik::constraints::ParameterSchema* p : ik::constraints::RegisteredParameters()) {
+    keys.emplace_back(p->key);
+  }
+  for (const char* key : {"min_hessian_eigenvalue", "violation_weight", "obstacle_avoidance",
+                          "joint_damper", "relaxation", "qp"}) {
+    keys.emplace_back(key);
+  }
+  const Map ctl = Sub(top, "controller", keys);
   // The preset first (ik::ControllerOptions::Paper / Reflex); every key below overrides it.
   std::vector<std::pair<std::string, const loader::PresetEntry*>> presets;
   for (const loader::PresetEntry& p : loader::Presets()) presets.emplace_back(p.name, &p);
@@ -354,9 +354,11 @@ void Loader::ReadController(const Map& top, Scenario& s, Context& x) {
   Number(ctl, "collision_gain", &c.collision_gain);
   Number(ctl, "activation_blend", &c.activation_blend);
   Integer(ctl, "max_collision_rows", 0, ik::kMaxCollisionRows, &c.max_collision_rows);
-  Number(ctl, "manipulability_floor", &c.manipulability_floor);
-  Number(ctl, "floor_gain", &c.floor_gain);
-  Number(ctl, "hand_speed_cap", &c.hand_speed_cap);
+  // The constraint kinds' parameters (ranges: their schemas, checked by IsValid as above).
+  for (const ik::constraints::ParameterSchema* p : ik::constraints::RegisteredParameters()) {
+    double value = c.Parameter(p->key);
+    if (Number(ctl, p->key, &value)) c.SetParameter(p->key, value);
+  }
   Number(ctl, "min_hessian_eigenvalue", &c.min_hessian_eigenvalue);
   Number(ctl, "violation_weight", &c.violation_weight);
   Bool(ctl, "obstacle_avoidance", &s.obstacle_avoidance);

@@ -95,11 +95,18 @@ class CollisionRows final : public ConstraintBlock {
   std::vector<int> key_;
 };
 
-}  // namespace
-
 std::unique_ptr<ConstraintBlock> MakeCollisionRows(const ControllerOptions& options,
                                                    const KinematicChain& chain) {
   return std::make_unique<CollisionRows>(options.max_collision_rows, chain.num_joints());
+}
+
+}  // namespace
+
+// Always on (no rows when no pair is within d_i); its options (d_i, d_s, ξ, μ, β,
+// max_collision_rows) are the controller's, shared with the world's checks.
+const ConstraintKind& CollisionRowsKind() {
+  static const ConstraintKind kind{"collision", {}, MakeCollisionRows};
+  return kind;
 }
 
 }  // namespace reflex::ik::constraints

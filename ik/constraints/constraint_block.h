@@ -5,12 +5,19 @@
 ///
 /// Variables (QpVariableLayout), per problem form: q̇ (n joint velocities, bounded by the joint
 /// dampers), then δ (6 task slacks, the relaxed forms), then s (1 collision slack, the soft
-/// fallback). Rows: one ConstraintBlock per constraint kind, in the order of the registry
-/// (ik/constraints/registry.cc): task, collision pairs, manipulability floor, then the optional
-/// kinds (the hand speed cap). Each kind is one .cc file: it builds its rows for the tick, writes
-/// them into the QP, checks a command against them and names them. A block has a capacity fixed
-/// at set-up and a size that changes from tick to tick (the collision pairs within d_i); the QP
-/// has exactly the rows in use, block after block (QpLayout), so nothing is allocated per tick.
+/// fallback). Rows: one ConstraintBlock per constraint kind that is on, in the order of the
+/// registry (ik/constraints/registry.cc): task, collision pairs, manipulability floor, then the
+/// optional kinds. Each kind is one .cc file: it builds its rows for the tick, writes them into
+/// the QP, checks a command against them and names them. A block has a capacity fixed at set-up
+/// and a size that changes from tick to tick (the collision pairs within d_i); the QP has exactly
+/// the rows in use, block after block (QpLayout), so nothing is allocated per tick.
+///
+/// A kind's own parameters (its on/off value, its gains) are declared in its .cc file
+/// (ConstraintKind::parameters, ik/constraints/parameters.h) and held by
+/// ControllerOptions::parameters: IsValid, the scenario loader and the writer of --dump-config go
+/// through the registry, so a new kind touches no other file than its own and one line of the
+/// registry. The options several kinds or the controller share (dt, d_s, d_i, gains …) are plain
+/// fields of ControllerOptions.
 ///
 /// A row is referred to across ticks (diagnostics, warm start) by its block and a key that the
 /// block gives it (QpRowRef): the component for the task, the pair id for a collision row, the
@@ -26,6 +33,7 @@
 #include <Eigen/Core>
 
 #include "ik/collision_row.h"
+#include "ik/constraints/parameters.h"
 #include "ik/kinematic_chain.h"
 #include "ik/qp/qp_problem.h"
 #include "ik/qp/qp_solver.h"
@@ -163,8 +171,20 @@ class ConstraintBlock {
   int capacity_;
 };
 
-/// The blocks of a controller, in QP row order (ik/constraints/registry.cc). A new constraint
-/// kind is one .cc file with its block and a Make… function, and one line in the registry.
+/// A constraint kind as registered (ik/constraints/registry.cc): its name, its own parameters
+/// and the function that makes its block from the options (nullptr when the options leave it
+/// off). Each kind's .cc file defines one `const ConstraintKind& <Name>Kind()`.
+struct ConstraintKind {
+  const char* name = "";
+  std::vector<ParameterSchema> parameters;
+  std::unique_ptr<ConstraintBlock> (*make)(const ControllerOptions& options,
+                                           const KinematicChain& chain) = nullptr;
+};
+
+/// Every kind, in QP row order.
+const std::vector<const ConstraintKind*>& ConstraintKinds();
+
+/// The blocks of a controller, in QP row order: each registered kind's block, if on.
 std::vector<std::unique_ptr<ConstraintBlock>> MakeConstraintBlocks(const ControllerOptions& options,
                                                                    const KinematicChain& chain);
 

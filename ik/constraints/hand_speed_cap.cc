@@ -2,15 +2,18 @@
 // on the tip's linear velocity (a box around the norm ball: the speed itself is at most
 // √3 · v_max). Hard in every form: a reference faster than the cap makes the strict problem
 // infeasible and the relaxed fallback slows the hand down (δ takes up the difference).
-// Enabled by ControllerOptions::hand_speed_cap > 0 (scenario key controller.hand_speed_cap).
+// Its parameter: controller.hand_speed_cap (v_max [m/s], 0: off).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "ik/constraints/constraint_block.h"
 #include "ik/ik_controller.h"
 
 namespace reflex::ik::constraints {
 namespace {
+
+constexpr const char* kCapKey = "hand_speed_cap";
 
 class HandSpeedCap final : public ConstraintBlock {
  public:
@@ -47,12 +50,23 @@ class HandSpeedCap final : public ConstraintBlock {
   double cap_;
 };
 
-}  // namespace
-
 std::unique_ptr<ConstraintBlock> MakeHandSpeedCap(const ControllerOptions& options,
                                                   const KinematicChain& chain) {
-  if (!(options.hand_speed_cap > 0.0)) return nullptr;
-  return std::make_unique<HandSpeedCap>(chain.num_joints(), options.hand_speed_cap);
+  const double cap = options.Parameter(kCapKey);
+  if (!(cap > 0.0)) return nullptr;
+  return std::make_unique<HandSpeedCap>(chain.num_joints(), cap);
+}
+
+}  // namespace
+
+const ConstraintKind& HandSpeedCapKind() {
+  static const ConstraintKind kind{
+      "hand_speed",
+      {{kCapKey, 0.0, 0.0, true, std::numeric_limits<double>::infinity(), true, "m/s", "no cap",
+        "v_max: |v_k| <= v_max for the hand's linear velocity along each base axis, hard in "
+        "every form"}},
+      MakeHandSpeedCap};
+  return kind;
 }
 
 }  // namespace reflex::ik::constraints

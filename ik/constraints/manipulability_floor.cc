@@ -1,4 +1,5 @@
-// The optional manipulability floor: ∇mᵀ q̇ ≥ −λ (m − m_min)/T, one row (m_min > 0).
+// The optional manipulability floor: ∇mᵀ q̇ ≥ −λ (m − m_min)/T, one row (m_min > 0). Its
+// parameters: controller.manipulability_floor (m_min, 0: off) and controller.floor_gain (λ).
 #include <algorithm>
 #include <limits>
 
@@ -9,18 +10,20 @@ namespace reflex::ik::constraints {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr const char* kFloorKey = "manipulability_floor";
+constexpr const char* kGainKey = "floor_gain";
 
 class ManipulabilityFloor final : public ConstraintBlock {
  public:
-  explicit ManipulabilityFloor(int n) : ConstraintBlock("manipulability_floor", 1) {
+  ManipulabilityFloor(int n, double floor, double gain)
+      : ConstraintBlock("manipulability_floor", 1), floor_(floor), gain_(gain) {
     grad_.setZero(n);
     size_ = 1;
   }
 
   void Build(const ConstraintInputs& in, TickDiagnostics*) override {
-    const ControllerOptions& o = *in.options;
     grad_ = *in.gradient;
-    lower_ = -o.floor_gain * (in.m - o.manipulability_floor) / o.dt;
+    lower_ = -gain_ * (in.m - floor_) / in.options->dt;
   }
 
   void Fill(const QpVariableLayout& v, QpForm, int first_row, qp::QpProblem* p) const override {
@@ -42,15 +45,30 @@ class ManipulabilityFloor final : public ConstraintBlock {
 
  private:
   JointVector grad_;
+  double floor_;
+  double gain_;
   double lower_ = 0.0;
 };
 
-}  // namespace
-
 std::unique_ptr<ConstraintBlock> MakeManipulabilityFloor(const ControllerOptions& options,
                                                          const KinematicChain& chain) {
-  if (!(options.manipulability_floor > 0.0)) return nullptr;
-  return std::make_unique<ManipulabilityFloor>(chain.num_joints());
+  const double floor = options.Parameter(kFloorKey);
+  if (!(floor > 0.0)) return nullptr;
+  return std::make_unique<ManipulabilityFloor>(chain.num_joints(), floor,
+                                               options.Parameter(kGainKey));
+}
+
+}  // namespace
+
+const ConstraintKind& ManipulabilityFloorKind() {
+  static const ConstraintKind kind{
+      "manipulability_floor",
+      {{kFloorKey, 0.0, 0.0, true, kInf, true, "", "no floor",
+        "m_min: the floor row keeps the manipulability m above it"},
+       {kGainKey, 0.5, 0.0, false, 1.0, true, "", "",
+        "lambda: the share of m - m_min the floor row lets go per period"}},
+      MakeManipulabilityFloor};
+  return kind;
 }
 
 }  // namespace reflex::ik::constraints

@@ -69,11 +69,17 @@ class TaskRows final : public ConstraintBlock {
   Vector6d rhs_ = Vector6d::Zero();
 };
 
-}  // namespace
-
 std::unique_ptr<ConstraintBlock> MakeTaskRows(const ControllerOptions&,
                                               const KinematicChain& chain) {
   return std::make_unique<TaskRows>(chain.num_joints());
+}
+
+}  // namespace
+
+// Always on; its gains are the controller's (position_gain, orientation_gain, …).
+const ConstraintKind& TaskRowsKind() {
+  static const ConstraintKind kind{"task", {}, MakeTaskRows};
+  return kind;
 }
 
 }  // namespace reflex::ik::constraints

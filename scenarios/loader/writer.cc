@@ -88,9 +88,10 @@ void WriteController(YAML::Emitter& out, const engine::Scenario& s) {
   Number(out, "collision_gain", c.collision_gain);
   Number(out, "activation_blend", c.activation_blend);
   Integer(out, "max_collision_rows", c.max_collision_rows);
-  Number(out, "manipulability_floor", c.manipulability_floor);
-  Number(out, "floor_gain", c.floor_gain);
-  Number(out, "hand_speed_cap", c.hand_speed_cap);
+  // Every constraint kind's parameters, in the registry's order (ik/constraints/registry.cc).
+  for (const ik::constraints::ParameterSchema* p : ik::constraints::RegisteredParameters()) {
+    Number(out, p->key, c.Parameter(p->key));
+  }
   Number(out, "min_hessian_eigenvalue", c.min_hessian_eigenvalue);
   Number(out, "violation_weight", c.violation_weight);
   Bool(out, "obstacle_avoidance", s.obstacle_avoidance);

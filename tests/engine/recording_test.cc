@@ -238,7 +238,7 @@ TEST(NamedRowsTest, SummaryCountsTheTicksThatListEachRow) {
   // infeasible, through the whole engine (options as a scenario file's controller.hand_speed_cap).
   Scenario s = testing::BaxterLiftScenario();
   s.duration = 0.5;
-  s.controller.hand_speed_cap = 0.01;
+  s.controller.SetParameter("hand_speed_cap", 0.01);
   Simulator sim(s);
   ASSERT_TRUE(sim.Run().completed);
   const RunSummary summary = Summarise(sim);

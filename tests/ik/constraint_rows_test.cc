@@ -1,8 +1,11 @@
 // The controller's QP as named blocks (ik/constraints/): the layout, the names of the rows that
 // bind, are violated or made a solve infeasible, the solver's infeasibility conflict, and the
-// hand speed cap (the kind added to show that a new kind is one file and one registration).
+// hand speed cap and the hand angular speed cap (kinds added to show that a new kind is one file
+// and one registration), and the kinds' parameters (their schemas, IsValid, the typed API).
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -61,8 +64,7 @@ TEST_F(ConstraintRowsTest, LayoutHasTheRegisteredBlocksInRowOrder) {
   EXPECT_EQ(a.layout().max_rows(), 6 + plain.max_collision_rows);
 
   ControllerOptions all = plain;
-  all.manipulability_floor = 1e-6;
-  all.hand_speed_cap = 0.5;
+  all.SetParameter("manipulability_floor", 1e-6).SetParameter("hand_speed_cap", 0.5);
   IkController b(chain_, all);
   ASSERT_EQ(b.layout().num_blocks(), 4);
   EXPECT_STREQ(b.layout().block(2).kind(), "manipulability_floor");
@@ -114,7 +116,7 @@ TEST_F(ConstraintRowsTest, HandSpeedCapSlowsTheHandAndNamesTheConflict) {
   EXPECT_EQ(free.diagnostics().fallback, Fallback::kNone);
   EXPECT_EQ(free.diagnostics().qp_conflict.count, 0);
 
-  options.hand_speed_cap = 0.1;
+  options.SetParameter("hand_speed_cap", 0.1);
   IkController capped(chain_, options);
   const JointVector v = capped.Tick(0.0, q0_, ref, nullptr, 0);
   const TickDiagnostics& d = capped.diagnostics();
@@ -129,6 +131,79 @@ TEST_F(ConstraintRowsTest, HandSpeedCapSlowsTheHandAndNamesTheConflict) {
   EXPECT_TRUE(Has(conflict, "task vx")) << Joined(conflict);
   const auto binding = Names(capped, d.qp_binding);
   EXPECT_TRUE(Has(binding, "hand speed x upper")) << Joined(binding);
+  EXPECT_EQ(d.qp_violated.count, 0);
+}
+
+TEST_F(ConstraintRowsTest, HandAngularSpeedCapRowsViolationAndNames) {
+  // Every kind on: the angular cap is the last block, its 3 rows −ω_max ≤ (J_ω q̇)_k ≤ ω_max.
+  ControllerOptions all;
+  all.SetParameter("manipulability_floor", 1e-6)
+      .SetParameter("hand_speed_cap", 0.5)
+      .SetParameter("hand_angular_speed_cap", 0.25);
+  IkController c(chain_, all);
+  ASSERT_EQ(c.layout().num_blocks(), 5);
+  EXPECT_STREQ(c.layout().block(3).kind(), "hand_speed");
+  EXPECT_STREQ(c.layout().block(4).kind(), "hand_angular_speed");
+  EXPECT_EQ(c.layout().max_rows(), 6 + all.max_collision_rows + 1 + 3 + 3);
+  c.Tick(0.0, q0_, Reference(Eigen::Vector3d::Zero()), nullptr, 0);
+  // Task 0–5, no pair, floor 6, linear cap 7–9, angular cap 10–12.
+  EXPECT_EQ(c.diagnostics().qp_rows, 13);
+  EXPECT_EQ(c.layout().offset(4), 10);
+  const qp::QpProblem p = c.last_problem();
+  ASSERT_EQ(p.num_rows(), 13);
+  Jacobian J;
+  chain_.TipJacobian(data_, &J);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(p.lbA[10 + k], -0.25);
+    EXPECT_EQ(p.ubA[10 + k], 0.25);
+    EXPECT_EQ(p.A.row(10 + k).head(7), J.row(3 + k)) << k;  // J_ω, the angular rows
+    EXPECT_EQ(p.A.row(7 + k).head(7), J.row(k)) << k;       // J_v, the linear cap's
+  }
+  // Violation and side of a command, row by row: |ω_k| − ω_max beyond the cap, 0 within.
+  const constraints::ConstraintBlock& cap = c.layout().block(4);
+  JointVector qdot(7);
+  qdot << 0.4, -0.3, 0.2, 0.5, -0.6, 0.7, -0.8;
+  const Eigen::Vector3d w = J.bottomRows<3>() * qdot;
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_NEAR(cap.Violation(r, qdot), std::max(0.0, std::abs(w[r]) - 0.25), 1e-15) << r;
+    EXPECT_EQ(cap.ViolatedSide(r, qdot), w[r] < 0.0 ? qp::QpSide::kLower : qp::QpSide::kUpper);
+  }
+  EXPECT_GT(w.cwiseAbs().maxCoeff(), 0.25);  // the command above breaks at least one row
+  EXPECT_EQ(cap.Violation(0, JointVector::Zero(7)), 0.0);
+  EXPECT_EQ(c.RowName({4, qp::QpSide::kUpper, 0}), "hand angular speed x upper");
+  EXPECT_EQ(c.RowName({4, qp::QpSide::kLower, 2}), "hand angular speed z lower");
+  EXPECT_EQ(c.RowName({3, qp::QpSide::kUpper, 1}), "hand speed y upper");
+}
+
+TEST_F(ConstraintRowsTest, HandAngularSpeedCapSlowsTheTurnAndNamesTheConflict) {
+  // The reference turns the hand at 0.6 rad/s about z; a cap of 0.2 rad/s makes the strict
+  // problem infeasible (task wz against the cap's upper side); the relaxed fallback meets it.
+  TipReference ref = Reference(Eigen::Vector3d::Zero());
+  ref.V.tail<3>() = Eigen::Vector3d(0.0, 0.0, 0.6);
+  Jacobian J;
+  chain_.TipJacobian(data_, &J);
+  ControllerOptions options;
+  options.joint_damper.max_acceleration = std::numeric_limits<double>::infinity();
+  IkController free(chain_, options);
+  const JointVector v_free = free.Tick(0.0, q0_, ref, nullptr, 0);
+  EXPECT_NEAR((J.bottomRows<3>() * v_free).z(), 0.6, 1e-9);
+  EXPECT_EQ(free.diagnostics().fallback, Fallback::kNone);
+
+  options.SetParameter("hand_angular_speed_cap", 0.2);
+  IkController capped(chain_, options);
+  const JointVector v = capped.Tick(0.0, q0_, ref, nullptr, 0);
+  const TickDiagnostics& d = capped.diagnostics();
+  const Eigen::Vector3d turn = J.bottomRows<3>() * v;
+  EXPECT_LE(turn.cwiseAbs().maxCoeff(), 0.2 + 1e-9);
+  EXPECT_GT(turn.z(), 0.18);  // as fast as the cap allows
+  EXPECT_EQ(d.first_status, qp::QpStatus::kInfeasible);
+  EXPECT_EQ(d.fallback, Fallback::kRelaxed);
+  EXPECT_FALSE(d.check_failed);
+  const auto conflict = Names(capped, d.qp_conflict);
+  EXPECT_TRUE(Has(conflict, "hand angular speed z upper")) << Joined(conflict);
+  EXPECT_TRUE(Has(conflict, "task wz")) << Joined(conflict);
+  const auto binding = Names(capped, d.qp_binding);
+  EXPECT_TRUE(Has(binding, "hand angular speed z upper")) << Joined(binding);
   EXPECT_EQ(d.qp_violated.count, 0);
 }
 
@@ -235,13 +310,83 @@ TEST(IkControllerOptionsTest, RejectsANegativeOrNaNHandSpeedCap) {
   const KinematicChain chain(testing::BaxterLeftArm());
   ControllerOptions o;
   std::string error;
-  o.hand_speed_cap = -0.1;
+  o.SetParameter("hand_speed_cap", -0.1);
   EXPECT_FALSE(o.IsValid(7, &error));
   EXPECT_NE(error.find("hand_speed_cap"), std::string::npos);
-  o.hand_speed_cap = std::numeric_limits<double>::quiet_NaN();
+  o.SetParameter("hand_speed_cap", std::numeric_limits<double>::quiet_NaN());
   EXPECT_FALSE(o.IsValid(7, &error));
-  o.hand_speed_cap = 0.2;
+  o.SetParameter("hand_speed_cap", 0.2);
   EXPECT_TRUE(o.IsValid(7, &error));
+}
+
+TEST(IkControllerOptionsTest, EveryKindParameterIsCheckedByItsSchema) {
+  // Each registered parameter: its default passes, a value out of its range is refused with
+  // "controller.KEY: found VALUE; expected RANGE" (the schema's text) and *field = KEY.
+  ASSERT_FALSE(constraints::RegisteredParameters().empty());
+  for (const constraints::ParameterSchema* p : constraints::RegisteredParameters()) {
+    SCOPED_TRACE(p->key);
+    ControllerOptions o;
+    std::string error, field;
+    EXPECT_TRUE(o.IsValid(7, &error)) << error;
+    EXPECT_EQ(o.Parameter(p->key), p->fallback);
+    EXPECT_TRUE(p->Accepts(p->fallback));
+    EXPECT_EQ(constraints::FindParameter(p->key), p);
+    EXPECT_NE(std::string(p->doc), "");
+    for (const double bad :
+         {std::isfinite(p->min) ? p->min - 1.0 : -1e300, std::numeric_limits<double>::quiet_NaN(),
+          std::numeric_limits<double>::infinity()}) {
+      if (p->Accepts(bad)) continue;
+      o.SetParameter(p->key, bad);
+      EXPECT_FALSE(o.IsValid(7, &error, &field)) << bad;
+      EXPECT_EQ(field, p->key);
+      EXPECT_EQ(error.rfind(std::string("controller.") + p->key + ": found ", 0), 0u) << error;
+      EXPECT_NE(error.find("; expected " + p->Expected()), std::string::npos) << error;
+    }
+  }
+  // The texts of the ranges as the messages give them.
+  EXPECT_EQ(constraints::FindParameter("hand_speed_cap")->Expected(),
+            "a number >= 0 m/s (0: no cap)");
+  EXPECT_EQ(constraints::FindParameter("hand_angular_speed_cap")->Expected(),
+            "a number >= 0 rad/s (0: no cap)");
+  EXPECT_EQ(constraints::FindParameter("floor_gain")->Expected(), "a number in (0, 1]");
+  EXPECT_EQ(constraints::FindParameter("manipulability_floor")->Expected(),
+            "a number >= 0 (0: no floor)");
+  ControllerOptions o;
+  std::string error;
+  o.SetParameter("floor_gain", 0.0);  // the open end
+  EXPECT_FALSE(o.IsValid(7, &error));
+  EXPECT_NE(error.find("controller.floor_gain: found 0; expected a number in (0, 1]"),
+            std::string::npos)
+      << error;
+  o.SetParameter("floor_gain", 1.0);  // the closed end
+  EXPECT_TRUE(o.IsValid(7, &error)) << error;
+}
+
+TEST(IkControllerOptionsTest, AnUnknownParameterIsRefusedNamingTheKnownOnes) {
+  ControllerOptions o;
+  o.SetParameter("hand_sped_cap", 0.1);
+  std::string error, field;
+  EXPECT_FALSE(o.IsValid(7, &error, &field));
+  EXPECT_EQ(field, "hand_sped_cap");
+  EXPECT_EQ(error.rfind("controller.hand_sped_cap: found an unknown constraint parameter; "
+                        "expected one of ",
+                        0),
+            0u)
+      << error;
+  for (const constraints::ParameterSchema* p : constraints::RegisteredParameters()) {
+    EXPECT_NE(error.find(p->key), std::string::npos) << p->key << ": " << error;
+  }
+  EXPECT_TRUE(std::isnan(o.Parameter("no_such_key")));
+  const KinematicChain chain(testing::BaxterLeftArm());
+  EXPECT_THROW({ IkController c(chain, o); }, std::exception);
+  // Set twice: the last value; the store stays sorted and holds one entry per key.
+  ControllerOptions p;
+  p.SetParameter("hand_speed_cap", 0.1).SetParameter("floor_gain", 0.2);
+  p.SetParameter("hand_speed_cap", 0.3);
+  EXPECT_EQ(p.Parameter("hand_speed_cap"), 0.3);
+  ASSERT_EQ(p.parameters.values().size(), 2u);
+  EXPECT_EQ(p.parameters.values()[0].first, "floor_gain");
+  EXPECT_TRUE(p.IsValid(7, &error)) << error;
 }
 
 }  // namespace

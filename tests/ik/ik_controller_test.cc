@@ -312,7 +312,8 @@ TEST_F(IkControllerTest, QpHasExactlyTheRowsInUseAndTheSolutionOfThePaddedQp) {
   // from cold: 1e-9 rad/s, the solver's tolerances on a problem of unit scale.
   ControllerOptions options;
   options.alpha = 5000;
-  options.manipulability_floor = 1e-6;  // below m everywhere here: a row, never binding
+  options.SetParameter("manipulability_floor",
+                       1e-6);  // below m everywhere here: a row, never binding
   IkController controller(chain_, options);
   const Eigen::Vector3d elbow = ElbowAtStart();
   Eigen::VectorXd q = q0_;

@@ -17,13 +17,16 @@ std::atomic<bool> g_counting{false};
 std::atomic<int> g_allocations{0};
 }  // namespace
 
-void* operator new(std::size_t size) {
+// Not inlined: gcc 12 inlines the replaced operators into the tests' std::vector and shared_ptr
+// code, sees malloc/free behind new/delete and warns (-Wmismatched-new-delete), depending on what
+// else a test function inlines.
+[[gnu::noinline]] void* operator new(std::size_t size) {
   if (g_counting.load()) g_allocations.fetch_add(1);
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
+[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace reflex::ik {
 namespace {
@@ -156,8 +159,7 @@ TEST(IkNoMallocTest, NamedRowsAndTheHandSpeedCapDoNotAllocate) {
   const KinematicChain chain(testing::BaxterLeftArm());
   ControllerOptions options;
   options.alpha = 100;
-  options.manipulability_floor = 1e-6;
-  options.hand_speed_cap = 0.05;
+  options.SetParameter("manipulability_floor", 1e-6).SetParameter("hand_speed_cap", 0.05);
   IkController controller(chain, options);
   controller.SetCollisionPairNames({{10, "left_lower_elbow \u2194 ball"}});
   KinematicsData data = chain.MakeData();
@@ -191,6 +193,40 @@ TEST(IkNoMallocTest, NamedRowsAndTheHandSpeedCapDoNotAllocate) {
   EXPECT_TRUE(std::isfinite(sum));
   EXPECT_EQ(conflicts, 20);
   EXPECT_EQ(binding, 20);
+}
+
+TEST(IkNoMallocTest, TheHandAngularSpeedCapDoesNotAllocate) {
+  // Every kind on and a reference that turns the hand faster than the angular cap: the strict
+  // problem is infeasible every tick; the cap's rows are built, filled, checked and listed in
+  // the guard.
+  const KinematicChain chain(testing::BaxterLeftArm());
+  ControllerOptions options;
+  options.alpha = 100;
+  options.SetParameter("manipulability_floor", 1e-6)
+      .SetParameter("hand_speed_cap", 0.5)
+      .SetParameter("hand_angular_speed_cap", 0.05);
+  IkController controller(chain, options);
+  ASSERT_EQ(controller.layout().num_blocks(), 5);
+  KinematicsData data = chain.MakeData();
+  Eigen::VectorXd q = testing::BaxterNeutral();
+  q[0] = 0.2;
+  q[2] = -0.3;
+  chain.ForwardKinematics(q, &data);
+  TipReference reference;
+  reference.X_BT = data.X_BT;
+  reference.V << 0.0, 0.0, 0.0, 0.0, 0.0, 0.4;
+  int conflicts = 0;
+  double sum = 0.0;
+  {
+    NoMalloc guard;
+    for (int k = 0; k < 20; ++k) {
+      sum += controller.Tick(0.01 * k, q, reference, nullptr, 0).sum();
+      conflicts += controller.diagnostics().qp_conflict.count > 0;
+    }
+  }
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_TRUE(std::isfinite(sum));
+  EXPECT_EQ(conflicts, 20);
 }
 
 }  // namespace

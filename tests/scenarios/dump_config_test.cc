@@ -105,9 +105,14 @@ void ExpectSameRun(const engine::Scenario& a, const engine::Scenario& b, const s
   EXPECT_EQ(c.security_margin, d.security_margin);
   EXPECT_EQ(c.activation_blend, d.activation_blend);
   EXPECT_EQ(c.max_collision_rows, d.max_collision_rows);
-  EXPECT_EQ(c.manipulability_floor, d.manipulability_floor);
-  EXPECT_EQ(c.floor_gain, d.floor_gain);
-  EXPECT_EQ(c.hand_speed_cap, d.hand_speed_cap);
+  // Every constraint kind's parameters (ik/constraints/registry.cc), and nothing else set.
+  for (const ik::constraints::ParameterSchema* p : ik::constraints::RegisteredParameters()) {
+    EXPECT_EQ(c.Parameter(p->key), d.Parameter(p->key)) << p->key;
+  }
+  for (const auto& [key, value] : d.parameters.values()) {
+    EXPECT_NE(ik::constraints::FindParameter(key), nullptr) << key;
+    EXPECT_EQ(c.Parameter(key), value) << key;
+  }
   EXPECT_EQ(c.relaxation.enabled, d.relaxation.enabled);
   EXPECT_EQ(c.relaxation.stiffness.q_high, d.relaxation.stiffness.q_high);
   EXPECT_EQ(c.relaxation.stiffness.q_low, d.relaxation.stiffness.q_low);

@@ -35,9 +35,9 @@ TEST(PresetTest, PaperPresetHasOnlyThePapersTerms) {
   EXPECT_TRUE(std::isinf(p.joint_damper.max_acceleration));  // no acceleration limit
   EXPECT_EQ(p.max_feedback_speed, 0.0);                      // 0: no cap
   EXPECT_EQ(p.max_feedback_rate, 0.0);
-  EXPECT_EQ(p.manipulability_floor, 0.0);  // no floor row
-  EXPECT_EQ(p.joint_weight, 1.0);          // Q = I
-  EXPECT_EQ(p.dt, 0.01);                   // T = 0.01 s
+  EXPECT_EQ(p.Parameter("manipulability_floor"), 0.0);  // no floor row
+  EXPECT_EQ(p.joint_weight, 1.0);                       // Q = I
+  EXPECT_EQ(p.dt, 0.01);                                // T = 0.01 s
   std::string error;
   EXPECT_TRUE(p.IsValid(7, &error)) << error;
 }

@@ -131,9 +131,9 @@ TEST(ScenarioLoaderTest, CompleteFileParsesIntoTheStruct) {
   EXPECT_EQ(c.collision_gain, 0.6);
   EXPECT_EQ(c.activation_blend, 0.3);
   EXPECT_EQ(c.max_collision_rows, 30);
-  EXPECT_EQ(c.manipulability_floor, 0.01);
-  EXPECT_EQ(c.floor_gain, 0.4);
-  EXPECT_EQ(c.hand_speed_cap, 0.3);
+  EXPECT_EQ(c.Parameter("manipulability_floor"), 0.01);
+  EXPECT_EQ(c.Parameter("floor_gain"), 0.4);
+  EXPECT_EQ(c.Parameter("hand_speed_cap"), 0.3);
   EXPECT_EQ(c.min_hessian_eigenvalue, 0.002);
   EXPECT_EQ(c.violation_weight, 1e5);
   EXPECT_FALSE(s.obstacle_avoidance);
