@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -290,6 +291,36 @@ output: {frame_times: [0.5, 1], video: true, camera: top}
   EXPECT_EQ(runs.front().faults.size(), loader::Faults().size());
 }
 
+// Every constraint kind's parameters (ik/constraints/registry.cc), set away from their defaults,
+// are written by --dump-config and read back; the hand angular speed cap's key by name.
+TEST(DumpConfigTest, EveryConstraintParameterRoundTrips) {
+  const fs::path file = fs::path(REFLEX_SCENARIO_DIR) / "self_collision.yaml";
+  std::vector<engine::Scenario> runs = LoadScenarioFile(file.string());
+  ASSERT_FALSE(runs.empty());
+  engine::Scenario s = runs.front();
+  ASSERT_GE(ik::constraints::RegisteredParameters().size(), 4u);
+  for (const ik::constraints::ParameterSchema* p : ik::constraints::RegisteredParameters()) {
+    // A value within the range, not the default.
+    const double low = std::isfinite(p->min) ? p->min : 0.0;
+    double v = std::isfinite(p->max) ? low + 0.3 * (p->max - low) : low + 0.3;
+    if (v == p->fallback) v = std::isfinite(p->max) ? low + 0.7 * (p->max - low) : low + 0.7;
+    ASSERT_TRUE(p->Accepts(v)) << p->key;
+    s.controller.SetParameter(p->key, v);
+  }
+  s.controller.SetParameter("hand_angular_speed_cap", 1.25);
+  const std::string dumped = DumpScenario(s, file.parent_path().string());
+  EXPECT_NE(dumped.find("\n  hand_angular_speed_cap: 1.25\n"), std::string::npos) << dumped;
+  for (const ik::constraints::ParameterSchema* p : ik::constraints::RegisteredParameters()) {
+    EXPECT_NE(dumped.find(std::string("\n  ") + p->key + ": "), std::string::npos) << p->key;
+  }
+  const std::vector<engine::Scenario> back =
+      LoadScenarioFromString(dumped, "d.yaml", file.parent_path().string());
+  ASSERT_EQ(back.size(), 1u);
+  ExpectSameRun(s, back.front(), "constraint parameters");
+  EXPECT_EQ(back.front().controller.Parameter("hand_angular_speed_cap"), 1.25);
+  EXPECT_EQ(DumpScenario(back.front(), file.parent_path().string()), dumped);
+}
+
 // Obstacles built in code (tests, benchmarks, examples) describe their laws as registered specs,
 // so a run built in code dumps and loads back to the same obstacles.
 TEST(DumpConfigTest, CodeBuiltObstaclesAreDumpable) {
@@ -430,6 +461,9 @@ TEST(DumpConfigTest, TheSchemaDocumentNamesEveryRegisteredPart) {
   }
   for (const auto& p : loader::Presets()) {
     EXPECT_NE(text.find("`" + p.name + "`"), std::string::npos) << p.name;
+  }
+  for (const ik::constraints::ParameterSchema* p : ik::constraints::RegisteredParameters()) {
+    EXPECT_NE(text.find(p->key), std::string::npos) << p->key;
   }
   EXPECT_NE(text.find("`report`"), std::string::npos);
   EXPECT_NE(text.find("--dump-config"), std::string::npos);

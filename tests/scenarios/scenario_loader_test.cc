@@ -134,6 +134,7 @@ TEST(ScenarioLoaderTest, CompleteFileParsesIntoTheStruct) {
   EXPECT_EQ(c.Parameter("manipulability_floor"), 0.01);
   EXPECT_EQ(c.Parameter("floor_gain"), 0.4);
   EXPECT_EQ(c.Parameter("hand_speed_cap"), 0.3);
+  EXPECT_EQ(c.Parameter("hand_angular_speed_cap"), 0.9);
   EXPECT_EQ(c.min_hessian_eigenvalue, 0.002);
   EXPECT_EQ(c.violation_weight, 1e5);
   EXPECT_FALSE(s.obstacle_avoidance);
@@ -266,6 +267,12 @@ TEST(ScenarioLoaderTest, UnknownKeyListsTheAllowedKeysAndSuggests) {
   const std::string text = kHeader + "controller:\n  alpah: 5000\n";
   ExpectError(text, "alpah", "controller.alpah", "did you mean 'alpha'?");
   EXPECT_NE(ErrorOf(text).find("period, alpha, epsilon"), std::string::npos);
+  // The allowed keys include every constraint kind's parameters, from their registry.
+  for (const ik::constraints::ParameterSchema* p : ik::constraints::RegisteredParameters()) {
+    EXPECT_NE(ErrorOf(text).find(std::string(", ") + p->key + ","), std::string::npos) << p->key;
+  }
+  ExpectError(kHeader + "controller:\n  hand_angular_sped_cap: 1\n", "hand_angular_sped_cap",
+              "controller.hand_angular_sped_cap", "did you mean 'hand_angular_speed_cap'?");
   ExpectError(kHeader + "obstacle:\n  - {}\n", "obstacle:", "obstacle",
               "did you mean 'obstacles'?");
 }
@@ -322,6 +329,14 @@ TEST(ScenarioLoaderTest, OutOfRangeValues) {
               "controller.joint_weight", "found 0; expected a number > 0");
   ExpectError(kHeader + "controller:\n  floor_gain: 1.5\n", "floor_gain", "controller.floor_gain",
               "found 1.5; expected a number in (0, 1]");
+  // The constraint kinds' parameters: their ranges are their schemas' (ik/constraints/).
+  ExpectError(kHeader + "controller:\n  alpha: 1\n  hand_speed_cap: -0.1\n", "hand_speed_cap",
+              "controller.hand_speed_cap", "found -0.1; expected a number >= 0 m/s (0: no cap)");
+  ExpectError(kHeader + "controller:\n  alpha: 1\n  hand_angular_speed_cap: -2\n",
+              "hand_angular_speed_cap", "controller.hand_angular_speed_cap",
+              "found -2; expected a number >= 0 rad/s (0: no cap)");
+  ExpectError(kHeader + "controller:\n  manipulability_floor: -1\n", "manipulability_floor",
+              "controller.manipulability_floor", "found -1; expected a number >= 0 (0: no floor)");
   ExpectError(kHeader + "controller:\n  relaxation: {delta_lower: [0, 0, 0, 0, 0, 0.1]}\n",
               "delta_lower", "controller.relaxation.delta_lower", "expected 6 numbers <= 0");
   ExpectError(kHeader + "controller:\n  joint_damper: {gain: -1}\n", "gain",
@@ -556,6 +571,23 @@ TEST(ScenarioLoaderTest, ProductSweepExpandsEveryCombination) {
     EXPECT_EQ(runs[i].controller.alpha, alpha[i]);
     EXPECT_EQ(runs[i].controller.epsilon, epsilon[i]);
   }
+}
+
+TEST(ScenarioLoaderTest, AConstraintKindsParameterIsReadAndSweptLikeAnyKey) {
+  // Not given: the kind's default, and nothing set in the store.
+  const std::vector<Scenario> plain = Load(kHeader);
+  ASSERT_EQ(plain.size(), 1u);
+  EXPECT_EQ(plain[0].controller.Parameter("hand_angular_speed_cap"), 0.0);
+  EXPECT_TRUE(plain[0].controller.parameters.values().empty());
+  const std::string text = kHeader + "controller:\n  hand_angular_speed_cap: [0, 0.5]\n";
+  const std::vector<Scenario> runs = Load(text);
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].run, "hand_angular_speed_cap_0");
+  EXPECT_EQ(runs[1].run, "hand_angular_speed_cap_0.5");
+  EXPECT_EQ(runs[0].controller.Parameter("hand_angular_speed_cap"), 0.0);
+  EXPECT_EQ(runs[1].controller.Parameter("hand_angular_speed_cap"), 0.5);
+  ExpectError(kHeader + "controller:\n  hand_angular_speed_cap: fast\n", "fast",
+              "controller.hand_angular_speed_cap", "found 'fast'");
 }
 
 TEST(ScenarioLoaderTest, ZipSweepPairsTheLists) {

@@ -65,6 +65,7 @@ controller:
   manipulability_floor: 0.01
   floor_gain: 0.4
   hand_speed_cap: 0.3
+  hand_angular_speed_cap: 0.9
   min_hessian_eigenvalue: 0.002
   violation_weight: 1.0e5
   obstacle_avoidance: false
