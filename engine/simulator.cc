@@ -299,6 +299,7 @@ Simulator::Simulator(const Scenario& scenario, bool reserve_records) : scenario_
   distances_.assign(num_obstacles, 0.0);
   p_link_.assign(num_obstacles, Eigen::Vector3d::Zero());
   p_obstacle_.assign(num_obstacles, Eigen::Vector3d::Zero());
+  exact_.assign(num_obstacles, 1);
   order_.assign(num_obstacles, 0);
   interval_check_ = std::make_unique<IntervalCheck>(
       *chain_, world_.get(), options.security_distance, scenario_.safety_substeps);
@@ -555,11 +556,16 @@ void Simulator::RecordObstacles(double t, TickRecord* r) {
   if (num == 0) return;
   // The kMaxRecordedObstacles nearest (ties by index, so the choice is deterministic) in index
   // order, and the nearest of all: CollisionWorld::NearestObstacles gives exactly what the exact
-  // distance of every obstacle and this selection would, without measuring the far ones.
+  // distance of every obstacle and this selection would, without measuring the far ones; with
+  // more obstacles than slots, only those within the recording range are measured (see
+  // kMaxRecordedObstacles). With at most kMaxRecordedObstacles, every one is exact.
   std::array<int, kMaxRecordedObstacles> index{};
-  r->num_obstacles =
-      world_->NearestObstacles(kMaxRecordedObstacles, index.data(), distances_.data(),
-                               p_link_.data(), p_obstacle_.data(), &r->min_distance);
+  const double range = num > kMaxRecordedObstacles
+                           ? std::max(kRecordingRange, 2.0 * world_->influence_distance())
+                           : std::numeric_limits<double>::infinity();
+  r->num_obstacles = world_->NearestObstacles(kMaxRecordedObstacles, range, index.data(),
+                                              distances_.data(), p_link_.data(),
+                                              p_obstacle_.data(), exact_.data(), &r->min_distance);
   for (int j = 0; j < r->num_obstacles; ++j) {
     const std::size_t u = static_cast<std::size_t>(j);
     const int o = index[u];
@@ -570,6 +576,7 @@ void Simulator::RecordObstacles(double t, TickRecord* r) {
     sample.p_BSo = world_->obstacle_state(o).p_BSo;
     sample.v_BSo = world_->obstacle_state(o).v_BSo;
     sample.distance = distances_[u];
+    sample.exact = exact_[u] != 0;
   }
   if (r->min_distance < result_.min_distance) {
     result_.min_distance = r->min_distance;

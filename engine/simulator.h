@@ -72,19 +72,32 @@ namespace reflex::engine {
 
 /// The obstacles whose position and exact distance every TickRecord holds: with at most this
 /// many obstacles, all of them, in scenario order (TickRecord::obstacles[o].index == o); with more,
-/// the kMaxRecordedObstacles nearest to the arm at that tick, in increasing index order (records
-/// are fixed-size, so Step() does not allocate). Every obstacle, recorded or not, constrains the
-/// arm, is checked densely and counts in SimulationResult::min_distance (exact at every tick).
+/// kMaxRecordedObstacles of them, in increasing index order (records are fixed-size, so Step()
+/// does not allocate): every obstacle that is among the kMaxRecordedObstacles nearest to the arm
+/// at that tick and closer than the recording range (RecordingRange(): max(kRecordingRange,
+/// 2 d_i)) with its exact distance, the nearest of all likewise, and in the other slots the
+/// obstacles beyond the range with the smallest lower bounds (ObstacleSample::exact false: the
+/// distance is that lower bound, ≥ the range; CollisionWorld::NearestObstacles with a range), so
+/// that the obstacles beyond the range cost no narrowphase. Every obstacle, recorded or not,
+/// constrains the arm, is checked densely and counts in SimulationResult::min_distance (exact at
+/// every tick).
 inline constexpr int kMaxRecordedObstacles = 16;
+/// The smallest recording range [m] (see kMaxRecordedObstacles); it is at least 2 d_i, the
+/// distance within which the frames draw an obstacle's closest-point segment.
+inline constexpr double kRecordingRange = 0.5;
 /// Joint-limit events kept in SimulationResult::joint_events (the counts are exact).
 inline constexpr int kMaxRecordedJointEvents = 4096;
 
 /// One obstacle at one tick.
 struct ObstacleSample {
   int index = 0;  ///< Index into Scenario::obstacles (and CollisionWorld::obstacle()).
+  bool exact = true;  ///< Whether `distance` is the exact distance (see `distance`).
   Eigen::Vector3d p_BSo = Eigen::Vector3d::Zero();  ///< Centre [m].
   Eigen::Vector3d v_BSo = Eigen::Vector3d::Zero();  ///< Velocity [m/s].
-  double distance = 0.0;  ///< Exact signed distance to the arm at the tick [m].
+  /// Exact signed distance to the arm at the tick [m]; with more than kMaxRecordedObstacles
+  /// obstacles, for one beyond the recording range (exact false) a lower bound of it (≥ the
+  /// range), and p_link, p_obstacle its centre.
+  double distance = 0.0;
   Eigen::Vector3d p_link = Eigen::Vector3d::Zero();      ///< Closest point on the arm [m].
   Eigen::Vector3d p_obstacle = Eigen::Vector3d::Zero();  ///< Closest point on the sphere [m].
 };
@@ -308,6 +321,7 @@ class Simulator {
   std::vector<ik::CollisionRow> rows_;
   std::vector<double> distances_;  // Every obstacle's exact distance at the tick.
   std::vector<Eigen::Vector3d> p_link_, p_obstacle_;
+  std::vector<char> exact_;  // Per recorded slot: NearestObstacles' exact flags.
   std::vector<int> order_;     // Obstacle indices, for the nearest kMaxRecordedObstacles.
   ik::JointVector zone_side_;  // Per joint: -1/+1 inside the lower/upper limit zone, else 0.
   ik::JointVector beyond_;     // Per joint: 1 while beyond a limit (dense samples), else 0.

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <sstream>
 #include <utility>
 
@@ -237,7 +238,7 @@ struct CollisionWorld::Impl {
     X.setIdentity();
     X.setOrigin(ToBullet(o->state.p_BSo));
     o->object->setWorldTransform(X);
-    stale[i] = 0;
+    placed[i] = serial;
     const double gap =
         (o->state.p_BSo - reach_centre).norm() - o->obstacle.radius() - reach_radius - d_i;
     if (gap > 0.0 && std::isfinite(o->speed_bound) && !stateful[i]) {
@@ -254,13 +255,13 @@ struct CollisionWorld::Impl {
   const Obstacle& Fresh(int index) const {
     const std::size_t i = static_cast<std::size_t>(index);
     Obstacle& o = *obstacles[i];
-    if (stale[i]) {
+    if (placed[i] != serial) {
       o.state = o.obstacle.StateAt(time);
       btTransform X;
       X.setIdentity();
       X.setOrigin(ToBullet(o.state.p_BSo));
       o.object->setWorldTransform(X);
-      stale[i] = 0;
+      placed[i] = serial;
     }
     return o;
   }
@@ -482,10 +483,28 @@ struct CollisionWorld::Impl {
   std::vector<int> near;  // Obstacles not far at the last SetObstaclesTime(), in index order.
   // Per obstacle, contiguous for SetObstaclesTime's loop: the obstacle is far (farther than d_i
   // from the arm's reach sphere) for every time in [far_from, far_until); stale while its state
-  // and transform are those of an earlier time (Fresh() brings them to the obstacles time);
-  // stateful: MotionLaw::IsStateful(), advanced at every SetObstaclesTime().
+  // and transform are those of an earlier time, i.e. placed[i] != serial (SetObstaclesTime
+  // counts serial up, so every obstacle it does not place is stale; Fresh() brings it to the
+  // obstacles time); stateful: MotionLaw::IsStateful(), advanced at every SetObstaclesTime().
   mutable std::vector<double> far_from, far_until;
-  mutable std::vector<char> stale, stateful;
+  mutable std::vector<unsigned long> placed;
+  mutable std::vector<char> stateful;
+  unsigned long serial = 0;
+  // The far obstacles that may come near, by the time they may (far_until; a min-heap), so that
+  // SetObstaclesTime touches only the near ones and those whose time has come: a static far
+  // obstacle (far_until = +inf) is in neither list. Valid while `asleep_valid` (cleared by
+  // AddObstacle and SetObstacleMotion; a time earlier than the last one rebuilds it too).
+  std::vector<std::pair<double, int>> asleep;
+  std::vector<int> woken, merged;  // Scratch of SetObstaclesTime.
+  bool asleep_valid = false;
+  static bool Later(const std::pair<double, int>& a, const std::pair<double, int>& b) {
+    return a.first > b.first || (a.first == b.first && a.second > b.second);
+  }
+  void Sleep(std::size_t i) {
+    if (!std::isfinite(far_until[i])) return;
+    asleep.emplace_back(far_until[i], static_cast<int>(i));
+    std::push_heap(asleep.begin(), asleep.end(), Later);
+  }
 
   // NearestObstacles' selection (see there): the candidates, chosen at the last epoch, and what
   // bounds every other obstacle's distance since then.
@@ -797,13 +816,17 @@ int CollisionWorld::AddObstacle(SphereObstacle obstacle) {
   entry->index = index;
   m.max_speed = std::max(m.max_speed, entry->speed_bound);
   m.stateful.push_back(entry->obstacle.motion().IsStateful() ? 1 : 0);
-  m.stale.push_back(0);
+  m.placed.push_back(m.serial);
   m.far_from.push_back(std::numeric_limits<double>::infinity());
   m.far_until.push_back(-std::numeric_limits<double>::infinity());
   m.PlaceObstacle(entry.get());
   m.obstacles.push_back(std::move(entry));
   // Obstacles are not in the Bullet broadphase: ComputeProximity culls them itself.
   m.near.reserve(m.obstacles.size());
+  m.asleep.reserve(m.obstacles.size());
+  m.woken.reserve(m.obstacles.size());
+  m.merged.reserve(m.obstacles.size());
+  m.asleep_valid = false;
   if (!m.Far(static_cast<std::size_t>(index))) m.near.push_back(index);
   m.InvalidateSelection();
   m.ReserveOutput();
@@ -823,7 +846,8 @@ void CollisionWorld::SetObstacleMotion(int index, std::unique_ptr<MotionLaw> mot
   m.stateful[static_cast<std::size_t>(index)] = o.obstacle.motion().IsStateful() ? 1 : 0;
   m.max_speed_dirty = true;
   m.PlaceObstacle(&o);
-  m.near_dirty = true;  // The near list is rebuilt when next needed.
+  m.near_dirty = true;  // The near list is rebuilt when next needed,
+  m.asleep_valid = false;  // and the far ones' queue at the next SetObstaclesTime().
   m.selection.valid = false;
 }
 
@@ -859,21 +883,58 @@ void CollisionWorld::Update(const ik::KinematicsData& data) {
 void CollisionWorld::SetObstaclesTime(double t) {
   Impl& m = *impl_;
   if (!std::isfinite(t)) FailInput("collision world: obstacles time must be finite");
+  const bool forward = m.asleep_valid && !m.near_dirty && t >= m.time;
   m.time = t;
+  ++m.serial;  // Every obstacle not placed below is stale.
   // A far obstacle (see PlaceObstacle) is left where it was until it may come near: it cannot
   // be within d_i of the arm, so no pair, row or cull needs it; Fresh() brings it to t when a
-  // query does. Stateful laws are advanced every time (their path depends on it).
-  m.near.clear();
-  m.near_dirty = false;
+  // query does. Stateful laws are advanced every time (their path depends on it); they are
+  // never far.
   const std::size_t n = m.obstacles.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (m.stateful[i]) m.obstacles[i]->obstacle.mutable_motion().Advance(t, *this);
-    if (m.Far(i)) {
-      m.stale[i] = 1;
-      continue;
+  if (!forward) {
+    // Every obstacle, as at the first time: the near ones placed, the far ones queued.
+    m.near.clear();
+    m.asleep.clear();
+    m.near_dirty = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (m.stateful[i]) m.obstacles[i]->obstacle.mutable_motion().Advance(t, *this);
+      if (m.Far(i)) {
+        m.Sleep(i);
+        continue;
+      }
+      m.PlaceObstacle(m.obstacles[i].get());
+      if (m.Far(i)) {
+        m.Sleep(i);
+      } else {
+        m.near.push_back(static_cast<int>(i));
+      }
     }
+    m.asleep_valid = true;
+    return;
+  }
+  // Forward in time: an obstacle far at the last time stays far until its far_until (its
+  // far_from is not later than the last time), so only the near ones and those whose time has
+  // come are placed, in index order, as the loop above would.
+  m.woken.clear();
+  while (!m.asleep.empty() && !(t < m.asleep.front().first)) {
+    std::pop_heap(m.asleep.begin(), m.asleep.end(), Impl::Later);
+    m.woken.push_back(m.asleep.back().second);
+    m.asleep.pop_back();
+  }
+  std::sort(m.woken.begin(), m.woken.end());
+  m.merged.clear();
+  std::merge(m.near.begin(), m.near.end(), m.woken.begin(), m.woken.end(),
+             std::back_inserter(m.merged));
+  m.near.clear();
+  for (const int o : m.merged) {
+    const std::size_t i = static_cast<std::size_t>(o);
+    if (m.stateful[i]) m.obstacles[i]->obstacle.mutable_motion().Advance(t, *this);
     m.PlaceObstacle(m.obstacles[i].get());
-    if (!m.Far(i)) m.near.push_back(static_cast<int>(i));
+    if (m.Far(i)) {
+      m.Sleep(i);
+    } else {
+      m.near.push_back(o);
+    }
   }
 }
 
@@ -987,7 +1048,18 @@ double CollisionWorld::MinimumDistance(ProximityPair* closest) const {
 
 int CollisionWorld::NearestObstacles(int k, int* index, double* distance, Eigen::Vector3d* p_link,
                                      Eigen::Vector3d* p_obstacle, double* min_distance) const {
+  return NearestObstacles(k, std::numeric_limits<double>::infinity(), index, distance, p_link,
+                          p_obstacle, nullptr, min_distance);
+}
+
+int CollisionWorld::NearestObstacles(int k, double range, int* index, double* distance,
+                                     Eigen::Vector3d* p_link, Eigen::Vector3d* p_obstacle,
+                                     char* exact, double* min_distance) const {
   const Impl& m = *impl_;
+  // With a finite range, an obstacle whose lower bound reaches the range is not measured unless
+  // it may be the nearest of all (x ≥ range is never true for a finite x when range is +inf).
+  const bool ranged = std::isfinite(range);
+  auto beyond = [&](double x) { return ranged && x >= range; };
   const int n = static_cast<int>(m.obstacles.size());
   *min_distance = std::numeric_limits<double>::infinity();
   if (n == 0 || k <= 0) return 0;
@@ -995,6 +1067,7 @@ int CollisionWorld::NearestObstacles(int k, int* index, double* distance, Eigen:
     for (int o = 0; o < n; ++o) {
       index[o] = o;
       m.ObstacleDistance(o, &distance[o], &p_link[o], &p_obstacle[o]);
+      if (exact != nullptr) exact[o] = 1;
       *min_distance = std::min(*min_distance, distance[o]);
     }
     return n;
@@ -1022,12 +1095,19 @@ int CollisionWorld::NearestObstacles(int k, int* index, double* distance, Eigen:
       return e.lb[static_cast<std::size_t>(a)] < e.lb[static_cast<std::size_t>(b)];
     });
     // The k-th smallest exact distance so far (+inf until there are k).
+    // With a range, a candidate is measured only if it may be the nearest of all (its bound
+    // not above the smallest exact distance so far) or one of the k nearest within the range.
     int num_exact = 0;
     double kth = std::numeric_limits<double>::infinity();
+    double best = std::numeric_limits<double>::infinity();
+    auto needless = [&](double bound) {
+      return bound > best && (beyond(bound) || (num_exact >= k && bound > kth));
+    };
     for (std::size_t next = 0; next < c; ++next) {
       const std::size_t i = static_cast<std::size_t>(e.order[next]);
-      if (num_exact >= k && e.lb[i] > kth) break;
+      if (needless(e.lb[i])) break;
       m.ObstacleDistance(e.candidates[i], &e.exact[i], &e.p_link[i], &e.p_obstacle[i]);
+      best = std::min(best, e.exact[i]);
       e.kbuf[static_cast<std::size_t>(num_exact++)] = e.exact[i];
       if (num_exact >= k) {
         std::nth_element(e.kbuf.begin(), e.kbuf.begin() + (k - 1), e.kbuf.begin() + num_exact);
@@ -1036,7 +1116,7 @@ int CollisionWorld::NearestObstacles(int k, int* index, double* distance, Eigen:
     }
     // Every other obstacle: at least θ at the epoch, minus the arm's and its own motion since.
     const double others = e.theta - delta - e.speed * (m.time - e.time);
-    if (num_exact >= k && others > kth) {
+    if (ranged ? needless(others) : (num_exact >= k && others > kth)) {
       if (attempt > 1) e.valid = false;  // The full set: a new epoch next time.
       break;
     }
@@ -1051,15 +1131,20 @@ int CollisionWorld::NearestObstacles(int k, int* index, double* distance, Eigen:
     }
     e.valid = false;
   }
-  // The k nearest of the exact ones (ties by index), in index order.
+  // The k nearest of the exact ones (ties by index), in index order; with a range, the
+  // candidates not measured take part with their bound (each is ≥ the range then, and above the
+  // k-th exact distance or the nearest: see the header).
   const std::size_t c = e.candidates.size();
   e.order.clear();
   for (std::size_t i = 0; i < c; ++i) {
-    if (!std::isnan(e.exact[i])) e.order.push_back(static_cast<int>(i));
+    if (ranged || !std::isnan(e.exact[i])) e.order.push_back(static_cast<int>(i));
   }
+  auto key = [&](int a) {
+    const std::size_t u = static_cast<std::size_t>(a);
+    return std::isnan(e.exact[u]) ? e.lb[u] : e.exact[u];
+  };
   auto nearer = [&](int a, int b) {
-    const double da = e.exact[static_cast<std::size_t>(a)],
-                 db = e.exact[static_cast<std::size_t>(b)];
+    const double da = key(a), db = key(b);
     const int ia = e.candidates[static_cast<std::size_t>(a)],
               ib = e.candidates[static_cast<std::size_t>(b)];
     return da < db || (da == db && ia < ib);
@@ -1070,10 +1155,18 @@ int CollisionWorld::NearestObstacles(int k, int* index, double* distance, Eigen:
   });
   for (int j = 0; j < k; ++j) {
     const std::size_t i = static_cast<std::size_t>(e.order[static_cast<std::size_t>(j)]);
-    index[j] = e.candidates[i];
+    const int o = e.candidates[i];
+    index[j] = o;
+    if (std::isnan(e.exact[i])) {  // Not measured (ranged only): its bound, its centre.
+      distance[j] = e.lb[i];
+      p_link[j] = p_obstacle[j] = m.Fresh(o).state.p_BSo;
+      if (exact != nullptr) exact[j] = 0;
+      continue;
+    }
     distance[j] = e.exact[i];
     p_link[j] = e.p_link[i];
     p_obstacle[j] = e.p_obstacle[i];
+    if (exact != nullptr) exact[j] = 1;
     *min_distance = std::min(*min_distance, e.exact[i]);
   }
   return k;
@@ -1126,7 +1219,8 @@ void CollisionWorld::SetQueryPose(const ik::KinematicsData& data, double t,
   }
   auto move = [&](Impl::Obstacle& o) {
     o.state = o.obstacle.StateAt(t);
-    m.stale[static_cast<std::size_t>(o.index)] = 0;  // At the query time until SetObstaclesTime().
+    m.placed[static_cast<std::size_t>(o.index)] = m.serial;  // At the query time until
+                                                             // SetObstaclesTime().
     btTransform X;
     X.setIdentity();
     X.setOrigin(ToBullet(o.state.p_BSo));
@@ -1157,7 +1251,7 @@ void CollisionWorld::SetLinkQueryPose(int link, const ik::KinematicsData& data) 
 void CollisionWorld::SetObstacleQueryTime(int index, double t) {
   Impl::Obstacle& o = *impl_->obstacles[static_cast<std::size_t>(index)];
   o.state = o.obstacle.StateAt(t);
-  impl_->stale[static_cast<std::size_t>(index)] = 0;
+  impl_->placed[static_cast<std::size_t>(index)] = impl_->serial;
   btTransform X;
   X.setIdentity();
   X.setOrigin(ToBullet(o.state.p_BSo));

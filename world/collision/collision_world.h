@@ -222,6 +222,17 @@ class CollisionWorld final : public LinkPoseSource {
   /// refined). Does not allocate after AddObstacle().
   int NearestObstacles(int k, int* index, double* distances, Eigen::Vector3d* p_link,
                        Eigen::Vector3d* p_obstacle, double* min_distance) const;
+  /// The same, measuring only what lies within `range` [m] (+inf: the call above, bit for bit):
+  /// every obstacle that is among the k nearest and closer than `range` is among the returned
+  /// ones with its exact distance (exact[j] = 1), and so is the nearest of all, whose distance
+  /// *min_distance is (exact as above); the other returned ones (exact[j] = 0) are the
+  /// remaining candidates with the smallest lower bounds (the epoch's bound less the motion
+  /// since, as above), distances[j] that bound (≥ range, and > *min_distance), p_link[j] and
+  /// p_obstacle[j] the obstacle's centre. The cost then depends on the obstacles within `range`
+  /// (and the candidates' bounds), not on the obstacles beyond it. `exact` may be null.
+  int NearestObstacles(int k, double range, int* index, double* distances,
+                       Eigen::Vector3d* p_link, Eigen::Vector3d* p_obstacle, char* exact,
+                       double* min_distance) const;
   /// Epochs of NearestObstacles so far (for tests and benchmarks).
   int selection_epochs() const;
 
