@@ -481,6 +481,201 @@ TEST(CollisionWorldTest, NearestObstaclesAreTheExactNearest) {
   std::printf("NearestObstacles: %d epochs in %d calls\n", f.world.selection_epochs(), kCalls);
 }
 
+// NearestObstacles with a range (the Simulator's records beyond 16 obstacles) against the exact
+// distance of every obstacle: every obstacle among the k nearest and within the range is returned
+// with its exact distance and witness points bit for bit, so is the nearest of all (the same
+// minimum), and every other returned one carries a lower bound of its distance that is ≥ the
+// range and above the minimum; the +inf range is the call without one, bit for bit.
+TEST(CollisionWorldTest, NearestObstaclesWithinARangeAreExactAndTheOthersBounded) {
+  BaxterFixture f(0.15);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 300; ++i) {
+    const Eigen::Vector3d dir = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    const std::string name = "o" + std::to_string(i);
+    if (i % 2 == 0) {
+      f.world.AddObstacle(collision::SphereObstacle(
+          name, 0.05, collision::MakeStaticMotion((0.4 + 2.0 * (u(rng) + 1)) * dir)));
+    } else {
+      f.world.AddObstacle(
+          collision::SphereObstacle(name, 0.05,
+                                    collision::MakeConstantVelocityMotion(
+                                        3.0 * dir + Eigen::Vector3d(0.6, 0.3, 0), -1.0 * dir)));
+    }
+  }
+  constexpr int k = 16;
+  constexpr double kRange = 0.2;
+  const int n = f.world.num_obstacles();
+  std::vector<double> all(static_cast<std::size_t>(n));
+  std::vector<Eigen::Vector3d> all_link(all.size()), all_obstacle(all.size());
+  std::array<int, k> index{}, index_inf{}, index_old{};
+  std::array<double, k> distance{}, distance_inf{}, distance_old{};
+  std::array<Eigen::Vector3d, k> p_link, p_obstacle, p_link_inf, p_obstacle_inf, p_link_old,
+      p_obstacle_old;
+  std::array<char, k> exact{}, exact_inf{};
+  const Eigen::VectorXd q0 = f.RandomQ(&rng);
+  int calls_with_bounds = 0, calls_with_exact_in_range = 0;
+  for (int call = 0; call < 400; ++call) {
+    const double t = 0.01 * call;
+    f.SetQ(q0 + 0.4 * std::sin(0.7 * t) * Eigen::VectorXd::Ones(7));
+    f.world.SetObstaclesTime(t);
+    double min_distance = 0.0, min_inf = 0.0, min_old = 0.0;
+    ASSERT_EQ(f.world.NearestObstacles(k, kRange, index.data(), distance.data(), p_link.data(),
+                                       p_obstacle.data(), exact.data(), &min_distance),
+              k);
+    ASSERT_EQ(f.world.NearestObstacles(k, std::numeric_limits<double>::infinity(),
+                                       index_inf.data(), distance_inf.data(), p_link_inf.data(),
+                                       p_obstacle_inf.data(), exact_inf.data(), &min_inf),
+              k);
+    ASSERT_EQ(f.world.NearestObstacles(k, index_old.data(), distance_old.data(),
+                                       p_link_old.data(), p_obstacle_old.data(), &min_old),
+              k);
+    f.world.ObstacleDistances(all.data(), all_link.data(), all_obstacle.data());
+    std::vector<int> order(static_cast<std::size_t>(n), 0);
+    ASSERT_EQ(order.size(), all.size());
+    for (int o = 0; o < n; ++o) order[static_cast<std::size_t>(o)] = o;
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      const double da = all[static_cast<std::size_t>(a)], db = all[static_cast<std::size_t>(b)];
+      return da < db || (da == db && a < b);
+    });
+    const double truth = all[static_cast<std::size_t>(order.front())];
+    EXPECT_EQ(min_distance, truth) << call;
+    EXPECT_EQ(min_inf, truth) << call;
+    EXPECT_EQ(min_old, truth) << call;
+    for (int j = 0; j < k; ++j) {
+      const std::size_t u_j = static_cast<std::size_t>(j);
+      EXPECT_EQ(index_inf[u_j], index_old[u_j]);
+      EXPECT_EQ(distance_inf[u_j], distance_old[u_j]);
+      EXPECT_EQ(p_link_inf[u_j], p_link_old[u_j]);
+      EXPECT_EQ(p_obstacle_inf[u_j], p_obstacle_old[u_j]);
+      EXPECT_EQ(exact_inf[u_j], 1);
+      if (j > 0) {
+        EXPECT_LT(index[u_j - 1], index[u_j]) << "index order, call " << call;
+      }
+      const std::size_t o = static_cast<std::size_t>(index[u_j]);
+      if (exact[u_j]) {
+        EXPECT_EQ(distance[u_j], all[o]) << call;
+        EXPECT_EQ(p_link[u_j], all_link[o]);
+        EXPECT_EQ(p_obstacle[u_j], all_obstacle[o]);
+      } else {
+        EXPECT_GE(distance[u_j], kRange) << call;
+        EXPECT_LE(distance[u_j], all[o]) << call;
+        EXPECT_GT(distance[u_j], min_distance) << call;
+      }
+    }
+    // Each of the k nearest within the range is there, exact.
+    bool exact_in_range = false;
+    for (int r = 0; r < k; ++r) {
+      const int o = order[static_cast<std::size_t>(r)];
+      if (!(all[static_cast<std::size_t>(o)] < kRange)) break;
+      exact_in_range = true;
+      const auto it = std::find(index.begin(), index.end(), o);
+      ASSERT_NE(it, index.end()) << "obstacle " << o << " call " << call;
+      EXPECT_EQ(exact[static_cast<std::size_t>(it - index.begin())], 1) << call;
+    }
+    calls_with_exact_in_range += exact_in_range;
+    calls_with_bounds += std::count(exact.begin(), exact.end(), 0) > 0;
+  }
+  // Both kinds of slot occur.
+  EXPECT_GT(calls_with_bounds, 100);
+  EXPECT_GT(calls_with_exact_in_range, 50);
+  std::printf("ranged NearestObstacles: %d calls with bounds, %d with exact ones within range\n",
+              calls_with_bounds, calls_with_exact_in_range);
+}
+
+// A law that counts its evaluations (wrapping another one).
+class CountingMotion final : public collision::MotionLaw {
+ public:
+  CountingMotion(std::unique_ptr<collision::MotionLaw> inner, int* count)
+      : inner_(std::move(inner)), count_(count) {}
+  collision::MotionState Evaluate(double t) const override {
+    ++*count_;
+    return inner_->Evaluate(t);
+  }
+  collision::MotionBound BoundOver(double t0, double t1) const override {
+    return inner_->BoundOver(t0, t1);
+  }
+  bool IsStatic() const override { return inner_->IsStatic(); }
+  std::unique_ptr<collision::MotionLaw> Clone() const override {
+    return std::make_unique<CountingMotion>(inner_->Clone(), count_);
+  }
+  collision::MotionSpec Describe() const override { return inner_->Describe(); }
+  void Validate(const std::string& name) const override { inner_->Validate(name); }
+
+ private:
+  std::unique_ptr<collision::MotionLaw> inner_;
+  int* count_;
+};
+
+// SetObstaclesTime leaves far obstacles untouched: a static far one is never evaluated again, a
+// moving far one only once the time it may come near has come; the proximity pairs are those
+// of every obstacle (ComputeAllPairs), and going back in time (a run started again) or a new law
+// give the same pairs as the first pass.
+TEST(CollisionWorldTest, FarObstaclesAreUntouchedUntilTheyMayComeNear) {
+  BaxterFixture f(0.15);
+  std::array<int, 3> counts{};  // static far, moving far (comes near), near static
+  f.world.AddObstacle(collision::SphereObstacle(
+      "static far", 0.05,
+      std::make_unique<CountingMotion>(
+          collision::MakeStaticMotion(Eigen::Vector3d(4.0, 0.0, 0.0)), &counts[0])));
+  const Eigen::Vector3d start(0.6 + 4.0, 0.3, 0.0);
+  f.world.AddObstacle(collision::SphereObstacle(
+      "incoming", 0.05,
+      std::make_unique<CountingMotion>(
+          collision::MakeConstantVelocityMotion(start, Eigen::Vector3d(-2.0, 0.0, 0.0)),
+          &counts[1])));
+  f.world.AddObstacle(collision::SphereObstacle(
+      "near", 0.05,
+      std::make_unique<CountingMotion>(
+          collision::MakeStaticMotion(Eigen::Vector3d(0.6, 0.3, 0.2)), &counts[2])));
+  const Eigen::VectorXd q0 = Neutral();
+  std::vector<collision::ProximityPair> culled, all;
+  std::vector<std::vector<int>> first_pass;
+  auto pass = [&](bool record) {
+    for (int k = 0; k < 300; ++k) {
+      const double t = 0.01 * k;
+      f.SetQ(q0 + std::sin(t) * 0.2 * Eigen::VectorXd::Ones(7));
+      f.world.SetObstaclesTime(t);
+      f.world.ComputeProximity(&culled);
+      std::vector<int> ids;
+      for (const collision::ProximityPair& p : culled) ids.push_back(p.id);
+      if (record) {
+        const std::array<int, 3> before = counts;
+        f.world.ComputeAllPairs(0.15, &all);  // Brings every obstacle to t.
+        ASSERT_EQ(culled.size(), all.size()) << "tick " << k;
+        for (std::size_t i = 0; i < all.size(); ++i) {
+          EXPECT_EQ(culled[i].id, all[i].id);
+          EXPECT_EQ(culled[i].distance, all[i].distance);
+        }
+        counts = before;  // The check's own evaluations do not count.
+        first_pass.push_back(ids);
+      } else {
+        EXPECT_EQ(ids, first_pass[static_cast<std::size_t>(k)]) << "tick " << k;
+      }
+    }
+  };
+  const std::array<int, 3> at_start = counts;
+  pass(true);
+  // The static far one: never evaluated by SetObstaclesTime; the moving one: only after it may
+  // be within d_i (its gap to the reach sphere over its speed, about 1.5 s of the 3 s), the near
+  // one at every tick.
+  EXPECT_EQ(counts[0], at_start[0]);
+  EXPECT_GT(counts[1], at_start[1]);
+  EXPECT_LT(counts[1] - at_start[1], 200);
+  EXPECT_GE(counts[2] - at_start[2], 300);
+  bool incoming_near = false;
+  for (const std::vector<int>& ids : first_pass) {
+    for (int id : ids) incoming_near |= id / collision::ProximityPair::kIdStride == 1;
+  }
+  EXPECT_TRUE(incoming_near);  // It does come near.
+  pass(false);                 // Back to t = 0: the same pairs.
+  f.world.SetObstacleMotion(
+      1, std::make_unique<CountingMotion>(
+             collision::MakeConstantVelocityMotion(start, Eigen::Vector3d(-2.0, 0.0, 0.0)),
+             &counts[1]));
+  pass(false);  // A fresh law: the same pairs again.
+}
+
 TEST(CollisionWorldTest, RowsCarryPointJacobianAndObstacleVelocity) {
   BaxterFixture f(0.5);
   f.SetQ(Neutral());
