@@ -35,6 +35,8 @@ IntervalCheck::IntervalCheck(const ik::KinematicChain& chain,
   chain.ForwardKinematics(ik::JointVector::Zero(n_), &zero);
   const int links = world->num_arm_links();
   link_frame_.resize(static_cast<std::size_t>(links));
+  link_speed_.assign(static_cast<std::size_t>(links), 0.0);
+  substep_node_.assign(static_cast<std::size_t>(std::max(0, safety_substeps) + 1), -1);
   reach_.assign(static_cast<std::size_t>(links), ik::JointVector::Zero(n_));
   for (int l = 0; l < links; ++l) {
     const int f = world->arm_link_frame(l);
@@ -63,55 +65,102 @@ IntervalCheck::IntervalCheck(const ik::KinematicChain& chain,
   }
 }
 
-void IntervalCheck::ReadPlant(const plant::Plant& plant) {
+bool IntervalCheck::ReadPlant(const plant::Plant& plant) {
   const int N = plant.num_step_samples();
   num_segments_ = N;
+  accelerations_ready_ = false;
   const double h = dt_ / N;
-  const double inv_h = 1.0 / h, inv_h2 = inv_h * inv_h;
-  plant.SampleWithinLastStep(0.0, &nodes_q_[0], &nodes_v_[0]);
-  tick_v_.setZero();
-  tick_a_.setZero();
+  const double inv_h = 1.0 / h;
+  if (!plant.SampleWithinLastStep(0.0, &nodes_q_[0], &nodes_v_[0])) return false;
+  const int n = n_;
+  double* tick_v = tick_v_.data();
+  for (int j = 0; j < n; ++j) tick_v[j] = 0.0;
   for (int k = 0; k < N; ++k) {
     const std::size_t u = static_cast<std::size_t>(k);
     plant.SampleWithinLastStep(static_cast<double>(k + 1) / N, &nodes_q_[u + 1], &nodes_v_[u + 1]);
     // Hermite segment on u ∈ [0, 1]: dq/du = p(u) = m0 + b u + c u², d²q/du² = b + 2 c u. p is
     // its chord m0 + (b + c) u minus c u (1 − u), so |p| ≤ max(|p(0)|, |p(1)|) + |c| / 4
-    // (exact when c = 0, as on the kinematic plant); |d²q/du²| is largest at an end.
-    const ik::JointVector& q0 = nodes_q_[u];
-    const ik::JointVector& q1 = nodes_q_[u + 1];
-    const ik::JointVector& v0 = nodes_v_[u];
-    const ik::JointVector& v1 = nodes_v_[u + 1];
-    Segment& seg = segments_[u];
-    for (int j = 0; j < n_; ++j) {
+    // (exact when c = 0, as on the kinematic plant); |d²q/du²| is largest at an end
+    // (Accelerations(), only when a pair needs them).
+    const double* q0 = nodes_q_[u].data();
+    const double* q1 = nodes_q_[u + 1].data();
+    const double* v0 = nodes_v_[u].data();
+    const double* v1 = nodes_v_[u + 1].data();
+    double* seg_v = segments_[u].v.data();
+    for (int j = 0; j < n; ++j) {
       const double D = q1[j] - q0[j], m0 = h * v0[j], m1 = h * v1[j];
       const double b = 6.0 * D - 4.0 * m0 - 2.0 * m1;
       const double c = -6.0 * D + 3.0 * m0 + 3.0 * m1;
       const double v = std::max(std::abs(m0), std::abs(m0 + b + c)) + 0.25 * std::abs(c);
-      const double a = std::max(std::abs(b), std::abs(b + 2.0 * c));
-      seg.v[j] = v * inv_h * (1.0 + 1e-9) + 1e-9;
-      seg.a[j] = a * inv_h2 * (1.0 + 1e-9) + 1e-9;
+      seg_v[j] = v * inv_h * (1.0 + 1e-9) + 1e-9;
+      tick_v[j] = std::max(tick_v[j], seg_v[j]);
     }
-    tick_v_ = tick_v_.cwiseMax(seg.v);
-    tick_a_ = tick_a_.cwiseMax(seg.a);
   }
+  return true;
 }
 
-const ik::JointVector* IntervalCheck::Node(const plant::Plant& plant, double s) const {
+void IntervalCheck::Accelerations() const {
+  if (accelerations_ready_) return;
+  const int N = num_segments_;
+  const double h = dt_ / N;
+  const double inv_h = 1.0 / h, inv_h2 = inv_h * inv_h;
+  const int n = n_;
+  double* tick_a = tick_a_.data();
+  for (int j = 0; j < n; ++j) tick_a[j] = 0.0;
+  for (int k = 0; k < N; ++k) {
+    const std::size_t u = static_cast<std::size_t>(k);
+    const double* q0 = nodes_q_[u].data();
+    const double* q1 = nodes_q_[u + 1].data();
+    const double* v0 = nodes_v_[u].data();
+    const double* v1 = nodes_v_[u + 1].data();
+    double* seg_a = segments_[u].a.data();
+    for (int j = 0; j < n; ++j) {
+      const double D = q1[j] - q0[j], m0 = h * v0[j], m1 = h * v1[j];
+      const double b = 6.0 * D - 4.0 * m0 - 2.0 * m1;
+      const double c = -6.0 * D + 3.0 * m0 + 3.0 * m1;
+      const double a = std::max(std::abs(b), std::abs(b + 2.0 * c));
+      seg_a[j] = a * inv_h2 * (1.0 + 1e-9) + 1e-9;
+      tick_a[j] = std::max(tick_a[j], seg_a[j]);
+    }
+  }
+  accelerations_ready_ = true;
+}
+
+int IntervalCheck::NodeIndex(double s) const {
   // s = j / S is node k = j N / S when that is an integer (the same double: both are the
   // correctly rounded value of the same fraction), so the plant's interpolant gave it already.
   const int N = num_segments_;
   const double x = s * N;
   const double k = std::round(x);
   if (N <= 0 || k < 0 || k > N || static_cast<double>(static_cast<int>(k)) / N != s) {
-    return nullptr;
+    return -1;
   }
+  return static_cast<int>(k);
+}
+
+const ik::JointVector* IntervalCheck::Node(const plant::Plant& plant, double s) const {
   (void)plant;
-  return &nodes_q_[static_cast<std::size_t>(k)];
+  const int k = NodeIndex(s);
+  return k < 0 ? nullptr : &nodes_q_[static_cast<std::size_t>(k)];
+}
+
+const ik::JointVector* IntervalCheck::SubstepNode(int j) const {
+  if (j < 0 || j > substeps_) return nullptr;
+  if (substep_nodes_for_ != num_segments_) {
+    // Node(s = j / S) for every j, once per number of segments.
+    for (int i = 0; i <= substeps_; ++i) {
+      substep_node_[static_cast<std::size_t>(i)] = NodeIndex(static_cast<double>(i) / substeps_);
+    }
+    substep_nodes_for_ = num_segments_;
+  }
+  const int k = substep_node_[static_cast<std::size_t>(j)];
+  return k < 0 ? nullptr : &nodes_q_[static_cast<std::size_t>(k)];
 }
 
 void IntervalCheck::JointBounds(double s0, double s1, ik::JointVector* v,
                                 ik::JointVector* a) const {
   if (s0 > s1) std::swap(s0, s1);
+  Accelerations();
   if (s0 <= 0.0 && s1 >= 1.0) {
     *v = tick_v_;
     *a = tick_a_;
@@ -342,14 +391,17 @@ bool IntervalCheck::Run(const plant::Plant& plant, double t0, double dt,
   t0_ = t0;
   dt_ = dt;
   cached_s_ = -1.0;
-  ik::JointVector q0 = ik::JointVector::Zero(n_);
-  if (!plant.SampleWithinLastStep(0.0, &q0)) return false;
-  // The proximity list's distances are those at s = 0 when the plant started from q_t0.
-  const bool start_measured = q0 == q_t0;
-  ReadPlant(plant);
+  if (!ReadPlant(plant)) return false;
+  // The proximity list's distances are those at s = 0 when the plant started from q_t0 (the
+  // node at s = 0 is SampleWithinLastStep(0)).
+  const bool start_measured = nodes_q_[0] == q_t0;
   const int links = world_->num_arm_links();
   double u_max = 0.0;
-  for (int l = 0; l < links; ++l) u_max = std::max(u_max, FirstOrderSpeed(l, tick_v_));
+  for (int l = 0; l < links; ++l) {
+    const double u = FirstOrderSpeed(l, tick_v_);
+    link_speed_[static_cast<std::size_t>(l)] = u;
+    u_max = std::max(u_max, u);
+  }
   const double t1 = t0 + dt;
   const int num_obstacles = world_->num_obstacles();
   const int bodies = world_->num_body_links();
@@ -365,7 +417,7 @@ bool IntervalCheck::Run(const plant::Plant& plant, double t0, double dt,
   };
   auto check = [&](const world::collision::ProximityPair& pair, double start_distance) {
     ++stats_.pairs;
-    double speed = FirstOrderSpeed(pair.link, tick_v_);
+    double speed = link_speed_[static_cast<std::size_t>(pair.link)];  // FirstOrderSpeed
     if (pair.kind == world::collision::ProximityPair::kObstacle) {
       const world::collision::MotionBound b =
           world_->obstacle(pair.other).motion().BoundOver(t0, t1);

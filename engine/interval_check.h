@@ -128,6 +128,9 @@ class IntervalCheck {
   /// After Run(): the plant's q at fraction s of the step if s is one of the nodes the check read
   /// (Plant::SampleWithinLastStep(s) exactly), else nullptr.
   const ik::JointVector* Node(const plant::Plant& plant, double s) const;
+  /// After Run(): Node(plant, j / safety_substeps) (the same pointer), from a table made once
+  /// per number of plant samples; nullptr if j is not in [0, safety_substeps].
+  const ik::JointVector* SubstepNode(int j) const;
   /// After Run(): the bounds V_j ≥ |q̇_j| and A_j ≥ |q̈_j| of the dense output over the fractions
   /// [s0, s1] of the step (see the file comment).
   void JointBounds(double s0, double s1, ik::JointVector* v, ik::JointVector* a) const;
@@ -144,7 +147,10 @@ class IntervalCheck {
     ik::JointVector v, a;
   };
 
-  void ReadPlant(const plant::Plant& plant);
+  int NodeIndex(double s) const;              // Node()'s index, or -1.
+  bool ReadPlant(const plant::Plant& plant);  // False if the plant has no last step.
+  // The segments' and the tick's acceleration bounds, computed from the nodes when first needed.
+  void Accelerations() const;
   bool Evaluate(const plant::Plant& plant, const world::collision::ProximityPair& pair, double s,
                 Point* point);
   // The bounds over [p.s, s_other] (either order): L the first-order rate, Y the second-order
@@ -170,12 +176,17 @@ class IntervalCheck {
   int n_ = 0;
   // Per arm link: its chain frame, and R_ℓj (row link, column j).
   std::vector<int> link_frame_;
+  mutable std::vector<int> substep_node_;  // SubstepNode's table (node index or -1),
+  mutable int substep_nodes_for_ = -1;     // made for this number of segments.
+  std::vector<double> link_speed_;  // Per arm link: FirstOrderSpeed(link, tick_v_) of this Run.
   std::vector<ik::JointVector> reach_;
   // The dense output of the last step.
   int num_segments_ = 0;
-  std::array<Segment, plant::kMaxStepSamples> segments_;
+  mutable std::array<Segment, plant::kMaxStepSamples> segments_;
   std::array<ik::JointVector, plant::kMaxStepSamples + 1> nodes_q_, nodes_v_;
-  ik::JointVector tick_v_, tick_a_;
+  ik::JointVector tick_v_;
+  mutable ik::JointVector tick_a_;
+  mutable bool accelerations_ready_ = false;
   // Evaluation scratch: the configuration at cached_s_.
   double cached_s_ = -1.0;
   ik::KinematicsData data_;

@@ -57,8 +57,14 @@ class JumpMotion final : public world::collision::MotionLaw {
 // Distance of each joint to its nearest limit (negative beyond it); the minimum over joints.
 double JointMargin(const ik::KinematicChain& chain, const ik::JointVector& q) {
   double margin = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < chain.num_joints(); ++i) {
-    margin = std::min({margin, q[i] - chain.lower_limits()[i], chain.upper_limits()[i] - q[i]});
+  const double* lo = chain.lower_limits().data();
+  const double* hi = chain.upper_limits().data();
+  const double* x = q.data();
+  for (int i = 0, n = chain.num_joints(); i < n; ++i) {
+    // std::min({margin, to_lower, to_upper}): the first smallest.
+    const double to_lower = x[i] - lo[i], to_upper = hi[i] - x[i];
+    if (to_lower < margin) margin = to_lower;
+    if (to_upper < margin) margin = to_upper;
   }
   return margin;
 }
@@ -563,9 +569,9 @@ void Simulator::RecordObstacles(double t, TickRecord* r) {
   const double range = num > kMaxRecordedObstacles
                            ? std::max(kRecordingRange, 2.0 * world_->influence_distance())
                            : std::numeric_limits<double>::infinity();
-  r->num_obstacles = world_->NearestObstacles(kMaxRecordedObstacles, range, index.data(),
-                                              distances_.data(), p_link_.data(),
-                                              p_obstacle_.data(), exact_.data(), &r->min_distance);
+  r->num_obstacles =
+      world_->NearestObstacles(kMaxRecordedObstacles, range, index.data(), distances_.data(),
+                               p_link_.data(), p_obstacle_.data(), exact_.data(), &r->min_distance);
   for (int j = 0; j < r->num_obstacles; ++j) {
     const std::size_t u = static_cast<std::size_t>(j);
     const int o = index[u];
@@ -711,18 +717,28 @@ void Simulator::CheckDensely(double t0, TickRecord* r) {
   }
   // The joints at the tick and at the safety_substeps instants (the certified check read the
   // plant's nodes already: the same values when the instants are nodes).
+  // A configuration with every joint inside its limits (margin ≥ 0) only ends any episode
+  // beyond a limit: CheckJointLimits would set beyond_ to 0 and record nothing.
+  auto check_limits = [&](double t, const ik::JointVector& q, double q_margin) {
+    if (q_margin >= 0.0) {
+      beyond_.setZero();
+      return;
+    }
+    CheckJointLimits(t, q, r);
+  };
   double margin = JointMargin(*chain_, q_meas_);
-  CheckJointLimits(t0, q_meas_, r);
+  check_limits(t0, q_meas_, margin);
   ik::JointVector q;
   for (int j = 1; j <= S; ++j) {
     const double s = static_cast<double>(j) / S;
-    const ik::JointVector* node = certified ? interval_check_->Node(*plant_, s) : nullptr;
+    const ik::JointVector* node = certified ? interval_check_->SubstepNode(j) : nullptr;
     if (node == nullptr) {
       if (!plant_->SampleWithinLastStep(s, &q)) break;
       node = &q;
     }
-    margin = std::min(margin, JointMargin(*chain_, *node));
-    CheckJointLimits(t0 + s * dt_, *node, r);
+    const double node_margin = JointMargin(*chain_, *node);
+    margin = std::min(margin, node_margin);
+    check_limits(t0 + s * dt_, *node, node_margin);
   }
   r->dense_min_distance = best;
   r->dense_min_distance_time = best_t;

@@ -90,7 +90,7 @@ inline constexpr int kMaxRecordedJointEvents = 4096;
 
 /// One obstacle at one tick.
 struct ObstacleSample {
-  int index = 0;  ///< Index into Scenario::obstacles (and CollisionWorld::obstacle()).
+  int index = 0;      ///< Index into Scenario::obstacles (and CollisionWorld::obstacle()).
   bool exact = true;  ///< Whether `distance` is the exact distance (see `distance`).
   Eigen::Vector3d p_BSo = Eigen::Vector3d::Zero();  ///< Centre [m].
   Eigen::Vector3d v_BSo = Eigen::Vector3d::Zero();  ///< Velocity [m/s].
@@ -321,7 +321,7 @@ class Simulator {
   std::vector<ik::CollisionRow> rows_;
   std::vector<double> distances_;  // Every obstacle's exact distance at the tick.
   std::vector<Eigen::Vector3d> p_link_, p_obstacle_;
-  std::vector<char> exact_;  // Per recorded slot: NearestObstacles' exact flags.
+  std::vector<char> exact_;    // Per recorded slot: NearestObstacles' exact flags.
   std::vector<int> order_;     // Obstacle indices, for the nearest kMaxRecordedObstacles.
   ik::JointVector zone_side_;  // Per joint: -1/+1 inside the lower/upper limit zone, else 0.
   ik::JointVector beyond_;     // Per joint: 1 while beyond a limit (dense samples), else 0.

@@ -523,12 +523,12 @@ TEST(CollisionWorldTest, NearestObstaclesWithinARangeAreExactAndTheOthersBounded
     ASSERT_EQ(f.world.NearestObstacles(k, kRange, index.data(), distance.data(), p_link.data(),
                                        p_obstacle.data(), exact.data(), &min_distance),
               k);
-    ASSERT_EQ(f.world.NearestObstacles(k, std::numeric_limits<double>::infinity(),
-                                       index_inf.data(), distance_inf.data(), p_link_inf.data(),
+    ASSERT_EQ(f.world.NearestObstacles(k, std::numeric_limits<double>::infinity(), index_inf.data(),
+                                       distance_inf.data(), p_link_inf.data(),
                                        p_obstacle_inf.data(), exact_inf.data(), &min_inf),
               k);
-    ASSERT_EQ(f.world.NearestObstacles(k, index_old.data(), distance_old.data(),
-                                       p_link_old.data(), p_obstacle_old.data(), &min_old),
+    ASSERT_EQ(f.world.NearestObstacles(k, index_old.data(), distance_old.data(), p_link_old.data(),
+                                       p_obstacle_old.data(), &min_old),
               k);
     f.world.ObstacleDistances(all.data(), all_link.data(), all_obstacle.data());
     std::vector<int> order(static_cast<std::size_t>(n), 0);
@@ -616,8 +616,8 @@ TEST(CollisionWorldTest, FarObstaclesAreUntouchedUntilTheyMayComeNear) {
   std::array<int, 3> counts{};  // static far, moving far (comes near), near static
   f.world.AddObstacle(collision::SphereObstacle(
       "static far", 0.05,
-      std::make_unique<CountingMotion>(
-          collision::MakeStaticMotion(Eigen::Vector3d(4.0, 0.0, 0.0)), &counts[0])));
+      std::make_unique<CountingMotion>(collision::MakeStaticMotion(Eigen::Vector3d(4.0, 0.0, 0.0)),
+                                       &counts[0])));
   const Eigen::Vector3d start(0.6 + 4.0, 0.3, 0.0);
   f.world.AddObstacle(collision::SphereObstacle(
       "incoming", 0.05,
@@ -626,8 +626,8 @@ TEST(CollisionWorldTest, FarObstaclesAreUntouchedUntilTheyMayComeNear) {
           &counts[1])));
   f.world.AddObstacle(collision::SphereObstacle(
       "near", 0.05,
-      std::make_unique<CountingMotion>(
-          collision::MakeStaticMotion(Eigen::Vector3d(0.6, 0.3, 0.2)), &counts[2])));
+      std::make_unique<CountingMotion>(collision::MakeStaticMotion(Eigen::Vector3d(0.6, 0.3, 0.2)),
+                                       &counts[2])));
   const Eigen::VectorXd q0 = Neutral();
   std::vector<collision::ProximityPair> culled, all;
   std::vector<std::vector<int>> first_pass;

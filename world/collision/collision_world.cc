@@ -846,7 +846,7 @@ void CollisionWorld::SetObstacleMotion(int index, std::unique_ptr<MotionLaw> mot
   m.stateful[static_cast<std::size_t>(index)] = o.obstacle.motion().IsStateful() ? 1 : 0;
   m.max_speed_dirty = true;
   m.PlaceObstacle(&o);
-  m.near_dirty = true;  // The near list is rebuilt when next needed,
+  m.near_dirty = true;     // The near list is rebuilt when next needed,
   m.asleep_valid = false;  // and the far ones' queue at the next SetObstaclesTime().
   m.selection.valid = false;
 }

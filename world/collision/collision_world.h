@@ -230,9 +230,8 @@ class CollisionWorld final : public LinkPoseSource {
   /// since, as above), distances[j] that bound (≥ range, and > *min_distance), p_link[j] and
   /// p_obstacle[j] the obstacle's centre. The cost then depends on the obstacles within `range`
   /// (and the candidates' bounds), not on the obstacles beyond it. `exact` may be null.
-  int NearestObstacles(int k, double range, int* index, double* distances,
-                       Eigen::Vector3d* p_link, Eigen::Vector3d* p_obstacle, char* exact,
-                       double* min_distance) const;
+  int NearestObstacles(int k, double range, int* index, double* distances, Eigen::Vector3d* p_link,
+                       Eigen::Vector3d* p_obstacle, char* exact, double* min_distance) const;
   /// Epochs of NearestObstacles so far (for tests and benchmarks).
   int selection_epochs() const;
 
