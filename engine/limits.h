@@ -12,8 +12,10 @@
 ///    than 1000 per tick only costs time (each sub-step is a forward kinematics and one distance
 ///    query per nearby pair);
 ///  - at most kMaxObstacles obstacles: the records' nearest-16 selection refreshes a lower bound
-///    of every obstacle's distance at its epochs (CollisionWorld::NearestObstacles), and the
-///    far-obstacle scan of every tick is linear in them;
+///    of every obstacle's distance at its epochs (CollisionWorld::NearestObstacles), a rebuild of
+///    the far obstacles' wake-up queue (a run started again, a new motion law) is linear in them,
+///    and so is the certified check's scan of the obstacles when a fast one is about; a tick
+///    itself touches only the near ones and the far ones whose wake-up time has come;
 ///  - duration: at least one tick (llround(duration / T) ≥ 1) and at most kMaxTicks ticks, so
 ///    that one run's records stay bounded in memory (kRecordBytesPerTick bytes per tick,
 ///    engine/simulator.h);

@@ -30,7 +30,10 @@
 /// obstacles.csv, long format: one row per recorded obstacle per tick,
 ///   t, obstacle (index in the scenario's list), name, x, y, z (centre, m), distance (exact, m).
 ///   With at most kMaxRecordedObstacles (16) obstacles every obstacle has a row at every tick;
-///   with more, each tick has the rows of the 16 nearest to the arm at that tick (ties by index).
+///   with more, each tick has 16 rows: every one of the 16 nearest to the arm at that tick (ties
+///   by index) that is within the recording range (max(0.5 m, 2 d_i): engine/simulator.h,
+///   kMaxRecordedObstacles) with its exact distance, and in the other rows obstacles beyond the
+///   range with a lower bound of their distance (≥ the range) in the distance column.
 ///   No obstacle: the header only.
 /// joint_events.csv: t, event (entered_zone | breach), joint, side (lower | upper), margin (to that
 ///   limit then, rad; negative beyond it), commanded (1: the command itself would have crossed

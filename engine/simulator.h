@@ -13,8 +13,8 @@
 ///  4. record everything at t_k (state, command, controller diagnostics, hand pose and
 ///     reference, the exact distance of the nearest obstacle, and the position and exact distance
 ///     of the recorded ones: see kMaxRecordedObstacles; CollisionWorld::NearestObstacles finds
-///     them without measuring the far obstacles); a joint that enters its limit zone is a
-///     JointLimitEvent;
+///     them without measuring the far obstacles, and beyond 16 obstacles measures only those
+///     within the recording range); a joint that enters its limit zone is a JointLimitEvent;
 ///  5. Plant::Step(q̇_cmd, T);
 ///  6. the dense safety check over [t_k, t_k + T] (SafetyCheck::kCertified, the default:
 ///     engine/interval_check.h): from the plant's dense output (Plant::SampleWithinLastStep), the

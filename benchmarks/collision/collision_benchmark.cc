@@ -155,7 +155,9 @@ BENCHMARK(BM_Tick_4NearMoving);
 // far_ns / near_ns), and, on the world with the far ones, the exact distance of every obstacle
 // (ObstacleDistances, what the records computed before NearestObstacles; all_ns, and
 // all_over_nearest = all_ns / far_ns). Each side runs SetObstaclesTime first (every obstacle's
-// lazy update), as a tick does.
+// lazy update), as a tick does. ranged_ns: on the world with the far ones, NearestObstacles(16)
+// with the Simulator's recording range (0.5 m: what its records use beyond 16 obstacles),
+// ranged_ratio = ranged_ns / near_ns.
 void BM_NearestRatio(benchmark::State& state) {
   const int far = static_cast<int>(state.range(0));
   Scene a, b;
@@ -167,7 +169,8 @@ void BM_NearestRatio(benchmark::State& state) {
   std::array<double, 16> distance{};
   std::array<Eigen::Vector3d, 16> p_link, p_obstacle;
   Eigen::VectorXd q = a.q0;
-  double t = 0.0, near_s = 0.0, far_s = 0.0, all_s = 0.0;
+  std::array<char, 16> exact{};
+  double t = 0.0, near_s = 0.0, far_s = 0.0, all_s = 0.0, ranged_s = 0.0;
   using Clock = std::chrono::steady_clock;
   auto seconds = [](Clock::time_point x, Clock::time_point y) {
     return std::chrono::duration<double>(y - x).count();
@@ -189,10 +192,14 @@ void BM_NearestRatio(benchmark::State& state) {
     const Clock::time_point t2 = Clock::now();
     b.world.ObstacleDistances(all.data());
     const Clock::time_point t3 = Clock::now();
+    b.world.NearestObstacles(16, 0.5, index.data(), distance.data(), p_link.data(),
+                             p_obstacle.data(), exact.data(), &min_distance);
+    const Clock::time_point t4 = Clock::now();
     benchmark::DoNotOptimize(min_distance);
     near_s += seconds(t0, t1);
     far_s += seconds(t1, t2);
     all_s += seconds(t2, t3);
+    ranged_s += seconds(t3, t4);
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["near_ns"] = 1e9 * near_s / n;
@@ -200,6 +207,8 @@ void BM_NearestRatio(benchmark::State& state) {
   state.counters["ratio"] = near_s > 0.0 ? far_s / near_s : 0.0;
   state.counters["all_ns"] = 1e9 * all_s / n;
   state.counters["all_over_nearest"] = far_s > 0.0 ? all_s / far_s : 0.0;
+  state.counters["ranged_ns"] = 1e9 * ranged_s / n;
+  state.counters["ranged_ratio"] = near_s > 0.0 ? ranged_s / near_s : 0.0;
   state.counters["epochs"] = b.world.selection_epochs() / n;
 }
 BENCHMARK(BM_NearestRatio)->Arg(1000)->UseRealTime();

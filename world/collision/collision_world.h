@@ -118,7 +118,10 @@ struct PrimitiveDistance {
 /// the chain's lengths plus the primitives' extents) in every configuration, so an obstacle whose
 /// centre is farther than R_arm + r + d_i from o_0 is far: SetObstaclesTime() leaves it where it
 /// was until it may come near (its distance margin over its law's speed bound,
-/// MotionLaw::BoundOver), and ComputeProximity() tests the arm's inflated AABBs against the exact
+/// MotionLaw::BoundOver): the far ones wait in a queue ordered by that time, so a forward
+/// SetObstaclesTime() touches only the near obstacles and those whose time has come (a static
+/// far one never; an earlier time or a new law rebuilds the queue over every obstacle; tests:
+/// FarObstaclesAreUntouchedUntilTheyMayComeNear), and ComputeProximity() tests the arm's inflated AABBs against the exact
 /// AABBs of the other obstacles only. Queries bring a skipped obstacle to the obstacles time on
 /// demand, so every result is the one of a world that moves every obstacle every time (tests:
 /// LazyFarObstaclesLeaveEveryQueryUnchanged). Stateful laws (the intruder) are advanced every
