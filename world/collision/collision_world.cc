@@ -1106,6 +1106,12 @@ int CollisionWorld::NearestObstacles(int k, double range, int* index, double* di
     for (std::size_t next = 0; next < c; ++next) {
       const std::size_t i = static_cast<std::size_t>(e.order[next]);
       if (needless(e.lb[i])) break;
+      if (ranged) {
+        // The epoch's bound less the motion since may be loose: the bound at the current
+        // transforms (a valid and tighter one, kept as the candidate's bound) may rule it out.
+        e.lb[i] = std::max(e.lb[i], m.LowerBound(e.candidates[i]));
+        if (needless(e.lb[i])) continue;
+      }
       m.ObstacleDistance(e.candidates[i], &e.exact[i], &e.p_link[i], &e.p_obstacle[i]);
       best = std::min(best, e.exact[i]);
       e.kbuf[static_cast<std::size_t>(num_exact++)] = e.exact[i];
