@@ -164,10 +164,12 @@ void RunPlantTick(benchmark::State& state, PlantType* plant, bool changing) {
 // 1e-6 rad/s, h0 = 0.1 ms), 3 + the servo-response predictor (rigid only; the previous
 // defaults: CVODE restarted at every command change, SUNDIALS' dense LU), 4 today's defaults
 // (rigid: continuation across command changes; both: the structured linear solver, rate
-// tolerance 3e-7 rad/s).
+// tolerance 3e-7 rad/s; series-elastic: the servo-response predictor of 2026-12-24), 5 today's
+// defaults without the predictor (the series-elastic defaults before 2026-12-24).
 plant::DynamicPlantOptions ConfigOptions(int config) {
   plant::DynamicPlantOptions options;
   options.nominal_q = Neutral();
+  if (config == 5) options.servo_response_predictor = false;
   if (config >= 4) return options;
   if (config < 2) {
     options.cvode.relative_tolerance = 1e-8;
@@ -278,9 +280,9 @@ void BM_RigidPlantStepRatio(benchmark::State& state) {
 }
 BENCHMARK(BM_RigidPlantStepRatio)->Unit(benchmark::kMicrosecond);
 
-// Series-elastic: the previous defaults (config 2) vs today's.
+// Series-elastic: the previous defaults (config 5: no predictor) vs today's.
 void BM_SeriesElasticPlantStepRatio(benchmark::State& state) {
-  RunRatio<plant::SeriesElasticPlant, plant::SeriesElasticPlant>(state, 2);
+  RunRatio<plant::SeriesElasticPlant, plant::SeriesElasticPlant>(state, 5);
 }
 BENCHMARK(BM_SeriesElasticPlantStepRatio)->Unit(benchmark::kMicrosecond);
 

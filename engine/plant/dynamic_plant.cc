@@ -115,6 +115,7 @@ void DynamicPlant::Reset(const Eigen::Ref<const Eigen::VectorXd>& q0,
     OdeSystem* system = this;
     integrator_ = std::make_unique<CvodeIntegrator>(system, options_.cvode);
   }
+  OnReset();
   InitialState(q_, qdot_, &y_);
   ActuatorTorque(0.0, y_.data(), &tau_);
   need_reinit_ = true;

@@ -91,7 +91,8 @@ struct DynamicPlantOptions {
   int num_step_samples = 20;
   /// See the file comment.
   bool reinitialize_on_command_change = true;
-  /// RigidPlant: integrate the deviation from the servo-response predictor (see rigid_plant.h).
+  /// Integrate the deviation from the servo-response predictor (see rigid_plant.h and
+  /// series_elastic_plant.h).
   bool servo_response_predictor = true;
   /// RigidPlant with the predictor: at a command change, re-base the predictor so that it
   /// absorbs the jump of the acceleration and continue the integration instead of restarting
@@ -142,6 +143,9 @@ class DynamicPlant : public Plant, protected OdeSystem {
   /// Must be called at the end of the subclass constructor (needs the virtual size()).
   void CreateIntegrator();
 
+  /// Called by Reset before the first step of a new run (a plant that caches data between
+  /// restarts drops it here, so that every run is reproducible).
+  virtual void OnReset() {}
   /// The full state for joint state (q0, q̇0) at rest-equilibrium of the internal states.
   virtual void InitialState(const JointVector& q0, const JointVector& qdot0,
                             StateVector* y) const = 0;

@@ -3,6 +3,9 @@
 #include <cmath>
 #include <string>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
 #include "ik/errors.h"
 
 namespace reflex::engine::plant {
@@ -66,6 +69,10 @@ SeriesElasticPlant::SeriesElasticPlant(const ik::ChainDescription& chain,
   }
   M_.setZero(n_, n_);
   llt_.compute(JointMatrix::Identity(n_, n_));
+  if (!std::isfinite(sea.modes_refresh_angle) || sea.modes_refresh_angle < 0.0) {
+    throw InputError("SeriesElasticOptions: modes_refresh_angle must be finite and >= 0.");
+  }
+  modes_refresh_angle_ = sea.modes_refresh_angle;
   CreateIntegrator();
 }
 
@@ -122,7 +129,7 @@ void SeriesElasticPlant::ActuatorTorque(double t, const double* y, JointVector* 
   MotorTorque(t, y, tau);
 }
 
-bool SeriesElasticPlant::Rhs(double t, const double* y, double* ydot) {
+bool SeriesElasticPlant::PhysicalRhs(double t, const double* y, double* ydot) {
   const Eigen::Map<const Eigen::VectorXd> y_map(y, 4 * n_);
   if (!y_map.allFinite()) return false;
   JointVector q, v, tau_m, b, g, f;
@@ -145,7 +152,7 @@ bool SeriesElasticPlant::Rhs(double t, const double* y, double* ydot) {
   return ydot_map.allFinite();
 }
 
-bool SeriesElasticPlant::Jacobian(double t, const double* y, const double* /*fy*/, double* J) {
+bool SeriesElasticPlant::PhysicalJacobian(double t, const double* y, double* J) {
   const Eigen::Map<const Eigen::VectorXd> y_map(y, 4 * n_);
   if (!y_map.allFinite()) return false;
   JointVector q, v;
@@ -193,6 +200,141 @@ bool SeriesElasticPlant::Jacobian(double t, const double* y, const double* /*fy*
     jac(3 * n_ + i, 3 * n_ + i) = -inv_b * (Ds_[i] + (servo ? kv_[i] : 0.0));
   }
   return jac.allFinite();
+}
+
+bool SeriesElasticPlant::Rhs(double t, const double* u, double* udot) {
+  if (!predictor_active_) return PhysicalRhs(t, u, udot);
+  const int N = 4 * n_;
+  StateVector y(N), ydot_hat(N);
+  Predictor(t, y.data(), ydot_hat.data());
+  y += Eigen::Map<const Eigen::VectorXd>(u, N);
+  if (!PhysicalRhs(t, y.data(), udot)) return false;
+  Eigen::Map<Eigen::VectorXd> udot_map(udot, N);
+  udot_map -= ydot_hat;
+  // The angle rows exactly: dq̂/dt = q̂̇ and dθ̂/dt = θ̂̇ hold for the model, so u̇_q = u_q̇.
+  udot_map.segment(0, n_) = Eigen::Map<const Eigen::VectorXd>(u + n_, n_);
+  udot_map.segment(2 * n_, n_) = Eigen::Map<const Eigen::VectorXd>(u + 3 * n_, n_);
+  return udot_map.allFinite();
+}
+
+bool SeriesElasticPlant::Jacobian(double t, const double* u, const double* /*fu*/, double* J) {
+  // ∂f/∂u = ∂f/∂y: the predictor depends on t only.
+  if (!predictor_active_) return PhysicalJacobian(t, u, J);
+  const int N = 4 * n_;
+  StateVector y(N);
+  PhysicalState(t, u, y.data());
+  return PhysicalJacobian(t, y.data(), J);
+}
+
+void SeriesElasticPlant::PhysicalState(double t, const double* u, double* y) const {
+  const int N = 4 * n_;
+  if (!predictor_active_) {
+    for (int i = 0; i < N; ++i) y[i] = u[i];
+    return;
+  }
+  Predictor(t, y, nullptr);
+  for (int i = 0; i < N; ++i) y[i] += u[i];
+}
+
+void SeriesElasticPlant::Predictor(double t, double* y_hat, double* ydot_hat) const {
+  const double tau = t - origin_t_;
+  const int N = 4 * n_;
+  // Coefficients in the real basis R: ŷ − y₀ = R c_φ, dŷ/dt = R c_e.
+  Eigen::Matrix<double, Eigen::Dynamic, 2, 0, kMaxStates, 2> c(N, 2);
+  int column = 0;
+  for (int k = 0; k < num_modes_; ++k) {
+    const std::complex<double> lambda = rates_[k];
+    const std::complex<double> z = lambda * tau;
+    const std::complex<double> e = std::exp(z);
+    // τ φ₁(λτ) = (e^{λτ} − 1)/λ, by series for small |λτ|.
+    const std::complex<double> p1 =
+        std::norm(z) < 1e-8 ? tau * (1.0 + z * (0.5 + z / 6.0)) : (e - 1.0) * inverse_rates_[k];
+    const std::complex<double> xe = e * beta_[k], xp = p1 * beta_[k];
+    c(column, 0) = xp.real();
+    c(column, 1) = xe.real();
+    ++column;
+    if (lambda.imag() != 0.0) {
+      c(column, 0) = xp.imag();
+      c(column, 1) = xe.imag();
+      ++column;
+    }
+  }
+  Eigen::Matrix<double, Eigen::Dynamic, 2, 0, kMaxStates, 2> r(N, 2);
+  r.noalias() = basis_ * c;
+  Eigen::Map<Eigen::VectorXd>(y_hat, N) = origin_y_ + r.col(0);
+  if (ydot_hat != nullptr) Eigen::Map<Eigen::VectorXd>(ydot_hat, N) = r.col(1);
+}
+
+bool SeriesElasticPlant::ComputeModes(double t, const double* y) {
+  const int N = 4 * n_;
+  StateMatrix A(N, N);
+  if (!PhysicalJacobian(t, y, A.data())) return false;
+  eigen_.compute(A, true);
+  if (eigen_.info() != Eigen::Success) return false;
+  const auto& lambda = eigen_.eigenvalues();
+  const auto& V = eigen_.eigenvectors();
+  if (!lambda.allFinite() || !V.allFinite()) return false;
+  // A stable model only: a mode growing faster than 1/s would make ŷ run away over a held
+  // command (a passive arm balanced upright).
+  if ((lambda.real().array() > 1.0).any()) return false;
+  // The real basis: a real mode's eigenvector; for each conjugate pair (one kept, Im λ > 0),
+  // 2 Re v and −2 Im v, so that R (Re x, Im x) = 2 Re(v x), the pair's real contribution.
+  basis_.resize(N, N);
+  rates_.resize(N);
+  inverse_rates_.resize(N);
+  num_modes_ = 0;
+  int column = 0;
+  for (int k = 0; k < N; ++k) {
+    if (lambda[k].imag() < 0.0) continue;
+    if (lambda[k].imag() == 0.0) {
+      basis_.col(column++) = V.col(k).real();
+    } else {
+      basis_.col(column++) = 2.0 * V.col(k).real();
+      basis_.col(column++) = -2.0 * V.col(k).imag();
+    }
+    rates_[num_modes_] = lambda[k];
+    inverse_rates_[num_modes_] = lambda[k] == 0.0 ? std::complex<double>(0.0) : 1.0 / lambda[k];
+    ++num_modes_;
+  }
+  if (column != N) return false;  // Unpaired complex eigenvalues: not a real matrix's.
+  basis_lu_.compute(basis_);
+  if (!(std::abs(basis_lu_.determinant()) > 0.0)) return false;
+  modes_q_ = Eigen::Map<const Eigen::VectorXd>(y, n_);
+  return true;
+}
+
+bool SeriesElasticPlant::BeginIntegration(double t0, const double* y0, double* u0) {
+  predictor_active_ = false;
+  const int N = 4 * n_;
+  for (int i = 0; i < N; ++i) u0[i] = y0[i];
+  if (!options_.servo_response_predictor) return true;
+  StateVector f0(N);
+  // A failure here is left to CVODE's first right-hand side, which reports it by name.
+  if (!PhysicalRhs(t0, y0, f0.data())) return true;
+  // The modes change with M(q) and g(q): recomputed when q has moved by more than
+  // kModesRefreshAngle since they were (any A is exact; stale modes only leave more to CVODE).
+  const Eigen::Map<const Eigen::VectorXd> q0(y0, n_);
+  if (!have_modes_ || (q0 - modes_q_).cwiseAbs().maxCoeff() > modes_refresh_angle_) {
+    have_modes_ = ComputeModes(t0, y0);
+    if (!have_modes_) return true;
+  }
+  // f₀ = R b: each mode's β from its coordinates (b_k, or b_k + i b_k+1 for a pair).
+  const StateVector b = basis_lu_.solve(f0);
+  if (!b.allFinite()) return true;
+  beta_.resize(num_modes_);
+  for (int k = 0, column = 0; k < num_modes_; ++k) {
+    if (rates_[k].imag() == 0.0) {
+      beta_[k] = b[column++];
+    } else {
+      beta_[k] = std::complex<double>(b[column], b[column + 1]);
+      column += 2;
+    }
+  }
+  origin_t_ = t0;
+  origin_y_ = Eigen::Map<const Eigen::VectorXd>(y0, N);
+  predictor_active_ = true;
+  for (int i = 0; i < N; ++i) u0[i] = 0.0;
+  return true;
 }
 
 }  // namespace reflex::engine::plant

@@ -727,6 +727,93 @@ TEST(SeriesElasticPlantTest, StepResponseSettlesAndDeflectionEqualsTorqueOverSti
   EXPECT_LT((plant.tau() - g).cwiseAbs().maxCoeff(), 1e-4 * g.cwiseAbs().maxCoeff());
 }
 
+// The series-elastic predictor is a change of variables too: at tight tolerances the plant
+// with and without it follows the same trajectory (to the integration error, ≈ 1e-10), with
+// the modes recomputed at every restart and with stale ones (refreshed only after 0.05 rad),
+// through torque clipping (the effort-limit test's command) and the passive arm.
+TEST(SeriesElasticPlantTest, SeriesElasticPredictorIsAnExactChangeOfVariables) {
+  for (plant::ServoMode servo :
+       {plant::ServoMode::kGravityCompensatedPd, plant::ServoMode::kZeroTorque}) {
+    for (double refresh : {0.0, 0.05}) {
+      SCOPED_TRACE(static_cast<int>(servo));
+      SCOPED_TRACE(refresh);
+      plant::DynamicPlantOptions options = TightOptions(servo);
+      plant::SeriesElasticOptions sea;
+      sea.modes_refresh_angle = refresh;
+      plant::SeriesElasticPlant with(testing::BaxterLeftArm(), options, sea);
+      options.servo_response_predictor = false;
+      plant::SeriesElasticPlant without(testing::BaxterLeftArm(), options, sea);
+      with.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+      without.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+      Eigen::VectorXd command(7);
+      command << 1.5, -1.5, 1.5, 1.5, -4, 4, 4;
+      bool clipped = false;
+      for (int k = 0; k < 30; ++k) {
+        const double scale = k < 10 ? 0.1 * std::cos(0.3 * k) : (k < 20 ? 1.0 : -1.0);
+        ASSERT_TRUE(with.Step(scale * command, kTick).ok());
+        ASSERT_TRUE(without.Step(scale * command, kTick).ok());
+        EXPECT_LT((with.q() - without.q()).cwiseAbs().maxCoeff(), 1e-8) << k;
+        EXPECT_LT((with.qdot() - without.qdot()).cwiseAbs().maxCoeff(), 1e-6) << k;
+        EXPECT_LT((with.motor_angles() - without.motor_angles()).cwiseAbs().maxCoeff(), 1e-8) << k;
+        ik::JointVector q_a, q_b;
+        ASSERT_TRUE(with.SampleWithinLastStep(0.37, &q_a));
+        ASSERT_TRUE(without.SampleWithinLastStep(0.37, &q_b));
+        EXPECT_LT((q_a - q_b).cwiseAbs().maxCoeff(), 1e-8) << k;
+        for (int i = 0; i < 7; ++i) {
+          clipped = clipped || std::abs(with.tau()[i]) >= with.effort_limits()[i];
+        }
+      }
+      if (servo == plant::ServoMode::kGravityCompensatedPd) {
+        EXPECT_TRUE(clipped);
+      }
+    }
+  }
+}
+
+// On the benchmark's command (changing every tick) the default series-elastic plant, which
+// restarts CVODE at every change, needs far fewer internal steps with the predictor than
+// without (measured when written: 10.4 against 41.0 per tick), and a second run after Reset
+// repeats the first bit for bit (the cached modes are dropped at Reset).
+TEST(SeriesElasticPlantTest, PredictorCutsTheStepsAndRunsAreReproducible) {
+  plant::DynamicPlantOptions options;
+  options.nominal_q = testing::BaxterNeutral();
+  plant::SeriesElasticPlant predicted(testing::BaxterLeftArm(), options);
+  options.servo_response_predictor = false;
+  plant::SeriesElasticPlant plain(testing::BaxterLeftArm(), options);
+  Eigen::VectorXd command(7);
+  command << 0.2, -0.1, 0.3, 0.2, -0.3, 0.3, 0.4;
+  std::vector<Eigen::VectorXd> first_run;
+  for (int run = 0; run < 2; ++run) {
+    predicted.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+    plain.Reset(testing::BaxterNeutral(), Eigen::VectorXd::Zero(7));
+    for (int k = 0; k < 100; ++k) {
+      ASSERT_TRUE(predicted.Step(std::cos(0.05 * k) * command, kTick).ok());
+      if (run == 0) {
+        ASSERT_TRUE(plain.Step(std::cos(0.05 * k) * command, kTick).ok());
+        first_run.push_back(predicted.q());
+      } else {
+        ASSERT_EQ(predicted.q(), first_run[k]) << k;
+      }
+    }
+    if (run == 0) {
+      const plant::PlantStatistics p = predicted.statistics(), r = plain.statistics();
+      EXPECT_LT(2 * p.steps, r.steps);
+      RecordProperty("steps_predicted", std::to_string(p.steps));
+      RecordProperty("steps_plain", std::to_string(r.steps));
+    }
+  }
+}
+
+TEST(SeriesElasticPlantTest, RejectsABadModesRefreshAngle) {
+  for (double bad : {-0.01, std::numeric_limits<double>::quiet_NaN()}) {
+    plant::SeriesElasticOptions sea;
+    sea.modes_refresh_angle = bad;
+    EXPECT_THROW(
+        plant::SeriesElasticPlant(testing::BaxterLeftArm(), plant::DynamicPlantOptions(), sea),
+        InputError);
+  }
+}
+
 TEST(SeriesElasticPlantTest, RejectsComputedTorqueAndBadParameters) {
   plant::DynamicPlantOptions options;
   options.servo = plant::ServoMode::kComputedTorque;
