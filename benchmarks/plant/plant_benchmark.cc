@@ -236,9 +236,11 @@ double ThreadCpuSeconds() {
 // clock. Counters: a_us and b_us per tick, ratio = a / b, and each plant's internal steps,
 // restarts and continuations per tick.
 template <typename A, typename B>
-void RunRatio(benchmark::State& state, int old_config) {
+void RunRatio(benchmark::State& state, int old_config, int b_samples = 0) {
   A a(world::LoadChainFromUrdf(UrdfPath(), "base", "left_hand"), ConfigOptions(old_config));
-  B b(world::LoadChainFromUrdf(UrdfPath(), "base", "left_hand"), ConfigOptions(4));
+  plant::DynamicPlantOptions b_options = ConfigOptions(4);
+  if (b_samples > 0) b_options.num_step_samples = b_samples;
+  B b(world::LoadChainFromUrdf(UrdfPath(), "base", "left_hand"), b_options);
   a.Reset(Neutral(), Eigen::VectorXd::Zero(7));
   b.Reset(Neutral(), Eigen::VectorXd::Zero(7));
   Eigen::VectorXd command(7);
@@ -285,6 +287,18 @@ void BM_SeriesElasticPlantStepRatio(benchmark::State& state) {
   RunRatio<plant::SeriesElasticPlant, plant::SeriesElasticPlant>(state, 5);
 }
 BENCHMARK(BM_SeriesElasticPlantStepRatio)->Unit(benchmark::kMicrosecond);
+
+// The cost of the dense output: today's rigid plant with its 20 samples per step (a) against
+// the same plant recording range(0) samples (b); both integrate the same trajectory.
+void BM_RigidPlantSamplesRatio(benchmark::State& state) {
+  RunRatio<plant::RigidPlant, plant::RigidPlant>(state, 4, static_cast<int>(state.range(0)));
+}
+BENCHMARK(BM_RigidPlantSamplesRatio)
+    ->ArgName("samples")
+    ->Arg(1)
+    ->Arg(5)
+    ->Arg(10)
+    ->Unit(benchmark::kMicrosecond);
 
 // The goal's ratio: today's series-elastic step (a) over today's rigid step (b), ≤ 3.
 void BM_SeriesElasticOverRigidRatio(benchmark::State& state) {
