@@ -164,10 +164,12 @@ void RunPlantTick(benchmark::State& state, PlantType* plant, bool changing) {
 // 1e-6 rad/s, h0 = 0.1 ms), 3 + the servo-response predictor (rigid only; the previous
 // defaults: CVODE restarted at every command change, SUNDIALS' dense LU), 4 today's defaults
 // (rigid: continuation across command changes; both: the structured linear solver, rate
-// tolerance 3e-7 rad/s).
+// tolerance 3e-7 rad/s; series-elastic: the servo-response predictor of 2026-12-24), 5 today's
+// defaults without the predictor (the series-elastic defaults before 2026-12-24).
 plant::DynamicPlantOptions ConfigOptions(int config) {
   plant::DynamicPlantOptions options;
   options.nominal_q = Neutral();
+  if (config == 5) options.servo_response_predictor = false;
   if (config >= 4) return options;
   if (config < 2) {
     options.cvode.relative_tolerance = 1e-8;
@@ -234,9 +236,11 @@ double ThreadCpuSeconds() {
 // clock. Counters: a_us and b_us per tick, ratio = a / b, and each plant's internal steps,
 // restarts and continuations per tick.
 template <typename A, typename B>
-void RunRatio(benchmark::State& state, int old_config) {
+void RunRatio(benchmark::State& state, int old_config, int b_samples = 0) {
   A a(world::LoadChainFromUrdf(UrdfPath(), "base", "left_hand"), ConfigOptions(old_config));
-  B b(world::LoadChainFromUrdf(UrdfPath(), "base", "left_hand"), ConfigOptions(4));
+  plant::DynamicPlantOptions b_options = ConfigOptions(4);
+  if (b_samples > 0) b_options.num_step_samples = b_samples;
+  B b(world::LoadChainFromUrdf(UrdfPath(), "base", "left_hand"), b_options);
   a.Reset(Neutral(), Eigen::VectorXd::Zero(7));
   b.Reset(Neutral(), Eigen::VectorXd::Zero(7));
   Eigen::VectorXd command(7);
@@ -278,11 +282,23 @@ void BM_RigidPlantStepRatio(benchmark::State& state) {
 }
 BENCHMARK(BM_RigidPlantStepRatio)->Unit(benchmark::kMicrosecond);
 
-// Series-elastic: the previous defaults (config 2) vs today's.
+// Series-elastic: the previous defaults (config 5: no predictor) vs today's.
 void BM_SeriesElasticPlantStepRatio(benchmark::State& state) {
-  RunRatio<plant::SeriesElasticPlant, plant::SeriesElasticPlant>(state, 2);
+  RunRatio<plant::SeriesElasticPlant, plant::SeriesElasticPlant>(state, 5);
 }
 BENCHMARK(BM_SeriesElasticPlantStepRatio)->Unit(benchmark::kMicrosecond);
+
+// The cost of the dense output: today's rigid plant with its 20 samples per step (a) against
+// the same plant recording range(0) samples (b); both integrate the same trajectory.
+void BM_RigidPlantSamplesRatio(benchmark::State& state) {
+  RunRatio<plant::RigidPlant, plant::RigidPlant>(state, 4, static_cast<int>(state.range(0)));
+}
+BENCHMARK(BM_RigidPlantSamplesRatio)
+    ->ArgName("samples")
+    ->Arg(1)
+    ->Arg(5)
+    ->Arg(10)
+    ->Unit(benchmark::kMicrosecond);
 
 // The goal's ratio: today's series-elastic step (a) over today's rigid step (b), ≤ 3.
 void BM_SeriesElasticOverRigidRatio(benchmark::State& state) {
