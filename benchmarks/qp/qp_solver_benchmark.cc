@@ -16,6 +16,7 @@
 
 #include <optimization.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -222,6 +223,59 @@ void BM_PaddingRatio(benchmark::State& state) {
   state.counters["mismatches"] = mismatches;
 }
 
+// Block installation (QpSolverOptions::install_in_block, the default since 2026-12-24) against
+// the Givens installation before it, warm, on the same ticks, alternately in one timing loop so
+// that both see the same load: counters givens_ns and block_ns (wall time per solve) and ratio
+// = givens_ns / block_ns; range(2) = 1 gives every tick the first tick's H, as BM_QpSolverWarm.
+// `mismatches` counts ticks whose statuses, iteration counts or active sets differ or whose
+// solutions differ by more than 1e-12 relative (0 expected); max_rel_dx is the largest
+// |x_block − x_givens|∞ / max(1, |x_givens|∞) seen.
+void BM_BlockInstallRatio(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int rows = static_cast<int>(state.range(1));
+  std::vector<qp::QpProblem> ticks = MakeIkSequence(n, rows, 42);
+  if (state.range(2) != 0) {
+    for (qp::QpProblem& p : ticks) p.H = ticks.front().H;
+  }
+  qp::QpSolverOptions givens_options;
+  givens_options.install_in_block = false;
+  qp::QpSolver givens(n, kTask + rows, givens_options);
+  qp::QpSolver block(n, kTask + rows);
+  (void)givens.Solve(ticks.back());
+  (void)block.Solve(ticks.back());
+  qp::QpProblem work = ticks.back();
+  double givens_s = 0, block_s = 0, solves = 0, mismatches = 0, max_rel_dx = 0;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    work = ticks[k];  // same sizes: no allocation
+    Clock::time_point t0 = Clock::now();
+    const qp::QpResult a = givens.Solve(work, &givens.active_set());
+    Clock::time_point t1 = Clock::now();
+    benchmark::DoNotOptimize(a.objective);
+    givens_s += Seconds(t0, t1);
+    work = ticks[k];
+    t0 = Clock::now();
+    const qp::QpResult b = block.Solve(work, &block.active_set());
+    t1 = Clock::now();
+    benchmark::DoNotOptimize(b.objective);
+    block_s += Seconds(t0, t1);
+    state.SetIterationTime(Seconds(t0, t1));
+    const double scale = std::max(1.0, givens.x().lpNorm<Eigen::Infinity>());
+    const double rel_dx = (block.x() - givens.x()).lpNorm<Eigen::Infinity>() / scale;
+    max_rel_dx = std::max(max_rel_dx, rel_dx);
+    mismatches += (a.status != b.status || a.iterations != b.iterations || rel_dx > 1e-12 ||
+                   givens.active_set().rows != block.active_set().rows ||
+                   givens.active_set().bounds != block.active_set().bounds);
+    solves += 1;
+    k = (k + 1) % ticks.size();
+  }
+  state.counters["givens_ns"] = 1e9 * givens_s / solves;
+  state.counters["block_ns"] = 1e9 * block_s / solves;
+  state.counters["ratio"] = givens_s / block_s;
+  state.counters["mismatches"] = mismatches;
+  state.counters["max_rel_dx"] = max_rel_dx;
+}
+
 // The problem in ALGLIB's types, converted once outside the timed loop.
 struct AlglibProblem {
   alglib::real_2d_array H, A;
@@ -326,6 +380,7 @@ BENCHMARK(BM_PaddingRatio)
     ->Args({13, 14})
     ->ArgNames({"n", "ineq_rows"})
     ->UseManualTime();
+BENCHMARK(BM_BlockInstallRatio)->Apply(WarmSizes)->UseManualTime();
 BENCHMARK(BM_AlglibDenseIpm)->Apply(IkSizes)->UseManualTime();
 BENCHMARK(BM_AlglibBleicWarm)->Apply(IkSizes)->UseManualTime();
 

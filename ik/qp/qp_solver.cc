@@ -24,6 +24,14 @@ constexpr double kRecessionTolerance = 1e-8;
 // Power steps of the unboundedness test: 20 shrink a mixed-in direction of curvature ε by 2⁻²⁰.
 constexpr int kUnboundedPowerSteps = 20;
 
+// Block installation of a warm start (qp_solver.h): a constraint is only installed by the
+// range-space method when its pivot in the Cholesky factor of BᵀB, |part of L⁻¹n orthogonal to
+// the earlier ones|², is at least this fraction of |L⁻¹n|² (an angle of 1e-2; also at least 1e4
+// times the square of the dependence tolerance). The Cholesky factor of BᵀB is then as
+// accurate as a QR of B to about ε / kBlockMinPivot per constraint, and the refinement step of
+// the working-set point removes the rest from x.
+constexpr double kBlockMinPivot = 1e-4;
+
 }  // namespace
 
 const char* ToString(QpStatus status) {
@@ -156,6 +164,10 @@ void QpSolver::Reserve(int max_vars, int max_rows) {
   r_inv_diag_.setZero(nv);
   rot_c_.setZero(nv);
   rot_s_.setZero(nv);
+  B_.setZero(nv, nv);
+  G_.setZero(nv, nv);
+  j_ready_ = true;
+  j0_valid_ = false;
   row_inv_norm_.setZero(std::max(nr, 1));
   lo_.setZero(nc);
   hi_.setZero(nc);
@@ -171,6 +183,8 @@ void QpSolver::Reserve(int max_vars, int max_rows) {
   w_.setZero(nv);
   ax_.setZero(std::max(nr, 1));
   hx_.setZero(nv);
+  z_.setZero(nv);
+  t_unc_.setZero(nv);
   warm_rows_.reserve(nr);
   warm_bounds_.reserve(nv);
   y_rows_.setZero(std::max(nr, 1));
@@ -232,17 +246,21 @@ bool QpSolver::Factorize(const QpProblemView& problem, QpResult* result) {
       for (int i = j; i < n; ++i) same = same && hj[i] == cj[i];
     }
     if (same) {
-      for (int c = 0; c < n; ++c) {
-        for (int i = 0; i <= c; ++i) J_(i, c) = J0_(i, c);
-        for (int i = c + 1; i < n; ++i) J_(i, c) = 0.0;
-        beg_[c] = beg0_[c];
-        ext_[c] = c + 1;
+      // With block installation J is formed later, if at all (EnsureJ), from L_ or J0_.
+      if (j_ready_) {
+        for (int c = 0; c < n; ++c) {
+          for (int i = 0; i <= c; ++i) J_(i, c) = J0_(i, c);
+          for (int i = c + 1; i < n; ++i) J_(i, c) = 0.0;
+          beg_[c] = beg0_[c];
+          ext_[c] = c + 1;
+        }
       }
       result->regularized = factored_regularized_;
       return true;
     }
   }
   factored_n_ = -1;
+  j0_valid_ = false;
   const double scale = h_scale_;  // max(1, max |H_ij|), from InputIsValid
   double min_pivot = 0.0;
   if (!Cholesky(H, 0.0, &min_pivot) || min_pivot < options_.regularization * scale) {
@@ -251,13 +269,20 @@ bool QpSolver::Factorize(const QpProblemView& problem, QpResult* result) {
     if (!Cholesky(H, options_.regularization * scale, &min_pivot)) return false;
     result->regularized = true;
   }
-  ComputeJ();
   // Keep what a solve with the same H needs: its lower triangle (InputIsValid has checked the
-  // symmetry), J = L⁻ᵀ and its sparsity, and whether it was regularised.
+  // symmetry), L_ (which only a new factorisation overwrites), J = L⁻ᵀ and its sparsity when it
+  // is formed now (without block installation; else EnsureJ keeps it once formed), and whether
+  // H was regularised.
   for (int j = 0; j < n; ++j) {
     for (int i = j; i < n; ++i) H_factored_(i, j) = H(i, j);
-    for (int i = 0; i <= j; ++i) J0_(i, j) = J_(i, j);
-    beg0_[j] = beg_[j];
+  }
+  if (j_ready_) {
+    ComputeJ();
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i <= j; ++i) J0_(i, j) = J_(i, j);
+      beg0_[j] = beg_[j];
+    }
+    j0_valid_ = true;
   }
   factored_regularized_ = result->regularized;
   factored_n_ = n;
@@ -304,19 +329,36 @@ bool QpSolver::InputIsValid(const QpProblemView& p) {
     return false;
   }
   // One pass over the lower triangle and its mirror: finiteness (a NaN or an infinity makes
-  // the sum non-finite), magnitude and symmetry.
-  double sum = 0.0;
-  double h_max = 0.0;
-  double asymmetry = 0.0;
+  // the sum non-finite), magnitude and symmetry; four lanes, so that the additions and
+  // comparisons do not wait for each other (the maxima do not depend on the order, and of the
+  // sum only its finiteness is used).
+  double sum_l[4] = {0.0, 0.0, 0.0, 0.0};
+  double max_l[4] = {0.0, 0.0, 0.0, 0.0};
+  double asym_l[4] = {0.0, 0.0, 0.0, 0.0};
+  const double* h = p.H.data();
+  const Eigen::Index ldh = p.H.outerStride();
   for (Eigen::Index j = 0; j < n; ++j) {
-    for (Eigen::Index i = j; i < n; ++i) {
-      const double lower = p.H(i, j);
-      const double upper = p.H(j, i);
-      sum += lower + upper;
-      h_max = std::max(h_max, std::abs(lower));
-      asymmetry = std::max(asymmetry, std::abs(lower - upper));
+    const double* col = h + j * ldh;  // H(i, j) = col[i]; H(j, i) = h[i * ldh + j]
+    Eigen::Index i = j;
+    auto lane = [&](int l, Eigen::Index row) {
+      const double lower = col[row];
+      const double upper = h[row * ldh + j];
+      sum_l[l] += lower + upper;
+      max_l[l] = std::max(max_l[l], std::abs(lower));
+      asym_l[l] = std::max(asym_l[l], std::abs(lower - upper));
+    };
+    for (; i + 3 < n; i += 4) {
+      lane(0, i);
+      lane(1, i + 1);
+      lane(2, i + 2);
+      lane(3, i + 3);
     }
+    for (; i < n; ++i) lane(0, i);
   }
+  double sum = (sum_l[0] + sum_l[1]) + (sum_l[2] + sum_l[3]);
+  const double h_max = std::max(std::max(max_l[0], max_l[1]), std::max(max_l[2], max_l[3]));
+  const double asymmetry =
+      std::max(std::max(asym_l[0], asym_l[1]), std::max(asym_l[2], asym_l[3]));
   for (Eigen::Index j = 0; j < n; ++j) sum += p.g[j];
   if (!std::isfinite(sum) && !p.H.allFinite()) return false;
   if (!std::isfinite(sum) && !p.g.allFinite()) return false;
@@ -488,6 +530,201 @@ void QpSolver::InstallColumn(int k, double sign, bool equality, double multiplie
   ++q_;
 }
 
+// v ← L⁻¹ v (forward substitution in axpy form), for v zero above row `first`.
+void QpSolver::ForwardSolveL(double* v, int first) const {
+  const int n = n_;
+  for (int c = first; c < n; ++c) {
+    if (v[c] == 0.0) continue;
+    const double vc = v[c] * l_inv_diag_[c];
+    v[c] = vc;
+    const double* lc = &L_(0, c);
+    const int end = l_end_[c];
+    for (int i = c + 1; i < end; ++i) v[i] -= vc * lc[i];
+  }
+}
+
+// v ← L⁻ᵀ v (back substitution; row c of Lᵀ is column c of L, contiguous).
+void QpSolver::BackSolveLt(double* v) const {
+  for (int c = n_ - 1; c >= 0; --c) {
+    const double* lc = &L_(0, c);
+    const int end = l_end_[c];
+    double sum = v[c];
+    for (int i = c + 1; i < end; ++i) sum -= lc[i] * v[i];
+    v[c] = sum * l_inv_diag_[c];
+  }
+}
+
+// Phases 1 and 2 of Solve for a warm start by the range-space method (qp_solver.h, "Block
+// installation"): the equalities, then the warm start's inequalities at their finite sides, in
+// the order of the Givens phases, as the columns of B = L⁻¹N (B_, stored by rows, so that the
+// loops over its columns are independent), and R from the Cholesky factor of BᵀB. Returns false,
+// having changed only scratch, when the block cannot stand in for the Givens phases: more
+// candidates than variables, or a pivot of BᵀB below kBlockMinPivot of its diagonal entry (a
+// constraint within an angle of 1e-2 of the span of the earlier ones, which the Givens phases
+// decide on: they alone apply the dependence tolerance).
+bool QpSolver::InstallWarmInBlock() {
+  const int n = n_;
+  const int m = m_;
+  const int nc = m + n;
+  int count = 0;
+  for (int stage = 0; stage < 2; ++stage) {
+    for (int k = 0; k < nc; ++k) {
+      if (slot_[k] != Slot::kFree) continue;
+      double sign = 1.0;
+      if (stage == 0) {
+        if (lo_[k] != hi_[k]) continue;
+      } else {
+        if (lo_[k] == hi_[k]) continue;  // an equality, taken in stage 0
+        const QpSide side = k < m ? warm_rows_[k] : warm_bounds_[k - m];
+        if (side == QpSide::kLower && std::isfinite(lo_[k])) {
+          sign = 1.0;
+        } else if (side == QpSide::kUpper && std::isfinite(hi_[k])) {
+          sign = -1.0;
+        } else {
+          continue;
+        }
+      }
+      if (count == n) return false;
+      ws_index_[count] = k;
+      ws_sign_[count] = sign;
+      ws_equality_[count] = stage == 0 ? 1 : 0;
+      ++count;
+    }
+  }
+  const std::ptrdiff_t ld = max_vars_;
+  double* B = B_.data();
+  // The columns sign · n_k, then L⁻¹ applied to all of them.
+  for (int j = 0; j < count; ++j) {
+    const int k = ws_index_[j];
+    const double sign = ws_sign_[j];
+    if (k >= m) {
+      for (int r = 0; r < n; ++r) B[r * ld + j] = 0.0;
+      B[(k - m) * ld + j] = sign;
+    } else {
+      const double scale = sign * row_inv_norm_[k];
+      for (int r = 0; r < n; ++r) B[r * ld + j] = a_[k + static_cast<std::ptrdiff_t>(r) * lda_] * scale;
+    }
+  }
+  for (int c = 0; c < n; ++c) {
+    double* bc = B + c * ld;
+    const double inv = l_inv_diag_[c];
+    for (int j = 0; j < count; ++j) bc[j] *= inv;
+    const double* lc = &L_(0, c);
+    const int end = l_end_[c];
+    for (int i = c + 1; i < end; ++i) {
+      const double lic = lc[i];
+      if (lic == 0.0) continue;
+      double* bi = B + i * ld;
+      for (int j = 0; j < count; ++j) bi[j] -= lic * bc[j];
+    }
+  }
+  // G = BᵀB (upper triangle, by rows in G_), by rank-one updates over the rows of B.
+  double* G = G_.data();
+  for (int i = 0; i < count; ++i) {
+    for (int j = i; j < count; ++j) G[i * ld + j] = 0.0;
+  }
+  for (int r = 0; r < n; ++r) {
+    const double* br = B + r * ld;
+    for (int i = 0; i < count; ++i) {
+      const double bri = br[i];
+      if (bri == 0.0) continue;
+      double* gi = G + i * ld;
+      for (int j = i; j < count; ++j) gi[j] += bri * br[j];
+    }
+  }
+  double* diag = rot_s_.data();  // |L⁻¹ n_k|², for the pivot test (rot_s_ is free here)
+  for (int i = 0; i < count; ++i) diag[i] = G[i * ld + i];
+  const double tol = options_.linear_dependence_tolerance;
+  const double min_pivot = std::max(kBlockMinPivot, 1e4 * tol * tol);
+  // G = RᵀR, right-looking, rows of R in place.
+  for (int i = 0; i < count; ++i) {
+    double* gi = G + i * ld;
+    const double pivot = gi[i];
+    if (!(pivot > min_pivot * diag[i])) return false;
+    const double root = std::sqrt(pivot);
+    const double inv = 1.0 / root;
+    gi[i] = root;
+    for (int j = i + 1; j < count; ++j) gi[j] *= inv;
+    for (int k = i + 1; k < count; ++k) {
+      const double rik = gi[k];
+      double* gk = G + k * ld;
+      for (int j = k; j < count; ++j) gk[j] -= rik * gi[j];
+    }
+  }
+  for (int j = 0; j < count; ++j) {
+    for (int i = 0; i <= j; ++i) R_(i, j) = G[i * ld + j];
+    r_inv_diag_[j] = 1.0 / R_(j, j);
+    u_[j] = 0.0;
+    slot_[ws_index_[j]] = Slot::kActive;
+  }
+  q_ = count;
+  return true;
+}
+
+// x += H⁻¹ N c = L⁻ᵀ (B c) for the working set installed in block (c: q_ entries; z_ scratch).
+void QpSolver::AddHinvN(const double* c) {
+  const int n = n_;
+  const int q = q_;
+  const std::ptrdiff_t ld = max_vars_;
+  const double* B = B_.data();
+  double* z = z_.data();
+  for (int r = 0; r < n; ++r) {
+    const double* br = B + r * ld;
+    double sum = 0.0;
+    for (int j = 0; j < q; ++j) sum += br[j] * c[j];
+    z[r] = sum;
+  }
+  BackSolveLt(z);
+  double* x = x_.data();
+  for (int r = 0; r < n; ++r) x[r] += z[r];
+}
+
+// J = L⁻ᵀ with no working set (from J0_ when it holds L⁻ᵀ of the current L_).
+void QpSolver::ResetJ() {
+  const int n = n_;
+  if (j0_valid_) {
+    for (int c = 0; c < n; ++c) {
+      for (int i = 0; i <= c; ++i) J_(i, c) = J0_(i, c);
+      for (int i = c + 1; i < n; ++i) J_(i, c) = 0.0;
+      beg_[c] = beg0_[c];
+      ext_[c] = c + 1;
+    }
+  } else {
+    ComputeJ();
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i <= j; ++i) J0_(i, j) = J_(i, j);
+      beg0_[j] = beg_[j];
+    }
+    j0_valid_ = true;
+  }
+  j_ready_ = true;
+}
+
+// Forms J and R for the working set installed in block, by the Givens updates of the
+// constraints in their order (what the Givens phases would have built); x and u stay.
+void QpSolver::EnsureJ() {
+  if (j_ready_) return;
+  ResetJ();
+  const int old_q = q_;
+  q_ = 0;
+  bool lost = false;
+  for (int i = 0; i < old_q; ++i) {
+    // Entry i is read before AddToWorkingSet writes position q_ ≤ i.
+    const int k = ws_index_[i];
+    const double sign = ws_sign_[i];
+    const bool equality = ws_equality_[i] != 0;
+    const double multiplier = u_[i];
+    slot_[k] = Slot::kFree;
+    if (!AddToWorkingSet(k, sign, equality, multiplier)) {
+      // Not expected (InstallWarmInBlock keeps only clearly independent sets); as in
+      // Refactorize, the constraint leaves and the point is recomputed.
+      if (equality) slot_[k] = Slot::kRedundant;
+      lost = true;
+    }
+  }
+  if (lost) ComputeWorkingSetPoint();
+}
+
 // Removes the constraint at working-set position `position` and restores R to triangular form
 // with Givens rotations (applied to the matching columns of J).
 void QpSolver::DropFromWorkingSet(int position) {
@@ -542,23 +779,41 @@ void QpSolver::ComputeWorkingSetPoint() {
   const int n = n_;
   const int q = q_;
   double* w = w_.data();
+  if (!j_ready_) {
+    // Block installation: sign · n_kᵀ x_unc = −(column of B)ᵀ L⁻¹g, by rows of B.
+    const std::ptrdiff_t ld = max_vars_;
+    const double* B = B_.data();
+    const double* t = t_unc_.data();
+    for (int i = 0; i < q; ++i) w[i] = 0.0;
+    for (int r = 0; r < n; ++r) {
+      const double* br = B + r * ld;
+      const double tr = t[r];
+      for (int i = 0; i < q; ++i) w[i] += br[i] * tr;
+    }
+  }
   for (int i = 0; i < q; ++i) {
     const int k = ws_index_[i];
     const double sign = ws_sign_[i];
     const double b = sign > 0.0 ? lo_[k] : -hi_[k];
-    double sum = b - sign * NormalDot(k, x_unc_.data());
+    double sum = j_ready_ ? b - sign * NormalDot(k, x_unc_.data()) : b + w[i];
     for (int j = 0; j < i; ++j) sum -= R_(j, i) * w[j];
     w[i] = sum * r_inv_diag_[i];  // forward substitution in place: w becomes y
   }
   double* x = x_.data();
   for (int j = 0; j < n; ++j) x[j] = x_unc_[j];
-  for (int i = 0; i < q; ++i) {
-    const double* ji = &J_(0, i);
-    const double yi = w[i];
-    const int e = ext_[i];
-    for (int j = beg_[i]; j < e; ++j) x[j] += ji[j] * yi;
+  if (j_ready_) {
+    for (int i = 0; i < q; ++i) {
+      const double* ji = &J_(0, i);
+      const double yi = w[i];
+      const int e = ext_[i];
+      for (int j = beg_[i]; j < e; ++j) x[j] += ji[j] * yi;
+    }
+    BackSolveR(q, w, u_.data());
+  } else {
+    // Block installation: u = R⁻¹ y first, then x = x_unc + H⁻¹N u (J1 y = L⁻ᵀ B R⁻¹ y).
+    BackSolveR(q, w, u_.data());
+    AddHinvN(u_.data());
   }
-  BackSolveR(q, w, u_.data());
   // One step of iterative refinement: when |x_unc| ≫ |x| (an ill-conditioned or regularised H)
   // x = x_unc + J1 y loses digits to cancellation. The correction for the residuals
   // w = b − Nᵀx of the working set is computed the same way from small numbers.
@@ -572,13 +827,18 @@ void QpSolver::ComputeWorkingSetPoint() {
     for (int j = 0; j < i; ++j) sum -= R_(j, i) * y[j];
     y[i] = sum * r_inv_diag_[i];
   }
-  for (int i = 0; i < q; ++i) {
-    const double* ji = &J_(0, i);
-    const double yi = y[i];
-    const int e = ext_[i];
-    for (int j = beg_[i]; j < e; ++j) x[j] += ji[j] * yi;
+  if (j_ready_) {
+    for (int i = 0; i < q; ++i) {
+      const double* ji = &J_(0, i);
+      const double yi = y[i];
+      const int e = ext_[i];
+      for (int j = beg_[i]; j < e; ++j) x[j] += ji[j] * yi;
+    }
+    BackSolveR(q, y, w);
+  } else {
+    BackSolveR(q, y, w);
+    AddHinvN(w);
   }
-  BackSolveR(q, y, w);
   for (int i = 0; i < q; ++i) u_[i] += w[i];
 }
 
@@ -595,6 +855,7 @@ void QpSolver::MakeDualFeasible() {
       }
     }
     if (worst < 0) return;
+    EnsureJ();
     DropFromWorkingSet(worst);
     ComputeWorkingSetPoint();
   }
@@ -617,6 +878,7 @@ bool QpSolver::RedundantEqualitiesHold() const {
 // redundant), then the exact working-set point and multipliers, made dual feasible.
 void QpSolver::Refactorize() {
   ComputeJ();
+  j_ready_ = true;
   const int old_q = q_;
   q_ = 0;
   for (int i = 0; i < old_q; ++i) {
@@ -633,6 +895,7 @@ void QpSolver::Refactorize() {
 
 // The unboundedness test of qp_solver.h on the current (regularised, optimal) working set.
 bool QpSolver::IsUnbounded(const QpProblemView& problem) {
+  EnsureJ();
   const int n = n_;
   const int q = q_;
   const double eps = options_.regularization * h_scale_;
@@ -867,28 +1130,39 @@ QpResult QpSolver::Solve(const QpProblemView& problem, const QpWarmStart* warm_s
     result.status = QpStatus::kInvalidInput;
     return result;
   }
+  j_ready_ = !(options_.install_in_block && use_warm);
   if (!Factorize(problem, &result)) {
     ClearOutputs();
     result.status = QpStatus::kNotConvex;
     return result;
   }
 
-  // Unconstrained minimum x_unc = −H⁻¹ g = −J Jᵀ g.
-  {
-    double* t = w_.data();
-    for (int c = 0; c < n; ++c) {
-      const double* jc = &J_(0, c);
-      double sum = 0.0;
-      for (int i = beg_[c]; i <= c; ++i) sum += jc[i] * problem.g[i];
-      t[c] = sum;
-    }
-    x_unc_.head(n).setZero();
-    for (int c = 0; c < n; ++c) {
-      const double* jc = &J_(0, c);
-      for (int i = beg_[c]; i <= c; ++i) x_unc_[i] -= jc[i] * t[c];
+  // Unconstrained minimum x_unc = −H⁻¹ g = −J Jᵀ g, or −L⁻ᵀ L⁻¹ g while J is not formed.
+  auto unconstrained_minimum = [&]() {
+    if (!j_ready_) {
+      double* t = t_unc_.data();
+      for (int j = 0; j < n; ++j) t[j] = problem.g[j];
+      ForwardSolveL(t, 0);  // L⁻¹g, kept for ComputeWorkingSetPoint
+      double* xu = x_unc_.data();
+      for (int j = 0; j < n; ++j) xu[j] = -t[j];
+      BackSolveLt(xu);
+    } else {
+      double* t = w_.data();
+      for (int c = 0; c < n; ++c) {
+        const double* jc = &J_(0, c);
+        double sum = 0.0;
+        for (int i = beg_[c]; i <= c; ++i) sum += jc[i] * problem.g[i];
+        t[c] = sum;
+      }
+      x_unc_.head(n).setZero();
+      for (int c = 0; c < n; ++c) {
+        const double* jc = &J_(0, c);
+        for (int i = beg_[c]; i <= c; ++i) x_unc_[i] -= jc[i] * t[c];
+      }
     }
     x_.head(n) = x_unc_.head(n);
-  }
+  };
+  unconstrained_minimum();
 
   const double tol = options_.feasibility_tolerance;
   auto finish = [&](QpStatus status) {
@@ -907,17 +1181,22 @@ QpResult QpSolver::Solve(const QpProblemView& problem, const QpWarmStart* warm_s
   }
 
   // Phase 1: equalities (rows, then fixed variables). Dependent ones are checked later.
+  // Phase 2: the warm start's inequalities, as if they were equalities.
   const int nc = m + n;
   bool has_redundant = false;
-  for (int k = 0; k < nc; ++k) {
+  if (!j_ready_ && !InstallWarmInBlock()) {
+    // The Givens phases below instead, exactly as without block installation.
+    ResetJ();
+    unconstrained_minimum();
+  }
+  for (int k = 0; k < nc && j_ready_; ++k) {
     if (slot_[k] != Slot::kFree || lo_[k] != hi_[k]) continue;
     if (!AddToWorkingSet(k, 1.0, true, 0.0)) {
       slot_[k] = Slot::kRedundant;
       has_redundant = true;
     }
   }
-  // Phase 2: the warm start's inequalities, as if they were equalities.
-  if (use_warm) {
+  if (use_warm && j_ready_) {
     for (int k = 0; k < nc && q_ < n; ++k) {
       if (slot_[k] != Slot::kFree) continue;
       const QpSide side = k < m ? warm_rows_[k] : warm_bounds_[k - m];
@@ -962,6 +1241,7 @@ QpResult QpSolver::Solve(const QpProblemView& problem, const QpWarmStart* warm_s
         return finish(QpStatus::kMaxIterations);
       }
       ++result.iterations;
+      EnsureJ();
       ComputeD(p, sign);
       const double norm_d = d_.head(n).norm();
       const double dq = RotateD();

@@ -12,6 +12,16 @@
 /// keeping the multipliers of the working set dual feasible; the primal objective grows
 /// monotonically, and a violated constraint that no step can satisfy proves infeasibility.
 ///
+/// Block installation (QpSolverOptions::install_in_block, the default): the constraints whose
+/// entry is known before the first iteration (the equalities, then the warm start's) are not
+/// added by Givens updates of J one at a time. The solver forms B = L⁻¹N column by column and
+/// its Householder QR, B = Q [R; 0] (Q kept as its reflectors, R with a positive diagonal),
+/// which gives the same R and, with J = L⁻ᵀ Q, the same J up to round-off; the working-set point
+/// x = x_unc + L⁻ᵀ Q [y; 0] then needs only triangular solves with L. J itself (L⁻ᵀ with the
+/// reflectors applied) is formed only when a dual iteration, a drop or the unboundedness test
+/// needs it, so a warm start that is already optimal never forms L⁻ᵀ. The dependence test is
+/// the same quantity as in the Givens update (|part of L⁻¹n orthogonal to the working set|).
+///
 /// Whenever the point is recomputed from the factors (after the warm start and before declaring
 /// optimality) one step of iterative refinement restores the digits that x = −H⁻¹g + … loses
 /// to cancellation when H is ill-conditioned or regularised.
@@ -128,6 +138,11 @@ struct QpSolverOptions {
   /// Shift (relative to max(1, max|H_ij|)) added to a (nearly) singular H. Must exceed
   /// convexity_tolerance so that the shifted H is positive definite.
   double regularization = 1e-10;
+  /// Install the equalities and the warm start's constraints in one block and form J only when
+  /// needed (see the file comment, "Block installation"). false: one Givens update of J = L⁻ᵀ per
+  /// constraint, the solver's method before 2026-12-24 (kept for comparison: same results up to
+  /// round-off, benchmarked side by side in qp_solver_benchmark, BM_BlockInstallRatio).
+  bool install_in_block = true;
 
   /// Ceres-style check: max_iterations ≥ 0, tolerances finite and positive, regularization >
   /// convexity_tolerance.
@@ -247,6 +262,12 @@ class QpSolver {
   double RotateD();
   void BackSolveR(int q, const double* rhs, double* out) const;
   bool AddToWorkingSet(int k, double sign, bool equality, double multiplier);
+  bool InstallWarmInBlock();
+  void ForwardSolveL(double* v, int first) const;
+  void BackSolveLt(double* v) const;
+  void AddHinvN(const double* c);
+  void ResetJ();
+  void EnsureJ();
   void InstallColumn(int k, double sign, bool equality, double multiplier);
   void DropFromWorkingSet(int position);
   void ComputeWorkingSetPoint();
@@ -281,6 +302,14 @@ class QpSolver {
   Eigen::VectorXd r_inv_diag_;  // 1 / R(i, i), i < q_
   Eigen::VectorXd rot_c_;       // Givens parameters of RotateD
   Eigen::VectorXd rot_s_;
+  // Block installation (install_in_block): while j_ready_ is false, J_ does not hold the
+  // factors; the working set is B = L⁻¹N (B_, stored by rows with leading dimension
+  // max_vars_) and R, the Cholesky factor of BᵀB (G_ is its scratch). EnsureJ forms J_ and R
+  // by Givens updates (from J0_ when j0_valid_: J0_ then holds L⁻ᵀ of the current L_).
+  Eigen::MatrixXd B_;
+  Eigen::MatrixXd G_;
+  bool j_ready_ = true;
+  bool j0_valid_ = false;
   // Column c of J_ may be nonzero in rows beg_[c] … ext_[c] − 1 only (J_ starts upper
   // triangular, and block diagonal when H is); column k of L_ in rows k … l_end_[k] − 1.
   std::vector<int> beg_;
@@ -318,6 +347,8 @@ class QpSolver {
   Eigen::VectorXd w_;
   Eigen::VectorXd ax_;
   Eigen::VectorXd hx_;
+  Eigen::VectorXd z_;
+  Eigen::VectorXd t_unc_;  // L⁻¹g, while J is not formed
 
   // Warm-start copy (so that the caller may pass active_set()) and outputs.
   std::vector<QpSide> warm_rows_;
