@@ -380,7 +380,14 @@ BENCHMARK(BM_PaddingRatio)
     ->Args({13, 14})
     ->ArgNames({"n", "ineq_rows"})
     ->UseManualTime();
-BENCHMARK(BM_BlockInstallRatio)->Apply(WarmSizes)->UseManualTime();
+// The fastest repetition as well as the median: on a machine shared with other builds the
+// minimum over repetitions is the steadier figure.
+double Fastest(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
+
+BENCHMARK(BM_BlockInstallRatio)
+    ->Apply(WarmSizes)
+    ->UseManualTime()
+    ->ComputeStatistics("min", Fastest);
 BENCHMARK(BM_AlglibDenseIpm)->Apply(IkSizes)->UseManualTime();
 BENCHMARK(BM_AlglibBleicWarm)->Apply(IkSizes)->UseManualTime();
 

@@ -329,36 +329,19 @@ bool QpSolver::InputIsValid(const QpProblemView& p) {
     return false;
   }
   // One pass over the lower triangle and its mirror: finiteness (a NaN or an infinity makes
-  // the sum non-finite), magnitude and symmetry; four lanes, so that the additions and
-  // comparisons do not wait for each other (the maxima do not depend on the order, and of the
-  // sum only its finiteness is used).
-  double sum_l[4] = {0.0, 0.0, 0.0, 0.0};
-  double max_l[4] = {0.0, 0.0, 0.0, 0.0};
-  double asym_l[4] = {0.0, 0.0, 0.0, 0.0};
-  const double* h = p.H.data();
-  const Eigen::Index ldh = p.H.outerStride();
+  // the sum non-finite), magnitude and symmetry.
+  double sum = 0.0;
+  double h_max = 0.0;
+  double asymmetry = 0.0;
   for (Eigen::Index j = 0; j < n; ++j) {
-    const double* col = h + j * ldh;  // H(i, j) = col[i]; H(j, i) = h[i * ldh + j]
-    Eigen::Index i = j;
-    auto lane = [&](int l, Eigen::Index row) {
-      const double lower = col[row];
-      const double upper = h[row * ldh + j];
-      sum_l[l] += lower + upper;
-      max_l[l] = std::max(max_l[l], std::abs(lower));
-      asym_l[l] = std::max(asym_l[l], std::abs(lower - upper));
-    };
-    for (; i + 3 < n; i += 4) {
-      lane(0, i);
-      lane(1, i + 1);
-      lane(2, i + 2);
-      lane(3, i + 3);
+    for (Eigen::Index i = j; i < n; ++i) {
+      const double lower = p.H(i, j);
+      const double upper = p.H(j, i);
+      sum += lower + upper;
+      h_max = std::max(h_max, std::abs(lower));
+      asymmetry = std::max(asymmetry, std::abs(lower - upper));
     }
-    for (; i < n; ++i) lane(0, i);
   }
-  double sum = (sum_l[0] + sum_l[1]) + (sum_l[2] + sum_l[3]);
-  const double h_max = std::max(std::max(max_l[0], max_l[1]), std::max(max_l[2], max_l[3]));
-  const double asymmetry =
-      std::max(std::max(asym_l[0], asym_l[1]), std::max(asym_l[2], asym_l[3]));
   for (Eigen::Index j = 0; j < n; ++j) sum += p.g[j];
   if (!std::isfinite(sum) && !p.H.allFinite()) return false;
   if (!std::isfinite(sum) && !p.g.allFinite()) return false;
@@ -421,6 +404,25 @@ double QpSolver::NormalDot(int k, const double* v) const {
   double sum = 0.0;
   for (int j = 0; j < n_; ++j) sum += a[static_cast<std::ptrdiff_t>(j) * lda_] * v[j];
   return sum * row_inv_norm_[k];
+}
+
+// out(i) = NormalDot(ws_index_[i], v) for the working set, the rows' sums interleaved (each
+// in NormalDot's order, so bitwise its value) so that they do not wait for each other.
+void QpSolver::WorkingSetDots(const double* v, double* out) const {
+  const int q = q_;
+  for (int i = 0; i < q; ++i) out[i] = 0.0;
+  for (int j = 0; j < n_; ++j) {
+    const double* aj = a_ + static_cast<std::ptrdiff_t>(j) * lda_;
+    const double vj = v[j];
+    for (int i = 0; i < q; ++i) {
+      const int k = ws_index_[i];
+      if (k < m_) out[i] += aj[k] * vj;
+    }
+  }
+  for (int i = 0; i < q; ++i) {
+    const int k = ws_index_[i];
+    out[i] = k < m_ ? out[i] * row_inv_norm_[k] : v[k - m_];
+  }
 }
 
 // d = sign · Jᵀ n_k.
@@ -779,6 +781,8 @@ void QpSolver::ComputeWorkingSetPoint() {
   const int n = n_;
   const int q = q_;
   double* w = w_.data();
+  double* dots = z_.data();  // n_kᵀ x_unc, then n_kᵀ x (free until AddHinvN)
+  if (j_ready_) WorkingSetDots(x_unc_.data(), dots);
   if (!j_ready_) {
     // Block installation: sign · n_kᵀ x_unc = −(column of B)ᵀ L⁻¹g, by rows of B.
     const std::ptrdiff_t ld = max_vars_;
@@ -795,7 +799,7 @@ void QpSolver::ComputeWorkingSetPoint() {
     const int k = ws_index_[i];
     const double sign = ws_sign_[i];
     const double b = sign > 0.0 ? lo_[k] : -hi_[k];
-    double sum = j_ready_ ? b - sign * NormalDot(k, x_unc_.data()) : b + w[i];
+    double sum = j_ready_ ? b - sign * dots[i] : b + w[i];
     for (int j = 0; j < i; ++j) sum -= R_(j, i) * w[j];
     w[i] = sum * r_inv_diag_[i];  // forward substitution in place: w becomes y
   }
@@ -818,12 +822,13 @@ void QpSolver::ComputeWorkingSetPoint() {
   // x = x_unc + J1 y loses digits to cancellation. The correction for the residuals
   // w = b − Nᵀx of the working set is computed the same way from small numbers.
   if (q == 0) return;
+  WorkingSetDots(x, dots);
   double* y = r_.data();
   for (int i = 0; i < q; ++i) {
     const int k = ws_index_[i];
     const double sign = ws_sign_[i];
     const double b = sign > 0.0 ? lo_[k] : -hi_[k];
-    double sum = b - sign * NormalDot(k, x);
+    double sum = b - sign * dots[i];
     for (int j = 0; j < i; ++j) sum -= R_(j, i) * y[j];
     y[i] = sum * r_inv_diag_[i];
   }

@@ -12,15 +12,18 @@
 /// keeping the multipliers of the working set dual feasible; the primal objective grows
 /// monotonically, and a violated constraint that no step can satisfy proves infeasibility.
 ///
-/// Block installation (QpSolverOptions::install_in_block, the default): the constraints whose
-/// entry is known before the first iteration (the equalities, then the warm start's) are not
-/// added by Givens updates of J one at a time. The solver forms B = L⁻¹N column by column and
-/// its Householder QR, B = Q [R; 0] (Q kept as its reflectors, R with a positive diagonal),
-/// which gives the same R and, with J = L⁻ᵀ Q, the same J up to round-off; the working-set point
-/// x = x_unc + L⁻ᵀ Q [y; 0] then needs only triangular solves with L. J itself (L⁻ᵀ with the
-/// reflectors applied) is formed only when a dual iteration, a drop or the unboundedness test
-/// needs it, so a warm start that is already optimal never forms L⁻ᵀ. The dependence test is
-/// the same quantity as in the Givens update (|part of L⁻¹n orthogonal to the working set|).
+/// Block installation (QpSolverOptions::install_in_block, the default): a warm start's working
+/// set (the equalities, then the warm start's constraints) is known before the first iteration,
+/// so it is not added by Givens updates of J one constraint at a time. The solver forms
+/// B = L⁻¹N for all of it at once and R from the Cholesky factor of BᵀB = NᵀH⁻¹N (the R of
+/// B's QR, up to round-off), and computes the working-set point by the range-space formulas
+/// u = R⁻¹R⁻ᵀ(b − Nᵀx_unc), x = x_unc + L⁻ᵀ B u (then the refinement step below), with
+/// triangular solves only: a warm start that is already optimal never forms L⁻ᵀ nor J. J and R
+/// are built by the Givens updates only when a dual iteration, a drop or the unboundedness test
+/// needs them. The block is used only when each constraint makes an angle of at least 1e-2 with
+/// the span of the earlier ones (a pivot of BᵀB of at least 1e-4 of its diagonal entry), so that
+/// the normal equations lose no more than about 1e4 ε; otherwise, and for cold starts, the
+/// Givens updates install the working set as before, with the dependence tolerance below.
 ///
 /// Whenever the point is recomputed from the factors (after the warm start and before declaring
 /// optimality) one step of iterative refinement restores the digits that x = −H⁻¹g + … loses
@@ -138,10 +141,11 @@ struct QpSolverOptions {
   /// Shift (relative to max(1, max|H_ij|)) added to a (nearly) singular H. Must exceed
   /// convexity_tolerance so that the shifted H is positive definite.
   double regularization = 1e-10;
-  /// Install the equalities and the warm start's constraints in one block and form J only when
-  /// needed (see the file comment, "Block installation"). false: one Givens update of J = L⁻ᵀ per
-  /// constraint, the solver's method before 2026-12-24 (kept for comparison: same results up to
-  /// round-off, benchmarked side by side in qp_solver_benchmark, BM_BlockInstallRatio).
+  /// Install a warm start's working set in one block and form J only when needed (see the file
+  /// comment, "Block installation"). false: one Givens update of J = L⁻ᵀ per constraint, the
+  /// solver's method before 2026-12-24 (kept for comparison: the same statuses, iterations and
+  /// active sets, solutions equal to round-off; benchmarked side by side in
+  /// qp_solver_benchmark, BM_BlockInstallRatio).
   bool install_in_block = true;
 
   /// Ceres-style check: max_iterations ≥ 0, tolerances finite and positive, regularization >
@@ -258,6 +262,7 @@ class QpSolver {
   bool InputIsValid(const QpProblemView& problem);
   bool PrepareConstraints(const QpProblemView& problem);
   double NormalDot(int k, const double* v) const;
+  void WorkingSetDots(const double* v, double* out) const;
   void ComputeD(int k, double sign);
   double RotateD();
   void BackSolveR(int q, const double* rhs, double* out) const;
@@ -316,8 +321,8 @@ class QpSolver {
   std::vector<int> ext_;
   std::vector<int> l_end_;
   // The last factorisation, reused by a solve whose H is bitwise the same (Factorize):
-  // the lower triangle of that H, J = L⁻ᵀ before any working-set update, its beg_, and
-  // whether H was regularised. factored_n_ < 0: none.
+  // the lower triangle of that H, J = L⁻ᵀ before any working-set update (when j0_valid_) and
+  // its beg_, and whether H was regularised. factored_n_ < 0: none.
   Eigen::MatrixXd H_factored_;
   Eigen::MatrixXd J0_;
   std::vector<int> beg0_;

@@ -1,6 +1,7 @@
 #include "ik/qp/qp_solver.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <string>
@@ -906,6 +907,64 @@ TEST(QpSolverTest, ReusedFactorisationGivesBitwiseTheFreshResult) {
     previous = p;
   }
   EXPECT_GT(reused, 300);
+}
+
+// The block installation of a warm start (QpSolverOptions::install_in_block, the default) and
+// the Givens installation before it, each warm-started from its own previous active set over
+// slowly changing sequences (H constant or changing every tick; some with a duplicated
+// inequality row, whose dependence sends the block installation back to the Givens phases):
+// the same statuses, iterations and active sets, and the same solutions and multipliers to
+// 1e-12 relative.
+TEST(QpSolverTest, BlockInstallationMatchesTheGivensInstallation) {
+  std::mt19937_64 rng(2412);
+  qp::QpSolverOptions givens_options;
+  givens_options.install_in_block = false;
+  double worst_dx = 0.0;
+  double worst_dy = 0.0;
+  int solves = 0;
+  int duplicated = 0;
+  for (int sequence = 0; sequence < 60; ++sequence) {
+    const test::RandomQpSpec spec = test::RandomIkSpec(rng);
+    std::vector<qp::QpProblem> ticks = SlowSequence(rng, spec, 40);
+    const bool changing_h = sequence % 2 == 1;
+    const bool duplicate = sequence % 3 == 2 && spec.m - 2 >= spec.num_equalities;
+    duplicated += duplicate ? 1 : 0;
+    for (std::size_t t = 0; t < ticks.size(); ++t) {
+      qp::QpProblem& p = ticks[t];
+      if (changing_h) {
+        p.H.diagonal().array() += 0.2 * (1.0 + std::sin(0.1 * static_cast<double>(t)));
+      }
+      if (duplicate) {
+        p.A.row(spec.m - 1) = p.A.row(spec.m - 2);
+        p.lbA(spec.m - 1) = p.lbA(spec.m - 2);
+        p.ubA(spec.m - 1) = p.ubA(spec.m - 2);
+      }
+    }
+    qp::QpSolver givens(spec.n, spec.m, givens_options);
+    qp::QpSolver block(spec.n, spec.m);
+    for (std::size_t t = 0; t < ticks.size(); ++t) {
+      const std::string what = "sequence " + std::to_string(sequence) + " tick " +
+                               std::to_string(t);
+      const qp::QpResult a = givens.Solve(ticks[t], t == 0 ? nullptr : &givens.active_set());
+      const qp::QpResult b = block.Solve(ticks[t], t == 0 ? nullptr : &block.active_set());
+      ASSERT_EQ(a.status, b.status) << what;
+      EXPECT_EQ(a.iterations, b.iterations) << what;
+      EXPECT_EQ(a.initial_active, b.initial_active) << what;
+      ASSERT_TRUE(givens.active_set().rows == block.active_set().rows) << what;
+      ASSERT_TRUE(givens.active_set().bounds == block.active_set().bounds) << what;
+      const double dx = RelDiff(block.x(), givens.x());
+      const double dy = std::max(RelDiff(block.y_rows(), givens.y_rows()),
+                                 RelDiff(block.y_bounds(), givens.y_bounds()));
+      EXPECT_LE(dx, 1e-12) << what;
+      EXPECT_LE(dy, 1e-12) << what;
+      worst_dx = std::max(worst_dx, dx);
+      worst_dy = std::max(worst_dy, dy);
+      ++solves;
+    }
+  }
+  EXPECT_GT(duplicated, 10);
+  std::printf("block vs Givens installation: %d solves, max relative |dx| %.3g, |dy| %.3g\n",
+              solves, worst_dx, worst_dy);
 }
 
 TEST(QpSolverTest, ViewRowCountIsClampedIntoTheStorage) {
