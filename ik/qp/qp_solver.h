@@ -12,6 +12,19 @@
 /// keeping the multipliers of the working set dual feasible; the primal objective grows
 /// monotonically, and a violated constraint that no step can satisfy proves infeasibility.
 ///
+/// Block installation (QpSolverOptions::install_in_block, the default): a warm start's working
+/// set (the equalities, then the warm start's constraints) is known before the first iteration,
+/// so it is not added by Givens updates of J one constraint at a time. The solver forms
+/// B = L⁻¹N for all of it at once and R from the Cholesky factor of BᵀB = NᵀH⁻¹N (the R of
+/// B's QR, up to round-off), and computes the working-set point by the range-space formulas
+/// u = R⁻¹R⁻ᵀ(b − Nᵀx_unc), x = x_unc + L⁻ᵀ B u (then the refinement step below), with
+/// triangular solves only: a warm start that is already optimal never forms L⁻ᵀ nor J. J and R
+/// are built by the Givens updates only when a dual iteration, a drop or the unboundedness test
+/// needs them. The block is used only when each constraint makes an angle of at least 1e-2 with
+/// the span of the earlier ones (a pivot of BᵀB of at least 1e-4 of its diagonal entry), so that
+/// the normal equations lose no more than about 1e4 ε; otherwise, and for cold starts, the
+/// Givens updates install the working set as before, with the dependence tolerance below.
+///
 /// Whenever the point is recomputed from the factors (after the warm start and before declaring
 /// optimality) one step of iterative refinement restores the digits that x = −H⁻¹g + … loses
 /// to cancellation when H is ill-conditioned or regularised.
@@ -128,6 +141,12 @@ struct QpSolverOptions {
   /// Shift (relative to max(1, max|H_ij|)) added to a (nearly) singular H. Must exceed
   /// convexity_tolerance so that the shifted H is positive definite.
   double regularization = 1e-10;
+  /// Install a warm start's working set in one block and form J only when needed (see the file
+  /// comment, "Block installation"). false: one Givens update of J = L⁻ᵀ per constraint, the
+  /// solver's method before 2026-12-24 (kept for comparison: the same statuses, iterations and
+  /// active sets, solutions equal to round-off; benchmarked side by side in
+  /// qp_solver_benchmark, BM_BlockInstallRatio).
+  bool install_in_block = true;
 
   /// Ceres-style check: max_iterations ≥ 0, tolerances finite and positive, regularization >
   /// convexity_tolerance.
@@ -243,10 +262,17 @@ class QpSolver {
   bool InputIsValid(const QpProblemView& problem);
   bool PrepareConstraints(const QpProblemView& problem);
   double NormalDot(int k, const double* v) const;
+  void WorkingSetDots(const double* v, double* out) const;
   void ComputeD(int k, double sign);
   double RotateD();
   void BackSolveR(int q, const double* rhs, double* out) const;
   bool AddToWorkingSet(int k, double sign, bool equality, double multiplier);
+  bool InstallWarmInBlock();
+  void ForwardSolveL(double* v, int first) const;
+  void BackSolveLt(double* v) const;
+  void AddHinvN(const double* c);
+  void ResetJ();
+  void EnsureJ();
   void InstallColumn(int k, double sign, bool equality, double multiplier);
   void DropFromWorkingSet(int position);
   void ComputeWorkingSetPoint();
@@ -281,14 +307,22 @@ class QpSolver {
   Eigen::VectorXd r_inv_diag_;  // 1 / R(i, i), i < q_
   Eigen::VectorXd rot_c_;       // Givens parameters of RotateD
   Eigen::VectorXd rot_s_;
+  // Block installation (install_in_block): while j_ready_ is false, J_ does not hold the
+  // factors; the working set is B = L⁻¹N (B_, stored by rows with leading dimension
+  // max_vars_) and R, the Cholesky factor of BᵀB (G_ is its scratch). EnsureJ forms J_ and R
+  // by Givens updates (from J0_ when j0_valid_: J0_ then holds L⁻ᵀ of the current L_).
+  Eigen::MatrixXd B_;
+  Eigen::MatrixXd G_;
+  bool j_ready_ = true;
+  bool j0_valid_ = false;
   // Column c of J_ may be nonzero in rows beg_[c] … ext_[c] − 1 only (J_ starts upper
   // triangular, and block diagonal when H is); column k of L_ in rows k … l_end_[k] − 1.
   std::vector<int> beg_;
   std::vector<int> ext_;
   std::vector<int> l_end_;
   // The last factorisation, reused by a solve whose H is bitwise the same (Factorize):
-  // the lower triangle of that H, J = L⁻ᵀ before any working-set update, its beg_, and
-  // whether H was regularised. factored_n_ < 0: none.
+  // the lower triangle of that H, J = L⁻ᵀ before any working-set update (when j0_valid_) and
+  // its beg_, and whether H was regularised. factored_n_ < 0: none.
   Eigen::MatrixXd H_factored_;
   Eigen::MatrixXd J0_;
   std::vector<int> beg0_;
@@ -318,6 +352,8 @@ class QpSolver {
   Eigen::VectorXd w_;
   Eigen::VectorXd ax_;
   Eigen::VectorXd hx_;
+  Eigen::VectorXd z_;
+  Eigen::VectorXd t_unc_;  // L⁻¹g, while J is not formed
 
   // Warm-start copy (so that the caller may pass active_set()) and outputs.
   std::vector<QpSide> warm_rows_;
