@@ -50,8 +50,9 @@ extern "C" void IgnoreAlarm(int) {}
 
 // A timer firing every 20 us into a handler installed without SA_RESTART (as libFuzzer's timeout
 // timer is) interrupts the sendfile that copies file contents: plain std::filesystem::copy then
-// fails with EINTR (about half the time for a 16 MiB file on this machine's disk; the count is
-// printed). CopyTree must copy the whole tree every time.
+// fails with EINTR (from half to nearly all of the time for a 16 MiB file, depending on the disk;
+// the count is printed), so often that restarting the whole copy 20 times did not always succeed.
+// CopyTree must copy the whole tree every time.
 TEST(AtomicFileTest, CopyTreeSurvivesASignalStorm) {
   const fs::path dir = Scratch("copy");
   fs::create_directories(dir / "src" / "sub");
