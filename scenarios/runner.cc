@@ -947,9 +947,9 @@ std::vector<RunOutcome> RunAll(const std::vector<engine::Scenario>& runs,
         std::snprintf(distance, sizeof(distance), "  min d %.4f m", s.min_distance);
       }
       std::printf(
-          "[%3d/%zu] %-44s max m/m_max %.3f%s  fallbacks %d  %.2f s (%.0f× real time)%s%s\n",
+          "[%3d/%zu] %-44s max m/m_max %.3f%s  fallbacks %d  loop %.1f ms (%.0f× real time)%s%s\n",
           finished, runs.size(), RunLabel(runs[i]).c_str(), s.max_m_normalised, distance,
-          s.fallback_ticks, o.wall_s, o.wall_s > 0 ? runs[i].duration / o.wall_s : 0.0,
+          s.fallback_ticks, 1e3 * o.wall_s, o.wall_s > 0 ? runs[i].duration / o.wall_s : 0.0,
           o.outcome == Outcome::kStoppedSafely ? "\n          stopped safely: " : "",
           o.outcome == Outcome::kStoppedSafely ? o.reason.c_str() : "");
       draw_bar(finished);
