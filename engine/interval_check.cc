@@ -19,6 +19,16 @@ double QuadraticHorizon(double m, double s, double Y) {
   return s >= 0.0 ? (s + root) / Y : 2.0 * m / (root - s);
 }
 
+// The Hermite segment between two nodes (q0, v0), (q1, v1) a time h apart, on u ∈ [0, 1]:
+// dq/du = m0 + b u + c u².
+struct HermiteSlope {
+  double m0, b, c;
+};
+inline HermiteSlope SegmentSlope(double q0, double q1, double v0, double v1, double h) {
+  const double D = q1 - q0, m0 = h * v0, m1 = h * v1;
+  return {m0, 6.0 * D - 4.0 * m0 - 2.0 * m1, -6.0 * D + 3.0 * m0 + 3.0 * m1};
+}
+
 }  // namespace
 
 IntervalCheck::IntervalCheck(const ik::KinematicChain& chain,
@@ -88,9 +98,7 @@ bool IntervalCheck::ReadPlant(const plant::Plant& plant) {
     const double* v1 = nodes_v_[u + 1].data();
     double* seg_v = segments_[u].v.data();
     for (int j = 0; j < n; ++j) {
-      const double D = q1[j] - q0[j], m0 = h * v0[j], m1 = h * v1[j];
-      const double b = 6.0 * D - 4.0 * m0 - 2.0 * m1;
-      const double c = -6.0 * D + 3.0 * m0 + 3.0 * m1;
+      const auto [m0, b, c] = SegmentSlope(q0[j], q1[j], v0[j], v1[j], h);
       const double v = std::max(std::abs(m0), std::abs(m0 + b + c)) + 0.25 * std::abs(c);
       seg_v[j] = v * inv_h * (1.0 + 1e-9) + 1e-9;
       tick_v[j] = std::max(tick_v[j], seg_v[j]);
@@ -115,10 +123,8 @@ void IntervalCheck::Accelerations() const {
     const double* v1 = nodes_v_[u + 1].data();
     double* seg_a = segments_[u].a.data();
     for (int j = 0; j < n; ++j) {
-      const double D = q1[j] - q0[j], m0 = h * v0[j], m1 = h * v1[j];
-      const double b = 6.0 * D - 4.0 * m0 - 2.0 * m1;
-      const double c = -6.0 * D + 3.0 * m0 + 3.0 * m1;
-      const double a = std::max(std::abs(b), std::abs(b + 2.0 * c));
+      const HermiteSlope slope = SegmentSlope(q0[j], q1[j], v0[j], v1[j], h);
+      const double a = std::max(std::abs(slope.b), std::abs(slope.b + 2.0 * slope.c));
       seg_a[j] = a * inv_h2 * (1.0 + 1e-9) + 1e-9;
       tick_a[j] = std::max(tick_a[j], seg_a[j]);
     }
