@@ -6,7 +6,6 @@
 /// copying a folder tree so that a signal arriving meanwhile does not fail the copy.
 
 #include <fcntl.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -15,6 +14,8 @@
 #include <string>
 #include <system_error>
 #include <vector>
+
+#include <sys/stat.h>
 
 #include "ik/errors.h"
 
@@ -49,7 +50,7 @@ inline void WriteFileAtomically(const std::filesystem::path& path, const std::st
 namespace detail {
 
 inline std::filesystem::filesystem_error CopyError(const std::filesystem::path& from,
-                                                    const std::filesystem::path& to, int error) {
+                                                   const std::filesystem::path& to, int error) {
   return std::filesystem::filesystem_error("cannot copy", from, to,
                                            std::error_code(error, std::generic_category()));
 }
@@ -84,7 +85,8 @@ inline void CopyFileResumingInterruptions(const std::filesystem::path& from,
     if (got < 0) error = errno;
     if (got <= 0) break;
     for (::ssize_t done = 0; done < got && error == 0;) {
-      const ::ssize_t put = ::write(out, buffer.data() + done, static_cast<std::size_t>(got - done));
+      const ::ssize_t put =
+          ::write(out, buffer.data() + done, static_cast<std::size_t>(got - done));
       if (put < 0 && errno != EINTR) error = errno;
       if (put > 0) done += put;
     }

@@ -604,7 +604,8 @@ bool QpSolver::InstallWarmInBlock() {
       B[(k - m) * ld + j] = sign;
     } else {
       const double scale = sign * row_inv_norm_[k];
-      for (int r = 0; r < n; ++r) B[r * ld + j] = a_[k + static_cast<std::ptrdiff_t>(r) * lda_] * scale;
+      for (int r = 0; r < n; ++r)
+        B[r * ld + j] = a_[k + static_cast<std::ptrdiff_t>(r) * lda_] * scale;
     }
   }
   for (int c = 0; c < n; ++c) {

@@ -943,8 +943,8 @@ TEST(QpSolverTest, BlockInstallationMatchesTheGivensInstallation) {
     qp::QpSolver givens(spec.n, spec.m, givens_options);
     qp::QpSolver block(spec.n, spec.m);
     for (std::size_t t = 0; t < ticks.size(); ++t) {
-      const std::string what = "sequence " + std::to_string(sequence) + " tick " +
-                               std::to_string(t);
+      const std::string what =
+          "sequence " + std::to_string(sequence) + " tick " + std::to_string(t);
       const qp::QpResult a = givens.Solve(ticks[t], t == 0 ? nullptr : &givens.active_set());
       const qp::QpResult b = block.Solve(ticks[t], t == 0 ? nullptr : &block.active_set());
       ASSERT_EQ(a.status, b.status) << what;

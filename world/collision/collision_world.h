@@ -121,11 +121,11 @@ struct PrimitiveDistance {
 /// MotionLaw::BoundOver): the far ones wait in a queue ordered by that time, so a forward
 /// SetObstaclesTime() touches only the near obstacles and those whose time has come (a static
 /// far one never; an earlier time or a new law rebuilds the queue over every obstacle; tests:
-/// FarObstaclesAreUntouchedUntilTheyMayComeNear), and ComputeProximity() tests the arm's inflated AABBs against the exact
-/// AABBs of the other obstacles only. Queries bring a skipped obstacle to the obstacles time on
-/// demand, so every result is the one of a world that moves every obstacle every time (tests:
-/// LazyFarObstaclesLeaveEveryQueryUnchanged). Stateful laws (the intruder) are advanced every
-/// time.
+/// FarObstaclesAreUntouchedUntilTheyMayComeNear), and ComputeProximity() tests the arm's inflated
+/// AABBs against the exact AABBs of the other obstacles only. Queries bring a skipped obstacle to
+/// the obstacles time on demand, so every result is the one of a world that moves every obstacle
+/// every time (tests: LazyFarObstaclesLeaveEveryQueryUnchanged). Stateful laws (the intruder) are
+/// advanced every time.
 ///
 /// Exact distances (ObstacleDistances, SelfDistance, NearestObstacles) run the narrowphase only
 /// on the pairs whose bounding capsules' lower bound does not rule them out against an upper
