@@ -142,10 +142,9 @@ struct QpSolverOptions {
   /// convexity_tolerance so that the shifted H is positive definite.
   double regularization = 1e-10;
   /// Install a warm start's working set in one block and form J only when needed (see the file
-  /// comment, "Block installation"). false: one Givens update of J = L⁻ᵀ per constraint, the
-  /// solver's method before 2026-12-24 (kept for comparison: the same statuses, iterations and
-  /// active sets, solutions equal to round-off; benchmarked side by side in
-  /// qp_solver_benchmark, BM_BlockInstallRatio).
+  /// comment, "Block installation"). false: one Givens update of J = L⁻ᵀ per constraint, as a
+  /// cold start adds them; the same statuses, iterations and active sets, solutions equal to
+  /// round-off (benchmarked side by side in qp_solver_benchmark, BM_BlockInstallRatio).
   bool install_in_block = true;
 
   /// Ceres-style check: max_iterations ≥ 0, tolerances finite and positive, regularization >
