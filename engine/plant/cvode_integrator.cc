@@ -65,6 +65,7 @@ struct StructuredSolver {
   std::vector<int> kept_index;  // Per state: its index among kept, or −1.
   double gamma = 0.0;
   Matrix reduced;
+  Matrix eliminated;  // m × (number of positions): A(kept r, positions[k]).
   Eigen::PartialPivLU<Matrix> lu;
   Vector rhs, solution;
   long setups = 0;
@@ -72,38 +73,50 @@ struct StructuredSolver {
   static SUNLinearSolver_Type GetType(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
   static SUNLinearSolver_ID GetId(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
   static int Initialize(SUNLinearSolver) { return SUNLS_SUCCESS; }
-  static int Setup(SUNLinearSolver S, SUNMatrix A) {
-    auto* self = static_cast<StructuredSolver*>(S->content);
-    const int m = self->m;
+  // Forms, from J (column-major n × n) and γ, the reduced matrix and the columns A(kept, p) that
+  // Solve needs, by the same operations as CVODE's A = I − γJ (SUNMatScaleAddI: each entry times
+  // −γ, then 1 added on the diagonal) followed by the elimination, so the same bits: only the
+  // entries in use are formed, and A itself is never written (LinSys below).
+  void Form(const double* J, double gamma_in) {
+    const double c = -gamma_in;
     // A = I − γJ with J's row p = e_{j(p)}: γ = −A(p, j(p)).
-    self->gamma = -SM_ELEMENT_D(A, self->positions[0], self->partner[0]);
-    const double gamma = self->gamma;
-    for (int c = 0; c < m; ++c) {
-      const double* col = SM_COLUMN_D(A, self->kept[c]);
-      for (int r = 0; r < m; ++r) self->reduced(r, c) = col[self->kept[r]];
+    gamma = -(c * J[static_cast<std::ptrdiff_t>(partner[0]) * n + positions[0]]);
+    for (int cc = 0; cc < m; ++cc) {
+      const double* col = J + static_cast<std::ptrdiff_t>(kept[cc]) * n;
+      for (int r = 0; r < m; ++r) {
+        double a = c * col[kept[r]];
+        if (r == cc) a += 1.0;
+        reduced(r, cc) = a;
+      }
     }
-    for (size_t k = 0; k < self->positions.size(); ++k) {
-      const double* col = SM_COLUMN_D(A, self->positions[k]);
-      const int c = self->kept_index[self->partner[k]];
-      for (int r = 0; r < m; ++r) self->reduced(r, c) += gamma * col[self->kept[r]];
+    for (size_t k = 0; k < positions.size(); ++k) {
+      const double* col = J + static_cast<std::ptrdiff_t>(positions[k]) * n;
+      const int cc = kept_index[partner[k]];
+      for (int r = 0; r < m; ++r) {
+        const double a = c * col[kept[r]];  // kept[r] ≠ positions[k]: off the diagonal
+        eliminated(r, static_cast<int>(k)) = a;
+        reduced(r, cc) += gamma * a;
+      }
     }
+  }
+  static int Setup(SUNLinearSolver S, SUNMatrix /*A: not formed, see Form*/) {
+    auto* self = static_cast<StructuredSolver*>(S->content);
     self->lu.compute(self->reduced);
     ++self->setups;
     // A singular reduced matrix means a singular A: a recoverable failure, as for the dense LU.
     const double pivot = self->lu.matrixLU().diagonal().cwiseAbs().minCoeff();
     return pivot > 0.0 && std::isfinite(pivot) ? SUNLS_SUCCESS : SUNLS_LUFACT_FAIL;
   }
-  static int Solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype /*tol*/) {
+  static int Solve(SUNLinearSolver S, SUNMatrix /*A*/, N_Vector x, N_Vector b,
+                   sunrealtype /*tol*/) {
     auto* self = static_cast<StructuredSolver*>(S->content);
     const int m = self->m;
     const double* bd = N_VGetArrayPointer(b);
     double* xd = N_VGetArrayPointer(x);
     for (int r = 0; r < m; ++r) self->rhs[r] = bd[self->kept[r]];
     for (size_t k = 0; k < self->positions.size(); ++k) {
-      const int p = self->positions[k];
-      const double* col = SM_COLUMN_D(A, p);
-      const double bp = bd[p];
-      for (int r = 0; r < m; ++r) self->rhs[r] -= col[self->kept[r]] * bp;
+      const double bp = bd[self->positions[k]];
+      for (int r = 0; r < m; ++r) self->rhs[r] -= self->eliminated(r, static_cast<int>(k)) * bp;
     }
     self->solution = self->lu.solve(self->rhs);
     // x may alias b: read every b_p before writing.
@@ -189,6 +202,25 @@ struct CvodeIntegrator::Impl {
       y_pert[j] = y_data[j];
     }
     self->have_cache = true;
+    return 0;
+  }
+
+  // CVODE's linear system function for the structured solver (CVodeSetLinSysFn): what CVODE's
+  // own does (J from Jacobian() unless CVODE says the last one will do; jcur says which), but
+  // instead of copying J into A and forming A = I − γJ in full, the solver forms the entries it
+  // uses from the kept J (StructuredSolver::Form). A is not written.
+  static int LinSys(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix A, sunbooleantype jok,
+                    sunbooleantype* jcur, sunrealtype gamma, void* user_data, N_Vector tmp1,
+                    N_Vector tmp2, N_Vector tmp3) {
+    auto* self = static_cast<Impl*>(user_data);
+    if (jok && self->have_cache) {
+      *jcur = SUNFALSE;
+    } else {
+      *jcur = SUNTRUE;
+      const int flag = Jacobian(t, y, fy, A, user_data, tmp1, tmp2, tmp3);
+      if (flag != 0) return flag;
+    }
+    self->structured.Form(self->jacobian_cache.data(), gamma);
     return 0;
   }
 
@@ -282,6 +314,7 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem* system, const CvodeOptions& options)
   ss.m = static_cast<int>(ss.kept.size());
   if (options.structured_linear_solver && !ss.positions.empty() && ss.m <= StructuredSolver::kMax) {
     ss.reduced.setZero(ss.m, ss.m);
+    ss.eliminated.setZero(ss.m, static_cast<int>(ss.positions.size()));
     ss.rhs.setZero(ss.m);
     ss.solution.setZero(ss.m);
     ss.lu = Eigen::PartialPivLU<StructuredSolver::Matrix>(ss.m);
@@ -300,7 +333,11 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem* system, const CvodeOptions& options)
   }
   if (!d.linear_solver) throw std::runtime_error("CvodeIntegrator: SUNLinSol_Dense failed.");
   Check(CVodeSetLinearSolver(mem, d.linear_solver.get(), d.A.get()), "CVodeSetLinearSolver");
-  Check(CVodeSetJacFn(mem, &Impl::Jacobian), "CVodeSetJacFn");
+  if (d.linear_solver->content == &ss) {
+    Check(CVodeSetLinSysFn(mem, &Impl::LinSys), "CVodeSetLinSysFn");
+  } else {
+    Check(CVodeSetJacFn(mem, &Impl::Jacobian), "CVodeSetJacFn");
+  }
   Check(CVodeSetMaxOrd(mem, options.max_order), "CVodeSetMaxOrd");
   Check(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps");
   Check(CVodeSetMaxStep(mem, options.max_step), "CVodeSetMaxStep");

@@ -83,8 +83,10 @@ struct CvodeOptions {
   /// Solve CVODE's Newton systems (I − γJ) x = b with the position states eliminated (see
   /// OdeSystem::RateStateOf): x_i = b_i + γ x_j for each pair, and a dense LU of the remaining
   /// m × m system (m = 7 for the rigid arm, 14 for the series-elastic one, instead of 14 and
-  /// 28). Exact: the same solution as SUNDIALS' dense LU up to rounding. False, or a system
-  /// without pairs: SUNDIALS' dense LU of the whole matrix.
+  /// 28). Exact: the same solution as SUNDIALS' dense LU up to rounding. Its entries of I − γJ
+  /// are formed from the last J directly (CVODE's linear-system function), so CVODE neither
+  /// copies J nor forms the whole of I − γJ at each Newton set-up. False, or a system without
+  /// pairs: SUNDIALS' dense LU of the whole matrix.
   bool structured_linear_solver = true;
 };
 
