@@ -415,6 +415,31 @@ TEST(CollisionWorldTest, LazyFarObstaclesLeaveEveryQueryUnchanged) {
   EXPECT_GT(pairs_seen, 10);  // the fast ones do come near
 }
 
+// Adds `count` obstacles o0, o1, … in random directions around the shoulder, cycling through
+// `kinds` kinds: static 0.4–4.4 m away, coming in at 1 m/s from 3 m, and (kinds = 3) oscillating
+// within about 1 m (some coming near).
+void AddObstacleField(BaxterFixture* f, std::mt19937* rng, int count, int kinds) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < count; ++i) {
+    const Eigen::Vector3d dir = Eigen::Vector3d(u(*rng), u(*rng), u(*rng)).normalized();
+    const std::string name = "o" + std::to_string(i);
+    if (i % kinds == 0) {
+      f->world.AddObstacle(collision::SphereObstacle(
+          name, 0.05, collision::MakeStaticMotion((0.4 + 2.0 * (u(*rng) + 1)) * dir)));
+    } else if (i % kinds == 1) {
+      f->world.AddObstacle(
+          collision::SphereObstacle(name, 0.05,
+                                    collision::MakeConstantVelocityMotion(
+                                        3.0 * dir + Eigen::Vector3d(0.6, 0.3, 0), -1.0 * dir)));
+    } else {
+      f->world.AddObstacle(collision::SphereObstacle(
+          name, 0.03,
+          collision::MakeLinearOscillation((1.0 + u(*rng)) * dir,
+                                           Eigen::Vector3d(u(*rng), u(*rng), u(*rng)), 0.3, 0.2)));
+    }
+  }
+}
+
 // NearestObstacles against the exact distance of every obstacle and the selection of the k
 // nearest (ties by index): the same obstacles, distances and witness points bit for bit, and the
 // same minimum, over a moving arm among 300 obstacles (static, slow and fast ones, some coming
@@ -422,25 +447,7 @@ TEST(CollisionWorldTest, LazyFarObstaclesLeaveEveryQueryUnchanged) {
 TEST(CollisionWorldTest, NearestObstaclesAreTheExactNearest) {
   BaxterFixture f(0.15);
   std::mt19937 rng(9);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (int i = 0; i < 300; ++i) {
-    const Eigen::Vector3d dir = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
-    const std::string name = "o" + std::to_string(i);
-    if (i % 3 == 0) {
-      f.world.AddObstacle(collision::SphereObstacle(
-          name, 0.05, collision::MakeStaticMotion((0.4 + 2.0 * (u(rng) + 1)) * dir)));
-    } else if (i % 3 == 1) {
-      f.world.AddObstacle(
-          collision::SphereObstacle(name, 0.05,
-                                    collision::MakeConstantVelocityMotion(
-                                        3.0 * dir + Eigen::Vector3d(0.6, 0.3, 0), -1.0 * dir)));
-    } else {
-      f.world.AddObstacle(collision::SphereObstacle(
-          name, 0.03,
-          collision::MakeLinearOscillation((1.0 + u(rng)) * dir,
-                                           Eigen::Vector3d(u(rng), u(rng), u(rng)), 0.3, 0.2)));
-    }
-  }
+  AddObstacleField(&f, &rng, 300, 3);
   constexpr int k = 16;
   const int n = f.world.num_obstacles();
   std::vector<double> all(static_cast<std::size_t>(n));
@@ -489,20 +496,7 @@ TEST(CollisionWorldTest, NearestObstaclesAreTheExactNearest) {
 TEST(CollisionWorldTest, NearestObstaclesWithinARangeAreExactAndTheOthersBounded) {
   BaxterFixture f(0.15);
   std::mt19937 rng(11);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (int i = 0; i < 300; ++i) {
-    const Eigen::Vector3d dir = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
-    const std::string name = "o" + std::to_string(i);
-    if (i % 2 == 0) {
-      f.world.AddObstacle(collision::SphereObstacle(
-          name, 0.05, collision::MakeStaticMotion((0.4 + 2.0 * (u(rng) + 1)) * dir)));
-    } else {
-      f.world.AddObstacle(
-          collision::SphereObstacle(name, 0.05,
-                                    collision::MakeConstantVelocityMotion(
-                                        3.0 * dir + Eigen::Vector3d(0.6, 0.3, 0), -1.0 * dir)));
-    }
-  }
+  AddObstacleField(&f, &rng, 300, 2);
   constexpr int k = 16;
   constexpr double kRange = 0.2;
   const int n = f.world.num_obstacles();

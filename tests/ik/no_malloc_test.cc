@@ -44,6 +44,19 @@ class NoMalloc {
   }
 };
 
+// Baxter's neutral pose with s0 = 0.2 and e0 = −0.3 (off the joint limits' zones), its
+// kinematics in *data, and a reference at the hand's pose moving with the twist V.
+Eigen::VectorXd StartPose(const KinematicChain& chain, const Vector6d& V, KinematicsData* data,
+                          TipReference* reference) {
+  Eigen::VectorXd q = testing::BaxterNeutral();
+  q[0] = 0.2;
+  q[2] = -0.3;
+  chain.ForwardKinematics(q, data);
+  reference->X_BT = data->X_BT;
+  reference->V = V;
+  return q;
+}
+
 TEST(IkNoMallocTest, GuardIsLive) {
   // Without this, a guard compiled out by NDEBUG would make every test below pass vacuously.
   EXPECT_DEATH(
@@ -118,13 +131,9 @@ TEST(IkNoMallocTest, ControllerTickDoesNotAllocate) {
   fd_options.relaxation.enabled = false;
   IkController fd_controller(chain, fd_options);
   KinematicsData data = chain.MakeData();
-  Eigen::VectorXd q = testing::BaxterNeutral();
-  q[0] = 0.2;
-  q[2] = -0.3;
-  chain.ForwardKinematics(q, &data);
   TipReference reference;
-  reference.X_BT = data.X_BT;
-  reference.V << 0.0, 0.0, 0.05, 0.0, 0.0, 0.0;
+  const Eigen::VectorXd q =
+      StartPose(chain, (Vector6d() << 0.0, 0.0, 0.05, 0.0, 0.0, 0.0).finished(), &data, &reference);
   std::vector<CollisionRow> rows(4);
   for (int r = 0; r < 4; ++r) {
     Jacobian Jp;
@@ -163,13 +172,9 @@ TEST(IkNoMallocTest, NamedRowsAndTheHandSpeedCapDoNotAllocate) {
   IkController controller(chain, options);
   controller.SetCollisionPairNames({{10, "left_lower_elbow \u2194 ball"}});
   KinematicsData data = chain.MakeData();
-  Eigen::VectorXd q = testing::BaxterNeutral();
-  q[0] = 0.2;
-  q[2] = -0.3;
-  chain.ForwardKinematics(q, &data);
   TipReference reference;
-  reference.X_BT = data.X_BT;
-  reference.V << 0.0, 0.0, 0.2, 0.0, 0.0, 0.0;
+  const Eigen::VectorXd q =
+      StartPose(chain, (Vector6d() << 0.0, 0.0, 0.2, 0.0, 0.0, 0.0).finished(), &data, &reference);
   std::vector<CollisionRow> rows(2);
   for (int r = 0; r < 2; ++r) {
     Jacobian Jp;
@@ -208,13 +213,9 @@ TEST(IkNoMallocTest, TheHandAngularSpeedCapDoesNotAllocate) {
   IkController controller(chain, options);
   ASSERT_EQ(controller.layout().num_blocks(), 5);
   KinematicsData data = chain.MakeData();
-  Eigen::VectorXd q = testing::BaxterNeutral();
-  q[0] = 0.2;
-  q[2] = -0.3;
-  chain.ForwardKinematics(q, &data);
   TipReference reference;
-  reference.X_BT = data.X_BT;
-  reference.V << 0.0, 0.0, 0.0, 0.0, 0.0, 0.4;
+  const Eigen::VectorXd q =
+      StartPose(chain, (Vector6d() << 0.0, 0.0, 0.0, 0.0, 0.0, 0.4).finished(), &data, &reference);
   int conflicts = 0;
   double sum = 0.0;
   {
